@@ -1,0 +1,1 @@
+# OpenAPI spec: lands with the HTTP service issue.

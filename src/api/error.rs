@@ -1,0 +1,92 @@
+//! The one error type of the JSON contract: `{"error": {"code", "message", "path"}}`.
+
+use serde::{Deserialize, Serialize};
+
+/// Stable machine-readable error codes (DESIGN.md §2). The HTTP status of each is chosen in `server`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ErrorCode {
+    /// The body is not syntactically valid JSON.
+    MalformedJson,
+    /// The request's content type is not application/json.
+    UnsupportedMediaType,
+    /// The body exceeds the configured limit.
+    PayloadTooLarge,
+    /// Well-formed JSON with wrong shapes, types, lengths, values or unknown fields.
+    InvalidInput,
+    /// Not enough points for the requested (or maximum) number of motions.
+    TooFewPoints,
+    /// The points cannot determine any motion (identical, collinear, rank deficient).
+    DegenerateInput,
+    /// The solve queue is full; retry later.
+    Overloaded,
+    /// The solve did not finish within the compute deadline.
+    DeadlineExceeded,
+    /// Missing or wrong bearer token.
+    Unauthorized,
+    /// The requested response media type is not offered.
+    NotAcceptable,
+    /// No such route.
+    NotFound,
+    /// The route exists but not for this method.
+    MethodNotAllowed,
+    /// A bug: must never happen.
+    Internal,
+}
+
+/// An error as the contract returns it.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, thiserror::Error)]
+#[error("{code:?}: {message}")]
+pub struct ApiError {
+    /// Stable code.
+    pub code: ErrorCode,
+    /// What was wrong, for a human.
+    pub message: String,
+    /// Where in the request, e.g. `x2[17][0]`, when it applies.
+    #[serde(skip_serializing_if = "Option::is_none", default)]
+    pub path: Option<String>,
+}
+
+/// The JSON body of an error response.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct ErrorBody {
+    /// The error.
+    pub error: ApiError,
+}
+
+impl ApiError {
+    /// An error without a path.
+    pub fn new(code: ErrorCode, message: impl Into<String>) -> Self {
+        Self { code, message: message.into(), path: None }
+    }
+
+    /// An `invalid_input` error at `path`.
+    pub fn invalid_at(path: impl Into<String>, message: impl Into<String>) -> Self {
+        Self { code: ErrorCode::InvalidInput, message: message.into(), path: Some(path.into()) }
+    }
+
+    /// The error wrapped as the response body.
+    pub fn body(&self) -> ErrorBody {
+        ErrorBody { error: self.clone() }
+    }
+}
+
+/// Parse a JSON request body into `T`: syntax errors are `malformed_json`; well-formed JSON of the wrong
+/// shape is `invalid_input` with the path of the offending field (e.g. `x2[17][0]`).
+pub fn parse_json<T: serde::de::DeserializeOwned>(body: &[u8]) -> Result<T, ApiError> {
+    let mut de = serde_json::Deserializer::from_slice(body);
+    let value: T = serde_path_to_error::deserialize(&mut de).map_err(|e| {
+        let path = e.path().to_string();
+        let inner = e.into_inner();
+        match inner.classify() {
+            serde_json::error::Category::Data => ApiError {
+                code: ErrorCode::InvalidInput,
+                message: inner.to_string(),
+                path: (path != ".").then_some(path),
+            },
+            _ => ApiError::new(ErrorCode::MalformedJson, format!("malformed JSON: {inner}")),
+        }
+    })?;
+    de.end().map_err(|e| ApiError::new(ErrorCode::MalformedJson, format!("malformed JSON: {e}")))?;
+    Ok(value)
+}

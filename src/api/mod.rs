@@ -1,0 +1,24 @@
+//! The JSON contract (DESIGN.md §2): serde request/response types and their validation, shared by the
+//! CLI and the HTTP server. Nothing here does linear algebra; nothing here knows HTTP.
+
+mod error;
+pub mod two_view;
+
+pub use error::{parse_json, ApiError, ErrorBody, ErrorCode};
+
+/// Size limits applied by validation (the server sets them from its flags).
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Limits {
+    /// Most correspondences (two-view) or trajectories (multi-frame) per request.
+    pub max_points: usize,
+    /// Most frames x points in a multi-frame request.
+    pub max_frame_points: usize,
+    /// Most motions per request (never above the solvers' hard cap of 5).
+    pub max_motions: usize,
+}
+
+impl Default for Limits {
+    fn default() -> Self {
+        Self { max_points: 100_000, max_frame_points: 2_000_000, max_motions: 5 }
+    }
+}

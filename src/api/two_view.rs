@@ -1,0 +1,224 @@
+//! `POST /v1/two-view`: request, validation into solver input, response.
+
+use super::{ApiError, ErrorCode, Limits};
+use crate::two_view::{self, ModelSelection, SolveError, Transfer, TwoViewInput, TwoViewOptions, TwoViewSolution};
+use nalgebra::{Matrix3, Vector2};
+use serde::{Deserialize, Serialize};
+
+/// The request body.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TwoViewRequest {
+    /// Points in view 1, pixels, `[[x, y], ...]`.
+    pub x1: Vec<[f64; 2]>,
+    /// Points in view 2, same length.
+    pub x2: Vec<[f64; 2]>,
+    /// Number of motions; omitted: estimated.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub motions: Option<usize>,
+    /// Solver options; all optional.
+    #[serde(default)]
+    pub options: TwoViewRequestOptions,
+}
+
+/// `options` of a two-view request.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TwoViewRequestOptions {
+    /// Largest n tried when `motions` is omitted (1..=5).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub max_motions: Option<usize>,
+    /// `derivative` (default) or `factorization`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub transfer: Option<Transfer>,
+    /// Seed of the solver's random choices (default 0).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub seed: Option<u64>,
+}
+
+impl TwoViewRequest {
+    /// Check shapes, values and limits; produce the solver's input and options (deadline unset).
+    pub fn validate(&self, limits: &Limits) -> Result<(TwoViewInput, TwoViewOptions), ApiError> {
+        if self.x1.is_empty() {
+            return Err(ApiError::invalid_at("x1", "x1 is empty"));
+        }
+        if self.x1.len() != self.x2.len() {
+            return Err(ApiError::invalid_at(
+                "x2",
+                format!("x1 has {} points but x2 has {}", self.x1.len(), self.x2.len()),
+            ));
+        }
+        if self.x1.len() > limits.max_points {
+            return Err(ApiError::new(
+                ErrorCode::PayloadTooLarge,
+                format!("{} points exceed the limit of {}", self.x1.len(), limits.max_points),
+            ));
+        }
+        let x1 = finite_points("x1", &self.x1)?;
+        let x2 = finite_points("x2", &self.x2)?;
+        let max_allowed = limits.max_motions.min(two_view::MAX_MOTIONS);
+        check_motions("motions", self.motions, max_allowed)?;
+        check_motions("options.max_motions", self.options.max_motions, max_allowed)?;
+        let options = TwoViewOptions {
+            motions: self.motions,
+            max_motions: self.options.max_motions,
+            transfer: self.options.transfer.unwrap_or_default(),
+            seed: self.options.seed.unwrap_or(0),
+            ..TwoViewOptions::default()
+        };
+        Ok((TwoViewInput { x1, x2 }, options))
+    }
+}
+
+fn finite_points(name: &str, points: &[[f64; 2]]) -> Result<Vec<Vector2<f64>>, ApiError> {
+    points
+        .iter()
+        .enumerate()
+        .map(|(i, p)| {
+            for (k, v) in p.iter().enumerate() {
+                if !v.is_finite() {
+                    return Err(ApiError::invalid_at(format!("{name}[{i}][{k}]"), format!("{name}[{i}][{k}] is not a finite number")));
+                }
+            }
+            Ok(Vector2::new(p[0], p[1]))
+        })
+        .collect()
+}
+
+fn check_motions(path: &str, value: Option<usize>, max: usize) -> Result<(), ApiError> {
+    match value {
+        Some(n) if n == 0 || n > max => {
+            Err(ApiError::invalid_at(path, format!("{path} must be between 1 and {max}, got {n}")))
+        }
+        _ => Ok(()),
+    }
+}
+
+impl From<SolveError> for ApiError {
+    fn from(e: SolveError) -> Self {
+        let message = e.to_string();
+        match e {
+            SolveError::InvalidInput { path, .. } => ApiError { code: ErrorCode::InvalidInput, message, path },
+            SolveError::TooFewPoints { .. } => ApiError { code: ErrorCode::TooFewPoints, message, path: Some("x1".into()) },
+            SolveError::Degenerate(_) => ApiError::new(ErrorCode::DegenerateInput, message),
+            SolveError::DeadlineExceeded(_) => ApiError::new(ErrorCode::DeadlineExceeded, message),
+        }
+    }
+}
+
+/// A 3x3 matrix as rows.
+pub type Rows3 = [[f64; 3]; 3];
+
+/// The response body.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct TwoViewResponse {
+    /// Number of motions n.
+    pub motions: usize,
+    /// Motion of each point, 0..n-1 by first appearance; -1 marks an outlier.
+    pub labels: Vec<i64>,
+    /// Per-motion pixel F (unit norm, largest entry positive), in label order.
+    pub fundamental_matrices: Vec<Rows3>,
+    /// Per-motion epipoles in pixels (unit homogeneous vectors).
+    pub epipoles: Vec<EpipolePair>,
+    /// The multibody F and the normalisations it is expressed in.
+    pub multibody: MultibodyMatrix,
+    /// Sampson distance (px) of each point to its own motion.
+    pub residuals_px: Vec<f64>,
+    /// How n was chosen.
+    pub model_selection: ModelSelectionDto,
+    /// Wall time spent, milliseconds.
+    pub timings_ms: Timings,
+}
+
+/// The epipoles of one motion.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct EpipolePair {
+    /// Right null vector: F e1 = 0.
+    pub view1: [f64; 3],
+    /// Left null vector: e2^T F = 0.
+    pub view2: [f64; 3],
+}
+
+/// nu_n(T2 x2)^T M nu_n(T1 x1) = 0, with the scaled Veronese map of DESIGN.md §3.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct MultibodyMatrix {
+    /// M_n x M_n rows.
+    pub matrix: Vec<Vec<f64>>,
+    /// Hartley normalisation of view 1 (pixels -> normalised).
+    #[serde(rename = "T1")]
+    pub t1: Rows3,
+    /// Hartley normalisation of view 2.
+    #[serde(rename = "T2")]
+    pub t2: Rows3,
+}
+
+/// Model-selection evidence.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ModelSelectionDto {
+    /// True when n was estimated.
+    pub estimated: bool,
+    /// Per candidate n.
+    pub scores: Vec<ScoreDto>,
+}
+
+/// One candidate n.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ScoreDto {
+    /// Candidate n.
+    pub motions: usize,
+    /// sigma_min^2 / sum sigma^2 of the embedded data matrix L_n.
+    pub score: f64,
+    /// Rank of L_n chosen by model selection (M_n^2 - 1 at the true n on exact data).
+    pub rank: usize,
+}
+
+/// Timings.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Timings {
+    /// Solve time, milliseconds.
+    pub total: f64,
+}
+
+/// Rows of a 3x3 matrix.
+pub fn rows3(m: &Matrix3<f64>) -> Rows3 {
+    [0, 1, 2].map(|r| [m[(r, 0)], m[(r, 1)], m[(r, 2)]])
+}
+
+impl TwoViewResponse {
+    /// The response for a solution that took `total_ms`.
+    pub fn from_solution(s: &TwoViewSolution, total_ms: f64) -> Self {
+        let ModelSelection { estimated, scores } = &s.model_selection;
+        Self {
+            motions: s.motions,
+            labels: s.labels.iter().map(|&l| l as i64).collect(),
+            fundamental_matrices: s.fundamentals.iter().map(rows3).collect(),
+            epipoles: s
+                .epipoles
+                .iter()
+                .map(|(e1, e2)| EpipolePair { view1: [e1.x, e1.y, e1.z], view2: [e2.x, e2.y, e2.z] })
+                .collect(),
+            multibody: MultibodyMatrix {
+                matrix: s.multibody.row_iter().map(|r| r.iter().copied().collect()).collect(),
+                t1: rows3(&s.t1),
+                t2: rows3(&s.t2),
+            },
+            residuals_px: s.residuals_px.clone(),
+            model_selection: ModelSelectionDto {
+                estimated: *estimated,
+                scores: scores.iter().map(|c| ScoreDto { motions: c.motions, score: c.score, rank: c.rank }).collect(),
+            },
+            timings_ms: Timings { total: total_ms },
+        }
+    }
+}
+
+/// Parse, validate and solve a two-view request body (the whole CLI/server path, without limits on
+/// time). Returns the response or the contract error.
+pub fn run(body: &[u8], limits: &Limits, deadline: crate::deadline::Deadline) -> Result<TwoViewResponse, ApiError> {
+    let request: TwoViewRequest = super::parse_json(body)?;
+    let (input, mut options) = request.validate(limits)?;
+    options.deadline = deadline;
+    let start = std::time::Instant::now();
+    let solution = two_view::solve(&input, &options)?;
+    Ok(TwoViewResponse::from_solution(&solution, start.elapsed().as_secs_f64() * 1e3))
+}

@@ -1,0 +1,71 @@
+//! `multibody synth ...`: synthetic requests with ground truth.
+
+use multibody::api::two_view::{rows3, TwoViewRequest};
+use multibody::synth::{Scene, SceneSpec};
+use std::process::ExitCode;
+
+/// Which kind of scene.
+#[derive(Debug, clap::Subcommand)]
+pub enum Command {
+    /// Two views of n rigid bodies in front of a static camera (640 x 480 image).
+    TwoView(TwoViewArgs),
+}
+
+/// Arguments of `synth two-view`.
+#[derive(Debug, clap::Args)]
+pub struct TwoViewArgs {
+    /// Number of motions.
+    #[arg(long, default_value_t = 2)]
+    motions: usize,
+    /// Total number of points (split evenly over the motions).
+    #[arg(long, default_value_t = 300)]
+    points: usize,
+    /// Gaussian pixel noise (standard deviation).
+    #[arg(long, default_value_t = 0.0)]
+    noise: f64,
+    /// Seed.
+    #[arg(long, default_value_t = 0)]
+    seed: u64,
+    /// Focal length in pixels.
+    #[arg(long, default_value_t = 500.0)]
+    focal: f64,
+    /// Include `motions` in the request (otherwise the solver estimates it).
+    #[arg(long)]
+    give_motions: bool,
+    /// Write the ground truth (labels, pixel fundamental matrices) to this file.
+    #[arg(long)]
+    truth: Option<String>,
+}
+
+/// Print the request; optionally write the truth.
+pub fn run(cmd: Command) -> ExitCode {
+    match cmd {
+        Command::TwoView(a) => two_view(a),
+    }
+}
+
+fn two_view(a: TwoViewArgs) -> ExitCode {
+    if a.motions == 0 || !a.noise.is_finite() || a.noise < 0.0 || !(a.focal > 0.0) {
+        eprintln!("need motions >= 1, noise >= 0 and focal > 0");
+        return ExitCode::from(2);
+    }
+    let spec = SceneSpec { motions: a.motions, points_per_motion: a.points / a.motions, noise_px: a.noise, focal_px: a.focal, seed: a.seed };
+    let scene = Scene::generate(&spec);
+    let request = TwoViewRequest {
+        x1: scene.x1.iter().map(|p| [p.x, p.y]).collect(),
+        x2: scene.x2.iter().map(|p| [p.x, p.y]).collect(),
+        motions: a.give_motions.then_some(a.motions),
+        options: Default::default(),
+    };
+    if let Some(path) = &a.truth {
+        let truth = serde_json::json!({
+            "labels": scene.labels,
+            "fundamental_matrices": scene.fundamentals.iter().map(rows3).collect::<Vec<_>>(),
+        });
+        if let Err(e) = std::fs::write(path, truth.to_string()) {
+            eprintln!("cannot write {path}: {e}");
+            return ExitCode::FAILURE;
+        }
+    }
+    super::print_json(&request)
+}

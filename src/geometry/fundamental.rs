@@ -1,0 +1,135 @@
+//! The fundamental matrix of one rigid motion: the normalised 8-point estimate with rank-2 projection,
+//! the Sampson distance of a correspondence, and the epipoles. All in pixels: x2^T F x1 = 0 for
+//! homogeneous pixel points x = (x, y, 1).
+
+use super::{canonical_matrix, canonical_vector, normalize, nullspace, GeometryError};
+use nalgebra::{DMatrix, Matrix3, Vector2, Vector3};
+
+/// Homogeneous pixel point (x, y, 1).
+pub fn homogeneous(p: &Vector2<f64>) -> Vector3<f64> {
+    Vector3::new(p.x, p.y, 1.0)
+}
+
+/// The row kron(x1, x2)^T of the epipolar equation x2^T F x1 = vec(F) . kron(x1, x2), with vec
+/// column-major (nalgebra's storage order), so the null vector is F's column-major storage.
+pub fn epipolar_row(x1: &Vector3<f64>, x2: &Vector3<f64>) -> [f64; 9] {
+    let mut row = [0.0; 9];
+    for s in 0..3 {
+        for r in 0..3 {
+            row[3 * s + r] = x1[s] * x2[r];
+        }
+    }
+    row
+}
+
+/// Least-squares F (unit norm, not rank-projected) from homogeneous correspondences in any fixed
+/// coordinates: the smallest right singular vector of the stacked epipolar rows.
+pub fn linear_fundamental(x1: &[Vector3<f64>], x2: &[Vector3<f64>]) -> Matrix3<f64> {
+    let mut a = DMatrix::zeros(x1.len(), 9);
+    for (i, (p, q)) in x1.iter().zip(x2).enumerate() {
+        for (j, v) in epipolar_row(p, q).iter().enumerate() {
+            a[(i, j)] = *v;
+        }
+    }
+    let (v, _) = nullspace::null_vector(&a);
+    Matrix3::from_column_slice(v.as_slice())
+}
+
+/// The closest rank-2 matrix in Frobenius norm (smallest singular value set to zero).
+pub fn project_rank2(f: &Matrix3<f64>) -> Matrix3<f64> {
+    let svd = f.svd(true, true);
+    let (Some(u), Some(v_t)) = (svd.u, svd.v_t) else { return *f };
+    let mut s = svd.singular_values;
+    let imin = s.imin();
+    s[imin] = 0.0;
+    u * Matrix3::from_diagonal(&s) * v_t
+}
+
+/// Normalised 8-point algorithm: Hartley-normalise each image, solve linearly, project to rank 2,
+/// map back to pixels. Returns the canonical F (unit norm, largest entry positive). Needs >= 8
+/// correspondences, not all identical in either image.
+pub fn eight_point(x1: &[Vector2<f64>], x2: &[Vector2<f64>]) -> Result<Matrix3<f64>, GeometryError> {
+    if x1.len() != x2.len() {
+        return Err(GeometryError::Degenerate("x1 and x2 differ in length".into()));
+    }
+    if x1.len() < 8 {
+        return Err(GeometryError::Degenerate(format!(
+            "the 8-point algorithm needs at least 8 correspondences, got {}",
+            x1.len()
+        )));
+    }
+    let t1 = normalize::hartley(x1)?;
+    let t2 = normalize::hartley(x2)?;
+    let f = linear_fundamental(&normalize::apply_all(&t1, x1), &normalize::apply_all(&t2, x2));
+    let f = normalize::denormalize_fundamental(&project_rank2(&f), &t1, &t2);
+    Ok(canonical_matrix(&f))
+}
+
+/// First-order geometric error (Sampson distance, in the units of the points) of x1 <-> x2 under F:
+/// |x2^T F x1| / sqrt((F x1)_1^2 + (F x1)_2^2 + (F^T x2)_1^2 + (F^T x2)_2^2).
+pub fn sampson_distance(f: &Matrix3<f64>, x1: &Vector3<f64>, x2: &Vector3<f64>) -> f64 {
+    let fx1 = f * x1;
+    let ftx2 = f.transpose() * x2;
+    let r = x2.dot(&fx1);
+    let g = fx1.x * fx1.x + fx1.y * fx1.y + ftx2.x * ftx2.x + ftx2.y * ftx2.y;
+    if g <= 0.0 {
+        return if r == 0.0 { 0.0 } else { f64::INFINITY };
+    }
+    r.abs() / g.sqrt()
+}
+
+/// The epipoles of F as unit homogeneous vectors with canonical sign: (e1, e2) with F e1 = 0 (view 1)
+/// and e2^T F = 0 (view 2), the singular vectors of the smallest singular value.
+pub fn epipoles(f: &Matrix3<f64>) -> (Vector3<f64>, Vector3<f64>) {
+    let svd = f.svd(true, true);
+    let imin = svd.singular_values.imin();
+    let mut e1 = svd.v_t.map(|v| v.row(imin).transpose()).unwrap_or_else(Vector3::z);
+    let mut e2 = svd.u.map(|u| u.column(imin).into_owned()).unwrap_or_else(Vector3::z);
+    canonical_vector(&mut e1);
+    canonical_vector(&mut e2);
+    (e1, e2)
+}
+
+/// The skew-symmetric matrix [t]x with [t]x v = t x v.
+pub fn cross_matrix(t: &Vector3<f64>) -> Matrix3<f64> {
+    Matrix3::new(0.0, -t.z, t.y, t.z, 0.0, -t.x, -t.y, t.x, 0.0)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::geometry::projective_distance;
+    use crate::synth::{Scene, SceneSpec};
+
+    #[test]
+    fn eight_point_is_exact_on_noise_free_data() {
+        for seed in 0..5 {
+            let scene = Scene::generate(&SceneSpec { motions: 1, points_per_motion: 40, noise_px: 0.0, seed, ..SceneSpec::default() });
+            let f = eight_point(&scene.x1, &scene.x2).unwrap();
+            let truth = scene.fundamentals[0];
+            assert!(projective_distance(&f, &truth) < 1e-8, "seed {seed}");
+            assert!(f.determinant().abs() < 1e-12);
+            for (p, q) in scene.x1.iter().zip(&scene.x2) {
+                assert!(sampson_distance(&f, &homogeneous(p), &homogeneous(q)) < 1e-6);
+            }
+            let (e1, e2) = epipoles(&f);
+            assert!((f * e1).norm() < 1e-10 && (f.transpose() * e2).norm() < 1e-10);
+        }
+    }
+
+    #[test]
+    fn eight_point_rejects_too_few_and_identical_points() {
+        let p = vec![Vector2::new(1.0, 2.0); 10];
+        assert!(eight_point(&p, &p).is_err());
+        assert!(eight_point(&p[..5], &p[..5]).is_err());
+    }
+
+    #[test]
+    fn sampson_distance_of_a_shifted_point() {
+        // F of a pure horizontal translation: epipolar lines are rows y2 = y1.
+        let f = cross_matrix(&Vector3::new(1.0, 0.0, 0.0));
+        let d = sampson_distance(&f, &Vector3::new(3.0, 5.0, 1.0), &Vector3::new(9.0, 7.0, 1.0));
+        // distance of 2 px in y, split over both images: 2 / sqrt 2
+        assert!((d - 2.0 / 2f64.sqrt()).abs() < 1e-12);
+    }
+}
