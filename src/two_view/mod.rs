@@ -2,6 +2,10 @@
 //! per point and one fundamental matrix per motion (DESIGN.md §3).
 
 
+pub mod motions;
+pub mod multibody;
+pub mod segment;
+
 use crate::deadline::{Deadline, DeadlineExceeded};
 use nalgebra::{DMatrix, Matrix3, Vector2, Vector3};
 use serde::{Deserialize, Serialize};
@@ -134,6 +138,9 @@ pub fn points_needed(n: usize) -> usize {
 /// Solve the two-view problem: estimate (or take) n, the multibody F, epipolar lines, epipoles, labels
 /// and per-motion F.
 pub fn solve(input: &TwoViewInput, options: &TwoViewOptions) -> Result<TwoViewSolution, SolveError> {
-    let _ = (input, options);
-    Err(SolveError::Degenerate("WIP: two-view pipeline lands in the next commit".into()))
+    let problem = multibody::Problem::new(input)?;
+    let (mb, model_selection) = motions::choose(&problem, options)?;
+    options.deadline.check()?;
+    let seg = segment::segment(&problem, &mb, options)?;
+    Ok(segment::finish(&problem, mb, seg, model_selection))
 }

@@ -1,0 +1,183 @@
+//! The multibody fundamental matrix M (nu_n(x2)^T M nu_n(x1) = prod_i x2^T F_i x1), epipolar transfer
+//! by both routes, and the multibody epipole (DESIGN.md §3 steps 2, 4, 5). All in Hartley-normalised
+//! coordinates of the [`Problem`].
+
+use super::{SolveError, TwoViewInput};
+use crate::geometry::{normalize, nullspace, polynomial, veronese::Veronese, GeometryError};
+use nalgebra::{DMatrix, DVector, Matrix3, Vector2, Vector3};
+use rand::Rng;
+
+/// Validated correspondences with their Hartley normalisations.
+#[derive(Debug, Clone)]
+pub struct Problem {
+    /// Pixel points, view 1.
+    pub x1: Vec<Vector2<f64>>,
+    /// Pixel points, view 2.
+    pub x2: Vec<Vector2<f64>>,
+    /// Hartley normalisation of view 1.
+    pub t1: Matrix3<f64>,
+    /// Hartley normalisation of view 2.
+    pub t2: Matrix3<f64>,
+    /// Normalised homogeneous points T1 x1.
+    pub y1: Vec<Vector3<f64>>,
+    /// Normalised homogeneous points T2 x2.
+    pub y2: Vec<Vector3<f64>>,
+}
+
+impl Problem {
+    /// Check the input (same lengths, finite, not all identical or collinear in either view) and
+    /// normalise it.
+    pub fn new(input: &TwoViewInput) -> Result<Self, SolveError> {
+        let invalid = |message: String, path: &str| SolveError::InvalidInput { message, path: Some(path.into()) };
+        if input.x1.is_empty() {
+            return Err(invalid("x1 is empty".into(), "x1"));
+        }
+        if input.x1.len() != input.x2.len() {
+            return Err(invalid(format!("x1 has {} points but x2 has {}", input.x1.len(), input.x2.len()), "x2"));
+        }
+        for (name, pts) in [("x1", &input.x1), ("x2", &input.x2)] {
+            if let Some(i) = pts.iter().position(|p| !p.iter().all(|v| v.is_finite())) {
+                return Err(invalid(format!("{name}[{i}] is not finite"), &format!("{name}[{i}]")));
+            }
+        }
+        let t1 = hartley(&input.x1, "x1")?;
+        let t2 = hartley(&input.x2, "x2")?;
+        Ok(Self {
+            y1: normalize::apply_all(&t1, &input.x1),
+            y2: normalize::apply_all(&t2, &input.x2),
+            x1: input.x1.clone(),
+            x2: input.x2.clone(),
+            t1,
+            t2,
+        })
+    }
+
+    /// Number of correspondences.
+    pub fn len(&self) -> usize {
+        self.x1.len()
+    }
+
+    /// Whether there are no correspondences (never true for a constructed problem).
+    pub fn is_empty(&self) -> bool {
+        self.x1.is_empty()
+    }
+}
+
+fn hartley(points: &[Vector2<f64>], name: &str) -> Result<Matrix3<f64>, SolveError> {
+    let t = normalize::hartley(points).map_err(|GeometryError::Degenerate(m)| SolveError::Degenerate(format!("{name}: {m}")))?;
+    if normalize::is_collinear(points) {
+        return Err(SolveError::Degenerate(format!("{name}: all points are collinear")));
+    }
+    Ok(t)
+}
+
+/// The embedded data matrix L_n (N x M_n^2): row j is kron(nu_n(y1_j), nu_n(y2_j))^T, so that
+/// L_n vec(M) = 0 with vec column-major.
+pub fn embedded_data(problem: &Problem, n: usize) -> DMatrix<f64> {
+    let map = Veronese::new(3, n);
+    let m = map.dim();
+    let mut l = DMatrix::zeros(problem.len(), m * m);
+    for (j, (p, q)) in problem.y1.iter().zip(&problem.y2).enumerate() {
+        let a = map.embed(p.as_slice());
+        let b = map.embed(q.as_slice());
+        for s in 0..m {
+            for r in 0..m {
+                l[(j, s * m + r)] = a[s] * b[r];
+            }
+        }
+    }
+    l
+}
+
+/// The multibody F of n motions.
+#[derive(Debug, Clone)]
+pub struct Multibody {
+    /// Number of motions n.
+    pub n: usize,
+    /// M (M_n x M_n), unit Frobenius norm, largest entry positive.
+    pub matrix: DMatrix<f64>,
+    map: Veronese,
+}
+
+impl Multibody {
+    /// Wrap an M_n x M_n matrix, scaling it to canonical form.
+    pub fn from_matrix(matrix: DMatrix<f64>, n: usize) -> Self {
+        let norm = matrix.norm();
+        let largest = matrix.iter().copied().fold(0.0f64, |a, v| if v.abs() > a.abs() { v } else { a });
+        let matrix = if norm > 0.0 { matrix * (largest.signum() / norm) } else { matrix };
+        Self { n, matrix, map: Veronese::new(3, n) }
+    }
+
+    /// From the right singular vector of L_n (column-major vec(M)).
+    pub fn from_null_vector(v: &DVector<f64>, n: usize) -> Self {
+        let m = Veronese::new(3, n).dim();
+        Self::from_matrix(DMatrix::from_column_slice(m, m, v.as_slice()), n)
+    }
+
+    /// q = nu_n(y2)^T M nu_n(y1).
+    pub fn evaluate(&self, y1: &Vector3<f64>, y2: &Vector3<f64>) -> f64 {
+        self.map.embed(y2.as_slice()).dot(&(&self.matrix * self.map.embed(y1.as_slice())))
+    }
+
+    /// Derivative route: the epipolar line of y1 <-> y2 in view 2, D nu_n(y2)^T M nu_n(y1) (unit),
+    /// parallel to F_i y1 for the point's own motion i. None when the gradient vanishes.
+    pub fn line_by_derivative(&self, y1: &Vector3<f64>, y2: &Vector3<f64>) -> Option<Vector3<f64>> {
+        let coeffs = &self.matrix * self.map.embed(y1.as_slice());
+        let g = self.map.jacobian(y2.as_slice()).transpose() * coeffs;
+        let l = Vector3::new(g[0], g[1], g[2]);
+        let norm = l.norm();
+        (norm > 0.0 && norm.is_finite()).then(|| l / norm)
+    }
+
+    /// Factorisation route: M nu_n(y1) is the product of the n epipolar lines of y1 in view 2; factor
+    /// it and keep the line closest to y2 (unit).
+    pub fn line_by_factorization<R: Rng>(&self, y1: &Vector3<f64>, y2: &Vector3<f64>, rng: &mut R) -> Option<Vector3<f64>> {
+        let coeffs = &self.matrix * self.map.embed(y1.as_slice());
+        let (lines, _) = polynomial::factor_linear_forms(&coeffs, self.n, rng).ok()?;
+        lines.into_iter().min_by(|a, b| point_line_distance(y2, a).total_cmp(&point_line_distance(y2, b)))
+    }
+}
+
+/// Distance from a homogeneous point (w = 1) to a line l, in the point's units.
+pub fn point_line_distance(y: &Vector3<f64>, l: &Vector3<f64>) -> f64 {
+    l.dot(y).abs() / l.xy().norm().max(f64::MIN_POSITIVE)
+}
+
+/// The multibody epipole: the coefficient vector e (M_n) of prod_i (e_i^T l), the least-squares null
+/// vector of the matrix with rows nu_n(l_j)^T.
+pub fn multibody_epipole(lines: &[Vector3<f64>], n: usize) -> DVector<f64> {
+    let map = Veronese::new(3, n);
+    let mut a = DMatrix::zeros(lines.len(), map.dim());
+    for (j, l) in lines.iter().enumerate() {
+        a.set_row(j, &map.embed(l.as_slice()).transpose());
+    }
+    nullspace::null_vector(&a).0
+}
+
+/// The multibody F of known F_i (in the coordinates the F_i map between): the M_n x M_n matrix with
+/// nu_n(x2)^T M nu_n(x1) = prod_i x2^T F_i x1, by expanding the product of bilinear forms.
+pub fn from_fundamentals(fs: &[Matrix3<f64>]) -> DMatrix<f64> {
+    use crate::geometry::veronese::{dimension, exponents, monomial_index, scales};
+    // P[(alpha, beta)]: unscaled coefficient of x2^alpha x1^beta.
+    let mut p = DMatrix::from_element(1, 1, 1.0);
+    for (k, f) in fs.iter().enumerate() {
+        let m = dimension(k + 1);
+        let mut next = DMatrix::zeros(m, m);
+        let exps = exponents(3, k);
+        for (a, ea) in exps.iter().enumerate() {
+            for (b, eb) in exps.iter().enumerate() {
+                for r in 0..3 {
+                    for s in 0..3 {
+                        let (mut ra, mut sb) = (ea.clone(), eb.clone());
+                        ra[r] += 1;
+                        sb[s] += 1;
+                        next[(monomial_index(&ra), monomial_index(&sb))] += p[(a, b)] * f[(r, s)];
+                    }
+                }
+            }
+        }
+        p = next;
+    }
+    let s = scales(3, fs.len());
+    DMatrix::from_fn(p.nrows(), p.ncols(), |a, b| p[(a, b)] / (s[a] * s[b]))
+}

@@ -1,0 +1,169 @@
+//! From the multibody F to labels and per-motion F (DESIGN.md §3 steps 4-7): epipolar lines, the
+//! multibody epipole factored into the epipoles, assignment by epipole, per-group 8-point, and
+//! reassignment by Sampson distance to a fixed point.
+
+use super::multibody::{multibody_epipole, Multibody, Problem};
+use super::{ModelSelection, SolveError, Transfer, TwoViewOptions, TwoViewSolution};
+use crate::geometry::fundamental::{eight_point, epipoles, homogeneous, sampson_distance};
+use crate::geometry::polynomial::factor_linear_forms;
+use nalgebra::{Matrix3, Vector2, Vector3};
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+
+/// Most rounds of Sampson reassignment.
+const MAX_REASSIGN: usize = 20;
+/// Points the 8-point algorithm needs per motion.
+const MIN_GROUP: usize = 8;
+
+/// Labels (not yet canonical) and pixel F per motion.
+#[derive(Debug, Clone)]
+pub struct Segmentation {
+    /// Motion of each point, 0..n-1.
+    pub labels: Vec<usize>,
+    /// Pixel F of each motion.
+    pub fundamentals: Vec<Matrix3<f64>>,
+}
+
+/// Segment the correspondences given their multibody F.
+pub fn segment(problem: &Problem, mb: &Multibody, options: &TwoViewOptions) -> Result<Segmentation, SolveError> {
+    let n = mb.n;
+    if n == 1 {
+        let f = eight_point(&problem.x1, &problem.x2).map_err(|e| SolveError::Degenerate(e.to_string()))?;
+        return Ok(Segmentation { labels: vec![0; problem.len()], fundamentals: vec![f] });
+    }
+    let mut rng = ChaCha8Rng::seed_from_u64(options.seed);
+    let lines = epipolar_lines(problem, mb, options, &mut rng)?;
+    let known: Vec<Vector3<f64>> = lines.iter().flatten().copied().collect();
+    if known.len() < crate::geometry::veronese::dimension(n) {
+        return Err(SolveError::Degenerate("too few points have a defined epipolar line".into()));
+    }
+    let (epipoles2, _) = factor_linear_forms(&multibody_epipole(&known, n), n, &mut rng)
+        .map_err(|e| SolveError::Degenerate(format!("multibody epipole: {e}")))?;
+    let labels: Vec<usize> = lines.iter().map(|l| l.map_or(0, |l| nearest_epipole(&epipoles2, &l))).collect();
+    let mut fundamentals = Vec::with_capacity(n);
+    for (i, e) in epipoles2.iter().enumerate() {
+        let f = fit_group(problem, &labels, i)
+            .or_else(|| fit_closest_to_epipole(problem, &lines, e))
+            .ok_or_else(|| SolveError::Degenerate(format!("cannot fit the fundamental matrix of motion {i}")))?;
+        fundamentals.push(f);
+    }
+    options.deadline.check()?;
+    reassign(problem, Segmentation { labels, fundamentals }, options)
+}
+
+/// Every point's epipolar line in view 2 (normalised coordinates, unit), by the chosen route.
+fn epipolar_lines(problem: &Problem, mb: &Multibody, options: &TwoViewOptions, rng: &mut ChaCha8Rng) -> Result<Vec<Option<Vector3<f64>>>, SolveError> {
+    let mut lines = Vec::with_capacity(problem.len());
+    for (j, (y1, y2)) in problem.y1.iter().zip(&problem.y2).enumerate() {
+        if j % 256 == 0 {
+            options.deadline.check()?;
+        }
+        lines.push(match options.transfer {
+            Transfer::Derivative => mb.line_by_derivative(y1, y2),
+            Transfer::Factorization => mb.line_by_factorization(y1, y2, rng),
+        });
+    }
+    Ok(lines)
+}
+
+/// The epipole (unit) most nearly on the line (unit): argmin_i |e_i^T l|.
+fn nearest_epipole(epipoles: &[Vector3<f64>], l: &Vector3<f64>) -> usize {
+    argmin(epipoles.iter().map(|e| e.dot(l).abs()))
+}
+
+fn argmin(values: impl Iterator<Item = f64>) -> usize {
+    values.enumerate().fold((0, f64::INFINITY), |best, (i, v)| if v < best.1 { (i, v) } else { best }).0
+}
+
+/// 8-point on the points labelled `motion` (None when there are too few or they are degenerate).
+fn fit_group(problem: &Problem, labels: &[usize], motion: usize) -> Option<Matrix3<f64>> {
+    let idx: Vec<usize> = (0..labels.len()).filter(|&j| labels[j] == motion).collect();
+    fit_indices(problem, &idx)
+}
+
+/// 8-point on the points whose lines pass closest to epipole `e`: a start for a motion that the
+/// epipole assignment left with fewer than 8 points.
+fn fit_closest_to_epipole(problem: &Problem, lines: &[Option<Vector3<f64>>], e: &Vector3<f64>) -> Option<Matrix3<f64>> {
+    let mut idx: Vec<(f64, usize)> =
+        lines.iter().enumerate().filter_map(|(j, l)| l.map(|l| (e.dot(&l).abs(), j))).collect();
+    idx.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+    let take = (2 * MIN_GROUP).min(idx.len());
+    fit_indices(problem, &idx[..take].iter().map(|p| p.1).collect::<Vec<_>>())
+}
+
+fn fit_indices(problem: &Problem, idx: &[usize]) -> Option<Matrix3<f64>> {
+    if idx.len() < MIN_GROUP {
+        return None;
+    }
+    let pick = |pts: &[Vector2<f64>]| idx.iter().map(|&j| pts[j]).collect::<Vec<_>>();
+    eight_point(&pick(&problem.x1), &pick(&problem.x2)).ok()
+}
+
+/// Alternate: label each point by its smallest Sampson distance, refit each F, until labels stop
+/// changing. A motion left with too few points keeps its previous F.
+pub fn reassign(problem: &Problem, mut seg: Segmentation, options: &TwoViewOptions) -> Result<Segmentation, SolveError> {
+    for _ in 0..MAX_REASSIGN {
+        options.deadline.check()?;
+        let labels = nearest_motion(problem, &seg.fundamentals);
+        if labels == seg.labels {
+            break;
+        }
+        for (i, f) in seg.fundamentals.iter_mut().enumerate() {
+            if let Some(new) = fit_group(problem, &labels, i) {
+                *f = new;
+            }
+        }
+        seg.labels = labels;
+    }
+    Ok(seg)
+}
+
+/// argmin_i Sampson distance of each correspondence (pixels) to F_i.
+pub fn nearest_motion(problem: &Problem, fundamentals: &[Matrix3<f64>]) -> Vec<usize> {
+    problem
+        .x1
+        .iter()
+        .zip(&problem.x2)
+        .map(|(p, q)| {
+            let (p, q) = (homogeneous(p), homogeneous(q));
+            argmin(fundamentals.iter().map(|f| sampson_distance(f, &p, &q)))
+        })
+        .collect()
+}
+
+/// Assemble the solution: motions renumbered by first appearance, epipoles and residuals in pixels.
+pub fn finish(problem: &Problem, mb: Multibody, seg: Segmentation, model_selection: ModelSelection) -> TwoViewSolution {
+    let n = seg.fundamentals.len();
+    let mut order = Vec::with_capacity(n);
+    for &l in &seg.labels {
+        if !order.contains(&l) {
+            order.push(l);
+        }
+    }
+    // Motions no point kept go last, in their original order.
+    order.extend((0..n).filter(|i| !seg.labels.contains(i)));
+    let mut rank = vec![0; n];
+    for (new, &old) in order.iter().enumerate() {
+        rank[old] = new;
+    }
+    let fundamentals: Vec<Matrix3<f64>> = order.iter().map(|&i| crate::geometry::canonical_matrix(&seg.fundamentals[i])).collect();
+    let labels: Vec<usize> = seg.labels.iter().map(|&l| rank[l]).collect();
+    let residuals_px = problem
+        .x1
+        .iter()
+        .zip(&problem.x2)
+        .zip(&labels)
+        .map(|((p, q), &l)| sampson_distance(&fundamentals[l], &homogeneous(p), &homogeneous(q)))
+        .collect();
+    TwoViewSolution {
+        motions: n,
+        labels,
+        epipoles: fundamentals.iter().map(epipoles).collect(),
+        fundamentals,
+        multibody: mb.matrix,
+        t1: problem.t1,
+        t2: problem.t2,
+        residuals_px,
+        model_selection,
+    }
+}
