@@ -74,19 +74,13 @@ impl ApiError {
 /// Parse a JSON request body into `T`: syntax errors are `malformed_json`; well-formed JSON of the wrong
 /// shape is `invalid_input` with the path of the offending field (e.g. `x2[17][0]`).
 pub fn parse_json<T: serde::de::DeserializeOwned>(body: &[u8]) -> Result<T, ApiError> {
+    // Syntax first (cheap, allocation-free), so a syntax error is reported as such even when the JSON
+    // before it already has the wrong shape.
+    serde_json::from_slice::<serde::de::IgnoredAny>(body)
+        .map_err(|e| ApiError::new(ErrorCode::MalformedJson, format!("malformed JSON: {e}")))?;
     let mut de = serde_json::Deserializer::from_slice(body);
-    let value: T = serde_path_to_error::deserialize(&mut de).map_err(|e| {
+    serde_path_to_error::deserialize(&mut de).map_err(|e| {
         let path = e.path().to_string();
-        let inner = e.into_inner();
-        match inner.classify() {
-            serde_json::error::Category::Data => ApiError {
-                code: ErrorCode::InvalidInput,
-                message: inner.to_string(),
-                path: (path != ".").then_some(path),
-            },
-            _ => ApiError::new(ErrorCode::MalformedJson, format!("malformed JSON: {inner}")),
-        }
-    })?;
-    de.end().map_err(|e| ApiError::new(ErrorCode::MalformedJson, format!("malformed JSON: {e}")))?;
-    Ok(value)
+        ApiError { code: ErrorCode::InvalidInput, message: e.into_inner().to_string(), path: (path != ".").then_some(path) }
+    })
 }

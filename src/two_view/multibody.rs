@@ -181,3 +181,120 @@ pub fn from_fundamentals(fs: &[Matrix3<f64>]) -> DMatrix<f64> {
     let s = scales(3, fs.len());
     DMatrix::from_fn(p.nrows(), p.ncols(), |a, b| p[(a, b)] / (s[a] * s[b]))
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::geometry::fundamental::epipoles;
+    use crate::geometry::veronese::embed3;
+    use crate::synth::{Scene, SceneSpec};
+    use rand::SeedableRng;
+    use rand_chacha::ChaCha8Rng;
+
+    fn scene(n: usize, seed: u64) -> (Scene, Problem) {
+        let s = Scene::generate(&SceneSpec { motions: n, points_per_motion: 260 / n + 20, seed, ..SceneSpec::default() });
+        let p = Problem::new(&TwoViewInput { x1: s.x1.clone(), x2: s.x2.clone() }).unwrap();
+        (s, p)
+    }
+
+    /// The true F_i in the problem's normalised coordinates.
+    fn normalised_truth(s: &Scene, p: &Problem) -> Vec<Matrix3<f64>> {
+        let (i1, i2) = (normalize::inverse(&p.t1), normalize::inverse(&p.t2));
+        s.fundamentals.iter().map(|f| i2.transpose() * f * i1).collect()
+    }
+
+    #[test]
+    fn multibody_matrix_of_known_fundamentals_reproduces_the_product() {
+        let mut rng = ChaCha8Rng::seed_from_u64(11);
+        for n in 1..=5 {
+            let fs: Vec<Matrix3<f64>> = (0..n).map(|_| Matrix3::from_fn(|_, _| rng.gen_range(-1.0..1.0))).collect();
+            let m = from_fundamentals(&fs);
+            for _ in 0..20 {
+                let x1 = Vector3::from_fn(|_, _| rng.gen_range(-2.0..2.0));
+                let x2 = Vector3::from_fn(|_, _| rng.gen_range(-2.0..2.0));
+                let direct: f64 = fs.iter().map(|f| x2.dot(&(f * x1))).product();
+                let via = embed3(&x2, n).dot(&(&m * embed3(&x1, n)));
+                assert!((direct - via).abs() <= 1e-12 * direct.abs().max(1e-3), "n={n}");
+            }
+        }
+    }
+
+    #[test]
+    fn epipoles_annihilate_the_multibody_matrix() {
+        for n in 1..=4 {
+            let (s, p) = scene(n, 3);
+            let fs = normalised_truth(&s, &p);
+            let m = from_fundamentals(&fs);
+            for f in &fs {
+                let (e1, e2) = epipoles(f);
+                assert!((embed3(&e2, n).transpose() * &m).amax() < 1e-12 * m.amax(), "n={n}");
+                assert!((&m * embed3(&e1, n)).amax() < 1e-12 * m.amax(), "n={n}");
+            }
+        }
+    }
+
+    #[test]
+    fn null_vector_of_embedded_data_is_the_true_multibody_matrix() {
+        for n in 1..=4 {
+            let (s, p) = scene(n, 5);
+            let truth = Multibody::from_matrix(from_fundamentals(&normalised_truth(&s, &p)), n);
+            let (v, sigma) = nullspace::null_vector(&embedded_data(&p, n));
+            let est = Multibody::from_null_vector(&v, n);
+            assert!(sigma < 1e-10, "n={n} sigma={sigma}");
+            assert!((est.matrix - truth.matrix).amax() < 1e-8, "n={n}");
+        }
+    }
+
+    #[test]
+    fn both_transfer_routes_give_the_own_motions_epipolar_line() {
+        let mut rng = ChaCha8Rng::seed_from_u64(2);
+        for n in 2..=4 {
+            let (s, p) = scene(n, 8);
+            let fs = normalised_truth(&s, &p);
+            let mb = Multibody::from_matrix(from_fundamentals(&fs), n);
+            for j in (0..p.len()).step_by(17) {
+                let truth = (fs[s.labels[j]] * p.y1[j]).normalize();
+                let d = mb.line_by_derivative(&p.y1[j], &p.y2[j]).unwrap();
+                let f = mb.line_by_factorization(&p.y1[j], &p.y2[j], &mut rng).unwrap();
+                for l in [d, f] {
+                    assert!((l - truth).norm().min((l + truth).norm()) < 1e-8, "n={n} j={j}");
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn multibody_epipole_factors_into_the_view2_epipoles() {
+        let mut rng = ChaCha8Rng::seed_from_u64(4);
+        for n in 2..=4 {
+            let (s, p) = scene(n, 9);
+            let fs = normalised_truth(&s, &p);
+            let lines: Vec<Vector3<f64>> = (0..p.len()).map(|j| (fs[s.labels[j]] * p.y1[j]).normalize()).collect();
+            let (found, residual) = polynomial::factor_linear_forms(&multibody_epipole(&lines, n), n, &mut rng).unwrap();
+            assert!(residual < 1e-9);
+            for f in &fs {
+                let e2 = epipoles(f).1;
+                let best = found.iter().map(|e| (e - e2).norm().min((e + e2).norm())).fold(f64::INFINITY, f64::min);
+                assert!(best < 1e-8, "n={n} best={best}");
+            }
+        }
+    }
+
+    #[test]
+    fn problem_rejects_bad_input() {
+        let pts = |v: &[(f64, f64)]| v.iter().map(|&(x, y)| Vector2::new(x, y)).collect::<Vec<_>>();
+        let good = pts(&[(0.0, 0.0), (1.0, 0.0), (0.0, 1.0), (3.0, 2.0)]);
+        let short = TwoViewInput { x1: good.clone(), x2: good[..3].to_vec() };
+        assert!(matches!(Problem::new(&short), Err(SolveError::InvalidInput { .. })));
+        let mut nan = good.clone();
+        nan[2].y = f64::NAN;
+        match Problem::new(&TwoViewInput { x1: good.clone(), x2: nan }) {
+            Err(SolveError::InvalidInput { path, .. }) => assert_eq!(path.as_deref(), Some("x2[2]")),
+            other => panic!("{other:?}"),
+        }
+        let same = vec![Vector2::new(4.0, 4.0); 4];
+        assert!(matches!(Problem::new(&TwoViewInput { x1: same, x2: good.clone() }), Err(SolveError::Degenerate(_))));
+        let line = pts(&[(0.0, 0.0), (1.0, 1.0), (2.0, 2.0), (3.0, 3.0)]);
+        assert!(matches!(Problem::new(&TwoViewInput { x1: good.clone(), x2: line }), Err(SolveError::Degenerate(_))));
+    }
+}
