@@ -1,5 +1,6 @@
 //! Subcommands of the `multibody` binary. Each reads input, calls the library, prints JSON.
 
+mod eval_two_view;
 mod synth;
 mod two_view;
 
@@ -22,6 +23,15 @@ enum Command {
     /// Print a synthetic request with known ground truth.
     #[command(subcommand)]
     Synth(synth::Command),
+    /// Benchmarks: `eval synth` runs the two-view synthetic sweep.
+    #[command(subcommand)]
+    Eval(EvalCommand),
+}
+
+#[derive(Debug, Subcommand)]
+enum EvalCommand {
+    /// Two-view synthetic sweep: n x noise x seeds x focal length.
+    Synth(eval_two_view::SynthArgs),
 }
 
 /// Run a parsed command line.
@@ -29,6 +39,7 @@ pub fn run(cli: Cli) -> ExitCode {
     match cli.command {
         Command::TwoView(args) => two_view::run(args),
         Command::Synth(cmd) => synth::run(cmd),
+        Command::Eval(EvalCommand::Synth(args)) => eval_two_view::run(args),
     }
 }
 

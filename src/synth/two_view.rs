@@ -54,7 +54,7 @@ impl Scene {
             let (rotation, translation, center) = random_motion(&mut rng, &k_inv);
             fundamentals.push(k_inv.transpose() * cross_matrix(&translation) * rotation * k_inv);
             for _ in 0..spec.points_per_motion {
-                let offset = Vector3::new(rng.gen_range(-1.0..1.0), rng.gen_range(-1.0..1.0), rng.gen_range(-1.0..1.0));
+                let offset = Vector3::new(rng.gen_range(-1.5..1.5), rng.gen_range(-1.5..1.5), rng.gen_range(-1.5..1.5));
                 let x = center + offset;
                 let y = rotation * x + translation;
                 let mut p1 = project(&k, &x);
@@ -91,14 +91,15 @@ impl Scene {
     }
 }
 
-/// A body centred in view at depth 5..10 and its rigid motion X -> R X + t (rotation of up to ~12
-/// degrees about its centre plus a translation of 0.3..1 units).
+/// A body (points in a cube of half-side 1.5 about its centre) centred in view at depth 4..8, and its
+/// rigid motion X -> R X + t: a rotation of 6..17 degrees about its centre plus a translation of
+/// 0.3..1 units.
 fn random_motion(rng: &mut ChaCha8Rng, k_inv: &Matrix3<f64>) -> (Matrix3<f64>, Vector3<f64>, Vector3<f64>) {
     let pixel = Vector3::new(rng.gen_range(120.0..520.0), rng.gen_range(90.0..390.0), 1.0);
-    let depth = rng.gen_range(5.0..10.0);
+    let depth = rng.gen_range(4.0..8.0);
     let center = k_inv * pixel * depth;
     let axis = Unit::new_normalize(random_direction(rng));
-    let rotation = Rotation3::from_axis_angle(&axis, rng.gen_range(0.05..0.2)).into_inner();
+    let rotation = Rotation3::from_axis_angle(&axis, rng.gen_range(0.1..0.3)).into_inner();
     let shift = random_direction(rng) * rng.gen_range(0.3..1.0);
     let translation = center + shift - rotation * center;
     (rotation, translation, center)

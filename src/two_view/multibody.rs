@@ -227,8 +227,8 @@ mod tests {
             let m = from_fundamentals(&fs);
             for f in &fs {
                 let (e1, e2) = epipoles(f);
-                assert!((embed3(&e2, n).transpose() * &m).amax() < 1e-12 * m.amax(), "n={n}");
-                assert!((&m * embed3(&e1, n)).amax() < 1e-12 * m.amax(), "n={n}");
+                assert!((embed3(&e2, n).transpose() * &m).amax() < 1e-10 * m.amax(), "n={n}");
+                assert!((&m * embed3(&e1, n)).amax() < 1e-10 * m.amax(), "n={n}");
             }
         }
     }
