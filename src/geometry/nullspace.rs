@@ -1,54 +1,113 @@
-//! Null vectors of tall data matrices: QR first (cheap, N x M), then an SVD of the small M x M factor.
+//! Null vectors of tall data matrices A (N x M): a QR of A first (the N-sized work), then, on the small
+//! triangular factor R, its singular values and the null vector by inverse iteration, which is several
+//! times cheaper than a full SVD with vectors.
 
 use nalgebra::{DMatrix, DVector};
 
-/// The right singular vectors of `a` with their singular values, ascending (smallest first), computed
-/// as the SVD of R from a = QR. A wide matrix is padded with zero rows so all M vectors come out.
-pub fn right_singular_ascending(a: &DMatrix<f64>) -> (DVector<f64>, DMatrix<f64>) {
-    let cols = a.ncols();
-    let r = if a.nrows() > cols {
-        a.clone().qr().r()
-    } else {
-        let mut padded = DMatrix::zeros(cols, cols);
-        padded.rows_mut(0, a.nrows()).copy_from(a);
-        padded
-    };
-    let svd = r.svd(false, true);
-    let v_t = svd.v_t.unwrap_or_else(|| DMatrix::identity(cols, cols));
-    let mut order: Vec<usize> = (0..cols).collect();
-    order.sort_by(|&i, &j| svd.singular_values[i].total_cmp(&svd.singular_values[j]));
-    let values = DVector::from_iterator(cols, order.iter().map(|&i| svd.singular_values[i]));
-    let mut vectors = DMatrix::zeros(cols, cols);
-    for (k, &i) in order.iter().enumerate() {
-        vectors.set_column(k, &v_t.row(i).transpose());
-    }
-    (values, vectors)
+/// Most inverse-iteration steps; each costs two M x M triangular solves.
+const MAX_STEPS: usize = 200;
+
+/// The least-squares null vector of a matrix and its singular values.
+#[derive(Debug, Clone)]
+pub struct Spectrum {
+    /// Unit right singular vector of the smallest singular value.
+    pub null_vector: DVector<f64>,
+    /// All M singular values, ascending (a wide matrix is padded with zero rows, so some are 0).
+    pub ascending: DVector<f64>,
 }
 
-/// The unit right singular vector of `a` for its smallest singular value (the least-squares null
-/// vector), with that singular value.
+/// The smallest right singular vector and all singular values of `a`.
+pub fn spectrum(a: &DMatrix<f64>) -> Spectrum {
+    let r = triangular_factor(a);
+    let mut ascending = r.singular_values();
+    ascending.as_mut_slice().sort_by(f64::total_cmp);
+    Spectrum { null_vector: inverse_iteration(&r), ascending }
+}
+
+/// The unit right singular vector of `a` for its smallest singular value, with that value.
 pub fn null_vector(a: &DMatrix<f64>) -> (DVector<f64>, f64) {
-    let (values, vectors) = right_singular_ascending(a);
-    (vectors.column(0).into_owned(), values[0])
+    let s = spectrum(a);
+    (s.null_vector, s.ascending[0])
+}
+
+/// R (M x M, upper triangular) with A^T A = R^T R; a wide A is padded with zero rows first.
+fn triangular_factor(a: &DMatrix<f64>) -> DMatrix<f64> {
+    let cols = a.ncols();
+    let mut padded;
+    let tall = if a.nrows() >= cols {
+        a
+    } else {
+        padded = DMatrix::zeros(cols, cols);
+        padded.rows_mut(0, a.nrows()).copy_from(a);
+        &padded
+    };
+    tall.clone().qr().r()
+}
+
+/// Inverse iteration v <- (R^T R)^-1 v, which converges to the smallest right singular vector at rate
+/// (sigma_min / sigma_next)^2 per step. Zero pivots are raised to eps |R| so singular R stays solvable
+/// (the iteration then lands in its null space at once).
+fn inverse_iteration(r: &DMatrix<f64>) -> DVector<f64> {
+    let m = r.ncols();
+    let floor = f64::EPSILON * r.amax().max(f64::MIN_POSITIVE);
+    let mut r = r.clone();
+    for i in 0..m {
+        if r[(i, i)].abs() < floor {
+            r[(i, i)] = if r[(i, i)] < 0.0 { -floor } else { floor };
+        }
+    }
+    let mut v = DVector::from_element(m, 1.0 / (m as f64).sqrt());
+    for _ in 0..MAX_STEPS {
+        let Some(next) = r.tr_solve_upper_triangular(&v).and_then(|y| r.solve_upper_triangular(&y)) else { break };
+        let norm = next.norm();
+        if !(norm.is_finite() && norm > 0.0) {
+            break;
+        }
+        let mut next = next / norm;
+        if next.dot(&v) < 0.0 {
+            next = -next;
+        }
+        let change = (&next - &v).norm();
+        v = next;
+        if change < 1e-12 {
+            break;
+        }
+    }
+    v
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
 
+    fn with_null_vector(rows: usize, v: &DVector<f64>) -> DMatrix<f64> {
+        let mut a = DMatrix::from_fn(rows, v.len(), |i, j| ((i * 7 + j * 3) % 11) as f64 - 5.0 + (i as f64).sin());
+        for mut row in a.row_iter_mut() {
+            let d = row.dot(&v.transpose());
+            row -= v.transpose() * d;
+        }
+        a
+    }
+
     #[test]
     fn finds_exact_null_vector_of_tall_and_wide_matrices() {
         let v = DVector::from_vec(vec![1.0, -2.0, 0.5, 3.0]).normalize();
         for rows in [3usize, 4, 30] {
-            let mut a = DMatrix::from_fn(rows, 4, |i, j| ((i * 7 + j * 3) % 11) as f64 - 5.0 + (i as f64).sin());
-            // project rows onto the orthogonal complement of v
-            for mut row in a.row_iter_mut() {
-                let d = row.dot(&v.transpose());
-                row -= v.transpose() * d;
-            }
-            let (n, s) = null_vector(&a);
+            let (n, s) = null_vector(&with_null_vector(rows, &v));
             assert!(s < 1e-10, "rows={rows}");
             assert!((n.dot(&v).abs() - 1.0).abs() < 1e-10, "rows={rows}");
         }
+    }
+
+    #[test]
+    fn matches_the_svd_on_a_full_rank_matrix() {
+        let a = DMatrix::from_fn(40, 6, |i, j| ((i * 13 + j * 5) % 17) as f64 + (i as f64 * 0.3 + j as f64).cos());
+        let s = spectrum(&a);
+        let svd = a.clone().svd(false, true);
+        let k = svd.singular_values.imin();
+        let truth = svd.v_t.unwrap().row(k).transpose();
+        assert!((s.null_vector.dot(&truth).abs() - 1.0).abs() < 1e-10);
+        assert!((s.ascending[0] - svd.singular_values[k]).abs() < 1e-10);
+        assert!(s.ascending.as_slice().windows(2).all(|w| w[0] <= w[1]));
     }
 }

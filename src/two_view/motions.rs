@@ -80,9 +80,9 @@ fn require_points(n: usize, got: usize) -> Result<(), SolveError> {
 
 /// Score of candidate n and its multibody F (the null vector of L_n).
 fn candidate(problem: &Problem, n: usize) -> (MotionScore, Multibody) {
-    let (values, vectors) = nullspace::right_singular_ascending(&embedded_data(problem, n));
-    let mb = Multibody::from_null_vector(&vectors.column(0).into_owned(), n);
-    (MotionScore { motions: n, score: gap_ratio(&values, 0), rank: rank(&values) }, mb)
+    let s = nullspace::spectrum(&embedded_data(problem, n));
+    let mb = Multibody::from_null_vector(&s.null_vector, n);
+    (MotionScore { motions: n, score: gap_ratio(&s.ascending, 0), rank: rank(&s.ascending) }, mb)
 }
 
 /// sigma_k / sigma_{k+1} of ascending singular values (0 when both vanish).
