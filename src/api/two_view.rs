@@ -34,6 +34,13 @@ pub struct TwoViewRequestOptions {
     /// Seed of the solver's random choices (default 0).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub seed: Option<u64>,
+    /// Optimal refinement of the multibody Sampson error (default true).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub refine: Option<bool>,
+    /// Outlier threshold in pixels (> 0): robust refinement, and points farther than this from every
+    /// motion get label -1. Default: none (no point is an outlier).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub outlier_threshold_px: Option<f64>,
 }
 
 impl TwoViewRequest {
@@ -59,12 +66,20 @@ impl TwoViewRequest {
         let max_allowed = limits.max_motions.min(two_view::MAX_MOTIONS);
         check_motions("motions", self.motions, max_allowed)?;
         check_motions("options.max_motions", self.options.max_motions, max_allowed)?;
+        if let Some(t) = self.options.outlier_threshold_px {
+            if !(t.is_finite() && t > 0.0) {
+                return Err(ApiError::invalid_at("options.outlier_threshold_px", format!("options.outlier_threshold_px must be a positive number of pixels, got {t}")));
+            }
+        }
+        let defaults = TwoViewOptions::default();
         let options = TwoViewOptions {
             motions: self.motions,
             max_motions: self.options.max_motions,
             transfer: self.options.transfer.unwrap_or_default(),
-            seed: self.options.seed.unwrap_or(0),
-            ..TwoViewOptions::default()
+            seed: self.options.seed.unwrap_or(defaults.seed),
+            refine: self.options.refine.unwrap_or(defaults.refine),
+            outlier_threshold_px: self.options.outlier_threshold_px,
+            ..defaults
         };
         Ok((TwoViewInput { x1, x2 }, options))
     }
@@ -126,6 +141,9 @@ pub struct TwoViewResponse {
     pub residuals_px: Vec<f64>,
     /// How n was chosen.
     pub model_selection: ModelSelectionDto,
+    /// What the refinement did; absent when `options.refine` is false.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub refinement: Option<RefinementDto>,
     /// Wall time spent, milliseconds.
     pub timings_ms: Timings,
 }
@@ -172,6 +190,17 @@ pub struct ScoreDto {
     pub rank: usize,
 }
 
+/// The refinement's report.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct RefinementDto {
+    /// Accepted Levenberg–Marquardt steps.
+    pub iterations: usize,
+    /// Multibody Sampson cost before, mean px^2 (robust when an outlier threshold is set).
+    pub initial_cost_px2: f64,
+    /// The same after refinement (never larger).
+    pub final_cost_px2: f64,
+}
+
 /// Timings.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Timings {
@@ -190,7 +219,7 @@ impl TwoViewResponse {
         let ModelSelection { estimated, scores } = &s.model_selection;
         Self {
             motions: s.motions,
-            labels: s.labels.iter().map(|&l| l as i64).collect(),
+            labels: s.labels.iter().zip(&s.outliers).map(|(&l, &out)| if out { -1 } else { l as i64 }).collect(),
             fundamental_matrices: s.fundamentals.iter().map(rows3).collect(),
             epipoles: s
                 .epipoles
@@ -207,6 +236,11 @@ impl TwoViewResponse {
                 estimated: *estimated,
                 scores: scores.iter().map(|c| ScoreDto { motions: c.motions, score: c.score, rank: c.rank }).collect(),
             },
+            refinement: s.refinement.as_ref().map(|r| RefinementDto {
+                iterations: r.iterations,
+                initial_cost_px2: r.initial_cost_px2,
+                final_cost_px2: r.final_cost_px2,
+            }),
             timings_ms: Timings { total: total_ms },
         }
     }

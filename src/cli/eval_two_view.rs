@@ -16,6 +16,9 @@ pub struct SynthArgs {
     /// Points per motion.
     #[arg(long, default_value_t = 100)]
     points_per_motion: usize,
+    /// Closed form only (no optimal refinement).
+    #[arg(long)]
+    no_refine: bool,
 }
 
 const MOTIONS: [usize; 4] = [1, 2, 3, 4];
@@ -44,7 +47,8 @@ fn cell(focal: f64, n: usize, noise: f64, args: &SynthArgs) -> String {
         let scene = Scene::generate(&spec);
         let input = TwoViewInput { x1: scene.x1.clone(), x2: scene.x2.clone() };
         let start = Instant::now();
-        let given = solve(&input, &TwoViewOptions { motions: Some(n), ..TwoViewOptions::default() });
+        let base = TwoViewOptions { refine: !args.no_refine, ..TwoViewOptions::default() };
+        let given = solve(&input, &TwoViewOptions { motions: Some(n), ..base.clone() });
         times.push(start.elapsed().as_secs_f64() * 1e3);
         match given {
             Ok(sol) => {
@@ -56,7 +60,7 @@ fn cell(focal: f64, n: usize, noise: f64, args: &SynthArgs) -> String {
             }
             Err(_) => miscl.push(100.0),
         }
-        let estimated = solve(&input, &TwoViewOptions::default());
+        let estimated = solve(&input, &base);
         n_right += usize::from(estimated.map(|s| s.motions == n).unwrap_or(false));
     }
     format!(

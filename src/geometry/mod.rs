@@ -2,6 +2,7 @@
 //! it works in normalised coordinates.
 
 pub mod fundamental;
+pub mod manifold;
 pub mod normalize;
 pub mod nullspace;
 pub mod polynomial;

@@ -4,6 +4,7 @@
 
 pub mod motions;
 pub mod multibody;
+pub mod refine;
 pub mod segment;
 
 use crate::deadline::{Deadline, DeadlineExceeded};
@@ -47,13 +48,25 @@ pub struct TwoViewOptions {
     pub transfer: Transfer,
     /// Seed of the random variable rotation used by polynomial factorisation.
     pub seed: u64,
+    /// Refine by minimising the multibody Sampson error (DESIGN.md §3 step 8).
+    pub refine: bool,
+    /// Outlier threshold (px): robust refinement, and points farther from every motion are outliers.
+    pub outlier_threshold_px: Option<f64>,
     /// Cooperative compute deadline.
     pub deadline: Deadline,
 }
 
 impl Default for TwoViewOptions {
     fn default() -> Self {
-        Self { motions: None, max_motions: None, transfer: Transfer::Derivative, seed: 0, deadline: Deadline::none() }
+        Self {
+            motions: None,
+            max_motions: None,
+            transfer: Transfer::Derivative,
+            seed: 0,
+            refine: true,
+            outlier_threshold_px: None,
+            deadline: Deadline::none(),
+        }
     }
 }
 
@@ -82,8 +95,10 @@ pub struct ModelSelection {
 pub struct TwoViewSolution {
     /// Number of motions n.
     pub motions: usize,
-    /// Motion of each point, 0..n-1.
+    /// Nearest motion of each point (Sampson distance), 0..n-1.
     pub labels: Vec<usize>,
+    /// Points farther than the outlier threshold from every motion (all false without a threshold).
+    pub outliers: Vec<bool>,
     /// Pixel F_i, unit norm, largest entry positive, x2^T F_i x1 = 0.
     pub fundamentals: Vec<Matrix3<f64>>,
     /// (view-1, view-2) epipoles of each F_i in pixels, unit norm: F e1 = 0, e2^T F = 0.
@@ -98,6 +113,8 @@ pub struct TwoViewSolution {
     pub residuals_px: Vec<f64>,
     /// How n was chosen.
     pub model_selection: ModelSelection,
+    /// What the optimal refinement did (None when it was off).
+    pub refinement: Option<refine::Refinement>,
 }
 
 /// Why a solve failed.
@@ -142,5 +159,12 @@ pub fn solve(input: &TwoViewInput, options: &TwoViewOptions) -> Result<TwoViewSo
     let (mb, model_selection) = motions::choose(&problem, options)?;
     options.deadline.check()?;
     let seg = segment::segment(&problem, &mb, options)?;
-    Ok(segment::finish(&problem, mb, seg, model_selection))
+    let refinement = if options.refine {
+        let settings = refine::RefineOptions { outlier_threshold_px: options.outlier_threshold_px, ..Default::default() };
+        Some(refine::refine(&problem, &seg.fundamentals, &settings, &options.deadline)?)
+    } else {
+        None
+    };
+    let fundamentals = refinement.as_ref().map_or(&seg.fundamentals, |r| &r.fundamentals).clone();
+    Ok(segment::finish(&problem, mb, &fundamentals, options.outlier_threshold_px, model_selection, refinement))
 }

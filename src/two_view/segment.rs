@@ -3,6 +3,7 @@
 //! reassignment by Sampson distance to a fixed point.
 
 use super::multibody::{multibody_epipole, Multibody, Problem};
+use super::refine::Refinement;
 use super::{ModelSelection, SolveError, Transfer, TwoViewOptions, TwoViewSolution};
 use crate::geometry::fundamental::{eight_point, epipoles, homogeneous, sampson_distance};
 use crate::geometry::polynomial::factor_linear_forms;
@@ -131,39 +132,47 @@ pub fn nearest_motion(problem: &Problem, fundamentals: &[Matrix3<f64>]) -> Vec<u
         .collect()
 }
 
-/// Assemble the solution: motions renumbered by first appearance, epipoles and residuals in pixels.
-pub fn finish(problem: &Problem, mb: Multibody, seg: Segmentation, model_selection: ModelSelection) -> TwoViewSolution {
-    let n = seg.fundamentals.len();
+/// Assemble the solution from the final F_i: each point labelled by its nearest motion (Sampson
+/// distance), an outlier when that distance exceeds `threshold_px`; motions renumbered by first
+/// appearance among the inliers; epipoles and residuals in pixels.
+pub fn finish(
+    problem: &Problem,
+    mb: Multibody,
+    fundamentals: &[Matrix3<f64>],
+    threshold_px: Option<f64>,
+    model_selection: ModelSelection,
+    refinement: Option<Refinement>,
+) -> TwoViewSolution {
+    let n = fundamentals.len();
+    let nearest = nearest_motion(problem, fundamentals);
+    let distance: Vec<f64> = (0..problem.len())
+        .map(|j| sampson_distance(&fundamentals[nearest[j]], &homogeneous(&problem.x1[j]), &homogeneous(&problem.x2[j])))
+        .collect();
+    let outliers: Vec<bool> = distance.iter().map(|d| threshold_px.is_some_and(|t| !(*d <= t))).collect();
     let mut order = Vec::with_capacity(n);
-    for &l in &seg.labels {
+    for (&l, _) in nearest.iter().zip(&outliers).filter(|(_, out)| !**out) {
         if !order.contains(&l) {
             order.push(l);
         }
     }
-    // Motions no point kept go last, in their original order.
-    order.extend((0..n).filter(|i| !seg.labels.contains(i)));
+    // Motions no inlier kept go last, in their original order.
+    order.extend((0..n).filter(|i| !order.contains(i)).collect::<Vec<_>>());
     let mut rank = vec![0; n];
     for (new, &old) in order.iter().enumerate() {
         rank[old] = new;
     }
-    let fundamentals: Vec<Matrix3<f64>> = order.iter().map(|&i| crate::geometry::canonical_matrix(&seg.fundamentals[i])).collect();
-    let labels: Vec<usize> = seg.labels.iter().map(|&l| rank[l]).collect();
-    let residuals_px = problem
-        .x1
-        .iter()
-        .zip(&problem.x2)
-        .zip(&labels)
-        .map(|((p, q), &l)| sampson_distance(&fundamentals[l], &homogeneous(p), &homogeneous(q)))
-        .collect();
+    let fundamentals: Vec<Matrix3<f64>> = order.iter().map(|&i| crate::geometry::canonical_matrix(&fundamentals[i])).collect();
     TwoViewSolution {
         motions: n,
-        labels,
+        labels: nearest.iter().map(|&l| rank[l]).collect(),
+        outliers,
         epipoles: fundamentals.iter().map(epipoles).collect(),
         fundamentals,
         multibody: mb.matrix,
         t1: problem.t1,
         t2: problem.t2,
-        residuals_px,
+        residuals_px: distance,
         model_selection,
+        refinement,
     }
 }

@@ -1,0 +1,300 @@
+//! Optimal refinement (DESIGN.md §3 step 8): minimise the label-free multibody Sampson error
+//!   C = mean_j rho(e_j^2),  e_j = q_j / |grad_px q_j|,  q_j = prod_i x2j^T F_i x1j,
+//! the first-order pixel distance of correspondence j to the union of the n epipolar varieties, over
+//! (F_1..F_n) on the manifold of rank-2 unit-norm matrices, by Riemannian Levenberg–Marquardt. A step is
+//! kept only when it lowers C, so the cost never increases. rho is the identity, or the Cauchy loss
+//! tau^2 log(1 + s / tau^2) when an outlier threshold tau is given.
+//!
+//! The F_i are held in the problem's Hartley-normalised coordinates (well conditioned); the gradient of q
+//! is taken with respect to pixel coordinates (through the Hartley scales), so e_j is in pixels.
+
+use super::multibody::Problem;
+use super::SolveError;
+use crate::deadline::Deadline;
+use crate::geometry::manifold::{RankTwo, DIM};
+use crate::geometry::{canonical_matrix, normalize};
+use nalgebra::{DMatrix, DVector, Matrix3, Vector3};
+
+/// Settings of the refinement.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RefineOptions {
+    /// Most accepted LM steps.
+    pub max_iterations: usize,
+    /// Stop when an accepted step lowers the cost by less than this fraction.
+    pub relative_tolerance: f64,
+    /// Cauchy scale tau (px) of the robust loss; None: plain least squares.
+    pub outlier_threshold_px: Option<f64>,
+}
+
+impl Default for RefineOptions {
+    fn default() -> Self {
+        Self { max_iterations: 100, relative_tolerance: 1e-10, outlier_threshold_px: None }
+    }
+}
+
+/// What the refinement did.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Refinement {
+    /// Refined pixel F_i (canonical form), in the order given.
+    pub fundamentals: Vec<Matrix3<f64>>,
+    /// Accepted LM steps.
+    pub iterations: usize,
+    /// Cost at the start (mean px^2, robust when a threshold is set).
+    pub initial_cost_px2: f64,
+    /// Cost at the end.
+    pub final_cost_px2: f64,
+    /// Cost after each accepted step, starting with the initial cost (non-increasing).
+    pub cost_history: Vec<f64>,
+}
+
+/// The multibody Sampson cost of a problem, in pixels.
+#[derive(Debug, Clone, Copy)]
+pub struct MultibodyCost<'a> {
+    problem: &'a Problem,
+    /// Hartley scales: d(normalised)/d(pixel) in each view.
+    s1: f64,
+    s2: f64,
+    tau: Option<f64>,
+}
+
+impl<'a> MultibodyCost<'a> {
+    /// The cost of `problem`, robust with Cauchy scale `tau` px when given.
+    pub fn new(problem: &'a Problem, tau: Option<f64>) -> Self {
+        Self { problem, s1: problem.t1[(0, 0)], s2: problem.t2[(0, 0)], tau: tau.filter(|t| *t > 0.0) }
+    }
+
+    /// Pixel F_i -> the problem's normalised coordinates: T2^-T F T1^-1.
+    pub fn to_normalised(&self, f: &Matrix3<f64>) -> Matrix3<f64> {
+        normalize::inverse(&self.problem.t2).transpose() * f * normalize::inverse(&self.problem.t1)
+    }
+
+    /// The robust loss of a squared distance.
+    pub fn loss(&self, e2: f64) -> f64 {
+        match self.tau {
+            Some(t) => t * t * (e2 / (t * t)).ln_1p(),
+            None => e2,
+        }
+    }
+
+    /// IRLS weight rho'(e^2).
+    fn weight(&self, e2: f64) -> f64 {
+        match self.tau {
+            Some(t) => 1.0 / (1.0 + e2 / (t * t)),
+            None => 1.0,
+        }
+    }
+
+    /// Mean loss of signed distances.
+    pub fn mean_loss(&self, e: &[f64]) -> f64 {
+        e.iter().map(|v| self.loss(v * v)).sum::<f64>() / e.len().max(1) as f64
+    }
+
+    /// Signed distances e_j for normalised F_i.
+    pub fn residuals(&self, fs: &[Matrix3<f64>]) -> Vec<f64> {
+        let p = self.problem;
+        p.y1.iter().zip(&p.y2).map(|(y1, y2)| self.point(fs, y1, y2).0).collect()
+    }
+
+    /// e_j and its gradient with respect to the entries of each F_i (normalised coordinates).
+    fn point(&self, fs: &[Matrix3<f64>], y1: &Vector3<f64>, y2: &Vector3<f64>) -> (f64, Vec<Matrix3<f64>>) {
+        let n = fs.len();
+        let a: Vec<Vector3<f64>> = fs.iter().map(|f| f * y1).collect();
+        let b: Vec<Vector3<f64>> = fs.iter().map(|f| f.transpose() * y2).collect();
+        let r: Vec<f64> = a.iter().map(|a| y2.dot(a)).collect();
+        let prod_except = |skip: &[usize]| (0..n).filter(|k| !skip.contains(k)).map(|k| r[k]).product::<f64>();
+        let pi: Vec<f64> = (0..n).map(|i| prod_except(&[i])).collect();
+        let q = prod_except(&[]);
+        let g1 = (0..n).fold(Vector3::zeros(), |acc, i| acc + b[i] * pi[i]);
+        let g2 = (0..n).fold(Vector3::zeros(), |acc, i| acc + a[i] * pi[i]);
+        let (w1, w2) = (self.s1 * self.s1, self.s2 * self.s2);
+        let g = w1 * (g1.x * g1.x + g1.y * g1.y) + w2 * (g2.x * g2.x + g2.y * g2.y);
+        if !(g > 0.0) || !g.is_finite() {
+            return (0.0, vec![Matrix3::zeros(); n]);
+        }
+        let sg = g.sqrt();
+        let e = q / sg;
+        let grads = (0..n)
+            .map(|m| {
+                // h = sum_{i != m} pi_{im} a_i, k = sum_{i != m} pi_{im} b_i: how G2, G1 move with r_m.
+                let (mut h, mut k) = (Vector3::zeros(), Vector3::zeros());
+                for i in (0..n).filter(|&i| i != m) {
+                    let pim = prod_except(&[i, m]);
+                    h += a[i] * pim;
+                    k += b[i] * pim;
+                }
+                let g1k = g1.x * k.x + g1.y * k.y;
+                let g2h = g2.x * h.x + g2.y * h.y;
+                Matrix3::from_fn(|rr, ss| {
+                    let dr = y2[rr] * y1[ss];
+                    let dq = pi[m] * dr;
+                    let mut dg = 2.0 * w1 * dr * g1k + 2.0 * w2 * dr * g2h;
+                    if ss < 2 {
+                        dg += 2.0 * w1 * pi[m] * y2[rr] * g1[ss];
+                    }
+                    if rr < 2 {
+                        dg += 2.0 * w2 * pi[m] * y1[ss] * g2[rr];
+                    }
+                    dq / sg - 0.5 * q * dg / (g * sg)
+                })
+            })
+            .collect();
+        (e, grads)
+    }
+
+    /// Residuals and their Jacobian (N x 7n) with respect to the tangent coordinates of each point.
+    pub fn jacobian(&self, points: &[RankTwo]) -> (DVector<f64>, DMatrix<f64>) {
+        let fs: Vec<Matrix3<f64>> = points.iter().map(RankTwo::matrix).collect();
+        let bases: Vec<_> = points.iter().map(RankTwo::tangent_basis).collect();
+        let p = self.problem;
+        let mut e = DVector::zeros(p.len());
+        let mut jac = DMatrix::zeros(p.len(), DIM * points.len());
+        for (j, (y1, y2)) in p.y1.iter().zip(&p.y2).enumerate() {
+            let (ej, grads) = self.point(&fs, y1, y2);
+            e[j] = ej;
+            for (m, grad) in grads.iter().enumerate() {
+                for (k, dir) in bases[m].iter().enumerate() {
+                    jac[(j, DIM * m + k)] = grad.dot(dir);
+                }
+            }
+        }
+        (e, jac)
+    }
+
+    /// Cost of a set of manifold points.
+    pub fn cost(&self, points: &[RankTwo]) -> f64 {
+        let fs: Vec<Matrix3<f64>> = points.iter().map(RankTwo::matrix).collect();
+        self.mean_loss(&self.residuals(&fs))
+    }
+}
+
+/// Refine pixel F_i by Riemannian Levenberg–Marquardt on the multibody Sampson cost.
+pub fn refine(problem: &Problem, fundamentals: &[Matrix3<f64>], options: &RefineOptions, deadline: &Deadline) -> Result<Refinement, SolveError> {
+    let cost_model = MultibodyCost::new(problem, options.outlier_threshold_px);
+    let mut points: Vec<RankTwo> = fundamentals
+        .iter()
+        .map(|f| RankTwo::from_matrix(&cost_model.to_normalised(f)))
+        .collect::<Option<_>>()
+        .ok_or_else(|| SolveError::Degenerate("a starting fundamental matrix is zero or not finite".into()))?;
+    let mut cost = cost_model.cost(&points);
+    let mut history = vec![cost];
+    let mut lambda = 1e-3;
+    while history.len() <= options.max_iterations && cost > 0.0 {
+        deadline.check()?;
+        let Some((next, next_cost)) = damped_step(&cost_model, &points, cost, options.relative_tolerance, &mut lambda) else { break };
+        let decrease = (cost - next_cost) / cost;
+        points = next;
+        cost = next_cost;
+        history.push(cost);
+        if decrease < options.relative_tolerance {
+            break;
+        }
+    }
+    Ok(Refinement {
+        fundamentals: points
+            .iter()
+            .map(|p| canonical_matrix(&normalize::denormalize_fundamental(&p.matrix(), &problem.t1, &problem.t2)))
+            .collect(),
+        iterations: history.len() - 1,
+        initial_cost_px2: history[0],
+        final_cost_px2: cost,
+        cost_history: history,
+    })
+}
+
+/// One LM step: solve (A + lambda diag A) delta = -g with A = J^T W J, g = J^T W e, raising lambda
+/// until the step lowers the cost. None when converged (the step's predicted decrease is below
+/// `tolerance` of the cost) or when no damping up to lambda = 1e10 helps.
+fn damped_step(model: &MultibodyCost, points: &[RankTwo], cost: f64, tolerance: f64, lambda: &mut f64) -> Option<(Vec<RankTwo>, f64)> {
+    let (e, jac) = model.jacobian(points);
+    let w = DVector::from_iterator(e.len(), e.iter().map(|v| model.weight(v * v)));
+    let jw = DMatrix::from_fn(jac.nrows(), jac.ncols(), |r, c| jac[(r, c)] * w[r]);
+    let a = jw.transpose() * &jac;
+    let g = jw.transpose() * &e;
+    let floor = 1e-12 * a.diagonal().amax().max(f64::MIN_POSITIVE);
+    let n = e.len().max(1) as f64;
+    while *lambda <= 1e10 {
+        let mut damped = a.clone();
+        for i in 0..a.nrows() {
+            damped[(i, i)] += *lambda * a[(i, i)].max(floor);
+        }
+        if let Some(delta) = damped.cholesky().map(|c| -c.solve(&g)) {
+            // Decrease of the (weighted) Gauss-Newton model: -(2 g.delta + delta^T A delta) / N.
+            let predicted = -(2.0 * g.dot(&delta) + delta.dot(&(&a * &delta))) / n;
+            if predicted < tolerance * cost {
+                return None;
+            }
+            let trial: Vec<RankTwo> = points.iter().enumerate().map(|(m, p)| p.retract(&delta.as_slice()[DIM * m..DIM * (m + 1)])).collect();
+            let trial_cost = model.cost(&trial);
+            if trial_cost < cost {
+                *lambda = (*lambda * 0.1).max(1e-12);
+                return Some((trial, trial_cost));
+            }
+        }
+        *lambda *= 10.0;
+    }
+    None
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::synth::{Scene, SceneSpec};
+    use crate::two_view::TwoViewInput;
+    use rand::{Rng, SeedableRng};
+    use rand_chacha::ChaCha8Rng;
+
+    fn problem(n: usize, noise: f64, seed: u64) -> (Scene, Problem) {
+        let s = Scene::generate(&SceneSpec { motions: n, points_per_motion: 60, noise_px: noise, seed, ..SceneSpec::default() });
+        let p = Problem::new(&TwoViewInput { x1: s.x1.clone(), x2: s.x2.clone() }).unwrap();
+        (s, p)
+    }
+
+    #[test]
+    fn riemannian_gradient_matches_finite_differences() {
+        let mut rng = ChaCha8Rng::seed_from_u64(5);
+        for n in 1..=3 {
+            for tau in [None, Some(2.0)] {
+                let (s, p) = problem(n, 1.0, 10 + n as u64);
+                let model = MultibodyCost::new(&p, tau);
+                // Start away from the truth so the gradient is not tiny.
+                let points: Vec<RankTwo> = s
+                    .fundamentals
+                    .iter()
+                    .map(|f| RankTwo::from_matrix(&model.to_normalised(f)).unwrap().retract(&[0.01, -0.02, 0.01, 0.02, 0.01, -0.01, 0.01]))
+                    .collect();
+                let (e, jac) = model.jacobian(&points);
+                let w: Vec<f64> = e.iter().map(|v| model.weight(v * v)).collect();
+                // d/dh mean rho(e^2) = (2 / N) sum_j w_j e_j J_j . xi
+                let grad = jac.transpose() * DVector::from_iterator(e.len(), e.iter().zip(&w).map(|(e, w)| 2.0 * e * w)) / e.len() as f64;
+                for _ in 0..5 {
+                    let xi = DVector::from_fn(DIM * n, |_, _| rng.gen_range(-1.0..1.0));
+                    let h = 1e-6;
+                    let step = |sign: f64| -> Vec<RankTwo> {
+                        points.iter().enumerate().map(|(m, p)| p.retract(&(&xi * (sign * h)).as_slice()[DIM * m..DIM * (m + 1)])).collect()
+                    };
+                    let fd = (model.cost(&step(1.0)) - model.cost(&step(-1.0))) / (2.0 * h);
+                    let analytic = grad.dot(&xi);
+                    assert!((fd - analytic).abs() <= 1e-5 * (1.0 + analytic.abs()), "n={n} tau={tau:?}: fd {fd} analytic {analytic}");
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn cost_never_increases_and_noise_free_truth_stays_put() {
+        for n in 1..=3 {
+            let (s, p) = problem(n, 1.0, 20 + n as u64);
+            let perturbed: Vec<Matrix3<f64>> = s.fundamentals.iter().map(|f| f + Matrix3::from_fn(|r, c| 1e-4 * ((r * 3 + c) as f64).sin() * f.amax())).collect();
+            let out = refine(&p, &perturbed, &RefineOptions::default(), &Deadline::none()).unwrap();
+            assert!(out.cost_history.windows(2).all(|w| w[1] <= w[0]), "n={n}: {:?}", out.cost_history);
+            assert!(out.final_cost_px2 < out.initial_cost_px2, "n={n}");
+
+            let (s, p) = problem(n, 0.0, 30 + n as u64);
+            let out = refine(&p, &s.fundamentals, &RefineOptions::default(), &Deadline::none()).unwrap();
+            assert!(out.final_cost_px2 < 1e-18, "n={n}: {}", out.final_cost_px2);
+            for (f, truth) in out.fundamentals.iter().zip(&s.fundamentals) {
+                assert!(crate::geometry::projective_distance(f, truth) < 1e-8, "n={n}");
+            }
+        }
+    }
+}
