@@ -1,7 +1,7 @@
 //! `POST /v1/two-view`: request, validation into solver input, response.
 
 use super::{ApiError, ErrorCode, Limits};
-use crate::two_view::{self, ModelSelection, SolveError, Transfer, TwoViewInput, TwoViewOptions, TwoViewSolution};
+use crate::two_view::{self, Criterion, Init, ModelSelection, SolveError, Transfer, TwoViewInput, TwoViewOptions, TwoViewSolution};
 use nalgebra::{Matrix3, Vector2};
 use serde::{Deserialize, Serialize};
 
@@ -34,6 +34,12 @@ pub struct TwoViewRequestOptions {
     /// Seed of the solver's random choices (default 0).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub seed: Option<u64>,
+    /// Start of the refinement: `algebraic`, `sampling` or `auto` (default: both, keep the better).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub init: Option<Init>,
+    /// Most local-sample hypotheses for `sampling` / `auto` (1..=10000, default 64).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub max_hypotheses: Option<usize>,
     /// Optimal refinement of the multibody Sampson error (default true).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub refine: Option<bool>,
@@ -71,6 +77,11 @@ impl TwoViewRequest {
                 return Err(ApiError::invalid_at("options.outlier_threshold_px", format!("options.outlier_threshold_px must be a positive number of pixels, got {t}")));
             }
         }
+        if let Some(h) = self.options.max_hypotheses {
+            if h == 0 || h > MAX_HYPOTHESES {
+                return Err(ApiError::invalid_at("options.max_hypotheses", format!("options.max_hypotheses must be between 1 and {MAX_HYPOTHESES}, got {h}")));
+            }
+        }
         let defaults = TwoViewOptions::default();
         let options = TwoViewOptions {
             motions: self.motions,
@@ -78,12 +89,17 @@ impl TwoViewRequest {
             transfer: self.options.transfer.unwrap_or_default(),
             seed: self.options.seed.unwrap_or(defaults.seed),
             refine: self.options.refine.unwrap_or(defaults.refine),
+            init: self.options.init.unwrap_or(defaults.init),
+            max_hypotheses: self.options.max_hypotheses.unwrap_or(defaults.max_hypotheses),
             outlier_threshold_px: self.options.outlier_threshold_px,
             ..defaults
         };
         Ok((TwoViewInput { x1, x2 }, options))
     }
 }
+
+/// Largest accepted `options.max_hypotheses`.
+pub const MAX_HYPOTHESES: usize = 10_000;
 
 fn finite_points(name: &str, points: &[[f64; 2]]) -> Result<Vec<Vector2<f64>>, ApiError> {
     points
@@ -175,6 +191,8 @@ pub struct MultibodyMatrix {
 pub struct ModelSelectionDto {
     /// True when n was estimated.
     pub estimated: bool,
+    /// What decided: `given`, `rank` (clean rank deficiency of L_n) or `gric` (refined fits).
+    pub criterion: Criterion,
     /// Per candidate n.
     pub scores: Vec<ScoreDto>,
 }
@@ -184,8 +202,10 @@ pub struct ModelSelectionDto {
 pub struct ScoreDto {
     /// Candidate n.
     pub motions: usize,
-    /// sigma_min^2 / sum sigma^2 of the embedded data matrix L_n.
+    /// The value the criterion compared, lower is better (`rank_gap` or the GRIC score).
     pub score: f64,
+    /// sigma_min / sigma_next of the embedded data matrix L_n (near 0: a clean fit).
+    pub rank_gap: f64,
     /// Rank of L_n chosen by model selection (M_n^2 - 1 at the true n on exact data).
     pub rank: usize,
 }
@@ -216,7 +236,7 @@ pub fn rows3(m: &Matrix3<f64>) -> Rows3 {
 impl TwoViewResponse {
     /// The response for a solution that took `total_ms`.
     pub fn from_solution(s: &TwoViewSolution, total_ms: f64) -> Self {
-        let ModelSelection { estimated, scores } = &s.model_selection;
+        let ModelSelection { estimated, criterion, scores } = &s.model_selection;
         Self {
             motions: s.motions,
             labels: s.labels.iter().zip(&s.outliers).map(|(&l, &out)| if out { -1 } else { l as i64 }).collect(),
@@ -234,7 +254,8 @@ impl TwoViewResponse {
             residuals_px: s.residuals_px.clone(),
             model_selection: ModelSelectionDto {
                 estimated: *estimated,
-                scores: scores.iter().map(|c| ScoreDto { motions: c.motions, score: c.score, rank: c.rank }).collect(),
+                criterion: *criterion,
+                scores: scores.iter().map(|c| ScoreDto { motions: c.motions, score: c.score, rank_gap: c.rank_gap, rank: c.rank }).collect(),
             },
             refinement: s.refinement.as_ref().map(|r| RefinementDto {
                 iterations: r.iterations,

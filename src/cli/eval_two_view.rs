@@ -3,7 +3,7 @@
 
 use multibody::geometry::projective_distance;
 use multibody::synth::{Scene, SceneSpec};
-use multibody::two_view::{solve, TwoViewInput, TwoViewOptions};
+use multibody::two_view::{solve, Init, TwoViewInput, TwoViewOptions};
 use std::process::ExitCode;
 use std::time::Instant;
 
@@ -19,6 +19,16 @@ pub struct SynthArgs {
     /// Closed form only (no optimal refinement).
     #[arg(long)]
     no_refine: bool,
+    /// Start of the refinement: algebraic, sampling or auto.
+    #[arg(long, default_value = "auto")]
+    init: String,
+}
+
+struct Settings {
+    seeds: u64,
+    points_per_motion: usize,
+    refine: bool,
+    init: Init,
 }
 
 const MOTIONS: [usize; 4] = [1, 2, 3, 4];
@@ -27,6 +37,12 @@ const FOCAL: [f64; 2] = [500.0, 900.0];
 
 /// Run the sweep and print one table row per (focal, n, noise).
 pub fn run(args: SynthArgs) -> ExitCode {
+    let Ok(init) = serde_json::from_value::<Init>(serde_json::Value::String(args.init.clone())) else {
+        eprintln!("--init must be algebraic, sampling or auto");
+        return ExitCode::from(2);
+    };
+    let args = Settings { seeds: args.seeds, points_per_motion: args.points_per_motion, refine: !args.no_refine, init };
+    println!("init {:?}, refine {}, {} seeds, {} points per motion", args.init, args.refine, args.seeds, args.points_per_motion);
     println!("| focal px | n | noise px | mean miscl. % | median miscl. % | median F error | n right % | median ms/solve |");
     println!("|---|---|---|---|---|---|---|---|");
     for focal in FOCAL {
@@ -39,7 +55,7 @@ pub fn run(args: SynthArgs) -> ExitCode {
     ExitCode::SUCCESS
 }
 
-fn cell(focal: f64, n: usize, noise: f64, args: &SynthArgs) -> String {
+fn cell(focal: f64, n: usize, noise: f64, args: &Settings) -> String {
     let (mut miscl, mut f_err, mut times) = (Vec::new(), Vec::new(), Vec::new());
     let mut n_right = 0;
     for seed in 0..args.seeds {
@@ -47,7 +63,7 @@ fn cell(focal: f64, n: usize, noise: f64, args: &SynthArgs) -> String {
         let scene = Scene::generate(&spec);
         let input = TwoViewInput { x1: scene.x1.clone(), x2: scene.x2.clone() };
         let start = Instant::now();
-        let base = TwoViewOptions { refine: !args.no_refine, ..TwoViewOptions::default() };
+        let base = TwoViewOptions { refine: args.refine, init: args.init, ..TwoViewOptions::default() };
         let given = solve(&input, &TwoViewOptions { motions: Some(n), ..base.clone() });
         times.push(start.elapsed().as_secs_f64() * 1e3);
         match given {

@@ -1,4 +1,5 @@
-//! Two perspective views of n rigid bodies moving independently in front of a static camera.
+//! Two perspective views of n rigid bodies moving independently in front of a static camera, each body
+//! filling its own region of the image.
 
 use crate::geometry::{canonical_matrix, fundamental::cross_matrix};
 use nalgebra::{Matrix3, Rotation3, Unit, Vector2, Vector3};
@@ -47,19 +48,23 @@ impl Scene {
         let mut rng = ChaCha8Rng::seed_from_u64(spec.seed);
         let k = Matrix3::new(spec.focal_px, 0.0, 320.0, 0.0, spec.focal_px, 240.0, 0.0, 0.0, 1.0);
         let k_inv = Matrix3::new(1.0 / spec.focal_px, 0.0, -320.0 / spec.focal_px, 0.0, 1.0 / spec.focal_px, -240.0 / spec.focal_px, 0.0, 0.0, 1.0);
-        let noise = Normal::new(0.0, spec.noise_px.max(0.0)).unwrap_or_else(|_| Normal::new(0.0, 0.0).expect("zero sd"));
+        let sd = if spec.noise_px.is_finite() { spec.noise_px.max(0.0) } else { 0.0 };
+        let noise = Normal::new(0.0, sd).ok();
         let mut points = Vec::new();
         let mut fundamentals = Vec::new();
         for motion in 0..spec.motions {
-            let (rotation, translation, center) = random_motion(&mut rng, &k_inv);
+            let cell = image_cell(motion, spec.motions);
+            let depth = rng.gen_range(4.0..8.0);
+            let center = k_inv * Vector3::new(0.5 * (cell.0 + cell.1), 0.5 * (cell.2 + cell.3), 1.0) * depth;
+            let (rotation, translation) = random_motion(&mut rng, &center);
             fundamentals.push(k_inv.transpose() * cross_matrix(&translation) * rotation * k_inv);
             for _ in 0..spec.points_per_motion {
-                let offset = Vector3::new(rng.gen_range(-1.5..1.5), rng.gen_range(-1.5..1.5), rng.gen_range(-1.5..1.5));
-                let x = center + offset;
+                let pixel = Vector3::new(rng.gen_range(cell.0..cell.1), rng.gen_range(cell.2..cell.3), 1.0);
+                let x = k_inv * pixel * (depth + rng.gen_range(-DEPTH_SPREAD..DEPTH_SPREAD));
                 let y = rotation * x + translation;
                 let mut p1 = project(&k, &x);
                 let mut p2 = project(&k, &y);
-                if spec.noise_px > 0.0 {
+                if let Some(noise) = noise.filter(|_| sd > 0.0) {
                     p1 += Vector2::new(noise.sample(&mut rng), noise.sample(&mut rng));
                     p2 += Vector2::new(noise.sample(&mut rng), noise.sample(&mut rng));
                 }
@@ -91,18 +96,27 @@ impl Scene {
     }
 }
 
-/// A body (points in a cube of half-side 1.5 about its centre) centred in view at depth 4..8, and its
-/// rigid motion X -> R X + t: a rotation of 6..17 degrees about its centre plus a translation of
-/// 0.3..1 units.
-fn random_motion(rng: &mut ChaCha8Rng, k_inv: &Matrix3<f64>) -> (Matrix3<f64>, Vector3<f64>, Vector3<f64>) {
-    let pixel = Vector3::new(rng.gen_range(120.0..520.0), rng.gen_range(90.0..390.0), 1.0);
-    let depth = rng.gen_range(4.0..8.0);
-    let center = k_inv * pixel * depth;
+/// Depth range (+-, scene units) of a body's points about its centre depth 4..8: strong perspective.
+const DEPTH_SPREAD: f64 = 1.5;
+
+/// Image region (u0, u1, v0, v1) of body `i` of `n`: the 640 x 480 image split into a grid of
+/// ceil(sqrt n) columns, with a 20 px margin, so bodies occupy separate regions as occlusion makes them
+/// do in real images.
+fn image_cell(i: usize, n: usize) -> (f64, f64, f64, f64) {
+    let cols = (1..=n).find(|c| c * c >= n).unwrap_or(1);
+    let rows = n.div_ceil(cols);
+    let (w, h) = (640.0 / cols as f64, 480.0 / rows as f64);
+    let (c, r) = ((i % cols) as f64, (i / cols) as f64);
+    (c * w + 20.0, (c + 1.0) * w - 20.0, r * h + 20.0, (r + 1.0) * h - 20.0)
+}
+
+/// A rigid motion X -> R X + t of a body centred at `center`: a rotation of 6..17 degrees about the
+/// centre plus a translation of 0.3..1 units.
+fn random_motion(rng: &mut ChaCha8Rng, center: &Vector3<f64>) -> (Matrix3<f64>, Vector3<f64>) {
     let axis = Unit::new_normalize(random_direction(rng));
     let rotation = Rotation3::from_axis_angle(&axis, rng.gen_range(0.1..0.3)).into_inner();
     let shift = random_direction(rng) * rng.gen_range(0.3..1.0);
-    let translation = center + shift - rotation * center;
-    (rotation, translation, center)
+    (rotation, center + shift - rotation * center)
 }
 
 fn random_direction(rng: &mut ChaCha8Rng) -> Vector3<f64> {

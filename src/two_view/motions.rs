@@ -1,12 +1,17 @@
-//! The number of motions from the embedded data (DESIGN.md §3 step 3): with exact data rank(L_i) is
-//! M_i^2 for i < n, M_n^2 - 1 at i = n and smaller beyond. The rank of each L_i is read off the
-//! relative gaps of its singular values (scale-free: the Veronese embedding makes the spectrum of L_i
-//! decay by orders of magnitude with the degree, so absolute or energy thresholds mislead), and n is the
-//! first i whose rank is M_i^2 - 1. With noise of a pixel or so no such gap exists (see BENCHMARKS.md);
-//! then n is the candidate with the smallest ratio sigma_min / sigma_next.
+//! The number of motions (DESIGN.md §3 step 3, and its refined counterpart).
+//!
+//! Algebraic evidence: with exact data rank(L_i) is M_i^2 for i < n, M_n^2 - 1 at i = n and smaller
+//! beyond. The rank of each L_i is read off the relative gaps of its singular values (scale-free: the
+//! Veronese embedding makes the spectrum of L_i decay by orders of magnitude with the degree, so
+//! absolute or energy thresholds mislead); a candidate whose rank is M_i^2 - 1 is a clean fit.
+//!
+//! With noise of a pixel or so no such gap exists, so each candidate n is fitted and refined, and n
+//! minimises a GRIC-type score of its final residuals: sum_j min(d_j^2 / sigma^2, 2) + 7 n log(4 N),
+//! with sigma estimated from the most flexible candidate (Torr's GRIC for n fundamental matrices on a
+//! 3-dimensional variety in R^4).
 
 use super::multibody::{embedded_data, Multibody, Problem};
-use super::{points_needed, ModelSelection, MotionScore, SolveError, TwoViewOptions, DEFAULT_MAX_MOTIONS, MAX_MOTIONS};
+use super::{points_needed, MotionScore, SolveError, TwoViewOptions, DEFAULT_MAX_MOTIONS, MAX_MOTIONS};
 use crate::geometry::nullspace;
 use nalgebra::DVector;
 
@@ -14,34 +19,45 @@ use nalgebra::DVector;
 /// global default: exact data gives ratios near 1e-12, a motion missing from a candidate model gives
 /// ratios above 1e-2 in synthetic sweeps.
 pub const RANK_GAP: f64 = 1e-3;
+/// Degrees of freedom of one fundamental matrix.
+const DOF_PER_MOTION: f64 = 7.0;
+/// GRIC's cap on a point's normalised squared residual: 2 (r - d) with r = 4, d = 3.
+const GRIC_CAP: f64 = 2.0;
+/// Median of the chi-square distribution with 1 degree of freedom (E d^2 = sigma^2 for Sampson).
+const CHI2_1_MEDIAN: f64 = 0.454_936;
 
-/// The multibody F of the chosen n, with the evidence. Uses `options.motions` when given.
-pub fn choose(problem: &Problem, options: &TwoViewOptions) -> Result<(Multibody, ModelSelection), SolveError> {
+/// The candidate numbers of motions: `[motions]` when given, else 1..=max (see [`max_candidates`]).
+/// Checks the range and that there are enough points (M_n^2 - 1) for every candidate.
+pub fn candidates(problem: &Problem, options: &TwoViewOptions) -> Result<Vec<usize>, SolveError> {
     let got = problem.len();
     if let Some(n) = options.motions {
         check_range(n, "motions")?;
         require_points(n, got)?;
-        let (score, mb) = candidate(problem, n);
-        return Ok((mb, ModelSelection { estimated: false, scores: vec![score] }));
+        return Ok(vec![n]);
     }
-    let max = max_candidates(options.max_motions, got)?;
-    let mut scores = Vec::new();
-    let mut best: Option<(f64, Multibody)> = None;
-    for n in 1..=max {
-        options.deadline.check()?;
-        let (score, mb) = candidate(problem, n);
-        let full = points_needed(n) + 1;
-        let found = score.rank + 1 == full;
-        if best.as_ref().is_none_or(|(s, _)| score.score < *s) || found {
-            best = Some((score.score, mb));
-        }
-        scores.push(score);
-        if found {
-            break;
-        }
+    Ok((1..=max_candidates(options.max_motions, got)?).collect())
+}
+
+/// Whether a candidate's algebraic evidence is a clean fit: rank(L_n) = M_n^2 - 1.
+pub fn is_clean(score: &MotionScore) -> bool {
+    score.rank == points_needed(score.motions)
+}
+
+/// The noise level (px) implied by residuals: sqrt(median d^2 / median chi2_1), floored at 1e-9 px.
+pub fn noise_sigma(residuals_px: &[f64]) -> f64 {
+    let mut sq: Vec<f64> = residuals_px.iter().map(|d| d * d).collect();
+    if sq.is_empty() {
+        return 1e-9;
     }
-    let (_, mb) = best.ok_or_else(|| SolveError::Degenerate("no candidate number of motions".into()))?;
-    Ok((mb, ModelSelection { estimated: true, scores }))
+    let mid = sq.len() / 2;
+    sq.select_nth_unstable_by(mid, f64::total_cmp);
+    (sq[mid] / CHI2_1_MEDIAN).sqrt().max(1e-9)
+}
+
+/// GRIC-type score of n motions with residuals d_j (px) at noise level sigma (px): lower is better.
+pub fn gric(residuals_px: &[f64], sigma: f64, n: usize) -> f64 {
+    let fit: f64 = residuals_px.iter().map(|d| (d * d / (sigma * sigma)).min(GRIC_CAP)).sum();
+    fit + DOF_PER_MOTION * n as f64 * (4.0 * residuals_px.len() as f64).ln()
 }
 
 /// The largest n to try: `max_motions` when given (strict: the points must support it), otherwise the
@@ -78,11 +94,13 @@ fn require_points(n: usize, got: usize) -> Result<(), SolveError> {
     Ok(())
 }
 
-/// Score of candidate n and its multibody F (the null vector of L_n).
-fn candidate(problem: &Problem, n: usize) -> (MotionScore, Multibody) {
+/// Algebraic evidence for candidate n, and its multibody F (the null vector of L_n). The score starts
+/// as the gap ratio sigma_min / sigma_next; GRIC replaces it when candidates are refined.
+pub fn algebraic(problem: &Problem, n: usize) -> (MotionScore, Multibody) {
     let s = nullspace::spectrum(&embedded_data(problem, n));
     let mb = Multibody::from_null_vector(&s.null_vector, n);
-    (MotionScore { motions: n, score: gap_ratio(&s.ascending, 0), rank: rank(&s.ascending) }, mb)
+    let gap = gap_ratio(&s.ascending, 0);
+    (MotionScore { motions: n, score: gap, rank_gap: gap, rank: rank(&s.ascending) }, mb)
 }
 
 /// sigma_k / sigma_{k+1} of ascending singular values (0 when both vanish).

@@ -132,6 +132,19 @@ pub fn nearest_motion(problem: &Problem, fundamentals: &[Matrix3<f64>]) -> Vec<u
         .collect()
 }
 
+/// Each correspondence's Sampson distance (px) to its nearest F_i.
+pub fn nearest_distances(problem: &Problem, fundamentals: &[Matrix3<f64>]) -> Vec<f64> {
+    problem
+        .x1
+        .iter()
+        .zip(&problem.x2)
+        .map(|(p, q)| {
+            let (p, q) = (homogeneous(p), homogeneous(q));
+            fundamentals.iter().map(|f| sampson_distance(f, &p, &q)).fold(f64::INFINITY, f64::min)
+        })
+        .collect()
+}
+
 /// Assemble the solution from the final F_i: each point labelled by its nearest motion (Sampson
 /// distance), an outlier when that distance exceeds `threshold_px`; motions renumbered by first
 /// appearance among the inliers; epipoles and residuals in pixels.
