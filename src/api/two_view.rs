@@ -191,7 +191,7 @@ pub struct MultibodyMatrix {
 pub struct ModelSelectionDto {
     /// True when n was estimated.
     pub estimated: bool,
-    /// What decided: `given`, `rank` (clean rank deficiency of L_n) or `gric` (refined fits).
+    /// What decided: `given`, `rank` (clean rank deficiency of L_n) or `support` (refined fits).
     pub criterion: Criterion,
     /// Per candidate n.
     pub scores: Vec<ScoreDto>,
@@ -202,7 +202,8 @@ pub struct ModelSelectionDto {
 pub struct ScoreDto {
     /// Candidate n.
     pub motions: usize,
-    /// The value the criterion compared, lower is better (`rank_gap` or the GRIC score).
+    /// The value the criterion compared: `rank_gap` (lower is better), or for `support` the smallest
+    /// fraction of any motion's points that it alone explains (a candidate qualifies at 1/3).
     pub score: f64,
     /// sigma_min / sigma_next of the embedded data matrix L_n (near 0: a clean fit).
     pub rank_gap: f64,

@@ -49,13 +49,16 @@ pub fn fit_motions(problem: &Problem, mb: &Multibody, options: &TwoViewOptions) 
     best.ok_or_else(|| first_error.unwrap_or_else(|| SolveError::Degenerate("no start could be fitted".into())))
 }
 
-/// n hypotheses from local samples, selected under a truncated Sampson cost, then polished by
-/// Sampson reassignment and per-group 8-point.
+/// n hypotheses from local samples, grown over their bodies and selected under a Sampson cost
+/// truncated at the outlier threshold (or a noise-level estimate), then polished by Sampson
+/// reassignment and per-group 8-point.
 fn sampling_start(problem: &Problem, n: usize, options: &TwoViewOptions) -> Result<Vec<Matrix3<f64>>, SolveError> {
     let mut rng = ChaCha8Rng::seed_from_u64(options.seed ^ SAMPLING_STREAM);
-    let hyps = sampling::hypotheses(problem, options.max_hypotheses.max(n), &mut rng);
+    let local = sampling::hypotheses(problem, options.max_hypotheses.max(n), &mut rng);
+    let cap = options.outlier_threshold_px.unwrap_or_else(|| sampling::truncation_px(&sampling::distances(problem, &local)));
+    let grow_px = options.outlier_threshold_px.unwrap_or(cap.max(sampling::MIN_GROW_PX));
+    let hyps: Vec<Matrix3<f64>> = local.into_iter().map(|f| sampling::grow(problem, f, grow_px)).collect();
     let dist = sampling::distances(problem, &hyps);
-    let cap = options.outlier_threshold_px.unwrap_or_else(|| sampling::truncation_px(&dist));
     let chosen = sampling::select(&dist, n, cap);
     if chosen.len() < n {
         return Err(SolveError::Degenerate(format!("only {} distinct local hypotheses for {n} motions", chosen.len())));

@@ -99,8 +99,9 @@ impl Default for TwoViewOptions {
 pub struct MotionScore {
     /// Candidate n.
     pub motions: usize,
-    /// The value the criterion compared (lower is better): `rank_gap` for the rank criterion, the
-    /// GRIC score for the refined criterion.
+    /// The value the criterion compared: `rank_gap` for the rank criterion (lower is better); for the
+    /// support criterion, the smallest fraction of any motion's points it supports uniquely (a
+    /// candidate qualifies at MIN_UNIQUE_SUPPORT; the largest qualifying n wins).
     pub score: f64,
     /// sigma_min / sigma_next of the embedded data L_n (near 0: a clean fit).
     pub rank_gap: f64,
@@ -116,8 +117,8 @@ pub enum Criterion {
     Given,
     /// A clean rank deficiency of L_n, or (without refinement) the smallest gap ratio.
     Rank,
-    /// The GRIC score of the refined candidates.
-    Gric,
+    /// Unique support of every motion in the refined candidates.
+    Support,
 }
 
 /// How n was chosen.
@@ -215,7 +216,8 @@ pub fn solve(input: &TwoViewInput, options: &TwoViewOptions) -> Result<TwoViewSo
 }
 
 /// Pick the candidate (index into `evidence`) and its fit: the given n; a clean rank deficiency; the
-/// smallest gap ratio without refinement; else GRIC over refined fits of every candidate.
+/// smallest gap ratio without refinement; else the largest refined candidate whose motions all have
+/// unique support of every candidate.
 fn choose(problem: &multibody::Problem, evidence: &mut [(MotionScore, multibody::Multibody)], options: &TwoViewOptions) -> Result<(Criterion, usize, fit::Fit), SolveError> {
     let last = evidence.len() - 1;
     let single = |criterion, i: usize| -> Result<(Criterion, usize, fit::Fit), SolveError> {
@@ -235,10 +237,9 @@ fn choose(problem: &multibody::Problem, evidence: &mut [(MotionScore, multibody:
     for (_, mb) in evidence.iter() {
         fits.push(fit::fit_motions(problem, mb, options)?);
     }
-    let sigma = motions::noise_sigma(&fits[last].residuals_px);
     for ((score, _), f) in evidence.iter_mut().zip(&fits) {
-        score.score = motions::gric(&f.residuals_px, sigma, score.motions);
+        score.score = motions::unique_support(problem, &f.fundamentals, motions::noise_sigma(&f.residuals_px));
     }
-    let best = (0..fits.len()).min_by(|&a, &b| evidence[a].0.score.total_cmp(&evidence[b].0.score)).unwrap_or(0);
-    Ok((Criterion::Gric, best, fits.swap_remove(best)))
+    let best = (0..fits.len()).rev().find(|&i| evidence[i].0.score >= motions::MIN_UNIQUE_SUPPORT).unwrap_or(0);
+    Ok((Criterion::Support, best, fits.swap_remove(best)))
 }

@@ -5,24 +5,27 @@
 //! Veronese embedding makes the spectrum of L_i decay by orders of magnitude with the degree, so
 //! absolute or energy thresholds mislead); a candidate whose rank is M_i^2 - 1 is a clean fit.
 //!
-//! With noise of a pixel or so no such gap exists, so each candidate n is fitted and refined, and n
-//! minimises a GRIC-type score of its final residuals: sum_j min(d_j^2 / sigma^2, 2) + 7 n log(4 N),
-//! with sigma estimated from the most flexible candidate (Torr's GRIC for n fundamental matrices on a
-//! 3-dimensional variety in R^4).
+//! With noise of a pixel or so no such gap exists, so each candidate n is fitted and refined, and n is
+//! the largest candidate in which every motion has unique support: of the points nearest to it, at
+//! least a third are within 3 sigma of it and farther than 3 sigma from every other motion (sigma: the
+//! candidate's robust noise level). Residual-based scores (GRIC, BIC) fail here: n + 1 motions always
+//! fit better, because near-duplicate motions split a body's noise between them, and the multibody
+//! cost even rewards duplicates; a duplicate, however, owns almost no point alone.
 
 use super::multibody::{embedded_data, Multibody, Problem};
 use super::{points_needed, MotionScore, SolveError, TwoViewOptions, DEFAULT_MAX_MOTIONS, MAX_MOTIONS};
+use crate::geometry::fundamental::{homogeneous, sampson_distance};
 use crate::geometry::nullspace;
-use nalgebra::DVector;
+use nalgebra::{DVector, Matrix3};
 
 /// A ratio sigma_k / sigma_{k+1} of consecutive singular values below this marks a null space. A
 /// global default: exact data gives ratios near 1e-12, a motion missing from a candidate model gives
 /// ratios above 1e-2 in synthetic sweeps.
 pub const RANK_GAP: f64 = 1e-3;
-/// Degrees of freedom of one fundamental matrix.
-const DOF_PER_MOTION: f64 = 7.0;
-/// GRIC's cap on a point's normalised squared residual: 2 (r - d) with r = 4, d = 3.
-const GRIC_CAP: f64 = 2.0;
+/// Smallest fraction of its points a motion must support uniquely (a global default).
+pub const MIN_UNIQUE_SUPPORT: f64 = 1.0 / 3.0;
+/// Fewest points a motion must be nearest to.
+const MIN_OWNED: usize = 8;
 /// Median of the chi-square distribution with 1 degree of freedom (E d^2 = sigma^2 for Sampson).
 const CHI2_1_MEDIAN: f64 = 0.454_936;
 
@@ -54,10 +57,26 @@ pub fn noise_sigma(residuals_px: &[f64]) -> f64 {
     (sq[mid] / CHI2_1_MEDIAN).sqrt().max(1e-9)
 }
 
-/// GRIC-type score of n motions with residuals d_j (px) at noise level sigma (px): lower is better.
-pub fn gric(residuals_px: &[f64], sigma: f64, n: usize) -> f64 {
-    let fit: f64 = residuals_px.iter().map(|d| (d * d / (sigma * sigma)).min(GRIC_CAP)).sum();
-    fit + DOF_PER_MOTION * n as f64 * (4.0 * residuals_px.len() as f64).ln()
+/// The smallest, over motions, fraction of a motion's nearest points that support it uniquely (within
+/// 3 sigma of it, beyond 3 sigma of every other motion). 1 for a single motion; a motion with fewer
+/// than 8 nearest points scores 0.
+pub fn unique_support(problem: &Problem, fundamentals: &[Matrix3<f64>], sigma: f64) -> f64 {
+    let n = fundamentals.len();
+    if n < 2 {
+        return 1.0;
+    }
+    let limit = 3.0 * sigma;
+    let (mut owned, mut unique) = (vec![0usize; n], vec![0usize; n]);
+    for (p, q) in problem.x1.iter().zip(&problem.x2) {
+        let (p, q) = (homogeneous(p), homogeneous(q));
+        let d: Vec<f64> = fundamentals.iter().map(|f| sampson_distance(f, &p, &q)).collect();
+        let i = (0..n).min_by(|&a, &b| d[a].total_cmp(&d[b])).unwrap_or(0);
+        owned[i] += 1;
+        if d[i] <= limit && (0..n).all(|k| k == i || d[k] > limit) {
+            unique[i] += 1;
+        }
+    }
+    (0..n).map(|i| if owned[i] < MIN_OWNED { 0.0 } else { unique[i] as f64 / owned[i] as f64 }).fold(1.0, f64::min)
 }
 
 /// The largest n to try: `max_motions` when given (strict: the points must support it), otherwise the
@@ -95,7 +114,7 @@ fn require_points(n: usize, got: usize) -> Result<(), SolveError> {
 }
 
 /// Algebraic evidence for candidate n, and its multibody F (the null vector of L_n). The score starts
-/// as the gap ratio sigma_min / sigma_next; GRIC replaces it when candidates are refined.
+/// as the gap ratio sigma_min / sigma_next; the unique support replaces it when candidates are refined.
 pub fn algebraic(problem: &Problem, n: usize) -> (MotionScore, Multibody) {
     let s = nullspace::spectrum(&embedded_data(problem, n));
     let mb = Multibody::from_null_vector(&s.null_vector, n);

@@ -11,6 +11,11 @@ use rand::Rng;
 
 /// Points in each local sample (the 8-point minimum plus slack against noise).
 pub const NEIGHBOURS: usize = 12;
+/// Smallest inlier distance (px) used to grow a hypothesis when no outlier threshold is given: local
+/// fits underestimate the noise, and growing needs every inlier of a body at 1-2 px noise.
+pub const MIN_GROW_PX: f64 = 3.0;
+/// Rounds of growing.
+const GROW_ROUNDS: usize = 2;
 /// Rounds of swap improvement after the greedy selection.
 const SWAP_ROUNDS: usize = 5;
 
@@ -31,6 +36,25 @@ pub fn hypotheses<R: Rng>(problem: &Problem, count: usize, rng: &mut R) -> Vec<M
             eight_point(&pick(&problem.x1), &pick(&problem.x2)).ok()
         })
         .collect()
+}
+
+/// Grow a local hypothesis over its body: refit F to the points within `inlier_px` (Sampson) of it,
+/// GROW_ROUNDS times, keeping the last good fit.
+pub fn grow(problem: &Problem, mut f: Matrix3<f64>, inlier_px: f64) -> Matrix3<f64> {
+    for _ in 0..GROW_ROUNDS {
+        let (x1, x2): (Vec<Vector2<f64>>, Vec<Vector2<f64>>) = problem
+            .x1
+            .iter()
+            .zip(&problem.x2)
+            .filter(|(p, q)| sampson_distance(&f, &homogeneous(p), &homogeneous(q)) < inlier_px)
+            .map(|(p, q)| (*p, *q))
+            .unzip();
+        match eight_point(&x1, &x2) {
+            Ok(g) => f = g,
+            Err(_) => break,
+        }
+    }
+    f
 }
 
 /// The k points nearest to `seed` in the joint image space (the seed first; ties by index).
