@@ -203,7 +203,7 @@ pub struct ScoreDto {
     /// Candidate n.
     pub motions: usize,
     /// The value the criterion compared: `rank_gap` (lower is better), or for `support` the smallest
-    /// fraction of any motion's points that it alone explains (a candidate qualifies at 1/3).
+    /// fraction of any motion's points that it alone explains (a candidate qualifies at 1/2).
     pub score: f64,
     /// sigma_min / sigma_next of the embedded data matrix L_n (near 0: a clean fit).
     pub rank_gap: f64,

@@ -1,7 +1,7 @@
 //! `multibody eval synth`: the two-view synthetic sweep (n x noise x seeds x focal length), printing
-//! misclassification, F error, how often n is estimated right, and time per solve.
+//! misclassification, F error (RMS Sampson distance, px, of the motion's noise-free correspondences
+//! under the estimated F), how often n is estimated right, and time per solve.
 
-use multibody::geometry::projective_distance;
 use multibody::synth::{Scene, SceneSpec};
 use multibody::two_view::{solve, Init, TwoViewInput, TwoViewOptions};
 use std::process::ExitCode;
@@ -43,7 +43,7 @@ pub fn run(args: SynthArgs) -> ExitCode {
     };
     let args = Settings { seeds: args.seeds, points_per_motion: args.points_per_motion, refine: !args.no_refine, init };
     println!("init {:?}, refine {}, {} seeds, {} points per motion", args.init, args.refine, args.seeds, args.points_per_motion);
-    println!("| focal px | n | noise px | mean miscl. % | median miscl. % | median F error | n right % | median ms/solve |");
+    println!("| focal px | n | noise px | mean miscl. % | median miscl. % | median F error px | n right % | median ms/solve |");
     println!("|---|---|---|---|---|---|---|---|");
     for focal in FOCAL {
         for n in MOTIONS {
@@ -71,7 +71,7 @@ fn cell(focal: f64, n: usize, noise: f64, args: &Settings) -> String {
                 let (err, matching) = best_matching(&sol.labels, &scene.labels, n);
                 miscl.push(100.0 * err);
                 for (truth, est) in matching.iter().enumerate() {
-                    f_err.push(projective_distance(&sol.fundamentals[*est], &scene.fundamentals[truth]));
+                    f_err.push(scene.f_error_px(truth, &sol.fundamentals[*est]));
                 }
             }
             Err(_) => miscl.push(100.0),

@@ -3,4 +3,4 @@
 
 mod two_view;
 
-pub use two_view::{Scene, SceneSpec};
+pub use two_view::{Contaminated, Scene, SceneSpec};

@@ -36,6 +36,10 @@ pub struct Scene {
     pub x1: Vec<Vector2<f64>>,
     /// Points in view 2, pixels.
     pub x2: Vec<Vector2<f64>>,
+    /// Noise-free positions of the points in view 1 (x1 before the noise).
+    pub clean1: Vec<Vector2<f64>>,
+    /// Noise-free positions in view 2.
+    pub clean2: Vec<Vector2<f64>>,
     /// True motion of every point, 0..n-1 by first appearance.
     pub labels: Vec<usize>,
     /// True F_i (x2^T F_i x1 = 0), unit norm, largest entry positive.
@@ -43,6 +47,18 @@ pub struct Scene {
 }
 
 impl Scene {
+    /// Geometric error (px) of an estimate of motion `i`'s F: the RMS Sampson distance of that motion's
+    /// noise-free correspondences under it (0 for the true F; meaningful where Frobenius distances of
+    /// pixel matrices are dominated by a few large entries).
+    pub fn f_error_px(&self, i: usize, f: &Matrix3<f64>) -> f64 {
+        use crate::geometry::fundamental::{homogeneous, sampson_distance};
+        let d: Vec<f64> = (0..self.labels.len())
+            .filter(|&j| self.labels[j] == i)
+            .map(|j| sampson_distance(f, &homogeneous(&self.clean1[j]), &homogeneous(&self.clean2[j])).powi(2))
+            .collect();
+        (d.iter().sum::<f64>() / d.len().max(1) as f64).sqrt()
+    }
+
     /// Generate the scene a spec describes.
     pub fn generate(spec: &SceneSpec) -> Scene {
         let mut rng = ChaCha8Rng::seed_from_u64(spec.seed);
@@ -62,20 +78,20 @@ impl Scene {
                 let pixel = Vector3::new(rng.gen_range(cell.0..cell.1), rng.gen_range(cell.2..cell.3), 1.0);
                 let x = k_inv * pixel * (depth + rng.gen_range(-DEPTH_SPREAD..DEPTH_SPREAD));
                 let y = rotation * x + translation;
-                let mut p1 = project(&k, &x);
-                let mut p2 = project(&k, &y);
+                let (c1, c2) = (project(&k, &x), project(&k, &y));
+                let (mut p1, mut p2) = (c1, c2);
                 if let Some(noise) = noise.filter(|_| sd > 0.0) {
                     p1 += Vector2::new(noise.sample(&mut rng), noise.sample(&mut rng));
                     p2 += Vector2::new(noise.sample(&mut rng), noise.sample(&mut rng));
                 }
-                points.push((p1, p2, motion));
+                points.push((p1, p2, motion, c1, c2));
             }
         }
         points.shuffle(&mut rng);
         // Canonical labels: motions numbered by first appearance.
         let mut remap = vec![usize::MAX; spec.motions];
         let mut next = 0;
-        for (_, _, m) in &points {
+        for (_, _, m, _, _) in &points {
             if remap[*m] == usize::MAX {
                 remap[*m] = next;
                 next += 1;
@@ -90,6 +106,8 @@ impl Scene {
         Scene {
             x1: points.iter().map(|p| p.0).collect(),
             x2: points.iter().map(|p| p.1).collect(),
+            clean1: points.iter().map(|p| p.3).collect(),
+            clean2: points.iter().map(|p| p.4).collect(),
             labels: points.iter().map(|p| remap[p.2]).collect(),
             fundamentals: ordered,
         }
@@ -132,4 +150,37 @@ fn random_direction(rng: &mut ChaCha8Rng) -> Vector3<f64> {
 fn project(k: &Matrix3<f64>, x: &Vector3<f64>) -> Vector2<f64> {
     let p = k * x;
     Vector2::new(p.x / p.z, p.y / p.z)
+}
+
+/// A scene with gross outliers appended: correspondences drawn uniformly and independently in the two
+/// 640 x 480 images.
+#[derive(Debug, Clone)]
+pub struct Contaminated {
+    /// The clean scene (its points come first).
+    pub scene: Scene,
+    /// All points, view 1: the scene's, then the outliers.
+    pub x1: Vec<Vector2<f64>>,
+    /// All points, view 2.
+    pub x2: Vec<Vector2<f64>>,
+    /// True for the appended outliers.
+    pub outlier: Vec<bool>,
+}
+
+impl Contaminated {
+    /// Append outliers so that they make up `fraction` (0..1) of all points.
+    pub fn generate(spec: &SceneSpec, fraction: f64) -> Contaminated {
+        let scene = Scene::generate(spec);
+        let mut rng = ChaCha8Rng::seed_from_u64(spec.seed ^ 0x0u64.wrapping_sub(1));
+        let clean = scene.x1.len();
+        let fraction = if fraction.is_finite() { fraction.clamp(0.0, 0.95) } else { 0.0 };
+        let extra = (clean as f64 * fraction / (1.0 - fraction)).round() as usize;
+        let mut random = || Vector2::new(rng.gen_range(0.0..640.0), rng.gen_range(0.0..480.0));
+        let (mut x1, mut x2) = (scene.x1.clone(), scene.x2.clone());
+        for _ in 0..extra {
+            x1.push(random());
+            x2.push(random());
+        }
+        let outlier = (0..clean + extra).map(|j| j >= clean).collect();
+        Contaminated { scene, x1, x2, outlier }
+    }
 }

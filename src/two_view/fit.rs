@@ -1,8 +1,9 @@
 //! Fit n motions: from the closed-form start, from local-sample hypotheses, or both; refine each
-//! start; keep the one with the lowest multibody cost (it needs no labels, so starts compare fairly).
+//! start; keep the one with the lowest cost mean_j rho(min_i d_ij^2) (it needs no labels, so starts
+//! compare fairly).
 
 use super::multibody::{Multibody, Problem};
-use super::refine::{refine, MultibodyCost, RefineOptions, Refinement};
+use super::refine::{polish_by_labels, refine, MultibodyCost, RefineOptions, Refinement};
 use super::{sampling, segment, Init, SolveError, TwoViewOptions};
 use nalgebra::Matrix3;
 use rand::SeedableRng;
@@ -20,7 +21,7 @@ pub struct Fit {
     pub refinement: Option<Refinement>,
     /// Each point's Sampson distance (px) to its nearest motion.
     pub residuals_px: Vec<f64>,
-    /// Mean loss of the residuals (px^2; robust when an outlier threshold is set).
+    /// Mean loss of the residuals (px^2; robust when an outlier threshold is set): how starts compare.
     pub cost_px2: f64,
 }
 
@@ -73,13 +74,14 @@ fn polish(problem: &Problem, start: Vec<Matrix3<f64>>, options: &TwoViewOptions)
     let model = MultibodyCost::new(problem, options.outlier_threshold_px);
     let (fundamentals, refinement) = if options.refine {
         let settings = RefineOptions { outlier_threshold_px: options.outlier_threshold_px, ..RefineOptions::default() };
-        let r = refine(problem, &start, &settings, &options.deadline)?;
-        (r.fundamentals.clone(), Some(r))
+        let mut r = refine(problem, &start, &settings, &options.deadline)?;
+        let (polished, labelled_cost) = polish_by_labels(problem, r.fundamentals.clone(), &settings, &options.deadline)?;
+        r.labelled_cost_px2 = labelled_cost;
+        (polished, Some(r))
     } else {
         (start, None)
     };
     let residuals_px = segment::nearest_distances(problem, &fundamentals);
-    let normalised: Vec<Matrix3<f64>> = fundamentals.iter().map(|f| model.to_normalised(f)).collect();
-    let cost_px2 = model.mean_loss(&model.residuals(&normalised));
+    let cost_px2 = residuals_px.iter().map(|d| model.loss(d * d)).sum::<f64>() / residuals_px.len().max(1) as f64;
     Ok(Fit { fundamentals, refinement, residuals_px, cost_px2 })
 }

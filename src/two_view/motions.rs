@@ -7,7 +7,7 @@
 //!
 //! With noise of a pixel or so no such gap exists, so each candidate n is fitted and refined, and n is
 //! the largest candidate in which every motion has unique support: of the points nearest to it, at
-//! least a third are within 3 sigma of it and farther than 3 sigma from every other motion (sigma: the
+//! least half are within 3 sigma of it and farther than 3 sigma from every other motion (sigma: the
 //! candidate's robust noise level). Residual-based scores (GRIC, BIC) fail here: n + 1 motions always
 //! fit better, because near-duplicate motions split a body's noise between them, and the multibody
 //! cost even rewards duplicates; a duplicate, however, owns almost no point alone.
@@ -23,7 +23,7 @@ use nalgebra::{DVector, Matrix3};
 /// ratios above 1e-2 in synthetic sweeps.
 pub const RANK_GAP: f64 = 1e-3;
 /// Smallest fraction of its points a motion must support uniquely (a global default).
-pub const MIN_UNIQUE_SUPPORT: f64 = 1.0 / 3.0;
+pub const MIN_UNIQUE_SUPPORT: f64 = 0.5;
 /// Fewest points a motion must be nearest to.
 const MIN_OWNED: usize = 8;
 /// Median of the chi-square distribution with 1 degree of freedom (E d^2 = sigma^2 for Sampson).
