@@ -10,12 +10,14 @@
 
 use super::multibody::Problem;
 use super::segment::{nearest_distances, nearest_motion};
-use super::{SolveError, TwoViewInput};
+use super::{SolveError, TwoViewInput, MAX_MOTIONS};
 use crate::deadline::Deadline;
 use crate::geometry::manifold::{RankTwo, DIM};
 use crate::geometry::{canonical_matrix, normalize};
 use nalgebra::{DMatrix, DVector, Matrix3, Vector3};
 
+/// A cost (mean px^2) below which there is nothing left to refine: rounding error of exact data.
+const COST_FLOOR_PX2: f64 = 1e-20;
 /// Most rounds of the polish by labels.
 const POLISH_ROUNDS: usize = 5;
 
@@ -98,53 +100,30 @@ impl<'a> MultibodyCost<'a> {
     /// Signed distances e_j for normalised F_i.
     pub fn residuals(&self, fs: &[Matrix3<f64>]) -> Vec<f64> {
         let p = self.problem;
-        p.y1.iter().zip(&p.y2).map(|(y1, y2)| self.point(fs, y1, y2).0).collect()
+        p.y1.iter().zip(&p.y2).map(|(y1, y2)| self.terms(fs, y1, y2).map_or(0.0, |t| t.e)).collect()
     }
 
-    /// e_j and its gradient with respect to the entries of each F_i (normalised coordinates).
-    fn point(&self, fs: &[Matrix3<f64>], y1: &Vector3<f64>, y2: &Vector3<f64>) -> (f64, Vec<Matrix3<f64>>) {
-        let n = fs.len();
-        let a: Vec<Vector3<f64>> = fs.iter().map(|f| f * y1).collect();
-        let b: Vec<Vector3<f64>> = fs.iter().map(|f| f.transpose() * y2).collect();
-        let r: Vec<f64> = a.iter().map(|a| y2.dot(a)).collect();
-        let prod_except = |skip: &[usize]| (0..n).filter(|k| !skip.contains(k)).map(|k| r[k]).product::<f64>();
-        let pi: Vec<f64> = (0..n).map(|i| prod_except(&[i])).collect();
-        let q = prod_except(&[]);
-        let g1 = (0..n).fold(Vector3::zeros(), |acc, i| acc + b[i] * pi[i]);
-        let g2 = (0..n).fold(Vector3::zeros(), |acc, i| acc + a[i] * pi[i]);
-        let (w1, w2) = (self.s1 * self.s1, self.s2 * self.s2);
-        let g = w1 * (g1.x * g1.x + g1.y * g1.y) + w2 * (g2.x * g2.x + g2.y * g2.y);
-        if !(g > 0.0) || !g.is_finite() {
-            return (0.0, vec![Matrix3::zeros(); n]);
+    /// The products and gradients of q at one correspondence; None where grad q vanishes (e = 0 there).
+    fn terms<'p>(&self, fs: &[Matrix3<f64>], y1: &'p Vector3<f64>, y2: &'p Vector3<f64>) -> Option<Terms<'p>> {
+        let n = fs.len().min(MAX_MOTIONS);
+        let mut t = Terms { n, y1, y2, a: [Vector3::zeros(); MAX_MOTIONS], b: [Vector3::zeros(); MAX_MOTIONS], r: [0.0; MAX_MOTIONS], e: 0.0, q: 0.0, g: 0.0, g1: Vector3::zeros(), g2: Vector3::zeros(), w1: self.s1 * self.s1, w2: self.s2 * self.s2 };
+        for i in 0..n {
+            t.a[i] = fs[i] * y1;
+            t.b[i] = fs[i].tr_mul(y2);
+            t.r[i] = y2.dot(&t.a[i]);
         }
-        let sg = g.sqrt();
-        let e = q / sg;
-        let grads = (0..n)
-            .map(|m| {
-                // h = sum_{i != m} pi_{im} a_i, k = sum_{i != m} pi_{im} b_i: how G2, G1 move with r_m.
-                let (mut h, mut k) = (Vector3::zeros(), Vector3::zeros());
-                for i in (0..n).filter(|&i| i != m) {
-                    let pim = prod_except(&[i, m]);
-                    h += a[i] * pim;
-                    k += b[i] * pim;
-                }
-                let g1k = g1.x * k.x + g1.y * k.y;
-                let g2h = g2.x * h.x + g2.y * h.y;
-                Matrix3::from_fn(|rr, ss| {
-                    let dr = y2[rr] * y1[ss];
-                    let dq = pi[m] * dr;
-                    let mut dg = 2.0 * w1 * dr * g1k + 2.0 * w2 * dr * g2h;
-                    if ss < 2 {
-                        dg += 2.0 * w1 * pi[m] * y2[rr] * g1[ss];
-                    }
-                    if rr < 2 {
-                        dg += 2.0 * w2 * pi[m] * y1[ss] * g2[rr];
-                    }
-                    dq / sg - 0.5 * q * dg / (g * sg)
-                })
-            })
-            .collect();
-        (e, grads)
+        t.q = t.r[..n].iter().product();
+        for i in 0..n {
+            let pi = t.product_except(i, i);
+            t.g1 += t.b[i] * pi;
+            t.g2 += t.a[i] * pi;
+        }
+        t.g = t.w1 * (t.g1.x * t.g1.x + t.g1.y * t.g1.y) + t.w2 * (t.g2.x * t.g2.x + t.g2.y * t.g2.y);
+        if !(t.g > 0.0) || !t.g.is_finite() {
+            return None;
+        }
+        t.e = t.q / t.g.sqrt();
+        Some(t)
     }
 
     /// Residuals and their Jacobian (N x 7n) with respect to the tangent coordinates of each point.
@@ -155,10 +134,11 @@ impl<'a> MultibodyCost<'a> {
         let mut e = DVector::zeros(p.len());
         let mut jac = DMatrix::zeros(p.len(), DIM * points.len());
         for (j, (y1, y2)) in p.y1.iter().zip(&p.y2).enumerate() {
-            let (ej, grads) = self.point(&fs, y1, y2);
-            e[j] = ej;
-            for (m, grad) in grads.iter().enumerate() {
-                for (k, dir) in bases[m].iter().enumerate() {
+            let Some(t) = self.terms(&fs, y1, y2) else { continue };
+            e[j] = t.e;
+            for (m, basis) in bases.iter().enumerate() {
+                let grad = t.gradient(m);
+                for (k, dir) in basis.iter().enumerate() {
                     jac[(j, DIM * m + k)] = grad.dot(dir);
                 }
             }
@@ -173,6 +153,58 @@ impl<'a> MultibodyCost<'a> {
     }
 }
 
+/// The quantities of one correspondence: a_i = F_i y1, b_i = F_i^T y2, r_i = y2^T a_i, q = prod r_i,
+/// G1 = grad_y1 q, G2 = grad_y2 q, g = |grad_px q|^2, e = q / sqrt g.
+struct Terms<'p> {
+    n: usize,
+    y1: &'p Vector3<f64>,
+    y2: &'p Vector3<f64>,
+    a: [Vector3<f64>; MAX_MOTIONS],
+    b: [Vector3<f64>; MAX_MOTIONS],
+    r: [f64; MAX_MOTIONS],
+    q: f64,
+    g1: Vector3<f64>,
+    g2: Vector3<f64>,
+    g: f64,
+    e: f64,
+    w1: f64,
+    w2: f64,
+}
+
+impl Terms<'_> {
+    /// prod_{k != i, k != m} r_k.
+    fn product_except(&self, i: usize, m: usize) -> f64 {
+        (0..self.n).filter(|&k| k != i && k != m).map(|k| self.r[k]).product()
+    }
+
+    /// de/dF_m (3 x 3, normalised coordinates).
+    fn gradient(&self, m: usize) -> Matrix3<f64> {
+        let (y1, y2, g1, g2, w1, w2) = (self.y1, self.y2, &self.g1, &self.g2, self.w1, self.w2);
+        let pi_m = self.product_except(m, m);
+        // h = sum_{i != m} pi_im a_i, k = sum_{i != m} pi_im b_i: how G2, G1 move with r_m.
+        let (mut h, mut k) = (Vector3::zeros(), Vector3::zeros());
+        for i in (0..self.n).filter(|&i| i != m) {
+            let pim = self.product_except(i, m);
+            h += self.a[i] * pim;
+            k += self.b[i] * pim;
+        }
+        let g1k = g1.x * k.x + g1.y * k.y;
+        let g2h = g2.x * h.x + g2.y * h.y;
+        let sg = self.g.sqrt();
+        Matrix3::from_fn(|rr, ss| {
+            let dr = y2[rr] * y1[ss];
+            let mut dg = 2.0 * dr * (w1 * g1k + w2 * g2h);
+            if ss < 2 {
+                dg += 2.0 * w1 * pi_m * y2[rr] * g1[ss];
+            }
+            if rr < 2 {
+                dg += 2.0 * w2 * pi_m * y1[ss] * g2[rr];
+            }
+            pi_m * dr / sg - 0.5 * self.q * dg / (self.g * sg)
+        })
+    }
+}
+
 /// Refine pixel F_i by Riemannian Levenberg–Marquardt on the multibody Sampson cost.
 pub fn refine(problem: &Problem, fundamentals: &[Matrix3<f64>], options: &RefineOptions, deadline: &Deadline) -> Result<Refinement, SolveError> {
     let cost_model = MultibodyCost::new(problem, options.outlier_threshold_px);
@@ -184,7 +216,7 @@ pub fn refine(problem: &Problem, fundamentals: &[Matrix3<f64>], options: &Refine
     let mut cost = cost_model.cost(&points);
     let mut history = vec![cost];
     let mut lambda = 1e-3;
-    while history.len() <= options.max_iterations && cost > 0.0 {
+    while history.len() <= options.max_iterations && cost > COST_FLOOR_PX2 {
         deadline.check()?;
         let Some((next, next_cost)) = damped_step(&cost_model, &points, cost, options.relative_tolerance, &mut lambda) else { break };
         let decrease = (cost - next_cost) / cost;
