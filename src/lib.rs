@@ -6,6 +6,8 @@
 
 pub mod api;
 pub mod deadline;
+pub mod eval;
 pub mod geometry;
+pub mod multi_frame;
 pub mod synth;
 pub mod two_view;

@@ -1,5 +1,6 @@
 //! Subcommands of the `multibody` binary. Each reads input, calls the library, prints JSON.
 
+mod eval;
 mod synth;
 mod two_view;
 
@@ -19,6 +20,8 @@ pub struct Cli {
 enum Command {
     /// Solve a two-view request (JSON file, or `-` for stdin) and print the response JSON.
     TwoView(two_view::Args),
+    /// Evaluate a multi-frame method on a data folder (e.g. Hopkins155) and print the benchmark table.
+    Eval(eval::Args),
     /// Print a synthetic request with known ground truth.
     #[command(subcommand)]
     Synth(synth::Command),
@@ -28,6 +31,7 @@ enum Command {
 pub fn run(cli: Cli) -> ExitCode {
     match cli.command {
         Command::TwoView(args) => two_view::run(args),
+        Command::Eval(args) => eval::run(args),
         Command::Synth(cmd) => synth::run(cmd),
     }
 }

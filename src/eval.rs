@@ -1,0 +1,228 @@
+//! Evaluation on motion-segmentation data sets (DESIGN.md §5): loading the JSON sequences, the
+//! misclassification metric under the best one-to-one label matching, and the benchmark table.
+
+use nalgebra::Vector2;
+use serde::{Deserialize, Serialize};
+use std::path::{Path, PathBuf};
+
+/// Ground-truth label of a point the data set marks as an outlier (Hopkins label 0).
+pub const OUTLIER: usize = usize::MAX;
+
+/// One multi-frame sequence with ground truth.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Sequence {
+    /// File stem, e.g. `1R2RC`.
+    pub name: String,
+    /// Category from the data set's index (e.g. checkerboard, traffic, articulated).
+    pub category: String,
+    /// Number of motions (distinct non-outlier labels).
+    pub motions: usize,
+    /// Pixel coordinates, frames x points.
+    pub frames: Vec<Vec<Vector2<f64>>>,
+    /// Ground-truth motion of each point, 0..motions-1 (data-set labels 1..n minus 1), or [`OUTLIER`].
+    pub labels: Vec<usize>,
+}
+
+/// Why a data folder could not be read.
+#[derive(Debug, thiserror::Error)]
+pub enum LoadError {
+    /// A file could not be read.
+    #[error("cannot read {path}: {source}")]
+    Io {
+        /// The file.
+        path: PathBuf,
+        /// The cause.
+        source: std::io::Error,
+    },
+    /// A file is not the expected JSON.
+    #[error("cannot parse {path}: {source}")]
+    Json {
+        /// The file.
+        path: PathBuf,
+        /// The cause.
+        source: serde_json::Error,
+    },
+    /// A sequence is inconsistent (ragged frames, missing entries, labels of the wrong length).
+    #[error("{path}: {message}")]
+    Invalid {
+        /// The file.
+        path: PathBuf,
+        /// What is wrong.
+        message: String,
+    },
+}
+
+#[derive(Deserialize)]
+struct IndexFile {
+    sequences: Vec<IndexEntry>,
+}
+
+#[derive(Deserialize)]
+struct IndexEntry {
+    name: String,
+    category: String,
+}
+
+#[derive(Deserialize)]
+struct SequenceFile {
+    frames: Vec<Vec<Option<[f64; 2]>>>,
+    labels: Vec<i64>,
+}
+
+fn read_json<T: serde::de::DeserializeOwned>(path: &Path) -> Result<T, LoadError> {
+    let bytes = std::fs::read(path).map_err(|source| LoadError::Io { path: path.into(), source })?;
+    serde_json::from_slice(&bytes).map_err(|source| LoadError::Json { path: path.into(), source })
+}
+
+/// Every sequence listed in `dir/index.json` (`sequences`, in index order), with its category.
+pub fn load_dir(dir: &Path) -> Result<Vec<Sequence>, LoadError> {
+    let index: IndexFile = read_json(&dir.join("index.json"))?;
+    index.sequences.into_iter().map(|e| load_sequence(&dir.join(format!("{}.json", e.name)), &e.name, &e.category)).collect()
+}
+
+/// One `NAME.json` sequence file; labels > 0 become 0-based, label 0 becomes [`OUTLIER`].
+pub fn load_sequence(path: &Path, name: &str, category: &str) -> Result<Sequence, LoadError> {
+    let file: SequenceFile = read_json(path)?;
+    let invalid = |message: String| LoadError::Invalid { path: path.into(), message };
+    let points = file.labels.len();
+    let mut frames = Vec::with_capacity(file.frames.len());
+    for (f, frame) in file.frames.iter().enumerate() {
+        if frame.len() != points {
+            return Err(invalid(format!("frame {f} has {} points, labels {points}", frame.len())));
+        }
+        let pts: Option<Vec<_>> = frame.iter().map(|p| p.map(|[x, y]| Vector2::new(x, y))).collect();
+        frames.push(pts.ok_or_else(|| invalid(format!("frame {f} has missing entries")))?);
+    }
+    let labels: Vec<usize> = file.labels.iter().map(|&l| if l > 0 { (l - 1) as usize } else { OUTLIER }).collect();
+    let mut distinct: Vec<usize> = labels.iter().copied().filter(|&l| l != OUTLIER).collect();
+    distinct.sort_unstable();
+    distinct.dedup();
+    Ok(Sequence { name: name.into(), category: category.into(), motions: distinct.len(), frames, labels })
+}
+
+/// Fraction of points mislabelled under the best one-to-one matching of predicted labels to true
+/// labels (maximum matched count, by dynamic programming over subsets of true labels). A predicted -1
+/// is always wrong, and so is any point whose true label is [`OUTLIER`]. 0 for no points.
+pub fn misclassification(predicted: &[i64], truth: &[usize]) -> f64 {
+    let n = predicted.len().min(truth.len());
+    if n == 0 {
+        return 0.0;
+    }
+    let mut pred_ids: Vec<i64> = predicted.iter().copied().filter(|&l| l >= 0).collect();
+    pred_ids.sort_unstable();
+    pred_ids.dedup();
+    let mut true_ids: Vec<usize> = truth.iter().copied().filter(|&l| l != OUTLIER).collect();
+    true_ids.sort_unstable();
+    true_ids.dedup();
+    let t = true_ids.len().min(20);
+    let mut counts = vec![vec![0usize; t]; pred_ids.len()];
+    for (p, l) in predicted.iter().zip(truth) {
+        if let (Ok(i), Ok(j)) = (pred_ids.binary_search(p), true_ids.binary_search(l)) {
+            if j < t {
+                counts[i][j] += 1;
+            }
+        }
+    }
+    let correct = best_matching(&counts, t);
+    (n - correct) as f64 / n as f64
+}
+
+/// max over one-to-one matchings of sum counts[i][match(i)]; DP over bitmasks of used columns.
+fn best_matching(counts: &[Vec<usize>], t: usize) -> usize {
+    let mut best = vec![0usize; 1 << t];
+    for row in counts {
+        let mut next = best.clone();
+        for mask in 0..(1usize << t) {
+            for (j, &c) in row.iter().enumerate() {
+                if mask & (1 << j) == 0 {
+                    let m = mask | (1 << j);
+                    next[m] = next[m].max(best[mask] + c);
+                }
+            }
+        }
+        best = next;
+    }
+    best.into_iter().max().unwrap_or(0)
+}
+
+/// The outcome of one method on one sequence.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SequenceResult {
+    /// Sequence name.
+    pub name: String,
+    /// Sequence category.
+    pub category: String,
+    /// True number of motions.
+    pub motions: usize,
+    /// Misclassification, a fraction in [0, 1].
+    pub error: f64,
+    /// Wall time of the solve, seconds.
+    pub seconds: f64,
+}
+
+/// The benchmark table: mean and median misclassification (%) for 2 motions, 3 motions and all, per
+/// category and overall, with the number of sequences, and the total and mean time per sequence.
+pub fn format_table(results: &[SequenceResult]) -> String {
+    let mut categories: Vec<&str> = results.iter().map(|r| r.category.as_str()).collect();
+    categories.sort_unstable();
+    categories.dedup();
+    let mut out = String::from("| subset | motions | sequences | mean % | median % |\n|---|---|---|---|---|\n");
+    for cat in categories.iter().copied().map(Some).chain(std::iter::once(None)) {
+        for motions in [Some(2), Some(3), None] {
+            let errors: Vec<f64> = results
+                .iter()
+                .filter(|r| cat.map_or(true, |c| r.category == c) && motions.map_or(true, |m| r.motions == m))
+                .map(|r| r.error * 100.0)
+                .collect();
+            if errors.is_empty() {
+                continue;
+            }
+            let m = motions.map_or("all".to_string(), |m| m.to_string());
+            out += &format!("| {} | {m} | {} | {:.2} | {:.2} |\n", cat.unwrap_or("all"), errors.len(), mean(&errors), median(&errors));
+        }
+    }
+    let total: f64 = results.iter().map(|r| r.seconds).sum();
+    let per = if results.is_empty() { 0.0 } else { total / results.len() as f64 };
+    out += &format!("\ntime: {total:.2} s in all, {:.1} ms per sequence\n", per * 1e3);
+    out
+}
+
+fn mean(v: &[f64]) -> f64 {
+    v.iter().sum::<f64>() / v.len() as f64
+}
+
+fn median(v: &[f64]) -> f64 {
+    let mut s = v.to_vec();
+    s.sort_by(f64::total_cmp);
+    let m = s.len() / 2;
+    if s.len() % 2 == 1 {
+        s[m]
+    } else {
+        (s[m - 1] + s[m]) / 2.0
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn misclassification_uses_the_best_matching() {
+        assert_eq!(misclassification(&[1, 1, 0, 0], &[0, 0, 1, 1]), 0.0);
+        assert_eq!(misclassification(&[0, 0, 0, 1], &[0, 0, 1, 1]), 0.25);
+        assert_eq!(misclassification(&[-1, 0, 1, 1], &[0, 0, 1, 1]), 0.25);
+        // one predicted cluster cannot cover two true motions
+        assert_eq!(misclassification(&[0, 0, 0, 0, 0, 0], &[0, 0, 1, 1, 2, 2]), 4.0 / 6.0);
+        assert_eq!(misclassification(&[2, 0, 1], &[0, 1, 2]), 0.0);
+        assert_eq!(misclassification(&[0, 0], &[OUTLIER, 0]), 0.5);
+    }
+
+    #[test]
+    fn table_reports_means_and_medians() {
+        let r = |name: &str, cat: &str, motions, error| SequenceResult { name: name.into(), category: cat.into(), motions, error, seconds: 0.5 };
+        let t = format_table(&[r("a", "x", 2, 0.1), r("b", "x", 2, 0.3), r("c", "y", 3, 0.0)]);
+        assert!(t.contains("| x | 2 | 2 | 20.00 | 20.00 |"), "{t}");
+        assert!(t.contains("| all | all | 3 | 13.33 | 10.00 |"), "{t}");
+        assert!(t.contains("1.50 s in all, 500.0 ms per sequence"), "{t}");
+    }
+}

@@ -1,0 +1,325 @@
+//! Projective factorisation of multiple rigid-body motions (DESIGN.md §4), with the affine GPCA and
+//! LSA baselines: `solve(&MultiFrameInput, &MultiFrameOptions)`.
+//!
+//! Pipeline: Hartley-normalise each frame; initialise a segmentation (affine GPCA/LSA of the 2F x P
+//! trajectory matrix for `seginit-*`, GPCA/LSA of W(lambda = 1) for `depthinit-*`); then alternate
+//! per-motion Sturm–Triggs depths and GPCA/LSA segmentation of the depth-scaled 3F x P matrix (columns
+//! normalised) until the labels stop changing or `max_iterations` is reached.
+
+mod details;
+pub mod gpca;
+pub mod labels;
+pub mod lsa;
+mod motions;
+pub mod project;
+pub mod spectral;
+pub mod sturm_triggs;
+
+use crate::deadline::{Deadline, DeadlineExceeded};
+use crate::geometry::normalize;
+use nalgebra::{DMatrix, Matrix3, Vector2, Vector3};
+use serde::{Deserialize, Serialize};
+use sturm_triggs::Factorization;
+
+pub use details::MotionDetail;
+pub use motions::MotionEvidence;
+
+/// Largest number of motions the solver accepts.
+pub const MAX_MOTIONS: usize = 5;
+/// Default cap on the number of motions tried when it is not given.
+pub const DEFAULT_MAX_MOTIONS: usize = 4;
+/// Points every motion needs at least.
+pub const MIN_POINTS_PER_MOTION: usize = 5;
+/// Default cap on alternation rounds.
+pub const DEFAULT_MAX_ITERATIONS: usize = 20;
+
+/// Trajectories: `frames[f][p]` is point p in frame f, pixels.
+#[derive(Debug, Clone, PartialEq)]
+pub struct MultiFrameInput {
+    /// F frames of P points each.
+    pub frames: Vec<Vec<Vector2<f64>>>,
+}
+
+/// Segmentation method.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Method {
+    /// Affine GPCA of the 2F x P trajectory matrix.
+    Gpca,
+    /// Affine LSA of the 2F x P trajectory matrix.
+    Lsa,
+    /// Perspective alternation with GPCA, started from W(lambda = 1).
+    DepthinitGpca,
+    /// Perspective alternation with LSA, started from W(lambda = 1).
+    DepthinitLsa,
+    /// Perspective alternation with GPCA, started from the affine GPCA segmentation.
+    SeginitGpca,
+    /// Perspective alternation with LSA, started from the affine LSA segmentation.
+    #[default]
+    SeginitLsa,
+}
+
+/// Which subspace segmenter a method uses.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Segmenter {
+    Gpca,
+    Lsa,
+}
+
+impl Method {
+    /// All methods, baselines first.
+    pub const ALL: [Method; 6] =
+        [Method::Gpca, Method::Lsa, Method::DepthinitGpca, Method::DepthinitLsa, Method::SeginitGpca, Method::SeginitLsa];
+
+    /// The contract's name, e.g. `seginit-lsa`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Method::Gpca => "gpca",
+            Method::Lsa => "lsa",
+            Method::DepthinitGpca => "depthinit-gpca",
+            Method::DepthinitLsa => "depthinit-lsa",
+            Method::SeginitGpca => "seginit-gpca",
+            Method::SeginitLsa => "seginit-lsa",
+        }
+    }
+
+    /// The method of a contract name.
+    pub fn from_name(name: &str) -> Option<Method> {
+        Method::ALL.into_iter().find(|m| m.name() == name)
+    }
+
+    /// True for the two affine baselines (no depths are estimated).
+    pub fn is_affine(self) -> bool {
+        matches!(self, Method::Gpca | Method::Lsa)
+    }
+
+    fn segmenter(self) -> Segmenter {
+        match self {
+            Method::Gpca | Method::DepthinitGpca | Method::SeginitGpca => Segmenter::Gpca,
+            _ => Segmenter::Lsa,
+        }
+    }
+}
+
+/// Solver settings.
+#[derive(Debug, Clone, PartialEq)]
+pub struct MultiFrameOptions {
+    /// The number of motions, when known.
+    pub motions: Option<usize>,
+    /// Largest n tried when `motions` is None.
+    pub max_motions: usize,
+    /// Segmentation method.
+    pub method: Method,
+    /// Alternation rounds at most (perspective methods).
+    pub max_iterations: usize,
+    /// Return the projective depths.
+    pub return_depths: bool,
+    /// Seed of the k-means++ restarts and the Krylov start blocks.
+    pub seed: u64,
+    /// Cooperative compute deadline.
+    pub deadline: Deadline,
+}
+
+impl Default for MultiFrameOptions {
+    fn default() -> Self {
+        Self {
+            motions: None,
+            max_motions: DEFAULT_MAX_MOTIONS,
+            method: Method::default(),
+            max_iterations: DEFAULT_MAX_ITERATIONS,
+            return_depths: false,
+            seed: 0,
+            deadline: Deadline::none(),
+        }
+    }
+}
+
+/// Labels and how the alternation went.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Segmentation {
+    /// Number of motions n.
+    pub motions: usize,
+    /// Motion of each point, 0..n-1 by first appearance.
+    pub labels: Vec<usize>,
+    /// Alternation rounds run (0 for the affine baselines).
+    pub iterations: usize,
+    /// True when the labels stopped changing (always true for the affine baselines).
+    pub converged: bool,
+    /// How n was chosen.
+    pub evidence: MotionEvidence,
+}
+
+/// The full result of a multi-frame solve.
+#[derive(Debug, Clone, PartialEq)]
+pub struct MultiFrameSolution {
+    /// The segmentation.
+    pub segmentation: Segmentation,
+    /// Method used.
+    pub method: Method,
+    /// Per motion, in label order: cameras, fundamental matrices, residual.
+    pub details: Vec<MotionDetail>,
+    /// Projective depths F x P (each motion in its own gauge), when asked for.
+    pub depths: Option<DMatrix<f64>>,
+}
+
+/// Why a solve failed.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum SolveError {
+    /// The input is malformed (too few frames, ragged frames, non-finite, motions out of range).
+    #[error("{message}")]
+    InvalidInput {
+        /// What is wrong.
+        message: String,
+        /// Where, e.g. `frames[3][17][0]`.
+        path: Option<String>,
+    },
+    /// Fewer points than the motions need.
+    #[error("{motions} motion(s) need at least {needed} points ({MIN_POINTS_PER_MOTION} per motion), got {got}")]
+    TooFewPoints {
+        /// Motions requested, or the fewest that could be tried.
+        motions: usize,
+        /// Points needed.
+        needed: usize,
+        /// Points given.
+        got: usize,
+    },
+    /// The points cannot determine the motions (e.g. all identical in a frame).
+    #[error("{0}")]
+    Degenerate(String),
+    /// The deadline passed.
+    #[error(transparent)]
+    DeadlineExceeded(#[from] DeadlineExceeded),
+}
+
+/// Solve: segment, then factorise every motion and derive its cameras and fundamental matrices.
+pub fn solve(input: &MultiFrameInput, options: &MultiFrameOptions) -> Result<MultiFrameSolution, SolveError> {
+    let data = Normalized::new(input)?;
+    let (segmentation, factorizations) = run(&data, options, true)?;
+    let details = factorizations.iter().map(|f| details::detail(f, &data.transforms)).collect();
+    let depths = options.return_depths.then(|| data.depths(&segmentation.labels, &factorizations));
+    Ok(MultiFrameSolution { segmentation, method: options.method, details, depths })
+}
+
+/// Segment only (what the benchmark times): labels, without the final per-motion factorisations of the
+/// affine baselines.
+pub fn segment(input: &MultiFrameInput, options: &MultiFrameOptions) -> Result<Segmentation, SolveError> {
+    let data = Normalized::new(input)?;
+    Ok(run(&data, options, false)?.0)
+}
+
+/// Check the input shapes and values (the API layer reports the same errors with its own paths).
+fn validate(input: &MultiFrameInput) -> Result<(), SolveError> {
+    let invalid = |message: String, path: String| SolveError::InvalidInput { message, path: Some(path) };
+    if input.frames.len() < 2 {
+        return Err(invalid(format!("need at least 2 frames, got {}", input.frames.len()), "frames".into()));
+    }
+    let p = input.frames[0].len();
+    for (f, frame) in input.frames.iter().enumerate() {
+        if frame.len() != p {
+            return Err(invalid(format!("frame {f} has {} points, frame 0 has {p}", frame.len()), format!("frames[{f}]")));
+        }
+        if let Some(j) = frame.iter().position(|x| !(x.x.is_finite() && x.y.is_finite())) {
+            return Err(invalid(format!("frames[{f}][{j}] is not finite"), format!("frames[{f}][{j}]")));
+        }
+    }
+    Ok(())
+}
+
+/// The input in Hartley-normalised homogeneous coordinates, one similarity per frame.
+struct Normalized {
+    pixels: Vec<Vec<Vector2<f64>>>,
+    points: Vec<Vec<Vector3<f64>>>,
+    transforms: Vec<Matrix3<f64>>,
+}
+
+impl Normalized {
+    fn new(input: &MultiFrameInput) -> Result<Self, SolveError> {
+        validate(input)?;
+        let mut points = Vec::with_capacity(input.frames.len());
+        let mut transforms = Vec::with_capacity(input.frames.len());
+        for (f, frame) in input.frames.iter().enumerate() {
+            let t = normalize::hartley(frame).map_err(|e| SolveError::Degenerate(format!("frame {f}: {e}")))?;
+            points.push(normalize::apply_all(&t, frame));
+            transforms.push(t);
+        }
+        Ok(Self { pixels: input.frames.clone(), points, transforms })
+    }
+
+    fn frames(&self) -> usize {
+        self.points.len()
+    }
+
+    fn len(&self) -> usize {
+        self.points.first().map_or(0, Vec::len)
+    }
+
+    /// The 2F x P affine trajectory matrix in pixels (uncentred: the whitened projection of GPCA and LSA
+    /// is what the published baselines use, and it is not invariant to re-centring).
+    fn affine(&self) -> DMatrix<f64> {
+        DMatrix::from_fn(2 * self.frames(), self.len(), |r, j| self.pixels[r / 2][j][r % 2])
+    }
+
+    /// W(lambda) with unit columns, from per-point depths (frames x P).
+    fn scaled(&self, depths: &DMatrix<f64>) -> DMatrix<f64> {
+        project::unit_columns(sturm_triggs::measurement(&self.points, depths))
+    }
+
+    /// The trajectories of the points in `group`.
+    fn subset(&self, group: &[usize]) -> Vec<Vec<Vector3<f64>>> {
+        self.points.iter().map(|frame| group.iter().map(|&j| frame[j]).collect()).collect()
+    }
+
+    /// Depths of all points (frames x P) from the per-motion factorisations.
+    fn depths(&self, labels: &[usize], factorizations: &[Factorization]) -> DMatrix<f64> {
+        let mut out = DMatrix::from_element(self.frames(), self.len(), 1.0);
+        for (group, fact) in labels::groups(labels, factorizations.len()).iter().zip(factorizations) {
+            for (c, &j) in group.iter().enumerate() {
+                out.set_column(j, &fact.depths.column(c));
+            }
+        }
+        out
+    }
+
+    /// Sturm–Triggs per motion.
+    fn factorize(&self, labels: &[usize], n: usize, deadline: &Deadline) -> Result<Vec<Factorization>, SolveError> {
+        labels::groups(labels, n).iter().map(|g| Ok(sturm_triggs::factorize(&self.subset(g), deadline)?)).collect()
+    }
+}
+
+/// Choose n, initialise, alternate. With `factorize_affine`, the affine baselines also return the
+/// per-motion factorisations of their final labels.
+fn run(data: &Normalized, options: &MultiFrameOptions, factorize_affine: bool) -> Result<(Segmentation, Vec<Factorization>), SolveError> {
+    let evidence = motions::choose(data.len(), &data.affine(), options)?;
+    let n = evidence.motions;
+    let segment_with = |m: &DMatrix<f64>| -> Vec<usize> {
+        labels::canonical(&match options.method.segmenter() {
+            Segmenter::Gpca => gpca::segment(m, n, options.seed),
+            Segmenter::Lsa => lsa::segment(m, n, options.seed),
+        })
+    };
+    let mut labels = match options.method {
+        Method::DepthinitGpca | Method::DepthinitLsa => {
+            segment_with(&data.scaled(&DMatrix::from_element(data.frames(), data.len(), 1.0)))
+        }
+        _ => segment_with(&data.affine()),
+    };
+    options.deadline.check()?;
+    if options.method.is_affine() {
+        let facts = if factorize_affine { data.factorize(&labels, n, &options.deadline)? } else { Vec::new() };
+        return Ok((Segmentation { motions: n, labels, iterations: 0, converged: true, evidence }, facts));
+    }
+    let (mut iterations, mut converged) = (0, false);
+    let mut facts = data.factorize(&labels, n, &options.deadline)?;
+    while iterations < options.max_iterations {
+        options.deadline.check()?;
+        iterations += 1;
+        let next = segment_with(&data.scaled(&data.depths(&labels, &facts)));
+        if next == labels {
+            converged = true;
+            break;
+        }
+        labels = next;
+        facts = data.factorize(&labels, n, &options.deadline)?;
+    }
+    Ok((Segmentation { motions: n, labels, iterations, converged, evidence }, facts))
+}

@@ -1,0 +1,298 @@
+//! Normalised spectral clustering (Ng, Jordan and Weiss): L = D^-1/2 A D^-1/2, its top-n eigenvectors by
+//! a restarted block Krylov method with Rayleigh–Ritz (no full P x P eigendecomposition), rows scaled to
+//! unit length, then k-means++ with 10 seeded restarts.
+
+use super::labels::canonical;
+use nalgebra::{DMatrix, DVector, SymmetricEigen};
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use rand_distr::StandardNormal;
+
+/// Number of k-means++ restarts; the partition of least within-cluster energy wins.
+pub const KMEANS_RESTARTS: usize = 10;
+/// Lloyd iterations per restart at most.
+const KMEANS_MAX_ITERATIONS: usize = 100;
+/// Matrices up to this size are decomposed fully (cheaper than building a Krylov basis).
+const DIRECT_LIMIT: usize = 48;
+/// Krylov restarts at most.
+const MAX_RESTARTS: usize = 60;
+/// Convergence: residual |L y - theta y| of every wanted Ritz pair below this.
+const RESIDUAL_TOLERANCE: f64 = 1e-9;
+
+/// Cluster P items with the symmetric non-negative affinity `affinity` (P x P) into `n` groups; labels
+/// 0..n-1 by first appearance. Deterministic for a given `seed`.
+pub fn cluster(affinity: &DMatrix<f64>, n: usize, seed: u64) -> Vec<usize> {
+    let p = affinity.nrows();
+    if n <= 1 || p <= n {
+        return canonical(&(0..p).map(|i| if n <= 1 { 0 } else { i }).collect::<Vec<_>>());
+    }
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let (_, mut embedding) = top_eigenpairs(&normalized_affinity(affinity), n, &mut rng);
+    for mut row in embedding.row_iter_mut() {
+        let norm = row.norm();
+        if norm > 0.0 {
+            row /= norm;
+        }
+    }
+    canonical(&kmeans(&embedding, n, &mut rng))
+}
+
+/// D^-1/2 A D^-1/2 with D = diag of row sums; rows of zero degree stay zero.
+pub fn normalized_affinity(affinity: &DMatrix<f64>) -> DMatrix<f64> {
+    let inv_sqrt: Vec<f64> = affinity
+        .row_iter()
+        .map(|r| {
+            let d = r.sum();
+            if d > 0.0 {
+                1.0 / d.sqrt()
+            } else {
+                0.0
+            }
+        })
+        .collect();
+    DMatrix::from_fn(affinity.nrows(), affinity.ncols(), |i, j| affinity[(i, j)] * inv_sqrt[i] * inv_sqrt[j])
+}
+
+/// The `k` largest (algebraic) eigenvalues of the symmetric matrix `m`, descending, with orthonormal
+/// eigenvectors as columns. Small matrices are decomposed directly; larger ones by restarted block Krylov
+/// iteration with Rayleigh–Ritz, started from a seeded Gaussian block.
+pub fn top_eigenpairs(m: &DMatrix<f64>, k: usize, rng: &mut ChaCha8Rng) -> (Vec<f64>, DMatrix<f64>) {
+    let p = m.nrows();
+    let k = k.min(p);
+    if p <= DIRECT_LIMIT {
+        return ritz_pairs(&DMatrix::identity(p, p), m, k).0;
+    }
+    let dim = (6 * k + 24).min(p);
+    let mut block = DMatrix::from_fn(p, k, |_, _| rng.sample::<f64, _>(StandardNormal));
+    let mut best = ritz_pairs(&DMatrix::identity(p, k), m, k).0;
+    for _ in 0..MAX_RESTARTS {
+        let basis = krylov_basis(m, &block, dim, rng);
+        let (pairs, residual) = ritz_pairs(&basis, m, k);
+        block = pairs.1.clone();
+        best = pairs;
+        if residual < RESIDUAL_TOLERANCE {
+            break;
+        }
+    }
+    best
+}
+
+/// An orthonormal basis (P x dim) of the block Krylov space [X, M X, M^2 X, ...], orthogonalised twice
+/// (classical Gram–Schmidt with reorthogonalisation); exhausted directions are replaced by random ones.
+fn krylov_basis(m: &DMatrix<f64>, start: &DMatrix<f64>, dim: usize, rng: &mut ChaCha8Rng) -> DMatrix<f64> {
+    let p = m.nrows();
+    let mut basis = DMatrix::zeros(p, dim);
+    let mut filled = 0;
+    let mut pending: Vec<DVector<f64>> = start.column_iter().map(|c| c.into_owned()).collect();
+    while filled < dim {
+        let mut next = Vec::new();
+        for v in pending {
+            if filled == dim {
+                break;
+            }
+            let q = orthogonalize(&basis, filled, v)
+                .or_else(|| orthogonalize(&basis, filled, DVector::from_fn(p, |_, _| rng.sample(StandardNormal))));
+            if let Some(q) = q {
+                basis.set_column(filled, &q);
+                next.push(m * &q);
+                filled += 1;
+            }
+        }
+        pending = next;
+        if pending.is_empty() {
+            pending.push(DVector::from_fn(p, |_, _| rng.sample(StandardNormal)));
+        }
+    }
+    basis
+}
+
+/// `v` made orthogonal to the first `filled` columns of `basis` (twice) and unit; None if it vanishes.
+fn orthogonalize(basis: &DMatrix<f64>, filled: usize, mut v: DVector<f64>) -> Option<DVector<f64>> {
+    let original = v.norm();
+    if original == 0.0 || !original.is_finite() {
+        return None;
+    }
+    let q = basis.columns(0, filled);
+    for _ in 0..2 {
+        let coeffs = q.tr_mul(&v);
+        v -= &q * coeffs;
+    }
+    let norm = v.norm();
+    (norm > 1e-10 * original).then(|| v / norm)
+}
+
+/// Rayleigh–Ritz on the orthonormal `basis`: the top `k` Ritz pairs of `m` and the largest residual
+/// norm |m y - theta y| among them.
+fn ritz_pairs(basis: &DMatrix<f64>, m: &DMatrix<f64>, k: usize) -> ((Vec<f64>, DMatrix<f64>), f64) {
+    let mq = m * basis;
+    let mut t = basis.tr_mul(&mq);
+    t = (&t + t.transpose()) * 0.5;
+    let eig = SymmetricEigen::new(t);
+    let mut order: Vec<usize> = (0..eig.eigenvalues.len()).collect();
+    order.sort_by(|&a, &b| eig.eigenvalues[b].total_cmp(&eig.eigenvalues[a]));
+    let k = k.min(order.len());
+    let mut values = Vec::with_capacity(k);
+    let mut vectors = DMatrix::zeros(basis.nrows(), k);
+    let mut residual: f64 = 0.0;
+    for (col, &i) in order.iter().take(k).enumerate() {
+        let s = eig.eigenvectors.column(i);
+        let y = basis * s;
+        let r = &mq * s - &y * eig.eigenvalues[i];
+        residual = residual.max(r.norm());
+        values.push(eig.eigenvalues[i]);
+        vectors.set_column(col, &y);
+    }
+    ((values, vectors), residual)
+}
+
+/// k-means of the rows of `points` into `k` clusters: k-means++ seeding, Lloyd iterations, best of
+/// [`KMEANS_RESTARTS`] restarts by within-cluster sum of squares (ties keep the earlier restart).
+pub fn kmeans(points: &DMatrix<f64>, k: usize, rng: &mut ChaCha8Rng) -> Vec<usize> {
+    let mut best: Option<(f64, Vec<usize>)> = None;
+    for _ in 0..KMEANS_RESTARTS {
+        let (energy, labels) = lloyd(points, kmeans_pp(points, k, rng));
+        if best.as_ref().map_or(true, |(e, _)| energy < *e) {
+            best = Some((energy, labels));
+        }
+    }
+    best.map(|(_, l)| l).unwrap_or_else(|| vec![0; points.nrows()])
+}
+
+/// k-means++ seeding: the first centre uniformly, each next one with probability proportional to the
+/// squared distance to the nearest chosen centre.
+fn kmeans_pp(points: &DMatrix<f64>, k: usize, rng: &mut ChaCha8Rng) -> DMatrix<f64> {
+    let p = points.nrows();
+    let mut centres = DMatrix::zeros(k, points.ncols());
+    centres.set_row(0, &points.row(rng.gen_range(0..p)));
+    let mut nearest: Vec<f64> = (0..p).map(|i| (points.row(i) - centres.row(0)).norm_squared()).collect();
+    for c in 1..k {
+        let total: f64 = nearest.iter().sum();
+        let pick = if total > 0.0 {
+            let mut target = rng.gen::<f64>() * total;
+            nearest.iter().position(|&d| {
+                target -= d;
+                target <= 0.0 && d > 0.0
+            })
+        } else {
+            None
+        }
+        .unwrap_or_else(|| rng.gen_range(0..p));
+        centres.set_row(c, &points.row(pick));
+        for (i, d) in nearest.iter_mut().enumerate() {
+            *d = d.min((points.row(i) - centres.row(c)).norm_squared());
+        }
+    }
+    centres
+}
+
+/// Lloyd iterations from `centres` until the assignment is stable; (energy, labels). An emptied cluster
+/// is re-seeded at the point farthest from its centre.
+fn lloyd(points: &DMatrix<f64>, mut centres: DMatrix<f64>) -> (f64, Vec<usize>) {
+    let (p, k) = (points.nrows(), centres.nrows());
+    let mut labels = vec![usize::MAX; p];
+    let mut energy = f64::INFINITY;
+    for _ in 0..KMEANS_MAX_ITERATIONS {
+        let (new_labels, distances) = assign(points, &centres);
+        energy = distances.iter().sum();
+        if new_labels == labels {
+            break;
+        }
+        labels = new_labels;
+        let mut sums = DMatrix::zeros(k, points.ncols());
+        let mut counts = vec![0usize; k];
+        for (i, &l) in labels.iter().enumerate() {
+            let mut row = sums.row_mut(l);
+            row += points.row(i);
+            counts[l] += 1;
+        }
+        for c in 0..k {
+            if counts[c] > 0 {
+                centres.set_row(c, &(sums.row(c) / counts[c] as f64));
+            } else {
+                let far = (0..p).max_by(|&a, &b| distances[a].total_cmp(&distances[b])).unwrap_or(0);
+                centres.set_row(c, &points.row(far));
+            }
+        }
+    }
+    (energy, labels)
+}
+
+/// Nearest centre of every row and the squared distance to it (ties go to the lower centre index).
+fn assign(points: &DMatrix<f64>, centres: &DMatrix<f64>) -> (Vec<usize>, Vec<f64>) {
+    points
+        .row_iter()
+        .map(|row| {
+            (0..centres.nrows())
+                .map(|c| (c, (row - centres.row(c)).norm_squared()))
+                .fold((0, f64::INFINITY), |best, cur| if cur.1 < best.1 { cur } else { best })
+        })
+        .unzip()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn noisy_blocks(sizes: &[usize], seed: u64) -> (DMatrix<f64>, Vec<usize>) {
+        let truth: Vec<usize> = sizes.iter().enumerate().flat_map(|(b, &s)| std::iter::repeat(b).take(s)).collect();
+        // Interleave so the blocks are not contiguous.
+        let order: Vec<usize> = {
+            let mut o: Vec<usize> = (0..truth.len()).collect();
+            o.sort_by_key(|&i| (i * 7919) % truth.len());
+            o
+        };
+        let truth: Vec<usize> = order.iter().map(|&i| truth[i]).collect();
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        let p = truth.len();
+        let mut a = DMatrix::zeros(p, p);
+        for i in 0..p {
+            for j in 0..=i {
+                let base = if truth[i] == truth[j] { 0.8 } else { 0.0 };
+                let v = base + 0.15 * rng.gen::<f64>();
+                a[(i, j)] = v;
+                a[(j, i)] = v;
+            }
+        }
+        (a, canonical(&truth))
+    }
+
+    #[test]
+    fn recovers_noisy_blocks_exactly() {
+        for (sizes, seed) in [(vec![40, 60], 1), (vec![30, 50, 70], 2), (vec![20, 25, 30, 35], 3)] {
+            let (a, truth) = noisy_blocks(&sizes, seed);
+            assert_eq!(cluster(&a, sizes.len(), 7), truth, "sizes {sizes:?}");
+        }
+    }
+
+    #[test]
+    fn clustering_is_deterministic() {
+        let (a, _) = noisy_blocks(&[50, 50, 50], 4);
+        let first = cluster(&a, 3, 11);
+        for _ in 0..3 {
+            assert_eq!(cluster(&a, 3, 11), first);
+        }
+        let mut rng = ChaCha8Rng::seed_from_u64(3);
+        let points = DMatrix::from_fn(90, 2, |i, _| (i / 30) as f64 * 10.0 + rng.gen::<f64>());
+        let k1 = kmeans(&points, 3, &mut ChaCha8Rng::seed_from_u64(5));
+        let k2 = kmeans(&points, 3, &mut ChaCha8Rng::seed_from_u64(5));
+        assert_eq!(k1, k2);
+        assert_eq!(canonical(&k1), canonical(&(0..90).map(|i| i / 30).collect::<Vec<_>>()));
+    }
+
+    #[test]
+    fn krylov_eigenpairs_match_a_full_decomposition() {
+        let mut rng = ChaCha8Rng::seed_from_u64(9);
+        let b = DMatrix::from_fn(200, 200, |_, _| rng.gen::<f64>() - 0.5);
+        let m = (&b + b.transpose()) * 0.5;
+        let (values, vectors) = top_eigenpairs(&m, 4, &mut rng);
+        let full = SymmetricEigen::new(m.clone());
+        let mut all: Vec<f64> = full.eigenvalues.iter().copied().collect();
+        all.sort_by(|a, b| b.total_cmp(a));
+        for (v, w) in values.iter().zip(&all) {
+            assert!((v - w).abs() < 1e-8, "{v} vs {w}");
+        }
+        for (c, v) in vectors.column_iter().zip(&values) {
+            assert!((&m * c - c * *v).norm() < 1e-8);
+        }
+    }
+}

@@ -1,0 +1,162 @@
+//! Projective factorisation of one rigid motion (Sturm and Triggs): depths initialised from the
+//! fundamental matrices and epipoles of every frame against frame 0, then refined by iterating
+//! "balance W, truncate W to rank 4, read the depths back" while the relative rank-4 residual falls.
+//! Works in the (Hartley-normalised) homogeneous coordinates it is given.
+
+use crate::deadline::{Deadline, DeadlineExceeded};
+use crate::geometry::fundamental::{epipoles, linear_fundamental, project_rank2};
+use nalgebra::{DMatrix, Matrix3x4, SymmetricEigen, Vector3};
+
+/// Refinement iterations at most.
+pub const MAX_ITERATIONS: usize = 30;
+/// Stop when an iteration lowers the relative residual by less than this fraction.
+const MIN_RELATIVE_GAIN: f64 = 1e-3;
+/// Below this relative residual the factorisation is exact to rounding.
+const EXACT_RESIDUAL: f64 = 1e-13;
+/// Rank of a rigid motion's scaled measurement matrix.
+const RANK: usize = 4;
+/// Subspace iterations per refinement step (warm-started from the previous step's basis).
+const SUBSPACE_STEPS: usize = 3;
+
+/// The projective factorisation of one motion: lambda_fp x_fp = P_f X_p up to the rank-4 residual.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Factorization {
+    /// Projective depths, frames x points (balanced: per-frame and per-point scales are a gauge).
+    pub depths: DMatrix<f64>,
+    /// One 3x4 camera per frame, in the coordinates of the input points.
+    pub cameras: Vec<Matrix3x4<f64>>,
+    /// Homogeneous structure, 4 x points.
+    pub structure: DMatrix<f64>,
+    /// |W - W_4|_F / |W|_F of the balanced depth-scaled measurement matrix W.
+    pub residual: f64,
+    /// Refinement iterations run.
+    pub iterations: usize,
+}
+
+/// Factorise the trajectories `points[f][p]` (homogeneous, frames x points of one motion).
+pub fn factorize(points: &[Vec<Vector3<f64>>], deadline: &Deadline) -> Result<Factorization, DeadlineExceeded> {
+    let mut depths = initial_depths(points);
+    balance(points, &mut depths);
+    let w = measurement(points, &depths);
+    let mut basis = top_left_vectors(&w);
+    let mut best = fit(points, &depths, &w, &basis);
+    let mut iterations = 0;
+    while iterations < MAX_ITERATIONS && best.residual > EXACT_RESIDUAL {
+        deadline.check()?;
+        iterations += 1;
+        let mut next = read_depths(points, &best);
+        balance(points, &mut next);
+        let w = measurement(points, &next);
+        basis = subspace_steps(&w, basis);
+        let candidate = fit(points, &next, &w, &basis);
+        let gain = best.residual - candidate.residual;
+        if gain > 0.0 {
+            best = candidate;
+        }
+        if gain < MIN_RELATIVE_GAIN * best.residual {
+            break;
+        }
+    }
+    best.iterations = iterations;
+    Ok(best)
+}
+
+/// Depths from frame 0: lambda_0p = 1 and lambda_fp = (e x x_fp) . (F x_0p) / |e x x_fp|^2 with F the
+/// rank-2 linear fundamental matrix 0 -> f and e its epipole in frame f (Sturm and Triggs, eq. 3). A
+/// frame whose estimate is unusable (fewer than 8 points, non-finite) keeps depth 1; each frame's sign
+/// is chosen so most depths are positive.
+fn initial_depths(points: &[Vec<Vector3<f64>>]) -> DMatrix<f64> {
+    let (frames, p) = (points.len(), points.first().map_or(0, Vec::len));
+    let mut depths = DMatrix::from_element(frames, p, 1.0);
+    if p < 8 {
+        return depths;
+    }
+    for f in 1..frames {
+        let fm = project_rank2(&linear_fundamental(&points[0], &points[f]));
+        let (_, e) = epipoles(&fm);
+        let row: Vec<f64> = (0..p)
+            .map(|j| {
+                let c = e.cross(&points[f][j]);
+                c.dot(&(fm * points[0][j])) / c.norm_squared()
+            })
+            .collect();
+        if row.iter().all(|v| v.is_finite()) && row.iter().any(|v| *v != 0.0) {
+            let sign = if row.iter().filter(|v| **v < 0.0).count() * 2 > p { -1.0 } else { 1.0 };
+            for (j, v) in row.iter().enumerate() {
+                depths[(f, j)] = sign * v;
+            }
+        }
+    }
+    depths
+}
+
+/// Rescale depths so the columns of W have unit norm and the 3-row blocks norm sqrt(P / F)
+/// (two alternations, ending with the columns).
+fn balance(points: &[Vec<Vector3<f64>>], depths: &mut DMatrix<f64>) {
+    let (frames, p) = depths.shape();
+    let norm2 = |f: usize, j: usize, d: &DMatrix<f64>| (d[(f, j)] * d[(f, j)]) * points[f][j].norm_squared();
+    for _ in 0..2 {
+        for f in 0..frames {
+            let s: f64 = (0..p).map(|j| norm2(f, j, depths)).sum::<f64>().sqrt();
+            if s > 0.0 && s.is_finite() {
+                let scale = (p as f64 / frames as f64).sqrt() / s;
+                depths.row_mut(f).scale_mut(scale);
+            }
+        }
+        for j in 0..p {
+            let s: f64 = (0..frames).map(|f| norm2(f, j, depths)).sum::<f64>().sqrt();
+            if s > 0.0 && s.is_finite() {
+                depths.column_mut(j).scale_mut(1.0 / s);
+            }
+        }
+    }
+}
+
+/// W (3F x P): block (f, p) is lambda_fp x_fp.
+pub fn measurement(points: &[Vec<Vector3<f64>>], depths: &DMatrix<f64>) -> DMatrix<f64> {
+    let (frames, p) = depths.shape();
+    DMatrix::from_fn(3 * frames, p, |r, j| depths[(r / 3, j)] * points[r / 3][j][r % 3])
+}
+
+/// The top-4 left singular vectors of `w` (3F x 4, fewer columns when W is smaller), from the
+/// eigendecomposition of the 3F x 3F Gram matrix.
+fn top_left_vectors(w: &DMatrix<f64>) -> DMatrix<f64> {
+    let eig = SymmetricEigen::new(w * w.transpose());
+    let mut order: Vec<usize> = (0..eig.eigenvalues.len()).collect();
+    order.sort_by(|&a, &b| eig.eigenvalues[b].total_cmp(&eig.eigenvalues[a]));
+    let k = RANK.min(w.nrows()).min(w.ncols());
+    DMatrix::from_fn(w.nrows(), k, |r, c| eig.eigenvectors[(r, order[c])])
+}
+
+/// A few orthogonal (subspace) iterations U <- orth(W W^T U), warm-started from `basis`.
+fn subspace_steps(w: &DMatrix<f64>, mut basis: DMatrix<f64>) -> DMatrix<f64> {
+    for _ in 0..SUBSPACE_STEPS {
+        let z = w * w.tr_mul(&basis);
+        basis = z.qr().q();
+    }
+    basis
+}
+
+/// The rank-4 fit U U^T W: cameras from U S, structure from the coefficients, and the residual.
+fn fit(points: &[Vec<Vector3<f64>>], depths: &DMatrix<f64>, w: &DMatrix<f64>, basis: &DMatrix<f64>) -> Factorization {
+    let coeffs = basis.tr_mul(w);
+    let approx = basis * &coeffs;
+    let total = w.norm();
+    let residual = if total > 0.0 { (w - &approx).norm() / total } else { 0.0 };
+    let mut full_basis = DMatrix::zeros(w.nrows(), RANK);
+    full_basis.columns_mut(0, basis.ncols()).copy_from(basis);
+    let mut structure = DMatrix::zeros(RANK, w.ncols());
+    structure.rows_mut(0, coeffs.nrows()).copy_from(&coeffs);
+    let cameras = (0..points.len()).map(|f| Matrix3x4::from_fn(|r, c| full_basis[(3 * f + r, c)])).collect();
+    Factorization { depths: depths.clone(), cameras, structure, residual, iterations: 0 }
+}
+
+/// New depths from the rank-4 fit: lambda_fp = x_fp . (P_f X_p) / |x_fp|^2.
+fn read_depths(points: &[Vec<Vector3<f64>>], fit: &Factorization) -> DMatrix<f64> {
+    let (frames, p) = fit.depths.shape();
+    DMatrix::from_fn(frames, p, |f, j| {
+        let projected = fit.cameras[f] * fit.structure.fixed_view::<4, 1>(0, j);
+        let x = &points[f][j];
+        x.dot(&projected) / x.norm_squared()
+    })
+}
