@@ -3,9 +3,12 @@
 //!
 //! Pipeline: Hartley-normalise each frame; initialise a segmentation (affine GPCA/LSA of the 2F x P
 //! trajectory matrix for `seginit-*`, GPCA/LSA of W(lambda = 1) for `depthinit-*`); then alternate
-//! per-motion Sturm–Triggs depths and GPCA/LSA segmentation of the depth-scaled 3F x P matrix (columns
-//! normalised) until the labels stop changing or `max_iterations` is reached.
+//! per-motion Sturm–Triggs factorisation and GPCA/LSA segmentation of the depth-scaled 3F x P matrix
+//! (columns normalised) until the labels stop changing or `max_iterations` is reached. The depths of each
+//! point in that matrix are those under the motion whose camera subspace it fits best (`depths.rs`), so a
+//! point wrongly assigned in one round is scaled consistently with its own motion in the next.
 
+mod depths;
 mod details;
 pub mod gpca;
 pub mod labels;
@@ -269,6 +272,24 @@ impl Normalized {
         self.points.iter().map(|frame| group.iter().map(|&j| frame[j]).collect()).collect()
     }
 
+    /// Depths of every point under the motion whose camera subspace it fits best (the trajectory's
+    /// column of W(lambda) then lies in that motion's subspace when the point belongs to it).
+    fn best_depths(&self, factorizations: &[Factorization]) -> DMatrix<f64> {
+        let mut out = DMatrix::from_element(self.frames(), self.len(), 1.0);
+        for j in 0..self.len() {
+            let track: Vec<Vector3<f64>> = self.points.iter().map(|frame| frame[j]).collect();
+            let best = factorizations
+                .iter()
+                .filter(|f| f.depths.ncols() > 0)
+                .map(|f| depths::fit_track(&track, &f.cameras))
+                .min_by(|a, b| a.1.total_cmp(&b.1));
+            if let Some((d, _)) = best {
+                out.set_column(j, &d);
+            }
+        }
+        out
+    }
+
     /// Depths of all points (frames x P) from the per-motion factorisations.
     fn depths(&self, labels: &[usize], factorizations: &[Factorization]) -> DMatrix<f64> {
         let mut out = DMatrix::from_element(self.frames(), self.len(), 1.0);
@@ -313,7 +334,7 @@ fn run(data: &Normalized, options: &MultiFrameOptions, factorize_affine: bool) -
     while iterations < options.max_iterations {
         options.deadline.check()?;
         iterations += 1;
-        let next = segment_with(&data.scaled(&data.depths(&labels, &facts)));
+        let next = segment_with(&data.scaled(&data.best_depths(&facts)));
         if next == labels {
             converged = true;
             break;

@@ -23,7 +23,8 @@ const SUBSPACE_STEPS: usize = 3;
 pub struct Factorization {
     /// Projective depths, frames x points (balanced: per-frame and per-point scales are a gauge).
     pub depths: DMatrix<f64>,
-    /// One 3x4 camera per frame, in the coordinates of the input points.
+    /// One 3x4 camera per frame, in the coordinates of the input points; stacked (3F x 4) their columns
+    /// are orthonormal (the top-4 left singular vectors of W).
     pub cameras: Vec<Matrix3x4<f64>>,
     /// Homogeneous structure, 4 x points.
     pub structure: DMatrix<f64>,

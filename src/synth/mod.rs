@@ -1,6 +1,8 @@
 //! Synthetic scenes with ground truth, for tests, benchmarks and the `synth` subcommand. Every scene is
 //! a pure function of its spec (seeded ChaCha8 RNG).
 
+mod multi_frame;
 mod two_view;
 
+pub use multi_frame::{MultiFrameScene, MultiFrameSpec};
 pub use two_view::{Scene, SceneSpec};

@@ -1,0 +1,117 @@
+//! The multi-frame solver on synthetic perspective scenes with known ground truth.
+
+use multibody::eval::misclassification;
+use multibody::geometry::{fundamental::sampson_distance, normalize};
+use multibody::multi_frame::{self, sturm_triggs, Method, MultiFrameInput, MultiFrameOptions};
+use multibody::synth::{MultiFrameScene, MultiFrameSpec};
+use nalgebra::{Vector2, Vector3};
+
+const PERSPECTIVE: [Method; 4] = [Method::DepthinitGpca, Method::DepthinitLsa, Method::SeginitGpca, Method::SeginitLsa];
+
+fn scene(motions: usize, noise_px: f64, seed: u64) -> MultiFrameScene {
+    MultiFrameScene::generate(&MultiFrameSpec { motions, points_per_motion: 60, frames: 8, noise_px, seed, ..MultiFrameSpec::default() })
+}
+
+fn solve(s: &MultiFrameScene, method: Method, motions: Option<usize>) -> multi_frame::MultiFrameSolution {
+    let options = MultiFrameOptions { motions, method, return_depths: true, ..MultiFrameOptions::default() };
+    multi_frame::solve(&MultiFrameInput { frames: s.frames.clone() }, &options).expect("solve")
+}
+
+fn homogeneous(p: &Vector2<f64>) -> Vector3<f64> {
+    Vector3::new(p.x, p.y, 1.0)
+}
+
+#[test]
+fn sturm_triggs_is_exact_on_noise_free_perspective_data() {
+    for seed in 0..3 {
+        let s = scene(1, 0.0, seed);
+        let transforms: Vec<_> = s.frames.iter().map(|f| normalize::hartley(f).unwrap()).collect();
+        let points: Vec<Vec<Vector3<f64>>> = s.frames.iter().zip(&transforms).map(|(f, t)| normalize::apply_all(t, f)).collect();
+        let fact = sturm_triggs::factorize(&points, &multibody::deadline::Deadline::none()).unwrap();
+        assert!(fact.residual < 1e-9, "seed {seed}: residual {}", fact.residual);
+        // Reprojection in pixels.
+        for (f, frame) in s.frames.iter().enumerate() {
+            let camera = normalize::inverse(&transforms[f]) * fact.cameras[f];
+            for (p, x) in frame.iter().enumerate() {
+                let y = camera * fact.structure.fixed_view::<4, 1>(0, p);
+                let err = (Vector2::new(y.x / y.z, y.y / y.z) - x).norm();
+                assert!(err < 1e-6, "seed {seed} frame {f} point {p}: {err} px");
+            }
+        }
+        // Depths equal the true ones up to per-frame and per-point scale: the ratio matrix has rank 1.
+        let ratio = |f: usize, p: usize| fact.depths[(f, p)] / s.depths[f][p];
+        for f in 0..s.frames.len() {
+            for p in 0..s.labels.len() {
+                let cross = ratio(f, p) * ratio(0, 0) / (ratio(f, 0) * ratio(0, p));
+                assert!((cross - 1.0).abs() < 1e-8, "seed {seed} ({f}, {p}): {cross}");
+            }
+        }
+    }
+}
+
+#[test]
+fn every_perspective_variant_labels_noise_free_scenes_exactly() {
+    for motions in [2, 3] {
+        for seed in 0..2 {
+            let s = scene(motions, 0.0, 10 + seed);
+            for method in PERSPECTIVE {
+                let solution = solve(&s, method, Some(motions));
+                assert_eq!(solution.segmentation.labels, s.labels, "{} motions, seed {seed}, {}", motions, method.name());
+                assert!(solution.segmentation.converged);
+                for d in &solution.details {
+                    assert!(d.rank4_residual < 1e-9, "{}: residual {}", method.name(), d.rank4_residual);
+                }
+            }
+        }
+    }
+}
+
+#[test]
+fn fundamental_matrices_from_the_cameras_fit_every_frame() {
+    let s = scene(2, 0.0, 21);
+    let solution = solve(&s, Method::SeginitLsa, Some(2));
+    for (label, detail) in solution.details.iter().enumerate() {
+        assert_eq!(detail.fundamentals.len(), s.frames.len() - 1);
+        for (f, fm) in detail.fundamentals.iter().enumerate() {
+            assert!((fm.norm() - 1.0).abs() < 1e-12);
+            for p in (0..s.labels.len()).filter(|&p| s.labels[p] == label) {
+                let d = sampson_distance(fm, &homogeneous(&s.frames[0][p]), &homogeneous(&s.frames[f + 1][p]));
+                assert!(d < 1e-6, "motion {label} frame {} point {p}: {d} px", f + 1);
+            }
+        }
+    }
+    let depths = solution.depths.expect("depths were asked for");
+    assert_eq!(depths.shape(), (s.frames.len(), s.labels.len()));
+}
+
+#[test]
+fn noisy_scenes_are_segmented_within_tolerance() {
+    // 1 px noise on a 640 x 480 image, 8 frames: at most 2% of the points mislabelled per scene.
+    for motions in [2, 3] {
+        for seed in 0..3 {
+            let s = scene(motions, 1.0, 30 + seed);
+            for method in [Method::SeginitLsa, Method::DepthinitLsa] {
+                let labels: Vec<i64> = solve(&s, method, Some(motions)).segmentation.labels.iter().map(|&l| l as i64).collect();
+                let err = misclassification(&labels, &s.labels);
+                assert!(err <= 0.02, "{motions} motions seed {seed} {}: {err}", method.name());
+            }
+        }
+    }
+}
+
+#[test]
+fn the_number_of_motions_is_estimated_on_noise_free_scenes() {
+    for motions in [1, 2, 3] {
+        let s = scene(motions, 0.0, 40);
+        let solution = solve(&s, Method::SeginitLsa, None);
+        assert!(solution.segmentation.evidence.estimated);
+        assert_eq!(solution.segmentation.motions, motions, "evidence {:?}", solution.segmentation.evidence);
+        assert_eq!(solution.segmentation.labels, s.labels);
+    }
+}
+
+#[test]
+fn solving_is_deterministic() {
+    let s = scene(3, 0.5, 50);
+    assert_eq!(solve(&s, Method::SeginitLsa, Some(3)), solve(&s, Method::SeginitLsa, Some(3)));
+}
