@@ -6,7 +6,10 @@
 //! per-motion Sturm–Triggs factorisation and GPCA/LSA segmentation of the depth-scaled 3F x P matrix
 //! (columns normalised) until the labels stop changing or `max_iterations` is reached. The depths of each
 //! point in that matrix are those under the motion whose camera subspace it fits best (`depths.rs`), so a
-//! point wrongly assigned in one round is scaled consistently with its own motion in the next.
+//! point wrongly assigned in one round is scaled consistently with its own motion in the next. If the
+//! labels never settle, the round with the smallest total rank-4 residual is returned. The GPCA variants
+//! end with a few rounds of reassignment to the best-fitting motion (projective K-subspaces), which fixes
+//! GPCA's errors near subspace intersections; for LSA it does not help on Hopkins155 (BENCHMARKS.md).
 
 mod depths;
 mod details;
@@ -33,6 +36,8 @@ pub const MAX_MOTIONS: usize = 5;
 pub const DEFAULT_MAX_MOTIONS: usize = 4;
 /// Points every motion needs at least.
 pub const MIN_POINTS_PER_MOTION: usize = 5;
+/// Reassignment rounds at most after the alternation.
+const POLISH_ROUNDS: usize = 10;
 /// Default cap on alternation rounds.
 pub const DEFAULT_MAX_ITERATIONS: usize = 20;
 
@@ -290,6 +295,39 @@ impl Normalized {
         out
     }
 
+    /// Reassign every point to the motion whose camera subspace it fits best and refactorise, while
+    /// that lowers the objective (at most [`POLISH_ROUNDS`] rounds, no motion below the minimum size):
+    /// projective K-subspaces, the usual remedy for GPCA's errors near subspace intersections.
+    fn polish(&self, mut labels: Vec<usize>, mut facts: Vec<Factorization>, n: usize, deadline: &Deadline) -> Result<(Vec<usize>, Vec<Factorization>), SolveError> {
+        for _ in 0..POLISH_ROUNDS {
+            let next = labels::canonical(&self.best_motion(&facts));
+            if next == labels || labels::groups(&next, n).iter().any(|g| g.len() < MIN_POINTS_PER_MOTION) {
+                break;
+            }
+            let next_facts = self.factorize(&next, n, deadline)?;
+            if objective(&next_facts) >= objective(&facts) {
+                break;
+            }
+            (labels, facts) = (next, next_facts);
+        }
+        Ok((labels, facts))
+    }
+
+    /// The motion whose camera subspace each point fits best.
+    fn best_motion(&self, factorizations: &[Factorization]) -> Vec<usize> {
+        (0..self.len())
+            .map(|j| {
+                let track: Vec<Vector3<f64>> = self.points.iter().map(|frame| frame[j]).collect();
+                factorizations
+                    .iter()
+                    .enumerate()
+                    .map(|(i, f)| (i, depths::fit_track(&track, &f.cameras).1))
+                    .fold((0, f64::INFINITY), |best, cur| if cur.1 < best.1 { cur } else { best })
+                    .0
+            })
+            .collect()
+    }
+
     /// Depths of all points (frames x P) from the per-motion factorisations.
     fn depths(&self, labels: &[usize], factorizations: &[Factorization]) -> DMatrix<f64> {
         let mut out = DMatrix::from_element(self.frames(), self.len(), 1.0);
@@ -331,6 +369,7 @@ fn run(data: &Normalized, options: &MultiFrameOptions, factorize_affine: bool) -
     }
     let (mut iterations, mut converged) = (0, false);
     let mut facts = data.factorize(&labels, n, &options.deadline)?;
+    let mut best = (objective(&facts), labels.clone(), facts.clone());
     while iterations < options.max_iterations {
         options.deadline.check()?;
         iterations += 1;
@@ -341,6 +380,21 @@ fn run(data: &Normalized, options: &MultiFrameOptions, factorize_affine: bool) -
         }
         labels = next;
         facts = data.factorize(&labels, n, &options.deadline)?;
+        if objective(&facts) < best.0 {
+            best = (objective(&facts), labels.clone(), facts.clone());
+        }
+    }
+    if !converged {
+        (_, labels, facts) = best;
+    }
+    if options.method.segmenter() == Segmenter::Gpca {
+        (labels, facts) = data.polish(labels, facts, n, &options.deadline)?;
     }
     Ok((Segmentation { motions: n, labels, iterations, converged, evidence }, facts))
+}
+
+/// The alternation's objective: the total squared rank-4 residual of the balanced per-motion matrices
+/// (each has squared norm equal to its number of points).
+fn objective(facts: &[Factorization]) -> f64 {
+    facts.iter().map(|f| f.residual * f.residual * f.depths.ncols() as f64).sum()
 }
