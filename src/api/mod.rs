@@ -2,6 +2,7 @@
 //! CLI and the HTTP server. Nothing here does linear algebra; nothing here knows HTTP.
 
 mod error;
+pub mod multi_frame;
 pub mod two_view;
 
 pub use error::{parse_json, ApiError, ErrorBody, ErrorCode};

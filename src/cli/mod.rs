@@ -1,7 +1,9 @@
 //! Subcommands of the `multibody` binary. Each reads input, calls the library, prints JSON.
 
 mod eval;
+mod multi_frame;
 mod synth;
+mod synth_multi_frame;
 mod two_view;
 
 use clap::{Parser, Subcommand};
@@ -20,6 +22,8 @@ pub struct Cli {
 enum Command {
     /// Solve a two-view request (JSON file, or `-` for stdin) and print the response JSON.
     TwoView(two_view::Args),
+    /// Solve a multi-frame request (JSON file, or `-` for stdin) and print the response JSON.
+    MultiFrame(multi_frame::Args),
     /// Evaluate a multi-frame method on a data folder (e.g. Hopkins155) and print the benchmark table.
     Eval(eval::Args),
     /// Print a synthetic request with known ground truth.
@@ -31,6 +35,7 @@ enum Command {
 pub fn run(cli: Cli) -> ExitCode {
     match cli.command {
         Command::TwoView(args) => two_view::run(args),
+        Command::MultiFrame(args) => multi_frame::run(args),
         Command::Eval(args) => eval::run(args),
         Command::Synth(cmd) => synth::run(cmd),
     }

@@ -9,6 +9,8 @@ use std::process::ExitCode;
 pub enum Command {
     /// Two views of n rigid bodies in front of a static camera (640 x 480 image).
     TwoView(TwoViewArgs),
+    /// F frames of n rigid bodies in front of a static camera (640 x 480 image, strong perspective).
+    MultiFrame(super::synth_multi_frame::Args),
 }
 
 /// Arguments of `synth two-view`.
@@ -41,6 +43,7 @@ pub struct TwoViewArgs {
 pub fn run(cmd: Command) -> ExitCode {
     match cmd {
         Command::TwoView(a) => two_view(a),
+        Command::MultiFrame(a) => super::synth_multi_frame::run(a),
     }
 }
 

@@ -1,0 +1,216 @@
+//! `POST /v1/multi-frame`: request, validation into solver input, response.
+
+use super::two_view::{rows3, Rows3, Timings};
+use super::{ApiError, ErrorCode, Limits};
+use crate::deadline::Deadline;
+use crate::multi_frame::{self, Method, MotionDetail, MultiFrameInput, MultiFrameOptions, MultiFrameSolution, SolveError};
+use nalgebra::{Matrix3x4, Vector2};
+use serde::{Deserialize, Serialize};
+
+/// Most alternation rounds a request may ask for.
+pub const MAX_ITERATIONS_LIMIT: usize = 100;
+
+/// The request body.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MultiFrameRequest {
+    /// `frames[f][p] = [x, y]`, pixels: F >= 2 frames of the same P points.
+    pub frames: Vec<Vec<[f64; 2]>>,
+    /// Number of motions; omitted: estimated.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub motions: Option<usize>,
+    /// Segmentation method (default `seginit-lsa`).
+    #[serde(default)]
+    pub method: Method,
+    /// Solver options; all optional.
+    #[serde(default)]
+    pub options: MultiFrameRequestOptions,
+}
+
+/// `options` of a multi-frame request.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MultiFrameRequestOptions {
+    /// Alternation rounds at most (default 20, at most 100).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub max_iterations: Option<usize>,
+    /// Return the projective depths (F x P).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub return_depths: Option<bool>,
+    /// Largest n tried when `motions` is omitted (default 4).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub max_motions: Option<usize>,
+    /// Seed of the solver's random choices (default 0).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub seed: Option<u64>,
+}
+
+impl MultiFrameRequest {
+    /// Check shapes, values and limits; produce the solver's input and options (deadline unset).
+    pub fn validate(&self, limits: &Limits) -> Result<(MultiFrameInput, MultiFrameOptions), ApiError> {
+        let frames = self.checked_frames(limits)?;
+        let max_allowed = limits.max_motions.min(multi_frame::MAX_MOTIONS);
+        check_range("motions", self.motions, 1, max_allowed)?;
+        check_range("options.max_motions", self.options.max_motions, 1, max_allowed)?;
+        check_range("options.max_iterations", self.options.max_iterations, 0, MAX_ITERATIONS_LIMIT)?;
+        let options = MultiFrameOptions {
+            motions: self.motions,
+            max_motions: self.options.max_motions.unwrap_or(multi_frame::DEFAULT_MAX_MOTIONS).min(max_allowed),
+            method: self.method,
+            max_iterations: self.options.max_iterations.unwrap_or(multi_frame::DEFAULT_MAX_ITERATIONS),
+            return_depths: self.options.return_depths.unwrap_or(false),
+            seed: self.options.seed.unwrap_or(0),
+            deadline: Deadline::none(),
+        };
+        Ok((MultiFrameInput { frames }, options))
+    }
+
+    /// At least 2 frames of equally many points, within the limits, all finite.
+    fn checked_frames(&self, limits: &Limits) -> Result<Vec<Vec<Vector2<f64>>>, ApiError> {
+        if self.frames.len() < 2 {
+            return Err(ApiError::invalid_at("frames", format!("need at least 2 frames, got {}", self.frames.len())));
+        }
+        let points = self.frames[0].len();
+        if points > limits.max_points || points.saturating_mul(self.frames.len()) > limits.max_frame_points {
+            return Err(ApiError::new(
+                ErrorCode::PayloadTooLarge,
+                format!(
+                    "{} frames x {points} points exceed the limits ({} points, {} frames x points)",
+                    self.frames.len(),
+                    limits.max_points,
+                    limits.max_frame_points
+                ),
+            ));
+        }
+        self.frames
+            .iter()
+            .enumerate()
+            .map(|(f, frame)| {
+                if frame.len() != points {
+                    return Err(ApiError::invalid_at(format!("frames[{f}]"), format!("frame {f} has {} points, frame 0 has {points}", frame.len())));
+                }
+                frame.iter().enumerate().map(|(p, xy)| finite_point(f, p, xy)).collect()
+            })
+            .collect()
+    }
+}
+
+fn finite_point(f: usize, p: usize, xy: &[f64; 2]) -> Result<Vector2<f64>, ApiError> {
+    match xy.iter().position(|v| !v.is_finite()) {
+        Some(k) => Err(ApiError::invalid_at(format!("frames[{f}][{p}][{k}]"), format!("frames[{f}][{p}][{k}] is not a finite number"))),
+        None => Ok(Vector2::new(xy[0], xy[1])),
+    }
+}
+
+fn check_range(path: &str, value: Option<usize>, min: usize, max: usize) -> Result<(), ApiError> {
+    match value {
+        Some(v) if v < min || v > max => Err(ApiError::invalid_at(path, format!("{path} must be between {min} and {max}, got {v}"))),
+        _ => Ok(()),
+    }
+}
+
+impl From<SolveError> for ApiError {
+    fn from(e: SolveError) -> Self {
+        let message = e.to_string();
+        match e {
+            SolveError::InvalidInput { path, .. } => ApiError { code: ErrorCode::InvalidInput, message, path },
+            SolveError::TooFewPoints { .. } => ApiError { code: ErrorCode::TooFewPoints, message, path: Some("frames".into()) },
+            SolveError::Degenerate(_) => ApiError::new(ErrorCode::DegenerateInput, message),
+            SolveError::DeadlineExceeded(_) => ApiError::new(ErrorCode::DeadlineExceeded, message),
+        }
+    }
+}
+
+/// A 3x4 camera as rows.
+pub type Rows3x4 = [[f64; 4]; 3];
+
+/// The response body.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct MultiFrameResponse {
+    /// Number of motions n.
+    pub motions: usize,
+    /// Motion of each point, 0..n-1 by first appearance.
+    pub labels: Vec<i64>,
+    /// Method used.
+    pub method: Method,
+    /// Alternation rounds run (0 for the affine baselines).
+    pub iterations: usize,
+    /// True when the labels stopped changing.
+    pub converged: bool,
+    /// Per motion, in label order.
+    pub motions_detail: Vec<MotionDetailDto>,
+    /// Projective depths F x P (each motion in its own gauge), only when asked for.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub depths: Option<Vec<Vec<f64>>>,
+    /// How n was chosen.
+    pub model_selection: MultiFrameModelSelection,
+    /// Wall time spent, milliseconds.
+    pub timings_ms: Timings,
+}
+
+/// One motion's reconstruction, pixels.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct MotionDetailDto {
+    /// Points labelled with this motion.
+    pub points: usize,
+    /// One 3x4 camera per frame: depth (x, y, 1)^T = P_f X, in one projective frame per motion.
+    pub cameras: Vec<Rows3x4>,
+    /// F from frame 0 to frame f, f = 1..F-1: x_f^T F x_0 = 0, unit norm, largest entry positive.
+    pub fundamental_matrices: Vec<Rows3>,
+    /// Relative rank-4 residual of the motion's balanced depth-scaled measurement matrix.
+    pub rank4_residual: f64,
+}
+
+/// Evidence for the number of motions.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct MultiFrameModelSelection {
+    /// True when n was estimated.
+    pub estimated: bool,
+    /// Largest eigenvalues of the normalised LSA affinity (n = position of the largest gap), when
+    /// estimated.
+    pub eigenvalues: Vec<f64>,
+}
+
+fn rows3x4(m: &Matrix3x4<f64>) -> Rows3x4 {
+    [0, 1, 2].map(|r| [m[(r, 0)], m[(r, 1)], m[(r, 2)], m[(r, 3)]])
+}
+
+impl MotionDetailDto {
+    fn from_detail(d: &MotionDetail) -> Self {
+        Self {
+            points: d.points,
+            cameras: d.cameras.iter().map(rows3x4).collect(),
+            fundamental_matrices: d.fundamentals.iter().map(rows3).collect(),
+            rank4_residual: d.rank4_residual,
+        }
+    }
+}
+
+impl MultiFrameResponse {
+    /// The response for a solution that took `total_ms`.
+    pub fn from_solution(s: &MultiFrameSolution, total_ms: f64) -> Self {
+        let seg = &s.segmentation;
+        Self {
+            motions: seg.motions,
+            labels: seg.labels.iter().map(|&l| l as i64).collect(),
+            method: s.method,
+            iterations: seg.iterations,
+            converged: seg.converged,
+            motions_detail: s.details.iter().map(MotionDetailDto::from_detail).collect(),
+            depths: s.depths.as_ref().map(|d| d.row_iter().map(|r| r.iter().copied().collect()).collect()),
+            model_selection: MultiFrameModelSelection { estimated: seg.evidence.estimated, eigenvalues: seg.evidence.eigenvalues.clone() },
+            timings_ms: Timings { total: total_ms },
+        }
+    }
+}
+
+/// Parse, validate and solve a multi-frame request body under `limits` and `deadline`. Returns the
+/// response or the contract error.
+pub fn run(body: &[u8], limits: &Limits, deadline: Deadline) -> Result<MultiFrameResponse, ApiError> {
+    let request: MultiFrameRequest = super::parse_json(body)?;
+    let (input, mut options) = request.validate(limits)?;
+    options.deadline = deadline;
+    let start = std::time::Instant::now();
+    let solution = multi_frame::solve(&input, &options)?;
+    Ok(MultiFrameResponse::from_solution(&solution, start.elapsed().as_secs_f64() * 1e3))
+}
