@@ -35,11 +35,50 @@ const MOTIONS: [usize; 4] = [1, 2, 3, 4];
 const NOISE: [f64; 5] = [0.0, 0.25, 0.5, 1.0, 2.0];
 const FOCAL: [f64; 2] = [500.0, 900.0];
 
+/// Two-view options of `eval DIR --two-view`.
+#[derive(Debug, clap::Args)]
+pub struct DatasetArgs {
+    /// Two-view: start of the refinement (algebraic, sampling or auto).
+    #[arg(long, default_value = "auto")]
+    init: String,
+    /// Two-view: closed form only (no optimal refinement).
+    #[arg(long)]
+    no_refine: bool,
+    /// Two-view: estimate the number of motions instead of giving it.
+    #[arg(long)]
+    estimate_motions: bool,
+}
+
+/// The two-view solver on each sequence's first and last frame, as `eval` runs it.
+pub fn dataset_solver(args: &DatasetArgs) -> Result<super::eval::Solver, String> {
+    let init = parse_init(&args.init)?;
+    let (refine, estimate) = (!args.no_refine, args.estimate_motions);
+    Ok(super::eval::Solver {
+        name: format!("two-view (first and last frame; init {}, refine {refine}, motions {})", args.init, if estimate { "estimated" } else { "given" }),
+        solve: Box::new(move |seq| {
+            let (first, last) = match (seq.frames.first(), seq.frames.last()) {
+                (Some(f), Some(l)) => (f.clone(), l.clone()),
+                _ => return Err("no frames".into()),
+            };
+            let options = TwoViewOptions { motions: (!estimate).then_some(seq.motions), init, refine, ..TwoViewOptions::default() };
+            let sol = solve(&TwoViewInput { x1: first, x2: last }, &options).map_err(|e| e.to_string())?;
+            Ok(sol.labels.iter().zip(&sol.outliers).map(|(&l, &o)| if o { -1 } else { l as i64 }).collect())
+        }),
+    })
+}
+
+fn parse_init(name: &str) -> Result<Init, String> {
+    serde_json::from_value(serde_json::Value::String(name.to_string())).map_err(|_| format!("--init must be algebraic, sampling or auto, got {name:?}"))
+}
+
 /// Run the sweep and print one table row per (focal, n, noise).
 pub fn run(args: SynthArgs) -> ExitCode {
-    let Ok(init) = serde_json::from_value::<Init>(serde_json::Value::String(args.init.clone())) else {
-        eprintln!("--init must be algebraic, sampling or auto");
-        return ExitCode::from(2);
+    let init = match parse_init(&args.init) {
+        Ok(i) => i,
+        Err(e) => {
+            eprintln!("{e}");
+            return ExitCode::from(2);
+        }
     };
     let args = Settings { seeds: args.seeds, points_per_motion: args.points_per_motion, refine: !args.no_refine, init };
     println!("init {:?}, refine {}, {} seeds, {} points per motion", args.init, args.refine, args.seeds, args.points_per_motion);

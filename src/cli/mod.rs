@@ -1,7 +1,10 @@
 //! Subcommands of the `multibody` binary. Each reads input, calls the library, prints JSON.
 
+mod eval;
 mod eval_two_view;
+mod multi_frame;
 mod synth;
+mod synth_multi_frame;
 mod two_view;
 
 use clap::{Parser, Subcommand};
@@ -20,12 +23,23 @@ pub struct Cli {
 enum Command {
     /// Solve a two-view request (JSON file, or `-` for stdin) and print the response JSON.
     TwoView(two_view::Args),
+    /// Solve a multi-frame request (JSON file, or `-` for stdin) and print the response JSON.
+    MultiFrame(multi_frame::Args),
+    /// Benchmarks: `eval DIR --method M` (multi-frame), `eval DIR --two-view` (first and last frames),
+    /// `eval synth` (two-view synthetic sweep).
+    #[command(args_conflicts_with_subcommands = true, subcommand_negates_reqs = true)]
+    Eval(EvalArgs),
     /// Print a synthetic request with known ground truth.
     #[command(subcommand)]
     Synth(synth::Command),
-    /// Benchmarks: `eval synth` runs the two-view synthetic sweep.
+}
+
+#[derive(Debug, clap::Args)]
+struct EvalArgs {
     #[command(subcommand)]
-    Eval(EvalCommand),
+    sweep: Option<EvalCommand>,
+    #[command(flatten)]
+    data: eval::Args,
 }
 
 #[derive(Debug, Subcommand)]
@@ -38,8 +52,10 @@ enum EvalCommand {
 pub fn run(cli: Cli) -> ExitCode {
     match cli.command {
         Command::TwoView(args) => two_view::run(args),
+        Command::MultiFrame(args) => multi_frame::run(args),
+        Command::Eval(EvalArgs { sweep: Some(EvalCommand::Synth(args)), .. }) => eval_two_view::run(args),
+        Command::Eval(EvalArgs { data, .. }) => eval::run(data),
         Command::Synth(cmd) => synth::run(cmd),
-        Command::Eval(EvalCommand::Synth(args)) => eval_two_view::run(args),
     }
 }
 

@@ -1,6 +1,8 @@
 //! Null vectors of tall data matrices A (N x M): a QR of A first (the N-sized work), then, on the small
 //! triangular factor R, its singular values and the null vector by inverse iteration, which is several
-//! times cheaper than a full SVD with vectors.
+//! times cheaper than a full SVD with vectors. Inverse iteration stops when |R v|^2 is within a
+//! tolerance of sigma_min^2 relative to the gap to sigma_next^2 (so the vector is the singular vector
+//! to that accuracy); when it cannot get there in MAX_STEPS, the full SVD decides.
 
 use nalgebra::{DMatrix, DVector};
 
@@ -21,7 +23,18 @@ pub fn spectrum(a: &DMatrix<f64>) -> Spectrum {
     let r = triangular_factor(a);
     let mut ascending = r.singular_values();
     ascending.as_mut_slice().sort_by(f64::total_cmp);
-    Spectrum { null_vector: inverse_iteration(&r), ascending }
+    let null_vector = inverse_iteration(&r, &ascending).unwrap_or_else(|| smallest_by_svd(&r));
+    Spectrum { null_vector, ascending }
+}
+
+/// The right singular vector of the smallest singular value by a full SVD.
+fn smallest_by_svd(r: &DMatrix<f64>) -> DVector<f64> {
+    let svd = r.clone().svd(false, true);
+    let k = svd.singular_values.imin();
+    match svd.v_t {
+        Some(v_t) => v_t.row(k).transpose(),
+        None => DVector::from_element(r.ncols(), 1.0 / (r.ncols() as f64).sqrt()),
+    }
 }
 
 /// The unit right singular vector of `a` for its smallest singular value, with that value.
@@ -46,34 +59,33 @@ fn triangular_factor(a: &DMatrix<f64>) -> DMatrix<f64> {
 
 /// Inverse iteration v <- (R^T R)^-1 v, which converges to the smallest right singular vector at rate
 /// (sigma_min / sigma_next)^2 per step. Zero pivots are raised to eps |R| so singular R stays solvable
-/// (the iteration then lands in its null space at once).
-fn inverse_iteration(r: &DMatrix<f64>) -> DVector<f64> {
+/// (the iteration then lands in its null space at once). None when it has not converged in MAX_STEPS.
+fn inverse_iteration(r: &DMatrix<f64>, ascending: &DVector<f64>) -> Option<DVector<f64>> {
     let m = r.ncols();
-    let floor = f64::EPSILON * r.amax().max(f64::MIN_POSITIVE);
-    let mut r = r.clone();
+    let scale = r.amax().max(f64::MIN_POSITIVE);
+    let floor = f64::EPSILON * scale;
+    let (s0, s1) = (ascending[0], ascending.get(1).copied().unwrap_or(ascending[0]));
+    // |R v|^2 - sigma_min^2 <= tol (sigma_next^2 - sigma_min^2) + rounding: v accurate to ~sqrt(tol).
+    let tolerance = 1e-20 * (s1 * s1 - s0 * s0) + (4.0 * f64::EPSILON * scale).powi(2) * m as f64;
+    let mut solver = r.clone();
     for i in 0..m {
-        if r[(i, i)].abs() < floor {
-            r[(i, i)] = if r[(i, i)] < 0.0 { -floor } else { floor };
+        if solver[(i, i)].abs() < floor {
+            solver[(i, i)] = if solver[(i, i)] < 0.0 { -floor } else { floor };
         }
     }
     let mut v = DVector::from_element(m, 1.0 / (m as f64).sqrt());
     for _ in 0..MAX_STEPS {
-        let Some(next) = r.tr_solve_upper_triangular(&v).and_then(|y| r.solve_upper_triangular(&y)) else { break };
+        let next = solver.tr_solve_upper_triangular(&v).and_then(|y| solver.solve_upper_triangular(&y))?;
         let norm = next.norm();
         if !(norm.is_finite() && norm > 0.0) {
-            break;
+            return None;
         }
-        let mut next = next / norm;
-        if next.dot(&v) < 0.0 {
-            next = -next;
-        }
-        let change = (&next - &v).norm();
-        v = next;
-        if change < 1e-12 {
-            break;
+        v = next / norm;
+        if (r * &v).norm_squared() - s0 * s0 <= tolerance {
+            return Some(v);
         }
     }
-    v
+    None
 }
 
 #[cfg(test)]
