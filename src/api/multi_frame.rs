@@ -166,9 +166,18 @@ pub struct MotionDetailDto {
 pub struct MultiFrameModelSelection {
     /// True when n was estimated.
     pub estimated: bool,
-    /// Largest eigenvalues of the normalised LSA affinity (n = position of the largest gap), when
-    /// estimated.
-    pub eigenvalues: Vec<f64>,
+    /// Per candidate n (when estimated): the RMS relative rank-4 residual of its segmentation; n is the
+    /// candidate after the largest residual drop (at least 2x), else 1.
+    pub scores: Vec<MotionScoreDto>,
+}
+
+/// One candidate number of motions.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct MotionScoreDto {
+    /// Candidate n.
+    pub motions: usize,
+    /// RMS relative rank-4 residual.
+    pub residual: f64,
 }
 
 fn rows3x4(m: &Matrix3x4<f64>) -> Rows3x4 {
@@ -198,7 +207,10 @@ impl MultiFrameResponse {
             converged: seg.converged,
             motions_detail: s.details.iter().map(MotionDetailDto::from_detail).collect(),
             depths: s.depths.as_ref().map(|d| d.row_iter().map(|r| r.iter().copied().collect()).collect()),
-            model_selection: MultiFrameModelSelection { estimated: seg.evidence.estimated, eigenvalues: seg.evidence.eigenvalues.clone() },
+            model_selection: MultiFrameModelSelection {
+                estimated: seg.evidence.estimated,
+                scores: seg.evidence.scores.iter().map(|c| MotionScoreDto { motions: c.motions, residual: c.residual }).collect(),
+            },
             timings_ms: Timings { total: total_ms },
         }
     }

@@ -28,7 +28,7 @@ use serde::{Deserialize, Serialize};
 use sturm_triggs::Factorization;
 
 pub use details::MotionDetail;
-pub use motions::MotionEvidence;
+pub use motions::{MotionEvidence, MotionScore};
 
 /// Largest number of motions the solver accepts.
 pub const MAX_MOTIONS: usize = 5;
@@ -345,10 +345,32 @@ impl Normalized {
     }
 }
 
-/// Choose n, initialise, alternate. With `factorize_affine`, the affine baselines also return the
-/// per-motion factorisations of their final labels.
+/// Choose n (given, or the best of the candidates by the residual drop), then segment. With
+/// `factorize_affine`, the affine baselines also return the per-motion factorisations of their labels.
 fn run(data: &Normalized, options: &MultiFrameOptions, factorize_affine: bool) -> Result<(Segmentation, Vec<Factorization>), SolveError> {
-    let evidence = motions::choose(data.len(), &data.affine(), options)?;
+    if let Some(n) = options.motions {
+        let evidence = motions::given(n, data.len())?;
+        return alternate(data, options, evidence, factorize_affine);
+    }
+    let mut results = Vec::new();
+    let evidence = motions::estimate(data.len(), options.max_motions, |n| {
+        let result = alternate(data, options, MotionEvidence { motions: n, estimated: true, scores: Vec::new() }, true)?;
+        let residual = (objective(&result.1) / data.len() as f64).sqrt();
+        results.push(result);
+        Ok(residual)
+    })?;
+    let (mut segmentation, facts) = results.swap_remove(evidence.motions - 1);
+    segmentation.evidence = evidence;
+    Ok((segmentation, facts))
+}
+
+/// Initialise and alternate for the n of `evidence`.
+fn alternate(
+    data: &Normalized,
+    options: &MultiFrameOptions,
+    evidence: MotionEvidence,
+    factorize_affine: bool,
+) -> Result<(Segmentation, Vec<Factorization>), SolveError> {
     let n = evidence.motions;
     let segment_with = |m: &DMatrix<f64>| -> Vec<usize> {
         labels::canonical(&match options.method.segmenter() {

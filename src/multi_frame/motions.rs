@@ -1,10 +1,23 @@
-//! The number of motions: checked when given; estimated when not, by the largest eigengap of the
-//! normalised LSA affinity of the trajectory matrix (projected to 4 max_motions dimensions).
+//! The number of motions: checked when given; estimated when not by the drop of the per-motion rank-4
+//! residual. For each candidate n the trajectories are segmented with the requested method and every
+//! group is factorised (Sturm–Triggs); e(n) is the RMS relative rank-4 residual. n is the candidate with the
+//! largest drop e(n-1) / e(n), if that drop is at least [`MIN_DROP`]; otherwise 1.
 
-use super::{lsa, spectral, MultiFrameOptions, SolveError, MAX_MOTIONS, MIN_POINTS_PER_MOTION};
-use nalgebra::DMatrix;
-use rand::SeedableRng;
-use rand_chacha::ChaCha8Rng;
+use super::{SolveError, MAX_MOTIONS, MIN_POINTS_PER_MOTION};
+
+/// Smallest residual drop that justifies one more motion.
+pub const MIN_DROP: f64 = 2.0;
+/// Residuals below this count as exact (avoids dividing rounding noise by rounding noise).
+const EXACT: f64 = 1e-12;
+
+/// The residual of one candidate n.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct MotionScore {
+    /// Candidate n.
+    pub motions: usize,
+    /// RMS relative rank-4 residual of the n-motion segmentation.
+    pub residual: f64,
+}
 
 /// How n was chosen.
 #[derive(Debug, Clone, PartialEq)]
@@ -13,42 +26,44 @@ pub struct MotionEvidence {
     pub motions: usize,
     /// True when n was estimated (not given).
     pub estimated: bool,
-    /// Largest eigenvalues of D^-1/2 A D^-1/2 (descending, max_motions + 1 of them) when estimated.
-    pub eigenvalues: Vec<f64>,
+    /// One entry per candidate examined (empty when n was given).
+    pub scores: Vec<MotionScore>,
 }
 
-/// Check the given n against the points, or estimate it in 1..=max_motions (capped by the points).
-pub fn choose(points: usize, trajectories: &DMatrix<f64>, options: &MultiFrameOptions) -> Result<MotionEvidence, SolveError> {
-    if let Some(n) = options.motions {
-        if n == 0 || n > MAX_MOTIONS {
-            return Err(SolveError::InvalidInput {
-                message: format!("motions must be between 1 and {MAX_MOTIONS}, got {n}"),
-                path: Some("motions".into()),
-            });
-        }
-        check_points(n, points)?;
-        return Ok(MotionEvidence { motions: n, estimated: false, eigenvalues: Vec::new() });
+/// Check a given n against the number of points.
+pub fn given(n: usize, points: usize) -> Result<MotionEvidence, SolveError> {
+    if n == 0 || n > MAX_MOTIONS {
+        return Err(SolveError::InvalidInput {
+            message: format!("motions must be between 1 and {MAX_MOTIONS}, got {n}"),
+            path: Some("motions".into()),
+        });
     }
+    check_points(n, points)?;
+    Ok(MotionEvidence { motions: n, estimated: false, scores: Vec::new() })
+}
+
+/// Estimate n in 1..=max_motions (capped by the points): `residual(n)` gives e(n).
+pub fn estimate(
+    points: usize,
+    max_motions: usize,
+    mut residual: impl FnMut(usize) -> Result<f64, SolveError>,
+) -> Result<MotionEvidence, SolveError> {
     check_points(1, points)?;
-    let max = options.max_motions.clamp(1, MAX_MOTIONS).min(points / MIN_POINTS_PER_MOTION);
-    if max == 1 {
-        return Ok(MotionEvidence { motions: 1, estimated: true, eigenvalues: Vec::new() });
+    let max = max_motions.clamp(1, MAX_MOTIONS).min(points / MIN_POINTS_PER_MOTION);
+    let mut scores = Vec::with_capacity(max);
+    for n in 1..=max {
+        scores.push(MotionScore { motions: n, residual: residual(n)? });
+        if scores[n - 1].residual < EXACT {
+            break;
+        }
     }
-    let laplacian = spectral::normalized_affinity(&lsa::affinity(trajectories, lsa::DIMS_PER_MOTION * max));
-    let mut rng = ChaCha8Rng::seed_from_u64(options.seed);
-    let (eigenvalues, _) = spectral::top_eigenpairs(&laplacian, max + 1, &mut rng);
-    let motions = (1..=max)
-        .max_by(|&a, &b| gap(&eigenvalues, a).total_cmp(&gap(&eigenvalues, b)).then(b.cmp(&a)))
-        .unwrap_or(1);
-    Ok(MotionEvidence { motions, estimated: true, eigenvalues })
-}
-
-/// lambda_k - lambda_{k+1} (1-based k); 0 past the end.
-fn gap(values: &[f64], k: usize) -> f64 {
-    match (values.get(k - 1), values.get(k)) {
-        (Some(a), Some(b)) => a - b,
-        _ => 0.0,
-    }
+    let drop = |s: &[MotionScore]| s[0].residual.max(EXACT) / s[1].residual.max(EXACT);
+    let motions = scores
+        .windows(2)
+        .filter(|w| drop(w) >= MIN_DROP)
+        .max_by(|a, b| drop(a).total_cmp(&drop(b)))
+        .map_or(1, |w| w[1].motions);
+    Ok(MotionEvidence { motions, estimated: true, scores })
 }
 
 fn check_points(n: usize, points: usize) -> Result<(), SolveError> {
@@ -57,4 +72,19 @@ fn check_points(n: usize, points: usize) -> Result<(), SolveError> {
         return Err(SolveError::TooFewPoints { motions: n, needed, got: points });
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn picks_the_largest_drop() {
+        let pick = |e: Vec<f64>| estimate(100, e.len(), |n| Ok(e[n - 1])).unwrap().motions;
+        assert_eq!(pick(vec![0.3, 0.2, 0.19, 0.18]), 1);
+        assert_eq!(pick(vec![0.3, 0.01, 0.009, 0.008]), 2);
+        assert_eq!(pick(vec![0.3, 0.1, 1e-15]), 3);
+        assert!(matches!(estimate(3, 4, |_| Ok(1.0)), Err(SolveError::TooFewPoints { .. })));
+        assert!(given(6, 100).is_err() && given(0, 100).is_err() && given(3, 14).is_err());
+    }
 }
