@@ -74,3 +74,53 @@ fn progress(done: usize, total: usize, name: &str) {
     eprint!("\r[{}{}] {done}/{total} {name:<24}", "#".repeat(filled), " ".repeat(WIDTH - filled));
     let _ = std::io::stderr().flush();
 }
+
+/// Arguments of `eval-synth`: a sweep over synthetic perspective scenes.
+#[derive(Debug, clap::Args)]
+pub struct SynthArgs {
+    /// Numbers of motions, comma separated.
+    #[arg(long, value_delimiter = ',', default_value = "2,3")]
+    motions: Vec<usize>,
+    /// Pixel noise levels, comma separated.
+    #[arg(long, value_delimiter = ',', default_value = "0,0.5,1,2")]
+    noise: Vec<f64>,
+    /// Scenes (seeds 0..N) per cell.
+    #[arg(long, default_value_t = 10)]
+    scenes: u64,
+    /// Frames per scene.
+    #[arg(long, default_value_t = 15)]
+    frames: usize,
+    /// Points per motion.
+    #[arg(long, default_value_t = 60)]
+    points: usize,
+    /// Focal length in pixels (500: strong perspective).
+    #[arg(long, default_value_t = 500.0)]
+    focal: f64,
+}
+
+/// Mean misclassification (%) of every method per (motions, noise) cell, with the motions given.
+pub fn run_synth(args: SynthArgs) -> ExitCode {
+    use multibody::synth::{MultiFrameScene, MultiFrameSpec};
+    let mut out = format!("| motions | noise px | {} |\n|---|---|{}\n", Method::ALL.map(Method::name).join(" | "), "---|".repeat(Method::ALL.len()));
+    for &motions in &args.motions {
+        for &noise in &args.noise {
+            let mut sums = [0.0; 6];
+            for seed in 0..args.scenes {
+                let spec = MultiFrameSpec { motions, points_per_motion: args.points, frames: args.frames, noise_px: noise, focal_px: args.focal, seed };
+                let scene = MultiFrameScene::generate(&spec);
+                let input = MultiFrameInput { frames: scene.frames.clone() };
+                for (sum, method) in sums.iter_mut().zip(Method::ALL) {
+                    let options = MultiFrameOptions { motions: Some(motions), method, ..MultiFrameOptions::default() };
+                    *sum += match multi_frame::segment(&input, &options) {
+                        Ok(s) => eval::misclassification(&s.labels.iter().map(|&l| l as i64).collect::<Vec<_>>(), &scene.labels),
+                        Err(_) => 1.0,
+                    };
+                }
+            }
+            let cells: Vec<String> = sums.iter().map(|s| format!("{:.2}", 100.0 * s / args.scenes.max(1) as f64)).collect();
+            out += &format!("| {motions} | {noise} | {} |\n", cells.join(" | "));
+        }
+    }
+    println!("{out}");
+    ExitCode::SUCCESS
+}

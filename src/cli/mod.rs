@@ -26,6 +26,8 @@ enum Command {
     MultiFrame(multi_frame::Args),
     /// Evaluate a multi-frame method on a data folder (e.g. Hopkins155) and print the benchmark table.
     Eval(eval::Args),
+    /// Compare all multi-frame methods on synthetic perspective scenes (mean misclassification %).
+    EvalSynth(eval::SynthArgs),
     /// Print a synthetic request with known ground truth.
     #[command(subcommand)]
     Synth(synth::Command),
@@ -37,6 +39,7 @@ pub fn run(cli: Cli) -> ExitCode {
         Command::TwoView(args) => two_view::run(args),
         Command::MultiFrame(args) => multi_frame::run(args),
         Command::Eval(args) => eval::run(args),
+        Command::EvalSynth(args) => eval::run_synth(args),
         Command::Synth(cmd) => synth::run(cmd),
     }
 }
