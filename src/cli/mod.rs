@@ -26,7 +26,7 @@ enum Command {
     /// Solve a multi-frame request (JSON file, or `-` for stdin) and print the response JSON.
     MultiFrame(multi_frame::Args),
     /// Benchmarks: `eval DIR --method M` (multi-frame), `eval DIR --two-view` (first and last frames),
-    /// `eval synth` (two-view synthetic sweep).
+    /// `eval synth` (two-view synthetic sweep), `eval synth-multi-frame` (multi-frame sweep).
     #[command(args_conflicts_with_subcommands = true, subcommand_negates_reqs = true)]
     Eval(EvalArgs),
     /// Print a synthetic request with known ground truth.
@@ -46,6 +46,8 @@ struct EvalArgs {
 enum EvalCommand {
     /// Two-view synthetic sweep: n x noise x seeds x focal length.
     Synth(eval_two_view::SynthArgs),
+    /// Multi-frame sweep: all methods on synthetic perspective scenes (mean misclassification %).
+    SynthMultiFrame(eval::SynthArgs),
 }
 
 /// Run a parsed command line.
@@ -54,6 +56,7 @@ pub fn run(cli: Cli) -> ExitCode {
         Command::TwoView(args) => two_view::run(args),
         Command::MultiFrame(args) => multi_frame::run(args),
         Command::Eval(EvalArgs { sweep: Some(EvalCommand::Synth(args)), .. }) => eval_two_view::run(args),
+        Command::Eval(EvalArgs { sweep: Some(EvalCommand::SynthMultiFrame(args)), .. }) => eval::run_synth(args),
         Command::Eval(EvalArgs { data, .. }) => eval::run(data),
         Command::Synth(cmd) => synth::run(cmd),
     }
