@@ -40,6 +40,9 @@ pub struct TwoViewRequestOptions {
     /// Most local-sample hypotheses for `sampling` / `auto` (1..=10000, default 64).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub max_hypotheses: Option<usize>,
+    /// Weight (>= 0) of the spatial prior on labels when refining (default 1; 0: nearest motion).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub smoothing: Option<f64>,
     /// Optimal refinement of the multibody Sampson error (default true).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub refine: Option<bool>,
@@ -82,6 +85,11 @@ impl TwoViewRequest {
                 return Err(ApiError::invalid_at("options.max_hypotheses", format!("options.max_hypotheses must be between 1 and {MAX_HYPOTHESES}, got {h}")));
             }
         }
+        if let Some(b) = self.options.smoothing {
+            if !(b.is_finite() && b >= 0.0) {
+                return Err(ApiError::invalid_at("options.smoothing", format!("options.smoothing must be a finite number >= 0, got {b}")));
+            }
+        }
         let defaults = TwoViewOptions::default();
         let options = TwoViewOptions {
             motions: self.motions,
@@ -91,6 +99,7 @@ impl TwoViewRequest {
             refine: self.options.refine.unwrap_or(defaults.refine),
             init: self.options.init.unwrap_or(defaults.init),
             max_hypotheses: self.options.max_hypotheses.unwrap_or(defaults.max_hypotheses),
+            smoothing: self.options.smoothing.unwrap_or(defaults.smoothing),
             outlier_threshold_px: self.options.outlier_threshold_px,
             ..defaults
         };

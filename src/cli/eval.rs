@@ -12,7 +12,7 @@ use std::time::Instant;
 #[derive(Debug, clap::Args)]
 pub struct Args {
     /// Data folder with `index.json` and one `NAME.json` per sequence (e.g. ../shared/data/hopkins155).
-    dir: PathBuf,
+    dir: Option<PathBuf>,
     /// Method: gpca | lsa | depthinit-gpca | depthinit-lsa | seginit-gpca | seginit-lsa.
     #[arg(long, default_value = "seginit-lsa")]
     method: String,
@@ -47,7 +47,11 @@ pub fn run(args: Args) -> ExitCode {
         };
         multi_frame_solver(method)
     };
-    let sequences = match eval::load_dir(&args.dir) {
+    let Some(dir) = &args.dir else {
+        eprintln!("eval needs a data folder DIR (or `eval synth` / `eval synth-multi-frame`)");
+        return ExitCode::from(2);
+    };
+    let sequences = match eval::load_dir(dir) {
         Ok(s) => s,
         Err(e) => {
             eprintln!("{e}");

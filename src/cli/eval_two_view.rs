@@ -47,20 +47,30 @@ pub struct DatasetArgs {
     /// Two-view: estimate the number of motions instead of giving it.
     #[arg(long)]
     estimate_motions: bool,
+    /// Two-view: weight of the spatial prior on labels.
+    #[arg(long, default_value_t = multibody::two_view::DEFAULT_SMOOTHING)]
+    smoothing: f64,
+    /// Two-view: local-sample hypotheses per solve.
+    #[arg(long, default_value_t = multibody::two_view::DEFAULT_MAX_HYPOTHESES)]
+    max_hypotheses: usize,
 }
 
 /// The two-view solver on each sequence's first and last frame, as `eval` runs it.
 pub fn dataset_solver(args: &DatasetArgs) -> Result<super::eval::Solver, String> {
     let init = parse_init(&args.init)?;
-    let (refine, estimate) = (!args.no_refine, args.estimate_motions);
+    let (refine, estimate, max_hypotheses, smoothing) = (!args.no_refine, args.estimate_motions, args.max_hypotheses, args.smoothing);
     Ok(super::eval::Solver {
-        name: format!("two-view (first and last frame; init {}, refine {refine}, motions {})", args.init, if estimate { "estimated" } else { "given" }),
+        name: format!(
+            "two-view (first and last frame; init {}, refine {refine}, smoothing {smoothing}, {max_hypotheses} hypotheses, motions {})",
+            args.init,
+            if estimate { "estimated" } else { "given" }
+        ),
         solve: Box::new(move |seq| {
             let (first, last) = match (seq.frames.first(), seq.frames.last()) {
                 (Some(f), Some(l)) => (f.clone(), l.clone()),
                 _ => return Err("no frames".into()),
             };
-            let options = TwoViewOptions { motions: (!estimate).then_some(seq.motions), init, refine, ..TwoViewOptions::default() };
+            let options = TwoViewOptions { motions: (!estimate).then_some(seq.motions), init, refine, max_hypotheses, smoothing, ..TwoViewOptions::default() };
             let sol = solve(&TwoViewInput { x1: first, x2: last }, &options).map_err(|e| e.to_string())?;
             Ok(sol.labels.iter().zip(&sol.outliers).map(|(&l, &o)| if o { -1 } else { l as i64 }).collect())
         }),

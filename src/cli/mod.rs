@@ -27,7 +27,7 @@ enum Command {
     MultiFrame(multi_frame::Args),
     /// Benchmarks: `eval DIR --method M` (multi-frame), `eval DIR --two-view` (first and last frames),
     /// `eval synth` (two-view synthetic sweep), `eval synth-multi-frame` (multi-frame sweep).
-    #[command(args_conflicts_with_subcommands = true, subcommand_negates_reqs = true)]
+    #[command(args_conflicts_with_subcommands = true)]
     Eval(EvalArgs),
     /// Print a synthetic request with known ground truth.
     #[command(subcommand)]

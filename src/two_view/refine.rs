@@ -9,8 +9,7 @@
 //! is taken with respect to pixel coordinates (through the Hartley scales), so e_j is in pixels.
 
 use super::multibody::Problem;
-use super::segment::{nearest_distances, nearest_motion};
-use super::{SolveError, TwoViewInput, MAX_MOTIONS};
+use super::{SolveError, MAX_MOTIONS};
 use crate::deadline::Deadline;
 use crate::geometry::manifold::{RankTwo, DIM};
 use crate::geometry::{canonical_matrix, normalize};
@@ -18,8 +17,6 @@ use nalgebra::{DMatrix, DVector, Matrix3, Vector3};
 
 /// A cost (mean px^2) below which there is nothing left to refine: rounding error of exact data.
 const COST_FLOOR_PX2: f64 = 1e-20;
-/// Most rounds of the polish by labels.
-const POLISH_ROUNDS: usize = 5;
 
 /// Settings of the refinement.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -51,7 +48,8 @@ pub struct Refinement {
     pub final_cost_px2: f64,
     /// Cost after each accepted step, starting with the initial cost (non-increasing).
     pub cost_history: Vec<f64>,
-    /// After the polish by labels: mean loss of each point's Sampson distance to its nearest motion.
+    /// After relabelling and per-motion refits: mean loss of each point's Sampson distance to its own
+    /// motion (set by the caller that does them; equal to `final_cost_px2` otherwise).
     pub labelled_cost_px2: f64,
 }
 
@@ -238,38 +236,6 @@ pub fn refine(problem: &Problem, fundamentals: &[Matrix3<f64>], options: &Refine
         labelled_cost_px2: cost,
         cost_history: history,
     })
-}
-
-/// Polish by labels, after the multibody refinement: alternate labelling each point by its nearest F_i
-/// (Sampson distance) and refining each F_i alone on its points (the n = 1 case of the same cost and
-/// LM), until the labels stop changing. Points beyond the outlier threshold take no part. The multibody
-/// cost blurs motions whose varieties pass near a point; given labels, each F_i is fitted to its own
-/// points only. Both half-steps lower mean_j rho(min_i d_ij^2), so that cost never increases either.
-/// Returns the F_i and that cost.
-pub fn polish_by_labels(problem: &Problem, mut fundamentals: Vec<Matrix3<f64>>, options: &RefineOptions, deadline: &Deadline) -> Result<(Vec<Matrix3<f64>>, f64), SolveError> {
-    let model = MultibodyCost::new(problem, options.outlier_threshold_px);
-    let mut previous: Option<Vec<usize>> = None;
-    for _ in 0..POLISH_ROUNDS {
-        let labels = nearest_motion(problem, &fundamentals);
-        if previous.as_ref() == Some(&labels) {
-            break;
-        }
-        let distances = nearest_distances(problem, &fundamentals);
-        for (i, f) in fundamentals.iter_mut().enumerate() {
-            let idx: Vec<usize> = (0..problem.len())
-                .filter(|&j| labels[j] == i && options.outlier_threshold_px.is_none_or(|t| distances[j] <= t))
-                .collect();
-            if idx.len() < 8 {
-                continue;
-            }
-            let pick = |pts: &[nalgebra::Vector2<f64>]| idx.iter().map(|&j| pts[j]).collect::<Vec<_>>();
-            let Ok(group) = Problem::new(&TwoViewInput { x1: pick(&problem.x1), x2: pick(&problem.x2) }) else { continue };
-            *f = refine(&group, &[*f], options, deadline)?.fundamentals[0];
-        }
-        previous = Some(labels);
-    }
-    let cost = nearest_distances(problem, &fundamentals).iter().map(|d| model.loss(d * d)).sum::<f64>() / problem.len().max(1) as f64;
-    Ok((fundamentals, cost))
 }
 
 /// One LM step: solve (A + lambda diag A) delta = -g with A = J^T W J, g = J^T W e, raising lambda

@@ -3,7 +3,7 @@
 //! reassignment by Sampson distance to a fixed point.
 
 use super::multibody::{multibody_epipole, Multibody, Problem};
-use super::refine::Refinement;
+use super::fit::Fit;
 use super::{ModelSelection, SolveError, Transfer, TwoViewOptions, TwoViewSolution};
 use crate::geometry::fundamental::{eight_point, epipoles, homogeneous, sampson_distance};
 use crate::geometry::polynomial::factor_linear_forms;
@@ -145,25 +145,13 @@ pub fn nearest_distances(problem: &Problem, fundamentals: &[Matrix3<f64>]) -> Ve
         .collect()
 }
 
-/// Assemble the solution from the final F_i: each point labelled by its nearest motion (Sampson
-/// distance), an outlier when that distance exceeds `threshold_px`; motions renumbered by first
-/// appearance among the inliers; epipoles and residuals in pixels.
-pub fn finish(
-    problem: &Problem,
-    mb: Multibody,
-    fundamentals: &[Matrix3<f64>],
-    threshold_px: Option<f64>,
-    model_selection: ModelSelection,
-    refinement: Option<Refinement>,
-) -> TwoViewSolution {
-    let n = fundamentals.len();
-    let nearest = nearest_motion(problem, fundamentals);
-    let distance: Vec<f64> = (0..problem.len())
-        .map(|j| sampson_distance(&fundamentals[nearest[j]], &homogeneous(&problem.x1[j]), &homogeneous(&problem.x2[j])))
-        .collect();
-    let outliers: Vec<bool> = distance.iter().map(|d| threshold_px.is_some_and(|t| !(*d <= t))).collect();
+/// Assemble the solution from a fit: an outlier is a point farther than `threshold_px` from its own
+/// motion; motions renumbered by first appearance among the inliers; epipoles in pixels.
+pub fn finish(problem: &Problem, mb: Multibody, fit: Fit, threshold_px: Option<f64>, model_selection: ModelSelection) -> TwoViewSolution {
+    let n = fit.fundamentals.len();
+    let outliers: Vec<bool> = fit.residuals_px.iter().map(|d| threshold_px.is_some_and(|t| !(*d <= t))).collect();
     let mut order = Vec::with_capacity(n);
-    for (&l, _) in nearest.iter().zip(&outliers).filter(|(_, out)| !**out) {
+    for (&l, _) in fit.labels.iter().zip(&outliers).filter(|(_, out)| !**out) {
         if !order.contains(&l) {
             order.push(l);
         }
@@ -174,18 +162,18 @@ pub fn finish(
     for (new, &old) in order.iter().enumerate() {
         rank[old] = new;
     }
-    let fundamentals: Vec<Matrix3<f64>> = order.iter().map(|&i| crate::geometry::canonical_matrix(&fundamentals[i])).collect();
+    let fundamentals: Vec<Matrix3<f64>> = order.iter().map(|&i| crate::geometry::canonical_matrix(&fit.fundamentals[i])).collect();
     TwoViewSolution {
         motions: n,
-        labels: nearest.iter().map(|&l| rank[l]).collect(),
+        labels: fit.labels.iter().map(|&l| rank[l]).collect(),
         outliers,
         epipoles: fundamentals.iter().map(epipoles).collect(),
         fundamentals,
         multibody: mb.matrix,
         t1: problem.t1,
         t2: problem.t2,
-        residuals_px: distance,
+        residuals_px: fit.residuals_px,
         model_selection,
-        refinement,
+        refinement: fit.refinement,
     }
 }
