@@ -187,11 +187,16 @@ pub fn format_table(results: &[SequenceResult]) -> String {
     out
 }
 
-fn mean(v: &[f64]) -> f64 {
+/// Mean of a slice (NaN when empty).
+pub fn mean(v: &[f64]) -> f64 {
     v.iter().sum::<f64>() / v.len() as f64
 }
 
-fn median(v: &[f64]) -> f64 {
+/// Median of a slice (NaN when empty).
+pub fn median(v: &[f64]) -> f64 {
+    if v.is_empty() {
+        return f64::NAN;
+    }
     let mut s = v.to_vec();
     s.sort_by(f64::total_cmp);
     let m = s.len() / 2;

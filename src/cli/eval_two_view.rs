@@ -2,7 +2,8 @@
 //! misclassification, F error (RMS Sampson distance, px, of the motion's noise-free correspondences
 //! under the estimated F), how often n is estimated right, and time per solve.
 
-use multibody::synth::{Scene, SceneSpec};
+use multibody::eval;
+use multibody::synth::{Contaminated, SceneSpec};
 use multibody::two_view::{solve, Init, TwoViewInput, TwoViewOptions};
 use std::process::ExitCode;
 use std::time::Instant;
@@ -22,6 +23,12 @@ pub struct SynthArgs {
     /// Start of the refinement: algebraic, sampling or auto.
     #[arg(long, default_value = "auto")]
     init: String,
+    /// Fraction (0..0.95) of all points that are gross outliers (uniform in both images).
+    #[arg(long, default_value_t = 0.0)]
+    outliers: f64,
+    /// Outlier threshold (px) passed to the solver.
+    #[arg(long)]
+    threshold: Option<f64>,
 }
 
 struct Settings {
@@ -29,6 +36,8 @@ struct Settings {
     points_per_motion: usize,
     refine: bool,
     init: Init,
+    outliers: f64,
+    threshold: Option<f64>,
 }
 
 const MOTIONS: [usize; 4] = [1, 2, 3, 4];
@@ -90,10 +99,13 @@ pub fn run(args: SynthArgs) -> ExitCode {
             return ExitCode::from(2);
         }
     };
-    let args = Settings { seeds: args.seeds, points_per_motion: args.points_per_motion, refine: !args.no_refine, init };
-    println!("init {:?}, refine {}, {} seeds, {} points per motion", args.init, args.refine, args.seeds, args.points_per_motion);
-    println!("| focal px | n | noise px | mean miscl. % | median miscl. % | median F error px | n right % | median ms/solve |");
-    println!("|---|---|---|---|---|---|---|---|");
+    let args = Settings { seeds: args.seeds, points_per_motion: args.points_per_motion, refine: !args.no_refine, init, outliers: args.outliers, threshold: args.threshold };
+    println!(
+        "init {:?}, refine {}, {} seeds, {} points per motion, outliers {:.0}%, threshold {:?} px",
+        args.init, args.refine, args.seeds, args.points_per_motion, 100.0 * args.outliers, args.threshold
+    );
+    println!("| focal px | n | noise px | mean miscl. % | median miscl. % | median F error px | n right % | outlier precision | outlier recall | median ms/solve |");
+    println!("|---|---|---|---|---|---|---|---|---|---|");
     for focal in FOCAL {
         for n in MOTIONS {
             for noise in NOISE {
@@ -106,79 +118,42 @@ pub fn run(args: SynthArgs) -> ExitCode {
 
 fn cell(focal: f64, n: usize, noise: f64, args: &Settings) -> String {
     let (mut miscl, mut f_err, mut times) = (Vec::new(), Vec::new(), Vec::new());
-    let mut n_right = 0;
+    let (mut n_right, mut flagged, mut flagged_right, mut outliers) = (0, 0, 0, 0);
     for seed in 0..args.seeds {
         let spec = SceneSpec { motions: n, points_per_motion: args.points_per_motion, noise_px: noise, focal_px: focal, seed };
-        let scene = Scene::generate(&spec);
-        let input = TwoViewInput { x1: scene.x1.clone(), x2: scene.x2.clone() };
+        let data = Contaminated::generate(&spec, args.outliers);
+        let input = TwoViewInput { x1: data.x1.clone(), x2: data.x2.clone() };
+        let base = TwoViewOptions { refine: args.refine, init: args.init, outlier_threshold_px: args.threshold, ..TwoViewOptions::default() };
         let start = Instant::now();
-        let base = TwoViewOptions { refine: args.refine, init: args.init, ..TwoViewOptions::default() };
         let given = solve(&input, &TwoViewOptions { motions: Some(n), ..base.clone() });
         times.push(start.elapsed().as_secs_f64() * 1e3);
+        let clean = data.scene.labels.len();
         match given {
             Ok(sol) => {
-                let (err, matching) = best_matching(&sol.labels, &scene.labels, n);
-                miscl.push(100.0 * err);
-                for (truth, est) in matching.iter().enumerate() {
-                    f_err.push(scene.f_error_px(truth, &sol.fundamentals[*est]));
+                // Misclassification over the true inliers (an inlier marked -1 counts as wrong).
+                let labels: Vec<i64> = sol.labels.iter().zip(&sol.outliers).map(|(&l, &o)| if o { -1 } else { l as i64 }).collect();
+                miscl.push(100.0 * eval::misclassification(&labels[..clean], &data.scene.labels));
+                for truth in 0..n {
+                    f_err.push(sol.fundamentals.iter().map(|f| data.scene.f_error_px(truth, f)).fold(f64::INFINITY, f64::min));
                 }
+                flagged += sol.outliers.iter().filter(|o| **o).count();
+                flagged_right += sol.outliers.iter().zip(&data.outlier).filter(|(a, b)| **a && **b).count();
             }
             Err(_) => miscl.push(100.0),
         }
+        outliers += data.outlier.iter().filter(|o| **o).count();
         let estimated = solve(&input, &base);
         n_right += usize::from(estimated.map(|s| s.motions == n).unwrap_or(false));
     }
+    let ratio = |a: usize, b: usize| if b == 0 { "-".to_string() } else { format!("{:.2}", a as f64 / b as f64) };
     format!(
-        "| {focal} | {n} | {noise} | {:.2} | {:.2} | {:.2e} | {:.0} | {:.3} |",
-        mean(&miscl),
-        median(&mut miscl),
-        median(&mut f_err),
+        "| {focal} | {n} | {noise} | {:.2} | {:.2} | {:.2e} | {:.0} | {} | {} | {:.3} |",
+        eval::mean(&miscl),
+        eval::median(&miscl),
+        eval::median(&f_err),
         100.0 * n_right as f64 / args.seeds as f64,
-        median(&mut times)
+        ratio(flagged_right, flagged),
+        ratio(flagged_right, outliers),
+        eval::median(&times)
     )
-}
-
-/// Misclassification under the best one-to-one matching of estimated to true labels (n <= 5, so all
-/// permutations), and that matching: matching[true motion] = estimated motion.
-fn best_matching(est: &[usize], truth: &[usize], n: usize) -> (f64, Vec<usize>) {
-    let mut counts = vec![vec![0usize; n]; n];
-    for (&e, &t) in est.iter().zip(truth) {
-        if e < n && t < n {
-            counts[t][e] += 1;
-        }
-    }
-    let mut perm: Vec<usize> = (0..n).collect();
-    let mut best = (0, perm.clone());
-    permutations(&mut perm, 0, &mut |p| {
-        let agree = (0..n).map(|t| counts[t][p[t]]).sum::<usize>();
-        if agree > best.0 {
-            best = (agree, p.to_vec());
-        }
-    });
-    (1.0 - best.0 as f64 / truth.len() as f64, best.1)
-}
-
-fn permutations(p: &mut Vec<usize>, k: usize, visit: &mut impl FnMut(&[usize])) {
-    if k == p.len() {
-        visit(p);
-        return;
-    }
-    for i in k..p.len() {
-        p.swap(k, i);
-        permutations(p, k + 1, visit);
-        p.swap(k, i);
-    }
-}
-
-fn mean(v: &[f64]) -> f64 {
-    if v.is_empty() { f64::NAN } else { v.iter().sum::<f64>() / v.len() as f64 }
-}
-
-fn median(v: &mut [f64]) -> f64 {
-    if v.is_empty() {
-        return f64::NAN;
-    }
-    v.sort_by(f64::total_cmp);
-    let m = v.len() / 2;
-    if v.len() % 2 == 1 { v[m] } else { 0.5 * (v[m - 1] + v[m]) }
 }
