@@ -2,10 +2,11 @@
 //!
 //! Two solvers share the [`geometry`] toolbox: [`two_view`] (the multibody 8-point algorithm) and
 //! `multi_frame` (projective factorisation of multiple rigid-body motions). [`api`] holds the JSON
-//! request/response types and their validation, shared by the CLI and the HTTP server.
+//! request/response types and their validation, shared by the CLI and the HTTP [`server`].
 
 pub mod api;
 pub mod deadline;
 pub mod geometry;
+pub mod server;
 pub mod synth;
 pub mod two_view;

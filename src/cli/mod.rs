@@ -1,5 +1,6 @@
 //! Subcommands of the `multibody` binary. Each reads input, calls the library, prints JSON.
 
+mod serve;
 mod synth;
 mod two_view;
 
@@ -11,12 +12,15 @@ use std::process::ExitCode;
 #[derive(Debug, Parser)]
 #[command(name = "multibody", version, about)]
 pub struct Cli {
+    /// What to do; none: `serve` with its defaults (flags' env vars still apply).
     #[command(subcommand)]
-    command: Command,
+    command: Option<Command>,
 }
 
 #[derive(Debug, Subcommand)]
 enum Command {
+    /// Run the HTTP service (the default command).
+    Serve(multibody::server::Config),
     /// Solve a two-view request (JSON file, or `-` for stdin) and print the response JSON.
     TwoView(two_view::Args),
     /// Print a synthetic request with known ground truth.
@@ -27,8 +31,10 @@ enum Command {
 /// Run a parsed command line.
 pub fn run(cli: Cli) -> ExitCode {
     match cli.command {
-        Command::TwoView(args) => two_view::run(args),
-        Command::Synth(cmd) => synth::run(cmd),
+        Some(Command::Serve(config)) => serve::run(config),
+        Some(Command::TwoView(args)) => two_view::run(args),
+        Some(Command::Synth(cmd)) => synth::run(cmd),
+        None => run(Cli::parse_from(["multibody", "serve"])),
     }
 }
 

@@ -1,0 +1,101 @@
+//! Service configuration: command-line flags with environment-variable fallbacks (clap).
+
+use crate::api::Limits;
+use clap::builder::TypedValueParser as _;
+use std::net::SocketAddr;
+use std::time::Duration;
+
+/// Log line format.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, clap::ValueEnum)]
+pub enum LogFormat {
+    /// Human-readable lines.
+    #[default]
+    Text,
+    /// One JSON object per line.
+    Json,
+}
+
+/// Flags of `multibody serve` (each also read from the environment variable named in `--help`).
+#[derive(Debug, Clone, clap::Args)]
+pub struct Config {
+    /// Address to listen on (port 0 picks a free port; the bound address is logged).
+    #[arg(long, env = "MULTIBODY_ADDR", default_value = "0.0.0.0:8080")]
+    pub addr: SocketAddr,
+    /// Largest accepted request body, bytes (larger: 413 payload_too_large).
+    #[arg(long, env = "MULTIBODY_MAX_BODY_BYTES", default_value_t = 16 * 1024 * 1024)]
+    pub max_body_bytes: usize,
+    /// Most correspondences (two-view) or trajectories (multi-frame) per request.
+    #[arg(long, env = "MULTIBODY_MAX_POINTS", default_value_t = Limits::default().max_points)]
+    pub max_points: usize,
+    /// Most frames x points per multi-frame request.
+    #[arg(long, env = "MULTIBODY_MAX_FRAME_POINTS", default_value_t = Limits::default().max_frame_points)]
+    pub max_frame_points: usize,
+    /// Most motions per request (1..=5).
+    #[arg(long, env = "MULTIBODY_MAX_MOTIONS", default_value_t = Limits::default().max_motions,
+          value_parser = clap::value_parser!(u8).range(1..=5).map(usize::from))]
+    pub max_motions: usize,
+    /// Compute deadline per request, milliseconds, counted from admission to the solve queue
+    /// (exceeded: 504 deadline_exceeded).
+    #[arg(long, env = "MULTIBODY_DEADLINE_MS", default_value_t = 30_000,
+          value_parser = clap::value_parser!(u64).range(1..))]
+    pub deadline_ms: u64,
+    /// Solves run at once on the blocking pool (default: the number of CPU cores).
+    #[arg(long, env = "MULTIBODY_WORKERS", value_parser = clap::value_parser!(u16).range(1..).map(usize::from))]
+    pub workers: Option<usize>,
+    /// Solves allowed to wait for a worker; beyond it requests get 503 overloaded.
+    #[arg(long, env = "MULTIBODY_QUEUE", default_value_t = 64)]
+    pub queue: usize,
+    /// Log format.
+    #[arg(long, env = "MULTIBODY_LOG_FORMAT", value_enum, default_value_t = LogFormat::Text)]
+    pub log_format: LogFormat,
+    /// Origins allowed by CORS, comma-separated (`*` for any); CORS is off when empty.
+    #[arg(long, env = "MULTIBODY_CORS_ORIGINS", value_delimiter = ',', value_parser = parse_origin)]
+    pub cors_origins: Vec<String>,
+    /// When set, /v1/* requires `Authorization: Bearer <token>`.
+    #[arg(long, env = "MULTIBODY_API_TOKEN", hide_env_values = true)]
+    pub api_token: Option<String>,
+}
+
+/// An origin such as `https://example.org` (or `*`): must be a valid header value.
+fn parse_origin(s: &str) -> Result<String, String> {
+    let s = s.trim();
+    axum::http::HeaderValue::from_str(s).map_err(|e| format!("invalid origin {s:?}: {e}"))?;
+    Ok(s.to_owned())
+}
+
+impl Config {
+    /// The validation limits these flags set.
+    pub fn limits(&self) -> Limits {
+        Limits { max_points: self.max_points, max_frame_points: self.max_frame_points, max_motions: self.max_motions }
+    }
+
+    /// The per-request compute budget.
+    pub fn deadline(&self) -> Duration {
+        Duration::from_millis(self.deadline_ms)
+    }
+
+    /// Number of concurrent solves.
+    pub fn worker_count(&self) -> usize {
+        self.workers.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()))
+    }
+}
+
+impl Default for Config {
+    /// The defaults `multibody serve` runs with when no flag or variable is set.
+    fn default() -> Self {
+        let limits = Limits::default();
+        Self {
+            addr: SocketAddr::from(([0, 0, 0, 0], 8080)),
+            max_body_bytes: 16 * 1024 * 1024,
+            max_points: limits.max_points,
+            max_frame_points: limits.max_frame_points,
+            max_motions: limits.max_motions,
+            deadline_ms: 30_000,
+            workers: None,
+            queue: 64,
+            log_format: LogFormat::Text,
+            cors_origins: Vec::new(),
+            api_token: None,
+        }
+    }
+}

@@ -1,0 +1,28 @@
+//! The HTTP service (DESIGN.md §2): an axum app over the [`crate::api`] functions.
+//!
+//! One job per file: [`config`] (flags and env vars), [`router`] (routes and layers), [`solve`] (the
+//! shared solve path behind `/v1/*`), [`extract`] (content negotiation and body reading), [`pool`]
+//! (bounded solve queue off the async runtime), [`error`] (error code -> status and JSON body),
+//! [`layers`] (JSON errors, metrics, request id, tracing, compression, CORS), [`auth`] (bearer token),
+//! [`metrics`] (Prometheus text), [`ops`] (health, readiness, metrics, OpenAPI), [`logging`],
+//! [`shutdown`] (signals) and [`serve`] (binding and graceful shutdown).
+
+pub mod auth;
+pub mod config;
+pub mod error;
+pub mod extract;
+pub mod layers;
+pub mod logging;
+pub mod metrics;
+pub mod ops;
+pub mod pool;
+pub mod router;
+pub mod serve;
+pub mod shutdown;
+pub mod solve;
+pub mod state;
+
+pub use config::{Config, LogFormat};
+pub use router::{app, ROUTES};
+pub use serve::serve;
+pub use state::AppState;
