@@ -1,1 +1,405 @@
-# OpenAPI spec: lands with the HTTP service issue.
+openapi: 3.1.0
+info:
+  title: multibody
+  version: 0.1.0
+  summary: Multibody structure from motion over HTTP.
+  description: |
+    Given point correspondences between two perspective views of a scene in which n rigid bodies move
+    independently, find n, label every point with its motion and return each motion's fundamental matrix.
+    All coordinates are pixels. A fundamental matrix F satisfies x2^T F x1 = 0 for homogeneous pixel points,
+    is rank 2, has unit Frobenius norm and its largest-magnitude entry positive. Labels are 0..n-1 numbered
+    by first appearance (point 0 has label 0).
+
+    Every non-2xx response has the JSON body `{"error": {"code", "message", "path"?}}`; the status of each
+    code is fixed (see `ErrorCode`). When the service runs with an API token, `/v1/*` requires
+    `Authorization: Bearer <token>`; health, readiness, metrics and this document stay open.
+  license:
+    name: MIT
+    identifier: MIT
+servers:
+  - url: http://localhost:8080
+tags:
+  - name: solve
+    description: The solvers.
+  - name: operations
+    description: Health, readiness, metrics and this document.
+paths:
+  /v1/two-view:
+    post:
+      tags: [solve]
+      operationId: twoView
+      summary: Segment two-view correspondences into rigid motions (multibody 8-point algorithm).
+      security:
+        - {}
+        - bearerAuth: []
+      requestBody:
+        required: true
+        content:
+          application/json:
+            schema:
+              $ref: '#/components/schemas/TwoViewRequest'
+            examples:
+              one_motion:
+                summary: 12 exact correspondences of one rigid motion; the number of motions is estimated.
+                value: {"x1": [[382.84638188710653, 130.17643746598625], [381.92774585915123, 94.31110461766174], [397.12309138888554, 147.52901999218008], [393.1698599676998, 94.87542881443203], [380.46214548785497, 182.6949982282213], [317.1113801936643, 169.00188644647693], [409.4630147384641, 159.8498053033919], [385.1088951911343, 147.59508183308844], [379.53930660663104, 79.22926772748605], [301.9141470094036, 112.35614277899732], [335.5379526620239, 70.49359202060776], [401.0023353489163, 149.39103321160542]], "x2": [[405.324064451054, 148.67244819942783], [398.18343250498407, 112.84473217770385], [424.9883990371027, 165.49446464603994], [409.8706071483536, 113.0895979893365], [399.0701953081797, 203.88578064513064], [340.9492377090596, 190.82670630514815], [426.2561126174756, 179.5169448863118], [411.99972615035466, 166.03773490209082], [400.00341615774335, 96.46186803851982], [328.97711316231477, 130.9009682018114], [346.60711153242545, 90.47140329735754], [428.8824752044642, 167.3288344191843]], "options": {}}
+              two_motions:
+                summary: 300 exact correspondences of two motions (150 each), motions given.
+                externalValue: ../examples/two_view.json
+      responses:
+        '200':
+          description: The segmentation.
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/TwoViewResponse'
+              examples:
+                one_motion:
+                  summary: The response to the `one_motion` request (timings vary).
+                  value: {"motions": 1, "labels": [0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0], "fundamental_matrices": [[[-4.802402387211979e-06, 0.00010257515359217324, -0.027848399827627924], [-0.00011161112614309091, 5.703413075292083e-06, -0.05335079131559855], [0.03248884639431977, 0.05654240871603352, 0.9960550022640807]]], "epipoles": [{"view1": [0.8811061301993836, -0.4729147921682981, -0.0018938514943603363], "view2": [0.8744323425469539, -0.4851450450356852, -0.0015373955801214478]}], "multibody": {"matrix": [[-0.0011212111636092076, 0.02394809881811093, -0.12126721188382146], [-0.02605771656831938, 0.0013315690527544468, -0.6922602429272436], [0.10200164161579454, 0.703138460015801, -0.002538566161516785]], "T1": [[0.03149324721823656, 0.0, -11.718653709280142], [0.0, 0.03149324721823656, -4.0350822686044125], [0.0, 0.0, 1.0]], "T2": [[0.030814262985698462, 0.0, -12.12313194947284], [0.0, 0.030814262985698462, -4.533629287375886], [0.0, 0.0, 1.0]]}, "residuals_px": [4.676694608221722e-10, 4.912897492010229e-10, 1.2230083495903402e-09, 9.209200138792474e-10, 5.458972508485372e-11, 3.957054406157687e-09, 1.9931416330855074e-09, 5.181580487558238e-10, 4.0444507945365376e-10, 2.640685922775833e-09, 6.791516270165895e-10, 1.4549928683307908e-09], "model_selection": {"estimated": true, "scores": [{"motions": 1, "score": 0.0, "rank": 8}]}, "timings_ms": {"total": 0.051387}}
+                two_motions:
+                  summary: The response to the `two_motions` request (timings vary).
+                  externalValue: ../examples/two_view.response.json
+        '400': {$ref: '#/components/responses/MalformedJson'}
+        '401': {$ref: '#/components/responses/Unauthorized'}
+        '405': {$ref: '#/components/responses/MethodNotAllowed'}
+        '406': {$ref: '#/components/responses/NotAcceptable'}
+        '413': {$ref: '#/components/responses/PayloadTooLarge'}
+        '415': {$ref: '#/components/responses/UnsupportedMediaType'}
+        '422': {$ref: '#/components/responses/Unprocessable'}
+        '500': {$ref: '#/components/responses/Internal'}
+        '503': {$ref: '#/components/responses/Overloaded'}
+        '504': {$ref: '#/components/responses/DeadlineExceeded'}
+  /healthz:
+    get:
+      tags: [operations]
+      operationId: healthz
+      summary: "Liveness: the process is up."
+      responses:
+        '200':
+          description: Alive.
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Status'
+              example: {"status": "ok"}
+  /readyz:
+    get:
+      tags: [operations]
+      operationId: readyz
+      summary: "Readiness: the solve queue has room for another request."
+      responses:
+        '200':
+          description: Ready.
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Status'
+              example: {"status": "ready"}
+        '503': {$ref: '#/components/responses/Overloaded'}
+  /metrics:
+    get:
+      tags: [operations]
+      operationId: metrics
+      summary: Prometheus metrics (text exposition format 0.0.4).
+      description: |
+        `multibody_http_requests_total` and the histogram `multibody_http_request_duration_seconds`, both by
+        method, route template and status; gauges `multibody_solves_in_flight` and
+        `multibody_solve_queue_depth`.
+      responses:
+        '200':
+          description: The metrics.
+          content:
+            text/plain:
+              schema:
+                type: string
+  /openapi.yaml:
+    get:
+      tags: [operations]
+      operationId: openapi
+      summary: This document.
+      responses:
+        '200':
+          description: The OpenAPI 3.1 document the service was built with.
+          content:
+            application/yaml:
+              schema:
+                type: string
+components:
+  securitySchemes:
+    bearerAuth:
+      type: http
+      scheme: bearer
+      description: Required on /v1/* only when the service runs with --api-token / MULTIBODY_API_TOKEN.
+  schemas:
+    Point:
+      description: A pixel position [x, y].
+      type: array
+      items: {type: number}
+      minItems: 2
+      maxItems: 2
+    Points:
+      type: array
+      items: {$ref: '#/components/schemas/Point'}
+    Matrix3:
+      description: A 3x3 matrix as three rows.
+      type: array
+      items:
+        type: array
+        items: {type: number}
+        minItems: 3
+        maxItems: 3
+      minItems: 3
+      maxItems: 3
+    Vector3:
+      type: array
+      items: {type: number}
+      minItems: 3
+      maxItems: 3
+    TwoViewRequest:
+      type: object
+      additionalProperties: false
+      required: [x1, x2]
+      properties:
+        x1:
+          description: Points in view 1 (at least one; at most the service's max points).
+          $ref: '#/components/schemas/Points'
+        x2:
+          description: The corresponding points in view 2; same length as x1.
+          $ref: '#/components/schemas/Points'
+        motions:
+          description: The number of motions; omitted, it is estimated in 1..=max_motions.
+          type: integer
+          minimum: 1
+          maximum: 5
+        options:
+          $ref: '#/components/schemas/TwoViewOptions'
+    TwoViewOptions:
+      type: object
+      additionalProperties: false
+      properties:
+        max_motions:
+          description: Largest number of motions tried when `motions` is omitted (default 4, capped by what the number of points supports).
+          type: integer
+          minimum: 1
+          maximum: 5
+        transfer:
+          description: How each point's epipolar line is obtained from the multibody F.
+          type: string
+          enum: [derivative, factorization]
+          default: derivative
+        seed:
+          description: Seed of the solver's random choices.
+          type: integer
+          minimum: 0
+          default: 0
+    TwoViewResponse:
+      type: object
+      additionalProperties: false
+      required: [motions, labels, fundamental_matrices, epipoles, multibody, residuals_px, model_selection, timings_ms]
+      properties:
+        motions:
+          type: integer
+          minimum: 1
+          maximum: 5
+        labels:
+          description: Motion of each point, 0..n-1 by first appearance; -1 marks an outlier.
+          type: array
+          items: {type: integer, minimum: -1, maximum: 4}
+        fundamental_matrices:
+          description: Per-motion pixel F in label order.
+          type: array
+          items: {$ref: '#/components/schemas/Matrix3'}
+          minItems: 1
+          maxItems: 5
+        epipoles:
+          type: array
+          items: {$ref: '#/components/schemas/EpipolePair'}
+          minItems: 1
+          maxItems: 5
+        multibody:
+          $ref: '#/components/schemas/Multibody'
+        residuals_px:
+          description: Sampson distance (pixels) of each point to its own motion.
+          type: array
+          items: {type: number, minimum: 0}
+        model_selection:
+          $ref: '#/components/schemas/ModelSelection'
+        timings_ms:
+          $ref: '#/components/schemas/Timings'
+    EpipolePair:
+      description: Unit homogeneous epipoles of one motion, pixels.
+      type: object
+      additionalProperties: false
+      required: [view1, view2]
+      properties:
+        view1:
+          description: F e1 = 0.
+          $ref: '#/components/schemas/Vector3'
+        view2:
+          description: e2^T F = 0.
+          $ref: '#/components/schemas/Vector3'
+    Multibody:
+      description: nu_n(T2 x2)^T M nu_n(T1 x1) = 0 with the scaled Veronese map and the Hartley normalisations T1, T2.
+      type: object
+      additionalProperties: false
+      required: [matrix, T1, T2]
+      properties:
+        matrix:
+          description: M (M_n x M_n rows, M_n = 3, 6, 10, 15, 21 for n = 1..5).
+          type: array
+          items:
+            type: array
+            items: {type: number}
+          minItems: 3
+          maxItems: 21
+        T1: {$ref: '#/components/schemas/Matrix3'}
+        T2: {$ref: '#/components/schemas/Matrix3'}
+    ModelSelection:
+      type: object
+      additionalProperties: false
+      required: [estimated, scores]
+      properties:
+        estimated:
+          description: True when the number of motions was estimated rather than given.
+          type: boolean
+        scores:
+          type: array
+          items: {$ref: '#/components/schemas/MotionScore'}
+    MotionScore:
+      type: object
+      additionalProperties: false
+      required: [motions, score, rank]
+      properties:
+        motions: {type: integer, minimum: 1, maximum: 5}
+        score:
+          description: sigma_min^2 / sum sigma^2 of the embedded data matrix L_n.
+          type: number
+          minimum: 0
+        rank:
+          description: Rank of L_n chosen by model selection.
+          type: integer
+          minimum: 0
+    Timings:
+      type: object
+      additionalProperties: false
+      required: [total]
+      properties:
+        total:
+          description: Solve time, milliseconds.
+          type: number
+          minimum: 0
+    Status:
+      type: object
+      additionalProperties: false
+      required: [status]
+      properties:
+        status: {type: string, enum: [ok, ready]}
+    ErrorCode:
+      description: |
+        Stable error codes and their statuses: malformed_json 400, unauthorized 401, not_found 404,
+        method_not_allowed 405, not_acceptable 406, payload_too_large 413, unsupported_media_type 415,
+        invalid_input 422, too_few_points 422, degenerate_input 422, internal 500, overloaded 503 (with
+        Retry-After), deadline_exceeded 504.
+      type: string
+      enum: [malformed_json, unauthorized, not_found, method_not_allowed, not_acceptable, payload_too_large,
+             unsupported_media_type, invalid_input, too_few_points, degenerate_input, internal, overloaded,
+             deadline_exceeded]
+    Error:
+      type: object
+      additionalProperties: false
+      required: [error]
+      properties:
+        error:
+          type: object
+          additionalProperties: false
+          required: [code, message]
+          properties:
+            code: {$ref: '#/components/schemas/ErrorCode'}
+            message:
+              description: What was wrong, for a human.
+              type: string
+            path:
+              description: Where in the request, e.g. `x2[17][0]`, when it applies.
+              type: string
+  headers:
+    RetryAfter:
+      description: Seconds to wait before retrying.
+      schema: {type: integer, minimum: 1}
+  responses:
+    MalformedJson:
+      description: The body is not syntactically valid JSON (code malformed_json).
+      content:
+        application/json:
+          schema: {$ref: '#/components/schemas/Error'}
+          example: {"error": {"code": "malformed_json", "message": "malformed JSON: EOF while parsing an object at line 1 column 11"}}
+    Unauthorized:
+      description: An API token is configured and the request lacks it or has a wrong one (code unauthorized).
+      content:
+        application/json:
+          schema: {$ref: '#/components/schemas/Error'}
+          example: {"error": {"code": "unauthorized", "message": "this endpoint needs an Authorization: Bearer <token> header"}}
+    NotFound:
+      description: No such route (code not_found).
+      content:
+        application/json:
+          schema: {$ref: '#/components/schemas/Error'}
+          example: {"error": {"code": "not_found", "message": "no such route; see GET /openapi.yaml"}}
+    MethodNotAllowed:
+      description: The route exists but not for this method (code method_not_allowed); the Allow header lists the methods.
+      content:
+        application/json:
+          schema: {$ref: '#/components/schemas/Error'}
+          example: {"error": {"code": "method_not_allowed", "message": "method not allowed"}}
+    NotAcceptable:
+      description: The Accept header excludes application/json (code not_acceptable).
+      content:
+        application/json:
+          schema: {$ref: '#/components/schemas/Error'}
+          example: {"error": {"code": "not_acceptable", "message": "responses are application/json; the Accept header excludes it"}}
+    PayloadTooLarge:
+      description: The body exceeds the byte limit, or the request has more points than the limit (code payload_too_large).
+      content:
+        application/json:
+          schema: {$ref: '#/components/schemas/Error'}
+          example: {"error": {"code": "payload_too_large", "message": "payload too large"}}
+    UnsupportedMediaType:
+      description: The content type is not application/json (code unsupported_media_type).
+      content:
+        application/json:
+          schema: {$ref: '#/components/schemas/Error'}
+          example: {"error": {"code": "unsupported_media_type", "message": "content type must be application/json, got \"text/plain\""}}
+    Unprocessable:
+      description: |
+        Well-formed JSON that cannot be solved: invalid_input (wrong shapes or types, lengths differ,
+        non-finite numbers, unknown fields, motions out of range), too_few_points (the message says how many
+        the requested or maximum number of motions needs), degenerate_input (identical or collinear points).
+      content:
+        application/json:
+          schema: {$ref: '#/components/schemas/Error'}
+          examples:
+            invalid_input:
+              value: {"error": {"code": "invalid_input", "message": "x1 has 2 points but x2 has 1", "path": "x2"}}
+            too_few_points:
+              value: {"error": {"code": "too_few_points", "message": "2 motion(s) need at least 35 points, got 12", "path": "x1"}}
+            degenerate_input:
+              value: {"error": {"code": "degenerate_input", "message": "the points are degenerate"}}
+    Internal:
+      description: A bug (code internal); it must never happen.
+      content:
+        application/json:
+          schema: {$ref: '#/components/schemas/Error'}
+          example: {"error": {"code": "internal", "message": "the solve failed unexpectedly"}}
+    Overloaded:
+      description: The solve queue is full (code overloaded); retry after the Retry-After seconds.
+      headers:
+        Retry-After: {$ref: '#/components/headers/RetryAfter'}
+      content:
+        application/json:
+          schema: {$ref: '#/components/schemas/Error'}
+          example: {"error": {"code": "overloaded", "message": "the solve queue is full; retry later"}}
+    DeadlineExceeded:
+      description: The solve did not finish within the compute deadline, counted from admission to the queue (code deadline_exceeded).
+      content:
+        application/json:
+          schema: {$ref: '#/components/schemas/Error'}
+          example: {"error": {"code": "deadline_exceeded", "message": "the compute deadline passed before the solve finished"}}

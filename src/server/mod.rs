@@ -23,6 +23,6 @@ pub mod solve;
 pub mod state;
 
 pub use config::{Config, LogFormat};
-pub use router::{app, ROUTES};
+pub use router::{app, served_routes};
 pub use serve::serve;
 pub use state::AppState;

@@ -1,4 +1,5 @@
-//! The application: routes, their middleware, and the state behind them.
+//! The application: one table of routes (what the router serves is exactly what [`served_routes`]
+//! lists), their middleware, and the state behind them.
 
 use super::auth::{require_bearer, Token};
 use super::config::Config;
@@ -7,42 +8,48 @@ use super::ops;
 use super::solve;
 use super::state::AppState;
 use axum::extract::DefaultBodyLimit;
+use axum::http::Method;
 use axum::middleware::{from_fn, from_fn_with_state};
-use axum::routing::{get, post};
+use axum::routing::{get, post, MethodRouter};
 use axum::Router;
 use tower_http::limit::RequestBodyLimitLayer;
 use tower_http::request_id::{MakeRequestUuid, PropagateRequestIdLayer, SetRequestIdLayer};
 
-/// Every route the service serves, as (method, path): the OpenAPI test checks each is documented.
-pub const ROUTES: [(&str, &str); 5] = [
-    ("post", "/v1/two-view"),
-    ("get", "/healthz"),
-    ("get", "/readyz"),
-    ("get", "/metrics"),
-    ("get", "/openapi.yaml"),
-];
+/// (method, path, handler) of every route.
+fn endpoints(config: &Config) -> Vec<(Method, &'static str, MethodRouter<AppState>)> {
+    vec![
+        (Method::POST, "/v1/two-view", v1(config, post(solve::two_view))),
+        (Method::GET, "/healthz", get(ops::healthz)),
+        (Method::GET, "/readyz", get(ops::readyz)),
+        (Method::GET, "/metrics", get(ops::metrics)),
+        (Method::GET, "/openapi.yaml", get(ops::openapi)),
+    ]
+}
+
+/// The middleware of `/v1/*`: bearer auth when a token is configured, then the body size limit.
+fn v1(config: &Config, route: MethodRouter<AppState>) -> MethodRouter<AppState> {
+    let route: MethodRouter<AppState> = route.layer(RequestBodyLimitLayer::new(config.max_body_bytes));
+    let route: MethodRouter<AppState> = route.layer(DefaultBodyLimit::disable());
+    match &config.api_token {
+        Some(token) => route.layer(from_fn_with_state(Token::new(token), require_bearer)),
+        None => route,
+    }
+}
+
+/// (method, path) of every route the router for `config` serves.
+pub fn served_routes(config: &Config) -> Vec<(Method, &'static str)> {
+    endpoints(config).into_iter().map(|(method, path, _)| (method, path)).collect()
+}
 
 /// The router for `config`, and the state it shares (for metrics and tests).
 pub fn app(config: &Config) -> (Router, AppState) {
     let state = AppState::new(config);
-    let mut v1 = Router::new()
-        .route("/v1/two-view", post(solve::two_view))
-        .route_layer(RequestBodyLimitLayer::new(config.max_body_bytes))
-        .route_layer(DefaultBodyLimit::disable());
-    if let Some(token) = &config.api_token {
-        v1 = v1.route_layer(from_fn_with_state(Token::new(token), require_bearer));
-    }
-    let mut router = Router::new()
-        .merge(v1)
-        .route("/healthz", get(ops::healthz))
-        .route("/readyz", get(ops::readyz))
-        .route("/metrics", get(ops::metrics))
-        .route("/openapi.yaml", get(ops::openapi))
+    let routes = endpoints(config).into_iter().fold(Router::new(), |r, (_, path, route)| r.route(path, route));
+    let mut router = routes
         .fallback(ops::not_found)
         .layer(from_fn(layers::json_errors))
         .layer(from_fn_with_state(state.clone(), layers::record_metrics))
-        .with_state(state.clone());
-    router = router
+        .with_state(state.clone())
         .layer(layers::compression())
         .layer(PropagateRequestIdLayer::new(layers::REQUEST_ID.clone()))
         .layer(layers::trace())
