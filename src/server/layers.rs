@@ -42,11 +42,13 @@ pub async fn json_errors(request: Request, next: Next) -> Response {
     Response::from_parts(parts, body)
 }
 
-/// Middleware: count the request and its latency under its route template.
+/// Middleware: count the request and its latency under its route template (also recorded as the
+/// `route` field of the request's tracing span).
 pub async fn record_metrics(State(state): State<AppState>, request: Request, next: Next) -> Response {
     let start = Instant::now();
     let method = method_label(request.method());
     let route = request.extensions().get::<MatchedPath>().map_or("unmatched", |p| p.as_str()).to_owned();
+    tracing::Span::current().record("route", route.as_str());
     let response = next.run(request).await;
     state.metrics().observe(method, &route, response.status().as_u16(), start.elapsed());
     response
@@ -66,8 +68,8 @@ fn method_label(method: &Method) -> &'static str {
     }
 }
 
-/// Tracing of each request: a span with method, path and request id; one INFO event per response
-/// with status and latency.
+/// Tracing of each request: a span with method, path, route template and request id; one INFO event
+/// per response with status and latency.
 pub fn trace() -> TraceLayer<
     tower_http::classify::SharedClassifier<tower_http::classify::ServerErrorsAsFailures>,
     fn(&Request) -> tracing::Span,
@@ -82,7 +84,13 @@ pub fn trace() -> TraceLayer<
 
 fn request_span(request: &Request) -> tracing::Span {
     let id = request.headers().get(&REQUEST_ID).and_then(|v| v.to_str().ok()).unwrap_or("-");
-    tracing::info_span!("request", method = %request.method(), path = %request.uri().path(), request_id = %id)
+    tracing::info_span!(
+        "request",
+        method = %request.method(),
+        path = %request.uri().path(),
+        route = tracing::field::Empty,
+        request_id = %id,
+    )
 }
 
 /// gzip for responses above [`COMPRESS_ABOVE_BYTES`] when the client accepts it.
