@@ -52,7 +52,7 @@ pub struct Config {
     #[arg(long, env = "MULTIBODY_CORS_ORIGINS", value_delimiter = ',', value_parser = parse_origin)]
     pub cors_origins: Vec<String>,
     /// When set, /v1/* requires `Authorization: Bearer <token>`.
-    #[arg(long, env = "MULTIBODY_API_TOKEN", hide_env_values = true)]
+    #[arg(long, env = "MULTIBODY_API_TOKEN", hide_env_values = true, value_parser = parse_token)]
     pub api_token: Option<String>,
 }
 
@@ -60,6 +60,15 @@ pub struct Config {
 fn parse_origin(s: &str) -> Result<String, String> {
     let s = s.trim();
     axum::http::HeaderValue::from_str(s).map_err(|e| format!("invalid origin {s:?}: {e}"))?;
+    Ok(s.to_owned())
+}
+
+/// A bearer token: any non-empty header-safe string.
+fn parse_token(s: &str) -> Result<String, String> {
+    if s.is_empty() {
+        return Err("the API token must not be empty (unset it to turn auth off)".into());
+    }
+    axum::http::HeaderValue::from_str(s).map_err(|_| "the API token must be printable ASCII".to_owned())?;
     Ok(s.to_owned())
 }
 

@@ -1,0 +1,29 @@
+#!/usr/bin/env bash
+# Happy paths: the two-view example recovers the true labels; health, readiness, OpenAPI, request ids,
+# gzip; the binary without arguments serves (configured by env vars).
+. "$(dirname "$0")/lib.sh"
+
+MULTIBODY_ADDR=127.0.0.1:0 "$MULTIBODY_BIN" 2>"$WORK/default.log" &
+PID=$!; SERVER_PIDS+=("$PID")
+wait_for 60 grep -q 'listening addr=127.0.0.1:' "$WORK/default.log"
+BASE="http://$(grep -o 'listening addr=[0-9.:]*' "$WORK/default.log" | head -n1 | cut -d= -f2)"
+
+got=$(post /v1/two-view "$EXAMPLE")
+[ "$got" = 200 ] || fail "two-view: $got $(head -c 300 "$WORK/body")"
+jq -e --slurpfile truth "$TRUTH" '.motions == 2 and .labels == $truth[0].labels' "$WORK/body" >/dev/null \
+  || fail "labels differ from the truth"
+grep -qi '^content-type: application/json' "$WORK/headers" || fail "two-view content type"
+grep -qi '^x-request-id: ' "$WORK/headers" || fail "no x-request-id"
+
+got=$(post /v1/two-view "$EXAMPLE" -H 'x-request-id: trace-me-42' --compressed)
+[ "$got" = 200 ] || fail "compressed two-view: $got"
+grep -qi '^content-encoding: gzip' "$WORK/headers" || fail "not gzipped"
+grep -qi '^x-request-id: trace-me-42' "$WORK/headers" || fail "request id not propagated"
+jq -e --slurpfile truth "$TRUTH" '.labels == $truth[0].labels' "$WORK/body" >/dev/null || fail "gzipped labels"
+grep -q 'request_id=trace-me-42' "$WORK/default.log" || fail "request id not in the logs"
+
+[ "$(curl -s "$BASE/healthz" | jq -r .status)" = ok ] || fail healthz
+[ "$(curl -s "$BASE/readyz" | jq -r .status)" = ready ] || fail readyz
+curl -s "$BASE/openapi.yaml" | cmp - "$REPO/openapi/openapi.yaml" || fail "openapi.yaml differs"
+stop_server "$PID"
+echo "happy: ok"
