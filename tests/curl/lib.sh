@@ -59,8 +59,14 @@ expect_error() {
   grep -qi '^content-type: application/json' "$WORK/headers" || fail "error $2 is not application/json"
 }
 
+# metric_line LINE: the server at $BASE has exactly this line in its /metrics (fetched whole first:
+# `curl | grep -q` can fail under pipefail when grep stops reading early).
+metric_line() {
+  curl -s -o "$WORK/metrics.now" "$BASE/metrics" && grep -qxF "$1" "$WORK/metrics.now"
+}
+
 # in_flight N: the server at $BASE reports N solves running.
-in_flight() { curl -s "$BASE/metrics" | grep -qx "multibody_solves_in_flight $1"; }
+in_flight() { metric_line "multibody_solves_in_flight $1"; }
 
 # slow_request FILE: a request that takes seconds to solve (5 motions, 20000 points).
 slow_request() { "$MULTIBODY_BIN" synth two-view --motions 5 --points 20000 --seed 2 --give-motions >"$1"; }

@@ -16,7 +16,7 @@ got=$(curl -s -o "$WORK/body" -D "$WORK/headers" -w '%{http_code}' "$BASE/readyz
 wait "$SLOW"
 [ "$(cat "$WORK/slow.status")" = 200 ] || fail "the slow solve: $(cat "$WORK/slow.status")"
 got=$(post /v1/two-view "$EXAMPLE"); [ "$got" = 200 ] || fail "no recovery: $got"
-curl -s "$BASE/metrics" | grep -qx 'multibody_http_requests_total{method="POST",route="/v1/two-view",status="503"} 1' \
+metric_line 'multibody_http_requests_total{method="POST",route="/v1/two-view",status="503"} 1' \
   || fail "the 503 is not counted"
 stop_server "$PID"
 echo "overload: ok"
