@@ -9,6 +9,7 @@ use axum::http::{header, HeaderName, HeaderValue, Method};
 use axum::middleware::Next;
 use axum::response::{IntoResponse, Response};
 use std::time::{Duration, Instant};
+use tower_http::classify::{ServerErrorsAsFailures, SharedClassifier};
 use tower_http::compression::predicate::SizeAbove;
 use tower_http::compression::CompressionLayer;
 use tower_http::cors::{AllowOrigin, CorsLayer};
@@ -68,14 +69,12 @@ fn method_label(method: &Method) -> &'static str {
     }
 }
 
+/// The request-tracing layer's type.
+pub type Trace = TraceLayer<SharedClassifier<ServerErrorsAsFailures>, fn(&Request) -> tracing::Span, (), DefaultOnResponse>;
+
 /// Tracing of each request: a span with method, path, route template and request id; one INFO event
 /// per response with status and latency.
-pub fn trace() -> TraceLayer<
-    tower_http::classify::SharedClassifier<tower_http::classify::ServerErrorsAsFailures>,
-    fn(&Request) -> tracing::Span,
-    (),
-    DefaultOnResponse,
-> {
+pub fn trace() -> Trace {
     TraceLayer::new_for_http()
         .make_span_with(request_span as fn(&Request) -> tracing::Span)
         .on_request(())

@@ -5,7 +5,7 @@
 //! (bounded solve queue off the async runtime), [`error`] (error code -> status and JSON body),
 //! [`layers`] (JSON errors, metrics, request id, tracing, compression, CORS), [`auth`] (bearer token),
 //! [`metrics`] (Prometheus text), [`ops`] (health, readiness, metrics, OpenAPI), [`logging`],
-//! [`shutdown`] (signals) and [`serve`] (binding and graceful shutdown).
+//! [`shutdown`] (signals) and [`run`] (binding, serving, graceful shutdown).
 
 pub mod auth;
 pub mod config;
@@ -17,12 +17,12 @@ pub mod metrics;
 pub mod ops;
 pub mod pool;
 pub mod router;
-pub mod serve;
+pub mod run;
 pub mod shutdown;
 pub mod solve;
 pub mod state;
 
 pub use config::{Config, LogFormat};
 pub use router::{app, served_routes};
-pub use serve::serve;
+pub use run::serve;
 pub use state::AppState;
