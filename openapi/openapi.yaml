@@ -41,6 +41,7 @@ paths:
             examples:
               one_motion:
                 summary: 12 exact correspondences of one rigid motion; the number of motions is estimated.
+                # one_motion request (examples/regenerate.sh posts the next line)
                 value: {"x1": [[382.84638188710653, 130.17643746598625], [381.92774585915123, 94.31110461766174], [397.12309138888554, 147.52901999218008], [393.1698599676998, 94.87542881443203], [380.46214548785497, 182.6949982282213], [317.1113801936643, 169.00188644647693], [409.4630147384641, 159.8498053033919], [385.1088951911343, 147.59508183308844], [379.53930660663104, 79.22926772748605], [301.9141470094036, 112.35614277899732], [335.5379526620239, 70.49359202060776], [401.0023353489163, 149.39103321160542]], "x2": [[405.324064451054, 148.67244819942783], [398.18343250498407, 112.84473217770385], [424.9883990371027, 165.49446464603994], [409.8706071483536, 113.0895979893365], [399.0701953081797, 203.88578064513064], [340.9492377090596, 190.82670630514815], [426.2561126174756, 179.5169448863118], [411.99972615035466, 166.03773490209082], [400.00341615774335, 96.46186803851982], [328.97711316231477, 130.9009682018114], [346.60711153242545, 90.47140329735754], [428.8824752044642, 167.3288344191843]], "options": {}}
               two_motions:
                 summary: 300 exact correspondences of two motions (150 each), motions given.
@@ -55,7 +56,8 @@ paths:
               examples:
                 one_motion:
                   summary: The response to the `one_motion` request (timings vary).
-                  value: {"motions": 1, "labels": [0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0], "fundamental_matrices": [[[-4.802402387211979e-06, 0.00010257515359217324, -0.027848399827627924], [-0.00011161112614309091, 5.703413075292083e-06, -0.05335079131559855], [0.03248884639431977, 0.05654240871603352, 0.9960550022640807]]], "epipoles": [{"view1": [0.8811061301993836, -0.4729147921682981, -0.0018938514943603363], "view2": [0.8744323425469539, -0.4851450450356852, -0.0015373955801214478]}], "multibody": {"matrix": [[-0.0011212111636092076, 0.02394809881811093, -0.12126721188382146], [-0.02605771656831938, 0.0013315690527544468, -0.6922602429272436], [0.10200164161579454, 0.703138460015801, -0.002538566161516785]], "T1": [[0.03149324721823656, 0.0, -11.718653709280142], [0.0, 0.03149324721823656, -4.0350822686044125], [0.0, 0.0, 1.0]], "T2": [[0.030814262985698462, 0.0, -12.12313194947284], [0.0, 0.030814262985698462, -4.533629287375886], [0.0, 0.0, 1.0]]}, "residuals_px": [4.676694608221722e-10, 4.912897492010229e-10, 1.2230083495903402e-09, 9.209200138792474e-10, 5.458972508485372e-11, 3.957054406157687e-09, 1.9931416330855074e-09, 5.181580487558238e-10, 4.0444507945365376e-10, 2.640685922775833e-09, 6.791516270165895e-10, 1.4549928683307908e-09], "model_selection": {"estimated": true, "scores": [{"motions": 1, "score": 0.0, "rank": 8}]}, "timings_ms": {"total": 0.051387}}
+                  # one_motion response (examples/regenerate.sh rewrites the next line)
+                  value: {"motions":1,"labels":[0,0,0,0,0,0,0,0,0,0,0,0],"fundamental_matrices":[[[-4.802402415553498e-6,0.00010257515385575962,-0.027848399892840024],[-0.0001116111264792245,5.703413097349686e-6,-0.05335079143307622],[0.03248884648427093,0.05654240885899287,0.9960550022449157]]],"epipoles":[{"view1":[0.8811061301236397,-0.472914792309414,-0.0018938514956112445],"view2":[0.8744323425469506,-0.485145045035691,-0.0015373955801214478]}],"multibody":{"matrix":[[-0.0011212111636090866,0.023948098818111222,-0.12126721188382175],[-0.026057716568319934,0.00133156905275433,-0.6922602429272436],[0.10200164161579497,0.7031384600158007,-0.002538566161516803]],"T1":[[0.03149324721823656,0.0,-11.718653709280142],[0.0,0.03149324721823656,-4.0350822686044125],[0.0,0.0,1.0]],"T2":[[0.030814262985698462,0.0,-12.12313194947284],[0.0,0.030814262985698462,-4.533629287375886],[0.0,0.0,1.0]]},"residuals_px":[0.0,5.09583806605588e-14,0.0,2.517412966837617e-14,5.169481528943918e-14,2.7643678760296274e-14,2.5009619524297387e-14,0.0,2.5403245928183722e-14,5.559455811924567e-14,1.3362287516102771e-14,5.0110825183444464e-14],"model_selection":{"estimated":true,"scores":[{"motions":1,"score":0.0,"rank":8}]},"refinement":{"iterations":7,"initial_cost_px2":1.0807568072726901e-17,"final_cost_px2":4.131039010167102e-28},"timings_ms":{"total":0.105406}}
                 two_motions:
                   summary: The response to the `two_motions` request (timings vary).
                   externalValue: ../examples/two_view.response.json
@@ -192,6 +194,14 @@ components:
           type: integer
           minimum: 0
           default: 0
+        refine:
+          description: Optimal refinement of the multibody Sampson error (Riemannian Levenberg-Marquardt).
+          type: boolean
+          default: true
+        outlier_threshold_px:
+          description: When set, refinement is robust and points farther than this many pixels from every motion get label -1.
+          type: number
+          exclusiveMinimum: 0
     TwoViewResponse:
       type: object
       additionalProperties: false
@@ -224,6 +234,8 @@ components:
           items: {type: number, minimum: 0}
         model_selection:
           $ref: '#/components/schemas/ModelSelection'
+        refinement:
+          $ref: '#/components/schemas/Refinement'
         timings_ms:
           $ref: '#/components/schemas/Timings'
     EpipolePair:
@@ -278,6 +290,24 @@ components:
         rank:
           description: Rank of L_n chosen by model selection.
           type: integer
+          minimum: 0
+    Refinement:
+      description: What the optimal refinement did; absent when options.refine is false.
+      type: object
+      additionalProperties: false
+      required: [iterations, initial_cost_px2, final_cost_px2]
+      properties:
+        iterations:
+          description: Accepted Levenberg-Marquardt steps.
+          type: integer
+          minimum: 0
+        initial_cost_px2:
+          description: Multibody Sampson cost before refinement, mean px^2 (robust when an outlier threshold is set).
+          type: number
+          minimum: 0
+        final_cost_px2:
+          description: The same after refinement (never larger).
+          type: number
           minimum: 0
     Timings:
       type: object

@@ -119,8 +119,32 @@ fn error_examples_match_their_status_and_schema() {
     assert!(spec["components"]["responses"]["NotFound"].is_object());
 }
 
-/// Every example request of every POST operation succeeds in-process, and every success response
-/// (served and documented) validates against the documented schema.
+/// A response with its (varying) timings removed.
+fn without_timings(mut response: Value) -> Value {
+    response["timings_ms"] = Value::Null;
+    response
+}
+
+/// Same shape and integers, floats within 1e-9 (relative to max(1, |x|)): release and dev builds
+/// may round the last bits differently.
+fn close(a: &Value, b: &Value) -> bool {
+    match (a, b) {
+        (Value::Number(x), Value::Number(y)) if !(x.is_f64() || y.is_f64()) => x == y,
+        (Value::Number(x), Value::Number(y)) => {
+            let (x, y) = (x.as_f64().unwrap_or(f64::NAN), y.as_f64().unwrap_or(f64::NAN));
+            (x - y).abs() <= 1e-9 * x.abs().max(y.abs()).max(1.0)
+        }
+        (Value::Array(x), Value::Array(y)) => x.len() == y.len() && x.iter().zip(y).all(|(x, y)| close(x, y)),
+        (Value::Object(x), Value::Object(y)) => {
+            x.len() == y.len() && x.iter().all(|(k, v)| y.get(k).is_some_and(|w| close(v, w)))
+        }
+        _ => a == b,
+    }
+}
+
+/// Every example request of every POST operation succeeds in-process, every success response (served
+/// and documented) validates against the documented schema, and the documented response of each
+/// example is what the service answers today (timings aside).
 #[tokio::test]
 async fn example_requests_succeed_and_responses_match_the_schemas() {
     let spec = spec();
@@ -132,15 +156,20 @@ async fn example_requests_succeed_and_responses_match_the_schemas() {
         let response_media = &deref(&spec, &op["responses"]["200"])["content"]["application/json"];
         let request_schema = &request_media["schema"];
         let response_schema = &response_media["schema"];
+        let documented: Vec<(String, Value)> = examples(response_media);
+        for (name, example) in &documented {
+            schema::check(&spec, response_schema, example, "$").unwrap_or_else(|e| panic!("{path} response {name}: {e}"));
+        }
         for (name, example) in examples(request_media) {
             schema::check(&spec, request_schema, &example, "$").unwrap_or_else(|e| panic!("{path} request {name}: {e}"));
             let answer = send(&app, post_json(path, example.to_string())).await;
             assert_eq!(answer.status, StatusCode::OK, "{path} {name}: {}", answer.text());
-            schema::check(&spec, response_schema, &answer.json(), "$").unwrap_or_else(|e| panic!("{path} {name}: {e}"));
+            let served = answer.json();
+            schema::check(&spec, response_schema, &served, "$").unwrap_or_else(|e| panic!("{path} {name}: {e}"));
+            let (_, stored) = documented.iter().find(|(n, _)| *n == name).unwrap_or_else(|| panic!("no response for {name}"));
+            let (served, stored) = (without_timings(served), without_timings(stored.clone()));
+            assert!(close(&served, &stored), "{path} {name}: the stored response is stale, run examples/regenerate.sh");
             tried += 1;
-        }
-        for (name, example) in examples(response_media) {
-            schema::check(&spec, response_schema, &example, "$").unwrap_or_else(|e| panic!("{path} response {name}: {e}"));
         }
     }
     assert!(tried >= 2, "only {tried} example requests");

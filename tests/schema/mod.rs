@@ -1,13 +1,13 @@
 //! A checker for the subset of JSON Schema (2020-12, as OpenAPI 3.1 uses it) that openapi.yaml uses:
 //! `$ref` (local), `type` (one or a list), `properties`, `required`, `additionalProperties` (bool),
-//! `items`, `minItems`, `maxItems`, `enum`, `minimum`, `maximum`. Any other keyword is refused, so the
+//! `items`, `minItems`, `maxItems`, `enum`, `minimum`, `maximum`, `exclusiveMinimum`. Any other keyword is refused, so the
 //! spec cannot silently use something this checker ignores.
 
 use serde_json::Value;
 
 const KNOWN: [&str; 14] = [
     "$ref", "type", "properties", "required", "additionalProperties", "items", "minItems", "maxItems", "enum",
-    "minimum", "maximum", "description", "default", "format",
+    "minimum", "maximum", "exclusiveMinimum", "description", "default",
 ];
 
 /// Check `value` against `schema`, resolving `$ref`s in `root`; errors name the JSON path.
@@ -66,6 +66,9 @@ fn check_number(obj: &serde_json::Map<String, Value>, value: &Value, path: &str)
     if obj.get("minimum").and_then(Value::as_f64).is_some_and(|m| x < m) {
         return Err(format!("{path}: {x} is below the minimum"));
     }
+    if obj.get("exclusiveMinimum").and_then(Value::as_f64).is_some_and(|m| x <= m) {
+        return Err(format!("{path}: {x} is not above the exclusive minimum"));
+    }
     if obj.get("maximum").and_then(Value::as_f64).is_some_and(|m| x > m) {
         return Err(format!("{path}: {x} is above the maximum"));
     }
@@ -118,10 +121,11 @@ mod tests {
     fn the_checker_rejects_what_it_should() {
         let root = json!({"defs": {"P": {"type": "array", "items": {"type": "number"}, "minItems": 2, "maxItems": 2}}});
         let schema = json!({"type": "object", "additionalProperties": false, "required": ["p"],
-            "properties": {"p": {"$ref": "#/defs/P"}, "n": {"type": "integer", "minimum": 1, "enum": [1, 2]}}});
+            "properties": {"p": {"$ref": "#/defs/P"}, "n": {"type": "integer", "minimum": 1, "enum": [1, 2]},
+                           "t": {"type": "number", "exclusiveMinimum": 0}}});
         assert!(check(&root, &schema, &json!({"p": [1.5, 2], "n": 2}), "$").is_ok());
         for bad in [json!({"n": 1}), json!({"p": [1]}), json!({"p": [1, "x"]}), json!({"p": [1, 2], "q": 0}),
-                    json!({"p": [1, 2], "n": 0}), json!({"p": [1, 2], "n": 1.5}), json!({"p": [1, 2], "n": 3}), json!([])] {
+                    json!({"p": [1, 2], "n": 0}), json!({"p": [1, 2], "t": 0}), json!({"p": [1, 2], "n": 1.5}), json!({"p": [1, 2], "n": 3}), json!([])] {
             assert!(check(&root, &schema, &bad, "$").is_err(), "{bad}");
         }
         assert!(check(&root, &json!({"oneOf": []}), &json!(1), "$").is_err());
