@@ -46,6 +46,9 @@ paths:
               two_motions:
                 summary: 300 exact correspondences of two motions (150 each), motions given.
                 externalValue: ../examples/two_view.json
+              hopkins155_cars1:
+                summary: A real sequence, Hopkins155 cars1 (2 motions, 307 points), first and last frame.
+                externalValue: ../examples/hopkins155_cars1_two_view.json
       responses:
         '200':
           description: The segmentation.
@@ -57,10 +60,13 @@ paths:
                 one_motion:
                   summary: The response to the `one_motion` request (timings vary).
                   # one_motion response (examples/regenerate.sh rewrites the next line)
-                  value: {"motions":1,"labels":[0,0,0,0,0,0,0,0,0,0,0,0],"fundamental_matrices":[[[-4.802402415553498e-6,0.00010257515385575962,-0.027848399892840024],[-0.0001116111264792245,5.703413097349686e-6,-0.05335079143307622],[0.03248884648427093,0.05654240885899287,0.9960550022449157]]],"epipoles":[{"view1":[0.8811061301236397,-0.472914792309414,-0.0018938514956112445],"view2":[0.8744323425469506,-0.485145045035691,-0.0015373955801214478]}],"multibody":{"matrix":[[-0.0011212111636090866,0.023948098818111222,-0.12126721188382175],[-0.026057716568319934,0.00133156905275433,-0.6922602429272436],[0.10200164161579497,0.7031384600158007,-0.002538566161516803]],"T1":[[0.03149324721823656,0.0,-11.718653709280142],[0.0,0.03149324721823656,-4.0350822686044125],[0.0,0.0,1.0]],"T2":[[0.030814262985698462,0.0,-12.12313194947284],[0.0,0.030814262985698462,-4.533629287375886],[0.0,0.0,1.0]]},"residuals_px":[0.0,5.09583806605588e-14,0.0,2.517412966837617e-14,5.169481528943918e-14,2.7643678760296274e-14,2.5009619524297387e-14,0.0,2.5403245928183722e-14,5.559455811924567e-14,1.3362287516102771e-14,5.0110825183444464e-14],"model_selection":{"estimated":true,"scores":[{"motions":1,"score":0.0,"rank":8}]},"refinement":{"iterations":7,"initial_cost_px2":1.0807568072726901e-17,"final_cost_px2":4.131039010167102e-28},"timings_ms":{"total":0.105406}}
+                  value: {"motions":1,"labels":[0,0,0,0,0,0,0,0,0,0,0,0],"fundamental_matrices":[[[-4.802402415553498e-6,0.00010257515385575962,-0.027848399892840024],[-0.0001116111264792245,5.703413097349686e-6,-0.05335079143307622],[0.03248884648427093,0.05654240885899287,0.9960550022449157]]],"epipoles":[{"view1":[0.8811061301236397,-0.472914792309414,-0.0018938514956112445],"view2":[0.8744323425469506,-0.485145045035691,-0.0015373955801214478]}],"multibody":{"matrix":[[-0.0011212111636090866,0.023948098818111222,-0.12126721188382175],[-0.026057716568319934,0.00133156905275433,-0.6922602429272436],[0.10200164161579497,0.7031384600158007,-0.002538566161516803]],"T1":[[0.03149324721823656,0.0,-11.718653709280142],[0.0,0.03149324721823656,-4.0350822686044125],[0.0,0.0,1.0]],"T2":[[0.030814262985698462,0.0,-12.12313194947284],[0.0,0.030814262985698462,-4.533629287375886],[0.0,0.0,1.0]]},"residuals_px":[0.0,5.09583806605588e-14,0.0,2.517412966837617e-14,5.169481528943918e-14,2.7643678760296274e-14,2.5009619524297387e-14,0.0,2.5403245928183722e-14,5.559455811924567e-14,1.3362287516102771e-14,5.0110825183444464e-14],"model_selection":{"estimated":true,"scores":[{"motions":1,"score":0.0,"rank":8}]},"refinement":{"iterations":7,"initial_cost_px2":1.0807568072726901e-17,"final_cost_px2":4.131039010167102e-28},"timings_ms":{"total":0.115381}}
                 two_motions:
                   summary: The response to the `two_motions` request (timings vary).
                   externalValue: ../examples/two_view.response.json
+                hopkins155_cars1:
+                  summary: The response to the `hopkins155_cars1` request (timings vary).
+                  externalValue: ../examples/hopkins155_cars1_two_view.response.json
         '400': {$ref: '#/components/responses/MalformedJson'}
         '401': {$ref: '#/components/responses/Unauthorized'}
         '405': {$ref: '#/components/responses/MethodNotAllowed'}
