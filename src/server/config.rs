@@ -16,7 +16,7 @@ pub enum LogFormat {
 }
 
 /// Flags of `multibody serve` (each also read from the environment variable named in `--help`).
-#[derive(Debug, Clone, clap::Args)]
+#[derive(Debug, Clone, PartialEq, Eq, clap::Args)]
 pub struct Config {
     /// Address to listen on (port 0 picks a free port; the bound address is logged).
     #[arg(long, env = "MULTIBODY_ADDR", default_value = "0.0.0.0:8080")]
@@ -106,5 +106,50 @@ impl Default for Config {
             cors_origins: Vec::new(),
             api_token: None,
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use clap::Parser;
+
+    #[derive(Parser)]
+    struct Cli {
+        #[command(flatten)]
+        config: Config,
+    }
+
+    fn parse(args: &[&str]) -> Result<Config, clap::Error> {
+        Cli::try_parse_from(std::iter::once("serve").chain(args.iter().copied())).map(|c| c.config)
+    }
+
+    #[test]
+    fn defaults_match_the_flags_defaults() {
+        let vars = ["ADDR", "MAX_BODY_BYTES", "MAX_POINTS", "MAX_FRAME_POINTS", "MAX_MOTIONS", "DEADLINE_MS", "WORKERS",
+            "QUEUE", "LOG_FORMAT", "CORS_ORIGINS", "API_TOKEN"];
+        if vars.iter().any(|v| std::env::var_os(format!("MULTIBODY_{v}")).is_some()) {
+            return; // the environment overrides the defaults; nothing to compare
+        }
+        assert_eq!(parse(&[]).expect("no flags parse"), Config::default());
+    }
+
+    #[test]
+    fn flags_are_validated() {
+        for bad in [
+            &["--max-motions", "6"][..],
+            &["--max-motions", "0"],
+            &["--deadline-ms", "0"],
+            &["--workers", "0"],
+            &["--api-token", ""],
+            &["--cors-origins", "https://a.example,bad\u{7f}"],
+            &["--log-format", "xml"],
+            &["--addr", "localhost"],
+        ] {
+            assert!(parse(bad).is_err(), "{bad:?}");
+        }
+        let c = parse(&["--cors-origins", "https://a.example,https://b.example", "--workers", "3"]).expect("parses");
+        assert_eq!(c.cors_origins, ["https://a.example", "https://b.example"]);
+        assert_eq!(c.worker_count(), 3);
     }
 }
