@@ -37,7 +37,15 @@ where
     };
     match state.pool().run(admission, job).await {
         Ok(Ok(json)) => ([(header::CONTENT_TYPE, HeaderValue::from_static("application/json"))], json).into_response(),
-        Ok(Err(e)) => ErrorResponse(e).into_response(),
-        Err(_) => ErrorResponse(ApiError::new(ErrorCode::Internal, "the solve failed unexpectedly")).into_response(),
+        Ok(Err(e)) => {
+            if e.code == ErrorCode::Internal {
+                tracing::error!(message = %e.message, "internal error");
+            }
+            ErrorResponse(e).into_response()
+        }
+        Err(e) => {
+            tracing::error!(error = ?e, "the solve panicked or its worker was lost");
+            ErrorResponse(ApiError::new(ErrorCode::Internal, "the solve failed unexpectedly")).into_response()
+        }
     }
 }
