@@ -359,3 +359,23 @@ async fn odd_bodies_never_answer_internal() {
     let answer = send(&app, post_json(TWO_VIEW, huge.to_string())).await;
     assert_ne!(answer.status, StatusCode::INTERNAL_SERVER_ERROR, "{}", answer.text());
 }
+
+/// The shared solve path turns a panicking solver into 500 `internal` (and keeps serving).
+#[tokio::test]
+async fn a_panicking_solver_is_500_internal() {
+    use axum::body::Bytes;
+    use http_body_util::BodyExt;
+    use multibody::server::solve::solve;
+    let (app, state) = build(&config());
+    let panics = |_: &[u8], _: &multibody::api::Limits, _: multibody::deadline::Deadline| -> Result<Value, multibody::api::ApiError> {
+        panic!("a solver bug")
+    };
+    let response = solve(state.clone(), Bytes::from_static(b"{}"), panics).await;
+    let (parts, body) = response.into_parts();
+    let body = body.collect().await.expect("body").to_bytes().to_vec();
+    let answer = common::Answer { status: parts.status, headers: parts.headers, body };
+    answer.expect_error(StatusCode::INTERNAL_SERVER_ERROR, "internal");
+    assert!(state.pool().has_room(), "the panicking job released its place");
+    assert_eq!(state.pool().running(), 0);
+    assert_eq!(send(&app, post_json(TWO_VIEW, example())).await.status, StatusCode::OK);
+}
