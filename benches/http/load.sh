@@ -22,6 +22,7 @@ start() {
 }
 
 stop() {
+  echo "busy processes now: $(busy)"
   echo "server peak RSS: $(grep VmHWM "/proc/$PID/status" | awk '{print $2, $3}')"
   echo "server answers by status:"
   curl -s "$BASE/metrics" | grep '^multibody_http_requests_total{method="POST"' || true
@@ -38,7 +39,8 @@ load() {
     "$BASE/v1/two-view"
 }
 
-echo "== machine: $(nproc) cores; load average: $(cut -d' ' -f1-3 /proc/loadavg)"
+busy() { ps -eo pcpu,comm --sort=-pcpu | awk 'NR > 1 && $1 > 5 {printf "%s %s%%; ", $2, $1}'; }
+echo "== machine: $(nproc) cores; load average: $(cut -d' ' -f1-3 /proc/loadavg); busy processes: $(busy)"
 THREADS=2 SECONDS=10 cargo bench -q --bench http_baseline
 start
 load 1 1 "$DURATION"
