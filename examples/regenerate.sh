@@ -20,7 +20,7 @@ LOG=$(mktemp)
 "$BIN" serve --addr 127.0.0.1:0 2>"$LOG" &
 PID=$!
 trap 'kill -TERM "$PID"; rm -f "$LOG"' EXIT
-until grep -q 'listening addr=' "$LOG"; do sleep 0.05; done
+until grep -q 'listening' "$LOG"; do sleep 0.05; done
 BASE="http://$(grep -o 'listening addr=[0-9.:]*' "$LOG" | head -n1 | cut -d= -f2)"
 curl -s -X POST "$BASE/v1/two-view" -H 'content-type: application/json' -d @examples/two_view.json \
   >examples/two_view.response.json

@@ -17,7 +17,7 @@ trap '[ -n "$PID" ] && kill -TERM "$PID" 2>/dev/null; rm -f "$LOG"' EXIT
 start() {
   "$BIN" serve --addr 127.0.0.1:0 "$@" 2>"$LOG" &
   PID=$!
-  until grep -q 'listening addr=' "$LOG"; do sleep 0.05; done
+  until grep -q 'listening' "$LOG"; do sleep 0.05; done
   BASE="http://$(grep -o 'listening addr=[0-9.:]*' "$LOG" | head -n1 | cut -d= -f2)"
 }
 

@@ -5,8 +5,9 @@
 
 MULTIBODY_ADDR=127.0.0.1:0 "$MULTIBODY_BIN" 2>"$WORK/default.log" &
 PID=$!; SERVER_PIDS+=("$PID")
-wait_for 60 grep -q 'listening addr=127.0.0.1:' "$WORK/default.log"
-BASE="http://$(grep -o 'listening addr=[0-9.:]*' "$WORK/default.log" | head -n1 | cut -d= -f2)"
+wait_for 60 grep -q 'listening' "$WORK/default.log"
+BASE="http://$(bound_addr "$WORK/default.log")"
+[[ "$BASE" == http://127.0.0.1:* ]] || fail "MULTIBODY_ADDR ignored: $BASE"
 
 got=$(post /v1/two-view "$EXAMPLE")
 [ "$got" = 200 ] || fail "two-view: $got $(head -c 300 "$WORK/body")"

@@ -31,8 +31,13 @@ start_server() {
   "$MULTIBODY_BIN" serve --addr 127.0.0.1:0 "$@" 2>"$WORK/$name.log" &
   PID=$!
   SERVER_PIDS+=("$PID")
-  wait_for 60 grep -q 'listening addr=' "$WORK/$name.log"
-  BASE="http://$(grep -o 'listening addr=[0-9.:]*' "$WORK/$name.log" | head -n1 | cut -d= -f2)"
+  wait_for 60 grep -q 'listening' "$WORK/$name.log"
+  BASE="http://$(bound_addr "$WORK/$name.log")"
+}
+
+# bound_addr LOG: the address in the server's "listening" line (text: addr=H:P; JSON: "addr":"H:P").
+bound_addr() {
+  grep -m1 'listening' "$1" | grep -oE 'addr"?[=:]"?[0-9.]+:[0-9]+' | grep -oE '[0-9.]+:[0-9]+'
 }
 
 # stop_server PID: SIGTERM, then the exit status must be 0.
