@@ -6,7 +6,9 @@
 
 pub mod api;
 pub mod deadline;
+pub mod eval;
 pub mod geometry;
+pub mod multi_frame;
 pub mod server;
 pub mod synth;
 pub mod two_view;

@@ -1,8 +1,11 @@
 //! Subcommands of the `multibody` binary. Each reads input, calls the library, prints JSON.
 
+mod eval;
 mod eval_two_view;
+mod multi_frame;
 mod serve;
 mod synth;
+mod synth_multi_frame;
 mod two_view;
 
 use clap::{Parser, Subcommand};
@@ -24,18 +27,31 @@ enum Command {
     Serve(multibody::server::Config),
     /// Solve a two-view request (JSON file, or `-` for stdin) and print the response JSON.
     TwoView(two_view::Args),
+    /// Solve a multi-frame request (JSON file, or `-` for stdin) and print the response JSON.
+    MultiFrame(multi_frame::Args),
+    /// Benchmarks: `eval DIR --method M` (multi-frame), `eval DIR --two-view` (first and last frames),
+    /// `eval synth` (two-view synthetic sweep), `eval synth-multi-frame` (multi-frame sweep).
+    #[command(args_conflicts_with_subcommands = true, subcommand_negates_reqs = true)]
+    Eval(EvalArgs),
     /// Print a synthetic request with known ground truth.
     #[command(subcommand)]
     Synth(synth::Command),
-    /// Benchmarks: `eval synth` runs the two-view synthetic sweep.
+}
+
+#[derive(Debug, clap::Args)]
+struct EvalArgs {
     #[command(subcommand)]
-    Eval(EvalCommand),
+    sweep: Option<EvalCommand>,
+    #[command(flatten)]
+    data: eval::Args,
 }
 
 #[derive(Debug, Subcommand)]
 enum EvalCommand {
     /// Two-view synthetic sweep: n x noise x seeds x focal length.
     Synth(eval_two_view::SynthArgs),
+    /// Multi-frame sweep: all methods on synthetic perspective scenes (mean misclassification %).
+    SynthMultiFrame(eval::SynthArgs),
 }
 
 /// Run a parsed command line.
@@ -43,8 +59,11 @@ pub fn run(cli: Cli) -> ExitCode {
     match cli.command {
         Some(Command::Serve(config)) => serve::run(config),
         Some(Command::TwoView(args)) => two_view::run(args),
+        Some(Command::MultiFrame(args)) => multi_frame::run(args),
+        Some(Command::Eval(EvalArgs { sweep: Some(EvalCommand::Synth(args)), .. })) => eval_two_view::run(args),
+        Some(Command::Eval(EvalArgs { sweep: Some(EvalCommand::SynthMultiFrame(args)), .. })) => eval::run_synth(args),
+        Some(Command::Eval(EvalArgs { data, .. })) => eval::run(data),
         Some(Command::Synth(cmd)) => synth::run(cmd),
-        Some(Command::Eval(EvalCommand::Synth(args))) => eval_two_view::run(args),
         None => run(Cli::parse_from(["multibody", "serve"])),
     }
 }

@@ -1,0 +1,162 @@
+//! `multibody eval DIR --method M [--json OUT]`: run a method over every sequence of a data folder and
+//! print the benchmark table (progress on stderr).
+
+use multibody::eval::{self, SequenceResult};
+use multibody::multi_frame::{self, Method, MultiFrameInput, MultiFrameOptions};
+use std::io::Write;
+use std::path::PathBuf;
+use std::process::ExitCode;
+use std::time::Instant;
+
+/// Arguments of `eval`.
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    /// Data folder with `index.json` and one `NAME.json` per sequence (e.g. ../shared/data/hopkins155).
+    dir: PathBuf,
+    /// Method: gpca | lsa | depthinit-gpca | depthinit-lsa | seginit-gpca | seginit-lsa.
+    #[arg(long, default_value = "seginit-lsa")]
+    method: String,
+    /// Write the per-sequence results (name, category, motions, error, seconds) as JSON to this file.
+    #[arg(long)]
+    json: Option<PathBuf>,
+    /// Only sequences whose name contains this string.
+    #[arg(long)]
+    only: Option<String>,
+    /// Evaluate the two-view solver on the first and last frame of each sequence instead.
+    #[arg(long)]
+    two_view: bool,
+    /// Two-view options (see `multibody eval synth --help`).
+    #[command(flatten)]
+    two_view_options: super::eval_two_view::DatasetArgs,
+}
+
+/// Evaluate and print the table.
+pub fn run(args: Args) -> ExitCode {
+    let solver: Solver = if args.two_view {
+        match super::eval_two_view::dataset_solver(&args.two_view_options) {
+            Ok(s) => s,
+            Err(e) => {
+                eprintln!("{e}");
+                return ExitCode::from(2);
+            }
+        }
+    } else {
+        let Some(method) = Method::from_name(&args.method) else {
+            eprintln!("unknown method {:?}; expected one of {:?}", args.method, Method::ALL.map(Method::name));
+            return ExitCode::from(2);
+        };
+        multi_frame_solver(method)
+    };
+    let sequences = match eval::load_dir(&args.dir) {
+        Ok(s) => s,
+        Err(e) => {
+            eprintln!("{e}");
+            return ExitCode::from(2);
+        }
+    };
+    let selected: Vec<_> = sequences.iter().filter(|s| args.only.as_ref().map_or(true, |o| s.name.contains(o.as_str()))).collect();
+    let mut results = Vec::with_capacity(selected.len());
+    for (i, seq) in selected.iter().enumerate() {
+        progress(i, selected.len(), &seq.name);
+        let start = Instant::now();
+        let outcome = (solver.solve)(seq);
+        let seconds = start.elapsed().as_secs_f64();
+        let error = match outcome {
+            Ok(labels) => eval::misclassification(&labels, &seq.labels),
+            Err(e) => {
+                eprintln!("\n{}: {e}", seq.name);
+                1.0
+            }
+        };
+        results.push(SequenceResult { name: seq.name.clone(), category: seq.category.clone(), motions: seq.motions, error, seconds });
+    }
+    progress(selected.len(), selected.len(), "done");
+    eprintln!();
+    println!("method {}\n\n{}", solver.name, eval::format_table(&results));
+    if let Some(path) = &args.json {
+        let written = serde_json::to_string_pretty(&results).map_err(|e| e.to_string()).and_then(|s| std::fs::write(path, s).map_err(|e| e.to_string()));
+        if let Err(e) = written {
+            eprintln!("cannot write {}: {e}", path.display());
+            return ExitCode::FAILURE;
+        }
+    }
+    ExitCode::SUCCESS
+}
+
+/// A named way to label one sequence.
+pub struct Solver {
+    /// What the table header says.
+    pub name: String,
+    /// Labels (-1: outlier) of every trajectory, or why there are none.
+    pub solve: Box<dyn Fn(&eval::Sequence) -> Result<Vec<i64>, String>>,
+}
+
+fn multi_frame_solver(method: Method) -> Solver {
+    Solver {
+        name: method.name().to_string(),
+        solve: Box::new(move |seq| {
+            let options = MultiFrameOptions { motions: Some(seq.motions), method, ..MultiFrameOptions::default() };
+            multi_frame::segment(&MultiFrameInput { frames: seq.frames.clone() }, &options)
+                .map(|s| s.labels.iter().map(|&l| l as i64).collect())
+                .map_err(|e| e.to_string())
+        }),
+    }
+}
+
+/// A one-line progress bar on stderr.
+fn progress(done: usize, total: usize, name: &str) {
+    const WIDTH: usize = 30;
+    let filled = if total == 0 { WIDTH } else { done * WIDTH / total };
+    eprint!("\r[{}{}] {done}/{total} {name:<24}", "#".repeat(filled), " ".repeat(WIDTH - filled));
+    let _ = std::io::stderr().flush();
+}
+
+/// Arguments of `eval synth-multi-frame`: a sweep over synthetic perspective scenes.
+#[derive(Debug, clap::Args)]
+pub struct SynthArgs {
+    /// Numbers of motions, comma separated.
+    #[arg(long, value_delimiter = ',', default_value = "2,3")]
+    motions: Vec<usize>,
+    /// Pixel noise levels, comma separated.
+    #[arg(long, value_delimiter = ',', default_value = "0,0.5,1,2")]
+    noise: Vec<f64>,
+    /// Scenes (seeds 0..N) per cell.
+    #[arg(long, default_value_t = 10)]
+    scenes: u64,
+    /// Frames per scene.
+    #[arg(long, default_value_t = 15)]
+    frames: usize,
+    /// Points per motion.
+    #[arg(long, default_value_t = 60)]
+    points: usize,
+    /// Focal length in pixels (500: strong perspective).
+    #[arg(long, default_value_t = 500.0)]
+    focal: f64,
+}
+
+/// Mean misclassification (%) of every method per (motions, noise) cell, with the motions given.
+pub fn run_synth(args: SynthArgs) -> ExitCode {
+    use multibody::synth::{MultiFrameScene, MultiFrameSpec};
+    let mut out = format!("| motions | noise px | {} |\n|---|---|{}\n", Method::ALL.map(Method::name).join(" | "), "---|".repeat(Method::ALL.len()));
+    for &motions in &args.motions {
+        for &noise in &args.noise {
+            let mut sums = [0.0; 6];
+            for seed in 0..args.scenes {
+                let spec = MultiFrameSpec { motions, points_per_motion: args.points, frames: args.frames, noise_px: noise, focal_px: args.focal, seed };
+                let scene = MultiFrameScene::generate(&spec);
+                let input = MultiFrameInput { frames: scene.frames.clone() };
+                for (sum, method) in sums.iter_mut().zip(Method::ALL) {
+                    let options = MultiFrameOptions { motions: Some(motions), method, ..MultiFrameOptions::default() };
+                    *sum += match multi_frame::segment(&input, &options) {
+                        Ok(s) => eval::misclassification(&s.labels.iter().map(|&l| l as i64).collect::<Vec<_>>(), &scene.labels),
+                        Err(_) => 1.0,
+                    };
+                }
+            }
+            let cells: Vec<String> = sums.iter().map(|s| format!("{:.2}", 100.0 * s / args.scenes.max(1) as f64)).collect();
+            out += &format!("| {motions} | {noise} | {} |\n", cells.join(" | "));
+        }
+    }
+    println!("{out}");
+    ExitCode::SUCCESS
+}

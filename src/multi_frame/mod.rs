@@ -1,0 +1,422 @@
+//! Projective factorisation of multiple rigid-body motions (DESIGN.md §4), with the affine GPCA and
+//! LSA baselines: `solve(&MultiFrameInput, &MultiFrameOptions)`.
+//!
+//! Pipeline: Hartley-normalise each frame; initialise a segmentation (affine GPCA/LSA of the 2F x P
+//! trajectory matrix for `seginit-*`, GPCA/LSA of W(lambda = 1) for `depthinit-*`); then alternate
+//! per-motion Sturm–Triggs factorisation and GPCA/LSA segmentation of the depth-scaled 3F x P matrix
+//! (columns normalised) until the labels stop changing or `max_iterations` is reached. The depths of each
+//! point in that matrix are those under the motion whose camera subspace it fits best (`depths.rs`), so a
+//! point wrongly assigned in one round is scaled consistently with its own motion in the next. If the
+//! labels never settle, the round with the smallest total rank-4 residual is returned. The GPCA variants
+//! end with a few rounds of reassignment to the best-fitting motion (projective K-subspaces), which fixes
+//! GPCA's errors near subspace intersections; for LSA it does not help on Hopkins155 (BENCHMARKS.md).
+
+mod depths;
+mod details;
+pub mod gpca;
+pub mod labels;
+pub mod lsa;
+mod motions;
+pub mod project;
+pub mod spectral;
+pub mod sturm_triggs;
+
+use crate::deadline::{Deadline, DeadlineExceeded};
+use crate::geometry::normalize;
+use nalgebra::{DMatrix, Matrix3, Vector2, Vector3};
+use serde::{Deserialize, Serialize};
+use sturm_triggs::Factorization;
+
+pub use details::MotionDetail;
+pub use motions::{MotionEvidence, MotionScore};
+
+/// Largest number of motions the solver accepts.
+pub const MAX_MOTIONS: usize = 5;
+/// Default cap on the number of motions tried when it is not given.
+pub const DEFAULT_MAX_MOTIONS: usize = 4;
+/// Points every motion needs at least.
+pub const MIN_POINTS_PER_MOTION: usize = 5;
+/// Reassignment rounds at most after the alternation.
+const POLISH_ROUNDS: usize = 10;
+/// Default cap on alternation rounds.
+pub const DEFAULT_MAX_ITERATIONS: usize = 20;
+
+/// Trajectories: `frames[f][p]` is point p in frame f, pixels.
+#[derive(Debug, Clone, PartialEq)]
+pub struct MultiFrameInput {
+    /// F frames of P points each.
+    pub frames: Vec<Vec<Vector2<f64>>>,
+}
+
+/// Segmentation method.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Method {
+    /// Affine GPCA of the 2F x P trajectory matrix.
+    Gpca,
+    /// Affine LSA of the 2F x P trajectory matrix.
+    Lsa,
+    /// Perspective alternation with GPCA, started from W(lambda = 1).
+    DepthinitGpca,
+    /// Perspective alternation with LSA, started from W(lambda = 1).
+    DepthinitLsa,
+    /// Perspective alternation with GPCA, started from the affine GPCA segmentation.
+    SeginitGpca,
+    /// Perspective alternation with LSA, started from the affine LSA segmentation.
+    #[default]
+    SeginitLsa,
+}
+
+/// Which subspace segmenter a method uses.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Segmenter {
+    Gpca,
+    Lsa,
+}
+
+impl Method {
+    /// All methods, baselines first.
+    pub const ALL: [Method; 6] =
+        [Method::Gpca, Method::Lsa, Method::DepthinitGpca, Method::DepthinitLsa, Method::SeginitGpca, Method::SeginitLsa];
+
+    /// The contract's name, e.g. `seginit-lsa`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Method::Gpca => "gpca",
+            Method::Lsa => "lsa",
+            Method::DepthinitGpca => "depthinit-gpca",
+            Method::DepthinitLsa => "depthinit-lsa",
+            Method::SeginitGpca => "seginit-gpca",
+            Method::SeginitLsa => "seginit-lsa",
+        }
+    }
+
+    /// The method of a contract name.
+    pub fn from_name(name: &str) -> Option<Method> {
+        Method::ALL.into_iter().find(|m| m.name() == name)
+    }
+
+    /// True for the two affine baselines (no depths are estimated).
+    pub fn is_affine(self) -> bool {
+        matches!(self, Method::Gpca | Method::Lsa)
+    }
+
+    fn segmenter(self) -> Segmenter {
+        match self {
+            Method::Gpca | Method::DepthinitGpca | Method::SeginitGpca => Segmenter::Gpca,
+            _ => Segmenter::Lsa,
+        }
+    }
+}
+
+/// Solver settings.
+#[derive(Debug, Clone, PartialEq)]
+pub struct MultiFrameOptions {
+    /// The number of motions, when known.
+    pub motions: Option<usize>,
+    /// Largest n tried when `motions` is None.
+    pub max_motions: usize,
+    /// Segmentation method.
+    pub method: Method,
+    /// Alternation rounds at most (perspective methods).
+    pub max_iterations: usize,
+    /// Return the projective depths.
+    pub return_depths: bool,
+    /// Seed of the k-means++ restarts and the Krylov start blocks.
+    pub seed: u64,
+    /// Cooperative compute deadline.
+    pub deadline: Deadline,
+}
+
+impl Default for MultiFrameOptions {
+    fn default() -> Self {
+        Self {
+            motions: None,
+            max_motions: DEFAULT_MAX_MOTIONS,
+            method: Method::default(),
+            max_iterations: DEFAULT_MAX_ITERATIONS,
+            return_depths: false,
+            seed: 0,
+            deadline: Deadline::none(),
+        }
+    }
+}
+
+/// Labels and how the alternation went.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Segmentation {
+    /// Number of motions n.
+    pub motions: usize,
+    /// Motion of each point, 0..n-1 by first appearance.
+    pub labels: Vec<usize>,
+    /// Alternation rounds run (0 for the affine baselines).
+    pub iterations: usize,
+    /// True when the labels stopped changing (always true for the affine baselines).
+    pub converged: bool,
+    /// How n was chosen.
+    pub evidence: MotionEvidence,
+}
+
+/// The full result of a multi-frame solve.
+#[derive(Debug, Clone, PartialEq)]
+pub struct MultiFrameSolution {
+    /// The segmentation.
+    pub segmentation: Segmentation,
+    /// Method used.
+    pub method: Method,
+    /// Per motion, in label order: cameras, fundamental matrices, residual.
+    pub details: Vec<MotionDetail>,
+    /// Projective depths F x P (each motion in its own gauge), when asked for.
+    pub depths: Option<DMatrix<f64>>,
+}
+
+/// Why a solve failed.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum SolveError {
+    /// The input is malformed (too few frames, ragged frames, non-finite, motions out of range).
+    #[error("{message}")]
+    InvalidInput {
+        /// What is wrong.
+        message: String,
+        /// Where, e.g. `frames[3][17][0]`.
+        path: Option<String>,
+    },
+    /// Fewer points than the motions need.
+    #[error("{motions} motion(s) need at least {needed} points ({MIN_POINTS_PER_MOTION} per motion), got {got}")]
+    TooFewPoints {
+        /// Motions requested, or the fewest that could be tried.
+        motions: usize,
+        /// Points needed.
+        needed: usize,
+        /// Points given.
+        got: usize,
+    },
+    /// The points cannot determine the motions (e.g. all identical in a frame).
+    #[error("{0}")]
+    Degenerate(String),
+    /// The deadline passed.
+    #[error(transparent)]
+    DeadlineExceeded(#[from] DeadlineExceeded),
+}
+
+/// Solve: segment, then factorise every motion and derive its cameras and fundamental matrices.
+pub fn solve(input: &MultiFrameInput, options: &MultiFrameOptions) -> Result<MultiFrameSolution, SolveError> {
+    let data = Normalized::new(input)?;
+    let (segmentation, factorizations) = run(&data, options, true)?;
+    let details = factorizations.iter().map(|f| details::detail(f, &data.transforms)).collect();
+    let depths = options.return_depths.then(|| data.depths(&segmentation.labels, &factorizations));
+    Ok(MultiFrameSolution { segmentation, method: options.method, details, depths })
+}
+
+/// Segment only (what the benchmark times): labels, without the final per-motion factorisations of the
+/// affine baselines.
+pub fn segment(input: &MultiFrameInput, options: &MultiFrameOptions) -> Result<Segmentation, SolveError> {
+    let data = Normalized::new(input)?;
+    Ok(run(&data, options, false)?.0)
+}
+
+/// Check the input shapes and values (the API layer reports the same errors with its own paths).
+fn validate(input: &MultiFrameInput) -> Result<(), SolveError> {
+    let invalid = |message: String, path: String| SolveError::InvalidInput { message, path: Some(path) };
+    if input.frames.len() < 2 {
+        return Err(invalid(format!("need at least 2 frames, got {}", input.frames.len()), "frames".into()));
+    }
+    let p = input.frames[0].len();
+    for (f, frame) in input.frames.iter().enumerate() {
+        if frame.len() != p {
+            return Err(invalid(format!("frame {f} has {} points, frame 0 has {p}", frame.len()), format!("frames[{f}]")));
+        }
+        if let Some(j) = frame.iter().position(|x| !(x.x.is_finite() && x.y.is_finite())) {
+            return Err(invalid(format!("frames[{f}][{j}] is not finite"), format!("frames[{f}][{j}]")));
+        }
+    }
+    Ok(())
+}
+
+/// The input in Hartley-normalised homogeneous coordinates, one similarity per frame.
+struct Normalized {
+    pixels: Vec<Vec<Vector2<f64>>>,
+    points: Vec<Vec<Vector3<f64>>>,
+    transforms: Vec<Matrix3<f64>>,
+}
+
+impl Normalized {
+    fn new(input: &MultiFrameInput) -> Result<Self, SolveError> {
+        validate(input)?;
+        let mut points = Vec::with_capacity(input.frames.len());
+        let mut transforms = Vec::with_capacity(input.frames.len());
+        for (f, frame) in input.frames.iter().enumerate() {
+            let t = normalize::hartley(frame).map_err(|e| SolveError::Degenerate(format!("frame {f}: {e}")))?;
+            points.push(normalize::apply_all(&t, frame));
+            transforms.push(t);
+        }
+        Ok(Self { pixels: input.frames.clone(), points, transforms })
+    }
+
+    fn frames(&self) -> usize {
+        self.points.len()
+    }
+
+    fn len(&self) -> usize {
+        self.points.first().map_or(0, Vec::len)
+    }
+
+    /// The 2F x P affine trajectory matrix in pixels (uncentred: the whitened projection of GPCA and LSA
+    /// is what the published baselines use, and it is not invariant to re-centring).
+    fn affine(&self) -> DMatrix<f64> {
+        DMatrix::from_fn(2 * self.frames(), self.len(), |r, j| self.pixels[r / 2][j][r % 2])
+    }
+
+    /// W(lambda) with unit columns, from per-point depths (frames x P).
+    fn scaled(&self, depths: &DMatrix<f64>) -> DMatrix<f64> {
+        project::unit_columns(sturm_triggs::measurement(&self.points, depths))
+    }
+
+    /// The trajectories of the points in `group`.
+    fn subset(&self, group: &[usize]) -> Vec<Vec<Vector3<f64>>> {
+        self.points.iter().map(|frame| group.iter().map(|&j| frame[j]).collect()).collect()
+    }
+
+    /// Depths of every point under the motion whose camera subspace it fits best (the trajectory's
+    /// column of W(lambda) then lies in that motion's subspace when the point belongs to it).
+    fn best_depths(&self, factorizations: &[Factorization]) -> DMatrix<f64> {
+        let mut out = DMatrix::from_element(self.frames(), self.len(), 1.0);
+        for j in 0..self.len() {
+            let track: Vec<Vector3<f64>> = self.points.iter().map(|frame| frame[j]).collect();
+            let best = factorizations
+                .iter()
+                .filter(|f| f.depths.ncols() > 0)
+                .map(|f| depths::fit_track(&track, &f.cameras))
+                .min_by(|a, b| a.1.total_cmp(&b.1));
+            if let Some((d, _)) = best {
+                out.set_column(j, &d);
+            }
+        }
+        out
+    }
+
+    /// Reassign every point to the motion whose camera subspace it fits best and refactorise, while
+    /// that lowers the objective (at most [`POLISH_ROUNDS`] rounds, no motion below the minimum size):
+    /// projective K-subspaces, the usual remedy for GPCA's errors near subspace intersections.
+    fn polish(&self, mut labels: Vec<usize>, mut facts: Vec<Factorization>, n: usize, deadline: &Deadline) -> Result<(Vec<usize>, Vec<Factorization>), SolveError> {
+        for _ in 0..POLISH_ROUNDS {
+            let next = labels::canonical(&self.best_motion(&facts));
+            if next == labels || labels::groups(&next, n).iter().any(|g| g.len() < MIN_POINTS_PER_MOTION) {
+                break;
+            }
+            let next_facts = self.factorize(&next, n, deadline)?;
+            if objective(&next_facts) >= objective(&facts) {
+                break;
+            }
+            (labels, facts) = (next, next_facts);
+        }
+        Ok((labels, facts))
+    }
+
+    /// The motion whose camera subspace each point fits best.
+    fn best_motion(&self, factorizations: &[Factorization]) -> Vec<usize> {
+        (0..self.len())
+            .map(|j| {
+                let track: Vec<Vector3<f64>> = self.points.iter().map(|frame| frame[j]).collect();
+                factorizations
+                    .iter()
+                    .enumerate()
+                    .map(|(i, f)| (i, depths::fit_track(&track, &f.cameras).1))
+                    .fold((0, f64::INFINITY), |best, cur| if cur.1 < best.1 { cur } else { best })
+                    .0
+            })
+            .collect()
+    }
+
+    /// Depths of all points (frames x P) from the per-motion factorisations.
+    fn depths(&self, labels: &[usize], factorizations: &[Factorization]) -> DMatrix<f64> {
+        let mut out = DMatrix::from_element(self.frames(), self.len(), 1.0);
+        for (group, fact) in labels::groups(labels, factorizations.len()).iter().zip(factorizations) {
+            for (c, &j) in group.iter().enumerate() {
+                out.set_column(j, &fact.depths.column(c));
+            }
+        }
+        out
+    }
+
+    /// Sturm–Triggs per motion.
+    fn factorize(&self, labels: &[usize], n: usize, deadline: &Deadline) -> Result<Vec<Factorization>, SolveError> {
+        labels::groups(labels, n).iter().map(|g| Ok(sturm_triggs::factorize(&self.subset(g), deadline)?)).collect()
+    }
+}
+
+/// Choose n (given, or the best of the candidates by the residual drop), then segment. With
+/// `factorize_affine`, the affine baselines also return the per-motion factorisations of their labels.
+fn run(data: &Normalized, options: &MultiFrameOptions, factorize_affine: bool) -> Result<(Segmentation, Vec<Factorization>), SolveError> {
+    if let Some(n) = options.motions {
+        let evidence = motions::given(n, data.len())?;
+        return alternate(data, options, evidence, factorize_affine);
+    }
+    let mut results = Vec::new();
+    let evidence = motions::estimate(data.len(), options.max_motions, |n| {
+        let result = alternate(data, options, MotionEvidence { motions: n, estimated: true, scores: Vec::new() }, true)?;
+        let residual = (objective(&result.1) / data.len() as f64).sqrt();
+        results.push(result);
+        Ok(residual)
+    })?;
+    let (mut segmentation, facts) = results.swap_remove(evidence.motions - 1);
+    segmentation.evidence = evidence;
+    Ok((segmentation, facts))
+}
+
+/// Initialise and alternate for the n of `evidence`.
+fn alternate(
+    data: &Normalized,
+    options: &MultiFrameOptions,
+    evidence: MotionEvidence,
+    factorize_affine: bool,
+) -> Result<(Segmentation, Vec<Factorization>), SolveError> {
+    let n = evidence.motions;
+    let segment_with = |m: &DMatrix<f64>| -> Vec<usize> {
+        labels::canonical(&match options.method.segmenter() {
+            Segmenter::Gpca => gpca::segment(m, n, options.seed),
+            Segmenter::Lsa => lsa::segment(m, n, options.seed),
+        })
+    };
+    let mut labels = match options.method {
+        Method::DepthinitGpca | Method::DepthinitLsa => {
+            segment_with(&data.scaled(&DMatrix::from_element(data.frames(), data.len(), 1.0)))
+        }
+        _ => segment_with(&data.affine()),
+    };
+    options.deadline.check()?;
+    if options.method.is_affine() {
+        let facts = if factorize_affine { data.factorize(&labels, n, &options.deadline)? } else { Vec::new() };
+        return Ok((Segmentation { motions: n, labels, iterations: 0, converged: true, evidence }, facts));
+    }
+    let (mut iterations, mut converged) = (0, false);
+    let mut facts = data.factorize(&labels, n, &options.deadline)?;
+    let mut best = (objective(&facts), labels.clone(), facts.clone());
+    while iterations < options.max_iterations {
+        options.deadline.check()?;
+        iterations += 1;
+        let next = segment_with(&data.scaled(&data.best_depths(&facts)));
+        if next == labels {
+            converged = true;
+            break;
+        }
+        labels = next;
+        facts = data.factorize(&labels, n, &options.deadline)?;
+        if objective(&facts) < best.0 {
+            best = (objective(&facts), labels.clone(), facts.clone());
+        }
+    }
+    if !converged {
+        (_, labels, facts) = best;
+    }
+    if options.method.segmenter() == Segmenter::Gpca {
+        (labels, facts) = data.polish(labels, facts, n, &options.deadline)?;
+    }
+    Ok((Segmentation { motions: n, labels, iterations, converged, evidence }, facts))
+}
+
+/// The alternation's objective: the total squared rank-4 residual of the balanced per-motion matrices
+/// (each has squared norm equal to its number of points).
+fn objective(facts: &[Factorization]) -> f64 {
+    facts.iter().map(|f| f.residual * f.residual * f.depths.ncols() as f64).sum()
+}
