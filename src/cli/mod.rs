@@ -3,6 +3,7 @@
 mod eval;
 mod eval_two_view;
 mod multi_frame;
+mod serve;
 mod synth;
 mod synth_multi_frame;
 mod two_view;
@@ -15,12 +16,15 @@ use std::process::ExitCode;
 #[derive(Debug, Parser)]
 #[command(name = "multibody", version, about)]
 pub struct Cli {
+    /// What to do; none: `serve` with its defaults (flags' env vars still apply).
     #[command(subcommand)]
-    command: Command,
+    command: Option<Command>,
 }
 
 #[derive(Debug, Subcommand)]
 enum Command {
+    /// Run the HTTP service (the default command).
+    Serve(multibody::server::Config),
     /// Solve a two-view request (JSON file, or `-` for stdin) and print the response JSON.
     TwoView(two_view::Args),
     /// Solve a multi-frame request (JSON file, or `-` for stdin) and print the response JSON.
@@ -53,12 +57,14 @@ enum EvalCommand {
 /// Run a parsed command line.
 pub fn run(cli: Cli) -> ExitCode {
     match cli.command {
-        Command::TwoView(args) => two_view::run(args),
-        Command::MultiFrame(args) => multi_frame::run(args),
-        Command::Eval(EvalArgs { sweep: Some(EvalCommand::Synth(args)), .. }) => eval_two_view::run(args),
-        Command::Eval(EvalArgs { sweep: Some(EvalCommand::SynthMultiFrame(args)), .. }) => eval::run_synth(args),
-        Command::Eval(EvalArgs { data, .. }) => eval::run(data),
-        Command::Synth(cmd) => synth::run(cmd),
+        Some(Command::Serve(config)) => serve::run(config),
+        Some(Command::TwoView(args)) => two_view::run(args),
+        Some(Command::MultiFrame(args)) => multi_frame::run(args),
+        Some(Command::Eval(EvalArgs { sweep: Some(EvalCommand::Synth(args)), .. })) => eval_two_view::run(args),
+        Some(Command::Eval(EvalArgs { sweep: Some(EvalCommand::SynthMultiFrame(args)), .. })) => eval::run_synth(args),
+        Some(Command::Eval(EvalArgs { data, .. })) => eval::run(data),
+        Some(Command::Synth(cmd)) => synth::run(cmd),
+        None => run(Cli::parse_from(["multibody", "serve"])),
     }
 }
 
