@@ -60,7 +60,7 @@ paths:
                 one_motion:
                   summary: The response to the `one_motion` request (timings vary).
                   # one_motion response (examples/regenerate.sh rewrites the next line)
-                  value: {"motions":1,"labels":[0,0,0,0,0,0,0,0,0,0,0,0],"fundamental_matrices":[[[-4.802402415553498e-6,0.00010257515385575962,-0.027848399892840024],[-0.0001116111264792245,5.703413097349686e-6,-0.05335079143307622],[0.03248884648427093,0.05654240885899287,0.9960550022449157]]],"epipoles":[{"view1":[0.8811061301236397,-0.472914792309414,-0.0018938514956112445],"view2":[0.8744323425469506,-0.485145045035691,-0.0015373955801214478]}],"multibody":{"matrix":[[-0.0011212111636090866,0.023948098818111222,-0.12126721188382175],[-0.026057716568319934,0.00133156905275433,-0.6922602429272436],[0.10200164161579497,0.7031384600158007,-0.002538566161516803]],"T1":[[0.03149324721823656,0.0,-11.718653709280142],[0.0,0.03149324721823656,-4.0350822686044125],[0.0,0.0,1.0]],"T2":[[0.030814262985698462,0.0,-12.12313194947284],[0.0,0.030814262985698462,-4.533629287375886],[0.0,0.0,1.0]]},"residuals_px":[0.0,5.09583806605588e-14,0.0,2.517412966837617e-14,5.169481528943918e-14,2.7643678760296274e-14,2.5009619524297387e-14,0.0,2.5403245928183722e-14,5.559455811924567e-14,1.3362287516102771e-14,5.0110825183444464e-14],"model_selection":{"estimated":true,"scores":[{"motions":1,"score":0.0,"rank":8}]},"refinement":{"iterations":7,"initial_cost_px2":1.0807568072726901e-17,"final_cost_px2":4.131039010167102e-28},"timings_ms":{"total":0.115381}}
+                  value: {"motions":1,"labels":[0,0,0,0,0,0,0,0,0,0,0,0],"fundamental_matrices":[[[-4.802402415424599e-6,0.000102575153851377,-0.027848399892250943],[-0.0001116111264746274,5.703413097197005e-6,-0.05335079143283198],[0.03248884648351405,0.056542408858737285,0.9960550022449847]]],"epipoles":[{"view1":[0.8811061301282042,-0.47291479230090966,-0.001893851495694107],"view2":[0.8744323425505681,-0.485145045029171,-0.0015373955800691563]}],"multibody":{"matrix":[[-0.00112121116360911,0.023948098818110924,-0.12126721188382175],[-0.026057716568319653,0.0013315690527543316,-0.6922602429272438],[0.1020016416157949,0.7031384600158007,-0.0025385661615168038]],"T1":[[0.03149324721823656,0.0,-11.718653709280142],[0.0,0.03149324721823656,-4.0350822686044125],[0.0,0.0,1.0]],"T2":[[0.030814262985698462,0.0,-12.12313194947284],[0.0,0.030814262985698462,-4.533629287375886],[0.0,0.0,1.0]]},"residuals_px":[3.065177516889177e-12,3.847357739950391e-12,1.4613521086547538e-11,2.8950249119228686e-12,9.046592675835485e-12,7.989023161875072e-12,1.1629473079041558e-11,1.236319442174491e-11,3.175405741087633e-12,9.034115694543415e-12,6.413898007852549e-12,1.480774884201652e-11],"model_selection":{"estimated":true,"criterion":"rank","scores":[{"motions":1,"score":0.0,"rank_gap":0.0,"rank":8}]},"refinement":{"iterations":1,"initial_cost_px2":3.245144428805354e-18,"final_cost_px2":1.2461715552961424e-22,"labelled_cost_px2":8.599984621105005e-23},"timings_ms":{"total":0.30423100000000003}}
                 two_motions:
                   summary: The response to the `two_motions` request (timings vary).
                   externalValue: ../examples/two_view.response.json
@@ -201,9 +201,25 @@ components:
           minimum: 0
           default: 0
         refine:
-          description: Optimal refinement of the multibody Sampson error (Riemannian Levenberg-Marquardt).
+          description: Optimal refinement of the multibody Sampson error (Riemannian Levenberg-Marquardt), then relabelling with the spatial prior and per-motion refits.
           type: boolean
           default: true
+        init:
+          description: Start of the refinement - the closed form (algebraic), local-sample hypotheses (sampling), or both keeping the better (auto).
+          type: string
+          enum: [algebraic, sampling, auto]
+          default: auto
+        max_hypotheses:
+          description: Most local-sample hypotheses for init sampling or auto.
+          type: integer
+          minimum: 1
+          maximum: 10000
+          default: 64
+        smoothing:
+          description: Weight of the spatial (Potts) prior on labels over the 8 nearest neighbours when refining; 0 labels each point by its nearest motion.
+          type: number
+          minimum: 0
+          default: 1
         outlier_threshold_px:
           description: When set, refinement is robust and points farther than this many pixels from every motion get label -1.
           type: number
@@ -275,33 +291,41 @@ components:
     ModelSelection:
       type: object
       additionalProperties: false
-      required: [estimated, scores]
+      required: [estimated, criterion, scores]
       properties:
         estimated:
           description: True when the number of motions was estimated rather than given.
           type: boolean
+        criterion:
+          description: What decided - given; rank (a clean rank deficiency of L_n, or without refinement the smallest rank_gap); support (the largest refined candidate in which every motion alone explains at least half of its points).
+          type: string
+          enum: [given, rank, support]
         scores:
           type: array
           items: {$ref: '#/components/schemas/MotionScore'}
     MotionScore:
       type: object
       additionalProperties: false
-      required: [motions, score, rank]
+      required: [motions, score, rank_gap, rank]
       properties:
         motions: {type: integer, minimum: 1, maximum: 5}
         score:
-          description: sigma_min^2 / sum sigma^2 of the embedded data matrix L_n.
+          description: The value the criterion compared - rank_gap for rank (lower is better); for support, the smallest fraction of any motion's points that it alone explains (qualifies at 0.5).
+          type: number
+          minimum: 0
+        rank_gap:
+          description: sigma_min / sigma_next of the embedded data matrix L_n (near 0 - a clean fit).
           type: number
           minimum: 0
         rank:
-          description: Rank of L_n chosen by model selection.
+          description: Rank of L_n read off its singular-value gaps (M_n^2 - 1 for a clean fit).
           type: integer
           minimum: 0
     Refinement:
       description: What the optimal refinement did; absent when options.refine is false.
       type: object
       additionalProperties: false
-      required: [iterations, initial_cost_px2, final_cost_px2]
+      required: [iterations, initial_cost_px2, final_cost_px2, labelled_cost_px2]
       properties:
         iterations:
           description: Accepted Levenberg-Marquardt steps.
@@ -313,6 +337,10 @@ components:
           minimum: 0
         final_cost_px2:
           description: The same after refinement (never larger).
+          type: number
+          minimum: 0
+        labelled_cost_px2:
+          description: After relabelling and per-motion refits - mean squared Sampson distance (px^2, robust with a threshold) of each point to its own motion.
           type: number
           minimum: 0
     Timings:

@@ -229,6 +229,8 @@ pub struct RefinementDto {
     pub initial_cost_px2: f64,
     /// The same after refinement (never larger).
     pub final_cost_px2: f64,
+    /// After relabelling and per-motion refits: mean px^2 distance of each point to its own motion.
+    pub labelled_cost_px2: f64,
 }
 
 /// Timings.
@@ -271,6 +273,7 @@ impl TwoViewResponse {
                 iterations: r.iterations,
                 initial_cost_px2: r.initial_cost_px2,
                 final_cost_px2: r.final_cost_px2,
+                labelled_cost_px2: r.labelled_cost_px2,
             }),
             timings_ms: Timings { total: total_ms },
         }
