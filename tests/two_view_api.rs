@@ -149,3 +149,29 @@ fn a_passed_deadline_is_deadline_exceeded() {
     let e = api::two_view::run(body.as_bytes(), &Limits::default(), passed).unwrap_err();
     assert_eq!(e.code, ErrorCode::DeadlineExceeded);
 }
+
+#[test]
+fn solver_options_are_range_checked() {
+    let cases = [
+        (json!({"smoothing": -1.0}), "options.smoothing"),
+        (json!({"max_hypotheses": 0}), "options.max_hypotheses"),
+        (json!({"max_hypotheses": 10001}), "options.max_hypotheses"),
+        (json!({"outlier_threshold_px": 0.0}), "options.outlier_threshold_px"),
+        (json!({"outlier_threshold_px": -2.0}), "options.outlier_threshold_px"),
+        (json!({"init": "magic"}), "options.init"),
+        (json!({"refine": "yes"}), "options.refine"),
+    ];
+    for (options, path) in cases {
+        let mut body = request(2, 60);
+        body["options"] = options.clone();
+        let e = err(&body.to_string());
+        assert_eq!((e.code, e.path.as_deref()), (ErrorCode::InvalidInput, Some(path)), "{options}");
+    }
+    // Every documented option together is accepted.
+    let mut body = request(2, 60);
+    body["options"] = json!({"max_motions": 2, "transfer": "factorization", "seed": 3, "refine": true, "init": "sampling",
+                             "max_hypotheses": 32, "smoothing": 0.5, "outlier_threshold_px": 4.0});
+    let response = run(&body.to_string()).unwrap();
+    assert_eq!(response.motions, 2);
+    assert!(response.refinement.is_some());
+}
