@@ -5,7 +5,7 @@
 use super::motions::noise_sigma;
 use super::multibody::{Multibody, Problem};
 use super::refine::{refine, MultibodyCost, RefineOptions, Refinement};
-use super::smooth::{self, Labelling, Neighbourhood};
+use super::smooth::{Labelling, Neighbourhood};
 use super::{sampling, segment, Init, SolveError, TwoViewInput, TwoViewOptions};
 use crate::geometry::fundamental::{homogeneous, sampson_distance};
 use nalgebra::{Matrix3, Vector2};
@@ -56,7 +56,7 @@ pub fn fit_motions(problem: &Problem, graph: &Neighbourhood, mb: &Multibody, opt
     }
     let sigma = fits.iter().map(|f| f.sigma_px).fold(f64::INFINITY, f64::min);
     let energy = |f: &Fit| {
-        let d2 = smooth::squared_distances(problem, &f.fundamentals);
+        let d2 = segment::squared_distances(problem, &f.fundamentals);
         Labelling { d2: &d2, sigma, beta: options.smoothing, graph }.energy(&f.labels)
     };
     let energies: Vec<f64> = fits.iter().map(energy).collect();
@@ -72,16 +72,16 @@ pub fn fit_motions(problem: &Problem, graph: &Neighbourhood, mb: &Multibody, opt
 fn sampling_start(problem: &Problem, n: usize, options: &TwoViewOptions) -> Result<Vec<Matrix3<f64>>, SolveError> {
     let mut rng = ChaCha8Rng::seed_from_u64(options.seed ^ SAMPLING_STREAM);
     let local = sampling::hypotheses(problem, options.max_hypotheses.max(n), &mut rng);
-    let cap = options.outlier_threshold_px.unwrap_or_else(|| sampling::truncation_px(&sampling::distances(problem, &local)));
+    let cap = options.outlier_threshold_px.unwrap_or_else(|| sampling::truncation_px(&segment::squared_distances(problem, &local)));
     let grow_px = options.outlier_threshold_px.unwrap_or(cap.max(sampling::MIN_GROW_PX));
     let hyps: Vec<Matrix3<f64>> = local.into_iter().map(|f| sampling::grow(problem, f, grow_px)).collect();
-    let dist = sampling::distances(problem, &hyps);
+    let dist = segment::squared_distances(problem, &hyps);
     let chosen = sampling::select(&dist, n, cap);
     if chosen.len() < n {
         return Err(SolveError::Degenerate(format!("only {} distinct local hypotheses for {n} motions", chosen.len())));
     }
     let fundamentals: Vec<Matrix3<f64>> = chosen.iter().map(|&h| hyps[h]).collect();
-    let labels = segment::nearest_motion(problem, &fundamentals);
+    let labels = segment::nearest(problem, &fundamentals).0;
     Ok(segment::reassign(problem, segment::Segmentation { labels, fundamentals }, options)?.fundamentals)
 }
 
@@ -96,11 +96,11 @@ fn refine_start(problem: &Problem, graph: &Neighbourhood, start: Vec<Matrix3<f64
         r.labelled_cost_px2 = own.iter().map(|d| model.loss(d * d)).sum::<f64>() / own.len().max(1) as f64;
         (fs, labels, Some(r))
     } else {
-        let labels = segment::nearest_motion(problem, &start);
+        let labels = segment::nearest(problem, &start).0;
         (start, labels, None)
     };
     let residuals_px = own_distances(problem, &fundamentals, &labels);
-    let sigma_px = noise_sigma(&segment::nearest_distances(problem, &fundamentals));
+    let sigma_px = noise_sigma(&segment::nearest(problem, &fundamentals).1);
     Ok(Fit { fundamentals, labels, refinement, residuals_px, sigma_px })
 }
 
@@ -110,8 +110,8 @@ fn refine_start(problem: &Problem, graph: &Neighbourhood, start: Vec<Matrix3<f64
 /// motions whose varieties pass near a point; given labels, each F_i is fitted to its own points only.
 fn relabel_and_refit(problem: &Problem, graph: &Neighbourhood, mut fundamentals: Vec<Matrix3<f64>>, settings: &RefineOptions, options: &TwoViewOptions) -> Result<(Vec<Matrix3<f64>>, Vec<usize>), SolveError> {
     let label = |fs: &[Matrix3<f64>]| {
-        let d2 = smooth::squared_distances(problem, fs);
-        let sigma = noise_sigma(&segment::nearest_distances(problem, fs));
+        let d2 = segment::squared_distances(problem, fs);
+        let sigma = noise_sigma(&segment::nearest(problem, fs).1);
         Labelling { d2: &d2, sigma, beta: options.smoothing, graph }.solve()
     };
     let mut labels = label(&fundamentals);

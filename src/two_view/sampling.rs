@@ -69,12 +69,6 @@ fn nearest(problem: &Problem, seed: usize, k: usize) -> Vec<usize> {
     near.into_iter().map(|p| p.1).collect()
 }
 
-/// Squared Sampson distances (px^2) of every point to every hypothesis: rows are hypotheses.
-pub fn distances(problem: &Problem, hyps: &[Matrix3<f64>]) -> Vec<Vec<f64>> {
-    let pts: Vec<_> = problem.x1.iter().zip(&problem.x2).map(|(p, q)| (homogeneous(p), homogeneous(q))).collect();
-    hyps.iter().map(|f| pts.iter().map(|(p, q)| sampson_distance(f, p, q).powi(2)).collect()).collect()
-}
-
 /// A truncation scale (px) for the selection: three times the median, over points, of the distance to
 /// the point's best hypothesis (a noise-level estimate), at least 0.5 px.
 pub fn truncation_px(dist: &[Vec<f64>]) -> f64 {
@@ -149,7 +143,7 @@ mod tests {
         let p = Problem::new(&TwoViewInput { x1: s.x1.clone(), x2: s.x2.clone() }).unwrap();
         let hyps = hypotheses(&p, 64, &mut ChaCha8Rng::seed_from_u64(1));
         assert_eq!(hyps.len(), 64);
-        let dist = distances(&p, &hyps);
+        let dist = crate::two_view::segment::squared_distances(&p, &hyps);
         let chosen = select(&dist, 3, truncation_px(&dist));
         assert_eq!(chosen.len(), 3);
         let exact = chosen

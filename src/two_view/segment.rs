@@ -105,7 +105,7 @@ fn fit_indices(problem: &Problem, idx: &[usize]) -> Option<Matrix3<f64>> {
 pub fn reassign(problem: &Problem, mut seg: Segmentation, options: &TwoViewOptions) -> Result<Segmentation, SolveError> {
     for _ in 0..MAX_REASSIGN {
         options.deadline.check()?;
-        let labels = nearest_motion(problem, &seg.fundamentals);
+        let labels = nearest(problem, &seg.fundamentals).0;
         if labels == seg.labels {
             break;
         }
@@ -119,30 +119,21 @@ pub fn reassign(problem: &Problem, mut seg: Segmentation, options: &TwoViewOptio
     Ok(seg)
 }
 
-/// argmin_i Sampson distance of each correspondence (pixels) to F_i.
-pub fn nearest_motion(problem: &Problem, fundamentals: &[Matrix3<f64>]) -> Vec<usize> {
-    problem
-        .x1
-        .iter()
-        .zip(&problem.x2)
-        .map(|(p, q)| {
-            let (p, q) = (homogeneous(p), homogeneous(q));
-            argmin(fundamentals.iter().map(|f| sampson_distance(f, &p, &q)))
-        })
-        .collect()
+/// Squared Sampson distances (px^2) of every correspondence to every F: [motion][point].
+pub fn squared_distances(problem: &Problem, fundamentals: &[Matrix3<f64>]) -> Vec<Vec<f64>> {
+    let pts: Vec<_> = problem.x1.iter().zip(&problem.x2).map(|(p, q)| (homogeneous(p), homogeneous(q))).collect();
+    fundamentals.iter().map(|f| pts.iter().map(|(p, q)| sampson_distance(f, p, q).powi(2)).collect()).collect()
 }
 
-/// Each correspondence's Sampson distance (px) to its nearest F_i.
-pub fn nearest_distances(problem: &Problem, fundamentals: &[Matrix3<f64>]) -> Vec<f64> {
-    problem
-        .x1
-        .iter()
-        .zip(&problem.x2)
-        .map(|(p, q)| {
-            let (p, q) = (homogeneous(p), homogeneous(q));
-            fundamentals.iter().map(|f| sampson_distance(f, &p, &q)).fold(f64::INFINITY, f64::min)
+/// Each correspondence's nearest F_i (Sampson distance) and that distance (px).
+pub fn nearest(problem: &Problem, fundamentals: &[Matrix3<f64>]) -> (Vec<usize>, Vec<f64>) {
+    let d2 = squared_distances(problem, fundamentals);
+    (0..problem.len())
+        .map(|j| {
+            let i = argmin(d2.iter().map(|row| row[j]));
+            (i, d2.get(i).map_or(f64::INFINITY, |row| row[j].sqrt()))
         })
-        .collect()
+        .unzip()
 }
 
 /// Assemble the solution from a fit: an outlier is a point farther than `threshold_px` from its own

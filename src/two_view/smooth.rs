@@ -7,8 +7,6 @@
 //! conditional modes from the nearest-motion labels (deterministic; E never increases).
 
 use super::multibody::Problem;
-use crate::geometry::fundamental::{homogeneous, sampson_distance};
-use nalgebra::Matrix3;
 
 /// Neighbours per point in the Potts prior.
 pub const NEIGHBOURS: usize = 8;
@@ -46,12 +44,6 @@ impl Neighbourhood {
             .collect();
         Self { lists }
     }
-}
-
-/// Squared Sampson distances (px^2): [motion][point].
-pub fn squared_distances(problem: &Problem, fundamentals: &[Matrix3<f64>]) -> Vec<Vec<f64>> {
-    let pts: Vec<_> = problem.x1.iter().zip(&problem.x2).map(|(p, q)| (homogeneous(p), homogeneous(q))).collect();
-    fundamentals.iter().map(|f| pts.iter().map(|(p, q)| sampson_distance(f, p, q).powi(2)).collect()).collect()
 }
 
 /// The labelling problem for fixed F's: distances, noise level and prior weight.
@@ -123,7 +115,7 @@ mod tests {
         let s = Scene::generate(&SceneSpec { motions: 2, points_per_motion: 80, noise_px: 0.5, seed: 4, ..SceneSpec::default() });
         let p = Problem::new(&TwoViewInput { x1: s.x1.clone(), x2: s.x2.clone() }).unwrap();
         let graph = Neighbourhood::new(&p);
-        let d2 = squared_distances(&p, &s.fundamentals);
+        let d2 = crate::two_view::segment::squared_distances(&p, &s.fundamentals);
         let lab = Labelling { d2: &d2, sigma: 0.5, beta: 1.0, graph: &graph };
         let nearest: Vec<usize> = (0..p.len()).map(|j| if d2[0][j] <= d2[1][j] { 0 } else { 1 }).collect();
         let smoothed = lab.solve();
