@@ -7,7 +7,9 @@
 use nalgebra::{DMatrix, DVector};
 
 /// Most inverse-iteration steps; each costs two M x M triangular solves.
-const MAX_STEPS: usize = 200;
+const MAX_STEPS: usize = 100;
+/// Up to this many columns a full SVD is cheaper than iterating (the 9 of the 8-point algorithm).
+const SMALL: usize = 16;
 
 /// The least-squares null vector of a matrix and its singular values.
 #[derive(Debug, Clone)]
@@ -23,7 +25,11 @@ pub fn spectrum(a: &DMatrix<f64>) -> Spectrum {
     let r = triangular_factor(a);
     let mut ascending = r.singular_values();
     ascending.as_mut_slice().sort_by(f64::total_cmp);
-    let null_vector = inverse_iteration(&r, &ascending).unwrap_or_else(|| smallest_by_svd(&r));
+    let null_vector = if r.ncols() <= SMALL {
+        smallest_by_svd(&r)
+    } else {
+        inverse_iteration(&r, &ascending).unwrap_or_else(|| smallest_by_svd(&r))
+    };
     Spectrum { null_vector, ascending }
 }
 
@@ -75,13 +81,15 @@ fn inverse_iteration(r: &DMatrix<f64>, ascending: &DVector<f64>) -> Option<DVect
     }
     let mut v = DVector::from_element(m, 1.0 / (m as f64).sqrt());
     for _ in 0..MAX_STEPS {
-        let next = solver.tr_solve_upper_triangular(&v).and_then(|y| solver.solve_upper_triangular(&y))?;
-        let norm = next.norm();
+        let y = solver.tr_solve_upper_triangular(&v)?;
+        let z = solver.solve_upper_triangular(&y)?;
+        let norm = z.norm();
         if !(norm.is_finite() && norm > 0.0) {
             return None;
         }
-        v = next / norm;
-        if (r * &v).norm_squared() - s0 * s0 <= tolerance {
+        v = z / norm;
+        // R v = y / |z| (exactly, up to the raised pivots), so |R v|^2 costs no product.
+        if y.norm_squared() / (norm * norm) - s0 * s0 <= tolerance {
             return Some(v);
         }
     }
