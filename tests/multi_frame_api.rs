@@ -111,6 +111,8 @@ fn limits_are_enforced() {
     let limits = Limits { max_points: 50, ..Limits::default() };
     let e = run(body.to_string().as_bytes(), &limits, Deadline::none()).unwrap_err();
     assert_eq!(e.code, ErrorCode::PayloadTooLarge);
+    let many = json!({ "frames": [vec![[0.0, 0.0]; 5001], vec![[0.0, 0.0]; 5001]] });
+    assert_eq!(error_at(&many).0, ErrorCode::PayloadTooLarge);
     let limits = Limits { max_motions: 1, ..Limits::default() };
     let e = run(body.to_string().as_bytes(), &limits, Deadline::none()).unwrap_err();
     assert_eq!((e.code, e.path.as_deref()), (ErrorCode::InvalidInput, Some("motions")));

@@ -65,19 +65,21 @@ impl MultiFrameRequest {
         Ok((MultiFrameInput { frames }, options))
     }
 
-    /// At least 2 frames of equally many points, within the limits, all finite.
+    /// At least 2 frames of equally many points, within the limits (and the solver's
+    /// [`multi_frame::MAX_POINTS`]), all finite.
     fn checked_frames(&self, limits: &Limits) -> Result<Vec<Vec<Vector2<f64>>>, ApiError> {
         if self.frames.len() < 2 {
             return Err(ApiError::invalid_at("frames", format!("need at least 2 frames, got {}", self.frames.len())));
         }
         let points = self.frames[0].len();
-        if points > limits.max_points || points.saturating_mul(self.frames.len()) > limits.max_frame_points {
+        let max_points = limits.max_points.min(multi_frame::MAX_POINTS);
+        if points > max_points || points.saturating_mul(self.frames.len()) > limits.max_frame_points {
             return Err(ApiError::new(
                 ErrorCode::PayloadTooLarge,
                 format!(
                     "{} frames x {points} points exceed the limits ({} points, {} frames x points)",
                     self.frames.len(),
-                    limits.max_points,
+                    max_points,
                     limits.max_frame_points
                 ),
             ));

@@ -3,7 +3,7 @@
 
 use multibody::eval::{self, SequenceResult};
 use multibody::multi_frame::{self, Method, MultiFrameInput, MultiFrameOptions};
-use std::io::Write;
+use std::io::{IsTerminal, Write};
 use std::path::PathBuf;
 use std::process::ExitCode;
 use std::time::Instant;
@@ -55,7 +55,9 @@ pub fn run(args: Args) -> ExitCode {
         results.push(SequenceResult { name: seq.name.clone(), category: seq.category.clone(), motions: seq.motions, error, seconds });
     }
     progress(selected.len(), selected.len(), "done");
-    eprintln!();
+    if std::io::stderr().is_terminal() {
+        eprintln!();
+    }
     println!("method {}\n\n{}", method.name(), eval::format_table(&results));
     if let Some(path) = &args.json {
         let written = serde_json::to_string_pretty(&results).map_err(|e| e.to_string()).and_then(|s| std::fs::write(path, s).map_err(|e| e.to_string()));
@@ -67,9 +69,12 @@ pub fn run(args: Args) -> ExitCode {
     ExitCode::SUCCESS
 }
 
-/// A one-line progress bar on stderr.
+/// A one-line progress bar on stderr (only when stderr is a terminal).
 fn progress(done: usize, total: usize, name: &str) {
     const WIDTH: usize = 30;
+    if !std::io::stderr().is_terminal() {
+        return;
+    }
     let filled = if total == 0 { WIDTH } else { done * WIDTH / total };
     eprint!("\r[{}{}] {done}/{total} {name:<24}", "#".repeat(filled), " ".repeat(WIDTH - filled));
     let _ = std::io::stderr().flush();

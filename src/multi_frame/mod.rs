@@ -6,8 +6,7 @@
 //! per-motion Sturm–Triggs factorisation and GPCA/LSA segmentation of the depth-scaled 3F x P matrix
 //! (columns normalised) until the labels stop changing or `max_iterations` is reached. The depths of each
 //! point in that matrix are those under the motion whose camera subspace it fits best (`depths.rs`), so a
-//! point wrongly assigned in one round is scaled consistently with its own motion in the next. If the
-//! labels never settle, the round with the smallest total rank-4 residual is returned. The GPCA variants
+//! point wrongly assigned in one round is scaled consistently with its own motion in the next. The GPCA variants
 //! end with a few rounds of reassignment to the best-fitting motion (projective K-subspaces), which fixes
 //! GPCA's errors near subspace intersections; for LSA it does not help on Hopkins155 (BENCHMARKS.md).
 
@@ -34,6 +33,8 @@ pub use motions::{MotionEvidence, MotionScore};
 pub const MAX_MOTIONS: usize = 5;
 /// Default cap on the number of motions tried when it is not given.
 pub const DEFAULT_MAX_MOTIONS: usize = 4;
+/// Most trajectories per solve: the segmenters build dense P x P affinities (5000 points: 200 MB).
+pub const MAX_POINTS: usize = 5000;
 /// Points every motion needs at least.
 pub const MIN_POINTS_PER_MOTION: usize = 5;
 /// Reassignment rounds at most after the alternation.
@@ -173,7 +174,8 @@ pub struct MultiFrameSolution {
 /// Why a solve failed.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum SolveError {
-    /// The input is malformed (too few frames, ragged frames, non-finite, motions out of range).
+    /// The input is malformed (too few frames, ragged frames, non-finite, too many points, motions out
+    /// of range).
     #[error("{message}")]
     InvalidInput {
         /// What is wrong.
@@ -222,6 +224,9 @@ fn validate(input: &MultiFrameInput) -> Result<(), SolveError> {
         return Err(invalid(format!("need at least 2 frames, got {}", input.frames.len()), "frames".into()));
     }
     let p = input.frames[0].len();
+    if p > MAX_POINTS {
+        return Err(invalid(format!("{p} trajectories exceed the solver's limit of {MAX_POINTS}"), "frames[0]".into()));
+    }
     for (f, frame) in input.frames.iter().enumerate() {
         if frame.len() != p {
             return Err(invalid(format!("frame {f} has {} points, frame 0 has {p}", frame.len()), format!("frames[{f}]")));
@@ -391,7 +396,6 @@ fn alternate(
     }
     let (mut iterations, mut converged) = (0, false);
     let mut facts = data.factorize(&labels, n, &options.deadline)?;
-    let mut best = (objective(&facts), labels.clone(), facts.clone());
     while iterations < options.max_iterations {
         options.deadline.check()?;
         iterations += 1;
@@ -402,12 +406,6 @@ fn alternate(
         }
         labels = next;
         facts = data.factorize(&labels, n, &options.deadline)?;
-        if objective(&facts) < best.0 {
-            best = (objective(&facts), labels.clone(), facts.clone());
-        }
-    }
-    if !converged {
-        (_, labels, facts) = best;
     }
     if options.method.segmenter() == Segmenter::Gpca {
         (labels, facts) = data.polish(labels, facts, n, &options.deadline)?;
