@@ -171,7 +171,7 @@ pub fn format_table(results: &[SequenceResult]) -> String {
         for motions in [Some(2), Some(3), None] {
             let errors: Vec<f64> = results
                 .iter()
-                .filter(|r| cat.map_or(true, |c| r.category == c) && motions.map_or(true, |m| r.motions == m))
+                .filter(|r| cat.is_none_or(|c| r.category == c) && motions.is_none_or(|m| r.motions == m))
                 .map(|r| r.error * 100.0)
                 .collect();
             if errors.is_empty() {

@@ -22,6 +22,10 @@ pub struct Args {
     /// Only sequences whose name contains this string.
     #[arg(long)]
     only: Option<String>,
+    /// Do not give the solver the true number of motions: estimate it (1..=4) and report how often it
+    /// is right.
+    #[arg(long)]
+    estimate_motions: bool,
 }
 
 /// Evaluate and print the table.
@@ -37,16 +41,21 @@ pub fn run(args: Args) -> ExitCode {
             return ExitCode::from(2);
         }
     };
-    let selected: Vec<_> = sequences.iter().filter(|s| args.only.as_ref().map_or(true, |o| s.name.contains(o.as_str()))).collect();
+    let selected: Vec<_> = sequences.iter().filter(|s| args.only.as_ref().is_none_or(|o| s.name.contains(o.as_str()))).collect();
     let mut results = Vec::with_capacity(selected.len());
+    let mut right_motions = 0;
     for (i, seq) in selected.iter().enumerate() {
         progress(i, selected.len(), &seq.name);
-        let options = MultiFrameOptions { motions: Some(seq.motions), method, ..MultiFrameOptions::default() };
+        let motions = (!args.estimate_motions).then_some(seq.motions);
+        let options = MultiFrameOptions { motions, method, ..MultiFrameOptions::default() };
         let start = Instant::now();
         let outcome = multi_frame::segment(&MultiFrameInput { frames: seq.frames.clone() }, &options);
         let seconds = start.elapsed().as_secs_f64();
         let error = match outcome {
-            Ok(s) => eval::misclassification(&s.labels.iter().map(|&l| l as i64).collect::<Vec<_>>(), &seq.labels),
+            Ok(s) => {
+                right_motions += usize::from(s.motions == seq.motions);
+                eval::misclassification(&s.labels.iter().map(|&l| l as i64).collect::<Vec<_>>(), &seq.labels)
+            }
             Err(e) => {
                 eprintln!("\n{}: {e}", seq.name);
                 1.0
@@ -59,6 +68,9 @@ pub fn run(args: Args) -> ExitCode {
         eprintln!();
     }
     println!("method {}\n\n{}", method.name(), eval::format_table(&results));
+    if args.estimate_motions {
+        println!("number of motions estimated correctly on {right_motions} of {} sequences", results.len());
+    }
     if let Some(path) = &args.json {
         let written = serde_json::to_string_pretty(&results).map_err(|e| e.to_string()).and_then(|s| std::fs::write(path, s).map_err(|e| e.to_string()));
         if let Err(e) = written {
@@ -75,7 +87,7 @@ fn progress(done: usize, total: usize, name: &str) {
     if !std::io::stderr().is_terminal() {
         return;
     }
-    let filled = if total == 0 { WIDTH } else { done * WIDTH / total };
+    let filled = (done * WIDTH).checked_div(total).unwrap_or(WIDTH);
     eprint!("\r[{}{}] {done}/{total} {name:<24}", "#".repeat(filled), " ".repeat(WIDTH - filled));
     let _ = std::io::stderr().flush();
 }

@@ -115,7 +115,7 @@ fn orthogonalize(basis: &DMatrix<f64>, filled: usize, mut v: DVector<f64>) -> Op
     let q = basis.columns(0, filled);
     for _ in 0..2 {
         let coeffs = q.tr_mul(&v);
-        v -= &q * coeffs;
+        v -= q * coeffs;
     }
     let norm = v.norm();
     (norm > 1e-10 * original).then(|| v / norm)
@@ -151,7 +151,7 @@ pub fn kmeans(points: &DMatrix<f64>, k: usize, rng: &mut ChaCha8Rng) -> Vec<usiz
     let mut best: Option<(f64, Vec<usize>)> = None;
     for _ in 0..KMEANS_RESTARTS {
         let (energy, labels) = lloyd(points, kmeans_pp(points, k, rng));
-        if best.as_ref().map_or(true, |(e, _)| energy < *e) {
+        if best.as_ref().is_none_or(|(e, _)| energy < *e) {
             best = Some((energy, labels));
         }
     }
@@ -234,7 +234,7 @@ mod tests {
     use super::*;
 
     fn noisy_blocks(sizes: &[usize], seed: u64) -> (DMatrix<f64>, Vec<usize>) {
-        let truth: Vec<usize> = sizes.iter().enumerate().flat_map(|(b, &s)| std::iter::repeat(b).take(s)).collect();
+        let truth: Vec<usize> = sizes.iter().enumerate().flat_map(|(b, &s)| std::iter::repeat_n(b, s)).collect();
         // Interleave so the blocks are not contiguous.
         let order: Vec<usize> = {
             let mut o: Vec<usize> = (0..truth.len()).collect();
