@@ -1,7 +1,7 @@
 //! `POST /v1/two-view`: request, validation into solver input, response.
 
 use super::{ApiError, ErrorCode, Limits};
-use crate::two_view::{self, ModelSelection, SolveError, Transfer, TwoViewInput, TwoViewOptions, TwoViewSolution};
+use crate::two_view::{self, Criterion, Init, ModelSelection, SolveError, Transfer, TwoViewInput, TwoViewOptions, TwoViewSolution};
 use nalgebra::{Matrix3, Vector2};
 use serde::{Deserialize, Serialize};
 
@@ -34,6 +34,22 @@ pub struct TwoViewRequestOptions {
     /// Seed of the solver's random choices (default 0).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub seed: Option<u64>,
+    /// Start of the refinement: `algebraic`, `sampling` or `auto` (default: both, keep the better).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub init: Option<Init>,
+    /// Most local-sample hypotheses for `sampling` / `auto` (1..=10000, default 64).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub max_hypotheses: Option<usize>,
+    /// Weight (>= 0) of the spatial prior on labels when refining (default 1; 0: nearest motion).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub smoothing: Option<f64>,
+    /// Optimal refinement of the multibody Sampson error (default true).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub refine: Option<bool>,
+    /// Outlier threshold in pixels (> 0): robust refinement, and points farther than this from every
+    /// motion get label -1. Default: none (no point is an outlier).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub outlier_threshold_px: Option<f64>,
 }
 
 impl TwoViewRequest {
@@ -59,16 +75,40 @@ impl TwoViewRequest {
         let max_allowed = limits.max_motions.min(two_view::MAX_MOTIONS);
         check_motions("motions", self.motions, max_allowed)?;
         check_motions("options.max_motions", self.options.max_motions, max_allowed)?;
+        if let Some(t) = self.options.outlier_threshold_px {
+            if !(t.is_finite() && t > 0.0) {
+                return Err(ApiError::invalid_at("options.outlier_threshold_px", format!("options.outlier_threshold_px must be a positive number of pixels, got {t}")));
+            }
+        }
+        if let Some(h) = self.options.max_hypotheses {
+            if h == 0 || h > MAX_HYPOTHESES {
+                return Err(ApiError::invalid_at("options.max_hypotheses", format!("options.max_hypotheses must be between 1 and {MAX_HYPOTHESES}, got {h}")));
+            }
+        }
+        if let Some(b) = self.options.smoothing {
+            if !(b.is_finite() && b >= 0.0) {
+                return Err(ApiError::invalid_at("options.smoothing", format!("options.smoothing must be a finite number >= 0, got {b}")));
+            }
+        }
+        let defaults = TwoViewOptions::default();
         let options = TwoViewOptions {
             motions: self.motions,
             max_motions: self.options.max_motions,
             transfer: self.options.transfer.unwrap_or_default(),
-            seed: self.options.seed.unwrap_or(0),
-            ..TwoViewOptions::default()
+            seed: self.options.seed.unwrap_or(defaults.seed),
+            refine: self.options.refine.unwrap_or(defaults.refine),
+            init: self.options.init.unwrap_or(defaults.init),
+            max_hypotheses: self.options.max_hypotheses.unwrap_or(defaults.max_hypotheses),
+            smoothing: self.options.smoothing.unwrap_or(defaults.smoothing),
+            outlier_threshold_px: self.options.outlier_threshold_px,
+            ..defaults
         };
         Ok((TwoViewInput { x1, x2 }, options))
     }
 }
+
+/// Largest accepted `options.max_hypotheses`.
+pub const MAX_HYPOTHESES: usize = 10_000;
 
 fn finite_points(name: &str, points: &[[f64; 2]]) -> Result<Vec<Vector2<f64>>, ApiError> {
     points
@@ -126,6 +166,9 @@ pub struct TwoViewResponse {
     pub residuals_px: Vec<f64>,
     /// How n was chosen.
     pub model_selection: ModelSelectionDto,
+    /// What the refinement did; absent when `options.refine` is false.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub refinement: Option<RefinementDto>,
     /// Wall time spent, milliseconds.
     pub timings_ms: Timings,
 }
@@ -157,6 +200,8 @@ pub struct MultibodyMatrix {
 pub struct ModelSelectionDto {
     /// True when n was estimated.
     pub estimated: bool,
+    /// What decided: `given`, `rank` (clean rank deficiency of L_n) or `support` (refined fits).
+    pub criterion: Criterion,
     /// Per candidate n.
     pub scores: Vec<ScoreDto>,
 }
@@ -166,10 +211,26 @@ pub struct ModelSelectionDto {
 pub struct ScoreDto {
     /// Candidate n.
     pub motions: usize,
-    /// sigma_min^2 / sum sigma^2 of the embedded data matrix L_n.
+    /// The value the criterion compared: `rank_gap` (lower is better), or for `support` the smallest
+    /// fraction of any motion's points that it alone explains (a candidate qualifies at 1/2).
     pub score: f64,
+    /// sigma_min / sigma_next of the embedded data matrix L_n (near 0: a clean fit).
+    pub rank_gap: f64,
     /// Rank of L_n chosen by model selection (M_n^2 - 1 at the true n on exact data).
     pub rank: usize,
+}
+
+/// The refinement's report.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct RefinementDto {
+    /// Accepted Levenberg–Marquardt steps.
+    pub iterations: usize,
+    /// Multibody Sampson cost before, mean px^2 (robust when an outlier threshold is set).
+    pub initial_cost_px2: f64,
+    /// The same after refinement (never larger).
+    pub final_cost_px2: f64,
+    /// After relabelling and per-motion refits: mean px^2 distance of each point to its own motion.
+    pub labelled_cost_px2: f64,
 }
 
 /// Timings.
@@ -187,10 +248,10 @@ pub fn rows3(m: &Matrix3<f64>) -> Rows3 {
 impl TwoViewResponse {
     /// The response for a solution that took `total_ms`.
     pub fn from_solution(s: &TwoViewSolution, total_ms: f64) -> Self {
-        let ModelSelection { estimated, scores } = &s.model_selection;
+        let ModelSelection { estimated, criterion, scores } = &s.model_selection;
         Self {
             motions: s.motions,
-            labels: s.labels.iter().map(|&l| l as i64).collect(),
+            labels: s.labels.iter().zip(&s.outliers).map(|(&l, &out)| if out { -1 } else { l as i64 }).collect(),
             fundamental_matrices: s.fundamentals.iter().map(rows3).collect(),
             epipoles: s
                 .epipoles
@@ -205,8 +266,15 @@ impl TwoViewResponse {
             residuals_px: s.residuals_px.clone(),
             model_selection: ModelSelectionDto {
                 estimated: *estimated,
-                scores: scores.iter().map(|c| ScoreDto { motions: c.motions, score: c.score, rank: c.rank }).collect(),
+                criterion: *criterion,
+                scores: scores.iter().map(|c| ScoreDto { motions: c.motions, score: c.score, rank_gap: c.rank_gap, rank: c.rank }).collect(),
             },
+            refinement: s.refinement.as_ref().map(|r| RefinementDto {
+                iterations: r.iterations,
+                initial_cost_px2: r.initial_cost_px2,
+                final_cost_px2: r.final_cost_px2,
+                labelled_cost_px2: r.labelled_cost_px2,
+            }),
             timings_ms: Timings { total: total_ms },
         }
     }

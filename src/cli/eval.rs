@@ -12,7 +12,7 @@ use std::time::Instant;
 #[derive(Debug, clap::Args)]
 pub struct Args {
     /// Data folder with `index.json` and one `NAME.json` per sequence (e.g. ../shared/data/hopkins155).
-    dir: PathBuf,
+    dir: Option<PathBuf>,
     /// Method: gpca | lsa | depthinit-gpca | depthinit-lsa | seginit-gpca | seginit-lsa.
     #[arg(long, default_value = "seginit-lsa")]
     method: String,
@@ -22,19 +22,40 @@ pub struct Args {
     /// Only sequences whose name contains this string.
     #[arg(long)]
     only: Option<String>,
-    /// Do not give the solver the true number of motions: estimate it (1..=4) and report how often it
-    /// is right.
+    /// Evaluate the two-view solver on the first and last frame of each sequence instead.
     #[arg(long)]
-    estimate_motions: bool,
+    two_view: bool,
+    /// Two-view options (see `multibody eval synth --help`).
+    #[command(flatten)]
+    two_view_options: super::eval_two_view::DatasetArgs,
+    /// Multi-frame: do not give the solver the true number of motions; estimate it (1..=4) and report
+    /// how often it is right (`--estimate-motions` is the two-view flag).
+    #[arg(long)]
+    estimate: bool,
 }
 
 /// Evaluate and print the table.
 pub fn run(args: Args) -> ExitCode {
-    let Some(method) = Method::from_name(&args.method) else {
-        eprintln!("unknown method {:?}; expected one of {:?}", args.method, Method::ALL.map(Method::name));
+    let solver: Solver = if args.two_view {
+        match super::eval_two_view::dataset_solver(&args.two_view_options) {
+            Ok(s) => s,
+            Err(e) => {
+                eprintln!("{e}");
+                return ExitCode::from(2);
+            }
+        }
+    } else {
+        let Some(method) = Method::from_name(&args.method) else {
+            eprintln!("unknown method {:?}; expected one of {:?}", args.method, Method::ALL.map(Method::name));
+            return ExitCode::from(2);
+        };
+        multi_frame_solver(method, args.estimate)
+    };
+    let Some(dir) = &args.dir else {
+        eprintln!("eval needs a data folder DIR (or `eval synth` / `eval synth-multi-frame`)");
         return ExitCode::from(2);
     };
-    let sequences = match eval::load_dir(&args.dir) {
+    let sequences = match eval::load_dir(dir) {
         Ok(s) => s,
         Err(e) => {
             eprintln!("{e}");
@@ -46,15 +67,13 @@ pub fn run(args: Args) -> ExitCode {
     let mut right_motions = 0;
     for (i, seq) in selected.iter().enumerate() {
         progress(i, selected.len(), &seq.name);
-        let motions = (!args.estimate_motions).then_some(seq.motions);
-        let options = MultiFrameOptions { motions, method, ..MultiFrameOptions::default() };
         let start = Instant::now();
-        let outcome = multi_frame::segment(&MultiFrameInput { frames: seq.frames.clone() }, &options);
+        let outcome = (solver.solve)(seq);
         let seconds = start.elapsed().as_secs_f64();
         let error = match outcome {
-            Ok(s) => {
-                right_motions += usize::from(s.motions == seq.motions);
-                eval::misclassification(&s.labels.iter().map(|&l| l as i64).collect::<Vec<_>>(), &seq.labels)
+            Ok(labels) => {
+                right_motions += usize::from(distinct_labels(&labels) == seq.motions);
+                eval::misclassification(&labels, &seq.labels)
             }
             Err(e) => {
                 eprintln!("\n{}: {e}", seq.name);
@@ -67,8 +86,8 @@ pub fn run(args: Args) -> ExitCode {
     if std::io::stderr().is_terminal() {
         eprintln!();
     }
-    println!("method {}\n\n{}", method.name(), eval::format_table(&results));
-    if args.estimate_motions {
+    println!("method {}\n\n{}", solver.name, eval::format_table(&results));
+    if args.estimate {
         println!("number of motions estimated correctly on {right_motions} of {} sequences", results.len());
     }
     if let Some(path) = &args.json {
@@ -79,6 +98,36 @@ pub fn run(args: Args) -> ExitCode {
         }
     }
     ExitCode::SUCCESS
+}
+
+/// A named way to label one sequence.
+pub struct Solver {
+    /// What the table header says.
+    pub name: String,
+    /// Labels (-1: outlier) of every trajectory, or why there are none.
+    pub solve: Box<dyn Fn(&eval::Sequence) -> Result<Vec<i64>, String>>,
+}
+
+/// The multi-frame solver with `method`, given the true number of motions unless `estimate_motions`.
+fn multi_frame_solver(method: Method, estimate_motions: bool) -> Solver {
+    Solver {
+        name: method.name().to_string(),
+        solve: Box::new(move |seq| {
+            let motions = (!estimate_motions).then_some(seq.motions);
+            let options = MultiFrameOptions { motions, method, ..MultiFrameOptions::default() };
+            multi_frame::segment(&MultiFrameInput { frames: seq.frames.clone() }, &options)
+                .map(|s| s.labels.iter().map(|&l| l as i64).collect())
+                .map_err(|e| e.to_string())
+        }),
+    }
+}
+
+/// Number of distinct non-negative labels (the number of motions a solver found).
+fn distinct_labels(labels: &[i64]) -> usize {
+    let mut l: Vec<i64> = labels.iter().copied().filter(|&v| v >= 0).collect();
+    l.sort_unstable();
+    l.dedup();
+    l.len()
 }
 
 /// A one-line progress bar on stderr (only when stderr is a terminal).
@@ -92,7 +141,7 @@ fn progress(done: usize, total: usize, name: &str) {
     let _ = std::io::stderr().flush();
 }
 
-/// Arguments of `eval-synth`: a sweep over synthetic perspective scenes.
+/// Arguments of `eval synth-multi-frame`: a sweep over synthetic perspective scenes.
 #[derive(Debug, clap::Args)]
 pub struct SynthArgs {
     /// Numbers of motions, comma separated.

@@ -1,7 +1,9 @@
 //! Subcommands of the `multibody` binary. Each reads input, calls the library, prints JSON.
 
 mod eval;
+mod eval_two_view;
 mod multi_frame;
+mod serve;
 mod synth;
 mod synth_multi_frame;
 mod two_view;
@@ -14,33 +16,55 @@ use std::process::ExitCode;
 #[derive(Debug, Parser)]
 #[command(name = "multibody", version, about)]
 pub struct Cli {
+    /// What to do; none: `serve` with its defaults (flags' env vars still apply).
     #[command(subcommand)]
-    command: Command,
+    command: Option<Command>,
 }
 
 #[derive(Debug, Subcommand)]
 enum Command {
+    /// Run the HTTP service (the default command).
+    Serve(multibody::server::Config),
     /// Solve a two-view request (JSON file, or `-` for stdin) and print the response JSON.
     TwoView(two_view::Args),
     /// Solve a multi-frame request (JSON file, or `-` for stdin) and print the response JSON.
     MultiFrame(multi_frame::Args),
-    /// Evaluate a multi-frame method on a data folder (e.g. Hopkins155) and print the benchmark table.
-    Eval(eval::Args),
-    /// Compare all multi-frame methods on synthetic perspective scenes (mean misclassification %).
-    EvalSynth(eval::SynthArgs),
+    /// Benchmarks: `eval DIR --method M` (multi-frame), `eval DIR --two-view` (first and last frames),
+    /// `eval synth` (two-view synthetic sweep), `eval synth-multi-frame` (multi-frame sweep).
+    #[command(args_conflicts_with_subcommands = true)]
+    Eval(EvalArgs),
     /// Print a synthetic request with known ground truth.
     #[command(subcommand)]
     Synth(synth::Command),
 }
 
+#[derive(Debug, clap::Args)]
+struct EvalArgs {
+    #[command(subcommand)]
+    sweep: Option<EvalCommand>,
+    #[command(flatten)]
+    data: eval::Args,
+}
+
+#[derive(Debug, Subcommand)]
+enum EvalCommand {
+    /// Two-view synthetic sweep: n x noise x seeds x focal length.
+    Synth(eval_two_view::SynthArgs),
+    /// Multi-frame sweep: all methods on synthetic perspective scenes (mean misclassification %).
+    SynthMultiFrame(eval::SynthArgs),
+}
+
 /// Run a parsed command line.
 pub fn run(cli: Cli) -> ExitCode {
     match cli.command {
-        Command::TwoView(args) => two_view::run(args),
-        Command::MultiFrame(args) => multi_frame::run(args),
-        Command::Eval(args) => eval::run(args),
-        Command::EvalSynth(args) => eval::run_synth(args),
-        Command::Synth(cmd) => synth::run(cmd),
+        Some(Command::Serve(config)) => serve::run(config),
+        Some(Command::TwoView(args)) => two_view::run(args),
+        Some(Command::MultiFrame(args)) => multi_frame::run(args),
+        Some(Command::Eval(EvalArgs { sweep: Some(EvalCommand::Synth(args)), .. })) => eval_two_view::run(args),
+        Some(Command::Eval(EvalArgs { sweep: Some(EvalCommand::SynthMultiFrame(args)), .. })) => eval::run_synth(args),
+        Some(Command::Eval(EvalArgs { data, .. })) => eval::run(data),
+        Some(Command::Synth(cmd)) => synth::run(cmd),
+        None => run(Cli::parse_from(["multibody", "serve"])),
     }
 }
 

@@ -5,4 +5,4 @@ mod multi_frame;
 mod two_view;
 
 pub use multi_frame::{MultiFrameScene, MultiFrameSpec};
-pub use two_view::{Scene, SceneSpec};
+pub use two_view::{Contaminated, Scene, SceneSpec};

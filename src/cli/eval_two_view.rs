@@ -1,0 +1,159 @@
+//! `multibody eval synth`: the two-view synthetic sweep (n x noise x seeds x focal length), printing
+//! misclassification, F error (RMS Sampson distance, px, of the motion's noise-free correspondences
+//! under the estimated F), how often n is estimated right, and time per solve.
+
+use multibody::eval;
+use multibody::synth::{Contaminated, SceneSpec};
+use multibody::two_view::{solve, Init, TwoViewInput, TwoViewOptions};
+use std::process::ExitCode;
+use std::time::Instant;
+
+/// Arguments of the synthetic sweep.
+#[derive(Debug, clap::Args)]
+pub struct SynthArgs {
+    /// Seeds per cell.
+    #[arg(long, default_value_t = 20)]
+    seeds: u64,
+    /// Points per motion.
+    #[arg(long, default_value_t = 100)]
+    points_per_motion: usize,
+    /// Closed form only (no optimal refinement).
+    #[arg(long)]
+    no_refine: bool,
+    /// Start of the refinement: algebraic, sampling or auto.
+    #[arg(long, default_value = "auto")]
+    init: String,
+    /// Fraction (0..0.95) of all points that are gross outliers (uniform in both images).
+    #[arg(long, default_value_t = 0.0)]
+    outliers: f64,
+    /// Outlier threshold (px) passed to the solver.
+    #[arg(long)]
+    threshold: Option<f64>,
+}
+
+struct Settings {
+    seeds: u64,
+    points_per_motion: usize,
+    refine: bool,
+    init: Init,
+    outliers: f64,
+    threshold: Option<f64>,
+}
+
+const MOTIONS: [usize; 4] = [1, 2, 3, 4];
+const NOISE: [f64; 5] = [0.0, 0.25, 0.5, 1.0, 2.0];
+const FOCAL: [f64; 2] = [500.0, 900.0];
+
+/// Two-view options of `eval DIR --two-view`.
+#[derive(Debug, clap::Args)]
+pub struct DatasetArgs {
+    /// Two-view: start of the refinement (algebraic, sampling or auto).
+    #[arg(long, default_value = "auto")]
+    init: String,
+    /// Two-view: closed form only (no optimal refinement).
+    #[arg(long)]
+    no_refine: bool,
+    /// Two-view: estimate the number of motions instead of giving it.
+    #[arg(long)]
+    estimate_motions: bool,
+    /// Two-view: weight of the spatial prior on labels.
+    #[arg(long, default_value_t = multibody::two_view::DEFAULT_SMOOTHING)]
+    smoothing: f64,
+    /// Two-view: local-sample hypotheses per solve.
+    #[arg(long, default_value_t = multibody::two_view::DEFAULT_MAX_HYPOTHESES)]
+    max_hypotheses: usize,
+}
+
+/// The two-view solver on each sequence's first and last frame, as `eval` runs it.
+pub fn dataset_solver(args: &DatasetArgs) -> Result<super::eval::Solver, String> {
+    let init = parse_init(&args.init)?;
+    let (refine, estimate, max_hypotheses, smoothing) = (!args.no_refine, args.estimate_motions, args.max_hypotheses, args.smoothing);
+    Ok(super::eval::Solver {
+        name: format!(
+            "two-view (first and last frame; init {}, refine {refine}, smoothing {smoothing}, {max_hypotheses} hypotheses, motions {})",
+            args.init,
+            if estimate { "estimated" } else { "given" }
+        ),
+        solve: Box::new(move |seq| {
+            let (first, last) = match (seq.frames.first(), seq.frames.last()) {
+                (Some(f), Some(l)) => (f.clone(), l.clone()),
+                _ => return Err("no frames".into()),
+            };
+            let options = TwoViewOptions { motions: (!estimate).then_some(seq.motions), init, refine, max_hypotheses, smoothing, ..TwoViewOptions::default() };
+            let sol = solve(&TwoViewInput { x1: first, x2: last }, &options).map_err(|e| e.to_string())?;
+            Ok(sol.labels.iter().zip(&sol.outliers).map(|(&l, &o)| if o { -1 } else { l as i64 }).collect())
+        }),
+    })
+}
+
+fn parse_init(name: &str) -> Result<Init, String> {
+    serde_json::from_value(serde_json::Value::String(name.to_string())).map_err(|_| format!("--init must be algebraic, sampling or auto, got {name:?}"))
+}
+
+/// Run the sweep and print one table row per (focal, n, noise).
+pub fn run(args: SynthArgs) -> ExitCode {
+    let init = match parse_init(&args.init) {
+        Ok(i) => i,
+        Err(e) => {
+            eprintln!("{e}");
+            return ExitCode::from(2);
+        }
+    };
+    let args = Settings { seeds: args.seeds, points_per_motion: args.points_per_motion, refine: !args.no_refine, init, outliers: args.outliers, threshold: args.threshold };
+    println!(
+        "init {:?}, refine {}, {} seeds, {} points per motion, outliers {:.0}%, threshold {:?} px",
+        args.init, args.refine, args.seeds, args.points_per_motion, 100.0 * args.outliers, args.threshold
+    );
+    println!("| focal px | n | noise px | mean miscl. % | median miscl. % | median F error px | n right % | outlier precision | outlier recall | median ms/solve |");
+    println!("|---|---|---|---|---|---|---|---|---|---|");
+    for focal in FOCAL {
+        for n in MOTIONS {
+            for noise in NOISE {
+                println!("{}", cell(focal, n, noise, &args));
+            }
+        }
+    }
+    ExitCode::SUCCESS
+}
+
+fn cell(focal: f64, n: usize, noise: f64, args: &Settings) -> String {
+    let (mut miscl, mut f_err, mut times) = (Vec::new(), Vec::new(), Vec::new());
+    let (mut n_right, mut flagged, mut flagged_right, mut outliers) = (0, 0, 0, 0);
+    for seed in 0..args.seeds {
+        let spec = SceneSpec { motions: n, points_per_motion: args.points_per_motion, noise_px: noise, focal_px: focal, seed };
+        let data = Contaminated::generate(&spec, args.outliers);
+        let input = TwoViewInput { x1: data.x1.clone(), x2: data.x2.clone() };
+        let base = TwoViewOptions { refine: args.refine, init: args.init, outlier_threshold_px: args.threshold, ..TwoViewOptions::default() };
+        let start = Instant::now();
+        let given = solve(&input, &TwoViewOptions { motions: Some(n), ..base.clone() });
+        times.push(start.elapsed().as_secs_f64() * 1e3);
+        let clean = data.scene.labels.len();
+        match given {
+            Ok(sol) => {
+                // Misclassification over the true inliers (an inlier marked -1 counts as wrong).
+                let labels: Vec<i64> = sol.labels.iter().zip(&sol.outliers).map(|(&l, &o)| if o { -1 } else { l as i64 }).collect();
+                miscl.push(100.0 * eval::misclassification(&labels[..clean], &data.scene.labels));
+                for truth in 0..n {
+                    f_err.push(sol.fundamentals.iter().map(|f| data.scene.f_error_px(truth, f)).fold(f64::INFINITY, f64::min));
+                }
+                flagged += sol.outliers.iter().filter(|o| **o).count();
+                flagged_right += sol.outliers.iter().zip(&data.outlier).filter(|(a, b)| **a && **b).count();
+            }
+            Err(_) => miscl.push(100.0),
+        }
+        outliers += data.outlier.iter().filter(|o| **o).count();
+        let estimated = solve(&input, &base);
+        n_right += usize::from(estimated.map(|s| s.motions == n).unwrap_or(false));
+    }
+    let ratio = |a: usize, b: usize| if b == 0 { "-".to_string() } else { format!("{:.2}", a as f64 / b as f64) };
+    format!(
+        "| {focal} | {n} | {noise} | {:.2} | {:.2} | {:.2e} | {:.0} | {} | {} | {:.3} |",
+        eval::mean(&miscl),
+        eval::median(&miscl),
+        eval::median(&f_err),
+        100.0 * n_right as f64 / args.seeds as f64,
+        ratio(flagged_right, flagged),
+        ratio(flagged_right, outliers),
+        eval::median(&times)
+    )
+}
