@@ -1,0 +1,37 @@
+#!/usr/bin/env bash
+# Regenerate the example requests and their real responses (run after a solver change; the tests
+# check that the stored responses still match what the service answers, timings aside).
+#   bash examples/regenerate.sh
+set -euo pipefail
+cd "$(dirname "$0")/.."
+cargo build --release -q
+BIN=target/release/multibody
+"$BIN" synth two-view --motions 2 --points 300 --noise 0 --seed 1 --give-motions \
+  --truth examples/two_view.truth.json >examples/two_view.json
+# A real sequence: Hopkins155 cars1 (traffic, 2 motions, 307 points), first and last frame. The truth
+# labels are renumbered 0..n-1 by first appearance, as the service numbers them.
+HOPKINS=${HOPKINS:-../shared/data/hopkins155}
+jq -c '{x1: .frames[0], x2: .frames[-1], motions: .motions}' "$HOPKINS/cars1.json" \
+  >examples/hopkins155_cars1_two_view.json
+jq -c '.labels as $l | (reduce $l[] as $x ([]; if index([$x]) then . else . + [$x] end)) as $order
+  | {name, source, labels: [$l[] | . as $x | $order | index([$x])]}' "$HOPKINS/cars1.json" \
+  >examples/hopkins155_cars1_two_view.truth.json
+LOG=$(mktemp)
+"$BIN" serve --addr 127.0.0.1:0 2>"$LOG" &
+PID=$!
+trap 'kill -TERM "$PID"; rm -f "$LOG"' EXIT
+until grep -q 'listening' "$LOG"; do sleep 0.05; done
+BASE="http://$(grep -o 'listening addr=[0-9.:]*' "$LOG" | head -n1 | cut -d= -f2)"
+curl -s -X POST "$BASE/v1/two-view" -H 'content-type: application/json' -d @examples/two_view.json \
+  >examples/two_view.response.json
+echo >>examples/two_view.response.json
+curl -s -X POST "$BASE/v1/two-view" -H 'content-type: application/json' \
+  -d @examples/hopkins155_cars1_two_view.json >examples/hopkins155_cars1_two_view.response.json
+echo >>examples/hopkins155_cars1_two_view.response.json
+
+# The inline one_motion example of openapi/openapi.yaml: post its request line, rewrite its response line.
+SPEC=openapi/openapi.yaml
+sed -n '/# one_motion request/{n;s/^ *value: //p;}' "$SPEC" >"$LOG.req"
+RESPONSE=$(curl -s -X POST "$BASE/v1/two-view" -H 'content-type: application/json' -d @"$LOG.req")
+sed -i "/# one_motion response/{n;s|value: .*|value: $RESPONSE|;}" "$SPEC"
+rm -f "$LOG.req"
