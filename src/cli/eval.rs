@@ -3,7 +3,7 @@
 
 use multibody::eval::{self, SequenceResult};
 use multibody::multi_frame::{self, Method, MultiFrameInput, MultiFrameOptions};
-use std::io::Write;
+use std::io::{IsTerminal, Write};
 use std::path::PathBuf;
 use std::process::ExitCode;
 use std::time::Instant;
@@ -28,6 +28,10 @@ pub struct Args {
     /// Two-view options (see `multibody eval synth --help`).
     #[command(flatten)]
     two_view_options: super::eval_two_view::DatasetArgs,
+    /// Multi-frame: do not give the solver the true number of motions; estimate it (1..=4) and report
+    /// how often it is right (`--estimate-motions` is the two-view flag).
+    #[arg(long)]
+    estimate: bool,
 }
 
 /// Evaluate and print the table.
@@ -45,7 +49,7 @@ pub fn run(args: Args) -> ExitCode {
             eprintln!("unknown method {:?}; expected one of {:?}", args.method, Method::ALL.map(Method::name));
             return ExitCode::from(2);
         };
-        multi_frame_solver(method)
+        multi_frame_solver(method, args.estimate)
     };
     let Some(dir) = &args.dir else {
         eprintln!("eval needs a data folder DIR (or `eval synth` / `eval synth-multi-frame`)");
@@ -58,15 +62,19 @@ pub fn run(args: Args) -> ExitCode {
             return ExitCode::from(2);
         }
     };
-    let selected: Vec<_> = sequences.iter().filter(|s| args.only.as_ref().map_or(true, |o| s.name.contains(o.as_str()))).collect();
+    let selected: Vec<_> = sequences.iter().filter(|s| args.only.as_ref().is_none_or(|o| s.name.contains(o.as_str()))).collect();
     let mut results = Vec::with_capacity(selected.len());
+    let mut right_motions = 0;
     for (i, seq) in selected.iter().enumerate() {
         progress(i, selected.len(), &seq.name);
         let start = Instant::now();
         let outcome = (solver.solve)(seq);
         let seconds = start.elapsed().as_secs_f64();
         let error = match outcome {
-            Ok(labels) => eval::misclassification(&labels, &seq.labels),
+            Ok(labels) => {
+                right_motions += usize::from(distinct_labels(&labels) == seq.motions);
+                eval::misclassification(&labels, &seq.labels)
+            }
             Err(e) => {
                 eprintln!("\n{}: {e}", seq.name);
                 1.0
@@ -75,8 +83,13 @@ pub fn run(args: Args) -> ExitCode {
         results.push(SequenceResult { name: seq.name.clone(), category: seq.category.clone(), motions: seq.motions, error, seconds });
     }
     progress(selected.len(), selected.len(), "done");
-    eprintln!();
+    if std::io::stderr().is_terminal() {
+        eprintln!();
+    }
     println!("method {}\n\n{}", solver.name, eval::format_table(&results));
+    if args.estimate {
+        println!("number of motions estimated correctly on {right_motions} of {} sequences", results.len());
+    }
     if let Some(path) = &args.json {
         let written = serde_json::to_string_pretty(&results).map_err(|e| e.to_string()).and_then(|s| std::fs::write(path, s).map_err(|e| e.to_string()));
         if let Err(e) = written {
@@ -95,11 +108,13 @@ pub struct Solver {
     pub solve: Box<dyn Fn(&eval::Sequence) -> Result<Vec<i64>, String>>,
 }
 
-fn multi_frame_solver(method: Method) -> Solver {
+/// The multi-frame solver with `method`, given the true number of motions unless `estimate_motions`.
+fn multi_frame_solver(method: Method, estimate_motions: bool) -> Solver {
     Solver {
         name: method.name().to_string(),
         solve: Box::new(move |seq| {
-            let options = MultiFrameOptions { motions: Some(seq.motions), method, ..MultiFrameOptions::default() };
+            let motions = (!estimate_motions).then_some(seq.motions);
+            let options = MultiFrameOptions { motions, method, ..MultiFrameOptions::default() };
             multi_frame::segment(&MultiFrameInput { frames: seq.frames.clone() }, &options)
                 .map(|s| s.labels.iter().map(|&l| l as i64).collect())
                 .map_err(|e| e.to_string())
@@ -107,10 +122,21 @@ fn multi_frame_solver(method: Method) -> Solver {
     }
 }
 
-/// A one-line progress bar on stderr.
+/// Number of distinct non-negative labels (the number of motions a solver found).
+fn distinct_labels(labels: &[i64]) -> usize {
+    let mut l: Vec<i64> = labels.iter().copied().filter(|&v| v >= 0).collect();
+    l.sort_unstable();
+    l.dedup();
+    l.len()
+}
+
+/// A one-line progress bar on stderr (only when stderr is a terminal).
 fn progress(done: usize, total: usize, name: &str) {
     const WIDTH: usize = 30;
-    let filled = if total == 0 { WIDTH } else { done * WIDTH / total };
+    if !std::io::stderr().is_terminal() {
+        return;
+    }
+    let filled = (done * WIDTH).checked_div(total).unwrap_or(WIDTH);
     eprint!("\r[{}{}] {done}/{total} {name:<24}", "#".repeat(filled), " ".repeat(WIDTH - filled));
     let _ = std::io::stderr().flush();
 }
