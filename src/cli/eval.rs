@@ -28,16 +28,15 @@ pub struct Args {
     /// Two-view options (see `multibody eval synth --help`).
     #[command(flatten)]
     two_view_options: super::eval_two_view::DatasetArgs,
-    /// Multi-frame: do not give the solver the true number of motions; estimate it (1..=4) and report
-    /// how often it is right (`--estimate-motions` is the two-view flag).
+    /// Do not give the solver the true number of motions; estimate it and report how often it is right.
     #[arg(long)]
-    estimate: bool,
+    estimate_motions: bool,
 }
 
 /// Evaluate and print the table.
 pub fn run(args: Args) -> ExitCode {
     let solver: Solver = if args.two_view {
-        match super::eval_two_view::dataset_solver(&args.two_view_options) {
+        match super::eval_two_view::dataset_solver(&args.two_view_options, args.estimate_motions) {
             Ok(s) => s,
             Err(e) => {
                 eprintln!("{e}");
@@ -49,7 +48,7 @@ pub fn run(args: Args) -> ExitCode {
             eprintln!("unknown method {:?}; expected one of {:?}", args.method, Method::ALL.map(Method::name));
             return ExitCode::from(2);
         };
-        multi_frame_solver(method, args.estimate)
+        multi_frame_solver(method, args.estimate_motions)
     };
     let Some(dir) = &args.dir else {
         eprintln!("eval needs a data folder DIR (or `eval synth` / `eval synth-multi-frame`)");
@@ -87,7 +86,7 @@ pub fn run(args: Args) -> ExitCode {
         eprintln!();
     }
     println!("method {}\n\n{}", solver.name, eval::format_table(&results));
-    if args.estimate {
+    if args.estimate_motions {
         println!("number of motions estimated correctly on {right_motions} of {} sequences", results.len());
     }
     if let Some(path) = &args.json {

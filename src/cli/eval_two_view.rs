@@ -53,9 +53,6 @@ pub struct DatasetArgs {
     /// Two-view: closed form only (no optimal refinement).
     #[arg(long)]
     no_refine: bool,
-    /// Two-view: estimate the number of motions instead of giving it.
-    #[arg(long)]
-    estimate_motions: bool,
     /// Two-view: weight of the spatial prior on labels.
     #[arg(long, default_value_t = multibody::two_view::DEFAULT_SMOOTHING)]
     smoothing: f64,
@@ -65,9 +62,9 @@ pub struct DatasetArgs {
 }
 
 /// The two-view solver on each sequence's first and last frame, as `eval` runs it.
-pub fn dataset_solver(args: &DatasetArgs) -> Result<super::eval::Solver, String> {
+pub fn dataset_solver(args: &DatasetArgs, estimate: bool) -> Result<super::eval::Solver, String> {
     let init = parse_init(&args.init)?;
-    let (refine, estimate, max_hypotheses, smoothing) = (!args.no_refine, args.estimate_motions, args.max_hypotheses, args.smoothing);
+    let (refine, max_hypotheses, smoothing) = (!args.no_refine, args.max_hypotheses, args.smoothing);
     Ok(super::eval::Solver {
         name: format!(
             "two-view (first and last frame; init {}, refine {refine}, smoothing {smoothing}, {max_hypotheses} hypotheses, motions {})",
