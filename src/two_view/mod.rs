@@ -217,7 +217,7 @@ pub fn solve(input: &TwoViewInput, options: &TwoViewOptions) -> Result<TwoViewSo
             break;
         }
     }
-    let graph = smooth::Neighbourhood::new(&problem);
+    let graph = if options.refine && options.smoothing > 0.0 { smooth::Neighbourhood::new(&problem) } else { smooth::Neighbourhood::none(problem.len()) };
     let (criterion, chosen, fitted) = choose(&problem, &graph, &mut evidence, options)?;
     let scores = evidence.iter().map(|(s, _)| s.clone()).collect();
     let model_selection = ModelSelection { estimated: options.motions.is_none(), criterion, scores };

@@ -24,11 +24,16 @@ pub struct Neighbourhood {
 }
 
 impl Neighbourhood {
+    /// No neighbours (the prior is off).
+    pub fn none(points: usize) -> Self {
+        Self { lists: vec![Vec::new(); points] }
+    }
+
     /// The k nearest neighbours of every point (empty lists above MAX_POINTS points).
     pub fn new(problem: &Problem) -> Self {
         let n = problem.len();
         if n > MAX_POINTS || n < 2 {
-            return Self { lists: vec![Vec::new(); n] };
+            return Self::none(n);
         }
         let k = NEIGHBOURS.min(n - 1);
         let lists = (0..n)
