@@ -211,7 +211,7 @@ pub fn solve(input: &TwoViewInput, options: &TwoViewOptions) -> Result<TwoViewSo
     for &n in &candidates {
         options.deadline.check()?;
         let (score, mb) = motions::algebraic(&problem, n);
-        let clean = motions::is_clean(&score);
+        let clean = motions::is_clean(&score, problem.len());
         evidence.push((score, mb));
         if clean && options.motions.is_none() {
             break;
@@ -241,7 +241,7 @@ fn choose(
     if options.motions.is_some() {
         return single(Criterion::Given, 0);
     }
-    if motions::is_clean(&evidence[last].0) {
+    if motions::is_clean(&evidence[last].0, problem.len()) {
         return single(Criterion::Rank, last);
     }
     if !options.refine {

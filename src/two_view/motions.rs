@@ -24,8 +24,10 @@ use nalgebra::{DVector, Matrix3};
 pub const RANK_GAP: f64 = 1e-3;
 /// Smallest fraction of its points a motion must support uniquely (a global default).
 pub const MIN_UNIQUE_SUPPORT: f64 = 0.5;
-/// Fewest points a motion must be nearest to.
-const MIN_OWNED: usize = 8;
+/// Fewest points a motion must be nearest to when n is estimated: twice the 8 an F needs, so that a
+/// spurious motion fitted through a handful of stray points (which it then fits almost exactly) does
+/// not count.
+const MIN_OWNED: usize = 16;
 /// Median of the chi-square distribution with 1 degree of freedom (E d^2 = sigma^2 for Sampson).
 const CHI2_1_MEDIAN: f64 = 0.454_936;
 
@@ -41,9 +43,12 @@ pub fn candidates(problem: &Problem, options: &TwoViewOptions) -> Result<Vec<usi
     Ok((1..=max_candidates(options.max_motions, got)?).collect())
 }
 
-/// Whether a candidate's algebraic evidence is a clean fit: rank(L_n) = M_n^2 - 1.
-pub fn is_clean(score: &MotionScore) -> bool {
-    score.rank == points_needed(score.motions)
+/// Whether a candidate's algebraic evidence is a clean fit: rank(L_n) = M_n^2 - 1, with at least
+/// twice M_n^2 points. (With fewer, a model with too many motions can look clean: one motion's points
+/// leave L_n a large null space, and a few gross outliers can cut it down to exactly one dimension.)
+pub fn is_clean(score: &MotionScore, points: usize) -> bool {
+    let m2 = points_needed(score.motions) + 1;
+    score.rank + 1 == m2 && points >= 2 * m2
 }
 
 /// The noise level (px) implied by residuals: sqrt(median d^2 / median chi2_1), floored at 1e-9 px.
@@ -59,7 +64,7 @@ pub fn noise_sigma(residuals_px: &[f64]) -> f64 {
 
 /// The smallest, over motions, fraction of a motion's nearest points that support it uniquely (within
 /// 3 sigma of it, beyond 3 sigma of every other motion). 1 for a single motion; a motion with fewer
-/// than 8 nearest points scores 0.
+/// than MIN_OWNED nearest points scores 0.
 pub fn unique_support(problem: &Problem, fundamentals: &[Matrix3<f64>], sigma: f64) -> f64 {
     let n = fundamentals.len();
     if n < 2 {
