@@ -85,13 +85,14 @@ pub(crate) fn fail(error: &multibody::api::ApiError) -> ExitCode {
     ExitCode::from(2)
 }
 
-/// Print a value as JSON on stdout.
+/// Print a value as JSON on stdout. A closed stdout (e.g. `| head`) ends the command quietly.
 pub(crate) fn print_json<T: serde::Serialize>(value: &T) -> ExitCode {
-    match serde_json::to_string(value) {
-        Ok(s) => {
-            println!("{s}");
-            ExitCode::SUCCESS
-        }
+    use std::io::Write;
+    let mut out = std::io::stdout().lock();
+    let written = serde_json::to_writer(&mut out, value).map_err(std::io::Error::from).and_then(|()| writeln!(out));
+    match written {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => ExitCode::SUCCESS,
         Err(e) => {
             eprintln!("{e}");
             ExitCode::FAILURE
