@@ -1,0 +1,88 @@
+//! Hostile but well-formed two-view inputs: the solver answers or refuses with a typed error, never
+//! panics, and never returns non-finite numbers.
+
+use multibody::api::{self, ErrorCode, Limits};
+use multibody::deadline::Deadline;
+use multibody::synth::{Scene, SceneSpec};
+use serde_json::json;
+
+fn run(x1: &[[f64; 2]], x2: &[[f64; 2]], options: serde_json::Value) -> Result<api::two_view::TwoViewResponse, api::ApiError> {
+    let body = json!({"x1": x1, "x2": x2, "options": options}).to_string();
+    api::two_view::run(body.as_bytes(), &Limits::default(), Deadline::none())
+}
+
+fn scene(n: usize) -> (Vec<[f64; 2]>, Vec<[f64; 2]>) {
+    let s = Scene::generate(&SceneSpec { motions: n, points_per_motion: 60, noise_px: 0.3, seed: 8, ..SceneSpec::default() });
+    (s.x1.iter().map(|p| [p.x, p.y]).collect(), s.x2.iter().map(|p| [p.x, p.y]).collect())
+}
+
+fn assert_finite(r: &api::two_view::TwoViewResponse) {
+    let json = serde_json::to_value(r).unwrap();
+    fn walk(v: &serde_json::Value) {
+        match v {
+            serde_json::Value::Number(n) => assert!(n.as_f64().is_some_and(f64::is_finite)),
+            serde_json::Value::Array(a) => a.iter().for_each(walk),
+            serde_json::Value::Object(o) => o.values().for_each(walk),
+            _ => {}
+        }
+    }
+    walk(&json);
+    assert!(r.labels.iter().all(|&l| l >= -1 && (l as i128) < r.motions as i128));
+}
+
+#[test]
+fn scaled_shifted_duplicated_and_degenerate_inputs_never_panic() {
+    let (x1, x2) = scene(2);
+    let transforms: Vec<Box<dyn Fn([f64; 2]) -> [f64; 2]>> = vec![
+        Box::new(|p| [p[0] * 1e-150, p[1] * 1e-150]),
+        Box::new(|p| [p[0] * 1e150, p[1] * 1e150]),
+        Box::new(|p| [p[0] + 1e12, p[1] - 1e12]),
+        Box::new(|p| [p[0], 0.0]),
+        Box::new(|p| [p[0].round(), p[1].round()]),
+    ];
+    for (k, t) in transforms.iter().enumerate() {
+        let a: Vec<[f64; 2]> = x1.iter().map(|p| t(*p)).collect();
+        let b: Vec<[f64; 2]> = x2.iter().map(|p| t(*p)).collect();
+        for options in [json!({}), json!({"init": "algebraic", "transfer": "factorization"}), json!({"outlier_threshold_px": 2.0})] {
+            match run(&a, &b, options.clone()) {
+                Ok(r) => assert_finite(&r),
+                Err(e) => assert!(matches!(e.code, ErrorCode::DegenerateInput | ErrorCode::InvalidInput | ErrorCode::TooFewPoints), "transform {k} {options}: {e:?}"),
+            }
+        }
+    }
+    // Every point duplicated; half the points identical; one view constant.
+    let doubled1: Vec<[f64; 2]> = x1.iter().chain(&x1).copied().collect();
+    let doubled2: Vec<[f64; 2]> = x2.iter().chain(&x2).copied().collect();
+    assert_finite(&run(&doubled1, &doubled2, json!({})).unwrap());
+    let mut half = x1.clone();
+    for p in half.iter_mut().step_by(2) {
+        *p = [10.0, 10.0];
+    }
+    if let Ok(r) = run(&half, &x2, json!({})) {
+        assert_finite(&r);
+    }
+    let constant = vec![[3.0, 4.0]; x1.len()];
+    assert_eq!(run(&constant, &x2, json!({})).unwrap_err().code, ErrorCode::DegenerateInput);
+}
+
+#[test]
+fn pure_noise_and_exactly_minimal_inputs_are_answered() {
+    // Random points with no motion structure at all.
+    let noise: Vec<[f64; 2]> = (0..120).map(|i| [((i * 7919) % 640) as f64, ((i * 104_729) % 480) as f64]).collect();
+    let other: Vec<[f64; 2]> = (0..120).map(|i| [((i * 3571) % 640) as f64, ((i * 7_727) % 480) as f64]).collect();
+    for options in [json!({}), json!({"init": "sampling"}), json!({"refine": false})] {
+        if let Ok(r) = run(&noise, &other, options) {
+            assert_finite(&r);
+        }
+    }
+    // Exactly the minimum for 2 motions (35 points) and for 1 (8).
+    let (x1, x2) = scene(2);
+    for k in [35usize, 8] {
+        let motions = if k == 35 { 2 } else { 1 };
+        let body = json!({"x1": &x1[..k], "x2": &x2[..k], "motions": motions}).to_string();
+        match api::two_view::run(body.as_bytes(), &Limits::default(), Deadline::none()) {
+            Ok(r) => assert_finite(&r),
+            Err(e) => assert_eq!(e.code, ErrorCode::DegenerateInput, "{k}: {e:?}"),
+        }
+    }
+}
