@@ -181,6 +181,17 @@ components:
           maximum: 5
         options:
           $ref: '#/components/schemas/TwoViewOptions'
+        intrinsics:
+          description: Calibrated cameras - with them each motion's essential matrix is refined on the essential manifold and returned in essential_matrices, and fundamental_matrices are K2^-T E K1^-1.
+          type: object
+          additionalProperties: false
+          required: [K1, K2]
+          properties:
+            K1:
+              description: Upper-triangular calibration matrix of view 1 (positive focal lengths, K[2][2] > 0).
+              $ref: '#/components/schemas/Matrix3'
+            K2:
+              $ref: '#/components/schemas/Matrix3'
     TwoViewOptions:
       type: object
       additionalProperties: false
@@ -239,6 +250,12 @@ components:
           items: {type: integer, minimum: -1, maximum: 4}
         fundamental_matrices:
           description: Per-motion pixel F in label order.
+          type: array
+          items: {$ref: '#/components/schemas/Matrix3'}
+          minItems: 1
+          maxItems: 5
+        essential_matrices:
+          description: Per-motion essential matrices K2^T F K1 (unit norm, largest entry positive), only when intrinsics were given.
           type: array
           items: {$ref: '#/components/schemas/Matrix3'}
           minItems: 1

@@ -19,6 +19,21 @@ pub struct TwoViewRequest {
     /// Solver options; all optional.
     #[serde(default)]
     pub options: TwoViewRequestOptions,
+    /// Intrinsics of calibrated cameras; with them the response has `essential_matrices`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub intrinsics: Option<Intrinsics>,
+}
+
+/// Camera intrinsics of the two views (upper triangular, positive focal lengths).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Intrinsics {
+    /// K of view 1.
+    #[serde(rename = "K1")]
+    pub k1: Rows3,
+    /// K of view 2.
+    #[serde(rename = "K2")]
+    pub k2: Rows3,
 }
 
 /// `options` of a two-view request.
@@ -90,6 +105,10 @@ impl TwoViewRequest {
                 return Err(ApiError::invalid_at("options.smoothing", format!("options.smoothing must be a finite number >= 0, got {b}")));
             }
         }
+        let intrinsics = match &self.intrinsics {
+            Some(k) => Some((intrinsic_matrix("intrinsics.K1", &k.k1)?, intrinsic_matrix("intrinsics.K2", &k.k2)?)),
+            None => None,
+        };
         let defaults = TwoViewOptions::default();
         let options = TwoViewOptions {
             motions: self.motions,
@@ -101,10 +120,35 @@ impl TwoViewRequest {
             max_hypotheses: self.options.max_hypotheses.unwrap_or(defaults.max_hypotheses),
             smoothing: self.options.smoothing.unwrap_or(defaults.smoothing),
             outlier_threshold_px: self.options.outlier_threshold_px,
+            intrinsics,
             ..defaults
         };
         Ok((TwoViewInput { x1, x2 }, options))
     }
+}
+
+/// A calibration matrix: finite, upper triangular with K[2][2] = 1 after scaling, positive focal
+/// lengths.
+fn intrinsic_matrix(path: &str, k: &Rows3) -> Result<Matrix3<f64>, ApiError> {
+    for (r, row) in k.iter().enumerate() {
+        for (c, v) in row.iter().enumerate() {
+            if !v.is_finite() {
+                return Err(ApiError::invalid_at(format!("{path}[{r}][{c}]"), format!("{path}[{r}][{c}] is not a finite number")));
+            }
+        }
+    }
+    let bad = |what: &str| Err(ApiError::invalid_at(path, format!("{path} must be a calibration matrix: {what}")));
+    if k[1][0] != 0.0 || k[2][0] != 0.0 || k[2][1] != 0.0 {
+        return bad("upper triangular");
+    }
+    if !(k[2][2] > 0.0) {
+        return bad("K[2][2] > 0");
+    }
+    let m = Matrix3::from_fn(|r, c| k[r][c] / k[2][2]);
+    if !(m[(0, 0)] > 0.0 && m[(1, 1)] > 0.0) {
+        return bad("positive focal lengths");
+    }
+    Ok(m)
 }
 
 /// Largest accepted `options.max_hypotheses`.
@@ -158,6 +202,10 @@ pub struct TwoViewResponse {
     pub labels: Vec<i64>,
     /// Per-motion pixel F (unit norm, largest entry positive), in label order.
     pub fundamental_matrices: Vec<Rows3>,
+    /// Per-motion essential matrices K2^T F K1 (unit norm, largest entry positive), when intrinsics
+    /// were given.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub essential_matrices: Option<Vec<Rows3>>,
     /// Per-motion epipoles in pixels (unit homogeneous vectors).
     pub epipoles: Vec<EpipolePair>,
     /// The multibody F and the normalisations it is expressed in.
@@ -253,6 +301,7 @@ impl TwoViewResponse {
             motions: s.motions,
             labels: s.labels.iter().zip(&s.outliers).map(|(&l, &out)| if out { -1 } else { l as i64 }).collect(),
             fundamental_matrices: s.fundamentals.iter().map(rows3).collect(),
+            essential_matrices: s.essentials.as_ref().map(|es| es.iter().map(rows3).collect()),
             epipoles: s
                 .epipoles
                 .iter()

@@ -1,6 +1,6 @@
 //! `multibody synth ...`: synthetic requests with ground truth.
 
-use multibody::api::two_view::{rows3, TwoViewRequest};
+use multibody::api::two_view::{rows3, Intrinsics, TwoViewRequest};
 use multibody::synth::{Scene, SceneSpec};
 use std::process::ExitCode;
 
@@ -34,7 +34,10 @@ pub struct TwoViewArgs {
     /// Include `motions` in the request (otherwise the solver estimates it).
     #[arg(long)]
     give_motions: bool,
-    /// Write the ground truth (labels, pixel fundamental matrices) to this file.
+    /// Include the camera intrinsics in the request (calibrated mode).
+    #[arg(long)]
+    intrinsics: bool,
+    /// Write the ground truth (labels, pixel fundamental and essential matrices) to this file.
     #[arg(long)]
     truth: Option<String>,
 }
@@ -59,11 +62,13 @@ fn two_view(a: TwoViewArgs) -> ExitCode {
         x2: scene.x2.iter().map(|p| [p.x, p.y]).collect(),
         motions: a.give_motions.then_some(a.motions),
         options: Default::default(),
+        intrinsics: a.intrinsics.then(|| Intrinsics { k1: rows3(&scene.intrinsics), k2: rows3(&scene.intrinsics) }),
     };
     if let Some(path) = &a.truth {
         let truth = serde_json::json!({
             "labels": scene.labels,
             "fundamental_matrices": scene.fundamentals.iter().map(rows3).collect::<Vec<_>>(),
+            "essential_matrices": scene.essentials().iter().map(rows3).collect::<Vec<_>>(),
         });
         if let Err(e) = std::fs::write(path, truth.to_string()) {
             eprintln!("cannot write {path}: {e}");

@@ -44,9 +44,16 @@ pub struct Scene {
     pub labels: Vec<usize>,
     /// True F_i (x2^T F_i x1 = 0), unit norm, largest entry positive.
     pub fundamentals: Vec<Matrix3<f64>>,
+    /// The camera's intrinsics K (both views).
+    pub intrinsics: Matrix3<f64>,
 }
 
 impl Scene {
+    /// True essential matrices K^T F_i K (canonical form, label order).
+    pub fn essentials(&self) -> Vec<Matrix3<f64>> {
+        self.fundamentals.iter().map(|f| canonical_matrix(&(self.intrinsics.transpose() * f * self.intrinsics))).collect()
+    }
+
     /// Geometric error (px) of an estimate of motion `i`'s F: the RMS Sampson distance of that motion's
     /// noise-free correspondences under it (0 for the true F; meaningful where Frobenius distances of
     /// pixel matrices are dominated by a few large entries).
@@ -110,6 +117,7 @@ impl Scene {
             clean2: points.iter().map(|p| p.4).collect(),
             labels: points.iter().map(|p| remap[p.2]).collect(),
             fundamentals: ordered,
+            intrinsics: k,
         }
     }
 }

@@ -2,6 +2,7 @@
 //! per point and one fundamental matrix per motion (DESIGN.md §3).
 
 
+pub mod calibrated;
 pub mod fit;
 pub mod motions;
 pub mod multibody;
@@ -81,6 +82,8 @@ pub struct TwoViewOptions {
     pub smoothing: f64,
     /// Outlier threshold (px): robust refinement, and points farther from every motion are outliers.
     pub outlier_threshold_px: Option<f64>,
+    /// Intrinsics (K1, K2) of calibrated cameras: essential matrices are refined and returned.
+    pub intrinsics: Option<(Matrix3<f64>, Matrix3<f64>)>,
     /// Cooperative compute deadline.
     pub deadline: Deadline,
 }
@@ -97,6 +100,7 @@ impl Default for TwoViewOptions {
             max_hypotheses: DEFAULT_MAX_HYPOTHESES,
             smoothing: DEFAULT_SMOOTHING,
             outlier_threshold_px: None,
+            intrinsics: None,
             deadline: Deadline::none(),
         }
     }
@@ -166,6 +170,9 @@ pub struct TwoViewSolution {
     pub model_selection: ModelSelection,
     /// What the optimal refinement did (None when it was off).
     pub refinement: Option<refine::Refinement>,
+    /// Essential matrices E_i = K2^T F_i K1 (unit norm, largest entry positive, label order) in
+    /// calibrated mode.
+    pub essentials: Option<Vec<Matrix3<f64>>>,
 }
 
 /// Why a solve failed.
@@ -218,11 +225,15 @@ pub fn solve(input: &TwoViewInput, options: &TwoViewOptions) -> Result<TwoViewSo
         }
     }
     let graph = if options.refine && options.smoothing > 0.0 { smooth::Neighbourhood::new(&problem) } else { smooth::Neighbourhood::none(problem.len()) };
-    let (criterion, chosen, fitted) = choose(&problem, &graph, &mut evidence, options)?;
+    let (criterion, chosen, mut fitted) = choose(&problem, &graph, &mut evidence, options)?;
+    let essentials = match &options.intrinsics {
+        Some((k1, k2)) => Some(calibrated::refine_essentials(&problem, &mut fitted, k1, k2, options)?),
+        None => None,
+    };
     let scores = evidence.iter().map(|(s, _)| s.clone()).collect();
     let model_selection = ModelSelection { estimated: options.motions.is_none(), criterion, scores };
     let mb = evidence.swap_remove(chosen).1;
-    Ok(segment::finish(&problem, mb, fitted, options.outlier_threshold_px, model_selection))
+    Ok(segment::finish(&problem, mb, fitted, essentials, options.outlier_threshold_px, model_selection))
 }
 
 /// Pick the candidate (index into `evidence`) and its fit: the given n; a clean rank deficiency; the

@@ -52,6 +52,23 @@ impl Problem {
         })
     }
 
+    /// The same correspondences normalised by given maps (e.g. K^-1 for calibrated cameras): y = T x.
+    /// Checks only that every normalised point is finite.
+    pub fn normalised_by(input: &TwoViewInput, t1: Matrix3<f64>, t2: Matrix3<f64>) -> Result<Self, SolveError> {
+        let map = |t: &Matrix3<f64>, pts: &[Vector2<f64>]| -> Option<Vec<Vector3<f64>>> {
+            pts.iter()
+                .map(|p| {
+                    let y = t * Vector3::new(p.x, p.y, 1.0);
+                    (y.z != 0.0 && y.iter().all(|v| v.is_finite())).then(|| y / y.z)
+                })
+                .collect()
+        };
+        let (Some(y1), Some(y2)) = (map(&t1, &input.x1), map(&t2, &input.x2)) else {
+            return Err(SolveError::Degenerate("a point has no finite normalised coordinates".into()));
+        };
+        Ok(Self { x1: input.x1.clone(), x2: input.x2.clone(), t1, t2, y1, y2 })
+    }
+
     /// Number of correspondences.
     pub fn len(&self) -> usize {
         self.x1.len()

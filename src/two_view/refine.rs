@@ -5,15 +5,17 @@
 //! kept only when it lowers C, so the cost never increases. rho is the identity, or the Cauchy loss
 //! tau^2 log(1 + s / tau^2) when an outlier threshold tau is given.
 //!
-//! The F_i are held in the problem's Hartley-normalised coordinates (well conditioned); the gradient of q
-//! is taken with respect to pixel coordinates (through the Hartley scales), so e_j is in pixels.
+//! The F_i are held in the problem's normalised coordinates (Hartley, or K^-1 in calibrated mode: well
+//! conditioned); the gradient of q is taken with respect to pixel coordinates (through the
+//! normalisation's linear part), so e_j is in pixels. In calibrated mode each F is an essential matrix,
+//! t = pi/4 (equal singular values) and only U, V move.
 
 use super::multibody::Problem;
 use super::{SolveError, MAX_MOTIONS};
 use crate::deadline::Deadline;
 use crate::geometry::manifold::{RankTwo, DIM};
 use crate::geometry::{canonical_matrix, normalize};
-use nalgebra::{DMatrix, DVector, Matrix3, Vector3};
+use nalgebra::{DMatrix, DVector, Matrix2, Matrix3, Vector2, Vector3};
 
 /// A cost (mean px^2) below which there is nothing left to refine: rounding error of exact data.
 const COST_FLOOR_PX2: f64 = 1e-20;
@@ -27,11 +29,14 @@ pub struct RefineOptions {
     pub relative_tolerance: f64,
     /// Cauchy scale tau (px) of the robust loss; None: plain least squares.
     pub outlier_threshold_px: Option<f64>,
+    /// Refine essential matrices (equal singular values, t = pi/4 fixed) instead of fundamental ones;
+    /// the problem's normalisations must then be K^-1.
+    pub essential: bool,
 }
 
 impl Default for RefineOptions {
     fn default() -> Self {
-        Self { max_iterations: 100, relative_tolerance: 1e-10, outlier_threshold_px: None }
+        Self { max_iterations: 100, relative_tolerance: 1e-10, outlier_threshold_px: None, essential: false }
     }
 }
 
@@ -57,21 +62,26 @@ pub struct Refinement {
 #[derive(Debug, Clone, Copy)]
 pub struct MultibodyCost<'a> {
     problem: &'a Problem,
-    /// Hartley scales: d(normalised)/d(pixel) in each view.
-    s1: f64,
-    s2: f64,
+    /// W = A A^T with A = d(normalised xy)/d(pixel xy) of each view: |grad_px q|^2 = G^T W G.
+    w1: Matrix2<f64>,
+    w2: Matrix2<f64>,
     tau: Option<f64>,
 }
 
 impl<'a> MultibodyCost<'a> {
     /// The cost of `problem`, robust with Cauchy scale `tau` px when given.
     pub fn new(problem: &'a Problem, tau: Option<f64>) -> Self {
-        Self { problem, s1: problem.t1[(0, 0)], s2: problem.t2[(0, 0)], tau: tau.filter(|t| *t > 0.0) }
+        let weight = |t: &Matrix3<f64>| {
+            let a = t.fixed_view::<2, 2>(0, 0).into_owned();
+            a * a.transpose()
+        };
+        Self { problem, w1: weight(&problem.t1), w2: weight(&problem.t2), tau: tau.filter(|t| *t > 0.0) }
     }
 
     /// Pixel F_i -> the problem's normalised coordinates: T2^-T F T1^-1.
     pub fn to_normalised(&self, f: &Matrix3<f64>) -> Matrix3<f64> {
-        normalize::inverse(&self.problem.t2).transpose() * f * normalize::inverse(&self.problem.t1)
+        let inverse = |t: &Matrix3<f64>| t.try_inverse().unwrap_or_else(|| normalize::inverse(t));
+        inverse(&self.problem.t2).transpose() * f * inverse(&self.problem.t1)
     }
 
     /// The robust loss of a squared distance.
@@ -104,7 +114,7 @@ impl<'a> MultibodyCost<'a> {
     /// The products and gradients of q at one correspondence; None where grad q vanishes (e = 0 there).
     fn terms<'p>(&self, fs: &[Matrix3<f64>], y1: &'p Vector3<f64>, y2: &'p Vector3<f64>) -> Option<Terms<'p>> {
         let n = fs.len().min(MAX_MOTIONS);
-        let mut t = Terms { n, y1, y2, a: [Vector3::zeros(); MAX_MOTIONS], b: [Vector3::zeros(); MAX_MOTIONS], r: [0.0; MAX_MOTIONS], e: 0.0, q: 0.0, g: 0.0, g1: Vector3::zeros(), g2: Vector3::zeros(), w1: self.s1 * self.s1, w2: self.s2 * self.s2 };
+        let mut t = Terms { n, y1, y2, a: [Vector3::zeros(); MAX_MOTIONS], b: [Vector3::zeros(); MAX_MOTIONS], r: [0.0; MAX_MOTIONS], e: 0.0, q: 0.0, g: 0.0, g1: Vector3::zeros(), g2: Vector3::zeros(), u1: Vector2::zeros(), u2: Vector2::zeros() };
         for i in 0..n {
             t.a[i] = fs[i] * y1;
             t.b[i] = fs[i].tr_mul(y2);
@@ -116,7 +126,9 @@ impl<'a> MultibodyCost<'a> {
             t.g1 += t.b[i] * pi;
             t.g2 += t.a[i] * pi;
         }
-        t.g = t.w1 * (t.g1.x * t.g1.x + t.g1.y * t.g1.y) + t.w2 * (t.g2.x * t.g2.x + t.g2.y * t.g2.y);
+        t.u1 = self.w1 * t.g1.xy();
+        t.u2 = self.w2 * t.g2.xy();
+        t.g = t.g1.xy().dot(&t.u1) + t.g2.xy().dot(&t.u2);
         if !(t.g > 0.0) || !t.g.is_finite() {
             return None;
         }
@@ -165,8 +177,9 @@ struct Terms<'p> {
     g2: Vector3<f64>,
     g: f64,
     e: f64,
-    w1: f64,
-    w2: f64,
+    /// W1 G1 and W2 G2 (first two coordinates).
+    u1: Vector2<f64>,
+    u2: Vector2<f64>,
 }
 
 impl Terms<'_> {
@@ -177,7 +190,7 @@ impl Terms<'_> {
 
     /// de/dF_m (3 x 3, normalised coordinates).
     fn gradient(&self, m: usize) -> Matrix3<f64> {
-        let (y1, y2, g1, g2, w1, w2) = (self.y1, self.y2, &self.g1, &self.g2, self.w1, self.w2);
+        let (y1, y2, u1, u2) = (self.y1, self.y2, &self.u1, &self.u2);
         let pi_m = self.product_except(m, m);
         // h = sum_{i != m} pi_im a_i, k = sum_{i != m} pi_im b_i: how G2, G1 move with r_m.
         let (mut h, mut k) = (Vector3::zeros(), Vector3::zeros());
@@ -186,17 +199,17 @@ impl Terms<'_> {
             h += self.a[i] * pim;
             k += self.b[i] * pim;
         }
-        let g1k = g1.x * k.x + g1.y * k.y;
-        let g2h = g2.x * h.x + g2.y * h.y;
+        let g1k = u1.dot(&k.xy());
+        let g2h = u2.dot(&h.xy());
         let sg = self.g.sqrt();
         Matrix3::from_fn(|rr, ss| {
             let dr = y2[rr] * y1[ss];
-            let mut dg = 2.0 * dr * (w1 * g1k + w2 * g2h);
+            let mut dg = 2.0 * dr * (g1k + g2h);
             if ss < 2 {
-                dg += 2.0 * w1 * pi_m * y2[rr] * g1[ss];
+                dg += 2.0 * pi_m * y2[rr] * u1[ss];
             }
             if rr < 2 {
-                dg += 2.0 * w2 * pi_m * y1[ss] * g2[rr];
+                dg += 2.0 * pi_m * y1[ss] * u2[rr];
             }
             pi_m * dr / sg - 0.5 * self.q * dg / (self.g * sg)
         })
@@ -208,7 +221,7 @@ pub fn refine(problem: &Problem, fundamentals: &[Matrix3<f64>], options: &Refine
     let cost_model = MultibodyCost::new(problem, options.outlier_threshold_px);
     let mut points: Vec<RankTwo> = fundamentals
         .iter()
-        .map(|f| RankTwo::from_matrix(&cost_model.to_normalised(f)))
+        .map(|f| RankTwo::from_matrix(&cost_model.to_normalised(f)).map(|p| if options.essential { RankTwo { t: std::f64::consts::FRAC_PI_4, ..p } } else { p }))
         .collect::<Option<_>>()
         .ok_or_else(|| SolveError::Degenerate("a starting fundamental matrix is zero or not finite".into()))?;
     let mut cost = cost_model.cost(&points);
@@ -216,7 +229,7 @@ pub fn refine(problem: &Problem, fundamentals: &[Matrix3<f64>], options: &Refine
     let mut lambda = 1e-3;
     while history.len() <= options.max_iterations && cost > COST_FLOOR_PX2 {
         deadline.check()?;
-        let Some((next, next_cost)) = damped_step(&cost_model, &points, cost, options.relative_tolerance, &mut lambda) else { break };
+        let Some((next, next_cost)) = damped_step(&cost_model, &points, cost, options, &mut lambda) else { break };
         let decrease = (cost - next_cost) / cost;
         points = next;
         cost = next_cost;
@@ -241,8 +254,15 @@ pub fn refine(problem: &Problem, fundamentals: &[Matrix3<f64>], options: &Refine
 /// One LM step: solve (A + lambda diag A) delta = -g with A = J^T W J, g = J^T W e, raising lambda
 /// until the step lowers the cost. None when converged (the step's predicted decrease is below
 /// `tolerance` of the cost) or when no damping up to lambda = 1e10 helps.
-fn damped_step(model: &MultibodyCost, points: &[RankTwo], cost: f64, tolerance: f64, lambda: &mut f64) -> Option<(Vec<RankTwo>, f64)> {
-    let (e, jac) = model.jacobian(points);
+fn damped_step(model: &MultibodyCost, points: &[RankTwo], cost: f64, options: &RefineOptions, lambda: &mut f64) -> Option<(Vec<RankTwo>, f64)> {
+    let tolerance = options.relative_tolerance;
+    let (e, mut jac) = model.jacobian(points);
+    if options.essential {
+        // t stays at pi/4: its columns do not move.
+        for m in 0..points.len() {
+            jac.column_mut(DIM * m + DIM - 1).fill(0.0);
+        }
+    }
     let w = DVector::from_iterator(e.len(), e.iter().map(|v| model.weight(v * v)));
     let jw = DMatrix::from_fn(jac.nrows(), jac.ncols(), |r, c| jac[(r, c)] * w[r]);
     let a = jw.transpose() * &jac;

@@ -138,7 +138,14 @@ pub fn nearest(problem: &Problem, fundamentals: &[Matrix3<f64>]) -> (Vec<usize>,
 
 /// Assemble the solution from a fit: an outlier is a point farther than `threshold_px` from its own
 /// motion; motions renumbered by first appearance among the inliers; epipoles in pixels.
-pub fn finish(problem: &Problem, mb: Multibody, fit: Fit, threshold_px: Option<f64>, model_selection: ModelSelection) -> TwoViewSolution {
+pub fn finish(
+    problem: &Problem,
+    mb: Multibody,
+    fit: Fit,
+    essentials: Option<Vec<Matrix3<f64>>>,
+    threshold_px: Option<f64>,
+    model_selection: ModelSelection,
+) -> TwoViewSolution {
     let n = fit.fundamentals.len();
     let outliers: Vec<bool> = fit.residuals_px.iter().map(|d| threshold_px.is_some_and(|t| !(*d <= t))).collect();
     let mut order = Vec::with_capacity(n);
@@ -166,5 +173,6 @@ pub fn finish(problem: &Problem, mb: Multibody, fit: Fit, threshold_px: Option<f
         residuals_px: fit.residuals_px,
         model_selection,
         refinement: fit.refinement,
+        essentials: essentials.map(|es| order.iter().map(|&i| es[i]).collect()),
     }
 }

@@ -1,0 +1,32 @@
+//! Calibrated mode: with intrinsics K1, K2 each motion's essential matrix E_i = K2^T F_i K1 is refined
+//! on the essential manifold (E = U diag(1, 1, 0) V^T, i.e. [T]x R up to scale) against the pixel
+//! Sampson distance of its own points, and F_i = K2^-T E_i K1^-1 is kept consistent with it.
+
+use super::fit::{own_distances, Fit};
+use super::multibody::Problem;
+use super::refine::{refine, RefineOptions};
+use super::{SolveError, TwoViewInput, TwoViewOptions};
+use crate::geometry::canonical_matrix;
+use nalgebra::{Matrix3, Vector2};
+
+/// Refine every motion of `fit` as an essential matrix; update its F_i and residuals in place and
+/// return the E_i (canonical form, in the fit's motion order).
+pub fn refine_essentials(problem: &Problem, fit: &mut Fit, k1: &Matrix3<f64>, k2: &Matrix3<f64>, options: &TwoViewOptions) -> Result<Vec<Matrix3<f64>>, SolveError> {
+    let inverse = |k: &Matrix3<f64>| k.try_inverse().ok_or_else(|| SolveError::InvalidInput { message: "intrinsics are not invertible".into(), path: Some("intrinsics".into()) });
+    let (k1_inv, k2_inv) = (inverse(k1)?, inverse(k2)?);
+    let settings = RefineOptions { outlier_threshold_px: options.outlier_threshold_px, essential: true, ..RefineOptions::default() };
+    let mut essentials = Vec::with_capacity(fit.fundamentals.len());
+    for (i, f) in fit.fundamentals.iter_mut().enumerate() {
+        let idx: Vec<usize> = (0..problem.len())
+            .filter(|&j| fit.labels[j] == i && options.outlier_threshold_px.is_none_or(|t| fit.residuals_px[j] <= t))
+            .collect();
+        let pick = |pts: &[Vector2<f64>]| idx.iter().map(|&j| pts[j]).collect::<Vec<_>>();
+        let group = Problem::normalised_by(&TwoViewInput { x1: pick(&problem.x1), x2: pick(&problem.x2) }, k1_inv, k2_inv)?;
+        // With fewer than 5 points (E's degrees of freedom) the current F is only projected.
+        let max_iterations = if group.len() >= 5 { settings.max_iterations } else { 0 };
+        *f = refine(&group, &[*f], &RefineOptions { max_iterations, ..settings }, &options.deadline)?.fundamentals[0];
+        essentials.push(canonical_matrix(&(k2.transpose() * *f * k1)));
+    }
+    fit.residuals_px = own_distances(problem, &fit.fundamentals, &fit.labels);
+    Ok(essentials)
+}
