@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Regenerate the example requests and their real responses (run after a solver change; the tests
+# Regenerate the example requests (two-view and multi-frame) and their real responses (run after a solver change; the tests
 # check that the stored responses still match what the service answers, timings aside).
 #   bash examples/regenerate.sh
 set -euo pipefail
@@ -15,7 +15,10 @@ jq -c '{x1: .frames[0], x2: .frames[-1], motions: .motions}' "$HOPKINS/cars1.jso
   >examples/hopkins155_cars1_two_view.json
 jq -c '.labels as $l | (reduce $l[] as $x ([]; if index([$x]) then . else . + [$x] end)) as $order
   | {name, source, labels: [$l[] | . as $x | $order | index([$x])]}' "$HOPKINS/cars1.json" \
-  >examples/hopkins155_cars1_two_view.truth.json
+  >examples/hopkins155_cars1.truth.json
+"$BIN" synth multi-frame --motions 2 --points 60 --frames 8 --noise 0 --seed 1 --give-motions \
+  --truth examples/multi_frame.truth.json >examples/multi_frame.json
+jq -c '{frames: .frames, motions: .motions}' "$HOPKINS/cars1.json" >examples/hopkins155_cars1_multi_frame.json
 LOG=$(mktemp)
 "$BIN" serve --addr 127.0.0.1:0 2>"$LOG" &
 PID=$!
@@ -28,6 +31,11 @@ echo >>examples/two_view.response.json
 curl -s -X POST "$BASE/v1/two-view" -H 'content-type: application/json' \
   -d @examples/hopkins155_cars1_two_view.json >examples/hopkins155_cars1_two_view.response.json
 echo >>examples/hopkins155_cars1_two_view.response.json
+for name in multi_frame hopkins155_cars1_multi_frame; do
+  curl -s -X POST "$BASE/v1/multi-frame" -H 'content-type: application/json' -d @"examples/$name.json" \
+    >"examples/$name.response.json"
+  echo >>"examples/$name.response.json"
+done
 
 # The inline one_motion example of openapi/openapi.yaml: post its request line, rewrite its response line.
 SPEC=openapi/openapi.yaml

@@ -9,9 +9,14 @@ use multibody::server::{served_routes, Config};
 use serde_json::{json, Value};
 
 const TWO_VIEW: &str = "/v1/two-view";
+const MULTI_FRAME: &str = "/v1/multi-frame";
 
 fn example() -> Vec<u8> {
     repo_file("examples/two_view.json")
+}
+
+fn multi_frame_example() -> Vec<u8> {
+    repo_file("examples/multi_frame.json")
 }
 
 fn truth() -> Value {
@@ -28,6 +33,49 @@ async fn two_view_example_recovers_the_true_labels() {
     assert_eq!(body["motions"], 2);
     assert_eq!(body["labels"], truth()["labels"]);
     assert_eq!(body["fundamental_matrices"].as_array().map(Vec::len), Some(2));
+}
+
+#[tokio::test]
+async fn multi_frame_example_recovers_the_true_labels() {
+    let (app, _) = build(&config());
+    let answer = send(&app, post_json(MULTI_FRAME, multi_frame_example())).await;
+    assert_eq!(answer.status, StatusCode::OK, "{}", answer.text());
+    let body = answer.json();
+    let truth: Value = serde_json::from_slice(&repo_file("examples/multi_frame.truth.json")).expect("truth JSON");
+    assert_eq!(body["motions"], 2);
+    assert_eq!(body["labels"], truth["labels"]);
+    assert_eq!(body["motions_detail"].as_array().map(Vec::len), Some(2));
+}
+
+#[tokio::test]
+async fn multi_frame_errors_go_through_the_same_path() {
+    let (app, _) = build(&config());
+    let one_frame = json!({"frames": [[[1, 2], [3, 4]]]}).to_string();
+    let error = send(&app, post_json(MULTI_FRAME, one_frame)).await.expect_error(StatusCode::UNPROCESSABLE_ENTITY, "invalid_input");
+    assert_eq!(error["path"], "frames");
+    let ragged = json!({"frames": [[[1, 2], [3, 4]], [[1, 2]]]}).to_string();
+    let error = send(&app, post_json(MULTI_FRAME, ragged)).await.expect_error(StatusCode::UNPROCESSABLE_ENTITY, "invalid_input");
+    assert_eq!(error["path"], "frames[1]");
+    let method = json!({"frames": [[[1, 2]], [[1, 2]]], "method": "magic"}).to_string();
+    send(&app, post_json(MULTI_FRAME, method)).await.expect_error(StatusCode::UNPROCESSABLE_ENTITY, "invalid_input");
+    send(&app, post_json(MULTI_FRAME, "[")).await.expect_error(StatusCode::BAD_REQUEST, "malformed_json");
+    let (small, _) = build(&Config { max_frame_points: 100, ..config() });
+    send(&small, post_json(MULTI_FRAME, multi_frame_example())).await.expect_error(StatusCode::PAYLOAD_TOO_LARGE, "payload_too_large");
+    let (late, _) = build(&Config { deadline_ms: 0, ..config() });
+    send(&late, post_json(MULTI_FRAME, multi_frame_example())).await.expect_error(StatusCode::GATEWAY_TIMEOUT, "deadline_exceeded");
+    let text = Request::post(MULTI_FRAME).header(header::CONTENT_TYPE, "text/plain").body(Body::from(multi_frame_example()));
+    send(&app, text.expect("request")).await.expect_error(StatusCode::UNSUPPORTED_MEDIA_TYPE, "unsupported_media_type");
+    send(&app, get(MULTI_FRAME)).await.expect_error(StatusCode::METHOD_NOT_ALLOWED, "method_not_allowed");
+}
+
+#[tokio::test]
+async fn multi_frame_shares_the_token_and_the_queue() {
+    let (app, _) = build(&Config { api_token: Some("s3cret".into()), ..config() });
+    send(&app, post_json(MULTI_FRAME, multi_frame_example())).await.expect_error(StatusCode::UNAUTHORIZED, "unauthorized");
+    let (app, state) = build(&Config { workers: Some(1), queue: 0, ..config() });
+    let held = state.pool().try_admit().expect("an empty pool admits");
+    send(&app, post_json(MULTI_FRAME, multi_frame_example())).await.expect_error(StatusCode::SERVICE_UNAVAILABLE, "overloaded");
+    drop(held);
 }
 
 #[tokio::test]
@@ -314,7 +362,11 @@ async fn cors_is_off_by_default_and_on_for_listed_origins() {
 async fn every_served_route_answers() {
     let (app, _) = build(&config());
     for (method, path) in served_routes(&config()) {
-        let request = if method == Method::POST { post_json(path, example()) } else { get(path) };
+        let request = match (method.clone(), path) {
+            (Method::POST, MULTI_FRAME) => post_json(path, multi_frame_example()),
+            (Method::POST, _) => post_json(path, example()),
+            _ => get(path),
+        };
         assert_eq!(send(&app, request).await.status, StatusCode::OK, "{method} {path}");
     }
 }

@@ -19,6 +19,7 @@ use tower_http::request_id::{MakeRequestUuid, PropagateRequestIdLayer, SetReques
 fn endpoints(config: &Config) -> Vec<(Method, &'static str, MethodRouter<AppState>)> {
     vec![
         (Method::POST, "/v1/two-view", v1(config, post(solve::two_view))),
+        (Method::POST, "/v1/multi-frame", v1(config, post(solve::multi_frame))),
         (Method::GET, "/healthz", get(ops::healthz)),
         (Method::GET, "/readyz", get(ops::readyz)),
         (Method::GET, "/metrics", get(ops::metrics)),

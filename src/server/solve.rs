@@ -17,6 +17,11 @@ pub async fn two_view(State(state): State<AppState>, JsonBody(body): JsonBody) -
     solve(state, body, crate::api::two_view::run).await
 }
 
+/// `POST /v1/multi-frame`.
+pub async fn multi_frame(State(state): State<AppState>, JsonBody(body): JsonBody) -> Response {
+    solve(state, body, crate::api::multi_frame::run).await
+}
+
 /// Run `run(body, limits, deadline)` on the solve pool and turn its result into the response.
 pub async fn solve<R, F>(state: AppState, body: Bytes, run: F) -> Response
 where

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Happy paths: the two-view example recovers the true labels; health, readiness, OpenAPI, request ids,
+# Happy paths: the two-view and multi-frame examples recover the true labels; health, readiness, OpenAPI, request ids,
 # gzip; the binary without arguments serves (configured by env vars).
 . "$(dirname "$0")/lib.sh"
 
@@ -22,6 +22,12 @@ grep -qi '^content-encoding: gzip' "$WORK/headers" || fail "not gzipped"
 grep -qi '^x-request-id: trace-me-42' "$WORK/headers" || fail "request id not propagated"
 jq -e --slurpfile truth "$TRUTH" '.labels == $truth[0].labels' "$WORK/body" >/dev/null || fail "gzipped labels"
 grep -q 'request_id=trace-me-42' "$WORK/default.log" || fail "request id not in the logs"
+
+got=$(post /v1/multi-frame "$REPO/examples/multi_frame.json")
+[ "$got" = 200 ] || fail "multi-frame: $got $(head -c 300 "$WORK/body")"
+jq -e --slurpfile truth "$REPO/examples/multi_frame.truth.json" \
+  '.motions == 2 and .labels == $truth[0].labels and (.motions_detail | length) == 2' "$WORK/body" >/dev/null \
+  || fail "multi-frame labels differ from the truth"
 
 [ "$(curl -s "$BASE/healthz" | jq -r .status)" = ok ] || fail healthz
 [ "$(curl -s "$BASE/readyz" | jq -r .status)" = ready ] || fail readyz
