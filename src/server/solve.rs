@@ -44,7 +44,7 @@ where
         Ok(Ok(json)) => ([(header::CONTENT_TYPE, HeaderValue::from_static("application/json"))], json).into_response(),
         Ok(Err(e)) => {
             if e.code == ErrorCode::Internal {
-                tracing::error!(message = %e.message, "internal error");
+                tracing::error!(detail = %e.message, "internal error");
             }
             ErrorResponse(e).into_response()
         }
