@@ -21,6 +21,7 @@ machine_busy() { awk '/^cpu /{print $2+$3+$4+$7+$8+$9}' /proc/stat; }   # user n
 process_cpu() { awk '{print $14+$15}' "/proc/$1/stat"; }                  # utime + stime
 
 start() {
+  : >"$LOG"   # the previous server's "listening" line must not be read as this one's
   "$BIN" serve --addr 127.0.0.1:0 "$@" 2>"$LOG" &
   PID=$!
   until grep -q 'listening' "$LOG"; do sleep 0.05; done
