@@ -5,7 +5,8 @@ info:
   summary: Multibody structure from motion over HTTP.
   description: |
     Given point correspondences between two perspective views of a scene in which n rigid bodies move
-    independently, find n, label every point with its motion and return each motion's fundamental matrix.
+    independently, find n, label every point with its motion and return each motion's fundamental matrix
+    (two views) or its projective cameras (many frames).
     All coordinates are pixels. A fundamental matrix F satisfies x2^T F x1 = 0 for homogeneous pixel points,
     is rank 2, has unit Frobenius norm and its largest-magnitude entry positive. Labels are 0..n-1 numbered
     by first appearance (point 0 has label 0).
@@ -60,13 +61,58 @@ paths:
                 one_motion:
                   summary: The response to the `one_motion` request (timings vary).
                   # one_motion response (examples/regenerate.sh rewrites the next line)
-                  value: {"motions":1,"labels":[0,0,0,0,0,0,0,0,0,0,0,0],"fundamental_matrices":[[[-4.802402415392876e-6,0.00010257515385014714,-0.027848399892098634],[-0.0001116111264733527,5.703413097131618e-6,-0.053350791432804606],[0.03248884648331788,0.05654240885872099,0.9960550022449977]]],"epipoles":[{"view1":[0.881106130130019,-0.472914792297528,-0.0018938514957790096],"view2":[0.874432342551662,-0.48514504502719935,-0.0015373955800533912]}],"multibody":{"matrix":[[-0.0011212111636092076,0.02394809881811093,-0.12126721188382146],[-0.02605771656831938,0.0013315690527544468,-0.6922602429272436],[0.10200164161579454,0.703138460015801,-0.002538566161516785]],"T1":[[0.03149324721823656,0.0,-11.718653709280142],[0.0,0.03149324721823656,-4.0350822686044125],[0.0,0.0,1.0]],"T2":[[0.030814262985698462,0.0,-12.12313194947284],[0.0,0.030814262985698462,-4.533629287375886],[0.0,0.0,1.0]]},"residuals_px":[3.678213020286065e-12,5.070358875854869e-12,1.8939726984902938e-11,3.750945320684968e-12,1.1683028255710689e-11,9.509425493764318e-12,1.5080800573547444e-11,1.588096932945818e-11,4.29314856197272e-12,1.0952127949742783e-11,8.097546234952971e-12,1.9242556870946295e-11],"model_selection":{"estimated":true,"criterion":"support","scores":[{"motions":1,"score":1.0,"rank_gap":0.0,"rank":8}]},"refinement":{"iterations":1,"initial_cost_px2":1.080747231763231e-17,"final_cost_px2":4.1522495140980454e-22,"labelled_cost_px2":1.4106709796691578e-22},"timings_ms":{"total":0.549651}}
+                  value: {"motions":1,"labels":[0,0,0,0,0,0,0,0,0,0,0,0],"fundamental_matrices":[[[-4.802402415392876e-6,0.00010257515385014714,-0.027848399892098634],[-0.0001116111264733527,5.703413097131618e-6,-0.053350791432804606],[0.03248884648331788,0.05654240885872099,0.9960550022449977]]],"epipoles":[{"view1":[0.881106130130019,-0.472914792297528,-0.0018938514957790096],"view2":[0.874432342551662,-0.48514504502719935,-0.0015373955800533912]}],"multibody":{"matrix":[[-0.0011212111636092076,0.02394809881811093,-0.12126721188382146],[-0.02605771656831938,0.0013315690527544468,-0.6922602429272436],[0.10200164161579454,0.703138460015801,-0.002538566161516785]],"T1":[[0.03149324721823656,0.0,-11.718653709280142],[0.0,0.03149324721823656,-4.0350822686044125],[0.0,0.0,1.0]],"T2":[[0.030814262985698462,0.0,-12.12313194947284],[0.0,0.030814262985698462,-4.533629287375886],[0.0,0.0,1.0]]},"residuals_px":[3.678213020286065e-12,5.070358875854869e-12,1.8939726984902938e-11,3.750945320684968e-12,1.1683028255710689e-11,9.509425493764318e-12,1.5080800573547444e-11,1.588096932945818e-11,4.29314856197272e-12,1.0952127949742783e-11,8.097546234952971e-12,1.9242556870946295e-11],"model_selection":{"estimated":true,"criterion":"support","scores":[{"motions":1,"score":1.0,"rank_gap":0.0,"rank":8}]},"refinement":{"iterations":1,"initial_cost_px2":1.080747231763231e-17,"final_cost_px2":4.1522495140980454e-22,"labelled_cost_px2":1.4106709796691578e-22},"timings_ms":{"total":0.440357}}
                 two_motions:
                   summary: The response to the `two_motions` request (timings vary).
                   externalValue: ../examples/two_view.response.json
                 hopkins155_cars1:
                   summary: The response to the `hopkins155_cars1` request (timings vary).
                   externalValue: ../examples/hopkins155_cars1_two_view.response.json
+        '400': {$ref: '#/components/responses/MalformedJson'}
+        '401': {$ref: '#/components/responses/Unauthorized'}
+        '405': {$ref: '#/components/responses/MethodNotAllowed'}
+        '406': {$ref: '#/components/responses/NotAcceptable'}
+        '413': {$ref: '#/components/responses/PayloadTooLarge'}
+        '415': {$ref: '#/components/responses/UnsupportedMediaType'}
+        '422': {$ref: '#/components/responses/Unprocessable'}
+        '500': {$ref: '#/components/responses/Internal'}
+        '503': {$ref: '#/components/responses/Overloaded'}
+        '504': {$ref: '#/components/responses/DeadlineExceeded'}
+  /v1/multi-frame:
+    post:
+      tags: [solve]
+      operationId: multiFrame
+      summary: Segment point trajectories over many frames into rigid motions (projective factorisation).
+      security:
+        - {}
+        - bearerAuth: []
+      requestBody:
+        required: true
+        content:
+          application/json:
+            schema:
+              $ref: '#/components/schemas/MultiFrameRequest'
+            examples:
+              two_motions:
+                summary: 8 frames of 120 exact trajectories of two motions (60 each), motions given.
+                externalValue: ../examples/multi_frame.json
+              hopkins155_cars1:
+                summary: A real sequence, Hopkins155 cars1 (2 motions, 20 frames, 307 points).
+                externalValue: ../examples/hopkins155_cars1_multi_frame.json
+      responses:
+        '200':
+          description: The segmentation and per-motion reconstruction.
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/MultiFrameResponse'
+              examples:
+                two_motions:
+                  summary: The response to the `two_motions` request (timings vary).
+                  externalValue: ../examples/multi_frame.response.json
+                hopkins155_cars1:
+                  summary: The response to the `hopkins155_cars1` request (timings vary).
+                  externalValue: ../examples/hopkins155_cars1_multi_frame.response.json
         '400': {$ref: '#/components/responses/MalformedJson'}
         '401': {$ref: '#/components/responses/Unauthorized'}
         '405': {$ref: '#/components/responses/MethodNotAllowed'}
@@ -369,6 +415,146 @@ components:
           description: Solve time, milliseconds.
           type: number
           minimum: 0
+    MultiFrameRequest:
+      type: object
+      additionalProperties: false
+      required: [frames]
+      properties:
+        frames:
+          description: "frames[f][p] = [x, y]: at least 2 frames of the same points (at most max points per frame, max frames x points in all)."
+          type: array
+          items: {$ref: '#/components/schemas/Points'}
+          minItems: 2
+        motions:
+          description: The number of motions; omitted, it is estimated in 1..=max_motions.
+          type: integer
+          minimum: 1
+          maximum: 5
+        method:
+          $ref: '#/components/schemas/MultiFrameMethod'
+        options:
+          $ref: '#/components/schemas/MultiFrameOptions'
+    MultiFrameMethod:
+      description: |
+        Segmentation method: the perspective alternation (Sturm-Triggs depths, then subspace segmentation
+        of the depth-scaled measurements) initialised from unit depths (depthinit-*) or from the affine
+        segmentation (seginit-*), or the affine baselines gpca and lsa.
+      type: string
+      enum: [depthinit-lsa, depthinit-gpca, seginit-lsa, seginit-gpca, lsa, gpca]
+      default: seginit-lsa
+    MultiFrameOptions:
+      type: object
+      additionalProperties: false
+      properties:
+        max_iterations:
+          description: Alternation rounds at most.
+          type: integer
+          minimum: 0
+          maximum: 100
+          default: 20
+        return_depths:
+          description: Return the projective depths (frames x points).
+          type: boolean
+          default: false
+        max_motions:
+          description: Largest number of motions tried when `motions` is omitted.
+          type: integer
+          minimum: 1
+          maximum: 5
+          default: 4
+        seed:
+          description: Seed of the solver's random choices.
+          type: integer
+          minimum: 0
+          default: 0
+    MultiFrameResponse:
+      type: object
+      additionalProperties: false
+      required: [motions, labels, method, iterations, converged, motions_detail, model_selection, timings_ms]
+      properties:
+        motions:
+          type: integer
+          minimum: 1
+          maximum: 5
+        labels:
+          description: Motion of each point, 0..n-1 by first appearance.
+          type: array
+          items: {type: integer, minimum: 0, maximum: 4}
+        method:
+          $ref: '#/components/schemas/MultiFrameMethod'
+        iterations:
+          description: Alternation rounds run (0 for the affine baselines).
+          type: integer
+          minimum: 0
+        converged:
+          description: True when the labels stopped changing.
+          type: boolean
+        motions_detail:
+          description: Per motion, in label order.
+          type: array
+          items: {$ref: '#/components/schemas/MotionDetail'}
+          minItems: 1
+          maxItems: 5
+        depths:
+          description: Projective depths, frames x points (each motion in its own gauge); only when options.return_depths.
+          type: array
+          items:
+            type: array
+            items: {type: number}
+        model_selection:
+          $ref: '#/components/schemas/MultiFrameModelSelection'
+        timings_ms:
+          $ref: '#/components/schemas/Timings'
+    MotionDetail:
+      description: One motion's projective reconstruction, pixels.
+      type: object
+      additionalProperties: false
+      required: [points, cameras, fundamental_matrices, rank4_residual]
+      properties:
+        points:
+          description: Points labelled with this motion.
+          type: integer
+          minimum: 0
+        cameras:
+          description: "One 3x4 camera per frame: depth (x, y, 1)^T = P_f X, in one projective frame per motion."
+          type: array
+          items: {$ref: '#/components/schemas/Matrix3x4'}
+        fundamental_matrices:
+          description: "F from frame 0 to frame f, f = 1..F-1: x_f^T F x_0 = 0, unit norm, largest entry positive."
+          type: array
+          items: {$ref: '#/components/schemas/Matrix3'}
+        rank4_residual:
+          description: Relative rank-4 residual of the motion's balanced depth-scaled measurement matrix.
+          type: number
+          minimum: 0
+    Matrix3x4:
+      description: A 3x4 matrix as three rows.
+      type: array
+      items:
+        type: array
+        items: {type: number}
+        minItems: 4
+        maxItems: 4
+      minItems: 3
+      maxItems: 3
+    MultiFrameModelSelection:
+      type: object
+      additionalProperties: false
+      required: [estimated, scores]
+      properties:
+        estimated:
+          description: True when the number of motions was estimated rather than given.
+          type: boolean
+        scores:
+          description: "Per candidate n (when estimated): the RMS relative rank-4 residual of its segmentation."
+          type: array
+          items:
+            type: object
+            additionalProperties: false
+            required: [motions, residual]
+            properties:
+              motions: {type: integer, minimum: 1, maximum: 5}
+              residual: {type: number, minimum: 0}
     Status:
       type: object
       additionalProperties: false
