@@ -90,18 +90,20 @@ impl Veronese {
 
     /// nu_n(x): the scaled monomials of `x` (length must equal `vars`).
     pub fn embed(&self, x: &[f64]) -> DVector<f64> {
-        let powers = self.powers(x);
-        DVector::from_iterator(
-            self.dim(),
-            self.exps.iter().zip(&self.scales).map(|(e, s)| {
-                s * e.iter().enumerate().map(|(v, &p)| powers[v][p]).product::<f64>()
-            }),
-        )
+        self.with_powers(x, |pow| {
+            DVector::from_iterator(
+                self.dim(),
+                self.exps.iter().zip(&self.scales).map(|(e, s)| s * e.iter().enumerate().map(|(v, &p)| pow(v, p)).product::<f64>()),
+            )
+        })
     }
 
     /// D nu_n(x): the M x K Jacobian, by the exponent rule.
     pub fn jacobian(&self, x: &[f64]) -> DMatrix<f64> {
-        let powers = self.powers(x);
+        self.with_powers(x, |pow| self.jacobian_from(pow))
+    }
+
+    fn jacobian_from(&self, pow: impl Fn(usize, usize) -> f64) -> DMatrix<f64> {
         let mut j = DMatrix::zeros(self.dim(), self.vars);
         for (row, (e, s)) in self.exps.iter().zip(&self.scales).enumerate() {
             for d in 0..self.vars {
@@ -110,7 +112,7 @@ impl Veronese {
                 }
                 let mut value = s * e[d] as f64;
                 for (v, &p) in e.iter().enumerate() {
-                    value *= powers[v][if v == d { p - 1 } else { p }];
+                    value *= pow(v, if v == d { p - 1 } else { p });
                 }
                 j[(row, d)] = value;
             }
@@ -118,19 +120,28 @@ impl Veronese {
         j
     }
 
-    /// powers[v][p] = x_v^p for p = 0..=n.
-    fn powers(&self, x: &[f64]) -> Vec<Vec<f64>> {
-        x.iter()
-            .map(|&xv| {
-                let mut p = Vec::with_capacity(self.degree + 1);
-                let mut acc = 1.0;
-                for _ in 0..=self.degree {
-                    p.push(acc);
-                    acc *= xv;
-                }
-                p
-            })
-            .collect()
+    /// Run `f` with pow(v, p) = x_v^p (p = 0..=n), tabulated on the stack when small (the hot path:
+    /// one table per embedded point).
+    fn with_powers<T>(&self, x: &[f64], f: impl FnOnce(&dyn Fn(usize, usize) -> f64) -> T) -> T {
+        let stride = self.degree + 1;
+        let len = self.vars * stride;
+        let mut stack = [0.0f64; 64];
+        let mut heap = Vec::new();
+        let table: &mut [f64] = if len <= stack.len() {
+            &mut stack[..len]
+        } else {
+            heap.resize(len, 0.0);
+            &mut heap
+        };
+        for (v, &xv) in x.iter().enumerate().take(self.vars) {
+            let mut acc = 1.0;
+            for p in 0..stride {
+                table[v * stride + p] = acc;
+                acc *= xv;
+            }
+        }
+        let table = &*table;
+        f(&|v, p| table[v * stride + p])
     }
 }
 
