@@ -7,6 +7,14 @@ pub mod two_view;
 
 pub use error::{parse_json, ApiError, ErrorBody, ErrorCode};
 
+/// `invalid_input` at `path` unless an optional count is within min..=max.
+pub(crate) fn check_range(path: &str, value: Option<usize>, min: usize, max: usize) -> Result<(), ApiError> {
+    match value {
+        Some(v) if v < min || v > max => Err(ApiError::invalid_at(path, format!("{path} must be between {min} and {max}, got {v}"))),
+        _ => Ok(()),
+    }
+}
+
 /// Size limits applied by validation (the server sets them from its flags).
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct Limits {

@@ -1,7 +1,7 @@
 //! `POST /v1/multi-frame`: request, validation into solver input, response.
 
 use super::two_view::{rows3, Rows3, Timings};
-use super::{ApiError, ErrorCode, Limits};
+use super::{check_range, ApiError, ErrorCode, Limits};
 use crate::deadline::Deadline;
 use crate::multi_frame::{self, Method, MotionDetail, MultiFrameInput, MultiFrameOptions, MultiFrameSolution, SolveError};
 use nalgebra::{Matrix3x4, Vector2};
@@ -101,13 +101,6 @@ fn finite_point(f: usize, p: usize, xy: &[f64; 2]) -> Result<Vector2<f64>, ApiEr
     match xy.iter().position(|v| !v.is_finite()) {
         Some(k) => Err(ApiError::invalid_at(format!("frames[{f}][{p}][{k}]"), format!("frames[{f}][{p}][{k}] is not a finite number"))),
         None => Ok(Vector2::new(xy[0], xy[1])),
-    }
-}
-
-fn check_range(path: &str, value: Option<usize>, min: usize, max: usize) -> Result<(), ApiError> {
-    match value {
-        Some(v) if v < min || v > max => Err(ApiError::invalid_at(path, format!("{path} must be between {min} and {max}, got {v}"))),
-        _ => Ok(()),
     }
 }
 

@@ -1,6 +1,6 @@
 //! `POST /v1/two-view`: request, validation into solver input, response.
 
-use super::{ApiError, ErrorCode, Limits};
+use super::{check_range, ApiError, ErrorCode, Limits};
 use crate::two_view::{self, Criterion, Init, ModelSelection, SolveError, Transfer, TwoViewInput, TwoViewOptions, TwoViewSolution};
 use nalgebra::{Matrix3, Vector2};
 use serde::{Deserialize, Serialize};
@@ -88,18 +88,14 @@ impl TwoViewRequest {
         let x1 = finite_points("x1", &self.x1)?;
         let x2 = finite_points("x2", &self.x2)?;
         let max_allowed = limits.max_motions.min(two_view::MAX_MOTIONS);
-        check_motions("motions", self.motions, max_allowed)?;
-        check_motions("options.max_motions", self.options.max_motions, max_allowed)?;
+        check_range("motions", self.motions, 1, max_allowed)?;
+        check_range("options.max_motions", self.options.max_motions, 1, max_allowed)?;
         if let Some(t) = self.options.outlier_threshold_px {
             if !(t.is_finite() && t > 0.0) {
                 return Err(ApiError::invalid_at("options.outlier_threshold_px", format!("options.outlier_threshold_px must be a positive number of pixels, got {t}")));
             }
         }
-        if let Some(h) = self.options.max_hypotheses {
-            if h == 0 || h > MAX_HYPOTHESES {
-                return Err(ApiError::invalid_at("options.max_hypotheses", format!("options.max_hypotheses must be between 1 and {MAX_HYPOTHESES}, got {h}")));
-            }
-        }
+        check_range("options.max_hypotheses", self.options.max_hypotheses, 1, MAX_HYPOTHESES)?;
         if let Some(b) = self.options.smoothing {
             if !(b.is_finite() && b >= 0.0) {
                 return Err(ApiError::invalid_at("options.smoothing", format!("options.smoothing must be a finite number >= 0, got {b}")));
@@ -167,15 +163,6 @@ fn finite_points(name: &str, points: &[[f64; 2]]) -> Result<Vec<Vector2<f64>>, A
             Ok(Vector2::new(p[0], p[1]))
         })
         .collect()
-}
-
-fn check_motions(path: &str, value: Option<usize>, max: usize) -> Result<(), ApiError> {
-    match value {
-        Some(n) if n == 0 || n > max => {
-            Err(ApiError::invalid_at(path, format!("{path} must be between 1 and {max}, got {n}")))
-        }
-        _ => Ok(()),
-    }
 }
 
 impl From<SolveError> for ApiError {

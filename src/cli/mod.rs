@@ -2,13 +2,13 @@
 
 mod eval;
 mod eval_two_view;
-mod multi_frame;
 mod serve;
 mod synth;
 mod synth_multi_frame;
-mod two_view;
 
 use clap::{Parser, Subcommand};
+use multibody::api::{self, ApiError, ErrorCode};
+use multibody::deadline::Deadline;
 use std::io::Read;
 use std::process::ExitCode;
 
@@ -26,9 +26,9 @@ enum Command {
     /// Run the HTTP service (the default command).
     Serve(multibody::server::Config),
     /// Solve a two-view request (JSON file, or `-` for stdin) and print the response JSON.
-    TwoView(two_view::Args),
+    TwoView(RequestArgs),
     /// Solve a multi-frame request (JSON file, or `-` for stdin) and print the response JSON.
-    MultiFrame(multi_frame::Args),
+    MultiFrame(RequestArgs),
     /// Benchmarks: `eval DIR --method M` (multi-frame), `eval DIR --two-view` (first and last frames),
     /// `eval synth` (two-view synthetic sweep), `eval synth-multi-frame` (multi-frame sweep).
     #[command(args_conflicts_with_subcommands = true)]
@@ -58,13 +58,31 @@ enum EvalCommand {
 pub fn run(cli: Cli) -> ExitCode {
     match cli.command {
         Some(Command::Serve(config)) => serve::run(config),
-        Some(Command::TwoView(args)) => two_view::run(args),
-        Some(Command::MultiFrame(args)) => multi_frame::run(args),
+        Some(Command::TwoView(args)) => run_request(&args.input, api::two_view::run),
+        Some(Command::MultiFrame(args)) => run_request(&args.input, api::multi_frame::run),
         Some(Command::Eval(EvalArgs { sweep: Some(EvalCommand::Synth(args)), .. })) => eval_two_view::run(args),
         Some(Command::Eval(EvalArgs { sweep: Some(EvalCommand::SynthMultiFrame(args)), .. })) => eval::run_synth(args),
         Some(Command::Eval(EvalArgs { data, .. })) => eval::run(data),
         Some(Command::Synth(cmd)) => synth::run(cmd),
         None => run(Cli::parse_from(["multibody", "serve"])),
+    }
+}
+
+/// Arguments of `two-view` and `multi-frame`.
+#[derive(Debug, clap::Args)]
+struct RequestArgs {
+    /// Request JSON file, or `-` for stdin.
+    input: String,
+}
+
+/// Solve one request body and print the response, or the JSON error on stderr with exit status 2.
+fn run_request<T: serde::Serialize>(input: &str, run: fn(&[u8], &api::Limits, Deadline) -> Result<T, ApiError>) -> ExitCode {
+    match read_input(input) {
+        Ok(body) => match run(&body, &api::Limits::default(), Deadline::none()) {
+            Ok(response) => print_json(&response),
+            Err(e) => fail(&e),
+        },
+        Err(e) => fail(&ApiError::new(ErrorCode::InvalidInput, format!("cannot read {input}: {e}"))),
     }
 }
 
@@ -80,7 +98,7 @@ pub(crate) fn read_input(path: &str) -> std::io::Result<Vec<u8>> {
 }
 
 /// Print a contract error as JSON on stderr; exit status 2.
-pub(crate) fn fail(error: &multibody::api::ApiError) -> ExitCode {
+pub(crate) fn fail(error: &ApiError) -> ExitCode {
     eprintln!("{}", serde_json::to_string(&error.body()).unwrap_or_else(|_| error.message.clone()));
     ExitCode::from(2)
 }
