@@ -61,7 +61,7 @@ paths:
                 one_motion:
                   summary: The response to the `one_motion` request (timings vary).
                   # one_motion response (examples/regenerate.sh rewrites the next line)
-                  value: {"motions":1,"labels":[0,0,0,0,0,0,0,0,0,0,0,0],"fundamental_matrices":[[[-4.802402415424599e-6,0.000102575153851377,-0.027848399892250943],[-0.0001116111264746274,5.703413097197005e-6,-0.05335079143283198],[0.03248884648351405,0.056542408858737285,0.9960550022449847]]],"epipoles":[{"view1":[0.8811061301282042,-0.47291479230090966,-0.001893851495694107],"view2":[0.8744323425505681,-0.485145045029171,-0.0015373955800691563]}],"multibody":{"matrix":[[-0.00112121116360911,0.023948098818110924,-0.12126721188382175],[-0.026057716568319653,0.0013315690527543316,-0.6922602429272438],[0.1020016416157949,0.7031384600158007,-0.0025385661615168038]],"T1":[[0.03149324721823656,0.0,-11.718653709280142],[0.0,0.03149324721823656,-4.0350822686044125],[0.0,0.0,1.0]],"T2":[[0.030814262985698462,0.0,-12.12313194947284],[0.0,0.030814262985698462,-4.533629287375886],[0.0,0.0,1.0]]},"residuals_px":[3.065177516889177e-12,3.847357739950391e-12,1.4613521086547538e-11,2.8950249119228686e-12,9.046592675835485e-12,7.989023161875072e-12,1.1629473079041558e-11,1.236319442174491e-11,3.175405741087633e-12,9.034115694543415e-12,6.413898007852549e-12,1.480774884201652e-11],"model_selection":{"estimated":true,"criterion":"rank","scores":[{"motions":1,"score":0.0,"rank_gap":0.0,"rank":8}]},"refinement":{"iterations":1,"initial_cost_px2":3.245144428805354e-18,"final_cost_px2":1.2461715552961424e-22},"timings_ms":{"total":0.425513}}
+                  value: {"motions":1,"labels":[0,0,0,0,0,0,0,0,0,0,0,0],"fundamental_matrices":[[[-4.802402415392876e-6,0.00010257515385014714,-0.027848399892098634],[-0.0001116111264733527,5.703413097131618e-6,-0.053350791432804606],[0.03248884648331788,0.05654240885872099,0.9960550022449977]]],"epipoles":[{"view1":[0.881106130130019,-0.472914792297528,-0.0018938514957790096],"view2":[0.874432342551662,-0.48514504502719935,-0.0015373955800533912]}],"multibody":{"matrix":[[-0.0011212111636092076,0.02394809881811093,-0.12126721188382146],[-0.02605771656831938,0.0013315690527544468,-0.6922602429272436],[0.10200164161579454,0.703138460015801,-0.002538566161516785]],"T1":[[0.03149324721823656,0.0,-11.718653709280142],[0.0,0.03149324721823656,-4.0350822686044125],[0.0,0.0,1.0]],"T2":[[0.030814262985698462,0.0,-12.12313194947284],[0.0,0.030814262985698462,-4.533629287375886],[0.0,0.0,1.0]]},"residuals_px":[3.678213020286065e-12,5.070358875854869e-12,1.8939726984902938e-11,3.750945320684968e-12,1.1683028255710689e-11,9.509425493764318e-12,1.5080800573547444e-11,1.588096932945818e-11,4.29314856197272e-12,1.0952127949742783e-11,8.097546234952971e-12,1.9242556870946295e-11],"model_selection":{"estimated":true,"criterion":"support","scores":[{"motions":1,"score":1.0,"rank_gap":0.0,"rank":8}]},"refinement":{"iterations":1,"initial_cost_px2":1.080747231763231e-17,"final_cost_px2":4.1522495140980454e-22,"labelled_cost_px2":1.4106709796691578e-22},"timings_ms":{"total":0.440357}}
                 two_motions:
                   summary: The response to the `two_motions` request (timings vary).
                   externalValue: ../examples/two_view.response.json
@@ -227,6 +227,17 @@ components:
           maximum: 5
         options:
           $ref: '#/components/schemas/TwoViewOptions'
+        intrinsics:
+          description: Calibrated cameras - with them each motion's essential matrix is refined on the essential manifold and returned in essential_matrices, and fundamental_matrices are K2^-T E K1^-1.
+          type: object
+          additionalProperties: false
+          required: [K1, K2]
+          properties:
+            K1:
+              description: Upper-triangular calibration matrix of view 1 (positive focal lengths, K[2][2] > 0).
+              $ref: '#/components/schemas/Matrix3'
+            K2:
+              $ref: '#/components/schemas/Matrix3'
     TwoViewOptions:
       type: object
       additionalProperties: false
@@ -247,9 +258,25 @@ components:
           minimum: 0
           default: 0
         refine:
-          description: Optimal refinement of the multibody Sampson error (Riemannian Levenberg-Marquardt).
+          description: Optimal refinement of the multibody Sampson error (Riemannian Levenberg-Marquardt), then relabelling with the spatial prior and per-motion refits.
           type: boolean
           default: true
+        init:
+          description: Start of the refinement - the closed form (algebraic), local-sample hypotheses (sampling), or both keeping the better (auto).
+          type: string
+          enum: [algebraic, sampling, auto]
+          default: auto
+        max_hypotheses:
+          description: Most local-sample hypotheses for init sampling or auto.
+          type: integer
+          minimum: 1
+          maximum: 10000
+          default: 64
+        smoothing:
+          description: Weight of the spatial (Potts) prior on labels over the 8 nearest neighbours when refining; 0 labels each point by its nearest motion.
+          type: number
+          minimum: 0
+          default: 1
         outlier_threshold_px:
           description: When set, refinement is robust and points farther than this many pixels from every motion get label -1.
           type: number
@@ -269,6 +296,12 @@ components:
           items: {type: integer, minimum: -1, maximum: 4}
         fundamental_matrices:
           description: Per-motion pixel F in label order.
+          type: array
+          items: {$ref: '#/components/schemas/Matrix3'}
+          minItems: 1
+          maxItems: 5
+        essential_matrices:
+          description: Per-motion essential matrices K2^T F K1 (unit norm, largest entry positive), only when intrinsics were given.
           type: array
           items: {$ref: '#/components/schemas/Matrix3'}
           minItems: 1
@@ -327,7 +360,7 @@ components:
           description: True when the number of motions was estimated rather than given.
           type: boolean
         criterion:
-          description: "What decided n: given, rank (clean rank deficiency of L_n, or without refinement the smallest gap ratio) or support (every motion uniquely supported in the refined candidates)."
+          description: What decided - given; rank (a clean rank deficiency of L_n, or without refinement the smallest rank_gap); support (the largest refined candidate in which every motion alone explains at least half of its points).
           type: string
           enum: [given, rank, support]
         scores:
@@ -340,22 +373,22 @@ components:
       properties:
         motions: {type: integer, minimum: 1, maximum: 5}
         score:
-          description: "The value the criterion compared: rank_gap (lower is better), or for support the smallest fraction of any motion's points that it alone explains (a candidate qualifies at 1/2)."
+          description: The value the criterion compared - rank_gap for rank (lower is better); for support, the smallest fraction of any motion's points that it alone explains (qualifies at 0.5).
           type: number
           minimum: 0
         rank_gap:
-          description: sigma_min / sigma_next of the embedded data matrix L_n (near 0, a clean fit).
+          description: sigma_min / sigma_next of the embedded data matrix L_n (near 0 - a clean fit).
           type: number
           minimum: 0
         rank:
-          description: Rank of L_n chosen by model selection.
+          description: Rank of L_n read off its singular-value gaps (M_n^2 - 1 for a clean fit).
           type: integer
           minimum: 0
     Refinement:
       description: What the optimal refinement did; absent when options.refine is false.
       type: object
       additionalProperties: false
-      required: [iterations, initial_cost_px2, final_cost_px2]
+      required: [iterations, initial_cost_px2, final_cost_px2, labelled_cost_px2]
       properties:
         iterations:
           description: Accepted Levenberg-Marquardt steps.
@@ -367,6 +400,10 @@ components:
           minimum: 0
         final_cost_px2:
           description: The same after refinement (never larger).
+          type: number
+          minimum: 0
+        labelled_cost_px2:
+          description: After relabelling and per-motion refits - mean squared Sampson distance (px^2, robust with a threshold) of each point to its own motion.
           type: number
           minimum: 0
     Timings:
@@ -587,7 +624,7 @@ components:
           schema: {$ref: '#/components/schemas/Error'}
           example: {"error": {"code": "not_acceptable", "message": "responses are application/json; the Accept header excludes it"}}
     PayloadTooLarge:
-      description: The body exceeds the byte limit, or the request has more points (or frames x points) than the limits (code payload_too_large).
+      description: The body exceeds the byte limit, or the request has more points than the limit (code payload_too_large).
       content:
         application/json:
           schema: {$ref: '#/components/schemas/Error'}

@@ -171,7 +171,7 @@ pub fn format_table(results: &[SequenceResult]) -> String {
         for motions in [Some(2), Some(3), None] {
             let errors: Vec<f64> = results
                 .iter()
-                .filter(|r| cat.map_or(true, |c| r.category == c) && motions.map_or(true, |m| r.motions == m))
+                .filter(|r| cat.is_none_or(|c| r.category == c) && motions.is_none_or(|m| r.motions == m))
                 .map(|r| r.error * 100.0)
                 .collect();
             if errors.is_empty() {
@@ -187,11 +187,16 @@ pub fn format_table(results: &[SequenceResult]) -> String {
     out
 }
 
-fn mean(v: &[f64]) -> f64 {
+/// Mean of a slice (NaN when empty).
+pub fn mean(v: &[f64]) -> f64 {
     v.iter().sum::<f64>() / v.len() as f64
 }
 
-fn median(v: &[f64]) -> f64 {
+/// Median of a slice (NaN when empty).
+pub fn median(v: &[f64]) -> f64 {
+    if v.is_empty() {
+        return f64::NAN;
+    }
     let mut s = v.to_vec();
     s.sort_by(f64::total_cmp);
     let m = s.len() / 2;

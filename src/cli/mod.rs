@@ -31,7 +31,7 @@ enum Command {
     MultiFrame(multi_frame::Args),
     /// Benchmarks: `eval DIR --method M` (multi-frame), `eval DIR --two-view` (first and last frames),
     /// `eval synth` (two-view synthetic sweep), `eval synth-multi-frame` (multi-frame sweep).
-    #[command(args_conflicts_with_subcommands = true, subcommand_negates_reqs = true)]
+    #[command(args_conflicts_with_subcommands = true)]
     Eval(EvalArgs),
     /// Print a synthetic request with known ground truth.
     #[command(subcommand)]
@@ -85,13 +85,14 @@ pub(crate) fn fail(error: &multibody::api::ApiError) -> ExitCode {
     ExitCode::from(2)
 }
 
-/// Print a value as JSON on stdout.
+/// Print a value as JSON on stdout. A closed stdout (e.g. `| head`) ends the command quietly.
 pub(crate) fn print_json<T: serde::Serialize>(value: &T) -> ExitCode {
-    match serde_json::to_string(value) {
-        Ok(s) => {
-            println!("{s}");
-            ExitCode::SUCCESS
-        }
+    use std::io::Write;
+    let mut out = std::io::stdout().lock();
+    let written = serde_json::to_writer(&mut out, value).map_err(std::io::Error::from).and_then(|()| writeln!(out));
+    match written {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => ExitCode::SUCCESS,
         Err(e) => {
             eprintln!("{e}");
             ExitCode::FAILURE

@@ -3,7 +3,7 @@
 //! reassignment by Sampson distance to a fixed point.
 
 use super::multibody::{multibody_epipole, Multibody, Problem};
-use super::refine::Refinement;
+use super::fit::Fit;
 use super::{ModelSelection, SolveError, Transfer, TwoViewOptions, TwoViewSolution};
 use crate::geometry::fundamental::{eight_point, epipoles, homogeneous, sampson_distance};
 use crate::geometry::polynomial::factor_linear_forms;
@@ -105,7 +105,7 @@ fn fit_indices(problem: &Problem, idx: &[usize]) -> Option<Matrix3<f64>> {
 pub fn reassign(problem: &Problem, mut seg: Segmentation, options: &TwoViewOptions) -> Result<Segmentation, SolveError> {
     for _ in 0..MAX_REASSIGN {
         options.deadline.check()?;
-        let labels = nearest_motion(problem, &seg.fundamentals);
+        let labels = nearest(problem, &seg.fundamentals).0;
         if labels == seg.labels {
             break;
         }
@@ -119,51 +119,37 @@ pub fn reassign(problem: &Problem, mut seg: Segmentation, options: &TwoViewOptio
     Ok(seg)
 }
 
-/// argmin_i Sampson distance of each correspondence (pixels) to F_i.
-pub fn nearest_motion(problem: &Problem, fundamentals: &[Matrix3<f64>]) -> Vec<usize> {
-    problem
-        .x1
-        .iter()
-        .zip(&problem.x2)
-        .map(|(p, q)| {
-            let (p, q) = (homogeneous(p), homogeneous(q));
-            argmin(fundamentals.iter().map(|f| sampson_distance(f, &p, &q)))
-        })
-        .collect()
+/// Squared Sampson distances (px^2) of every correspondence to every F: [motion][point].
+pub fn squared_distances(problem: &Problem, fundamentals: &[Matrix3<f64>]) -> Vec<Vec<f64>> {
+    let pts: Vec<_> = problem.x1.iter().zip(&problem.x2).map(|(p, q)| (homogeneous(p), homogeneous(q))).collect();
+    fundamentals.iter().map(|f| pts.iter().map(|(p, q)| sampson_distance(f, p, q).powi(2)).collect()).collect()
 }
 
-/// Each correspondence's Sampson distance (px) to its nearest F_i.
-pub fn nearest_distances(problem: &Problem, fundamentals: &[Matrix3<f64>]) -> Vec<f64> {
-    problem
-        .x1
-        .iter()
-        .zip(&problem.x2)
-        .map(|(p, q)| {
-            let (p, q) = (homogeneous(p), homogeneous(q));
-            fundamentals.iter().map(|f| sampson_distance(f, &p, &q)).fold(f64::INFINITY, f64::min)
+/// Each correspondence's nearest F_i (Sampson distance) and that distance (px).
+pub fn nearest(problem: &Problem, fundamentals: &[Matrix3<f64>]) -> (Vec<usize>, Vec<f64>) {
+    let d2 = squared_distances(problem, fundamentals);
+    (0..problem.len())
+        .map(|j| {
+            let i = argmin(d2.iter().map(|row| row[j]));
+            (i, d2.get(i).map_or(f64::INFINITY, |row| row[j].sqrt()))
         })
-        .collect()
+        .unzip()
 }
 
-/// Assemble the solution from the final F_i: each point labelled by its nearest motion (Sampson
-/// distance), an outlier when that distance exceeds `threshold_px`; motions renumbered by first
-/// appearance among the inliers; epipoles and residuals in pixels.
+/// Assemble the solution from a fit: an outlier is a point farther than `threshold_px` from its own
+/// motion; motions renumbered by first appearance among the inliers; epipoles in pixels.
 pub fn finish(
     problem: &Problem,
     mb: Multibody,
-    fundamentals: &[Matrix3<f64>],
+    fit: Fit,
+    essentials: Option<Vec<Matrix3<f64>>>,
     threshold_px: Option<f64>,
     model_selection: ModelSelection,
-    refinement: Option<Refinement>,
 ) -> TwoViewSolution {
-    let n = fundamentals.len();
-    let nearest = nearest_motion(problem, fundamentals);
-    let distance: Vec<f64> = (0..problem.len())
-        .map(|j| sampson_distance(&fundamentals[nearest[j]], &homogeneous(&problem.x1[j]), &homogeneous(&problem.x2[j])))
-        .collect();
-    let outliers: Vec<bool> = distance.iter().map(|d| threshold_px.is_some_and(|t| !(*d <= t))).collect();
+    let n = fit.fundamentals.len();
+    let outliers: Vec<bool> = fit.residuals_px.iter().map(|d| threshold_px.is_some_and(|t| !(*d <= t))).collect();
     let mut order = Vec::with_capacity(n);
-    for (&l, _) in nearest.iter().zip(&outliers).filter(|(_, out)| !**out) {
+    for (&l, _) in fit.labels.iter().zip(&outliers).filter(|(_, out)| !**out) {
         if !order.contains(&l) {
             order.push(l);
         }
@@ -174,18 +160,19 @@ pub fn finish(
     for (new, &old) in order.iter().enumerate() {
         rank[old] = new;
     }
-    let fundamentals: Vec<Matrix3<f64>> = order.iter().map(|&i| crate::geometry::canonical_matrix(&fundamentals[i])).collect();
+    let fundamentals: Vec<Matrix3<f64>> = order.iter().map(|&i| crate::geometry::canonical_matrix(&fit.fundamentals[i])).collect();
     TwoViewSolution {
         motions: n,
-        labels: nearest.iter().map(|&l| rank[l]).collect(),
+        labels: fit.labels.iter().map(|&l| rank[l]).collect(),
         outliers,
         epipoles: fundamentals.iter().map(epipoles).collect(),
         fundamentals,
         multibody: mb.matrix,
         t1: problem.t1,
         t2: problem.t2,
-        residuals_px: distance,
+        residuals_px: fit.residuals_px,
         model_selection,
-        refinement,
+        refinement: fit.refinement,
+        essentials: essentials.map(|es| order.iter().map(|&i| es[i]).collect()),
     }
 }
