@@ -49,7 +49,7 @@ mkdir -p "$CACHE"
 if [ ! -s "$BASE_TAR" ]; then
   command -v debootstrap >/dev/null || fail "debootstrap not found"
   mirror=${DEBIAN_MIRROR:-$(grep -hoE '^(URIs:|deb)[[:space:]]+[^[:space:]]+' /etc/apt/sources.list /etc/apt/sources.list.d/*.sources /etc/apt/sources.list.d/*.list 2>/dev/null \
-            | awk '{print $2}' | grep -v security | head -n 1)}
+            | awk '{print $2}' | grep -v security | head -n 1 || true)}
   mirror=${mirror:-http://deb.debian.org/debian}
   echo "debootstrap bookworm from $mirror (once; cached in $BASE_TAR)"
   rm -rf "$CACHE/rootfs"
