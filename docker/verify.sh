@@ -7,9 +7,12 @@
 #   4. check the image's metadata (non-root user, port 8080, HEALTHCHECK);
 #   5. run it read-only, wait for /healthz, run the image's HEALTHCHECK, POST examples/two_view.json and
 #      examples/multi_frame.json and check the answers against the examples' ground truth;
-#   6. send SIGTERM and check the container exits 0 promptly after a clean shutdown.
+#   6. send SIGTERM and check the container exits 0 promptly after a clean shutdown;
+#   7. with --scale: the compose `scale` topology by hand (podman has no compose here): 3 replicas on a podman
+#      network under the alias `replica`, nginx (Debian's, built on the local base) with docker/nginx.conf;
+#      requests through the proxy all succeed and reach every replica, also after one replica is stopped.
 #
-# Usage (as root, or a user podman works for):  docker/verify.sh
+# Usage (as root, or a user podman works for):  docker/verify.sh [--scale]
 # Needs: podman buildah debootstrap runc (apt-get install podman buildah debootstrap runc), jq, curl, cargo.
 # Env: VERIFY_PORT (host port, default 18080), DEBIAN_MIRROR (default: first URI in /etc/apt/sources.list*),
 #      PODMAN_RUNTIME (default runc), KEEP_IMAGE=1 to keep localhost/multibody:verify afterwards.
@@ -17,6 +20,13 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 
 PORT=${VERIFY_PORT:-18080}
+PROXY_PORT=${VERIFY_PROXY_PORT:-18081}
+SCALE=0
+case "${1:-}" in
+  --scale) SCALE=1 ;;
+  "") ;;
+  *) echo "usage: $0 [--scale]" >&2; exit 2 ;;
+esac
 RUNTIME=${PODMAN_RUNTIME:-runc}
 CACHE=target/container
 BASE_TAR=$CACHE/bookworm-slim.tar
@@ -35,6 +45,10 @@ done
 
 cleanup() {
   podman rm -f "$NAME" >/dev/null 2>&1 || true
+  if [ "$SCALE" = 1 ]; then
+    for c in proxy r1 r2 r3; do podman rm -f "$NAME-$c" >/dev/null 2>&1 || true; done
+    podman network rm "$NAME" >/dev/null 2>&1 || true
+  fi
   if [ "${KEEP_IMAGE:-0}" != 1 ]; then podman rmi -f "$IMAGE" >/dev/null 2>&1 || true; fi
 }
 trap cleanup EXIT
@@ -148,4 +162,57 @@ podman logs "$NAME" 2>&1 | tail -n 2
 podman logs "$NAME" 2>&1 | grep -q 'shut down cleanly' || fail "no 'shut down cleanly' in the log"
 ok "exited 0 in $ms ms after SIGTERM, log says 'shut down cleanly'"
 
-printf '\nverify.sh: all checks passed\n'
+if [ "$SCALE" = 1 ]; then
+  step "scale-out: 3 replicas behind nginx (docker/nginx.conf)"
+  mkdir -p "$CACHE/nginx"
+  cat > "$CACHE/nginx/Dockerfile" <<'NGINX'
+ARG RUNTIME_IMAGE=localhost/bookworm-slim:local
+FROM ${RUNTIME_IMAGE}
+RUN apt-get update && apt-get install -y --no-install-recommends nginx-light && rm -rf /var/lib/apt/lists/*
+CMD ["nginx", "-g", "daemon off;"]
+NGINX
+  if ! podman image exists localhost/nginx:verify; then
+    podman build --isolation chroot --format docker --build-arg RUNTIME_IMAGE="$BASE_IMAGE" \
+      -t localhost/nginx:verify "$CACHE/nginx" >/dev/null 2>&1 || fail "local nginx image build (apt-get in build)"
+  fi
+  podman network create "$NAME" >/dev/null
+  for i in 1 2 3; do
+    podman run -d --name "$NAME-r$i" "${RUN_FLAGS[@]}" --read-only --tmpfs /tmp --network "$NAME" \
+      --network-alias replica -e MULTIBODY_WORKERS=1 "$IMAGE" >/dev/null 2>&1
+  done
+  for i in 1 2 3; do
+    for _ in $(seq 1 100); do
+      podman exec "$NAME-r$i" curl -fsS -o /dev/null http://127.0.0.1:8080/healthz 2>/dev/null && break
+      sleep 0.1
+    done
+  done
+  podman run -d --name "$NAME-proxy" "${RUN_FLAGS[@]}" --network "$NAME" \
+    -v "$PWD/docker/nginx.conf:/etc/nginx/nginx.conf:ro" -p "127.0.0.1:$PROXY_PORT:8081" localhost/nginx:verify >/dev/null
+  proxy=http://127.0.0.1:$PROXY_PORT
+  for _ in $(seq 1 100); do curl -fsS -o /dev/null "$proxy/proxy-healthz" 2>/dev/null && break; sleep 0.1; done
+  curl -fsS -o /dev/null "$proxy/proxy-healthz" || { podman logs "$NAME-proxy" >&2; fail "nginx did not start"; }
+  ok "nginx $(podman exec "$NAME-proxy" nginx -v 2>&1 | sed 's/.*nginx\///') on 127.0.0.1:$PROXY_PORT, /readyz through it: $(curl -fsS "$proxy/readyz")"
+  served() { podman exec "$NAME-r$1" curl -fsS http://127.0.0.1:8080/metrics \
+    | awk '/^multibody_http_requests_total\{method="POST",route="\/v1\/two-view",status="200"\}/ {print $2}'; }
+  post_many() {
+    local codes
+    codes=$(for _ in $(seq 1 "$1"); do
+      curl -s -o /dev/null -w '%{http_code}\n' -X POST "$proxy/v1/two-view" -H 'content-type: application/json' \
+        --data-binary @examples/two_view.json
+    done | sort | uniq -c | tr -s ' ' | tr '\n' ',')
+    echo "$codes"
+  }
+  codes=$(post_many 30)
+  [ "$codes" = " 30 200," ] || fail "through nginx: status counts $codes"
+  counts="$(served 1) $(served 2) $(served 3)"
+  for n in $counts; do [ "${n:-0}" -ge 1 ] || fail "a replica got no request (per-replica counts: $counts)"; done
+  ok "30/30 POST /v1/two-view through nginx answered 200; per-replica counts: $counts"
+  podman kill --signal TERM "$NAME-r2" >/dev/null
+  code=$(timeout 20 podman wait "$NAME-r2") || fail "replica 2 did not stop"
+  [ "$code" = 0 ] || fail "replica 2 exit code $code"
+  codes=$(post_many 20)
+  [ "$codes" = " 20 200," ] || fail "after stopping a replica: status counts $codes"
+  ok "replica 2 stopped by SIGTERM (exit 0); 20/20 more through nginx answered 200; counts of 1 and 3: $(served 1) $(served 3)"
+fi
+
+printf '\nverify.sh: all checks passed\n' 
