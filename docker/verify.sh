@@ -3,7 +3,8 @@
 #   1. build the release binary on the host (cargo build --release);
 #   2. make a local Debian bookworm base image with debootstrap (cached as a tarball under
 #      target/container/, so it is built once) and import it as localhost/bookworm-slim:local;
-#   3. build docker/Dockerfile's `prebuilt` target against it (podman build --isolation chroot --format docker);
+#   3. build docker/Dockerfile's `prebuilt` target against it (podman build --isolation chroot --format docker),
+#      or with --full the default target;
 #   4. check the image's metadata (non-root user, port 8080, HEALTHCHECK);
 #   5. run it read-only, wait for /healthz, run the image's HEALTHCHECK, POST examples/two_view.json and
 #      examples/multi_frame.json and check the answers against the examples' ground truth;
@@ -12,7 +13,11 @@
 #      network under the alias `replica`, nginx (Debian's, built on the local base) with docker/nginx.conf;
 #      requests through the proxy all succeed and reach every replica, also after one replica is stopped.
 #
-# Usage (as root, or a user podman works for):  docker/verify.sh [--scale]
+#   --full: build the default target instead (the multi-stage build with its cached dependency layer). With
+#      no rust image here, the builder is the local base plus gcc, with the host's Rust toolchain and cargo
+#      registry cache (RUSTUP_HOME, CARGO_HOME) mounted into the build; slower (a release build, ~1.5 min).
+#
+# Usage (as root, or a user podman works for):  docker/verify.sh [--full] [--scale]
 # Needs: podman buildah debootstrap runc (apt-get install podman buildah debootstrap runc), jq, curl, cargo.
 # Env: VERIFY_PORT (host port, default 18080), DEBIAN_MIRROR (default: first URI in /etc/apt/sources.list*),
 #      PODMAN_RUNTIME (default runc), KEEP_IMAGE=1 to keep localhost/multibody:verify afterwards.
@@ -22,11 +27,14 @@ cd "$(dirname "$0")/.."
 PORT=${VERIFY_PORT:-18080}
 PROXY_PORT=${VERIFY_PROXY_PORT:-18081}
 SCALE=0
-case "${1:-}" in
-  --scale) SCALE=1 ;;
-  "") ;;
-  *) echo "usage: $0 [--scale]" >&2; exit 2 ;;
-esac
+FULL=0
+for arg in "$@"; do
+  case "$arg" in
+    --scale) SCALE=1 ;;
+    --full) FULL=1 ;;
+    *) echo "usage: $0 [--full] [--scale]" >&2; exit 2 ;;
+  esac
+done
 RUNTIME=${PODMAN_RUNTIME:-runc}
 CACHE=target/container
 BASE_TAR=$CACHE/bookworm-slim.tar
@@ -53,10 +61,12 @@ cleanup() {
 }
 trap cleanup EXIT
 
-step "release binary (host build)"
-cargo build --release --locked --bin multibody 2>&1 | tail -n 1
-test -x target/release/multibody || fail "target/release/multibody missing"
-ok "target/release/multibody $(du -h target/release/multibody | cut -f1)"
+if [ "$FULL" = 0 ]; then
+  step "release binary (host build)"
+  cargo build --release --locked --bin multibody 2>&1 | tail -n 1
+  test -x target/release/multibody || fail "target/release/multibody missing"
+  ok "target/release/multibody $(du -h target/release/multibody | cut -f1)"
+fi
 
 step "local base image $BASE_IMAGE"
 mkdir -p "$CACHE"
@@ -84,13 +94,36 @@ if ! podman image exists "$BASE_IMAGE"; then
 fi
 ok "$BASE_IMAGE ($(podman image inspect --format '{{.Size}}' "$BASE_IMAGE") bytes)"
 
-step "podman build --target prebuilt"
-# BUILDER_IMAGE is pointed at the local base too: the builder stage is not needed for this target and is
-# skipped, but this keeps a build from ever trying to pull rust:1-bookworm here.
 t0=$(date +%s)
-podman build --isolation chroot --format docker -f docker/Dockerfile --target prebuilt \
-  --build-arg RUNTIME_IMAGE="$BASE_IMAGE" --build-arg BUILDER_IMAGE="$BASE_IMAGE" \
-  -t "$IMAGE" . 2>&1 | grep -E 'STEP|COMMIT|Successfully|rror' || true
+if [ "$FULL" = 1 ]; then
+  step "podman build (default target: builder stage + runtime)"
+  mkdir -p "$CACHE/builder"
+  cat > "$CACHE/builder/Dockerfile" <<'BUILDER'
+ARG BASE=localhost/bookworm-slim:local
+FROM ${BASE}
+RUN apt-get update && apt-get install -y --no-install-recommends gcc libc6-dev && rm -rf /var/lib/apt/lists/*
+ENV CARGO_HOME=/usr/local/cargo RUSTUP_HOME=/usr/local/rustup \
+    PATH=/usr/local/cargo/bin:/usr/local/sbin:/usr/local/bin:/usr/sbin:/usr/bin:/sbin:/bin
+BUILDER
+  if ! podman image exists localhost/rust-builder:verify; then
+    podman build --isolation chroot --format docker --build-arg BASE="$BASE_IMAGE" \
+      -t localhost/rust-builder:verify "$CACHE/builder" >/dev/null 2>&1 || fail "local builder image (apt-get in build)"
+  fi
+  cargo_home=${CARGO_HOME:-$HOME/.cargo}
+  rustup_home=${RUSTUP_HOME:-$HOME/.rustup}
+  [ -d "$cargo_home/bin" ] && [ -d "$rustup_home/toolchains" ] || fail "--full needs a rustup toolchain in $rustup_home"
+  podman build --isolation chroot --format docker -f docker/Dockerfile \
+    --build-arg RUNTIME_IMAGE="$BASE_IMAGE" --build-arg BUILDER_IMAGE=localhost/rust-builder:verify \
+    -v "$cargo_home:/usr/local/cargo" -v "$rustup_home:/usr/local/rustup:ro" \
+    -t "$IMAGE" . 2>&1 | grep -E 'STEP|COMMIT|Successfully|Error|error:|Compiling multibody|Finished' || true
+else
+  step "podman build --target prebuilt"
+  # BUILDER_IMAGE is pointed at the local base too: the builder stage is not needed for this target and is
+  # skipped, but this keeps a build from ever trying to pull rust:1-bookworm here.
+  podman build --isolation chroot --format docker -f docker/Dockerfile --target prebuilt \
+    --build-arg RUNTIME_IMAGE="$BASE_IMAGE" --build-arg BUILDER_IMAGE="$BASE_IMAGE" \
+    -t "$IMAGE" . 2>&1 | grep -E 'STEP|COMMIT|Successfully|Error|error:' || true
+fi
 podman image exists "$IMAGE" || fail "image build"
 ok "built $IMAGE in $(( $(date +%s) - t0 )) s"
 
