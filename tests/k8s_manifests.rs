@@ -220,7 +220,9 @@ fn deployment_is_non_root_and_read_only() {
 fn env_vars_are_documented_configuration() {
     // A misspelt MULTIBODY_* variable would be silently ignored by the server.
     let readme = text("README.md");
-    let documented: BTreeSet<&str> = readme
+    let config = readme.split("\n## Configuration\n").nth(1).expect("README has a Configuration section");
+    let config = config.split("\n## ").next().unwrap();
+    let documented: BTreeSet<&str> = config
         .split(|c: char| !(c.is_ascii_alphanumeric() || c == '_'))
         .filter(|w| w.starts_with("MULTIBODY_"))
         .collect();
