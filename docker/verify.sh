@@ -8,7 +8,7 @@
 #   4. check the image's metadata (non-root user, port 8080, HEALTHCHECK);
 #   5. run it read-only, wait for /healthz, run the image's HEALTHCHECK, POST examples/two_view.json and
 #      examples/multi_frame.json and check the answers against the examples' ground truth;
-#   6. send SIGTERM and check the container exits 0 promptly after a clean shutdown;
+#   6. send SIGTERM while a solve of a few seconds is in flight: it is answered 200, the container exits 0;
 #   7. with --scale: the compose `scale` topology by hand (podman has no compose here): 3 replicas on a podman
 #      network under the alias `replica`, nginx (Debian's, built on the local base) with docker/nginx.conf;
 #      requests through the proxy all succeed and reach every replica, also after one replica is stopped.
@@ -185,15 +185,28 @@ step "/metrics"
 metrics=$(curl -fsS "$base/metrics")
 echo "$metrics" | grep -c . | xargs printf 'ok: /metrics has %s lines\n'
 
-step "SIGTERM"
+step "SIGTERM during a solve (drain)"
+# A solve of a few seconds (20000 correspondences, 3 motions), made by the image's own binary, in flight
+# when SIGTERM arrives: it must still be answered 200, then the server exits 0.
+podman exec "$NAME" multibody synth two-view --motions 3 --points 20000 --noise 1 --seed 3 --give-motions \
+  > "$CACHE/drain.json"
+curl -s -o /dev/null -w '%{http_code}' -X POST "$base/v1/two-view" -H 'content-type: application/json' \
+  --data-binary @"$CACHE/drain.json" > "$CACHE/drain.status" &
+curl_pid=$!
+for _ in $(seq 1 100); do
+  [ "$(curl -fsS "$base/metrics" | awk '/^multibody_solves_in_flight / {print $2}')" = 1 ] && break
+  sleep 0.05
+done
 t0=$(date +%s%N)
 podman kill --signal TERM "$NAME" >/dev/null
-code=$(timeout 20 podman wait "$NAME") || fail "container did not exit within 20 s of SIGTERM"
+code=$(timeout 40 podman wait "$NAME") || fail "container did not exit within 40 s of SIGTERM"
 ms=$(( ($(date +%s%N) - t0) / 1000000 ))
-podman logs "$NAME" 2>&1 | tail -n 2
+wait "$curl_pid" || true
+podman logs "$NAME" 2>&1 | tail -n 3
+[ "$(cat "$CACHE/drain.status")" = 200 ] || fail "in-flight solve got $(cat "$CACHE/drain.status") instead of 200"
 [ "$code" = 0 ] || fail "exit code $code after SIGTERM"
 podman logs "$NAME" 2>&1 | grep -q 'shut down cleanly' || fail "no 'shut down cleanly' in the log"
-ok "exited 0 in $ms ms after SIGTERM, log says 'shut down cleanly'"
+ok "the in-flight solve was answered 200; exited 0 in $ms ms after SIGTERM, log says 'shut down cleanly'"
 
 if [ "$SCALE" = 1 ]; then
   step "scale-out: 3 replicas behind nginx (docker/nginx.conf)"
