@@ -131,11 +131,6 @@ impl Multibody {
         Self::from_matrix(DMatrix::from_column_slice(m, m, v.as_slice()), n)
     }
 
-    /// q = nu_n(y2)^T M nu_n(y1).
-    pub fn evaluate(&self, y1: &Vector3<f64>, y2: &Vector3<f64>) -> f64 {
-        self.map.embed(y2.as_slice()).dot(&(&self.matrix * self.map.embed(y1.as_slice())))
-    }
-
     /// Derivative route: the epipolar line of y1 <-> y2 in view 2, D nu_n(y2)^T M nu_n(y1) (unit),
     /// parallel to F_i y1 for the point's own motion i. None when the gradient vanishes.
     pub fn line_by_derivative(&self, y1: &Vector3<f64>, y2: &Vector3<f64>) -> Option<Vector3<f64>> {
