@@ -23,24 +23,29 @@ pub struct Spectrum {
 /// The smallest right singular vector and all singular values of `a`.
 pub fn spectrum(a: &DMatrix<f64>) -> Spectrum {
     let r = triangular_factor(a);
+    if r.ncols() <= SMALL {
+        return by_svd(r);
+    }
     let mut ascending = r.singular_values();
     ascending.as_mut_slice().sort_by(f64::total_cmp);
-    let null_vector = if r.ncols() <= SMALL {
-        smallest_by_svd(&r)
-    } else {
-        inverse_iteration(&r, &ascending).unwrap_or_else(|| smallest_by_svd(&r))
-    };
-    Spectrum { null_vector, ascending }
+    match inverse_iteration(&r, &ascending) {
+        Some(null_vector) => Spectrum { null_vector, ascending },
+        None => by_svd(r),
+    }
 }
 
-/// The right singular vector of the smallest singular value by a full SVD.
-fn smallest_by_svd(r: &DMatrix<f64>) -> DVector<f64> {
-    let svd = r.clone().svd(false, true);
+/// The spectrum of R by one full SVD (values and right vectors).
+fn by_svd(r: DMatrix<f64>) -> Spectrum {
+    let m = r.ncols();
+    let svd = r.svd(false, true);
     let k = svd.singular_values.imin();
-    match svd.v_t {
+    let null_vector = match &svd.v_t {
         Some(v_t) => v_t.row(k).transpose(),
-        None => DVector::from_element(r.ncols(), 1.0 / (r.ncols() as f64).sqrt()),
-    }
+        None => DVector::from_element(m, 1.0 / (m as f64).sqrt()),
+    };
+    let mut ascending = svd.singular_values;
+    ascending.as_mut_slice().sort_by(f64::total_cmp);
+    Spectrum { null_vector, ascending }
 }
 
 /// The unit right singular vector of `a` for its smallest singular value, with that value.

@@ -8,6 +8,13 @@ use super::GeometryError;
 use nalgebra::{Complex, DMatrix, DVector, Matrix3, Rotation3, Unit, Vector3};
 use rand::Rng;
 
+/// Random rotations of the variables tried for the closed-form factors.
+const ROTATIONS: usize = 4;
+/// A closed-form residual below which no other rotation is tried (a product up to rounding).
+const CLEAN_RESIDUAL: f64 = 1e-8;
+/// Gauss-Newton polishing stops when a step lowers the squared residual by less than this fraction.
+const POLISH_TOLERANCE: f64 = 1e-12;
+
 /// Roots of c[0] + c[1] t + ... + c[d] t^d, by the eigenvalues of the companion matrix. Leading
 /// coefficients that are zero (or negligible against the largest) lower the degree.
 pub fn roots(coeffs: &[f64]) -> Vec<Complex<f64>> {
@@ -36,8 +43,8 @@ pub fn roots(coeffs: &[f64]) -> Vec<Complex<f64>> {
 /// Factor p(x) = c^T nu_n(x) into n linear forms b_i^T x. Returns unit b_i (largest entry positive)
 /// sorted by the pinned order of their entries, and the relative residual |c - c(prod b_i)| / |c| of
 /// the best scaled product. Uses seeded random rotations of the variables so that no coefficient the
-/// method divides by vanishes, then polishes by Gauss–Newton. Not-quite-products (noise) give the
-/// nearest product found.
+/// method divides by vanishes, then polishes the best closed-form factors by Gauss–Newton.
+/// Not-quite-products (noise) give the nearest product found.
 pub fn factor_linear_forms<R: Rng>(
     c: &DVector<f64>,
     n: usize,
@@ -50,23 +57,24 @@ pub fn factor_linear_forms<R: Rng>(
     if n == 1 {
         return Ok((vec![canonical(c.fixed_rows::<3>(0).into_owned())], 0.0));
     }
+    // The closed-form factors of up to ROTATIONS rotations; the best one is polished.
     let mut best: Option<(Vec<Vector3<f64>>, f64)> = None;
-    for _ in 0..4 {
+    for _ in 0..ROTATIONS {
         let rotation = random_rotation(rng);
         let rotated = veronese::lift(&rotation, n).transpose() * &c;
         let Some(forms) = factor_rotated(&veronese::unscaled_from_scaled(&rotated, n), n) else { continue };
         let forms: Vec<Vector3<f64>> = forms.iter().map(|b| rotation * b).collect();
-        let forms = polish(forms, &c, n);
         let residual = relative_residual(&forms, &c);
         if best.as_ref().is_none_or(|(_, r)| residual < *r) {
             best = Some((forms, residual));
         }
-        if residual < 1e-13 {
+        if residual < CLEAN_RESIDUAL {
             break;
         }
     }
-    let (forms, residual) =
-        best.ok_or_else(|| GeometryError::Degenerate("the polynomial could not be factored".into()))?;
+    let (forms, _) = best.ok_or_else(|| GeometryError::Degenerate("the polynomial could not be factored".into()))?;
+    let forms = polish(forms, &c, n);
+    let residual = relative_residual(&forms, &c);
     let mut forms: Vec<Vector3<f64>> = forms.into_iter().map(canonical).collect();
     forms.sort_by(|a, b| a.iter().zip(b.iter()).map(|(x, y)| y.total_cmp(x)).find(|o| o.is_ne()).unwrap_or(std::cmp::Ordering::Equal));
     Ok((forms, residual))
@@ -127,7 +135,7 @@ fn polish(mut forms: Vec<Vector3<f64>>, c: &DVector<f64>, n: usize) -> Vec<Vecto
             break;
         }
         forms = trial;
-        let done = cost - trial_cost <= 1e-16 * cost.max(1e-300);
+        let done = cost - trial_cost <= POLISH_TOLERANCE * cost.max(1e-300);
         cost = trial_cost;
         if done || cost < 1e-30 {
             break;
