@@ -2,8 +2,9 @@
 //! the Sampson distance of a correspondence, and the epipoles. All in pixels: x2^T F x1 = 0 for
 //! homogeneous pixel points x = (x, y, 1).
 
+use super::eigen::symmetric_eigen;
 use super::{canonical_matrix, canonical_vector, normalize, nullspace, GeometryError};
-use nalgebra::{DMatrix, Matrix3, Vector2, Vector3};
+use nalgebra::{DMatrix, Matrix3, SMatrix, SVector, Vector2, Vector3};
 
 /// Homogeneous pixel point (x, y, 1).
 pub fn homogeneous(p: &Vector2<f64>) -> Vector3<f64> {
@@ -33,6 +34,43 @@ pub fn linear_fundamental(x1: &[Vector3<f64>], x2: &[Vector3<f64>]) -> Matrix3<f
     }
     let (v, _) = nullspace::null_vector(&a);
     Matrix3::from_column_slice(v.as_slice())
+}
+
+/// Sum of r r^T over the epipolar rows r of correspondences, to fit F to many points cheaply.
+#[derive(Debug, Clone, Copy)]
+pub struct EpipolarGram {
+    gram: SMatrix<f64, 9, 9>,
+    count: usize,
+}
+
+impl Default for EpipolarGram {
+    fn default() -> Self {
+        Self { gram: SMatrix::zeros(), count: 0 }
+    }
+}
+
+impl EpipolarGram {
+    /// Add one homogeneous correspondence.
+    pub fn add(&mut self, x1: &Vector3<f64>, x2: &Vector3<f64>) {
+        let r = SVector::<f64, 9>::from(epipolar_row(x1, x2));
+        self.gram.syger(1.0, &r, &r, 1.0);
+        self.count += 1;
+    }
+
+    /// Correspondences added.
+    pub fn count(&self) -> usize {
+        self.count
+    }
+
+    /// The least-squares F (unit norm, not rank-projected): the eigenvector of the smallest eigenvalue.
+    /// Forming the Gram matrix squares the condition number, so this is for well-normalised
+    /// coordinates where a hypothesis is wanted; [`linear_fundamental`] is the accurate route.
+    pub fn fundamental(&self) -> Matrix3<f64> {
+        let mut full = self.gram;
+        full.fill_upper_triangle_with_lower_triangle();
+        let eigen = symmetric_eigen(full);
+        Matrix3::from_column_slice(eigen.eigenvectors.column(eigen.eigenvalues.imin()).as_slice())
+    }
 }
 
 /// The closest rank-2 matrix in Frobenius norm (smallest singular value set to zero).
@@ -114,6 +152,22 @@ mod tests {
             }
             let (e1, e2) = epipoles(&f);
             assert!((f * e1).norm() < 1e-10 && (f.transpose() * e2).norm() < 1e-10);
+        }
+    }
+
+    #[test]
+    fn gram_fit_is_exact_on_noise_free_normalised_data() {
+        for seed in 0..5 {
+            let scene = Scene::generate(&SceneSpec { motions: 1, points_per_motion: 40, noise_px: 0.0, seed, ..SceneSpec::default() });
+            let (t1, t2) = (normalize::hartley(&scene.x1).unwrap(), normalize::hartley(&scene.x2).unwrap());
+            let mut gram = EpipolarGram::default();
+            for (p, q) in scene.x1.iter().zip(&scene.x2) {
+                gram.add(&normalize::apply(&t1, p), &normalize::apply(&t2, q));
+            }
+            assert_eq!(gram.count(), 40);
+            let f = normalize::denormalize_fundamental(&gram.fundamental(), &t1, &t2);
+            let d = projective_distance(&f, &scene.fundamentals[0]);
+            assert!(d < 1e-8, "seed {seed}: {d}");
         }
     }
 

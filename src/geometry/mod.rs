@@ -1,6 +1,7 @@
 //! Small, pure, heavily tested geometry shared by both solvers. Points are pixels unless a function says
 //! it works in normalised coordinates.
 
+pub mod eigen;
 pub mod fundamental;
 pub mod manifold;
 pub mod normalize;

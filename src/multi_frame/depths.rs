@@ -5,7 +5,8 @@
 //! (mu_f x̂_f)_f and span(U) is 1 - |A mu|^2 / |mu|^2 with A = [U_f^T x̂_f]_f (4 x F), minimised by the
 //! top right singular vector of A: a 4 x 4 eigenproblem per point and motion.
 
-use nalgebra::{DMatrix, DVector, Matrix3x4, Matrix4, SymmetricEigen, Vector3};
+use crate::geometry::eigen::symmetric_eigen;
+use nalgebra::{DMatrix, DVector, Matrix3x4, Matrix4, Vector3};
 
 /// The best depths of a trajectory `track[f]` under the motion with orthonormal stacked cameras
 /// `cameras` (3F x 4 with orthonormal columns, split per frame), and the squared sine of the remaining
@@ -16,7 +17,7 @@ pub fn fit_track(track: &[Vector3<f64>], cameras: &[Matrix3x4<f64>]) -> (DVector
         let x = track[f] / track[f].norm();
         cameras[f].column(r).dot(&x)
     });
-    let eig = SymmetricEigen::new(Matrix4::from_iterator((&a * a.transpose()).iter().copied()));
+    let eig = symmetric_eigen(Matrix4::from_iterator((&a * a.transpose()).iter().copied()));
     let top = eig.eigenvalues.imax();
     let v = eig.eigenvectors.column(top);
     let sigma2 = eig.eigenvalues[top].clamp(0.0, 1.0);

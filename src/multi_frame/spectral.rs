@@ -3,7 +3,8 @@
 //! unit length, then k-means++ with 10 seeded restarts.
 
 use super::labels::canonical;
-use nalgebra::{DMatrix, DVector, SymmetricEigen};
+use crate::geometry::eigen::symmetric_eigen;
+use nalgebra::{DMatrix, DVector};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rand_distr::StandardNormal;
@@ -127,7 +128,7 @@ fn ritz_pairs(basis: &DMatrix<f64>, m: &DMatrix<f64>, k: usize) -> ((Vec<f64>, D
     let mq = m * basis;
     let mut t = basis.tr_mul(&mq);
     t = (&t + t.transpose()) * 0.5;
-    let eig = SymmetricEigen::new(t);
+    let eig = symmetric_eigen(t);
     let mut order: Vec<usize> = (0..eig.eigenvalues.len()).collect();
     order.sort_by(|&a, &b| eig.eigenvalues[b].total_cmp(&eig.eigenvalues[a]));
     let k = k.min(order.len());
@@ -285,7 +286,7 @@ mod tests {
         let b = DMatrix::from_fn(200, 200, |_, _| rng.gen::<f64>() - 0.5);
         let m = (&b + b.transpose()) * 0.5;
         let (values, vectors) = top_eigenpairs(&m, 4, &mut rng);
-        let full = SymmetricEigen::new(m.clone());
+        let full = symmetric_eigen(m.clone());
         let mut all: Vec<f64> = full.eigenvalues.iter().copied().collect();
         all.sort_by(|a, b| b.total_cmp(a));
         for (v, w) in values.iter().zip(&all) {

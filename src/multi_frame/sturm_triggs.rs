@@ -5,7 +5,8 @@
 
 use crate::deadline::{Deadline, DeadlineExceeded};
 use crate::geometry::fundamental::{epipoles, linear_fundamental, project_rank2};
-use nalgebra::{DMatrix, Matrix3x4, SymmetricEigen, Vector3};
+use crate::geometry::eigen::symmetric_eigen;
+use nalgebra::{DMatrix, Matrix3x4, Vector3};
 
 /// Refinement iterations at most.
 pub const MAX_ITERATIONS: usize = 30;
@@ -122,7 +123,7 @@ pub fn measurement(points: &[Vec<Vector3<f64>>], depths: &DMatrix<f64>) -> DMatr
 /// The top-4 left singular vectors of `w` (3F x 4, fewer columns when W is smaller), from the
 /// eigendecomposition of the 3F x 3F Gram matrix.
 fn top_left_vectors(w: &DMatrix<f64>) -> DMatrix<f64> {
-    let eig = SymmetricEigen::new(w * w.transpose());
+    let eig = symmetric_eigen(w * w.transpose());
     let mut order: Vec<usize> = (0..eig.eigenvalues.len()).collect();
     order.sort_by(|&a, &b| eig.eigenvalues[b].total_cmp(&eig.eigenvalues[a]));
     let k = RANK.min(w.nrows()).min(w.ncols());
