@@ -2,13 +2,15 @@
 //!
 //! Two solvers share the [`geometry`] toolbox: [`two_view`] (the multibody 8-point algorithm) and
 //! `multi_frame` (projective factorisation of multiple rigid-body motions). [`api`] holds the JSON
-//! request/response types and their validation, shared by the CLI and the HTTP [`server`].
+//! request/response types and their validation, shared by the CLI and the HTTP [`server`]; [`plot`]
+//! draws segmentations as SVG.
 
 pub mod api;
 pub mod deadline;
 pub mod eval;
 pub mod geometry;
 pub mod multi_frame;
+pub mod plot;
 pub mod server;
 pub mod synth;
 pub mod two_view;

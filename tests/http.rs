@@ -419,10 +419,12 @@ async fn a_panicking_solver_is_500_internal() {
     use http_body_util::BodyExt;
     use multibody::server::solve::solve;
     let (app, state) = build(&config());
-    let panics = |_: &[u8], _: &multibody::api::Limits, _: multibody::deadline::Deadline| -> Result<Value, multibody::api::ApiError> {
+    use multibody::server::negotiate::Format;
+    let panics = |_: &Value, _: &multibody::api::Limits, _: multibody::deadline::Deadline| -> Result<Value, multibody::api::ApiError> {
         panic!("a solver bug")
     };
-    let response = solve(state.clone(), Bytes::from_static(b"{}"), panics).await;
+    let draw = |_: &Value, _: &Value| -> Result<String, multibody::plot::PlotError> { unreachable!("the solve panics first") };
+    let response = solve(state.clone(), Bytes::from_static(b"{}"), Format::Json, panics, draw).await;
     let (parts, body) = response.into_parts();
     let body = body.collect().await.expect("body").to_bytes().to_vec();
     let answer = common::Answer { status: parts.status, headers: parts.headers, body };

@@ -15,6 +15,20 @@ pub(crate) fn check_range(path: &str, value: Option<usize>, min: usize, max: usi
     }
 }
 
+/// An image size `[width, height]` in pixels.
+pub type ImageSize = [f64; 2];
+
+/// `invalid_input` at `path` unless both sides of an image size are finite and positive.
+pub(crate) fn check_image_size(path: &str, size: &ImageSize) -> Result<(), ApiError> {
+    match size.iter().position(|v| !(v.is_finite() && *v > 0.0)) {
+        Some(k) => Err(ApiError::invalid_at(
+            format!("{path}[{k}]"),
+            format!("{path}[{k}] must be a positive number of pixels, got {}", size[k]),
+        )),
+        None => Ok(()),
+    }
+}
+
 /// Size limits applied by validation (the server sets them from its flags).
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct Limits {

@@ -1,7 +1,7 @@
 //! `POST /v1/multi-frame`: request, validation into solver input, response.
 
 use super::two_view::{rows3, Rows3, Timings};
-use super::{check_range, ApiError, ErrorCode, Limits};
+use super::{check_image_size, check_range, ApiError, ErrorCode, ImageSize, Limits};
 use crate::deadline::Deadline;
 use crate::multi_frame::{self, Method, MotionDetail, MultiFrameInput, MultiFrameOptions, MultiFrameSolution, SolveError};
 use nalgebra::{Matrix3x4, Vector2};
@@ -25,6 +25,9 @@ pub struct MultiFrameRequest {
     /// Solver options; all optional.
     #[serde(default)]
     pub options: MultiFrameRequestOptions,
+    /// `[w, h]`: the images' size in pixels, for pictures only (the solve ignores it).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub image_size: Option<ImageSize>,
 }
 
 /// `options` of a multi-frame request.
@@ -49,6 +52,9 @@ impl MultiFrameRequest {
     /// Check shapes, values and limits; produce the solver's input and options (deadline unset).
     pub fn validate(&self, limits: &Limits) -> Result<(MultiFrameInput, MultiFrameOptions), ApiError> {
         let frames = self.checked_frames(limits)?;
+        if let Some(size) = &self.image_size {
+            check_image_size("image_size", size)?;
+        }
         let max_allowed = limits.max_motions.min(multi_frame::MAX_MOTIONS);
         check_range("motions", self.motions, 1, max_allowed)?;
         check_range("options.max_motions", self.options.max_motions, 1, max_allowed)?;
@@ -214,7 +220,11 @@ impl MultiFrameResponse {
 /// Parse, validate and solve a multi-frame request body under `limits` and `deadline`. Returns the
 /// response or the contract error.
 pub fn run(body: &[u8], limits: &Limits, deadline: Deadline) -> Result<MultiFrameResponse, ApiError> {
-    let request: MultiFrameRequest = super::parse_json(body)?;
+    solve(&super::parse_json(body)?, limits, deadline)
+}
+
+/// Validate and solve a parsed multi-frame request under `limits` and `deadline`.
+pub fn solve(request: &MultiFrameRequest, limits: &Limits, deadline: Deadline) -> Result<MultiFrameResponse, ApiError> {
     let (input, mut options) = request.validate(limits)?;
     options.deadline = deadline;
     let start = std::time::Instant::now();

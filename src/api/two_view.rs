@@ -1,6 +1,6 @@
 //! `POST /v1/two-view`: request, validation into solver input, response.
 
-use super::{check_range, ApiError, ErrorCode, Limits};
+use super::{check_image_size, check_range, ApiError, ErrorCode, ImageSize, Limits};
 use crate::two_view::{self, Criterion, Init, ModelSelection, SolveError, Transfer, TwoViewInput, TwoViewOptions, TwoViewSolution};
 use nalgebra::{Matrix3, Vector2};
 use serde::{Deserialize, Serialize};
@@ -22,6 +22,9 @@ pub struct TwoViewRequest {
     /// Intrinsics of calibrated cameras; with them the response has `essential_matrices`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub intrinsics: Option<Intrinsics>,
+    /// `[[w, h], [w, h]]`: the two images' sizes in pixels, for pictures only (the solve ignores them).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub image_sizes: Option<[ImageSize; 2]>,
 }
 
 /// Camera intrinsics of the two views (upper triangular, positive focal lengths).
@@ -100,6 +103,9 @@ impl TwoViewRequest {
             if !(b.is_finite() && b >= 0.0) {
                 return Err(ApiError::invalid_at("options.smoothing", format!("options.smoothing must be a finite number >= 0, got {b}")));
             }
+        }
+        for (view, size) in self.image_sizes.iter().flatten().enumerate() {
+            check_image_size(&format!("image_sizes[{view}]"), size)?;
         }
         let intrinsics = match &self.intrinsics {
             Some(k) => Some((intrinsic_matrix("intrinsics.K1", &k.k1)?, intrinsic_matrix("intrinsics.K2", &k.k2)?)),
@@ -316,10 +322,14 @@ impl TwoViewResponse {
     }
 }
 
-/// Parse, validate and solve a two-view request body (the whole CLI/server path, without limits on
-/// time). Returns the response or the contract error.
+/// Parse, validate and solve a two-view request body under `limits` and `deadline` (the whole CLI and
+/// server path). Returns the response or the contract error.
 pub fn run(body: &[u8], limits: &Limits, deadline: crate::deadline::Deadline) -> Result<TwoViewResponse, ApiError> {
-    let request: TwoViewRequest = super::parse_json(body)?;
+    solve(&super::parse_json(body)?, limits, deadline)
+}
+
+/// Validate and solve a parsed two-view request under `limits` and `deadline`.
+pub fn solve(request: &TwoViewRequest, limits: &Limits, deadline: crate::deadline::Deadline) -> Result<TwoViewResponse, ApiError> {
     let (input, mut options) = request.validate(limits)?;
     options.deadline = deadline;
     let start = std::time::Instant::now();

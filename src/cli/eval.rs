@@ -1,9 +1,9 @@
-//! `multibody eval DIR --method M [--json OUT]`: run a method over every sequence of a data folder and
-//! print the benchmark table (progress on stderr).
+//! `multibody eval DIR --method M [--json OUT] [--plot OUT.svg]`: run a method over every sequence of a
+//! data folder and print the benchmark table (progress on stderr), optionally its histogram as SVG.
 
 use multibody::eval::{self, SequenceResult};
+use multibody::plot::histogram::{self, Series};
 use multibody::multi_frame::{self, Method, MultiFrameInput, MultiFrameOptions};
-use std::io::{IsTerminal, Write};
 use std::path::PathBuf;
 use std::process::ExitCode;
 use std::time::Instant;
@@ -19,6 +19,9 @@ pub struct Args {
     /// Write the per-sequence results (name, category, motions, error, seconds) as JSON to this file.
     #[arg(long)]
     json: Option<PathBuf>,
+    /// Write the histogram of per-sequence misclassification as SVG to this file.
+    #[arg(long)]
+    plot: Option<PathBuf>,
     /// Only sequences whose name contains this string.
     #[arg(long)]
     only: Option<String>,
@@ -64,8 +67,9 @@ pub fn run(args: Args) -> ExitCode {
     let selected: Vec<_> = sequences.iter().filter(|s| args.only.as_ref().is_none_or(|o| s.name.contains(o.as_str()))).collect();
     let mut results = Vec::with_capacity(selected.len());
     let mut right_motions = 0;
-    for (i, seq) in selected.iter().enumerate() {
-        progress(i, selected.len(), &seq.name);
+    let bar = super::progress::bar(selected.len() as u64);
+    for seq in &selected {
+        bar.set_message(seq.name.clone());
         let start = Instant::now();
         let outcome = (solver.solve)(seq);
         let seconds = start.elapsed().as_secs_f64();
@@ -75,28 +79,34 @@ pub fn run(args: Args) -> ExitCode {
                 eval::misclassification(&labels, &seq.labels)
             }
             Err(e) => {
-                eprintln!("\n{}: {e}", seq.name);
+                bar.suspend(|| eprintln!("{}: {e}", seq.name));
                 1.0
             }
         };
         results.push(SequenceResult { name: seq.name.clone(), category: seq.category.clone(), motions: seq.motions, error, seconds });
+        bar.inc(1);
     }
-    progress(selected.len(), selected.len(), "done");
-    if std::io::stderr().is_terminal() {
-        eprintln!();
-    }
+    bar.finish_and_clear();
     println!("method {}\n\n{}", solver.name, eval::format_table(&results));
     if args.estimate_motions {
         println!("number of motions estimated correctly on {right_motions} of {} sequences", results.len());
     }
-    if let Some(path) = &args.json {
-        let written = serde_json::to_string_pretty(&results).map_err(|e| e.to_string()).and_then(|s| std::fs::write(path, s).map_err(|e| e.to_string()));
-        if let Err(e) = written {
+    let json = args.json.as_ref().map(|path| (path, serde_json::to_string_pretty(&results).map_err(|e| e.to_string())));
+    let series = Series { name: solver.name.clone(), errors: results.iter().map(|r| r.error).collect() };
+    let plot = args.plot.as_ref().map(|path| (path, Ok(histogram::svg(&format!("misclassification per sequence, {}", dir.display()), &[series]))));
+    write_outputs(json.into_iter().chain(plot))
+}
+
+/// Write each (file, contents); a failure is reported and makes the exit status 1.
+fn write_outputs<'a>(outputs: impl IntoIterator<Item = (&'a PathBuf, Result<String, String>)>) -> ExitCode {
+    let mut status = ExitCode::SUCCESS;
+    for (path, contents) in outputs {
+        if let Err(e) = contents.and_then(|s| std::fs::write(path, s).map_err(|e| e.to_string())) {
             eprintln!("cannot write {}: {e}", path.display());
-            return ExitCode::FAILURE;
+            status = ExitCode::FAILURE;
         }
     }
-    ExitCode::SUCCESS
+    status
 }
 
 /// A named way to label one sequence.
@@ -129,17 +139,6 @@ fn distinct_labels(labels: &[i64]) -> usize {
     l.len()
 }
 
-/// A one-line progress bar on stderr (only when stderr is a terminal).
-fn progress(done: usize, total: usize, name: &str) {
-    const WIDTH: usize = 30;
-    if !std::io::stderr().is_terminal() {
-        return;
-    }
-    let filled = (done * WIDTH).checked_div(total).unwrap_or(WIDTH);
-    eprint!("\r[{}{}] {done}/{total} {name:<24}", "#".repeat(filled), " ".repeat(WIDTH - filled));
-    let _ = std::io::stderr().flush();
-}
-
 /// Arguments of `eval synth-multi-frame`: a sweep over synthetic perspective scenes.
 #[derive(Debug, clap::Args)]
 pub struct SynthArgs {
@@ -161,31 +160,45 @@ pub struct SynthArgs {
     /// Focal length in pixels (500: strong perspective).
     #[arg(long, default_value_t = 500.0)]
     focal: f64,
+    /// Write each method's histogram of per-scene misclassification (all cells) as SVG to this file.
+    #[arg(long)]
+    plot: Option<PathBuf>,
 }
 
 /// Mean misclassification (%) of every method per (motions, noise) cell, with the motions given.
 pub fn run_synth(args: SynthArgs) -> ExitCode {
     use multibody::synth::{MultiFrameScene, MultiFrameSpec};
     let mut out = format!("| motions | noise px | {} |\n|---|---|{}\n", Method::ALL.map(Method::name).join(" | "), "---|".repeat(Method::ALL.len()));
+    let mut errors: [Vec<f64>; 6] = Default::default();
+    let bar = super::progress::bar((args.motions.len() * args.noise.len()) as u64 * args.scenes);
     for &motions in &args.motions {
         for &noise in &args.noise {
+            bar.set_message(format!("{motions} motions, noise {noise} px"));
             let mut sums = [0.0; 6];
             for seed in 0..args.scenes {
                 let spec = MultiFrameSpec { motions, points_per_motion: args.points, frames: args.frames, noise_px: noise, focal_px: args.focal, seed };
                 let scene = MultiFrameScene::generate(&spec);
                 let input = MultiFrameInput { frames: scene.frames.clone() };
-                for (sum, method) in sums.iter_mut().zip(Method::ALL) {
+                for ((sum, errors), method) in sums.iter_mut().zip(&mut errors).zip(Method::ALL) {
                     let options = MultiFrameOptions { motions: Some(motions), method, ..MultiFrameOptions::default() };
-                    *sum += match multi_frame::segment(&input, &options) {
+                    let error = match multi_frame::segment(&input, &options) {
                         Ok(s) => eval::misclassification(&s.labels.iter().map(|&l| l as i64).collect::<Vec<_>>(), &scene.labels),
                         Err(_) => 1.0,
                     };
+                    *sum += error;
+                    errors.push(error);
                 }
+                bar.inc(1);
             }
             let cells: Vec<String> = sums.iter().map(|s| format!("{:.2}", 100.0 * s / args.scenes.max(1) as f64)).collect();
             out += &format!("| {motions} | {noise} | {} |\n", cells.join(" | "));
         }
     }
+    bar.finish_and_clear();
     println!("{out}");
-    ExitCode::SUCCESS
+    let plot = args.plot.as_ref().map(|path| {
+        let series: Vec<Series> = Method::ALL.iter().zip(errors).map(|(m, errors)| Series { name: m.name().to_string(), errors }).collect();
+        (path, Ok(histogram::svg("misclassification per synthetic scene, all cells of the sweep", &series)))
+    });
+    write_outputs(plot)
 }

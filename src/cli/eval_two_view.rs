@@ -103,13 +103,18 @@ pub fn run(args: SynthArgs) -> ExitCode {
     );
     println!("| focal px | n | noise px | mean miscl. % | median miscl. % | median F error px | n right % | outlier precision | outlier recall | median ms/solve |");
     println!("|---|---|---|---|---|---|---|---|---|---|");
+    let bar = super::progress::bar((FOCAL.len() * MOTIONS.len() * NOISE.len()) as u64);
     for focal in FOCAL {
         for n in MOTIONS {
             for noise in NOISE {
-                println!("{}", cell(focal, n, noise, &args));
+                bar.set_message(format!("focal {focal} px, {n} motions, noise {noise} px"));
+                let row = cell(focal, n, noise, &args);
+                bar.suspend(|| println!("{row}"));
+                bar.inc(1);
             }
         }
     }
+    bar.finish_and_clear();
     ExitCode::SUCCESS
 }
 

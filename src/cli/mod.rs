@@ -1,7 +1,10 @@
-//! Subcommands of the `multibody` binary. Each reads input, calls the library, prints JSON.
+//! Subcommands of the `multibody` binary. Each reads input, calls the library, prints JSON (or, for
+//! `plot`, SVG).
 
 mod eval;
 mod eval_two_view;
+mod plot;
+mod progress;
 mod serve;
 mod synth;
 mod synth_multi_frame;
@@ -29,6 +32,9 @@ enum Command {
     TwoView(RequestArgs),
     /// Solve a multi-frame request (JSON file, or `-` for stdin) and print the response JSON.
     MultiFrame(RequestArgs),
+    /// Draw a request and its response as SVG: both views side by side, or the trajectories over the
+    /// first frame, coloured by motion.
+    Plot(plot::Args),
     /// Benchmarks: `eval DIR --method M` (multi-frame), `eval DIR --two-view` (first and last frames),
     /// `eval synth` (two-view synthetic sweep), `eval synth-multi-frame` (multi-frame sweep).
     #[command(args_conflicts_with_subcommands = true)]
@@ -60,6 +66,7 @@ pub fn run(cli: Cli) -> ExitCode {
         Some(Command::Serve(config)) => serve::run(config),
         Some(Command::TwoView(args)) => run_request(&args.input, api::two_view::run),
         Some(Command::MultiFrame(args)) => run_request(&args.input, api::multi_frame::run),
+        Some(Command::Plot(args)) => plot::run(args),
         Some(Command::Eval(EvalArgs { sweep: Some(EvalCommand::Synth(args)), .. })) => eval_two_view::run(args),
         Some(Command::Eval(EvalArgs { sweep: Some(EvalCommand::SynthMultiFrame(args)), .. })) => eval::run_synth(args),
         Some(Command::Eval(EvalArgs { data, .. })) => eval::run(data),

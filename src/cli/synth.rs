@@ -1,7 +1,7 @@
 //! `multibody synth ...`: synthetic requests with ground truth.
 
 use multibody::api::two_view::{rows3, Intrinsics, TwoViewRequest};
-use multibody::synth::{Scene, SceneSpec};
+use multibody::synth::{Scene, SceneSpec, IMAGE_SIZE};
 use std::process::ExitCode;
 
 /// Which kind of scene.
@@ -63,6 +63,7 @@ fn two_view(a: TwoViewArgs) -> ExitCode {
         motions: a.give_motions.then_some(a.motions),
         options: Default::default(),
         intrinsics: a.intrinsics.then(|| Intrinsics { k1: rows3(&scene.intrinsics), k2: rows3(&scene.intrinsics) }),
+        image_sizes: Some([IMAGE_SIZE; 2]),
     };
     if let Some(path) = &a.truth {
         let truth = serde_json::json!({

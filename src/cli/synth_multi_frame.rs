@@ -2,7 +2,7 @@
 
 use multibody::api::multi_frame::MultiFrameRequest;
 use multibody::multi_frame::Method;
-use multibody::synth::{MultiFrameScene, MultiFrameSpec};
+use multibody::synth::{MultiFrameScene, MultiFrameSpec, IMAGE_SIZE};
 use std::process::ExitCode;
 
 /// Arguments of `synth multi-frame`.
@@ -54,6 +54,7 @@ pub fn run(a: Args) -> ExitCode {
         motions: a.give_motions.then_some(a.motions),
         method,
         options: Default::default(),
+        image_size: Some(IMAGE_SIZE),
     };
     if let Some(path) = &a.truth {
         let truth = serde_json::json!({ "labels": scene.labels, "depths": scene.depths });

@@ -1,8 +1,8 @@
 //! The HTTP service (DESIGN.md §2): an axum app over the [`crate::api`] functions.
 //!
 //! One job per file: [`config`] (flags and env vars), [`router`] (routes and layers), [`solve`] (the
-//! shared solve path behind `/v1/*`), [`extract`] (content negotiation and body reading), [`pool`]
-//! (bounded solve queue off the async runtime), [`error`] (error code -> status and JSON body),
+//! shared solve path behind `/v1/*`), [`negotiate`] (JSON or SVG by `Accept`), [`extract`] (content
+//! type and body reading), [`pool`] (bounded solve queue off the async runtime), [`error`] (error code -> status and JSON body),
 //! [`layers`] (JSON errors, metrics, request id, tracing, compression, CORS), [`auth`] (bearer token),
 //! [`metrics`] (Prometheus text), [`ops`] (health, readiness, metrics, OpenAPI), [`logging`],
 //! [`shutdown`] (signals) and [`run`] (binding, serving, graceful shutdown).
@@ -14,6 +14,7 @@ pub mod extract;
 pub mod layers;
 pub mod logging;
 pub mod metrics;
+pub mod negotiate;
 pub mod ops;
 pub mod pool;
 pub mod router;

@@ -1,32 +1,43 @@
-//! The one solve path shared by the `/v1/*` endpoints: admit to the pool (or 503), run the api's
-//! parse-validate-solve function off the async runtime under the compute deadline, answer JSON.
+//! The one solve path shared by the `/v1/*` endpoints: admit to the pool (or 503), parse, validate and
+//! solve off the async runtime under the compute deadline, then answer JSON or, when the `Accept`
+//! header asks for it, the SVG picture (rendered on the pool too).
 
 use super::error::ErrorResponse;
 use super::extract::JsonBody;
+use super::negotiate::{Accepts, Format};
 use super::state::AppState;
-use crate::api::{ApiError, ErrorCode, Limits};
+use crate::api::{self, ApiError, ErrorCode, Limits};
 use crate::deadline::Deadline;
+use crate::plot::{self, PlotError};
 use axum::body::Bytes;
 use axum::extract::State;
 use axum::http::{header, HeaderValue};
 use axum::response::{IntoResponse, Response};
+use serde::de::DeserializeOwned;
 use serde::Serialize;
 
 /// `POST /v1/two-view`.
-pub async fn two_view(State(state): State<AppState>, JsonBody(body): JsonBody) -> Response {
-    solve(state, body, crate::api::two_view::run).await
+pub async fn two_view(State(state): State<AppState>, Accepts(format): Accepts, JsonBody(body): JsonBody) -> Response {
+    solve(state, body, format, api::two_view::solve, plot::two_view::svg).await
 }
 
 /// `POST /v1/multi-frame`.
-pub async fn multi_frame(State(state): State<AppState>, JsonBody(body): JsonBody) -> Response {
-    solve(state, body, crate::api::multi_frame::run).await
+pub async fn multi_frame(State(state): State<AppState>, Accepts(format): Accepts, JsonBody(body): JsonBody) -> Response {
+    solve(state, body, format, api::multi_frame::solve, plot::multi_frame::svg).await
 }
 
-/// Run `run(body, limits, deadline)` on the solve pool and turn its result into the response.
-pub async fn solve<R, F>(state: AppState, body: Bytes, run: F) -> Response
+/// Parse `body` as a `Q`, `run(request, limits, deadline)` it on the solve pool, and answer in `format`
+/// (the SVG drawn by `draw(request, response)`).
+pub async fn solve<Q, R>(
+    state: AppState,
+    body: Bytes,
+    format: Format,
+    run: fn(&Q, &Limits, Deadline) -> Result<R, ApiError>,
+    draw: fn(&Q, &R) -> Result<String, PlotError>,
+) -> Response
 where
-    F: Fn(&[u8], &Limits, Deadline) -> Result<R, ApiError> + Send + 'static,
-    R: Serialize,
+    Q: DeserializeOwned + 'static,
+    R: Serialize + 'static,
 {
     let Some(admission) = state.pool().try_admit() else {
         return ErrorResponse(ApiError::new(ErrorCode::Overloaded, "the solve queue is full; retry later"))
@@ -36,12 +47,22 @@ where
     let limits = state.limits().clone();
     let job = move || -> Result<Vec<u8>, ApiError> {
         deadline.check().map_err(|e| ApiError::new(ErrorCode::DeadlineExceeded, e.to_string()))?;
-        let response = run(&body, &limits, deadline)?;
-        serde_json::to_vec(&response)
-            .map_err(|e| ApiError::new(ErrorCode::Internal, format!("could not serialise the response: {e}")))
+        let request: Q = api::parse_json(&body)?;
+        let response = run(&request, &limits, deadline)?;
+        match format {
+            Format::Json => serde_json::to_vec(&response)
+                .map_err(|e| ApiError::new(ErrorCode::Internal, format!("could not serialise the response: {e}"))),
+            Format::Svg => draw(&request, &response)
+                .map(String::into_bytes)
+                .map_err(|e| ApiError::new(ErrorCode::Internal, format!("could not draw the response: {e}"))),
+        }
     };
     match state.pool().run(admission, job).await {
-        Ok(Ok(json)) => ([(header::CONTENT_TYPE, HeaderValue::from_static("application/json"))], json).into_response(),
+        Ok(Ok(bytes)) => {
+            let content_type = HeaderValue::from_static(format.media_type());
+            // The answer depends on Accept: caches must key on it.
+            ([(header::CONTENT_TYPE, content_type), (header::VARY, HeaderValue::from_static("accept"))], bytes).into_response()
+        }
         Ok(Err(e)) => {
             if e.code == ErrorCode::Internal {
                 tracing::error!(detail = %e.message, "internal error");
