@@ -11,14 +11,14 @@ BIN=target/release/multibody
 # A real sequence: Hopkins155 cars1 (traffic, 2 motions, 307 points), first and last frame. The truth
 # labels are renumbered 0..n-1 by first appearance, as the service numbers them.
 HOPKINS=${HOPKINS:-../shared/data/hopkins155}
-jq -c '{x1: .frames[0], x2: .frames[-1], motions: .motions}' "$HOPKINS/cars1.json" \
+jq -c '{x1: .frames[0], x2: .frames[-1], motions: .motions, image_sizes: [.image_size, .image_size]}' "$HOPKINS/cars1.json" \
   >examples/hopkins155_cars1_two_view.json
 jq -c '.labels as $l | (reduce $l[] as $x ([]; if index([$x]) then . else . + [$x] end)) as $order
   | {name, source, labels: [$l[] | . as $x | $order | index([$x])]}' "$HOPKINS/cars1.json" \
   >examples/hopkins155_cars1.truth.json
 "$BIN" synth multi-frame --motions 2 --points 60 --frames 8 --noise 0 --seed 1 --give-motions \
   --truth examples/multi_frame.truth.json >examples/multi_frame.json
-jq -c '{frames: .frames, motions: .motions}' "$HOPKINS/cars1.json" >examples/hopkins155_cars1_multi_frame.json
+jq -c '{frames: .frames, motions: .motions, image_size: .image_size}' "$HOPKINS/cars1.json" >examples/hopkins155_cars1_multi_frame.json
 LOG=$(mktemp)
 "$BIN" serve --addr 127.0.0.1:0 2>"$LOG" &
 PID=$!

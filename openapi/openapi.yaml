@@ -11,6 +11,11 @@ info:
     is rank 2, has unit Frobenius norm and its largest-magnitude entry positive. Labels are 0..n-1 numbered
     by first appearance (point 0 has label 0).
 
+    The solve endpoints answer JSON by default (no Accept header, `*/*`, `application/json`,
+    `application/*`) and an SVG picture of the segmentation when the Accept header prefers
+    `image/svg+xml` (or `image/*`). The highest q-value wins; on a tie the more specific media range,
+    then JSON. An Accept header that admits neither is 406 `not_acceptable`.
+
     Every non-2xx response has the JSON body `{"error": {"code", "message", "path"?}}`; the status of each
     code is fixed (see `ErrorCode`). When the service runs with an API token, `/v1/*` requires
     `Authorization: Bearer <token>`; health, readiness, metrics and this document stay open.
@@ -61,13 +66,21 @@ paths:
                 one_motion:
                   summary: The response to the `one_motion` request (timings vary).
                   # one_motion response (examples/regenerate.sh rewrites the next line)
-                  value: {"motions":1,"labels":[0,0,0,0,0,0,0,0,0,0,0,0],"fundamental_matrices":[[[-4.802402415392876e-6,0.00010257515385014714,-0.027848399892098634],[-0.0001116111264733527,5.703413097131618e-6,-0.053350791432804606],[0.03248884648331788,0.05654240885872099,0.9960550022449977]]],"epipoles":[{"view1":[0.881106130130019,-0.472914792297528,-0.0018938514957790096],"view2":[0.874432342551662,-0.48514504502719935,-0.0015373955800533912]}],"multibody":{"matrix":[[-0.0011212111636092076,0.02394809881811093,-0.12126721188382146],[-0.02605771656831938,0.0013315690527544468,-0.6922602429272436],[0.10200164161579454,0.703138460015801,-0.002538566161516785]],"T1":[[0.03149324721823656,0.0,-11.718653709280142],[0.0,0.03149324721823656,-4.0350822686044125],[0.0,0.0,1.0]],"T2":[[0.030814262985698462,0.0,-12.12313194947284],[0.0,0.030814262985698462,-4.533629287375886],[0.0,0.0,1.0]]},"residuals_px":[3.678213020286065e-12,5.070358875854869e-12,1.8939726984902938e-11,3.750945320684968e-12,1.1683028255710689e-11,9.509425493764318e-12,1.5080800573547444e-11,1.588096932945818e-11,4.29314856197272e-12,1.0952127949742783e-11,8.097546234952971e-12,1.9242556870946295e-11],"model_selection":{"estimated":true,"criterion":"support","scores":[{"motions":1,"score":1.0,"rank_gap":0.0,"rank":8}]},"refinement":{"iterations":1,"initial_cost_px2":1.080747231763231e-17,"final_cost_px2":4.1522495140980454e-22,"labelled_cost_px2":1.4106709796691578e-22},"timings_ms":{"total":0.440357}}
+                  value: {"motions":1,"labels":[0,0,0,0,0,0,0,0,0,0,0,0],"fundamental_matrices":[[[-4.802402415392876e-6,0.00010257515385014714,-0.027848399892098634],[-0.0001116111264733527,5.703413097131618e-6,-0.053350791432804606],[0.03248884648331788,0.05654240885872099,0.9960550022449977]]],"epipoles":[{"view1":[0.881106130130019,-0.472914792297528,-0.0018938514957790096],"view2":[0.874432342551662,-0.48514504502719935,-0.0015373955800533912]}],"multibody":{"matrix":[[-0.0011212111636092076,0.02394809881811093,-0.12126721188382146],[-0.02605771656831938,0.0013315690527544468,-0.6922602429272436],[0.10200164161579454,0.703138460015801,-0.002538566161516785]],"T1":[[0.03149324721823656,0.0,-11.718653709280142],[0.0,0.03149324721823656,-4.0350822686044125],[0.0,0.0,1.0]],"T2":[[0.030814262985698462,0.0,-12.12313194947284],[0.0,0.030814262985698462,-4.533629287375886],[0.0,0.0,1.0]]},"residuals_px":[3.678213020286065e-12,5.070358875854869e-12,1.8939726984902938e-11,3.750945320684968e-12,1.1683028255710689e-11,9.509425493764318e-12,1.5080800573547444e-11,1.588096932945818e-11,4.29314856197272e-12,1.0952127949742783e-11,8.097546234952971e-12,1.9242556870946295e-11],"model_selection":{"estimated":true,"criterion":"support","scores":[{"motions":1,"score":1.0,"rank_gap":0.0,"rank":8}]},"refinement":{"iterations":1,"initial_cost_px2":1.080747231763231e-17,"final_cost_px2":4.1522495140980454e-22,"labelled_cost_px2":1.4106709796691578e-22},"timings_ms":{"total":0.479343}}
                 two_motions:
                   summary: The response to the `two_motions` request (timings vary).
                   externalValue: ../examples/two_view.response.json
                 hopkins155_cars1:
                   summary: The response to the `hopkins155_cars1` request (timings vary).
                   externalValue: ../examples/hopkins155_cars1_two_view.response.json
+            image/svg+xml:
+              schema:
+                type: string
+                description: |
+                  With `Accept: image/svg+xml`: both images side by side, each point coloured by its motion
+                  (outliers grey), a few epipolar lines per motion, each motion's epipole where it lies in
+                  view, and a legend with per-motion point counts and median Sampson residuals. Same request,
+                  same bytes.
         '400': {$ref: '#/components/responses/MalformedJson'}
         '401': {$ref: '#/components/responses/Unauthorized'}
         '405': {$ref: '#/components/responses/MethodNotAllowed'}
@@ -113,6 +126,13 @@ paths:
                 hopkins155_cars1:
                   summary: The response to the `hopkins155_cars1` request (timings vary).
                   externalValue: ../examples/hopkins155_cars1_multi_frame.response.json
+            image/svg+xml:
+              schema:
+                type: string
+                description: |
+                  With `Accept: image/svg+xml`: every trajectory over the first frame, coloured by its motion,
+                  a dot at its frame-0 position, and a legend with per-motion point counts, rank-4 residuals
+                  and median Sampson residuals from the first to the last frame. Same request, same bytes.
         '400': {$ref: '#/components/responses/MalformedJson'}
         '401': {$ref: '#/components/responses/Unauthorized'}
         '405': {$ref: '#/components/responses/MethodNotAllowed'}
@@ -194,6 +214,12 @@ components:
     Points:
       type: array
       items: {$ref: '#/components/schemas/Point'}
+    ImageSize:
+      description: An image's [width, height] in pixels (finite, positive). Used only for the SVG picture; the solve ignores it.
+      type: array
+      items: {type: number, exclusiveMinimum: 0}
+      minItems: 2
+      maxItems: 2
     Matrix3:
       description: A 3x3 matrix as three rows.
       type: array
@@ -238,6 +264,12 @@ components:
               $ref: '#/components/schemas/Matrix3'
             K2:
               $ref: '#/components/schemas/Matrix3'
+        image_sizes:
+          description: "[[w, h], [w, h]]: the sizes of image 1 and image 2, for the SVG picture (Accept image/svg+xml); without them the picture frames the points' bounding box."
+          type: array
+          items: {$ref: '#/components/schemas/ImageSize'}
+          minItems: 2
+          maxItems: 2
     TwoViewOptions:
       type: object
       additionalProperties: false
@@ -434,6 +466,9 @@ components:
           $ref: '#/components/schemas/MultiFrameMethod'
         options:
           $ref: '#/components/schemas/MultiFrameOptions'
+        image_size:
+          description: "[w, h] of the frames, for the SVG picture (Accept image/svg+xml); without it the picture frames the points' bounding box."
+          $ref: '#/components/schemas/ImageSize'
     MultiFrameMethod:
       description: |
         Segmentation method: the perspective alternation (Sturm-Triggs depths, then subspace segmentation
@@ -618,11 +653,11 @@ components:
           schema: {$ref: '#/components/schemas/Error'}
           example: {"error": {"code": "method_not_allowed", "message": "method not allowed"}}
     NotAcceptable:
-      description: The Accept header excludes application/json (code not_acceptable).
+      description: The Accept header admits neither application/json nor image/svg+xml (code not_acceptable).
       content:
         application/json:
           schema: {$ref: '#/components/schemas/Error'}
-          example: {"error": {"code": "not_acceptable", "message": "responses are application/json; the Accept header excludes it"}}
+          example: {"error": {"code": "not_acceptable", "message": "responses are application/json or image/svg+xml; the Accept header excludes both"}}
     PayloadTooLarge:
       description: The body exceeds the byte limit, or the request has more points than the limit (code payload_too_large).
       content:
@@ -638,7 +673,7 @@ components:
     Unprocessable:
       description: |
         Well-formed JSON that cannot be solved: invalid_input (wrong shapes or types, lengths differ,
-        non-finite numbers, unknown fields, motions out of range), too_few_points (the message says how many
+        non-finite numbers, unknown fields, motions out of range, image sizes not positive), too_few_points (the message says how many
         the requested or maximum number of motions needs), degenerate_input (identical or collinear points).
       content:
         application/json:
