@@ -93,7 +93,7 @@ pub fn run(args: Args) -> ExitCode {
     }
     let json = args.json.as_ref().map(|path| (path, serde_json::to_string_pretty(&results).map_err(|e| e.to_string())));
     let series = Series { name: solver.name.clone(), errors: results.iter().map(|r| r.error).collect() };
-    let plot = args.plot.as_ref().map(|path| (path, Ok(histogram::svg(&format!("misclassification per sequence, {}", dir.display()), &[series]))));
+    let plot = args.plot.as_ref().map(|path| (path, Ok(histogram::svg(&format!("misclassification per sequence, {}", dir.file_name().unwrap_or(dir.as_os_str()).to_string_lossy()), &[series]))));
     write_outputs(json.into_iter().chain(plot))
 }
 
