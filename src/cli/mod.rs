@@ -85,10 +85,15 @@ struct RequestArgs {
 /// Solve one request body and print the response, or the JSON error on stderr with exit status 2.
 fn run_request<T: serde::Serialize>(input: &str, run: fn(&[u8], &api::Limits, Deadline) -> Result<T, ApiError>) -> ExitCode {
     match read_input(input) {
-        Ok(body) => match run(&body, &api::Limits::default(), Deadline::none()) {
-            Ok(response) => print_json(&response),
-            Err(e) => fail(&e),
-        },
+        Ok(body) => {
+            let spinner = progress::spinner("solving");
+            let solved = run(&body, &api::Limits::default(), Deadline::none());
+            spinner.finish_and_clear();
+            match solved {
+                Ok(response) => print_json(&response),
+                Err(e) => fail(&e),
+            }
+        }
         Err(e) => fail(&ApiError::new(ErrorCode::InvalidInput, format!("cannot read {input}: {e}"))),
     }
 }
