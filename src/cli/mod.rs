@@ -1,7 +1,10 @@
-//! Subcommands of the `multibody` binary. Each reads input, calls the library, prints JSON.
+//! Subcommands of the `multibody` binary. Each reads input, calls the library, prints JSON (or, for
+//! `plot`, SVG).
 
 mod eval;
 mod eval_two_view;
+mod plot;
+mod progress;
 mod serve;
 mod synth;
 mod synth_multi_frame;
@@ -29,6 +32,9 @@ enum Command {
     TwoView(RequestArgs),
     /// Solve a multi-frame request (JSON file, or `-` for stdin) and print the response JSON.
     MultiFrame(RequestArgs),
+    /// Draw a request and its response as SVG: both views side by side, or the trajectories over the
+    /// first frame, coloured by motion.
+    Plot(plot::Args),
     /// Benchmarks: `eval DIR --method M` (multi-frame), `eval DIR --two-view` (first and last frames),
     /// `eval synth` (two-view synthetic sweep), `eval synth-multi-frame` (multi-frame sweep).
     #[command(args_conflicts_with_subcommands = true)]
@@ -60,6 +66,7 @@ pub fn run(cli: Cli) -> ExitCode {
         Some(Command::Serve(config)) => serve::run(config),
         Some(Command::TwoView(args)) => run_request(&args.input, api::two_view::run),
         Some(Command::MultiFrame(args)) => run_request(&args.input, api::multi_frame::run),
+        Some(Command::Plot(args)) => plot::run(args),
         Some(Command::Eval(EvalArgs { sweep: Some(EvalCommand::Synth(args)), .. })) => eval_two_view::run(args),
         Some(Command::Eval(EvalArgs { sweep: Some(EvalCommand::SynthMultiFrame(args)), .. })) => eval::run_synth(args),
         Some(Command::Eval(EvalArgs { data, .. })) => eval::run(data),
@@ -78,10 +85,15 @@ struct RequestArgs {
 /// Solve one request body and print the response, or the JSON error on stderr with exit status 2.
 fn run_request<T: serde::Serialize>(input: &str, run: fn(&[u8], &api::Limits, Deadline) -> Result<T, ApiError>) -> ExitCode {
     match read_input(input) {
-        Ok(body) => match run(&body, &api::Limits::default(), Deadline::none()) {
-            Ok(response) => print_json(&response),
-            Err(e) => fail(&e),
-        },
+        Ok(body) => {
+            let spinner = progress::spinner("solving");
+            let solved = run(&body, &api::Limits::default(), Deadline::none());
+            spinner.finish_and_clear();
+            match solved {
+                Ok(response) => print_json(&response),
+                Err(e) => fail(&e),
+            }
+        }
         Err(e) => fail(&ApiError::new(ErrorCode::InvalidInput, format!("cannot read {input}: {e}"))),
     }
 }
