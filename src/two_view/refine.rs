@@ -100,17 +100,6 @@ impl<'a> MultibodyCost<'a> {
         }
     }
 
-    /// Mean loss of signed distances.
-    pub fn mean_loss(&self, e: &[f64]) -> f64 {
-        e.iter().map(|v| self.loss(v * v)).sum::<f64>() / e.len().max(1) as f64
-    }
-
-    /// Signed distances e_j for normalised F_i.
-    pub fn residuals(&self, fs: &[Matrix3<f64>]) -> Vec<f64> {
-        let p = self.problem;
-        p.y1.iter().zip(&p.y2).map(|(y1, y2)| self.terms(fs, y1, y2).map_or(0.0, |t| t.e)).collect()
-    }
-
     /// The products and gradients of q at one correspondence; None where grad q vanishes (e = 0 there).
     fn terms<'p>(&self, fs: &[Matrix3<f64>], y1: &'p Vector3<f64>, y2: &'p Vector3<f64>) -> Option<Terms<'p>> {
         let n = fs.len().min(MAX_MOTIONS);
@@ -136,30 +125,46 @@ impl<'a> MultibodyCost<'a> {
         Some(t)
     }
 
-    /// Residuals and their Jacobian (N x 7n) with respect to the tangent coordinates of each point.
-    pub fn jacobian(&self, points: &[RankTwo]) -> (DVector<f64>, DMatrix<f64>) {
+    /// The IRLS-weighted Gauss–Newton system at `points`: A = J^T W J and g = J^T W e, with e the
+    /// residuals, J their Jacobian (N x 7n) in the tangent coordinates of each point and W = rho'(e^2).
+    /// Coordinates listed in `frozen` (index within a point's 7) get zero Jacobian columns. Built one
+    /// row at a time, so J is never stored.
+    pub fn normal_equations(&self, points: &[RankTwo], frozen: Option<usize>) -> (DMatrix<f64>, DVector<f64>) {
         let fs: Vec<Matrix3<f64>> = points.iter().map(RankTwo::matrix).collect();
         let bases: Vec<_> = points.iter().map(RankTwo::tangent_basis).collect();
-        let p = self.problem;
-        let mut e = DVector::zeros(p.len());
-        let mut jac = DMatrix::zeros(p.len(), DIM * points.len());
-        for (j, (y1, y2)) in p.y1.iter().zip(&p.y2).enumerate() {
+        let dim = DIM * points.len();
+        let (mut a, mut g) = (DMatrix::zeros(dim, dim), DVector::zeros(dim));
+        let mut row = [0.0; DIM * MAX_MOTIONS];
+        let row = &mut row[..dim];
+        for (y1, y2) in self.problem.y1.iter().zip(&self.problem.y2) {
             let Some(t) = self.terms(&fs, y1, y2) else { continue };
-            e[j] = t.e;
             for (m, basis) in bases.iter().enumerate() {
                 let grad = t.gradient(m);
                 for (k, dir) in basis.iter().enumerate() {
-                    jac[(j, DIM * m + k)] = grad.dot(dir);
+                    row[DIM * m + k] = if frozen == Some(k) { 0.0 } else { grad.dot(dir) };
                 }
             }
+            let w = self.weight(t.e * t.e);
+            // Lower triangle of A += w row row^T (column-major storage), and g += w e row.
+            let cells = a.as_mut_slice();
+            for c in 0..dim {
+                let wc = w * row[c];
+                for (cell, rr) in cells[c * dim + c..(c + 1) * dim].iter_mut().zip(&row[c..]) {
+                    *cell += wc * rr;
+                }
+                g[c] += wc * t.e;
+            }
         }
-        (e, jac)
+        a.fill_upper_triangle_with_lower_triangle();
+        (a, g)
     }
 
     /// Cost of a set of manifold points.
     pub fn cost(&self, points: &[RankTwo]) -> f64 {
         let fs: Vec<Matrix3<f64>> = points.iter().map(RankTwo::matrix).collect();
-        self.mean_loss(&self.residuals(&fs))
+        let p = self.problem;
+        let total: f64 = p.y1.iter().zip(&p.y2).map(|(y1, y2)| self.terms(&fs, y1, y2).map_or(0.0, |t| self.loss(t.e * t.e))).sum();
+        total / p.len().max(1) as f64
     }
 }
 
@@ -256,19 +261,10 @@ pub fn refine(problem: &Problem, fundamentals: &[Matrix3<f64>], options: &Refine
 /// `tolerance` of the cost) or when no damping up to lambda = 1e10 helps.
 fn damped_step(model: &MultibodyCost, points: &[RankTwo], cost: f64, options: &RefineOptions, lambda: &mut f64) -> Option<(Vec<RankTwo>, f64)> {
     let tolerance = options.relative_tolerance;
-    let (e, mut jac) = model.jacobian(points);
-    if options.essential {
-        // t stays at pi/4: its columns do not move.
-        for m in 0..points.len() {
-            jac.column_mut(DIM * m + DIM - 1).fill(0.0);
-        }
-    }
-    let w = DVector::from_iterator(e.len(), e.iter().map(|v| model.weight(v * v)));
-    let jw = DMatrix::from_fn(jac.nrows(), jac.ncols(), |r, c| jac[(r, c)] * w[r]);
-    let a = jw.transpose() * &jac;
-    let g = jw.transpose() * &e;
+    // In essential mode t stays at pi/4: its coordinate does not move.
+    let (a, g) = model.normal_equations(points, options.essential.then_some(DIM - 1));
     let floor = 1e-12 * a.diagonal().amax().max(f64::MIN_POSITIVE);
-    let n = e.len().max(1) as f64;
+    let n = model.problem.len().max(1) as f64;
     while *lambda <= 1e10 {
         let mut damped = a.clone();
         for i in 0..a.nrows() {
@@ -319,10 +315,9 @@ mod tests {
                     .iter()
                     .map(|f| RankTwo::from_matrix(&model.to_normalised(f)).unwrap().retract(&[0.01, -0.02, 0.01, 0.02, 0.01, -0.01, 0.01]))
                     .collect();
-                let (e, jac) = model.jacobian(&points);
-                let w: Vec<f64> = e.iter().map(|v| model.weight(v * v)).collect();
-                // d/dh mean rho(e^2) = (2 / N) sum_j w_j e_j J_j . xi
-                let grad = jac.transpose() * DVector::from_iterator(e.len(), e.iter().zip(&w).map(|(e, w)| 2.0 * e * w)) / e.len() as f64;
+                // d/dh mean rho(e^2) = (2 / N) sum_j w_j e_j J_j . xi = (2 / N) g . xi
+                let (_, g) = model.normal_equations(&points, None);
+                let grad = g * (2.0 / p.len() as f64);
                 for _ in 0..5 {
                     let xi = DVector::from_fn(DIM * n, |_, _| rng.gen_range(-1.0..1.0));
                     let h = 1e-6;
