@@ -4,6 +4,9 @@
 use multibody::api::{self, Limits};
 use multibody::deadline::Deadline;
 use multibody::synth::{Contaminated, Scene, SceneSpec};
+use multibody::geometry::fundamental::eight_point;
+use multibody::two_view::multibody::Problem;
+use multibody::two_view::refine::{refine, RefineOptions};
 use multibody::two_view::{solve, Init, TwoViewInput, TwoViewOptions, TwoViewSolution};
 use nalgebra::Matrix3;
 
@@ -28,14 +31,32 @@ fn misclassification(sol: &TwoViewSolution, truth: &[usize], n: usize) -> f64 {
     1.0 - best as f64 / truth.len() as f64
 }
 
-/// Refinement from the closed-form start lowers the geometric error of the F_i on average and in most
-/// scenes. (Not in 90% of them: the closed form already ends with Sampson reassignment and per-group
-/// normalised 8-point fits, whose error at 1 px is close to the optimum, so per-scene differences
-/// are often within the estimators' spread; measured 23/30 scenes for both n = 2 and n = 3.)
+/// Geometric errors of the normalised 8-point and of its Sampson-optimal refinement (the n = 1 case
+/// of the refinement) on each true group: what the refinement can gain when the labels are right.
+fn oracle_errors(s: &Scene) -> (f64, f64) {
+    let n = s.fundamentals.len();
+    let (mut linear, mut optimal) = (0.0, 0.0);
+    for i in 0..n {
+        let idx: Vec<usize> = (0..s.labels.len()).filter(|&j| s.labels[j] == i).collect();
+        let group = input(&idx.iter().map(|&j| s.x1[j]).collect::<Vec<_>>(), &idx.iter().map(|&j| s.x2[j]).collect::<Vec<_>>());
+        let f = eight_point(&group.x1, &group.x2).unwrap();
+        let problem = Problem::new(&group).unwrap();
+        let g = refine(&problem, &[f], &RefineOptions::default(), &Deadline::none()).unwrap().fundamentals[0];
+        linear += s.f_error_px(i, &f) / n as f64;
+        optimal += s.f_error_px(i, &g) / n as f64;
+    }
+    (linear, optimal)
+}
+
+/// Refinement from the closed-form start brings the F_i closer to the truth in at least 90% of the
+/// scenes (the bar), on average, and without raising misclassification. For scale: with the
+/// true labels, the Sampson-optimal F beats the normalised 8-point one in only 24/30 (n = 2) and
+/// 21/30 (n = 3) of these scenes, so most of the gain is from labels the closed form gets wrong.
+/// Measured 2026-12-16: 27/30 (n = 2) and 29/30 (n = 3); the test prints the counts.
 #[test]
 fn refinement_beats_the_closed_form_at_one_pixel() {
     for n in [2usize, 3] {
-        let (mut closer, mut miscl_closed, mut miscl_refined) = (0, 0.0, 0.0);
+        let (mut closer, mut oracle_closer, mut miscl_closed, mut miscl_refined) = (0, 0, 0.0, 0.0);
         let (mut err_closed, mut err_refined) = (0.0, 0.0);
         let scenes = 30;
         for seed in 0..scenes {
@@ -47,12 +68,16 @@ fn refinement_beats_the_closed_form_at_one_pixel() {
             assert!(r.cost_history.windows(2).all(|w| w[1] <= w[0]), "n={n} seed={seed}: cost increased");
             let (ec, er) = (f_error(&closed.fundamentals, &s), f_error(&refined.fundamentals, &s));
             closer += usize::from(er < ec);
+            let (linear, optimal) = oracle_errors(&s);
+            oracle_closer += usize::from(optimal < linear);
             err_closed += ec;
             err_refined += er;
             miscl_closed += misclassification(&closed, &s.labels, n);
             miscl_refined += misclassification(&refined, &s.labels, n);
         }
-        assert!(closer * 3 >= scenes as usize * 2, "n={n}: refined closer in only {closer}/{scenes}");
+        eprintln!("n={n}: refined closer in {closer}/{scenes} scenes (with true labels: {oracle_closer}/{scenes}); mean error {:.4} px refined, {:.4} closed form; misclassification {:.4} / {:.4}", err_refined / 30.0, err_closed / 30.0, miscl_refined / 30.0, miscl_closed / 30.0);
+        assert!(closer * 10 >= scenes as usize * 9, "n={n}: refined closer in only {closer}/{scenes}");
+        assert!(closer >= oracle_closer, "n={n}: refined closer in {closer}/{scenes}, with true labels {oracle_closer}");
         assert!(err_refined < 0.95 * err_closed, "n={n}: mean F error {err_refined} vs closed form {err_closed}");
         assert!(miscl_refined <= miscl_closed, "n={n}: misclassification {miscl_refined} > {miscl_closed}");
     }

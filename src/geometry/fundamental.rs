@@ -87,6 +87,25 @@ pub fn project_rank2(f: &Matrix3<f64>) -> Matrix3<f64> {
 /// map back to pixels. Returns the canonical F (unit norm, largest entry positive). Needs >= 8
 /// correspondences, not all identical in either image.
 pub fn eight_point(x1: &[Vector2<f64>], x2: &[Vector2<f64>]) -> Result<Matrix3<f64>, GeometryError> {
+    normalised_eight_point(x1, x2, linear_fundamental)
+}
+
+/// [`eight_point`] with the linear step solved through the [`EpipolarGram`]: several times cheaper
+/// on many points, slightly less accurate; for the many refits of hypotheses.
+pub fn eight_point_gram(x1: &[Vector2<f64>], x2: &[Vector2<f64>]) -> Result<Matrix3<f64>, GeometryError> {
+    normalised_eight_point(x1, x2, |y1, y2| {
+        let mut gram = EpipolarGram::default();
+        y1.iter().zip(y2).for_each(|(p, q)| gram.add(p, q));
+        gram.fundamental()
+    })
+}
+
+/// Hartley-normalise each image, solve linearly with `linear`, project to rank 2, map back to pixels.
+fn normalised_eight_point(
+    x1: &[Vector2<f64>],
+    x2: &[Vector2<f64>],
+    linear: impl Fn(&[Vector3<f64>], &[Vector3<f64>]) -> Matrix3<f64>,
+) -> Result<Matrix3<f64>, GeometryError> {
     if x1.len() != x2.len() {
         return Err(GeometryError::Degenerate("x1 and x2 differ in length".into()));
     }
@@ -98,7 +117,7 @@ pub fn eight_point(x1: &[Vector2<f64>], x2: &[Vector2<f64>]) -> Result<Matrix3<f
     }
     let t1 = normalize::hartley(x1)?;
     let t2 = normalize::hartley(x2)?;
-    let f = linear_fundamental(&normalize::apply_all(&t1, x1), &normalize::apply_all(&t2, x2));
+    let f = linear(&normalize::apply_all(&t1, x1), &normalize::apply_all(&t2, x2));
     let f = normalize::denormalize_fundamental(&project_rank2(&f), &t1, &t2);
     Ok(canonical_matrix(&f))
 }
@@ -156,17 +175,10 @@ mod tests {
     }
 
     #[test]
-    fn gram_fit_is_exact_on_noise_free_normalised_data() {
+    fn gram_eight_point_is_exact_on_noise_free_data() {
         for seed in 0..5 {
             let scene = Scene::generate(&SceneSpec { motions: 1, points_per_motion: 40, noise_px: 0.0, seed, ..SceneSpec::default() });
-            let (t1, t2) = (normalize::hartley(&scene.x1).unwrap(), normalize::hartley(&scene.x2).unwrap());
-            let mut gram = EpipolarGram::default();
-            for (p, q) in scene.x1.iter().zip(&scene.x2) {
-                gram.add(&normalize::apply(&t1, p), &normalize::apply(&t2, q));
-            }
-            assert_eq!(gram.count(), 40);
-            let f = normalize::denormalize_fundamental(&gram.fundamental(), &t1, &t2);
-            let d = projective_distance(&f, &scene.fundamentals[0]);
+            let d = projective_distance(&eight_point_gram(&scene.x1, &scene.x2).unwrap(), &scene.fundamentals[0]);
             assert!(d < 1e-8, "seed {seed}: {d}");
         }
     }

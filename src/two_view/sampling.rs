@@ -4,8 +4,7 @@
 //! cost are kept (greedy selection, then swaps: a k-medoids on hypotheses).
 
 use super::multibody::Problem;
-use crate::geometry::fundamental::{eight_point, homogeneous, project_rank2, sampson_distance, EpipolarGram};
-use crate::geometry::{canonical_matrix, normalize};
+use crate::geometry::fundamental::{eight_point, eight_point_gram, homogeneous, sampson_distance};
 use nalgebra::{Matrix3, Vector2};
 use rand::seq::index::sample;
 use rand::Rng;
@@ -40,22 +39,20 @@ pub fn hypotheses<R: Rng>(problem: &Problem, count: usize, rng: &mut R) -> Vec<M
 }
 
 /// Grow a local hypothesis over its body: refit F to the points within `inlier_px` (Sampson) of it,
-/// GROW_ROUNDS times, keeping the last good fit. The refits are linear least squares in the problem's
-/// normalised coordinates through the Gram matrix (a body spans a good part of the image, so these
-/// are well conditioned), which keeps the many refits cheap.
+/// GROW_ROUNDS times, keeping the last good fit (by the Gram-matrix 8-point: these refits are many).
 pub fn grow(problem: &Problem, mut f: Matrix3<f64>, inlier_px: f64) -> Matrix3<f64> {
     for _ in 0..GROW_ROUNDS {
-        let mut gram = EpipolarGram::default();
-        for j in 0..problem.len() {
-            if sampson_distance(&f, &homogeneous(&problem.x1[j]), &homogeneous(&problem.x2[j])) < inlier_px {
-                gram.add(&problem.y1[j], &problem.y2[j]);
-            }
+        let (x1, x2): (Vec<Vector2<f64>>, Vec<Vector2<f64>>) = problem
+            .x1
+            .iter()
+            .zip(&problem.x2)
+            .filter(|(p, q)| sampson_distance(&f, &homogeneous(p), &homogeneous(q)) < inlier_px)
+            .map(|(p, q)| (*p, *q))
+            .unzip();
+        match eight_point_gram(&x1, &x2) {
+            Ok(g) => f = g,
+            Err(_) => break,
         }
-        if gram.count() < 8 {
-            break;
-        }
-        let normalised = project_rank2(&gram.fundamental());
-        f = canonical_matrix(&normalize::denormalize_fundamental(&normalised, &problem.t1, &problem.t2));
     }
     f
 }
