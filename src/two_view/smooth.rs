@@ -53,7 +53,9 @@ fn k_nearest(problem: &Problem, order: &[usize], pos: usize, k: usize) -> Vec<us
     let j = order[pos];
     let (a1, a2) = (problem.x1[j], problem.x2[j]);
     let gap = |i: usize| (problem.x1[i].x - a1.x).powi(2);
-    let mut best: Vec<(f64, usize)> = Vec::with_capacity(k + 1);
+    // The k best so far, sorted by (distance, index): an insertion step per candidate.
+    let mut best = [(f64::INFINITY, usize::MAX); NEIGHBOURS];
+    let mut found = 0;
     let (mut below, mut above) = (pos, pos + 1);
     loop {
         let down = below.checked_sub(1).map(|b| (gap(order[b]), b));
@@ -64,20 +66,25 @@ fn k_nearest(problem: &Problem, order: &[usize], pos: usize, k: usize) -> Vec<us
             (None, Some(u)) => u,
             (None, None) => break,
         };
-        let bound = if best.len() == k { best[k - 1].0 } else { f64::INFINITY };
+        let bound = if found == k { best[k - 1].0 } else { f64::INFINITY };
         if g > bound {
             break;
         }
         if at < pos { below = at } else { above = at + 1 }
         let i = order[at];
         let d = (problem.x1[i] - a1).norm_squared() + (problem.x2[i] - a2).norm_squared();
-        if d <= bound {
-            let slot = best.partition_point(|&(e, m)| e.total_cmp(&d).then(m.cmp(&i)).is_lt());
-            best.insert(slot, (d, i));
-            best.truncate(k);
+        if found == k && (d, i) >= best[k - 1] {
+            continue;
         }
+        let mut slot = found.min(k - 1);
+        while slot > 0 && best[slot - 1] > (d, i) {
+            best[slot] = best[slot - 1];
+            slot -= 1;
+        }
+        best[slot] = (d, i);
+        found = (found + 1).min(k);
     }
-    best.into_iter().map(|(_, i)| i).collect()
+    best[..found].iter().map(|&(_, i)| i).collect()
 }
 
 /// The labelling problem for fixed F's: distances, noise level and prior weight.
