@@ -131,17 +131,17 @@ impl<'a> MultibodyCost<'a> {
     /// row at a time, so J is never stored.
     pub fn normal_equations(&self, points: &[RankTwo], frozen: Option<usize>) -> (DMatrix<f64>, DVector<f64>) {
         let fs: Vec<Matrix3<f64>> = points.iter().map(RankTwo::matrix).collect();
-        let bases: Vec<_> = points.iter().map(RankTwo::tangent_basis).collect();
+        let frames: Vec<Frame> = points.iter().map(Frame::new).collect();
         let dim = DIM * points.len();
         let (mut a, mut g) = (DMatrix::zeros(dim, dim), DVector::zeros(dim));
         let mut row = [0.0; DIM * MAX_MOTIONS];
         let row = &mut row[..dim];
         for (y1, y2) in self.problem.y1.iter().zip(&self.problem.y2) {
             let Some(t) = self.terms(&fs, y1, y2) else { continue };
-            for (m, basis) in bases.iter().enumerate() {
-                let grad = t.gradient(m);
-                for (k, dir) in basis.iter().enumerate() {
-                    row[DIM * m + k] = if frozen == Some(k) { 0.0 } else { grad.dot(dir) };
+            for (m, frame) in frames.iter().enumerate() {
+                t.tangent_row(m, frame, &mut row[DIM * m..DIM * (m + 1)]);
+                if let Some(k) = frozen {
+                    row[DIM * m + k] = 0.0;
                 }
             }
             let w = self.weight(t.e * t.e);
@@ -193,9 +193,13 @@ impl Terms<'_> {
         (0..self.n).filter(|&k| k != i && k != m).map(|k| self.r[k]).product()
     }
 
-    /// de/dF_m (3 x 3, normalised coordinates).
-    fn gradient(&self, m: usize) -> Matrix3<f64> {
-        let (y1, y2, u1, u2) = (self.y1, self.y2, &self.u1, &self.u2);
+    /// The derivatives of e along the 7 tangent directions of motion m (see
+    /// [`RankTwo::tangent_basis`]), written to `out`. With G = de/dF_m = alpha y2 y1^T + beta (y2 w1^T +
+    /// w2 y1^T) (w = (W G)_xy padded with 0) and a basis direction U M V^T, the derivative is
+    /// G' . M with G' = U^T G V = a p^T + beta d b^T (a = U^T y2, b = V^T y1, c = V^T w1, d = U^T w2,
+    /// p = alpha b + beta c); for M = [e_k]x S, -S [e_k]x and S' these are cross and dot products.
+    fn tangent_row(&self, m: usize, frame: &Frame, out: &mut [f64]) {
+        let (y1, y2) = (self.y1, self.y2);
         let pi_m = self.product_except(m, m);
         // h = sum_{i != m} pi_im a_i, k = sum_{i != m} pi_im b_i: how G2, G1 move with r_m.
         let (mut h, mut k) = (Vector3::zeros(), Vector3::zeros());
@@ -204,20 +208,36 @@ impl Terms<'_> {
             h += self.a[i] * pim;
             k += self.b[i] * pim;
         }
-        let g1k = u1.dot(&k.xy());
-        let g2h = u2.dot(&h.xy());
         let sg = self.g.sqrt();
-        Matrix3::from_fn(|rr, ss| {
-            let dr = y2[rr] * y1[ss];
-            let mut dg = 2.0 * dr * (g1k + g2h);
-            if ss < 2 {
-                dg += 2.0 * pi_m * y2[rr] * u1[ss];
-            }
-            if rr < 2 {
-                dg += 2.0 * pi_m * y1[ss] * u2[rr];
-            }
-            pi_m * dr / sg - 0.5 * self.q * dg / (self.g * sg)
-        })
+        let alpha = pi_m / sg - self.q * (self.u1.dot(&k.xy()) + self.u2.dot(&h.xy())) / (self.g * sg);
+        let beta = -self.q * pi_m / (self.g * sg);
+        let a = frame.ut * y2;
+        let b = frame.vt * y1;
+        let c = frame.vt * Vector3::new(self.u1.x, self.u1.y, 0.0);
+        let d = frame.ut * Vector3::new(self.u2.x, self.u2.y, 0.0);
+        let p = b * alpha + c * beta;
+        let (s, ds) = (&frame.s, &frame.ds);
+        let left = s.component_mul(&p).cross(&a) + s.component_mul(&b).cross(&d) * beta;
+        let right = -(p.cross(&s.component_mul(&a)) + b.cross(&s.component_mul(&d)) * beta);
+        out[..3].copy_from_slice(left.as_slice());
+        out[3..6].copy_from_slice(right.as_slice());
+        out[6] = a.dot(&ds.component_mul(&p)) + beta * d.dot(&ds.component_mul(&b));
+    }
+}
+
+/// What the tangent derivatives need of one manifold point: U^T, V^T, S = diag(cos t, sin t, 0) and
+/// dS/dt, as vectors of the diagonals.
+struct Frame {
+    ut: Matrix3<f64>,
+    vt: Matrix3<f64>,
+    s: Vector3<f64>,
+    ds: Vector3<f64>,
+}
+
+impl Frame {
+    fn new(point: &RankTwo) -> Self {
+        let (sin, cos) = point.t.sin_cos();
+        Self { ut: point.u.transpose(), vt: point.v.transpose(), s: Vector3::new(cos, sin, 0.0), ds: Vector3::new(-sin, cos, 0.0) }
     }
 }
 
