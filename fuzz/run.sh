@@ -1,0 +1,20 @@
+#!/usr/bin/env bash
+# Run the fuzz targets one after another, one core each (the machine is shared), seeded from the
+# examples; new interesting inputs land in fuzz/corpus/<target>/, crashes in fuzz/artifacts/<target>/.
+# A per-input -timeout above the targets' own deadline check (1 s budget + 4 s grace) catches hangs.
+# Usage: bash fuzz/run.sh [seconds per target, default 600] [targets..., default: body solve]
+set -euo pipefail
+cd "$(dirname "$0")"
+SECONDS_PER_TARGET=${1:-600}
+shift || true
+TARGETS=("${@:-body}")
+[ $# -eq 0 ] && TARGETS=(body solve)
+mkdir -p corpus/body corpus/solve
+cp ../examples/two_view.json ../examples/multi_frame.json corpus/body/
+for target in "${TARGETS[@]}"; do
+  extra=()
+  [ "$target" = body ] && extra=(-dict=body.dict -max_len=40000)
+  echo "== $target for ${SECONDS_PER_TARGET}s ($(date -u +%FT%TZ))"
+  cargo +nightly fuzz run -O "$target" -- -max_total_time="$SECONDS_PER_TARGET" -rss_limit_mb=2048 -timeout=10 \
+    -print_final_stats=1 "${extra[@]}"
+done

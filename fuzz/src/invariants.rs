@@ -1,0 +1,59 @@
+//! The invariants every answer must keep, checked by the fuzz targets and by the property and
+//! regression tests (which include this file by path): no `internal` error, no non-finite number in a
+//! response, one label per point and each in range, every fundamental matrix unit norm and rank <= 2.
+
+use multibody::api::multi_frame::MultiFrameResponse;
+use multibody::api::two_view::TwoViewResponse;
+use multibody::api::{ApiError, ErrorCode};
+use multibody::two_view;
+use nalgebra::Matrix3;
+
+/// A refusal: a documented code other than `internal`, with a message.
+pub fn check_error(e: &ApiError) {
+    assert_ne!(e.code, ErrorCode::Internal, "{e:?}");
+    assert!(!e.message.is_empty());
+}
+
+/// A two-view answer for `points` correspondences.
+pub fn check_two_view(r: &TwoViewResponse, points: usize) {
+    check_finite(&serde_json::to_value(r).expect("serialises"), "two-view response");
+    check_labels(&r.labels, r.motions, points, true);
+    assert_eq!(r.fundamental_matrices.len(), r.motions);
+    r.fundamental_matrices.iter().for_each(check_fundamental);
+    assert_eq!(r.residuals_px.len(), points);
+}
+
+/// A multi-frame answer for `points` trajectories.
+pub fn check_multi_frame(r: &MultiFrameResponse, points: usize) {
+    check_finite(&serde_json::to_value(r).expect("serialises"), "multi-frame response");
+    check_labels(&r.labels, r.motions, points, false);
+    assert_eq!(r.motions_detail.len(), r.motions);
+    r.motions_detail.iter().flat_map(|d| &d.fundamental_matrices).for_each(check_fundamental);
+}
+
+/// No null (serde_json's rendering of NaN and infinities) and no non-finite number anywhere.
+fn check_finite(v: &serde_json::Value, at: &str) {
+    match v {
+        serde_json::Value::Null => panic!("null (a non-finite number) at {at}"),
+        serde_json::Value::Number(n) => assert!(n.as_f64().is_some_and(f64::is_finite), "{n} at {at}"),
+        serde_json::Value::Array(a) => a.iter().enumerate().for_each(|(i, x)| check_finite(x, &format!("{at}[{i}]"))),
+        serde_json::Value::Object(o) => o.iter().for_each(|(k, x)| check_finite(x, &format!("{at}.{k}"))),
+        _ => {}
+    }
+}
+
+fn check_labels(labels: &[i64], motions: usize, points: usize, outliers_allowed: bool) {
+    assert_eq!(labels.len(), points, "one label per point");
+    assert!((1..=two_view::MAX_MOTIONS).contains(&motions), "{motions} motions");
+    let lowest = if outliers_allowed { -1 } else { 0 };
+    assert!(labels.iter().all(|&l| l >= lowest && l < motions as i64), "labels {labels:?} for {motions} motions");
+}
+
+/// Unit Frobenius norm and rank <= 2 (the smallest singular value negligible against the largest).
+pub fn check_fundamental(f: &[[f64; 3]; 3]) {
+    let m = Matrix3::from_fn(|r, c| f[r][c]);
+    assert!((m.norm() - 1.0).abs() < 1e-9, "|F| = {} for {f:?}", m.norm());
+    let s = m.singular_values();
+    assert!(s.min() <= 1e-6 * s.max(), "F has rank 3 (singular values {s:?}): {f:?}");
+}
+
