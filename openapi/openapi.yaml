@@ -72,6 +72,7 @@ paths:
         '401': {$ref: '#/components/responses/Unauthorized'}
         '405': {$ref: '#/components/responses/MethodNotAllowed'}
         '406': {$ref: '#/components/responses/NotAcceptable'}
+        '408': {$ref: '#/components/responses/RequestTimeout'}
         '413': {$ref: '#/components/responses/PayloadTooLarge'}
         '415': {$ref: '#/components/responses/UnsupportedMediaType'}
         '422': {$ref: '#/components/responses/Unprocessable'}
@@ -117,6 +118,7 @@ paths:
         '401': {$ref: '#/components/responses/Unauthorized'}
         '405': {$ref: '#/components/responses/MethodNotAllowed'}
         '406': {$ref: '#/components/responses/NotAcceptable'}
+        '408': {$ref: '#/components/responses/RequestTimeout'}
         '413': {$ref: '#/components/responses/PayloadTooLarge'}
         '415': {$ref: '#/components/responses/UnsupportedMediaType'}
         '422': {$ref: '#/components/responses/Unprocessable'}
@@ -520,7 +522,7 @@ components:
           type: array
           items: {$ref: '#/components/schemas/Matrix3x4'}
         fundamental_matrices:
-          description: "F from frame 0 to frame f, f = 1..F-1: x_f^T F x_0 = 0, unit norm, largest entry positive."
+          description: "F from frame 0 to frame f, f = 1..F-1: x_f^T F x_0 = 0, unit norm, largest entry positive; all zeros when the motion's cameras do not determine it (e.g. a motion of very few points)."
           type: array
           items: {$ref: '#/components/schemas/Matrix3'}
         rank4_residual:
@@ -564,11 +566,11 @@ components:
     ErrorCode:
       description: |
         Stable error codes and their statuses: malformed_json 400, unauthorized 401, not_found 404,
-        method_not_allowed 405, not_acceptable 406, payload_too_large 413, unsupported_media_type 415,
+        method_not_allowed 405, not_acceptable 406, request_timeout 408, payload_too_large 413, unsupported_media_type 415,
         invalid_input 422, too_few_points 422, degenerate_input 422, internal 500, overloaded 503 (with
         Retry-After), deadline_exceeded 504.
       type: string
-      enum: [malformed_json, unauthorized, not_found, method_not_allowed, not_acceptable, payload_too_large,
+      enum: [malformed_json, unauthorized, not_found, method_not_allowed, not_acceptable, request_timeout, payload_too_large,
              unsupported_media_type, invalid_input, too_few_points, degenerate_input, internal, overloaded,
              deadline_exceeded]
     Error:
@@ -623,6 +625,12 @@ components:
         application/json:
           schema: {$ref: '#/components/schemas/Error'}
           example: {"error": {"code": "not_acceptable", "message": "responses are application/json; the Accept header excludes it"}}
+    RequestTimeout:
+      description: The request body did not arrive within the body timeout (code request_timeout); the connection is closed.
+      content:
+        application/json:
+          schema: {$ref: '#/components/schemas/Error'}
+          example: {"error": {"code": "request_timeout", "message": "the request body did not arrive within 30000 ms"}}
     PayloadTooLarge:
       description: The body exceeds the byte limit, or the request has more points than the limit (code payload_too_large).
       content:

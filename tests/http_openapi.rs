@@ -17,7 +17,7 @@ fn spec() -> Value {
     serde_norway::from_str(&text).expect("openapi.yaml parses")
 }
 
-const ALL_CODES: [ErrorCode; 13] = [
+const ALL_CODES: [ErrorCode; 14] = [
     ErrorCode::MalformedJson,
     ErrorCode::UnsupportedMediaType,
     ErrorCode::PayloadTooLarge,
@@ -26,6 +26,7 @@ const ALL_CODES: [ErrorCode; 13] = [
     ErrorCode::DegenerateInput,
     ErrorCode::Overloaded,
     ErrorCode::DeadlineExceeded,
+    ErrorCode::RequestTimeout,
     ErrorCode::Unauthorized,
     ErrorCode::NotAcceptable,
     ErrorCode::NotFound,

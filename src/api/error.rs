@@ -22,6 +22,8 @@ pub enum ErrorCode {
     Overloaded,
     /// The solve did not finish within the compute deadline.
     DeadlineExceeded,
+    /// The request body did not arrive within the body timeout (a slow or stalled client).
+    RequestTimeout,
     /// Missing or wrong bearer token.
     Unauthorized,
     /// The requested response media type is not offered.
@@ -75,7 +77,8 @@ impl ApiError {
 /// shape is `invalid_input` with the path of the offending field (e.g. `x2[17][0]`).
 pub fn parse_json<T: serde::de::DeserializeOwned>(body: &[u8]) -> Result<T, ApiError> {
     // Syntax first (cheap, allocation-free), so a syntax error is reported as such even when the JSON
-    // before it already has the wrong shape.
+    // before it already has the wrong shape. JSON is UTF-8, which skipping a string does not check.
+    std::str::from_utf8(body).map_err(|e| ApiError::new(ErrorCode::MalformedJson, format!("malformed JSON: the body is not UTF-8 ({e})")))?;
     serde_json::from_slice::<serde::de::IgnoredAny>(body)
         .map_err(|e| ApiError::new(ErrorCode::MalformedJson, format!("malformed JSON: {e}")))?;
     let mut de = serde_json::Deserializer::from_slice(body);

@@ -39,6 +39,16 @@ pub struct Config {
     #[arg(long, env = "MULTIBODY_DEADLINE_MS", default_value_t = 30_000,
           value_parser = clap::value_parser!(u64).range(1..))]
     pub deadline_ms: u64,
+    /// Most time a client may take to send a request's headers, milliseconds (slower: the connection
+    /// is closed).
+    #[arg(long, env = "MULTIBODY_HEADER_TIMEOUT_MS", default_value_t = 10_000,
+          value_parser = clap::value_parser!(u64).range(1..))]
+    pub header_timeout_ms: u64,
+    /// Most time a client may take to send a `/v1/*` request body, milliseconds (slower: 408
+    /// request_timeout).
+    #[arg(long, env = "MULTIBODY_BODY_TIMEOUT_MS", default_value_t = 30_000,
+          value_parser = clap::value_parser!(u64).range(1..))]
+    pub body_timeout_ms: u64,
     /// Solves run at once on the blocking pool (default: the number of CPU cores).
     #[arg(long, env = "MULTIBODY_WORKERS", value_parser = clap::value_parser!(u16).range(1..).map(usize::from))]
     pub workers: Option<usize>,
@@ -83,6 +93,16 @@ impl Config {
         Duration::from_millis(self.deadline_ms)
     }
 
+    /// How long a client may take to send its headers.
+    pub fn header_timeout(&self) -> Duration {
+        Duration::from_millis(self.header_timeout_ms)
+    }
+
+    /// How long a client may take to send a request body.
+    pub fn body_timeout(&self) -> Duration {
+        Duration::from_millis(self.body_timeout_ms)
+    }
+
     /// Number of concurrent solves.
     pub fn worker_count(&self) -> usize {
         self.workers.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()))
@@ -100,6 +120,8 @@ impl Default for Config {
             max_frame_points: limits.max_frame_points,
             max_motions: limits.max_motions,
             deadline_ms: 30_000,
+            header_timeout_ms: 10_000,
+            body_timeout_ms: 30_000,
             workers: None,
             queue: 64,
             log_format: LogFormat::Text,
@@ -126,7 +148,8 @@ mod tests {
 
     #[test]
     fn defaults_match_the_flags_defaults() {
-        let vars = ["ADDR", "MAX_BODY_BYTES", "MAX_POINTS", "MAX_FRAME_POINTS", "MAX_MOTIONS", "DEADLINE_MS", "WORKERS",
+        let vars = ["ADDR", "MAX_BODY_BYTES", "MAX_POINTS", "MAX_FRAME_POINTS", "MAX_MOTIONS", "DEADLINE_MS", "HEADER_TIMEOUT_MS",
+            "BODY_TIMEOUT_MS", "WORKERS",
             "QUEUE", "LOG_FORMAT", "CORS_ORIGINS", "API_TOKEN"];
         if vars.iter().any(|v| std::env::var_os(format!("MULTIBODY_{v}")).is_some()) {
             return; // the environment overrides the defaults; nothing to compare
@@ -140,6 +163,8 @@ mod tests {
             &["--max-motions", "6"][..],
             &["--max-motions", "0"],
             &["--deadline-ms", "0"],
+            &["--header-timeout-ms", "0"],
+            &["--body-timeout-ms", "0"],
             &["--workers", "0"],
             &["--api-token", ""],
             &["--cors-origins", "https://a.example,bad\u{7f}"],

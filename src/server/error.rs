@@ -23,6 +23,7 @@ pub fn status_of(code: ErrorCode) -> StatusCode {
         }
         ErrorCode::Overloaded => StatusCode::SERVICE_UNAVAILABLE,
         ErrorCode::DeadlineExceeded => StatusCode::GATEWAY_TIMEOUT,
+        ErrorCode::RequestTimeout => StatusCode::REQUEST_TIMEOUT,
         ErrorCode::Internal => StatusCode::INTERNAL_SERVER_ERROR,
     }
 }
@@ -41,6 +42,7 @@ pub fn code_of(status: StatusCode) -> ErrorCode {
         StatusCode::UNPROCESSABLE_ENTITY => ErrorCode::InvalidInput,
         StatusCode::SERVICE_UNAVAILABLE => ErrorCode::Overloaded,
         StatusCode::GATEWAY_TIMEOUT => ErrorCode::DeadlineExceeded,
+        StatusCode::REQUEST_TIMEOUT => ErrorCode::RequestTimeout,
         _ => ErrorCode::Internal,
     }
 }

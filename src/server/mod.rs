@@ -5,7 +5,8 @@
 //! (bounded solve queue off the async runtime), [`error`] (error code -> status and JSON body),
 //! [`layers`] (JSON errors, metrics, request id, tracing, compression, CORS), [`auth`] (bearer token),
 //! [`metrics`] (Prometheus text), [`ops`] (health, readiness, metrics, OpenAPI), [`logging`],
-//! [`shutdown`] (signals) and [`run`] (binding, serving, graceful shutdown).
+//! [`shutdown`] (signals), [`timeouts`] (slow request bodies) and [`run`] (binding, serving with the
+//! header timeout, graceful shutdown).
 
 pub mod auth;
 pub mod config;
@@ -21,8 +22,9 @@ pub mod run;
 pub mod shutdown;
 pub mod solve;
 pub mod state;
+pub mod timeouts;
 
 pub use config::{Config, LogFormat};
 pub use router::{app, served_routes};
-pub use run::serve;
+pub use run::{serve, serve_on};
 pub use state::AppState;

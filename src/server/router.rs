@@ -7,6 +7,7 @@ use super::layers;
 use super::ops;
 use super::solve;
 use super::state::AppState;
+use super::timeouts;
 use axum::extract::DefaultBodyLimit;
 use axum::http::Method;
 use axum::middleware::{from_fn, from_fn_with_state};
@@ -27,8 +28,10 @@ fn endpoints(config: &Config) -> Vec<(Method, &'static str, MethodRouter<AppStat
     ]
 }
 
-/// The middleware of `/v1/*`: bearer auth when a token is configured, then the body size limit.
+/// The middleware of `/v1/*`: bearer auth when a token is configured, then the body size limit, then
+/// the body read timeout.
 fn v1(config: &Config, route: MethodRouter<AppState>) -> MethodRouter<AppState> {
+    let route: MethodRouter<AppState> = route.layer(from_fn_with_state(config.body_timeout(), timeouts::read_body_within));
     let route: MethodRouter<AppState> = route.layer(RequestBodyLimitLayer::new(config.max_body_bytes));
     let route: MethodRouter<AppState> = route.layer(DefaultBodyLimit::disable());
     match &config.api_token {

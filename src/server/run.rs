@@ -1,24 +1,66 @@
-//! Running the service: bind, serve until SIGTERM/SIGINT, let in-flight requests finish.
+//! Running the service: bind, serve HTTP/1.1 connections (with a header read timeout, which
+//! `axum::serve` lacks) until SIGTERM/SIGINT, then let in-flight requests finish.
 
 use super::config::Config;
 use super::router::app;
 use super::shutdown;
+use hyper_util::rt::{TokioIo, TokioTimer};
+use hyper_util::server::graceful::GracefulShutdown;
+use hyper_util::service::TowerToHyperService;
+use std::future::Future;
+use std::time::Duration;
+use tokio::net::TcpListener;
+
+/// Pause after a failed accept (e.g. out of file descriptors) before trying again.
+const ACCEPT_RETRY: Duration = Duration::from_millis(100);
 
 /// Serve `config` until a shutdown signal, then wait for in-flight requests (their solves included)
-/// to finish. Errors: the address cannot be bound, or the server fails.
+/// to finish. Errors: the address cannot be bound.
 pub async fn serve(config: Config) -> std::io::Result<()> {
-    let listener = tokio::net::TcpListener::bind(config.addr).await?;
+    let listener = TcpListener::bind(config.addr).await?;
+    serve_on(listener, &config, shutdown::signal()).await
+}
+
+/// Serve `config` on `listener` until `stop` completes; then accept no more connections, let open
+/// ones finish the request they are on (and close), and return. Errors: the listener has no address.
+pub async fn serve_on(listener: TcpListener, config: &Config, stop: impl Future<Output = ()>) -> std::io::Result<()> {
     let addr = listener.local_addr()?;
-    let (router, _state) = app(&config);
+    let (router, _state) = app(config);
     tracing::info!(
         %addr,
         workers = config.worker_count(),
         queue = config.queue,
         deadline_ms = config.deadline_ms,
+        header_timeout_ms = config.header_timeout_ms,
+        body_timeout_ms = config.body_timeout_ms,
         auth = config.api_token.is_some(),
         "listening"
     );
-    axum::serve(listener, router).with_graceful_shutdown(shutdown::signal()).await?;
+    let mut http = hyper::server::conn::http1::Builder::new();
+    http.timer(TokioTimer::new()).header_read_timeout(config.header_timeout());
+    let graceful = GracefulShutdown::new();
+    let mut stop = std::pin::pin!(stop);
+    loop {
+        let stream = tokio::select! {
+            accepted = listener.accept() => match accepted {
+                Ok((stream, _)) => stream,
+                Err(e) => {
+                    tracing::warn!(error = %e, "accept failed");
+                    tokio::time::sleep(ACCEPT_RETRY).await;
+                    continue;
+                }
+            },
+            () = &mut stop => break,
+        };
+        let connection = graceful.watch(http.serve_connection(TokioIo::new(stream), TowerToHyperService::new(router.clone())));
+        tokio::spawn(async move {
+            if let Err(e) = connection.await {
+                tracing::debug!(error = %e, "connection closed with an error");
+            }
+        });
+    }
+    drop(listener);
+    graceful.shutdown().await;
     tracing::info!("shut down cleanly");
     Ok(())
 }
