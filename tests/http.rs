@@ -102,32 +102,6 @@ async fn same_request_same_answer_apart_from_timings() {
 }
 
 #[tokio::test]
-async fn malformed_json_is_400() {
-    let (app, _) = build(&config());
-    for body in ["{", "", "not json", r#"{"x1": [[1, 2]], "x2": [[1, 2]]"#, "{\"x1\": [[1,2]]} trailing"] {
-        send(&app, post_json(TWO_VIEW, body)).await.expect_error(StatusCode::BAD_REQUEST, "malformed_json");
-    }
-}
-
-#[tokio::test]
-async fn wrong_shapes_are_422_invalid_input_with_a_path() {
-    let (app, _) = build(&config());
-    let cases = [
-        (json!({"x1": [[1, 2], [3, 4, 5]], "x2": [[1, 2], [3, 4]]}), "x1[1]"),
-        (json!({"x1": [[1, 2]], "x2": [[1, 2], [3, 4]]}), "x2"),
-        (json!({"x1": [[1, 2]], "x2": [[1, 2]], "colour": 1}), "colour"),
-        (json!({"x1": [[1, 2]], "x2": [[1, 2]], "motions": 9}), "motions"),
-        (json!({"x1": [[1, 2]], "x2": [[1, 2]], "options": {"transfer": "magic"}}), "options.transfer"),
-    ];
-    for (body, path) in cases {
-        let error = send(&app, post_json(TWO_VIEW, body.to_string()))
-            .await
-            .expect_error(StatusCode::UNPROCESSABLE_ENTITY, "invalid_input");
-        assert_eq!(error["path"], path, "{body}");
-    }
-}
-
-#[tokio::test]
 async fn max_motions_flag_limits_requests() {
     let (app, _) = build(&Config { max_motions: 2, ..config() });
     let mut body: Value = serde_json::from_slice(&example()).expect("example");
@@ -148,14 +122,6 @@ async fn too_few_points_is_422() {
 }
 
 #[tokio::test]
-async fn degenerate_input_is_422() {
-    let (app, _) = build(&config());
-    let line: Vec<[f64; 2]> = (0..40).map(|i| [i as f64, 2.0 * i as f64 + 3.0]).collect();
-    let body = json!({"x1": line, "x2": line}).to_string();
-    send(&app, post_json(TWO_VIEW, body)).await.expect_error(StatusCode::UNPROCESSABLE_ENTITY, "degenerate_input");
-}
-
-#[tokio::test]
 async fn bodies_over_the_byte_limit_are_413_with_or_without_content_length() {
     let (app, _) = build(&Config { max_body_bytes: 1000, ..config() });
     let declared = Request::post(TWO_VIEW)
@@ -171,15 +137,6 @@ async fn bodies_over_the_byte_limit_are_413_with_or_without_content_length() {
 async fn requests_over_the_point_limit_are_413() {
     let (app, _) = build(&Config { max_points: 100, ..config() });
     send(&app, post_json(TWO_VIEW, example())).await.expect_error(StatusCode::PAYLOAD_TOO_LARGE, "payload_too_large");
-}
-
-#[tokio::test]
-async fn wrong_or_missing_content_type_is_415() {
-    let (app, _) = build(&config());
-    let text = Request::post(TWO_VIEW).header(header::CONTENT_TYPE, "text/plain").body(Body::from(example()));
-    send(&app, text.expect("request")).await.expect_error(StatusCode::UNSUPPORTED_MEDIA_TYPE, "unsupported_media_type");
-    let none = Request::post(TWO_VIEW).body(Body::from(example())).expect("request");
-    send(&app, none).await.expect_error(StatusCode::UNSUPPORTED_MEDIA_TYPE, "unsupported_media_type");
 }
 
 #[tokio::test]
@@ -371,27 +328,21 @@ async fn every_served_route_answers() {
     }
 }
 
-/// Hunt for `internal`: odd but plausible bodies must each get a documented 4xx, never a 500.
+/// Hunt for `internal`: odd but plausible bodies must each get a documented 4xx, never a 500 (the
+/// exact answers to malformed requests are in tests/http_bad_input.rs).
 #[tokio::test]
 async fn odd_bodies_never_answer_internal() {
     let (app, _) = build(&config());
     let big = "9".repeat(400);
     let bodies = [
-        "null".to_owned(),
-        "[]".into(),
-        "\"x\"".into(),
+        "\"x\"".to_owned(),
         "{}".into(),
         r#"{"x1": null, "x2": null}"#.into(),
         r#"{"x1": [], "x2": []}"#.into(),
         r#"{"x1": [[1, 2]], "x2": [[1, 2]]}"#.into(),
         format!(r#"{{"x1": [[{big}, 1]], "x2": [[1, 2]]}}"#),
         r#"{"x1": [[1e308, 1e308], [-1e308, 1e308]], "x2": [[1e308, -1e308], [1, 1]]}"#.into(),
-        r#"{"x1": [[0, 0]], "x2": [[0, 0]], "motions": 0}"#.into(),
-        r#"{"x1": [[0, 0]], "x2": [[0, 0]], "motions": 1.5}"#.into(),
-        r#"{"x1": [[0, 0]], "x2": [[0, 0]], "options": {"seed": -1}}"#.into(),
-        r#"{"x1": [[0, 0]], "x2": [[0, 0]], "options": null}"#.into(),
         "{\"x1\": \u{fffd}}".into(),
-        "[".repeat(10_000),
     ];
     for body in bodies {
         let answer = send(&app, post_json(TWO_VIEW, body.clone())).await;
