@@ -12,7 +12,7 @@ TARGETS=("${@:-body}")
 mkdir -p corpus/body corpus/solve
 cp ../examples/two_view.json ../examples/multi_frame.json corpus/body/
 for target in "${TARGETS[@]}"; do
-  extra=()
+  extra=(-len_control=0 -max_len=4096)
   [ "$target" = body ] && extra=(-dict=body.dict -max_len=40000)
   echo "== $target for ${SECONDS_PER_TARGET}s ($(date -u +%FT%TZ))"
   cargo +nightly fuzz run -O "$target" -- -max_total_time="$SECONDS_PER_TARGET" -rss_limit_mb=2048 -timeout=10 \

@@ -290,3 +290,8 @@ impl MultiFrameCase {
         }
     }
 }
+
+/// The structured case `data` decodes to, for reading a failing input.
+pub fn describe(data: &[u8]) -> String {
+    format!("{:#?}", Case::arbitrary(&mut Unstructured::new(data)))
+}

@@ -1,6 +1,7 @@
 //! The invariants every answer must keep, checked by the fuzz targets and by the property and
 //! regression tests (which include this file by path): no `internal` error, no non-finite number in a
-//! response, one label per point and each in range, every fundamental matrix unit norm and rank <= 2.
+//! response, one label per point and each in range, every fundamental matrix unit norm and rank <= 2 (or, for a
+//! multi-frame motion whose cameras do not determine it, all zeros as documented).
 
 use multibody::api::multi_frame::MultiFrameResponse;
 use multibody::api::two_view::TwoViewResponse;
@@ -28,7 +29,9 @@ pub fn check_multi_frame(r: &MultiFrameResponse, points: usize) {
     check_finite(&serde_json::to_value(r).expect("serialises"), "multi-frame response");
     check_labels(&r.labels, r.motions, points, false);
     assert_eq!(r.motions_detail.len(), r.motions);
-    r.motions_detail.iter().flat_map(|d| &d.fundamental_matrices).for_each(check_fundamental);
+    // All zeros is the documented answer when a motion's cameras do not determine F.
+    let determined = |f: &&[[f64; 3]; 3]| f.iter().flatten().any(|&v| v != 0.0);
+    r.motions_detail.iter().flat_map(|d| &d.fundamental_matrices).filter(determined).for_each(check_fundamental);
 }
 
 /// No null (serde_json's rendering of NaN and infinities) and no non-finite number anywhere.

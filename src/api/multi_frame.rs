@@ -150,7 +150,8 @@ pub struct MotionDetailDto {
     pub points: usize,
     /// One 3x4 camera per frame: depth (x, y, 1)^T = P_f X, in one projective frame per motion.
     pub cameras: Vec<Rows3x4>,
-    /// F from frame 0 to frame f, f = 1..F-1: x_f^T F x_0 = 0, unit norm, largest entry positive.
+    /// F from frame 0 to frame f, f = 1..F-1: x_f^T F x_0 = 0, unit norm, largest entry positive; all
+    /// zeros when the motion's cameras do not determine it (e.g. a motion of very few points).
     pub fundamental_matrices: Vec<Rows3>,
     /// Relative rank-4 residual of the motion's balanced depth-scaled measurement matrix.
     pub rank4_residual: f64,

@@ -25,7 +25,12 @@ pub fn refine_essentials(problem: &Problem, fit: &mut Fit, k1: &Matrix3<f64>, k2
         // With fewer than 5 points (E's degrees of freedom) the current F is only projected.
         let max_iterations = if group.len() >= 5 { settings.max_iterations } else { 0 };
         *f = refine(&group, &[*f], &RefineOptions { max_iterations, ..settings }, &options.deadline)?.fundamentals[0];
-        essentials.push(canonical_matrix(&(k2.transpose() * *f * k1)));
+        let e = canonical_matrix(&(k2.transpose() * *f * k1));
+        // Focal lengths absurdly far from the pixel scale (e.g. 1e94) overflow to NaN.
+        if !f.iter().chain(e.iter()).all(|v| v.is_finite()) {
+            return Err(SolveError::InvalidInput { message: "the intrinsics are numerically unusable (the essential matrix is not finite)".into(), path: Some("intrinsics".into()) });
+        }
+        essentials.push(e);
     }
     fit.residuals_px = own_distances(problem, &fit.fundamentals, &fit.labels);
     Ok(essentials)
