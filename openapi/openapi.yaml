@@ -282,7 +282,8 @@ components:
         outlier_threshold_px:
           description: When set, refinement is robust and points farther than this many pixels from every motion get label -1.
           type: number
-          exclusiveMinimum: 0
+          minimum: 1.0e-6
+          maximum: 1.0e6
     TwoViewResponse:
       type: object
       additionalProperties: false

@@ -158,6 +158,8 @@ fn solver_options_are_range_checked() {
         (json!({"max_hypotheses": 10001}), "options.max_hypotheses"),
         (json!({"outlier_threshold_px": 0.0}), "options.outlier_threshold_px"),
         (json!({"outlier_threshold_px": -2.0}), "options.outlier_threshold_px"),
+        (json!({"outlier_threshold_px": 1e-7}), "options.outlier_threshold_px"),
+        (json!({"outlier_threshold_px": 1e7}), "options.outlier_threshold_px"),
         (json!({"init": "magic"}), "options.init"),
         (json!({"refine": "yes"}), "options.refine"),
     ];

@@ -61,7 +61,7 @@ pub struct TwoViewRequestOptions {
     /// Optimal refinement of the multibody Sampson error (default true).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub refine: Option<bool>,
-    /// Outlier threshold in pixels (> 0): robust refinement, and points farther than this from every
+    /// Outlier threshold in pixels (1e-6..=1e6): robust refinement, and points farther than this from every
     /// motion get label -1. Default: none (no point is an outlier).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub outlier_threshold_px: Option<f64>,
@@ -91,8 +91,9 @@ impl TwoViewRequest {
         check_range("motions", self.motions, 1, max_allowed)?;
         check_range("options.max_motions", self.options.max_motions, 1, max_allowed)?;
         if let Some(t) = self.options.outlier_threshold_px {
-            if !(t.is_finite() && t > 0.0) {
-                return Err(ApiError::invalid_at("options.outlier_threshold_px", format!("options.outlier_threshold_px must be a positive number of pixels, got {t}")));
+            if !(OUTLIER_THRESHOLD_PX.contains(&t)) {
+                let (lo, hi) = (OUTLIER_THRESHOLD_PX.start(), OUTLIER_THRESHOLD_PX.end());
+                return Err(ApiError::invalid_at("options.outlier_threshold_px", format!("options.outlier_threshold_px must be between {lo:e} and {hi:e} pixels, got {t}")));
             }
         }
         check_range("options.max_hypotheses", self.options.max_hypotheses, 1, MAX_HYPOTHESES)?;
@@ -146,6 +147,10 @@ fn intrinsic_matrix(path: &str, k: &Rows3) -> Result<Matrix3<f64>, ApiError> {
     }
     Ok(m)
 }
+
+/// Accepted `options.outlier_threshold_px`: beyond these the squared threshold of the robust cost
+/// underflows or overflows (found by fuzzing: NaN costs at 1e-200 and 1e160 px).
+pub const OUTLIER_THRESHOLD_PX: std::ops::RangeInclusive<f64> = 1e-6..=1e6;
 
 /// Largest accepted `options.max_hypotheses`.
 pub const MAX_HYPOTHESES: usize = 10_000;
