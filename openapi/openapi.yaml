@@ -179,7 +179,9 @@ paths:
           content:
             application/yaml:
               schema:
-                type: string
+                description: An OpenAPI 3.1 document.
+                type: object
+                required: [openapi, info, paths]
 components:
   securitySchemes:
     bearerAuth:

@@ -15,6 +15,12 @@ pub(crate) fn check_range(path: &str, value: Option<usize>, min: usize, max: usi
     }
 }
 
+/// Deserialise an optional field that, when present, must hold a value: `null` is refused (422 at the
+/// field's path) rather than read as absent, as the OpenAPI schemas say.
+pub(crate) fn present<'de, D: serde::Deserializer<'de>, T: serde::Deserialize<'de>>(d: D) -> Result<Option<T>, D::Error> {
+    T::deserialize(d).map(Some)
+}
+
 /// Size limits applied by validation (the server sets them from its flags).
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct Limits {

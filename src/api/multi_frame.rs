@@ -1,7 +1,7 @@
 //! `POST /v1/multi-frame`: request, validation into solver input, response.
 
 use super::two_view::{rows3, Rows3, Timings};
-use super::{check_range, ApiError, ErrorCode, Limits};
+use super::{check_range, present, ApiError, ErrorCode, Limits};
 use crate::deadline::Deadline;
 use crate::multi_frame::{self, Method, MotionDetail, MultiFrameInput, MultiFrameOptions, MultiFrameSolution, SolveError};
 use nalgebra::{Matrix3x4, Vector2};
@@ -17,7 +17,7 @@ pub struct MultiFrameRequest {
     /// `frames[f][p] = [x, y]`, pixels: F >= 2 frames of the same P points.
     pub frames: Vec<Vec<[f64; 2]>>,
     /// Number of motions; omitted: estimated.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(default, deserialize_with = "present", skip_serializing_if = "Option::is_none")]
     pub motions: Option<usize>,
     /// Segmentation method (default `seginit-lsa`).
     #[serde(default)]
@@ -32,16 +32,16 @@ pub struct MultiFrameRequest {
 #[serde(deny_unknown_fields)]
 pub struct MultiFrameRequestOptions {
     /// Alternation rounds at most (default 20, at most 100).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(default, deserialize_with = "present", skip_serializing_if = "Option::is_none")]
     pub max_iterations: Option<usize>,
     /// Return the projective depths (F x P).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(default, deserialize_with = "present", skip_serializing_if = "Option::is_none")]
     pub return_depths: Option<bool>,
     /// Largest n tried when `motions` is omitted (default 4).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(default, deserialize_with = "present", skip_serializing_if = "Option::is_none")]
     pub max_motions: Option<usize>,
     /// Seed of the solver's random choices (default 0).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(default, deserialize_with = "present", skip_serializing_if = "Option::is_none")]
     pub seed: Option<u64>,
 }
 

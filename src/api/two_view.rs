@@ -1,6 +1,6 @@
 //! `POST /v1/two-view`: request, validation into solver input, response.
 
-use super::{check_range, ApiError, ErrorCode, Limits};
+use super::{check_range, present, ApiError, ErrorCode, Limits};
 use crate::two_view::{self, Criterion, Init, ModelSelection, SolveError, Transfer, TwoViewInput, TwoViewOptions, TwoViewSolution};
 use nalgebra::{Matrix3, Vector2};
 use serde::{Deserialize, Serialize};
@@ -14,13 +14,13 @@ pub struct TwoViewRequest {
     /// Points in view 2, same length.
     pub x2: Vec<[f64; 2]>,
     /// Number of motions; omitted: estimated.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(default, deserialize_with = "present", skip_serializing_if = "Option::is_none")]
     pub motions: Option<usize>,
     /// Solver options; all optional.
     #[serde(default)]
     pub options: TwoViewRequestOptions,
     /// Intrinsics of calibrated cameras; with them the response has `essential_matrices`.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(default, deserialize_with = "present", skip_serializing_if = "Option::is_none")]
     pub intrinsics: Option<Intrinsics>,
 }
 
@@ -41,29 +41,29 @@ pub struct Intrinsics {
 #[serde(deny_unknown_fields)]
 pub struct TwoViewRequestOptions {
     /// Largest n tried when `motions` is omitted (1..=5).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(default, deserialize_with = "present", skip_serializing_if = "Option::is_none")]
     pub max_motions: Option<usize>,
     /// `derivative` (default) or `factorization`.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(default, deserialize_with = "present", skip_serializing_if = "Option::is_none")]
     pub transfer: Option<Transfer>,
     /// Seed of the solver's random choices (default 0).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(default, deserialize_with = "present", skip_serializing_if = "Option::is_none")]
     pub seed: Option<u64>,
     /// Start of the refinement: `algebraic`, `sampling` or `auto` (default: both, keep the better).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(default, deserialize_with = "present", skip_serializing_if = "Option::is_none")]
     pub init: Option<Init>,
     /// Most local-sample hypotheses for `sampling` / `auto` (1..=10000, default 64).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(default, deserialize_with = "present", skip_serializing_if = "Option::is_none")]
     pub max_hypotheses: Option<usize>,
     /// Weight (>= 0) of the spatial prior on labels when refining (default 1; 0: nearest motion).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(default, deserialize_with = "present", skip_serializing_if = "Option::is_none")]
     pub smoothing: Option<f64>,
     /// Optimal refinement of the multibody Sampson error (default true).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(default, deserialize_with = "present", skip_serializing_if = "Option::is_none")]
     pub refine: Option<bool>,
     /// Outlier threshold in pixels (1e-6..=1e6): robust refinement, and points farther than this from every
     /// motion get label -1. Default: none (no point is an outlier).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(default, deserialize_with = "present", skip_serializing_if = "Option::is_none")]
     pub outlier_threshold_px: Option<f64>,
 }
 
