@@ -33,6 +33,10 @@ start() {
   BASE="http://$(grep -o 'listening addr=[0-9.:]*' "$WORK/server.log" | head -n1 | cut -d= -f2)"
 }
 
+TICK=$(getconf CLK_TCK)
+machine_busy() { awk '/^cpu /{print $2+$3+$4+$7+$8+$9}' /proc/stat; }   # user nice system irq softirq steal
+process_cpu() { awk '{print $14+$15}' "/proc/$1/stat"; }                  # utime + stime
+
 rss_kb() { awk '/^VmRSS/ {print $2}' "/proc/$1/status"; }
 
 # sample_rss PID FILE: append "seconds rss_kb" every 10 s until the process is gone.
@@ -55,6 +59,7 @@ echo "== soak: $SEGMENTS x $SEGMENT, $CONNECTIONS connections, --workers 2 --que
 start --workers 2 --queue 16
 sample_rss "$PID" "$WORK/rss" &
 SAMPLER=$!
+busy0=$(machine_busy); server0=$(process_cpu "$PID"); wall0=$SECONDS
 printf '%-8s %9s %9s %10s %10s %8s %8s\n' segment requests req/s p50 p99 non-2xx errors
 for i in $(seq 1 "$SEGMENTS"); do
   BODY=$BODY_FILE wrk -t2 -c"$CONNECTIONS" -d"$SEGMENT" --timeout 30s --latency -s benches/http/soak.lua \
@@ -71,6 +76,8 @@ for i in $(seq 1 "$SEGMENTS"); do
   [ "$i" = 1 ] && WARM_RSS=$(rss_kb "$PID")
 done
 END_RSS=$(rss_kb "$PID")
+busy1=$(machine_busy); server1=$(process_cpu "$PID")
+echo "CPU seconds over $((SECONDS - wall0)) s: machine $(((busy1 - busy0) / TICK)) of $(((SECONDS - wall0) * $(nproc))), server $(((server1 - server0) / TICK)) (the rest: wrk and other processes)"
 echo "answers by status: $(status_counts | tr '\n' ' ')"
 echo "RSS (kB) every 10 s: $(awk '{print $2}' "$WORK/rss" | tr '\n' ' ')"
 echo "RSS after warm-up (first segment) ${WARM_RSS} kB, at the end ${END_RSS} kB, peak $(awk '/^VmHWM/ {print $2}' "/proc/$PID/status") kB"
