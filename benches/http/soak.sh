@@ -5,7 +5,8 @@
 #      (default 24) connections POSTing examples/two_view.json to a server with --workers 2 --queue 16.
 #      benches/http/soak.lua alternates 10 s bursts (no think time: more requests than workers + queue,
 #      so the queue fills and the excess gets the designed 503) with 20 s of light load (200 ms think
-#      time). Per segment: requests, p50/p99, 503s, socket errors. Every 10 s: the server's RSS.
+#      time); after a 503 a client waits $RETRY_AFTER_MS (default 1000 = Retry-After; 0: retry at
+#      once, a 503 storm). Per segment: requests, p50/p99, 503s, socket errors. Every 10 s: the server's RSS.
 #      Checks: no 5xx but 503 (from /metrics), RSS at the end within 10 % of RSS after the first
 #      segment (warm-up).
 #   2. fault: SIGTERM while wrk is loading the server and a seconds-long solve is in flight: the
@@ -55,7 +56,8 @@ status_counts() {
 }
 
 echo "== machine: $(nproc) cores (shared with other jobs), $(date -u +%FT%TZ), commit $(git rev-parse --short HEAD)"
-echo "== soak: $SEGMENTS x $SEGMENT, $CONNECTIONS connections, --workers 2 --queue 16"
+export RETRY_AFTER_MS=${RETRY_AFTER_MS:-1000}
+echo "== soak: $SEGMENTS x $SEGMENT, $CONNECTIONS connections, --workers 2 --queue 16, retry after a 503: $RETRY_AFTER_MS ms"
 start --workers 2 --queue 16
 sample_rss "$PID" "$WORK/rss" &
 SAMPLER=$!
@@ -92,14 +94,14 @@ echo "soak: ok"
 echo "== fault: SIGTERM under load with a seconds-long solve in flight"
 "$BIN" synth two-view --motions 5 --points 20000 --seed 2 --give-motions >"$WORK/slow.json"
 start --workers 2 --queue 16
-BODY=$BODY_FILE wrk -t2 -c"$CONNECTIONS" -d20s --timeout 30s -s benches/http/soak.lua "$BASE/v1/two-view" >"$WORK/wrk.fault" &
-WRK=$!
-sleep 3
+# The slow solve first, so it holds a worker before wrk fills the queue.
 curl -s -o "$WORK/slow.out" -w '%{http_code}' -X POST "$BASE/v1/two-view" -H 'content-type: application/json' \
   --data-binary "@$WORK/slow.json" >"$WORK/slow.status" &
 SLOW=$!
-until curl -s "$BASE/metrics" | grep -q '^multibody_solves_in_flight [1-9]'; do sleep 0.05; done
-sleep 1
+until curl -s "$BASE/metrics" | grep -q '^multibody_solves_in_flight 1$'; do sleep 0.05; done
+BODY=$BODY_FILE wrk -t2 -c"$CONNECTIONS" -d60s --timeout 30s -s benches/http/soak.lua "$BASE/v1/two-view" >"$WORK/wrk.fault" &
+WRK=$!
+sleep 2
 before=$(status_counts | tr '\n' ' ')
 kill -TERM "$PID"
 until grep -q 'SIGTERM received' "$WORK/server.log"; do sleep 0.05; done
