@@ -85,19 +85,20 @@ fn deadline_test_points(default: usize) -> usize {
     std::env::var("MULTIBODY_DEADLINE_TEST_POINTS").ok().and_then(|v| v.parse().ok()).unwrap_or(default)
 }
 
-/// n = 5 on 10 000 points takes seconds, far beyond a 50 ms deadline: the solver must notice the
-/// deadline and answer 504 (how long it took is printed: how often the solver checks its deadline).
+/// n = 5 on 10 000 points takes seconds, far beyond a 200 ms deadline (which parsing the body alone
+/// does not use up): the solver must notice the deadline and answer 504 (how long it took is printed:
+/// how often the solver checks its deadline).
 #[tokio::test]
 async fn a_two_view_solve_past_its_deadline_is_504() {
     let points = deadline_test_points(10_000);
     let scene = Scene::generate(&SceneSpec { motions: 5, points_per_motion: points / 5, noise_px: 0.5, seed: 3, ..SceneSpec::default() });
     let xy = |v: &[nalgebra::Vector2<f64>]| v.iter().map(|p| [p.x, p.y]).collect::<Vec<_>>();
     let body = json!({"x1": xy(&scene.x1), "x2": xy(&scene.x2), "motions": 5}).to_string();
-    let (app, _) = common::build(&Config { deadline_ms: 50, ..common::config() });
+    let (app, _) = common::build(&Config { deadline_ms: 200, ..common::config() });
     let start = Instant::now();
     let answer = common::send(&app, common::post_json("/v1/two-view", body)).await;
     answer.expect_error(axum::http::StatusCode::GATEWAY_TIMEOUT, "deadline_exceeded");
-    println!("two-view, {points} points, n = 5, deadline 50 ms: 504 after {:?}", start.elapsed());
+    println!("two-view, {points} points, n = 5, deadline 200 ms: 504 after {:?}", start.elapsed());
 }
 
 /// The same for the multi-frame solver: 40 frames of 2 x (points / 2) trajectories, n estimated.

@@ -1,7 +1,8 @@
 //! The invariants every answer must keep, checked by the fuzz targets and by the property and
 //! regression tests (which include this file by path): no `internal` error, no non-finite number in a
-//! response, one label per point and each in range, every fundamental matrix unit norm and rank <= 2 (or, for a
-//! multi-frame motion whose cameras do not determine it, all zeros as documented).
+//! response, one label per point and each in range, every fundamental matrix unit norm and rank <= 2
+//! (or, for a multi-frame motion whose cameras do not determine it, all zeros as documented).
+#![allow(dead_code)] // each including crate uses a subset
 
 use multibody::api::multi_frame::MultiFrameResponse;
 use multibody::api::two_view::TwoViewResponse;
