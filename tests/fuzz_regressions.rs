@@ -21,11 +21,11 @@ fn inputs(target: &str) -> Vec<(String, Vec<u8>)> {
     files.iter().map(|p| (p.display().to_string(), std::fs::read(p).expect("readable input"))).collect()
 }
 
-/// Run `target` on each input, naming the input that fails.
-fn replay(target: &str, run: fn(&[u8])) {
+/// Run `target` on each input, naming (and describing) the input that fails.
+fn replay(target: &str, run: fn(&[u8]), describe: fn(&[u8]) -> String) {
     for (name, data) in inputs(target) {
         if let Err(panic) = std::panic::catch_unwind(|| run(&data)) {
-            eprintln!("fuzz regression failed: {name}");
+            eprintln!("fuzz regression failed: {name}\n{}", describe(&data));
             std::panic::resume_unwind(panic);
         }
     }
@@ -33,10 +33,10 @@ fn replay(target: &str, run: fn(&[u8])) {
 
 #[test]
 fn body_inputs_keep_the_invariants() {
-    replay("body", cases::body);
+    replay("body", cases::body, |data| String::from_utf8_lossy(&data[..data.len().min(500)]).into_owned());
 }
 
 #[test]
 fn solve_inputs_keep_the_invariants() {
-    replay("solve", cases::solve);
+    replay("solve", cases::solve, cases::describe);
 }

@@ -5,4 +5,4 @@
 mod cases;
 mod invariants;
 
-pub use cases::{body, solve};
+pub use cases::{body, describe, solve};

@@ -91,7 +91,7 @@ impl TwoViewRequest {
         check_range("motions", self.motions, 1, max_allowed)?;
         check_range("options.max_motions", self.options.max_motions, 1, max_allowed)?;
         if let Some(t) = self.options.outlier_threshold_px {
-            if !(OUTLIER_THRESHOLD_PX.contains(&t)) {
+            if !OUTLIER_THRESHOLD_PX.contains(&t) {
                 let (lo, hi) = (OUTLIER_THRESHOLD_PX.start(), OUTLIER_THRESHOLD_PX.end());
                 return Err(ApiError::invalid_at("options.outlier_threshold_px", format!("options.outlier_threshold_px must be between {lo:e} and {hi:e} pixels, got {t}")));
             }
