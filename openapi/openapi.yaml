@@ -66,7 +66,7 @@ paths:
                 one_motion:
                   summary: The response to the `one_motion` request (timings vary).
                   # one_motion response (examples/regenerate.sh rewrites the next line)
-                  value: {"motions":1,"labels":[0,0,0,0,0,0,0,0,0,0,0,0],"fundamental_matrices":[[[-4.802402415393741e-6,0.00010257515385016313,-0.027848399892103453],[-0.00011161112647337026,5.703413097126668e-6,-0.05335079143280977],[0.032488846483323536,0.056542408858728306,0.9960550022449967]]],"epipoles":[{"view1":[0.8811061301286666,-0.4729147923000483,-0.001893851495593955],"view2":[0.8744323425516479,-0.48514504502722505,-0.0015373955800536132]}],"multibody":{"matrix":[[-0.0011212111636092076,0.02394809881811093,-0.12126721188382146],[-0.02605771656831938,0.0013315690527544468,-0.6922602429272436],[0.10200164161579454,0.703138460015801,-0.002538566161516785]],"T1":[[0.03149324721823656,0.0,-11.718653709280142],[0.0,0.03149324721823656,-4.0350822686044125],[0.0,0.0,1.0]],"T2":[[0.030814262985698462,0.0,-12.12313194947284],[0.0,0.030814262985698462,-4.533629287375886],[0.0,0.0,1.0]]},"residuals_px":[3.6015835823629605e-12,5.121317256516043e-12,1.8889422265153002e-11,3.85164183936056e-12,1.1657180848063772e-11,9.454138136241196e-12,1.5080800573545434e-11,1.585547820693688e-11,4.343955053829805e-12,1.092433067068109e-11,8.12427080998474e-12,1.9192446045758976e-11],"model_selection":{"estimated":true,"criterion":"support","scores":[{"motions":1,"score":1.0,"rank_gap":0.0,"rank":8}]},"refinement":{"iterations":1,"initial_cost_px2":1.0807461970523362e-17,"final_cost_px2":4.1507367624457347e-22,"labelled_cost_px2":1.4062556241427633e-22},"timings_ms":{"total":0.29920100000000005}}
+                  value: {"motions":1,"labels":[0,0,0,0,0,0,0,0,0,0,0,0],"fundamental_matrices":[[[-4.802402415393741e-6,0.00010257515385016313,-0.027848399892103453],[-0.00011161112647337026,5.703413097126668e-6,-0.05335079143280977],[0.032488846483323536,0.056542408858728306,0.9960550022449967]]],"epipoles":[{"view1":[0.8811061301286666,-0.4729147923000483,-0.001893851495593955],"view2":[0.8744323425516479,-0.48514504502722505,-0.0015373955800536132]}],"multibody":{"matrix":[[-0.0011212111636092076,0.02394809881811093,-0.12126721188382146],[-0.02605771656831938,0.0013315690527544468,-0.6922602429272436],[0.10200164161579454,0.703138460015801,-0.002538566161516785]],"T1":[[0.03149324721823656,0.0,-11.718653709280142],[0.0,0.03149324721823656,-4.0350822686044125],[0.0,0.0,1.0]],"T2":[[0.030814262985698462,0.0,-12.12313194947284],[0.0,0.030814262985698462,-4.533629287375886],[0.0,0.0,1.0]]},"residuals_px":[3.6015835823629605e-12,5.121317256516043e-12,1.8889422265153002e-11,3.85164183936056e-12,1.1657180848063772e-11,9.454138136241196e-12,1.5080800573545434e-11,1.585547820693688e-11,4.343955053829805e-12,1.092433067068109e-11,8.12427080998474e-12,1.9192446045758976e-11],"model_selection":{"estimated":true,"criterion":"support","scores":[{"motions":1,"score":1.0,"rank_gap":0.0,"rank":8}]},"refinement":{"iterations":1,"initial_cost_px2":1.0807461970523362e-17,"final_cost_px2":4.1507367624457347e-22,"labelled_cost_px2":1.4062556241427633e-22},"timings_ms":{"total":0.42079900000000003}}
                 two_motions:
                   summary: The response to the `two_motions` request (timings vary).
                   externalValue: ../examples/two_view.response.json
@@ -85,6 +85,7 @@ paths:
         '401': {$ref: '#/components/responses/Unauthorized'}
         '405': {$ref: '#/components/responses/MethodNotAllowed'}
         '406': {$ref: '#/components/responses/NotAcceptable'}
+        '408': {$ref: '#/components/responses/RequestTimeout'}
         '413': {$ref: '#/components/responses/PayloadTooLarge'}
         '415': {$ref: '#/components/responses/UnsupportedMediaType'}
         '422': {$ref: '#/components/responses/Unprocessable'}
@@ -137,6 +138,7 @@ paths:
         '401': {$ref: '#/components/responses/Unauthorized'}
         '405': {$ref: '#/components/responses/MethodNotAllowed'}
         '406': {$ref: '#/components/responses/NotAcceptable'}
+        '408': {$ref: '#/components/responses/RequestTimeout'}
         '413': {$ref: '#/components/responses/PayloadTooLarge'}
         '415': {$ref: '#/components/responses/UnsupportedMediaType'}
         '422': {$ref: '#/components/responses/Unprocessable'}
@@ -197,7 +199,9 @@ paths:
           content:
             application/yaml:
               schema:
-                type: string
+                description: An OpenAPI 3.1 document.
+                type: object
+                required: [openapi, info, paths]
 components:
   securitySchemes:
     bearerAuth:
@@ -312,7 +316,8 @@ components:
         outlier_threshold_px:
           description: When set, refinement is robust and points farther than this many pixels from every motion get label -1.
           type: number
-          exclusiveMinimum: 0
+          minimum: 1.0e-6
+          maximum: 1.0e6
     TwoViewResponse:
       type: object
       additionalProperties: false
@@ -555,7 +560,7 @@ components:
           type: array
           items: {$ref: '#/components/schemas/Matrix3x4'}
         fundamental_matrices:
-          description: "F from frame 0 to frame f, f = 1..F-1: x_f^T F x_0 = 0, unit norm, largest entry positive."
+          description: "F from frame 0 to frame f, f = 1..F-1: x_f^T F x_0 = 0, unit norm, largest entry positive; all zeros when the motion's cameras do not determine it (e.g. a motion of very few points)."
           type: array
           items: {$ref: '#/components/schemas/Matrix3'}
         rank4_residual:
@@ -599,11 +604,11 @@ components:
     ErrorCode:
       description: |
         Stable error codes and their statuses: malformed_json 400, unauthorized 401, not_found 404,
-        method_not_allowed 405, not_acceptable 406, payload_too_large 413, unsupported_media_type 415,
+        method_not_allowed 405, not_acceptable 406, request_timeout 408, payload_too_large 413, unsupported_media_type 415,
         invalid_input 422, too_few_points 422, degenerate_input 422, internal 500, overloaded 503 (with
         Retry-After), deadline_exceeded 504.
       type: string
-      enum: [malformed_json, unauthorized, not_found, method_not_allowed, not_acceptable, payload_too_large,
+      enum: [malformed_json, unauthorized, not_found, method_not_allowed, not_acceptable, request_timeout, payload_too_large,
              unsupported_media_type, invalid_input, too_few_points, degenerate_input, internal, overloaded,
              deadline_exceeded]
     Error:
@@ -658,6 +663,12 @@ components:
         application/json:
           schema: {$ref: '#/components/schemas/Error'}
           example: {"error": {"code": "not_acceptable", "message": "responses are application/json or image/svg+xml; the Accept header excludes both"}}
+    RequestTimeout:
+      description: The request body did not arrive within the body timeout (code request_timeout); the connection is closed.
+      content:
+        application/json:
+          schema: {$ref: '#/components/schemas/Error'}
+          example: {"error": {"code": "request_timeout", "message": "the request body did not arrive within 30000 ms"}}
     PayloadTooLarge:
       description: The body exceeds the byte limit, or the request has more points than the limit (code payload_too_large).
       content:

@@ -1,7 +1,7 @@
 //! `POST /v1/multi-frame`: request, validation into solver input, response.
 
 use super::two_view::{rows3, Rows3, Timings};
-use super::{check_image_size, check_range, ApiError, ErrorCode, ImageSize, Limits};
+use super::{check_image_size, check_range, present, ApiError, ErrorCode, ImageSize, Limits};
 use crate::deadline::Deadline;
 use crate::multi_frame::{self, Method, MotionDetail, MultiFrameInput, MultiFrameOptions, MultiFrameSolution, SolveError};
 use nalgebra::{Matrix3x4, Vector2};
@@ -17,7 +17,7 @@ pub struct MultiFrameRequest {
     /// `frames[f][p] = [x, y]`, pixels: F >= 2 frames of the same P points.
     pub frames: Vec<Vec<[f64; 2]>>,
     /// Number of motions; omitted: estimated.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(default, deserialize_with = "present", skip_serializing_if = "Option::is_none")]
     pub motions: Option<usize>,
     /// Segmentation method (default `seginit-lsa`).
     #[serde(default)]
@@ -26,7 +26,7 @@ pub struct MultiFrameRequest {
     #[serde(default)]
     pub options: MultiFrameRequestOptions,
     /// `[w, h]`: the images' size in pixels, for pictures only (the solve ignores it).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(default, deserialize_with = "present", skip_serializing_if = "Option::is_none")]
     pub image_size: Option<ImageSize>,
 }
 
@@ -35,16 +35,16 @@ pub struct MultiFrameRequest {
 #[serde(deny_unknown_fields)]
 pub struct MultiFrameRequestOptions {
     /// Alternation rounds at most (default 20, at most 100).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(default, deserialize_with = "present", skip_serializing_if = "Option::is_none")]
     pub max_iterations: Option<usize>,
     /// Return the projective depths (F x P).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(default, deserialize_with = "present", skip_serializing_if = "Option::is_none")]
     pub return_depths: Option<bool>,
     /// Largest n tried when `motions` is omitted (default 4).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(default, deserialize_with = "present", skip_serializing_if = "Option::is_none")]
     pub max_motions: Option<usize>,
     /// Seed of the solver's random choices (default 0).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(default, deserialize_with = "present", skip_serializing_if = "Option::is_none")]
     pub seed: Option<u64>,
 }
 
@@ -156,7 +156,8 @@ pub struct MotionDetailDto {
     pub points: usize,
     /// One 3x4 camera per frame: depth (x, y, 1)^T = P_f X, in one projective frame per motion.
     pub cameras: Vec<Rows3x4>,
-    /// F from frame 0 to frame f, f = 1..F-1: x_f^T F x_0 = 0, unit norm, largest entry positive.
+    /// F from frame 0 to frame f, f = 1..F-1: x_f^T F x_0 = 0, unit norm, largest entry positive; all
+    /// zeros when the motion's cameras do not determine it (e.g. a motion of very few points).
     pub fundamental_matrices: Vec<Rows3>,
     /// Relative rank-4 residual of the motion's balanced depth-scaled measurement matrix.
     pub rank4_residual: f64,

@@ -1,6 +1,6 @@
 //! `POST /v1/two-view`: request, validation into solver input, response.
 
-use super::{check_image_size, check_range, ApiError, ErrorCode, ImageSize, Limits};
+use super::{check_image_size, check_range, present, ApiError, ErrorCode, ImageSize, Limits};
 use crate::two_view::{self, Criterion, Init, ModelSelection, SolveError, Transfer, TwoViewInput, TwoViewOptions, TwoViewSolution};
 use nalgebra::{Matrix3, Vector2};
 use serde::{Deserialize, Serialize};
@@ -14,16 +14,16 @@ pub struct TwoViewRequest {
     /// Points in view 2, same length.
     pub x2: Vec<[f64; 2]>,
     /// Number of motions; omitted: estimated.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(default, deserialize_with = "present", skip_serializing_if = "Option::is_none")]
     pub motions: Option<usize>,
     /// Solver options; all optional.
     #[serde(default)]
     pub options: TwoViewRequestOptions,
     /// Intrinsics of calibrated cameras; with them the response has `essential_matrices`.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(default, deserialize_with = "present", skip_serializing_if = "Option::is_none")]
     pub intrinsics: Option<Intrinsics>,
     /// `[[w, h], [w, h]]`: the two images' sizes in pixels, for pictures only (the solve ignores them).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(default, deserialize_with = "present", skip_serializing_if = "Option::is_none")]
     pub image_sizes: Option<[ImageSize; 2]>,
 }
 
@@ -44,29 +44,29 @@ pub struct Intrinsics {
 #[serde(deny_unknown_fields)]
 pub struct TwoViewRequestOptions {
     /// Largest n tried when `motions` is omitted (1..=5).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(default, deserialize_with = "present", skip_serializing_if = "Option::is_none")]
     pub max_motions: Option<usize>,
     /// `derivative` (default) or `factorization`.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(default, deserialize_with = "present", skip_serializing_if = "Option::is_none")]
     pub transfer: Option<Transfer>,
     /// Seed of the solver's random choices (default 0).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(default, deserialize_with = "present", skip_serializing_if = "Option::is_none")]
     pub seed: Option<u64>,
     /// Start of the refinement: `algebraic`, `sampling` or `auto` (default: both, keep the better).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(default, deserialize_with = "present", skip_serializing_if = "Option::is_none")]
     pub init: Option<Init>,
     /// Most local-sample hypotheses for `sampling` / `auto` (1..=10000, default 64).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(default, deserialize_with = "present", skip_serializing_if = "Option::is_none")]
     pub max_hypotheses: Option<usize>,
     /// Weight (>= 0) of the spatial prior on labels when refining (default 1; 0: nearest motion).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(default, deserialize_with = "present", skip_serializing_if = "Option::is_none")]
     pub smoothing: Option<f64>,
     /// Optimal refinement of the multibody Sampson error (default true).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(default, deserialize_with = "present", skip_serializing_if = "Option::is_none")]
     pub refine: Option<bool>,
-    /// Outlier threshold in pixels (> 0): robust refinement, and points farther than this from every
+    /// Outlier threshold in pixels (1e-6..=1e6): robust refinement, and points farther than this from every
     /// motion get label -1. Default: none (no point is an outlier).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(default, deserialize_with = "present", skip_serializing_if = "Option::is_none")]
     pub outlier_threshold_px: Option<f64>,
 }
 
@@ -94,8 +94,9 @@ impl TwoViewRequest {
         check_range("motions", self.motions, 1, max_allowed)?;
         check_range("options.max_motions", self.options.max_motions, 1, max_allowed)?;
         if let Some(t) = self.options.outlier_threshold_px {
-            if !(t.is_finite() && t > 0.0) {
-                return Err(ApiError::invalid_at("options.outlier_threshold_px", format!("options.outlier_threshold_px must be a positive number of pixels, got {t}")));
+            if !OUTLIER_THRESHOLD_PX.contains(&t) {
+                let (lo, hi) = (OUTLIER_THRESHOLD_PX.start(), OUTLIER_THRESHOLD_PX.end());
+                return Err(ApiError::invalid_at("options.outlier_threshold_px", format!("options.outlier_threshold_px must be between {lo:e} and {hi:e} pixels, got {t}")));
             }
         }
         check_range("options.max_hypotheses", self.options.max_hypotheses, 1, MAX_HYPOTHESES)?;
@@ -152,6 +153,10 @@ fn intrinsic_matrix(path: &str, k: &Rows3) -> Result<Matrix3<f64>, ApiError> {
     }
     Ok(m)
 }
+
+/// Accepted `options.outlier_threshold_px`: beyond these the squared threshold of the robust cost
+/// underflows or overflows (found by fuzzing: NaN costs at 1e-200 and 1e160 px).
+pub const OUTLIER_THRESHOLD_PX: std::ops::RangeInclusive<f64> = 1e-6..=1e6;
 
 /// Largest accepted `options.max_hypotheses`.
 pub const MAX_HYPOTHESES: usize = 10_000;
