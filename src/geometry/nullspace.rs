@@ -22,7 +22,11 @@ pub struct Spectrum {
 
 /// The smallest right singular vector and all singular values of `a`.
 pub fn spectrum(a: &DMatrix<f64>) -> Spectrum {
-    let r = triangular_factor(a);
+    spectrum_of_factor(triangular_factor(a))
+}
+
+/// The spectrum from R (M x M, upper triangular, A^T A = R^T R).
+fn spectrum_of_factor(r: DMatrix<f64>) -> Spectrum {
     if r.ncols() <= SMALL {
         return by_svd(r);
     }
@@ -31,6 +35,55 @@ pub fn spectrum(a: &DMatrix<f64>) -> Spectrum {
     match inverse_iteration(&r, &ascending) {
         Some(null_vector) => Spectrum { null_vector, ascending },
         None => by_svd(r),
+    }
+}
+
+/// The spectrum of a tall matrix given one row at a time, holding only a block of rows and the
+/// triangular factor of those before it: R of [R_prev; block] replaces R_prev as each block fills.
+/// For data too large to hold whole (N x M_n^2 Veronese data), and so that a caller can stop between
+/// rows. Blocks are max(4 M, 1024) rows (fewer when fewer are announced), so up to 1024 rows this is
+/// one QR, as [`spectrum`].
+#[derive(Debug, Clone)]
+pub struct RowSpectrum {
+    r: DMatrix<f64>,
+    block: DMatrix<f64>,
+    filled: usize,
+}
+
+impl RowSpectrum {
+    /// An accumulator for about `rows` rows (more are fine) of `cols` entries.
+    pub fn new(cols: usize, rows: usize) -> Self {
+        let block = (4 * cols).max(1024).min(rows.max(1));
+        Self { r: DMatrix::zeros(0, cols), block: DMatrix::zeros(block, cols), filled: 0 }
+    }
+
+    /// Add one row (its length is the column count).
+    pub fn push(&mut self, row: &[f64]) {
+        if self.filled == self.block.nrows() {
+            self.fold();
+        }
+        for (c, v) in row.iter().enumerate() {
+            self.block[(self.filled, c)] = *v;
+        }
+        self.filled += 1;
+    }
+
+    fn fold(&mut self) {
+        let cols = self.block.ncols();
+        let mut stacked = DMatrix::zeros(self.r.nrows() + self.filled, cols);
+        stacked.rows_mut(0, self.r.nrows()).copy_from(&self.r);
+        stacked.rows_mut(self.r.nrows(), self.filled).copy_from(&self.block.rows(0, self.filled));
+        self.r = stacked.qr().r();
+        self.filled = 0;
+    }
+
+    /// The smallest right singular vector and all singular values of the rows pushed.
+    pub fn finish(mut self) -> Spectrum {
+        self.fold();
+        let cols = self.r.ncols();
+        let mut square = DMatrix::zeros(cols, cols);
+        square.rows_mut(0, self.r.nrows()).copy_from(&self.r);
+        spectrum_of_factor(square)
     }
 }
 
@@ -122,6 +175,26 @@ mod tests {
             assert!(s < 1e-10, "rows={rows}");
             assert!((n.dot(&v).abs() - 1.0).abs() < 1e-10, "rows={rows}");
         }
+    }
+
+    #[test]
+    fn rows_in_blocks_give_the_spectrum_of_the_whole_matrix() {
+        // 2500 rows: two full blocks of 1024 and a remainder.
+        let a = DMatrix::from_fn(2500, 6, |i, j| ((i * 13 + j * 5) % 17) as f64 + (i as f64 * 0.3 + j as f64).cos());
+        let whole = spectrum(&a);
+        let mut rows = RowSpectrum::new(6, 2500);
+        for row in a.row_iter() {
+            rows.push(row.transpose().as_slice());
+        }
+        let streamed = rows.finish();
+        assert!((streamed.null_vector.dot(&whole.null_vector).abs() - 1.0).abs() < 1e-10);
+        assert!((&streamed.ascending - &whole.ascending).amax() < 1e-9 * whole.ascending.amax());
+        let (few, _) = null_vector(&with_null_vector(3, &DVector::from_vec(vec![1.0, -2.0, 0.5, 3.0]).normalize()));
+        let mut wide = RowSpectrum::new(4, 3);
+        for row in with_null_vector(3, &DVector::from_vec(vec![1.0, -2.0, 0.5, 3.0]).normalize()).row_iter() {
+            wide.push(row.transpose().as_slice());
+        }
+        assert!((wide.finish().null_vector.dot(&few).abs() - 1.0).abs() < 1e-10);
     }
 
     #[test]

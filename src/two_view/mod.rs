@@ -217,7 +217,7 @@ pub fn solve(input: &TwoViewInput, options: &TwoViewOptions) -> Result<TwoViewSo
     let mut evidence = Vec::with_capacity(candidates.len());
     for &n in &candidates {
         options.deadline.check()?;
-        let (score, mb) = motions::algebraic(&problem, n);
+        let (score, mb) = motions::algebraic(&problem, n, &options.deadline)?;
         let clean = motions::is_clean(&score, problem.len());
         evidence.push((score, mb));
         if clean && options.motions.is_none() {

@@ -12,10 +12,12 @@
 //! fit better, because near-duplicate motions split a body's noise between them, and the multibody
 //! cost even rewards duplicates; a duplicate, however, owns almost no point alone.
 
-use super::multibody::{embedded_data, Multibody, Problem};
+use super::multibody::{try_for_each_embedded_row, Multibody, Problem};
 use super::{points_needed, MotionScore, SolveError, TwoViewOptions, DEFAULT_MAX_MOTIONS, MAX_MOTIONS};
 use crate::geometry::fundamental::{homogeneous, sampson_distance};
-use crate::geometry::nullspace;
+use crate::deadline::{Deadline, DeadlineExceeded};
+use crate::geometry::nullspace::RowSpectrum;
+use crate::geometry::veronese::Veronese;
 use nalgebra::{DVector, Matrix3};
 
 /// A ratio sigma_k / sigma_{k+1} of consecutive singular values below this marks a null space. A
@@ -28,6 +30,8 @@ pub const MIN_UNIQUE_SUPPORT: f64 = 0.5;
 /// spurious motion fitted through a handful of stray points (which it then fits almost exactly) does
 /// not count.
 const MIN_OWNED: usize = 16;
+/// Rows of L_n between deadline checks.
+const DEADLINE_ROWS: usize = 4096;
 /// Median of the chi-square distribution with 1 degree of freedom (E d^2 = sigma^2 for Sampson).
 const CHI2_1_MEDIAN: f64 = 0.454_936;
 
@@ -120,11 +124,22 @@ fn require_points(n: usize, got: usize) -> Result<(), SolveError> {
 
 /// Algebraic evidence for candidate n, and its multibody F (the null vector of L_n). The score starts
 /// as the gap ratio sigma_min / sigma_next; the unique support replaces it when candidates are refined.
-pub fn algebraic(problem: &Problem, n: usize) -> (MotionScore, Multibody) {
-    let s = nullspace::spectrum(&embedded_data(problem, n));
+/// L_n is reduced to its triangular factor block by block (it can be N x 441 for n = 5), with the
+/// deadline checked between blocks of rows.
+pub fn algebraic(problem: &Problem, n: usize, deadline: &Deadline) -> Result<(MotionScore, Multibody), DeadlineExceeded> {
+    let m = Veronese::new(3, n).dim();
+    let mut rows = RowSpectrum::new(m * m, problem.len());
+    try_for_each_embedded_row(problem, n, |j, row| {
+        if j % DEADLINE_ROWS == 0 {
+            deadline.check()?;
+        }
+        rows.push(row);
+        Ok(())
+    })?;
+    let s = rows.finish();
     let mb = Multibody::from_null_vector(&s.null_vector, n);
     let gap = gap_ratio(&s.ascending, 0);
-    (MotionScore { motions: n, score: gap, rank_gap: gap, rank: rank(&s.ascending) }, mb)
+    Ok((MotionScore { motions: n, score: gap, rank_gap: gap, rank: rank(&s.ascending) }, mb))
 }
 
 /// sigma_k / sigma_{k+1} of ascending singular values (0 when both vanish).

@@ -91,19 +91,32 @@ fn hartley(points: &[Vector2<f64>], name: &str) -> Result<Matrix3<f64>, SolveErr
 /// The embedded data matrix L_n (N x M_n^2): row j is kron(nu_n(y1_j), nu_n(y2_j))^T, so that
 /// L_n vec(M) = 0 with vec column-major.
 pub fn embedded_data(problem: &Problem, n: usize) -> DMatrix<f64> {
+    let m = Veronese::new(3, n).dim();
+    let mut l = DMatrix::zeros(problem.len(), m * m);
+    let filled = try_for_each_embedded_row(problem, n, |j, row| {
+        l.row_mut(j).copy_from_slice(row);
+        Ok::<(), std::convert::Infallible>(())
+    });
+    filled.map(|()| l).unwrap_or_else(|never| match never {})
+}
+
+/// Call `f(j, row j of L_n)` for every correspondence in order, without holding L_n; stop at the
+/// first error `f` returns.
+pub fn try_for_each_embedded_row<E>(problem: &Problem, n: usize, mut f: impl FnMut(usize, &[f64]) -> Result<(), E>) -> Result<(), E> {
     let map = Veronese::new(3, n);
     let m = map.dim();
-    let mut l = DMatrix::zeros(problem.len(), m * m);
+    let mut row = vec![0.0; m * m];
     for (j, (p, q)) in problem.y1.iter().zip(&problem.y2).enumerate() {
         let a = map.embed(p.as_slice());
         let b = map.embed(q.as_slice());
         for s in 0..m {
             for r in 0..m {
-                l[(j, s * m + r)] = a[s] * b[r];
+                row[s * m + r] = a[s] * b[r];
             }
         }
+        f(j, &row)?;
     }
-    l
+    Ok(())
 }
 
 /// The multibody F of n motions.
