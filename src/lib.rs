@@ -12,5 +12,6 @@ pub mod geometry;
 pub mod multi_frame;
 pub mod plot;
 pub mod server;
+pub mod solve_error;
 pub mod synth;
 pub mod two_view;

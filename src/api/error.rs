@@ -1,5 +1,6 @@
 //! The one error type of the JSON contract: `{"error": {"code", "message", "path"}}`.
 
+use crate::solve_error::SolveError;
 use serde::{Deserialize, Serialize};
 
 /// Stable machine-readable error codes (DESIGN.md §2). The HTTP status of each is chosen in `server`.
@@ -54,6 +55,18 @@ pub struct ApiError {
 pub struct ErrorBody {
     /// The error.
     pub error: ApiError,
+}
+
+impl From<SolveError> for ApiError {
+    fn from(e: SolveError) -> Self {
+        let message = e.to_string();
+        match e {
+            SolveError::InvalidInput { path, .. } => ApiError { code: ErrorCode::InvalidInput, message, path },
+            SolveError::TooFewPoints { path, .. } => ApiError { code: ErrorCode::TooFewPoints, message, path: Some(path.into()) },
+            SolveError::Degenerate(_) => ApiError::new(ErrorCode::DegenerateInput, message),
+            SolveError::DeadlineExceeded(_) => ApiError::new(ErrorCode::DeadlineExceeded, message),
+        }
+    }
 }
 
 impl ApiError {

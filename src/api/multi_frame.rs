@@ -3,7 +3,7 @@
 use super::two_view::{rows3, Rows3, Timings};
 use super::{check_image_size, check_range, present, ApiError, ErrorCode, ImageSize, Limits};
 use crate::deadline::Deadline;
-use crate::multi_frame::{self, Method, MotionDetail, MultiFrameInput, MultiFrameOptions, MultiFrameSolution, SolveError};
+use crate::multi_frame::{self, Method, MotionDetail, MultiFrameInput, MultiFrameOptions, MultiFrameSolution};
 use nalgebra::{Matrix3x4, Vector2};
 use serde::{Deserialize, Serialize};
 
@@ -107,18 +107,6 @@ fn finite_point(f: usize, p: usize, xy: &[f64; 2]) -> Result<Vector2<f64>, ApiEr
     match xy.iter().position(|v| !v.is_finite()) {
         Some(k) => Err(ApiError::invalid_at(format!("frames[{f}][{p}][{k}]"), format!("frames[{f}][{p}][{k}] is not a finite number"))),
         None => Ok(Vector2::new(xy[0], xy[1])),
-    }
-}
-
-impl From<SolveError> for ApiError {
-    fn from(e: SolveError) -> Self {
-        let message = e.to_string();
-        match e {
-            SolveError::InvalidInput { path, .. } => ApiError { code: ErrorCode::InvalidInput, message, path },
-            SolveError::TooFewPoints { .. } => ApiError { code: ErrorCode::TooFewPoints, message, path: Some("frames".into()) },
-            SolveError::Degenerate(_) => ApiError::new(ErrorCode::DegenerateInput, message),
-            SolveError::DeadlineExceeded(_) => ApiError::new(ErrorCode::DeadlineExceeded, message),
-        }
     }
 }
 

@@ -1,7 +1,7 @@
 //! `POST /v1/two-view`: request, validation into solver input, response.
 
 use super::{check_image_size, check_range, present, ApiError, ErrorCode, ImageSize, Limits};
-use crate::two_view::{self, Criterion, Init, ModelSelection, SolveError, Transfer, TwoViewInput, TwoViewOptions, TwoViewSolution};
+use crate::two_view::{self, Criterion, Init, ModelSelection, Transfer, TwoViewInput, TwoViewOptions, TwoViewSolution};
 use nalgebra::{Matrix3, Vector2};
 use serde::{Deserialize, Serialize};
 
@@ -174,18 +174,6 @@ fn finite_points(name: &str, points: &[[f64; 2]]) -> Result<Vec<Vector2<f64>>, A
             Ok(Vector2::new(p[0], p[1]))
         })
         .collect()
-}
-
-impl From<SolveError> for ApiError {
-    fn from(e: SolveError) -> Self {
-        let message = e.to_string();
-        match e {
-            SolveError::InvalidInput { path, .. } => ApiError { code: ErrorCode::InvalidInput, message, path },
-            SolveError::TooFewPoints { .. } => ApiError { code: ErrorCode::TooFewPoints, message, path: Some("x1".into()) },
-            SolveError::Degenerate(_) => ApiError::new(ErrorCode::DegenerateInput, message),
-            SolveError::DeadlineExceeded(_) => ApiError::new(ErrorCode::DeadlineExceeded, message),
-        }
-    }
 }
 
 /// A 3x3 matrix as rows.

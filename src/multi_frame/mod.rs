@@ -20,7 +20,7 @@ pub mod project;
 pub mod spectral;
 pub mod sturm_triggs;
 
-use crate::deadline::{Deadline, DeadlineExceeded};
+use crate::deadline::Deadline;
 use crate::geometry::normalize;
 use nalgebra::{DMatrix, Matrix3, Vector2, Vector3};
 use serde::{Deserialize, Serialize};
@@ -171,35 +171,7 @@ pub struct MultiFrameSolution {
     pub depths: Option<DMatrix<f64>>,
 }
 
-/// Why a solve failed.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
-pub enum SolveError {
-    /// The input is malformed (too few frames, ragged frames, non-finite, too many points, motions out
-    /// of range).
-    #[error("{message}")]
-    InvalidInput {
-        /// What is wrong.
-        message: String,
-        /// Where, e.g. `frames[3][17][0]`.
-        path: Option<String>,
-    },
-    /// Fewer points than the motions need.
-    #[error("{motions} motion(s) need at least {needed} points ({MIN_POINTS_PER_MOTION} per motion), got {got}")]
-    TooFewPoints {
-        /// Motions requested, or the fewest that could be tried.
-        motions: usize,
-        /// Points needed.
-        needed: usize,
-        /// Points given.
-        got: usize,
-    },
-    /// The points cannot determine the motions (e.g. all identical in a frame).
-    #[error("{0}")]
-    Degenerate(String),
-    /// The deadline passed.
-    #[error(transparent)]
-    DeadlineExceeded(#[from] DeadlineExceeded),
-}
+pub use crate::solve_error::SolveError;
 
 /// Solve: segment, then factorise every motion and derive its cameras and fundamental matrices.
 pub fn solve(input: &MultiFrameInput, options: &MultiFrameOptions) -> Result<MultiFrameSolution, SolveError> {

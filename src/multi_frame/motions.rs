@@ -69,7 +69,7 @@ pub fn estimate(
 fn check_points(n: usize, points: usize) -> Result<(), SolveError> {
     let needed = n * MIN_POINTS_PER_MOTION;
     if points < needed {
-        return Err(SolveError::TooFewPoints { motions: n, needed, got: points });
+        return Err(SolveError::TooFewPoints { motions: n, needed, got: points, path: "frames" });
     }
     Ok(())
 }

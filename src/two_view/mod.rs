@@ -11,7 +11,7 @@ pub mod sampling;
 pub mod segment;
 pub mod smooth;
 
-use crate::deadline::{Deadline, DeadlineExceeded};
+use crate::deadline::Deadline;
 use nalgebra::{DMatrix, Matrix3, Vector2, Vector3};
 use serde::{Deserialize, Serialize};
 
@@ -175,34 +175,7 @@ pub struct TwoViewSolution {
     pub essentials: Option<Vec<Matrix3<f64>>>,
 }
 
-/// Why a solve failed.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
-pub enum SolveError {
-    /// The input is malformed (lengths differ, non-finite, motions out of range).
-    #[error("{message}")]
-    InvalidInput {
-        /// What is wrong.
-        message: String,
-        /// Where, e.g. `x1[3][0]`.
-        path: Option<String>,
-    },
-    /// Fewer points than the number of motions needs.
-    #[error("{motions} motion(s) need at least {needed} points, got {got}")]
-    TooFewPoints {
-        /// Motions requested or the maximum tried.
-        motions: usize,
-        /// Points needed: M_n^2 - 1.
-        needed: usize,
-        /// Points given.
-        got: usize,
-    },
-    /// The points cannot determine the motions.
-    #[error("{0}")]
-    Degenerate(String),
-    /// The deadline passed.
-    #[error(transparent)]
-    DeadlineExceeded(#[from] DeadlineExceeded),
-}
+pub use crate::solve_error::SolveError;
 
 /// Points needed to estimate the multibody F of n motions: M_n^2 - 1 (8, 35, 99, 224, 440).
 pub fn points_needed(n: usize) -> usize {

@@ -117,7 +117,7 @@ fn check_range(n: usize, path: &str) -> Result<(), SolveError> {
 fn require_points(n: usize, got: usize) -> Result<(), SolveError> {
     let needed = points_needed(n);
     if got < needed {
-        return Err(SolveError::TooFewPoints { motions: n, needed, got });
+        return Err(SolveError::TooFewPoints { motions: n, needed, got, path: "x1" });
     }
     Ok(())
 }

@@ -1,0 +1,34 @@
+//! Why a solve failed: the one error type of both solvers (the api turns it into the JSON error).
+
+use crate::deadline::DeadlineExceeded;
+
+/// Why a solve failed.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum SolveError {
+    /// The input is malformed (lengths differ, non-finite, ragged frames, motions out of range).
+    #[error("{message}")]
+    InvalidInput {
+        /// What is wrong.
+        message: String,
+        /// Where, e.g. `x1[3][0]` or `frames[3][17][0]`.
+        path: Option<String>,
+    },
+    /// Fewer points than the number of motions needs.
+    #[error("{motions} motion(s) need at least {needed} points, got {got}")]
+    TooFewPoints {
+        /// Motions requested, or the fewest (or most) that could be tried.
+        motions: usize,
+        /// Points needed.
+        needed: usize,
+        /// Points given.
+        got: usize,
+        /// The input field holding the points (`x1`, `frames`).
+        path: &'static str,
+    },
+    /// The points cannot determine the motions (identical, collinear, rank deficient).
+    #[error("{0}")]
+    Degenerate(String),
+    /// The deadline passed.
+    #[error(transparent)]
+    DeadlineExceeded(#[from] DeadlineExceeded),
+}
