@@ -15,6 +15,21 @@ fn load<T: serde::de::DeserializeOwned>(path: &str) -> T {
     serde_json::from_slice(&repo_file(path)).unwrap_or_else(|e| panic!("{path}: {e}"))
 }
 
+/// Every id occurs once, and every `url(#id)` reference names a clip path.
+fn assert_ids_unique_and_resolved(svg: &str) {
+    let doc = roxmltree::Document::parse(svg).expect("XML");
+    let ids: Vec<&str> = doc.descendants().filter_map(|n| n.attribute("id")).collect();
+    let unique: std::collections::BTreeSet<&str> = ids.iter().copied().collect();
+    assert_eq!(unique.len(), ids.len(), "duplicate ids: {ids:?}");
+    for node in doc.descendants() {
+        if let Some(clip) = node.attribute("clip-path") {
+            let id = clip.trim_start_matches("url(#").trim_end_matches(')');
+            let target = doc.descendants().find(|n| n.attribute("id") == Some(id)).expect("the clip path exists");
+            assert!(target.has_tag_name("clipPath"), "{clip} names a <{}>", target.tag_name().name());
+        }
+    }
+}
+
 fn two_view_example() -> (TwoViewRequest, TwoViewResponse) {
     (load("examples/two_view.json"), load("examples/two_view.response.json"))
 }
@@ -27,6 +42,7 @@ fn cars1_two_view() -> (TwoViewRequest, TwoViewResponse) {
 fn two_view_picture_has_one_circle_per_point_per_view_in_its_motions_colour() {
     let (request, response) = two_view_example();
     let out = plot::two_view::svg(&request, &response).expect("draws");
+    assert_ids_unique_and_resolved(&out);
     let groups = point_groups(&out);
     assert_points_coloured(&groups, 2, &response.labels);
     assert_eq!(circle_count(&out), 2 * request.x1.len(), "no circles besides the points");
@@ -55,6 +71,7 @@ fn outliers_are_grey_and_counted_in_the_legend() {
         response.labels[i] = -1;
     }
     let out = plot::two_view::svg(&request, &response).expect("draws");
+    assert_ids_unique_and_resolved(&out);
     let groups = point_groups(&out);
     assert_points_coloured(&groups, 2, &response.labels);
     assert_eq!(groups[1][7].fill, OUTLIER_COLOUR);
@@ -132,6 +149,7 @@ fn multi_frame_example() -> (MultiFrameRequest, MultiFrameResponse) {
 fn multi_frame_picture_has_one_circle_and_one_trajectory_per_point() {
     let (request, response) = multi_frame_example();
     let out = plot::multi_frame::svg(&request, &response).expect("draws");
+    assert_ids_unique_and_resolved(&out);
     assert_points_coloured(&point_groups(&out), 1, &response.labels);
     assert_eq!(circle_count(&out), response.labels.len());
     let doc = roxmltree::Document::parse(&out).expect("XML");

@@ -3,7 +3,7 @@
 //! median Sampson residual from the first to the last frame.
 
 use super::legend::{self, Entry};
-use super::panel::{Panel, Rect};
+use super::panel::{clip_id, Panel, Rect};
 use super::svg::{Anchor, Svg};
 use super::{CAPTION, MARGIN, TOP, check_labels, colour, format_px, matrix3, median_sampson, point_radius, PlotError};
 use crate::api::multi_frame::{MultiFrameRequest, MultiFrameResponse};
@@ -49,7 +49,7 @@ pub fn svg(request: &MultiFrameRequest, response: &MultiFrameResponse) -> Result
         None => "trajectories over frame 0 (points' bounding box); dots: frame 0".to_string(),
     };
     svg.text(MARGIN, TOP + panel.height() + 17.0, 13.0, Anchor::Start, &caption);
-    svg.open_group(&[("id", "frames"), ("clip-path", "url(#frames)")]);
+    svg.open_group(&[("id", "frames"), ("clip-path", &format!("url(#{})", clip_id("frames")))]);
     svg.open_group(&[("class", "trajectories"), ("stroke-opacity", "0.6")]);
     for (p, &label) in labels.iter().enumerate() {
         let track: Vec<(f64, f64)> = frames.iter().map(|frame| panel.map((frame[p][0], frame[p][1]))).collect();

@@ -110,11 +110,16 @@ impl Panel {
         (self.origin.0 + (x - self.image.x0) * self.scale, self.origin.1 + (y - self.image.y0) * self.scale)
     }
 
-    /// Draw the panel's frame and define a clip path `id` for what is drawn inside it.
+    /// Draw the panel's frame and define the clip path [`clip_id`]`(id)` for what is drawn inside it.
     pub fn frame(&self, svg: &mut Svg, id: &str) {
-        svg.clip_path(id, self.origin.0, self.origin.1, self.width(), self.height());
+        svg.clip_path(&clip_id(id), self.origin.0, self.origin.1, self.width(), self.height());
         svg.rect(self.origin.0, self.origin.1, self.width(), self.height(), "#f7f7f7", Some("#444444"));
     }
+}
+
+/// The id of the clip path of the panel drawn as `id` (ids must be unique in a document).
+pub fn clip_id(id: &str) -> String {
+    format!("{id}-clip")
 }
 
 #[cfg(test)]

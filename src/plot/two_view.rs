@@ -3,7 +3,7 @@
 //! per-motion point counts and median Sampson residuals.
 
 use super::legend::{self, Entry};
-use super::panel::{Panel, Rect};
+use super::panel::{clip_id, Panel, Rect};
 use super::svg::{Anchor, Svg};
 use super::{CAPTION, MARGIN, TOP, check_labels, colour, format_px, matrix3, median_sampson, point_radius, PlotError};
 use crate::api::two_view::{TwoViewRequest, TwoViewResponse};
@@ -67,7 +67,7 @@ impl Scene<'_> {
         let (w, h) = (panel.image.width(), panel.image.height());
         let caption = if sized { format!("view {} ({w} x {h} px)", view + 1) } else { format!("view {} (points' bounding box)", view + 1) };
         svg.text(panel.origin.0, panel.origin.1 + panel.height() + 17.0, 13.0, Anchor::Start, &caption);
-        svg.open_group(&[("id", &id), ("clip-path", &format!("url(#{id})"))]);
+        svg.open_group(&[("id", &id), ("clip-path", &format!("url(#{})", clip_id(&id)))]);
         svg.open_group(&[("class", "epipolar-lines"), ("stroke-opacity", "0.6")]);
         for (k, f) in self.fundamentals.iter().enumerate() {
             for i in self.sample(k) {
