@@ -6,6 +6,7 @@ pub mod calibrated;
 pub mod fit;
 pub mod motions;
 pub mod multibody;
+pub mod neighbours;
 pub mod refine;
 pub mod sampling;
 pub mod segment;

@@ -88,20 +88,9 @@ fn hartley(points: &[Vector2<f64>], name: &str) -> Result<Matrix3<f64>, SolveErr
     Ok(t)
 }
 
-/// The embedded data matrix L_n (N x M_n^2): row j is kron(nu_n(y1_j), nu_n(y2_j))^T, so that
-/// L_n vec(M) = 0 with vec column-major.
-pub fn embedded_data(problem: &Problem, n: usize) -> DMatrix<f64> {
-    let m = Veronese::new(3, n).dim();
-    let mut l = DMatrix::zeros(problem.len(), m * m);
-    let filled = try_for_each_embedded_row(problem, n, |j, row| {
-        l.row_mut(j).copy_from_slice(row);
-        Ok::<(), std::convert::Infallible>(())
-    });
-    filled.map(|()| l).unwrap_or_else(|never| match never {})
-}
-
-/// Call `f(j, row j of L_n)` for every correspondence in order, without holding L_n; stop at the
-/// first error `f` returns.
+/// Call `f(j, row j of L_n)` for every correspondence in order, without holding L_n (N x M_n^2, row j
+/// kron(nu_n(y1_j), nu_n(y2_j))^T, so that L_n vec(M) = 0 with vec column-major); stop at the first
+/// error `f` returns.
 pub fn try_for_each_embedded_row<E>(problem: &Problem, n: usize, mut f: impl FnMut(usize, &[f64]) -> Result<(), E>) -> Result<(), E> {
     let map = Veronese::new(3, n);
     let m = map.dim();
@@ -215,6 +204,18 @@ mod tests {
     use crate::synth::{Scene, SceneSpec};
     use rand::SeedableRng;
     use rand_chacha::ChaCha8Rng;
+
+    /// The embedded data matrix L_n (N x M_n^2) held whole, row j as `try_for_each_embedded_row` gives it.
+    fn embedded_data(problem: &Problem, n: usize) -> DMatrix<f64> {
+        let m = Veronese::new(3, n).dim();
+        let mut l = DMatrix::zeros(problem.len(), m * m);
+        try_for_each_embedded_row(problem, n, |j, row| {
+            l.row_mut(j).copy_from_slice(row);
+            Ok::<(), ()>(())
+        })
+        .unwrap();
+        l
+    }
 
     fn scene(n: usize, seed: u64) -> (Scene, Problem) {
         let s = Scene::generate(&SceneSpec { motions: n, points_per_motion: 260 / n + 20, seed, ..SceneSpec::default() });

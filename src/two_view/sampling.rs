@@ -4,6 +4,7 @@
 //! cost are kept (greedy selection, then swaps: a k-medoids on hypotheses).
 
 use super::multibody::Problem;
+use super::neighbours::JointNeighbours;
 use crate::geometry::fundamental::{eight_point, eight_point_gram, homogeneous, sampson_distance};
 use nalgebra::{Matrix3, Vector2};
 use rand::seq::index::sample;
@@ -28,10 +29,11 @@ pub fn hypotheses<R: Rng>(problem: &Problem, count: usize, rng: &mut R) -> Vec<M
     }
     let k = NEIGHBOURS.min(n);
     let seeds: Vec<usize> = if count >= n { (0..n).collect() } else { sample(rng, n, count).into_vec() };
+    let search = JointNeighbours::new(problem);
     seeds
         .iter()
         .filter_map(|&seed| {
-            let near = nearest(problem, seed, k);
+            let near = search.nearest(seed, k, true);
             let pick = |pts: &[Vector2<f64>]| near.iter().map(|&j| pts[j]).collect::<Vec<_>>();
             eight_point(&pick(&problem.x1), &pick(&problem.x2)).ok()
         })
@@ -55,18 +57,6 @@ pub fn grow(problem: &Problem, mut f: Matrix3<f64>, inlier_px: f64) -> Matrix3<f
         }
     }
     f
-}
-
-/// The k points nearest to `seed` in the joint image space (the seed first; ties by index).
-fn nearest(problem: &Problem, seed: usize, k: usize) -> Vec<usize> {
-    let (a1, a2) = (problem.x1[seed], problem.x2[seed]);
-    let mut d: Vec<(f64, usize)> = (0..problem.len())
-        .map(|j| ((problem.x1[j] - a1).norm_squared() + (problem.x2[j] - a2).norm_squared(), j))
-        .collect();
-    d.select_nth_unstable_by(k - 1, |a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
-    let mut near: Vec<(f64, usize)> = d[..k].to_vec();
-    near.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
-    near.into_iter().map(|p| p.1).collect()
 }
 
 /// A truncation scale (px) for the selection: three times the median, over points, of the distance to

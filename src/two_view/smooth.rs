@@ -7,6 +7,7 @@
 //! conditional modes from the nearest-motion labels (deterministic; E never increases).
 
 use super::multibody::Problem;
+use super::neighbours::JointNeighbours;
 
 /// Neighbours per point in the Potts prior.
 pub const NEIGHBOURS: usize = 8;
@@ -36,55 +37,9 @@ impl Neighbourhood {
             return Self::none(n);
         }
         let k = NEIGHBOURS.min(n - 1);
-        let mut order: Vec<usize> = (0..n).collect();
-        order.sort_by(|&a, &b| problem.x1[a].x.total_cmp(&problem.x1[b].x).then(a.cmp(&b)));
-        let mut lists = vec![Vec::new(); n];
-        for pos in 0..n {
-            lists[order[pos]] = k_nearest(problem, &order, pos, k);
-        }
-        Self { lists }
+        let search = JointNeighbours::new(problem);
+        Self { lists: (0..n).map(|j| search.nearest(j, k, false)).collect() }
     }
-}
-
-/// The k nearest points to point order[pos] by (squared joint distance, index), with `order` sorted
-/// by x1.x: a sweep outwards from pos, nearest x first, that stops once the x gap alone exceeds the
-/// k-th distance found.
-fn k_nearest(problem: &Problem, order: &[usize], pos: usize, k: usize) -> Vec<usize> {
-    let j = order[pos];
-    let (a1, a2) = (problem.x1[j], problem.x2[j]);
-    let gap = |i: usize| (problem.x1[i].x - a1.x).powi(2);
-    // The k best so far, sorted by (distance, index): an insertion step per candidate.
-    let mut best = [(f64::INFINITY, usize::MAX); NEIGHBOURS];
-    let mut found = 0;
-    let (mut below, mut above) = (pos, pos + 1);
-    loop {
-        let down = below.checked_sub(1).map(|b| (gap(order[b]), b));
-        let up = order.get(above).map(|&i| (gap(i), above));
-        let (g, at) = match (down, up) {
-            (Some(d), Some(u)) => if d.0 <= u.0 { d } else { u },
-            (Some(d), None) => d,
-            (None, Some(u)) => u,
-            (None, None) => break,
-        };
-        let bound = if found == k { best[k - 1].0 } else { f64::INFINITY };
-        if g > bound {
-            break;
-        }
-        if at < pos { below = at } else { above = at + 1 }
-        let i = order[at];
-        let d = (problem.x1[i] - a1).norm_squared() + (problem.x2[i] - a2).norm_squared();
-        if found == k && (d, i) >= best[k - 1] {
-            continue;
-        }
-        let mut slot = found.min(k - 1);
-        while slot > 0 && best[slot - 1] > (d, i) {
-            best[slot] = best[slot - 1];
-            slot -= 1;
-        }
-        best[slot] = (d, i);
-        found = (found + 1).min(k);
-    }
-    best[..found].iter().map(|&(_, i)| i).collect()
 }
 
 /// The labelling problem for fixed F's: distances, noise level and prior weight.
@@ -150,26 +105,6 @@ mod tests {
     use super::*;
     use crate::synth::{Scene, SceneSpec};
     use crate::two_view::TwoViewInput;
-
-    #[test]
-    fn sweep_finds_the_same_neighbours_as_brute_force() {
-        use rand::{Rng, SeedableRng};
-        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(9);
-        // Coordinates on a coarse grid so that distances and x values tie often.
-        let mut pt = || nalgebra::Vector2::new(rng.gen_range(0..12) as f64, rng.gen_range(0..12) as f64);
-        let (x1, x2): (Vec<_>, Vec<_>) = (0..150).map(|_| (pt(), pt())).unzip();
-        let p = Problem::new(&TwoViewInput { x1, x2 }).unwrap();
-        let graph = Neighbourhood::new(&p);
-        for j in 0..p.len() {
-            let mut d: Vec<(f64, usize)> = (0..p.len())
-                .filter(|&i| i != j)
-                .map(|i| ((p.x1[i] - p.x1[j]).norm_squared() + (p.x2[i] - p.x2[j]).norm_squared(), i))
-                .collect();
-            d.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
-            let brute: Vec<usize> = d[..NEIGHBOURS].iter().map(|e| e.1).collect();
-            assert_eq!(graph.lists[j], brute, "point {j}");
-        }
-    }
 
     #[test]
     fn icm_never_raises_the_energy_and_fixes_isolated_flips() {
