@@ -59,11 +59,11 @@ fn check_labels(labels: &[i64], motions: usize, what: &str) -> Result<(), PlotEr
 
 /// The median Sampson distance (px) under `f` of the correspondences `x1[i] <-> x2[i]` labelled `k`.
 fn median_sampson(f: &Matrix3<f64>, x1: &[[f64; 2]], x2: &[[f64; 2]], labels: &[i64], k: usize) -> Option<f64> {
-    let mut residuals: Vec<f64> = (0..labels.len())
+    let residuals: Vec<f64> = (0..labels.len())
         .filter(|&i| labels[i] == k as i64)
         .map(|i| sampson_distance(f, &homogeneous(&x1[i].into()), &homogeneous(&x2[i].into())))
         .collect();
-    median(&mut residuals)
+    finite_median(&residuals)
 }
 
 /// A 3x3 matrix from its rows.
@@ -72,15 +72,9 @@ fn matrix3(rows: &Rows3) -> Matrix3<f64> {
 }
 
 /// Median of the finite values (None when there are none).
-fn median(values: &mut [f64]) -> Option<f64> {
-    values.sort_by(f64::total_cmp);
+fn finite_median(values: &[f64]) -> Option<f64> {
     let finite: Vec<f64> = values.iter().copied().filter(|v| v.is_finite()).collect();
-    let m = finite.len() / 2;
-    match finite.len() {
-        0 => None,
-        n if n % 2 == 1 => Some(finite[m]),
-        _ => Some((finite[m - 1] + finite[m]) / 2.0),
-    }
+    (!finite.is_empty()).then(|| crate::eval::median(&finite))
 }
 
 /// A residual in pixels for a legend: three decimals, or scientific when tiny.
@@ -100,9 +94,9 @@ mod tests {
     fn colours_and_medians() {
         assert_eq!(colour(-1), OUTLIER_COLOUR);
         assert_eq!(colour(1), MOTION_COLOURS[1]);
-        assert_eq!(median(&mut [3.0, 1.0, f64::INFINITY, 2.0]), Some(2.0));
-        assert_eq!(median(&mut [4.0, 1.0]), Some(2.5));
-        assert_eq!(median(&mut []), None);
+        assert_eq!(finite_median(&[3.0, 1.0, f64::INFINITY, 2.0]), Some(2.0));
+        assert_eq!(finite_median(&[4.0, 1.0]), Some(2.5));
+        assert_eq!(finite_median(&[]), None);
         assert_eq!(format_px(Some(2.5e-12)), "2.5e-12 px");
         assert_eq!(format_px(Some(0.25)), "0.250 px");
         assert!(check_labels(&[0, -1, 1], 2, "r").is_ok());
