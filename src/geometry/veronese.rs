@@ -68,19 +68,20 @@ pub struct Veronese {
     pub vars: usize,
     /// Degree n.
     pub degree: usize,
-    exps: Vec<Vec<usize>>,
+    /// Exponent vectors, `vars` per monomial, in the pinned order (flat: one allocation).
+    exps: Vec<usize>,
     scales: Vec<f64>,
 }
 
 impl Veronese {
     /// The map of degree `degree` on R^`vars`.
     pub fn new(vars: usize, degree: usize) -> Self {
-        Self { vars, degree, exps: exponents(vars, degree), scales: scales(vars, degree) }
+        Self { vars, degree, exps: exponents(vars, degree).concat(), scales: scales(vars, degree) }
     }
 
     /// Number of monomials M.
     pub fn dim(&self) -> usize {
-        self.exps.len()
+        self.scales.len()
     }
 
     /// Scale of each monomial in the pinned order.
@@ -90,39 +91,56 @@ impl Veronese {
 
     /// nu_n(x): the scaled monomials of `x` (length must equal `vars`).
     pub fn embed(&self, x: &[f64]) -> DVector<f64> {
+        let mut out = DVector::zeros(self.dim());
+        self.embed_into(x, out.as_mut_slice());
+        out
+    }
+
+    /// nu_n(x) written to `out` (length M): the allocation-free form of [`Veronese::embed`].
+    pub fn embed_into(&self, x: &[f64], out: &mut [f64]) {
+        let stride = self.degree + 1;
         self.with_powers(x, |pow| {
-            DVector::from_iterator(
-                self.dim(),
-                self.exps.iter().zip(&self.scales).map(|(e, s)| s * e.iter().enumerate().map(|(v, &p)| pow(v, p)).product::<f64>()),
-            )
+            for ((o, e), s) in out.iter_mut().zip(self.exps.chunks_exact(self.vars.max(1))).zip(&self.scales) {
+                *o = s * e.iter().enumerate().map(|(v, &p)| pow[v * stride + p]).product::<f64>();
+            }
         })
     }
 
     /// D nu_n(x): the M x K Jacobian, by the exponent rule.
     pub fn jacobian(&self, x: &[f64]) -> DMatrix<f64> {
-        self.with_powers(x, |pow| self.jacobian_from(pow))
-    }
-
-    fn jacobian_from(&self, pow: impl Fn(usize, usize) -> f64) -> DMatrix<f64> {
         let mut j = DMatrix::zeros(self.dim(), self.vars);
-        for (row, (e, s)) in self.exps.iter().zip(&self.scales).enumerate() {
-            for d in 0..self.vars {
-                if e[d] == 0 {
-                    continue;
-                }
-                let mut value = s * e[d] as f64;
-                for (v, &p) in e.iter().enumerate() {
-                    value *= pow(v, if v == d { p - 1 } else { p });
-                }
-                j[(row, d)] = value;
-            }
-        }
+        self.for_each_derivative(x, |row, d, value| j[(row, d)] = value);
         j
     }
 
-    /// Run `f` with pow(v, p) = x_v^p (p = 0..=n), tabulated on the stack when small (the hot path:
-    /// one table per embedded point).
-    fn with_powers<T>(&self, x: &[f64], f: impl FnOnce(&dyn Fn(usize, usize) -> f64) -> T) -> T {
+    /// D nu_n(x)^T c (length K): the gradient at x of the polynomial c^T nu_n(x), without the Jacobian.
+    pub fn gradient(&self, x: &[f64], c: &[f64], out: &mut [f64]) {
+        out.iter_mut().for_each(|o| *o = 0.0);
+        self.for_each_derivative(x, |row, d, value| out[d] += c[row] * value);
+    }
+
+    /// Call `f(row, d, d nu_row / d x_d)` for every nonzero derivative, rows in order.
+    fn for_each_derivative(&self, x: &[f64], mut f: impl FnMut(usize, usize, f64)) {
+        let stride = self.degree + 1;
+        self.with_powers(x, |pow| {
+            for (row, (e, s)) in self.exps.chunks_exact(self.vars.max(1)).zip(&self.scales).enumerate() {
+                for d in 0..self.vars {
+                    if e[d] == 0 {
+                        continue;
+                    }
+                    let mut value = s * e[d] as f64;
+                    for (v, &p) in e.iter().enumerate() {
+                        value *= pow[v * stride + if v == d { p - 1 } else { p }];
+                    }
+                    f(row, d, value);
+                }
+            }
+        })
+    }
+
+    /// Run `f` on the table pow[v * (n + 1) + p] = x_v^p (v < K, p <= n), on the stack when small
+    /// (the hot path: one table per embedded point).
+    fn with_powers<T>(&self, x: &[f64], f: impl FnOnce(&[f64]) -> T) -> T {
         let stride = self.degree + 1;
         let len = self.vars * stride;
         let mut stack = [0.0f64; 64];
@@ -140,8 +158,7 @@ impl Veronese {
                 acc *= xv;
             }
         }
-        let table = &*table;
-        f(&|v, p| table[v * stride + p])
+        f(table)
     }
 }
 
@@ -163,17 +180,28 @@ pub fn product_of_linear_forms(forms: &[Vector3<f64>]) -> Vec<f64> {
 /// Multiply a degree-`deg` polynomial (unscaled coefficients, pinned order) by the linear form b^T x.
 pub fn multiply_by_linear(coeffs: &[f64], deg: usize, b: &Vector3<f64>) -> Vec<f64> {
     let mut out = vec![0.0; dimension(deg + 1)];
-    for (e, &c) in exponents(3, deg).iter().zip(coeffs) {
+    for ((x, y), &c) in monomials3(deg).zip(coeffs) {
         if c == 0.0 {
             continue;
         }
-        for v in 0..3 {
-            let mut raised = e.clone();
-            raised[v] += 1;
-            out[monomial_index(&raised)] += c * b[v];
-        }
+        out[index3(deg + 1, x + 1, y)] += c * b[0];
+        out[index3(deg + 1, x, y + 1)] += c * b[1];
+        out[index3(deg + 1, x, y)] += c * b[2];
     }
     out
+}
+
+/// The (x, y) exponents of the degree-`deg` monomials in 3 variables, in the pinned order (the z
+/// exponent is the rest): x falling, then y falling.
+fn monomials3(deg: usize) -> impl Iterator<Item = (usize, usize)> {
+    (0..=deg).rev().flat_map(move |x| (0..=deg - x).rev().map(move |y| (x, y)))
+}
+
+/// Position of x^a y^b z^(deg - a - b) in the pinned order: the T(deg - a) monomials with a larger x
+/// exponent come first (T: triangular numbers), then those with the same x and a larger y.
+fn index3(deg: usize, a: usize, b: usize) -> usize {
+    let k = deg - a;
+    k * (k + 1) / 2 + (k - b)
 }
 
 /// Convert unscaled monomial coefficients p to the vector c with c^T nu_n(x) = p(x) (c_m = p_m / s_m).
@@ -248,6 +276,18 @@ mod tests {
             (1..=5).map(dimension).collect::<Vec<_>>(),
             vec![3, 6, 10, 15, 21]
         );
+    }
+
+    #[test]
+    fn three_variable_order_and_index_match_the_general_ones() {
+        for deg in 0..=6 {
+            let general = exponents(3, deg);
+            let fast: Vec<Vec<usize>> = monomials3(deg).map(|(x, y)| vec![x, y, deg - x - y]).collect();
+            assert_eq!(fast, general, "deg {deg}");
+            for (k, e) in general.iter().enumerate() {
+                assert_eq!(index3(deg, e[0], e[1]), k, "deg {deg} {e:?}");
+            }
+        }
     }
 
     #[test]

@@ -94,13 +94,13 @@ fn hartley(points: &[Vector2<f64>], name: &str) -> Result<Matrix3<f64>, SolveErr
 pub fn try_for_each_embedded_row<E>(problem: &Problem, n: usize, mut f: impl FnMut(usize, &[f64]) -> Result<(), E>) -> Result<(), E> {
     let map = Veronese::new(3, n);
     let m = map.dim();
-    let mut row = vec![0.0; m * m];
+    let (mut row, mut a, mut b) = (vec![0.0; m * m], vec![0.0; m], vec![0.0; m]);
     for (j, (p, q)) in problem.y1.iter().zip(&problem.y2).enumerate() {
-        let a = map.embed(p.as_slice());
-        let b = map.embed(q.as_slice());
-        for s in 0..m {
-            for r in 0..m {
-                row[s * m + r] = a[s] * b[r];
+        map.embed_into(p.as_slice(), &mut a);
+        map.embed_into(q.as_slice(), &mut b);
+        for (chunk, &as_) in row.chunks_exact_mut(m).zip(&a) {
+            for (cell, &br) in chunk.iter_mut().zip(&b) {
+                *cell = as_ * br;
             }
         }
         f(j, &row)?;
@@ -137,8 +137,8 @@ impl Multibody {
     /// parallel to F_i y1 for the point's own motion i. None when the gradient vanishes.
     pub fn line_by_derivative(&self, y1: &Vector3<f64>, y2: &Vector3<f64>) -> Option<Vector3<f64>> {
         let coeffs = &self.matrix * self.map.embed(y1.as_slice());
-        let g = self.map.jacobian(y2.as_slice()).transpose() * coeffs;
-        let l = Vector3::new(g[0], g[1], g[2]);
+        let mut l = Vector3::zeros();
+        self.map.gradient(y2.as_slice(), coeffs.as_slice(), l.as_mut_slice());
         let norm = l.norm();
         (norm > 0.0 && norm.is_finite()).then(|| l / norm)
     }
@@ -161,10 +161,11 @@ pub fn point_line_distance(y: &Vector3<f64>, l: &Vector3<f64>) -> f64 {
 /// vector of the matrix with rows nu_n(l_j)^T.
 pub fn multibody_epipole(lines: &[Vector3<f64>], n: usize) -> DVector<f64> {
     let map = Veronese::new(3, n);
-    let mut a = DMatrix::zeros(lines.len(), map.dim());
-    for (j, l) in lines.iter().enumerate() {
-        a.set_row(j, &map.embed(l.as_slice()).transpose());
+    let mut a = DMatrix::zeros(map.dim(), lines.len());
+    for (mut column, l) in a.column_iter_mut().zip(lines) {
+        map.embed_into(l.as_slice(), column.as_mut_slice());
     }
+    let a = a.transpose();
     nullspace::null_vector(&a).0
 }
 

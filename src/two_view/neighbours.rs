@@ -6,57 +6,68 @@ use super::multibody::Problem;
 
 /// The points of a problem sorted by x1.x, for sweeps outwards from any point.
 #[derive(Debug, Clone)]
-pub struct JointNeighbours<'a> {
-    problem: &'a Problem,
+pub struct JointNeighbours {
+    /// Joint coordinates (x1, y1, x2, y2) in sorted order: a sweep reads them contiguously.
+    sorted: Vec<[f64; 4]>,
     /// Point indices sorted by (x1.x, index).
     order: Vec<usize>,
     /// Where each point is in `order`.
     position: Vec<usize>,
 }
 
-impl<'a> JointNeighbours<'a> {
+impl JointNeighbours {
     /// Sort the points of `problem` once.
-    pub fn new(problem: &'a Problem) -> Self {
+    pub fn new(problem: &Problem) -> Self {
         let mut order: Vec<usize> = (0..problem.len()).collect();
         order.sort_by(|&a, &b| problem.x1[a].x.total_cmp(&problem.x1[b].x).then(a.cmp(&b)));
         let mut position = vec![0; order.len()];
         for (pos, &j) in order.iter().enumerate() {
             position[j] = pos;
         }
-        Self { problem, order, position }
+        let sorted = order.iter().map(|&j| [problem.x1[j].x, problem.x1[j].y, problem.x2[j].x, problem.x2[j].y]).collect();
+        Self { sorted, order, position }
     }
 
     /// The k (at most [`MAX_K`]) points nearest to point j, nearest first (ties by index), j itself
-    /// among the candidates when `include_self`. A sweep outwards from j along x1.x, nearest x first, that stops once the x
-    /// gap alone exceeds the k-th distance found.
+    /// among the candidates when `include_self`. Sweeps outwards from j along x1.x that stop once the
+    /// x gap alone exceeds the k-th distance found.
     pub fn nearest(&self, j: usize, k: usize, include_self: bool) -> Vec<usize> {
         if k == 0 {
             return Vec::new();
         }
-        let (p, order, pos) = (self.problem, &self.order, self.position[j]);
-        let (a1, a2) = (p.x1[j], p.x2[j]);
-        let gap = |i: usize| (p.x1[i].x - a1.x).powi(2);
+        let (sorted, pos) = (&self.sorted, self.position[j]);
+        let a = sorted[pos];
+        let sq = |c: usize, b: &[f64; 4]| (b[c] - a[c]) * (b[c] - a[c]);
+        let gap = |b: &[f64; 4]| sq(0, b);
+        let distance = |b: &[f64; 4]| (sq(0, b) + sq(1, b)) + (sq(2, b) + sq(3, b));
         // The k best so far, sorted by (distance, index): an insertion step per candidate.
         let mut best = Best::new(k);
         if include_self {
             best.offer((0.0, j));
         }
+        // Seed the bound with the k slots next to pos (alternating sides), then sweep each side
+        // outwards until the x gap alone exceeds the k-th distance: straight loops, few mispredictions.
         let (mut below, mut above) = (pos, pos + 1);
-        loop {
-            let down = below.checked_sub(1).map(|b| (gap(order[b]), b));
-            let up = order.get(above).map(|&i| (gap(i), above));
-            let (g, at) = match (down, up) {
-                (Some(d), Some(u)) => if d.0 <= u.0 { d } else { u },
-                (Some(d), None) => d,
-                (None, Some(u)) => u,
-                (None, None) => break,
-            };
-            if g > best.bound() {
+        for step in 0..2 * best.k {
+            if step % 2 == 0 && below > 0 {
+                below -= 1;
+                best.offer((distance(&sorted[below]), self.order[below]));
+            } else if step % 2 == 1 && above < sorted.len() {
+                best.offer((distance(&sorted[above]), self.order[above]));
+                above += 1;
+            }
+        }
+        for at in (0..below).rev() {
+            if gap(&sorted[at]) > best.bound() {
                 break;
             }
-            if at < pos { below = at } else { above = at + 1 }
-            let i = order[at];
-            best.offer(((p.x1[i] - a1).norm_squared() + (p.x2[i] - a2).norm_squared(), i));
+            best.offer((distance(&sorted[at]), self.order[at]));
+        }
+        for at in above..sorted.len() {
+            if gap(&sorted[at]) > best.bound() {
+                break;
+            }
+            best.offer((distance(&sorted[at]), self.order[at]));
         }
         best.entries[..best.found].iter().map(|&(_, i)| i).collect()
     }
@@ -78,19 +89,20 @@ impl Best {
         Self { entries: [(f64::INFINITY, usize::MAX); MAX_K], found: 0, k: k.clamp(1, MAX_K) }
     }
 
-    /// The k-th distance, or infinity while fewer than k are held.
-    #[inline]
+    /// The k-th distance, or infinity while fewer than k are held (empty slots hold infinity).
+    #[inline(always)]
     fn bound(&self) -> f64 {
-        if self.found == self.k { self.entries[self.k - 1].0 } else { f64::INFINITY }
+        self.entries[self.k - 1].0
     }
 
-    /// Keep `candidate` if it is among the k best: an insertion step.
-    #[inline]
+    /// Keep `candidate` if it is among the k best: an insertion step over the last slot.
+    #[inline(always)]
     fn offer(&mut self, candidate: (f64, usize)) {
-        if self.found == self.k && candidate >= self.entries[self.k - 1] {
+        let last = self.k - 1;
+        if candidate.0 > self.entries[last].0 || candidate >= self.entries[last] {
             return;
         }
-        let mut slot = self.found.min(self.k - 1);
+        let mut slot = last;
         while slot > 0 && self.entries[slot - 1] > candidate {
             self.entries[slot] = self.entries[slot - 1];
             slot -= 1;

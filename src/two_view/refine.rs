@@ -15,7 +15,7 @@ use super::{SolveError, MAX_MOTIONS};
 use crate::deadline::Deadline;
 use crate::geometry::manifold::{RankTwo, DIM};
 use crate::geometry::{canonical_matrix, normalize};
-use nalgebra::{DMatrix, DVector, Matrix2, Matrix3, Vector2, Vector3};
+use nalgebra::{DMatrix, DVector, Matrix2, Matrix3, SMatrix, SVector, Vector2, Vector3};
 
 /// A cost (mean px^2) below which there is nothing left to refine: rounding error of exact data.
 const COST_FLOOR_PX2: f64 = 1e-20;
@@ -100,16 +100,19 @@ impl<'a> MultibodyCost<'a> {
         }
     }
 
-    /// The products and gradients of q at one correspondence; None where grad q vanishes (e = 0 there).
-    fn terms<'p>(&self, fs: &[Matrix3<f64>], y1: &'p Vector3<f64>, y2: &'p Vector3<f64>) -> Option<Terms<'p>> {
+    /// The products and gradients of q at one correspondence, written to `t` (a buffer reused across
+    /// points); false where grad q vanishes (e = 0 there).
+    #[inline(always)]
+    fn terms(&self, t: &mut Terms, fs: &[Matrix3<f64>], y1: &Vector3<f64>, y2: &Vector3<f64>) -> bool {
         let n = fs.len().min(MAX_MOTIONS);
-        let mut t = Terms { n, y1, y2, a: [Vector3::zeros(); MAX_MOTIONS], b: [Vector3::zeros(); MAX_MOTIONS], r: [0.0; MAX_MOTIONS], e: 0.0, q: 0.0, g: 0.0, g1: Vector3::zeros(), g2: Vector3::zeros(), u1: Vector2::zeros(), u2: Vector2::zeros() };
+        (t.n, t.y1, t.y2) = (n, *y1, *y2);
         for i in 0..n {
             t.a[i] = fs[i] * y1;
             t.b[i] = fs[i].tr_mul(y2);
             t.r[i] = y2.dot(&t.a[i]);
         }
         t.q = t.r[..n].iter().product();
+        (t.g1, t.g2) = (Vector3::zeros(), Vector3::zeros());
         for i in 0..n {
             let pi = t.product_except(i, i);
             t.g1 += t.b[i] * pi;
@@ -119,61 +122,74 @@ impl<'a> MultibodyCost<'a> {
         t.u2 = self.w2 * t.g2.xy();
         t.g = t.g1.xy().dot(&t.u1) + t.g2.xy().dot(&t.u2);
         if !(t.g > 0.0) || !t.g.is_finite() {
-            return None;
+            return false;
         }
-        t.e = t.q / t.g.sqrt();
-        Some(t)
+        t.inv_sg = 1.0 / t.g.sqrt();
+        t.inv_g_sg = t.inv_sg * t.inv_sg * t.inv_sg;
+        t.e = t.q * t.inv_sg;
+        true
     }
 
     /// The IRLS-weighted Gauss–Newton system at `points`: A = J^T W J and g = J^T W e, with e the
     /// residuals, J their Jacobian (N x 7n) in the tangent coordinates of each point and W = rho'(e^2).
     /// Coordinates listed in `frozen` (index within a point's 7) get zero Jacobian columns. Built one
-    /// row at a time, so J is never stored.
+    /// row at a time in fixed-size 7 x 7 blocks (one per pair of motions), so J is never stored.
     pub fn normal_equations(&self, points: &[RankTwo], frozen: Option<usize>) -> (DMatrix<f64>, DVector<f64>) {
-        let fs: Vec<Matrix3<f64>> = points.iter().map(RankTwo::matrix).collect();
-        let frames: Vec<Frame> = points.iter().map(Frame::new).collect();
-        let dim = DIM * points.len();
-        let (mut a, mut g) = (DMatrix::zeros(dim, dim), DVector::zeros(dim));
-        let mut row = [0.0; DIM * MAX_MOTIONS];
-        let row = &mut row[..dim];
+        let n = points.len().min(MAX_MOTIONS);
+        let fs: Vec<Matrix3<f64>> = points[..n].iter().map(RankTwo::matrix).collect();
+        let frames: Vec<Frame> = points[..n].iter().map(Frame::new).collect();
+        let mut blocks = [[Block::zeros(); MAX_MOTIONS]; MAX_MOTIONS];
+        let mut grad = [Row::zeros(); MAX_MOTIONS];
+        let mut rows = [Row::zeros(); MAX_MOTIONS];
+        let mut t = Terms::default();
         for (y1, y2) in self.problem.y1.iter().zip(&self.problem.y2) {
-            let Some(t) = self.terms(&fs, y1, y2) else { continue };
+            if !self.terms(&mut t, &fs, y1, y2) {
+                continue;
+            }
             for (m, frame) in frames.iter().enumerate() {
-                t.tangent_row(m, frame, &mut row[DIM * m..DIM * (m + 1)]);
+                rows[m] = t.tangent_row(m, frame);
                 if let Some(k) = frozen {
-                    row[DIM * m + k] = 0.0;
+                    rows[m][k] = 0.0;
                 }
             }
             let w = self.weight(t.e * t.e);
-            // Lower triangle of A += w row row^T (column-major storage), and g += w e row.
-            let cells = a.as_mut_slice();
-            for c in 0..dim {
-                let wc = w * row[c];
-                for (cell, rr) in cells[c * dim + c..(c + 1) * dim].iter_mut().zip(&row[c..]) {
-                    *cell += wc * rr;
+            for m1 in 0..n {
+                let weighted = rows[m1] * w;
+                grad[m1] += weighted * t.e;
+                for m2 in 0..m1 {
+                    blocks[m1][m2].ger(1.0, &weighted, &rows[m2], 1.0);
                 }
-                g[c] += wc * t.e;
+                add_lower_outer(&mut blocks[m1][m1], &weighted, &rows[m1]);
+            }
+        }
+        let dim = DIM * n;
+        let mut a = DMatrix::zeros(dim, dim);
+        for m1 in 0..n {
+            for m2 in 0..=m1 {
+                a.fixed_view_mut::<DIM, DIM>(DIM * m1, DIM * m2).copy_from(&blocks[m1][m2]);
             }
         }
         a.fill_upper_triangle_with_lower_triangle();
-        (a, g)
+        (a, DVector::from_iterator(dim, grad[..n].iter().flat_map(|g| g.iter().copied())))
     }
 
     /// Cost of a set of manifold points.
     pub fn cost(&self, points: &[RankTwo]) -> f64 {
         let fs: Vec<Matrix3<f64>> = points.iter().map(RankTwo::matrix).collect();
         let p = self.problem;
-        let total: f64 = p.y1.iter().zip(&p.y2).map(|(y1, y2)| self.terms(&fs, y1, y2).map_or(0.0, |t| self.loss(t.e * t.e))).sum();
+        let mut t = Terms::default();
+        let total: f64 = p.y1.iter().zip(&p.y2).map(|(y1, y2)| if self.terms(&mut t, &fs, y1, y2) { self.loss(t.e * t.e) } else { 0.0 }).sum();
         total / p.len().max(1) as f64
     }
 }
 
 /// The quantities of one correspondence: a_i = F_i y1, b_i = F_i^T y2, r_i = y2^T a_i, q = prod r_i,
 /// G1 = grad_y1 q, G2 = grad_y2 q, g = |grad_px q|^2, e = q / sqrt g.
-struct Terms<'p> {
+#[derive(Default)]
+struct Terms {
     n: usize,
-    y1: &'p Vector3<f64>,
-    y2: &'p Vector3<f64>,
+    y1: Vector3<f64>,
+    y2: Vector3<f64>,
     a: [Vector3<f64>; MAX_MOTIONS],
     b: [Vector3<f64>; MAX_MOTIONS],
     r: [f64; MAX_MOTIONS],
@@ -181,16 +197,26 @@ struct Terms<'p> {
     g1: Vector3<f64>,
     g2: Vector3<f64>,
     g: f64,
+    /// 1 / sqrt g and 1 / g^1.5.
+    inv_sg: f64,
+    inv_g_sg: f64,
     e: f64,
     /// W1 G1 and W2 G2 (first two coordinates).
     u1: Vector2<f64>,
     u2: Vector2<f64>,
 }
 
-impl Terms<'_> {
+impl Terms {
     /// prod_{k != i, k != m} r_k.
+    #[inline(always)]
     fn product_except(&self, i: usize, m: usize) -> f64 {
-        (0..self.n).filter(|&k| k != i && k != m).map(|k| self.r[k]).product()
+        let mut p = 1.0;
+        for k in 0..self.n {
+            if k != i && k != m {
+                p *= self.r[k];
+            }
+        }
+        p
     }
 
     /// The derivatives of e along the 7 tangent directions of motion m (see
@@ -198,8 +224,9 @@ impl Terms<'_> {
     /// w2 y1^T) (w = (W G)_xy padded with 0) and a basis direction U M V^T, the derivative is
     /// G' . M with G' = U^T G V = a p^T + beta d b^T (a = U^T y2, b = V^T y1, c = V^T w1, d = U^T w2,
     /// p = alpha b + beta c); for M = [e_k]x S, -S [e_k]x and S' these are cross and dot products.
-    fn tangent_row(&self, m: usize, frame: &Frame, out: &mut [f64]) {
-        let (y1, y2) = (self.y1, self.y2);
+    #[inline(always)]
+    fn tangent_row(&self, m: usize, frame: &Frame) -> Row {
+        let (y1, y2) = (&self.y1, &self.y2);
         let pi_m = self.product_except(m, m);
         // h = sum_{i != m} pi_im a_i, k = sum_{i != m} pi_im b_i: how G2, G1 move with r_m.
         let (mut h, mut k) = (Vector3::zeros(), Vector3::zeros());
@@ -208,9 +235,9 @@ impl Terms<'_> {
             h += self.a[i] * pim;
             k += self.b[i] * pim;
         }
-        let sg = self.g.sqrt();
-        let alpha = pi_m / sg - self.q * (self.u1.dot(&k.xy()) + self.u2.dot(&h.xy())) / (self.g * sg);
-        let beta = -self.q * pi_m / (self.g * sg);
+        let q_over = self.q * self.inv_g_sg;
+        let alpha = pi_m * self.inv_sg - q_over * (self.u1.dot(&k.xy()) + self.u2.dot(&h.xy()));
+        let beta = -q_over * pi_m;
         let a = frame.ut * y2;
         let b = frame.vt * y1;
         let c = frame.vt * Vector3::new(self.u1.x, self.u1.y, 0.0);
@@ -219,9 +246,24 @@ impl Terms<'_> {
         let (s, ds) = (&frame.s, &frame.ds);
         let left = s.component_mul(&p).cross(&a) + s.component_mul(&b).cross(&d) * beta;
         let right = -(p.cross(&s.component_mul(&a)) + b.cross(&s.component_mul(&d)) * beta);
-        out[..3].copy_from_slice(left.as_slice());
-        out[3..6].copy_from_slice(right.as_slice());
-        out[6] = a.dot(&ds.component_mul(&p)) + beta * d.dot(&ds.component_mul(&b));
+        let turn = a.dot(&ds.component_mul(&p)) + beta * d.dot(&ds.component_mul(&b));
+        Row::from([left.x, left.y, left.z, right.x, right.y, right.z, turn])
+    }
+}
+
+/// One motion's 7 tangent coordinates of a Jacobian row.
+type Row = SVector<f64, DIM>;
+
+/// One motion pair's block of J^T W J.
+type Block = SMatrix<f64, DIM, DIM>;
+
+/// The lower triangle of block += u v^T (a diagonal block: the upper triangle is filled at the end).
+#[inline(always)]
+fn add_lower_outer(block: &mut Block, u: &Row, v: &Row) {
+    for c in 0..DIM {
+        for r in c..DIM {
+            block[(r, c)] += u[r] * v[c];
+        }
     }
 }
 
