@@ -1,14 +1,14 @@
 //! Null vectors of tall data matrices A (N x M): a QR of A first (the N-sized work), then, on the small
-//! triangular factor R, its singular values and the null vector by inverse iteration, which is several
-//! times cheaper than a full SVD with vectors. Inverse iteration stops when |R v|^2 is within a
-//! tolerance of sigma_min^2 relative to the gap to sigma_next^2 (so the vector is the singular vector
-//! to that accuracy); when it cannot get there in MAX_STEPS, the full SVD decides.
+//! triangular factor R, the null vector and the singular values. When R is singular to working
+//! precision (exact data) a few steps of inverse iteration find the null vector and only the singular
+//! values are computed; otherwise (noisy data, where inverse iteration converges at the often poor
+//! rate (sigma_min / sigma_next)^2 per step) one SVD with right vectors gives both.
 
 use nalgebra::{DMatrix, DVector};
 
-/// Most inverse-iteration steps; each costs two M x M triangular solves.
-const MAX_STEPS: usize = 100;
-/// Up to this many columns a full SVD is cheaper than iterating (the 9 of the 8-point algorithm).
+/// Inverse-iteration steps that look for an exact null vector before the SVD with vectors.
+const EXACT_STEPS: usize = 3;
+/// Up to this many columns the SVD with vectors is used at once (the 9 of the 8-point algorithm).
 const SMALL: usize = 16;
 
 /// The least-squares null vector of a matrix and its singular values.
@@ -27,15 +27,14 @@ pub fn spectrum(a: &DMatrix<f64>) -> Spectrum {
 
 /// The spectrum from R (M x M, upper triangular, A^T A = R^T R).
 fn spectrum_of_factor(r: DMatrix<f64>) -> Spectrum {
-    if r.ncols() <= SMALL {
-        return by_svd(r);
+    if r.ncols() > SMALL {
+        if let Some(null_vector) = exact_null_vector(&r) {
+            let mut ascending = r.singular_values();
+            ascending.as_mut_slice().sort_by(f64::total_cmp);
+            return Spectrum { null_vector, ascending };
+        }
     }
-    let mut ascending = r.singular_values();
-    ascending.as_mut_slice().sort_by(f64::total_cmp);
-    match inverse_iteration(&r, &ascending) {
-        Some(null_vector) => Spectrum { null_vector, ascending },
-        None => by_svd(r),
-    }
+    by_svd(r)
 }
 
 /// The spectrum of a tall matrix given one row at a time, holding only a block of rows and the
@@ -121,16 +120,14 @@ fn triangular_factor(a: &DMatrix<f64>) -> DMatrix<f64> {
     tall.clone().qr().r()
 }
 
-/// Inverse iteration v <- (R^T R)^-1 v, which converges to the smallest right singular vector at rate
-/// (sigma_min / sigma_next)^2 per step. Zero pivots are raised to eps |R| so singular R stays solvable
-/// (the iteration then lands in its null space at once). None when it has not converged in MAX_STEPS.
-fn inverse_iteration(r: &DMatrix<f64>, ascending: &DVector<f64>) -> Option<DVector<f64>> {
+/// The null vector of an R that is singular to working precision: inverse iteration v <- (R^T R)^-1 v
+/// with zero pivots raised to eps |R| (so it lands in the null space at once), accepted when |R v|
+/// is at the rounding level. None after EXACT_STEPS steps otherwise (R has no exact null space).
+fn exact_null_vector(r: &DMatrix<f64>) -> Option<DVector<f64>> {
     let m = r.ncols();
     let scale = r.amax().max(f64::MIN_POSITIVE);
     let floor = f64::EPSILON * scale;
-    let (s0, s1) = (ascending[0], ascending.get(1).copied().unwrap_or(ascending[0]));
-    // |R v|^2 - sigma_min^2 <= tol (sigma_next^2 - sigma_min^2) + rounding: v accurate to ~sqrt(tol).
-    let tolerance = 1e-20 * (s1 * s1 - s0 * s0) + (4.0 * f64::EPSILON * scale).powi(2) * m as f64;
+    let tolerance = (4.0 * f64::EPSILON * scale).powi(2) * m as f64;
     let mut solver = r.clone();
     for i in 0..m {
         if solver[(i, i)].abs() < floor {
@@ -138,7 +135,7 @@ fn inverse_iteration(r: &DMatrix<f64>, ascending: &DVector<f64>) -> Option<DVect
         }
     }
     let mut v = DVector::from_element(m, 1.0 / (m as f64).sqrt());
-    for _ in 0..MAX_STEPS {
+    for _ in 0..EXACT_STEPS {
         let y = solver.tr_solve_upper_triangular(&v)?;
         let z = solver.solve_upper_triangular(&y)?;
         let norm = z.norm();
@@ -147,7 +144,7 @@ fn inverse_iteration(r: &DMatrix<f64>, ascending: &DVector<f64>) -> Option<DVect
         }
         v = z / norm;
         // R v = y / |z| (exactly, up to the raised pivots), so |R v|^2 costs no product.
-        if y.norm_squared() / (norm * norm) - s0 * s0 <= tolerance {
+        if y.norm_squared() / (norm * norm) <= tolerance {
             return Some(v);
         }
     }
@@ -195,6 +192,27 @@ mod tests {
             wide.push(row.transpose().as_slice());
         }
         assert!((wide.finish().null_vector.dot(&few).abs() - 1.0).abs() < 1e-10);
+    }
+
+    #[test]
+    fn more_than_small_columns_exact_and_noisy() {
+        // 40 columns: past SMALL, so an exact null space goes through inverse iteration and a full
+        // rank matrix through the SVD with vectors; both must agree with the SVD of A.
+        use rand::{Rng, SeedableRng};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(3);
+        let v = DVector::from_fn(40, |_, _| rng.gen_range(-1.0..1.0)).normalize();
+        let random = DMatrix::from_fn(120, 40, |_, _| rng.gen_range(-1.0..1.0));
+        let exact = &random - &random * &v * v.transpose();
+        let s = spectrum(&exact);
+        assert!((s.null_vector.dot(&v).abs() - 1.0).abs() < 1e-12);
+        assert!(s.ascending[0] < 1e-12 * s.ascending[39]);
+        let noisy = DMatrix::from_fn(120, 40, |i, j| exact[(i, j)] + 1e-3 * rng.gen_range(-1.0..1.0));
+        let s = spectrum(&noisy);
+        let svd = noisy.clone().svd(false, true);
+        let k = svd.singular_values.imin();
+        let truth = svd.v_t.unwrap().row(k).transpose();
+        assert!((s.null_vector.dot(&truth).abs() - 1.0).abs() < 1e-10);
+        assert!((s.ascending[0] - svd.singular_values[k]).abs() < 1e-12 * svd.singular_values.max());
     }
 
     #[test]

@@ -58,6 +58,10 @@ pub fn monomial_index(exps: &[usize]) -> usize {
 
 /// Scale sqrt(n! / prod e_i!) of each monomial, in the pinned order.
 pub fn scales(k: usize, n: usize) -> Vec<f64> {
+    if k == 3 {
+        // The hot case (polynomial arithmetic in the plane): no exponent vectors to allocate.
+        return monomials3(n).map(|(x, y)| multinomial(&[x, y, n - x - y]).sqrt()).collect();
+    }
     exponents(k, n).iter().map(|e| multinomial(e).sqrt()).collect()
 }
 

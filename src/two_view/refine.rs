@@ -58,6 +58,17 @@ pub struct Refinement {
     pub labelled_cost_px2: f64,
 }
 
+/// The cost and the Gauss–Newton system at one set of manifold points (see [`MultibodyCost::evaluate`]).
+#[derive(Debug, Clone)]
+pub struct Evaluation {
+    /// Mean loss (px^2).
+    pub cost: f64,
+    /// J^T W J (7n x 7n).
+    pub a: DMatrix<f64>,
+    /// J^T W e (7n).
+    pub g: DVector<f64>,
+}
+
 /// The multibody Sampson cost of a problem, in pixels.
 #[derive(Debug, Clone, Copy)]
 pub struct MultibodyCost<'a> {
@@ -130,11 +141,12 @@ impl<'a> MultibodyCost<'a> {
         true
     }
 
-    /// The IRLS-weighted Gauss–Newton system at `points`: A = J^T W J and g = J^T W e, with e the
-    /// residuals, J their Jacobian (N x 7n) in the tangent coordinates of each point and W = rho'(e^2).
-    /// Coordinates listed in `frozen` (index within a point's 7) get zero Jacobian columns. Built one
-    /// row at a time in fixed-size 7 x 7 blocks (one per pair of motions), so J is never stored.
-    pub fn normal_equations(&self, points: &[RankTwo], frozen: Option<usize>) -> (DMatrix<f64>, DVector<f64>) {
+    /// The cost at `points` and the IRLS-weighted Gauss–Newton system there, in one pass over the
+    /// correspondences: A = J^T W J and g = J^T W e, with e the residuals, J their Jacobian (N x 7n)
+    /// in the tangent coordinates of each point and W = rho'(e^2). Coordinates listed in `frozen`
+    /// (index within a point's 7) get zero Jacobian columns. Built one row at a time in fixed-size
+    /// 7 x 7 blocks (one per pair of motions), so J is never stored.
+    pub fn evaluate(&self, points: &[RankTwo], frozen: Option<usize>) -> Evaluation {
         let n = points.len().min(MAX_MOTIONS);
         let fs: Vec<Matrix3<f64>> = points[..n].iter().map(RankTwo::matrix).collect();
         let frames: Vec<Frame> = points[..n].iter().map(Frame::new).collect();
@@ -142,10 +154,12 @@ impl<'a> MultibodyCost<'a> {
         let mut grad = [Row::zeros(); MAX_MOTIONS];
         let mut rows = [Row::zeros(); MAX_MOTIONS];
         let mut t = Terms::default();
+        let mut total = 0.0;
         for (y1, y2) in self.problem.y1.iter().zip(&self.problem.y2) {
             if !self.terms(&mut t, &fs, y1, y2) {
                 continue;
             }
+            total += self.loss(t.e * t.e);
             for (m, frame) in frames.iter().enumerate() {
                 rows[m] = t.tangent_row(m, frame);
                 if let Some(k) = frozen {
@@ -170,7 +184,8 @@ impl<'a> MultibodyCost<'a> {
             }
         }
         a.fill_upper_triangle_with_lower_triangle();
-        (a, DVector::from_iterator(dim, grad[..n].iter().flat_map(|g| g.iter().copied())))
+        let g = DVector::from_iterator(dim, grad[..n].iter().flat_map(|g| g.iter().copied()));
+        Evaluation { cost: total / self.problem.len().max(1) as f64, a, g }
     }
 
     /// Cost of a set of manifold points.
@@ -291,20 +306,23 @@ pub fn refine(problem: &Problem, fundamentals: &[Matrix3<f64>], options: &Refine
         .map(|f| RankTwo::from_matrix(&cost_model.to_normalised(f)).map(|p| if options.essential { RankTwo { t: std::f64::consts::FRAC_PI_4, ..p } } else { p }))
         .collect::<Option<_>>()
         .ok_or_else(|| SolveError::Degenerate("a starting fundamental matrix is zero or not finite".into()))?;
-    let mut cost = cost_model.cost(&points);
-    let mut history = vec![cost];
+    // In essential mode t stays at pi/4: its coordinate does not move.
+    let frozen = options.essential.then_some(DIM - 1);
+    let mut here = cost_model.evaluate(&points, frozen);
+    let mut history = vec![here.cost];
     let mut lambda = 1e-3;
-    while history.len() <= options.max_iterations && cost > COST_FLOOR_PX2 {
+    while history.len() <= options.max_iterations && here.cost > COST_FLOOR_PX2 {
         deadline.check()?;
-        let Some((next, next_cost)) = damped_step(&cost_model, &points, cost, options, &mut lambda) else { break };
-        let decrease = (cost - next_cost) / cost;
+        let Some((next, there)) = damped_step(&cost_model, &points, &here, frozen, options.relative_tolerance, &mut lambda) else { break };
+        let decrease = (here.cost - there.cost) / here.cost;
         points = next;
-        cost = next_cost;
-        history.push(cost);
+        here = there;
+        history.push(here.cost);
         if decrease < options.relative_tolerance {
             break;
         }
     }
+    let cost = here.cost;
     Ok(Refinement {
         fundamentals: points
             .iter()
@@ -318,13 +336,12 @@ pub fn refine(problem: &Problem, fundamentals: &[Matrix3<f64>], options: &Refine
     })
 }
 
-/// One LM step: solve (A + lambda diag A) delta = -g with A = J^T W J, g = J^T W e, raising lambda
-/// until the step lowers the cost. None when converged (the step's predicted decrease is below
-/// `tolerance` of the cost) or when no damping up to lambda = 1e10 helps.
-fn damped_step(model: &MultibodyCost, points: &[RankTwo], cost: f64, options: &RefineOptions, lambda: &mut f64) -> Option<(Vec<RankTwo>, f64)> {
-    let tolerance = options.relative_tolerance;
-    // In essential mode t stays at pi/4: its coordinate does not move.
-    let (a, g) = model.normal_equations(points, options.essential.then_some(DIM - 1));
+/// One LM step: solve (A + lambda diag A) delta = -g with the system at the current points, raising
+/// lambda until the step lowers the cost. Each trial is evaluated whole (cost and system), so an
+/// accepted step already carries the system the next step needs. None when converged (the step's
+/// predicted decrease is below `tolerance` of the cost) or when no damping up to lambda = 1e10 helps.
+fn damped_step(model: &MultibodyCost, points: &[RankTwo], here: &Evaluation, frozen: Option<usize>, tolerance: f64, lambda: &mut f64) -> Option<(Vec<RankTwo>, Evaluation)> {
+    let (a, g, cost) = (&here.a, &here.g, here.cost);
     let floor = 1e-12 * a.diagonal().amax().max(f64::MIN_POSITIVE);
     let n = model.problem.len().max(1) as f64;
     while *lambda <= 1e10 {
@@ -332,17 +349,17 @@ fn damped_step(model: &MultibodyCost, points: &[RankTwo], cost: f64, options: &R
         for i in 0..a.nrows() {
             damped[(i, i)] += *lambda * a[(i, i)].max(floor);
         }
-        if let Some(delta) = damped.cholesky().map(|c| -c.solve(&g)) {
+        if let Some(delta) = damped.cholesky().map(|c| -c.solve(g)) {
             // Decrease of the (weighted) Gauss-Newton model: -(2 g.delta + delta^T A delta) / N.
-            let predicted = -(2.0 * g.dot(&delta) + delta.dot(&(&a * &delta))) / n;
+            let predicted = -(2.0 * g.dot(&delta) + delta.dot(&(a * &delta))) / n;
             if predicted < tolerance * cost {
                 return None;
             }
             let trial: Vec<RankTwo> = points.iter().enumerate().map(|(m, p)| p.retract(&delta.as_slice()[DIM * m..DIM * (m + 1)])).collect();
-            let trial_cost = model.cost(&trial);
-            if trial_cost < cost {
+            let there = model.evaluate(&trial, frozen);
+            if there.cost < cost {
                 *lambda = (*lambda * 0.1).max(1e-12);
-                return Some((trial, trial_cost));
+                return Some((trial, there));
             }
         }
         *lambda *= 10.0;
@@ -378,8 +395,9 @@ mod tests {
                     .map(|f| RankTwo::from_matrix(&model.to_normalised(f)).unwrap().retract(&[0.01, -0.02, 0.01, 0.02, 0.01, -0.01, 0.01]))
                     .collect();
                 // d/dh mean rho(e^2) = (2 / N) sum_j w_j e_j J_j . xi = (2 / N) g . xi
-                let (_, g) = model.normal_equations(&points, None);
-                let grad = g * (2.0 / p.len() as f64);
+                let here = model.evaluate(&points, None);
+                assert!((here.cost - model.cost(&points)).abs() <= 1e-14 * here.cost, "n={n}: one-pass cost");
+                let grad = here.g * (2.0 / p.len() as f64);
                 for _ in 0..5 {
                     let xi = DVector::from_fn(DIM * n, |_, _| rng.gen_range(-1.0..1.0));
                     let h = 1e-6;
