@@ -54,6 +54,9 @@ pub fn fit_motions(problem: &Problem, graph: &Neighbourhood, mb: &Multibody, opt
             Err(e) => first_error = first_error.or(Some(e)),
         }
     }
+    if fits.len() == 1 {
+        return Ok(fits.swap_remove(0));
+    }
     let sigma = fits.iter().map(|f| f.sigma_px).fold(f64::INFINITY, f64::min);
     let energy = |f: &Fit| {
         let d2 = segment::squared_distances(problem, &f.fundamentals);
