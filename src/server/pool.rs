@@ -1,14 +1,22 @@
-//! The bounded solve queue: at most `workers` solves run at once on tokio's blocking pool, at most
-//! `queue` more wait for a worker, and any request beyond that is refused at once (503 `overloaded`).
+//! The bounded solve queue: `workers` dedicated threads run the solves, at most `queue` more wait for
+//! one, and any request beyond that is refused at once (503 `overloaded`). A worker that finishes a
+//! solve takes the next waiting one itself; handing each solve to tokio's blocking pool instead (a
+//! semaphore permit, then `spawn_blocking`) left the cores idle about a fifth of the time under load,
+//! while the next solve waited for an async task to be woken and polled.
 
+use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::sync::atomic::{AtomicUsize, Ordering};
-use std::sync::Arc;
-use tokio::sync::Semaphore;
+use std::sync::{mpsc, Arc, Mutex};
+use tokio::sync::oneshot;
+
+/// A solve waiting for a worker, with what it sends back.
+type Job = Box<dyn FnOnce() + Send>;
 
 /// Admission control and concurrency limit for CPU-bound solves.
 #[derive(Debug)]
 pub struct SolvePool {
-    workers: Arc<Semaphore>,
+    /// Jobs for the workers; dropping the pool closes it, and each worker exits after its job.
+    jobs: mpsc::Sender<Job>,
     capacity: usize,
     admitted: Arc<AtomicUsize>,
     running: Arc<AtomicUsize>,
@@ -42,11 +50,21 @@ pub enum PoolError {
 }
 
 impl SolvePool {
-    /// A pool running `workers` (at least 1) jobs at once with `queue` more waiting.
+    /// A pool running `workers` (at least 1) jobs at once with `queue` more waiting. Panics only if
+    /// the operating system refuses to start a thread (at server start, not per request).
     pub fn new(workers: usize, queue: usize) -> Self {
         let workers = workers.max(1);
+        let (jobs, waiting) = mpsc::channel::<Job>();
+        let waiting = Arc::new(Mutex::new(waiting));
+        for i in 0..workers {
+            let waiting = Arc::clone(&waiting);
+            std::thread::Builder::new()
+                .name(format!("solve-{i}"))
+                .spawn(move || work(&waiting))
+                .expect("start a solve worker thread");
+        }
         Self {
-            workers: Arc::new(Semaphore::new(workers)),
+            jobs,
             capacity: workers.saturating_add(queue),
             admitted: Arc::new(AtomicUsize::new(0)),
             running: Arc::new(AtomicUsize::new(0)),
@@ -76,22 +94,45 @@ impl SolvePool {
         self.admitted.load(Ordering::Acquire).saturating_sub(self.running())
     }
 
-    /// Wait for a worker, then run `job` on the blocking pool. The admission (and the worker) are held
-    /// until the job returns, even if the caller stops waiting, so the limits stay true.
+    /// Queue `job` for a worker and wait for its value. The admission is held until the job returns,
+    /// even if the caller stops waiting, so the limits stay true.
     pub async fn run<R, F>(&self, admission: Admission, job: F) -> Result<R, PoolError>
     where
         F: FnOnce() -> R + Send + 'static,
         R: Send + 'static,
     {
-        let permit = Arc::clone(&self.workers).acquire_owned().await.map_err(|_| PoolError::Failed)?;
+        let (done, result) = oneshot::channel();
         let running = Arc::clone(&self.running);
-        running.fetch_add(1, Ordering::AcqRel);
-        let guard = Running(running);
-        tokio::task::spawn_blocking(move || {
-            let _held = (admission, permit, guard);
-            job()
-        })
-        .await
-        .map_err(|_| PoolError::Failed)
+        let task: Job = Box::new(move || {
+            running.fetch_add(1, Ordering::AcqRel);
+            let held = (admission, Running(running));
+            // A panicking solve is reported as Failed; the worker lives on.
+            let outcome = catch_unwind(AssertUnwindSafe(job));
+            // Release the place before answering, so that a caller who has its value sees the pool
+            // as it will be. The caller may be gone.
+            drop(held);
+            let _ = done.send(outcome);
+        });
+        self.jobs.send(task).map_err(|_| PoolError::Failed)?;
+        match result.await {
+            Ok(Ok(value)) => Ok(value),
+            _ => Err(PoolError::Failed),
+        }
+    }
+}
+
+/// A worker: run queued jobs one after another until the pool is dropped.
+fn work(waiting: &Mutex<mpsc::Receiver<Job>>) {
+    loop {
+        // The lock is held only while taking a job; a poisoned lock cannot happen (jobs never run
+        // under it), but is handled as a closed queue.
+        let job = match waiting.lock() {
+            Ok(receiver) => receiver.recv(),
+            Err(_) => return,
+        };
+        match job {
+            Ok(job) => job(),
+            Err(_) => return,
+        }
     }
 }
