@@ -49,7 +49,7 @@ pub struct Config {
     #[arg(long, env = "MULTIBODY_BODY_TIMEOUT_MS", default_value_t = 30_000,
           value_parser = clap::value_parser!(u64).range(1..))]
     pub body_timeout_ms: u64,
-    /// Solves run at once on the blocking pool (default: the number of CPU cores).
+    /// Solves run at once, each on its own worker thread (default: the number of CPU cores).
     #[arg(long, env = "MULTIBODY_WORKERS", value_parser = clap::value_parser!(u16).range(1..).map(usize::from))]
     pub workers: Option<usize>,
     /// Solves allowed to wait for a worker; beyond it requests get 503 overloaded.

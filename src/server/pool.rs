@@ -136,3 +136,34 @@ fn work(waiting: &Mutex<mpsc::Receiver<Job>>) {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[tokio::test]
+    async fn one_worker_runs_every_admitted_job_and_refuses_beyond_the_queue() {
+        let pool = SolvePool::new(1, 2);
+        let places: Vec<Admission> = (0..3).map(|_| pool.try_admit().expect("a place")).collect();
+        assert!(pool.try_admit().is_none() && !pool.has_room(), "1 worker + 2 waiting is full");
+        let order = Arc::new(Mutex::new(Vec::new()));
+        let job = |i: usize| {
+            let order = Arc::clone(&order);
+            move || {
+                order.lock().expect("lock").push(i);
+                i * 10
+            }
+        };
+        let mut places = places.into_iter();
+        let mut place = || places.next().expect("a place");
+        // Polled together: all three are queued at once and the one worker runs them in turn.
+        let values = tokio::join!(pool.run(place(), job(0)), pool.run(place(), job(1)), pool.run(place(), job(2)));
+        assert_eq!(values, (Ok(0), Ok(10), Ok(20)));
+        assert_eq!(order.lock().expect("lock").len(), 3);
+        assert!(pool.has_room() && pool.running() == 0 && pool.waiting() == 0);
+        let place = pool.try_admit().expect("room again");
+        assert_eq!(pool.run(place, || -> usize { panic!("a bug") }).await, Err(PoolError::Failed));
+        let place = pool.try_admit().expect("the panic released its place");
+        assert_eq!(pool.run(place, || 7).await, Ok(7), "the worker survived the panic");
+    }
+}
