@@ -38,37 +38,29 @@ impl JointNeighbours {
         let (sorted, pos) = (&self.sorted, self.position[j]);
         let a = sorted[pos];
         let sq = |c: usize, b: &[f64; 4]| (b[c] - a[c]) * (b[c] - a[c]);
-        let gap = |b: &[f64; 4]| sq(0, b);
+        let gap = |at: usize| sq(0, &sorted[at]);
         let distance = |b: &[f64; 4]| (sq(0, b) + sq(1, b)) + (sq(2, b) + sq(3, b));
+        let candidate = |at: usize| (distance(&sorted[at]), self.order[at]);
         // The k best so far, sorted by (distance, index): an insertion step per candidate.
         let mut best = Best::new(k);
         if include_self {
             best.offer((0.0, j));
         }
-        // Seed the bound with the k slots next to pos (alternating sides), then sweep each side
-        // outwards until the x gap alone exceeds the k-th distance: straight loops, few mispredictions.
+        // Seed the bound with the 2k slots next to pos (k on each side, alternating), then sweep each
+        // side outwards: straight loops, few mispredictions.
         let (mut below, mut above) = (pos, pos + 1);
-        for step in 0..2 * best.k {
-            if step % 2 == 0 && below > 0 {
+        for _ in 0..best.k {
+            if below > 0 {
                 below -= 1;
-                best.offer((distance(&sorted[below]), self.order[below]));
-            } else if step % 2 == 1 && above < sorted.len() {
-                best.offer((distance(&sorted[above]), self.order[above]));
+                best.offer(candidate(below));
+            }
+            if above < sorted.len() {
+                best.offer(candidate(above));
                 above += 1;
             }
         }
-        for at in (0..below).rev() {
-            if gap(&sorted[at]) > best.bound() {
-                break;
-            }
-            best.offer((distance(&sorted[at]), self.order[at]));
-        }
-        for at in above..sorted.len() {
-            if gap(&sorted[at]) > best.bound() {
-                break;
-            }
-            best.offer((distance(&sorted[at]), self.order[at]));
-        }
+        best.sweep((0..below).rev(), gap, candidate);
+        best.sweep(above..sorted.len(), gap, candidate);
         best.entries[..best.found].iter().map(|&(_, i)| i).collect()
     }
 }
@@ -93,6 +85,18 @@ impl Best {
     #[inline(always)]
     fn bound(&self) -> f64 {
         self.entries[self.k - 1].0
+    }
+
+    /// Offer `candidate(at)` for each slot in turn, until the gap along the sort axis alone, `gap(at)`
+    /// (growing along `slots`), exceeds the k-th distance.
+    #[inline(always)]
+    fn sweep(&mut self, slots: impl Iterator<Item = usize>, gap: impl Fn(usize) -> f64, candidate: impl Fn(usize) -> (f64, usize)) {
+        for at in slots {
+            if gap(at) > self.bound() {
+                break;
+            }
+            self.offer(candidate(at));
+        }
     }
 
     /// Keep `candidate` if it is among the k best: an insertion step over the last slot.
