@@ -8,18 +8,34 @@ use multibody::two_view::{solve, Init, TwoViewInput, TwoViewOptions};
 use std::hint::black_box;
 
 fn input(n: usize, points: usize, noise_px: f64) -> TwoViewInput {
-    let scene = Scene::generate(&SceneSpec { motions: n, points_per_motion: points / n, noise_px, seed: 1, ..SceneSpec::default() });
-    TwoViewInput { x1: scene.x1, x2: scene.x2 }
+    let scene = Scene::generate(&SceneSpec {
+        motions: n,
+        points_per_motion: points / n,
+        noise_px,
+        seed: 1,
+        ..SceneSpec::default()
+    });
+    TwoViewInput {
+        x1: scene.x1,
+        x2: scene.x2,
+    }
 }
 
 fn closed_form(c: &mut Criterion) {
     let mut group = c.benchmark_group("two_view_closed_form");
     for (n, points) in [(2usize, 300usize), (3, 300), (4, 400)] {
         let input = input(n, points, 0.0);
-        let options = TwoViewOptions { motions: Some(n), init: Init::Algebraic, refine: false, ..TwoViewOptions::default() };
-        group.bench_with_input(BenchmarkId::new(format!("n{n}"), points), &input, |b, input| {
-            b.iter(|| solve(black_box(input), &options).expect("solve"))
-        });
+        let options = TwoViewOptions {
+            motions: Some(n),
+            init: Init::Algebraic,
+            refine: false,
+            ..TwoViewOptions::default()
+        };
+        group.bench_with_input(
+            BenchmarkId::new(format!("n{n}"), points),
+            &input,
+            |b, input| b.iter(|| solve(black_box(input), &options).expect("solve")),
+        );
     }
     group.finish();
 }
@@ -28,8 +44,14 @@ fn refined(c: &mut Criterion) {
     let mut group = c.benchmark_group("two_view_refined_n2_300pts_0.5px");
     let input = input(2, 300, 0.5);
     for (name, init) in [("algebraic", Init::Algebraic), ("auto", Init::Auto)] {
-        let options = TwoViewOptions { motions: Some(2), init, ..TwoViewOptions::default() };
-        group.bench_function(name, |b| b.iter(|| solve(black_box(&input), &options).expect("solve")));
+        let options = TwoViewOptions {
+            motions: Some(2),
+            init,
+            ..TwoViewOptions::default()
+        };
+        group.bench_function(name, |b| {
+            b.iter(|| solve(black_box(&input), &options).expect("solve"))
+        });
     }
     group.finish();
 }

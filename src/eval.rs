@@ -70,34 +70,63 @@ struct SequenceFile {
 }
 
 fn read_json<T: serde::de::DeserializeOwned>(path: &Path) -> Result<T, LoadError> {
-    let bytes = std::fs::read(path).map_err(|source| LoadError::Io { path: path.into(), source })?;
-    serde_json::from_slice(&bytes).map_err(|source| LoadError::Json { path: path.into(), source })
+    let bytes = std::fs::read(path).map_err(|source| LoadError::Io {
+        path: path.into(),
+        source,
+    })?;
+    serde_json::from_slice(&bytes).map_err(|source| LoadError::Json {
+        path: path.into(),
+        source,
+    })
 }
 
 /// Every sequence listed in `dir/index.json` (`sequences`, in index order), with its category.
 pub fn load_dir(dir: &Path) -> Result<Vec<Sequence>, LoadError> {
     let index: IndexFile = read_json(&dir.join("index.json"))?;
-    index.sequences.into_iter().map(|e| load_sequence(&dir.join(format!("{}.json", e.name)), &e.name, &e.category)).collect()
+    index
+        .sequences
+        .into_iter()
+        .map(|e| load_sequence(&dir.join(format!("{}.json", e.name)), &e.name, &e.category))
+        .collect()
 }
 
 /// One `NAME.json` sequence file; labels > 0 become 0-based, label 0 becomes [`OUTLIER`].
 pub fn load_sequence(path: &Path, name: &str, category: &str) -> Result<Sequence, LoadError> {
     let file: SequenceFile = read_json(path)?;
-    let invalid = |message: String| LoadError::Invalid { path: path.into(), message };
+    let invalid = |message: String| LoadError::Invalid {
+        path: path.into(),
+        message,
+    };
     let points = file.labels.len();
     let mut frames = Vec::with_capacity(file.frames.len());
     for (f, frame) in file.frames.iter().enumerate() {
         if frame.len() != points {
-            return Err(invalid(format!("frame {f} has {} points, labels {points}", frame.len())));
+            return Err(invalid(format!(
+                "frame {f} has {} points, labels {points}",
+                frame.len()
+            )));
         }
-        let pts: Option<Vec<_>> = frame.iter().map(|p| p.map(|[x, y]| Vector2::new(x, y))).collect();
+        let pts: Option<Vec<_>> = frame
+            .iter()
+            .map(|p| p.map(|[x, y]| Vector2::new(x, y)))
+            .collect();
         frames.push(pts.ok_or_else(|| invalid(format!("frame {f} has missing entries")))?);
     }
-    let labels: Vec<usize> = file.labels.iter().map(|&l| if l > 0 { (l - 1) as usize } else { OUTLIER }).collect();
+    let labels: Vec<usize> = file
+        .labels
+        .iter()
+        .map(|&l| if l > 0 { (l - 1) as usize } else { OUTLIER })
+        .collect();
     let mut distinct: Vec<usize> = labels.iter().copied().filter(|&l| l != OUTLIER).collect();
     distinct.sort_unstable();
     distinct.dedup();
-    Ok(Sequence { name: name.into(), category: category.into(), motions: distinct.len(), frames, labels })
+    Ok(Sequence {
+        name: name.into(),
+        category: category.into(),
+        motions: distinct.len(),
+        frames,
+        labels,
+    })
 }
 
 /// Fraction of points mislabelled under the best one-to-one matching of predicted labels to true
@@ -166,24 +195,46 @@ pub fn format_table(results: &[SequenceResult]) -> String {
     let mut categories: Vec<&str> = results.iter().map(|r| r.category.as_str()).collect();
     categories.sort_unstable();
     categories.dedup();
-    let mut out = String::from("| subset | motions | sequences | mean % | median % |\n|---|---|---|---|---|\n");
-    for cat in categories.iter().copied().map(Some).chain(std::iter::once(None)) {
+    let mut out = String::from(
+        "| subset | motions | sequences | mean % | median % |\n|---|---|---|---|---|\n",
+    );
+    for cat in categories
+        .iter()
+        .copied()
+        .map(Some)
+        .chain(std::iter::once(None))
+    {
         for motions in [Some(2), Some(3), None] {
             let errors: Vec<f64> = results
                 .iter()
-                .filter(|r| cat.is_none_or(|c| r.category == c) && motions.is_none_or(|m| r.motions == m))
+                .filter(|r| {
+                    cat.is_none_or(|c| r.category == c) && motions.is_none_or(|m| r.motions == m)
+                })
                 .map(|r| r.error * 100.0)
                 .collect();
             if errors.is_empty() {
                 continue;
             }
             let m = motions.map_or("all".to_string(), |m| m.to_string());
-            out += &format!("| {} | {m} | {} | {:.2} | {:.2} |\n", cat.unwrap_or("all"), errors.len(), mean(&errors), median(&errors));
+            out += &format!(
+                "| {} | {m} | {} | {:.2} | {:.2} |\n",
+                cat.unwrap_or("all"),
+                errors.len(),
+                mean(&errors),
+                median(&errors)
+            );
         }
     }
     let total: f64 = results.iter().map(|r| r.seconds).sum();
-    let per = if results.is_empty() { 0.0 } else { total / results.len() as f64 };
-    out += &format!("\ntime: {total:.2} s in all, {:.1} ms per sequence\n", per * 1e3);
+    let per = if results.is_empty() {
+        0.0
+    } else {
+        total / results.len() as f64
+    };
+    out += &format!(
+        "\ntime: {total:.2} s in all, {:.1} ms per sequence\n",
+        per * 1e3
+    );
     out
 }
 
@@ -217,15 +268,28 @@ mod tests {
         assert_eq!(misclassification(&[0, 0, 0, 1], &[0, 0, 1, 1]), 0.25);
         assert_eq!(misclassification(&[-1, 0, 1, 1], &[0, 0, 1, 1]), 0.25);
         // one predicted cluster cannot cover two true motions
-        assert_eq!(misclassification(&[0, 0, 0, 0, 0, 0], &[0, 0, 1, 1, 2, 2]), 4.0 / 6.0);
+        assert_eq!(
+            misclassification(&[0, 0, 0, 0, 0, 0], &[0, 0, 1, 1, 2, 2]),
+            4.0 / 6.0
+        );
         assert_eq!(misclassification(&[2, 0, 1], &[0, 1, 2]), 0.0);
         assert_eq!(misclassification(&[0, 0], &[OUTLIER, 0]), 0.5);
     }
 
     #[test]
     fn table_reports_means_and_medians() {
-        let r = |name: &str, cat: &str, motions, error| SequenceResult { name: name.into(), category: cat.into(), motions, error, seconds: 0.5 };
-        let t = format_table(&[r("a", "x", 2, 0.1), r("b", "x", 2, 0.3), r("c", "y", 3, 0.0)]);
+        let r = |name: &str, cat: &str, motions, error| SequenceResult {
+            name: name.into(),
+            category: cat.into(),
+            motions,
+            error,
+            seconds: 0.5,
+        };
+        let t = format_table(&[
+            r("a", "x", 2, 0.1),
+            r("b", "x", 2, 0.3),
+            r("c", "y", 3, 0.0),
+        ]);
         assert!(t.contains("| x | 2 | 2 | 20.00 | 20.00 |"), "{t}");
         assert!(t.contains("| all | all | 3 | 13.33 | 10.00 |"), "{t}");
         assert!(t.contains("1.50 s in all, 500.0 ms per sequence"), "{t}");

@@ -11,14 +11,24 @@ use std::path::Path;
 
 /// Every file of `tests/fixtures/fuzz/<target>/`, sorted (at least one must exist).
 fn inputs(target: &str) -> Vec<(String, Vec<u8>)> {
-    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/fuzz").join(target);
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/fixtures/fuzz")
+        .join(target);
     let mut files: Vec<_> = std::fs::read_dir(&dir)
         .unwrap_or_else(|e| panic!("{}: {e}", dir.display()))
         .map(|entry| entry.expect("directory entry").path())
         .collect();
     files.sort();
     assert!(!files.is_empty(), "no inputs in {}", dir.display());
-    files.iter().map(|p| (p.display().to_string(), std::fs::read(p).expect("readable input"))).collect()
+    files
+        .iter()
+        .map(|p| {
+            (
+                p.display().to_string(),
+                std::fs::read(p).expect("readable input"),
+            )
+        })
+        .collect()
 }
 
 /// Run `target` on each input, naming (and describing) the input that fails.
@@ -33,7 +43,9 @@ fn replay(target: &str, run: fn(&[u8]), describe: fn(&[u8]) -> String) {
 
 #[test]
 fn body_inputs_keep_the_invariants() {
-    replay("body", cases::body, |data| String::from_utf8_lossy(&data[..data.len().min(500)]).into_owned());
+    replay("body", cases::body, |data| {
+        String::from_utf8_lossy(&data[..data.len().min(500)]).into_owned()
+    });
 }
 
 #[test]

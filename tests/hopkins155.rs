@@ -24,22 +24,49 @@ const MEASURED: [(&str, [f64; 6]); 10] = [
     ("two_cranes", [11.70, 13.83, 7.45, 6.38, 20.21, 15.96]),
 ];
 
-const METHODS: [Method; 6] = [Method::Gpca, Method::Lsa, Method::DepthinitGpca, Method::DepthinitLsa, Method::SeginitGpca, Method::SeginitLsa];
+const METHODS: [Method; 6] = [
+    Method::Gpca,
+    Method::Lsa,
+    Method::DepthinitGpca,
+    Method::DepthinitLsa,
+    Method::SeginitGpca,
+    Method::SeginitLsa,
+];
 
 #[test]
 fn fixture_errors_stay_within_the_measured_bounds() {
-    let sequences = load_dir(&Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/hopkins155")).expect("fixtures");
+    let sequences =
+        load_dir(&Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/hopkins155"))
+            .expect("fixtures");
     assert_eq!(sequences.len(), MEASURED.len());
     let mut failures = Vec::new();
     for seq in &sequences {
-        let (_, bounds) = MEASURED.iter().find(|(name, _)| *name == seq.name).expect("sequence has a bound");
-        let input = MultiFrameInput { frames: seq.frames.clone() };
+        let (_, bounds) = MEASURED
+            .iter()
+            .find(|(name, _)| *name == seq.name)
+            .expect("sequence has a bound");
+        let input = MultiFrameInput {
+            frames: seq.frames.clone(),
+        };
         for (method, bound) in METHODS.iter().zip(bounds) {
-            let options = MultiFrameOptions { motions: Some(seq.motions), method: *method, ..MultiFrameOptions::default() };
-            let labels: Vec<i64> = segment(&input, &options).expect("solve").labels.iter().map(|&l| l as i64).collect();
+            let options = MultiFrameOptions {
+                motions: Some(seq.motions),
+                method: *method,
+                ..MultiFrameOptions::default()
+            };
+            let labels: Vec<i64> = segment(&input, &options)
+                .expect("solve")
+                .labels
+                .iter()
+                .map(|&l| l as i64)
+                .collect();
             let error = 100.0 * misclassification(&labels, &seq.labels);
             if error > bound + MARGIN_POINTS {
-                failures.push(format!("{} {}: {error:.2}% > {bound:.2}% + {MARGIN_POINTS}", seq.name, method.name()));
+                failures.push(format!(
+                    "{} {}: {error:.2}% > {bound:.2}% + {MARGIN_POINTS}",
+                    seq.name,
+                    method.name()
+                ));
             }
         }
     }
@@ -48,10 +75,17 @@ fn fixture_errors_stay_within_the_measured_bounds() {
 
 #[test]
 fn fixture_categories_and_labels_load() {
-    let sequences = load_dir(&Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/hopkins155")).expect("fixtures");
+    let sequences =
+        load_dir(&Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/hopkins155"))
+            .expect("fixtures");
     for category in ["checkerboard", "traffic", "articulated"] {
         for motions in [2, 3] {
-            assert!(sequences.iter().any(|s| s.category == category && s.motions == motions), "{category} {motions}");
+            assert!(
+                sequences
+                    .iter()
+                    .any(|s| s.category == category && s.motions == motions),
+                "{category} {motions}"
+            );
         }
     }
     for s in &sequences {

@@ -10,8 +10,15 @@ const TIMEOUT: Duration = Duration::from_secs(300);
 
 fn run_script(name: &str) {
     for tool in ["curl", "jq"] {
-        let found = Command::new(tool).arg("--version").stdout(Stdio::null()).stderr(Stdio::null()).status();
-        assert!(found.is_ok_and(|s| s.success()), "{tool} is needed by tests/curl (.ci/run installs it)");
+        let found = Command::new(tool)
+            .arg("--version")
+            .stdout(Stdio::null())
+            .stderr(Stdio::null())
+            .status();
+        assert!(
+            found.is_ok_and(|s| s.success()),
+            "{tool} is needed by tests/curl (.ci/run installs it)"
+        );
     }
     let repo = env!("CARGO_MANIFEST_DIR");
     let script = Path::new(repo).join("tests/curl").join(name);
@@ -27,7 +34,10 @@ fn run_script(name: &str) {
     let start = Instant::now();
     while child.try_wait().expect("wait").is_none() {
         if start.elapsed() > TIMEOUT {
-            let _ = Command::new("kill").arg("-TERM").arg(child.id().to_string()).status();
+            let _ = Command::new("kill")
+                .arg("-TERM")
+                .arg(child.id().to_string())
+                .status();
             std::thread::sleep(Duration::from_secs(2));
             let _ = child.kill();
             panic!("{name} did not finish within {TIMEOUT:?}");
@@ -35,9 +45,19 @@ fn run_script(name: &str) {
         std::thread::sleep(Duration::from_millis(50));
     }
     let output = child.wait_with_output().expect("output");
-    let (stdout, stderr) = (String::from_utf8_lossy(&output.stdout), String::from_utf8_lossy(&output.stderr));
-    assert!(output.status.success(), "{name} failed ({}):\n{stdout}\n{stderr}", output.status);
-    assert!(stdout.contains(": ok"), "{name} did not report success:\n{stdout}");
+    let (stdout, stderr) = (
+        String::from_utf8_lossy(&output.stdout),
+        String::from_utf8_lossy(&output.stderr),
+    );
+    assert!(
+        output.status.success(),
+        "{name} failed ({}):\n{stdout}\n{stderr}",
+        output.status
+    );
+    assert!(
+        stdout.contains(": ok"),
+        "{name} did not report success:\n{stdout}"
+    );
 }
 
 #[test]

@@ -6,19 +6,46 @@ use multibody::multi_frame::{self, sturm_triggs, Method, MultiFrameInput, MultiF
 use multibody::synth::{MultiFrameScene, MultiFrameSpec};
 use nalgebra::{Vector2, Vector3};
 
-const PERSPECTIVE: [Method; 4] = [Method::DepthinitGpca, Method::DepthinitLsa, Method::SeginitGpca, Method::SeginitLsa];
+const PERSPECTIVE: [Method; 4] = [
+    Method::DepthinitGpca,
+    Method::DepthinitLsa,
+    Method::SeginitGpca,
+    Method::SeginitLsa,
+];
 
 fn scene(motions: usize, noise_px: f64, seed: u64) -> MultiFrameScene {
     scene_with_frames(motions, noise_px, seed, 8)
 }
 
 fn scene_with_frames(motions: usize, noise_px: f64, seed: u64, frames: usize) -> MultiFrameScene {
-    MultiFrameScene::generate(&MultiFrameSpec { motions, points_per_motion: 60, frames, noise_px, seed, ..MultiFrameSpec::default() })
+    MultiFrameScene::generate(&MultiFrameSpec {
+        motions,
+        points_per_motion: 60,
+        frames,
+        noise_px,
+        seed,
+        ..MultiFrameSpec::default()
+    })
 }
 
-fn solve(s: &MultiFrameScene, method: Method, motions: Option<usize>) -> multi_frame::MultiFrameSolution {
-    let options = MultiFrameOptions { motions, method, return_depths: true, ..MultiFrameOptions::default() };
-    multi_frame::solve(&MultiFrameInput { frames: s.frames.clone() }, &options).expect("solve")
+fn solve(
+    s: &MultiFrameScene,
+    method: Method,
+    motions: Option<usize>,
+) -> multi_frame::MultiFrameSolution {
+    let options = MultiFrameOptions {
+        motions,
+        method,
+        return_depths: true,
+        ..MultiFrameOptions::default()
+    };
+    multi_frame::solve(
+        &MultiFrameInput {
+            frames: s.frames.clone(),
+        },
+        &options,
+    )
+    .expect("solve")
 }
 
 fn homogeneous(p: &Vector2<f64>) -> Vector3<f64> {
@@ -29,10 +56,24 @@ fn homogeneous(p: &Vector2<f64>) -> Vector3<f64> {
 fn sturm_triggs_is_exact_on_noise_free_perspective_data() {
     for seed in 0..3 {
         let s = scene(1, 0.0, seed);
-        let transforms: Vec<_> = s.frames.iter().map(|f| normalize::hartley(f).unwrap()).collect();
-        let points: Vec<Vec<Vector3<f64>>> = s.frames.iter().zip(&transforms).map(|(f, t)| normalize::apply_all(t, f)).collect();
-        let fact = sturm_triggs::factorize(&points, &multibody::deadline::Deadline::none()).unwrap();
-        assert!(fact.residual < 1e-9, "seed {seed}: residual {}", fact.residual);
+        let transforms: Vec<_> = s
+            .frames
+            .iter()
+            .map(|f| normalize::hartley(f).unwrap())
+            .collect();
+        let points: Vec<Vec<Vector3<f64>>> = s
+            .frames
+            .iter()
+            .zip(&transforms)
+            .map(|(f, t)| normalize::apply_all(t, f))
+            .collect();
+        let fact =
+            sturm_triggs::factorize(&points, &multibody::deadline::Deadline::none()).unwrap();
+        assert!(
+            fact.residual < 1e-9,
+            "seed {seed}: residual {}",
+            fact.residual
+        );
         // Reprojection in pixels.
         for (f, frame) in s.frames.iter().enumerate() {
             let camera = normalize::inverse(&transforms[f]) * fact.cameras[f];
@@ -47,7 +88,10 @@ fn sturm_triggs_is_exact_on_noise_free_perspective_data() {
         for f in 0..s.frames.len() {
             for p in 0..s.labels.len() {
                 let cross = ratio(f, p) * ratio(0, 0) / (ratio(f, 0) * ratio(0, p));
-                assert!((cross - 1.0).abs() < 1e-8, "seed {seed} ({f}, {p}): {cross}");
+                assert!(
+                    (cross - 1.0).abs() < 1e-8,
+                    "seed {seed} ({f}, {p}): {cross}"
+                );
             }
         }
     }
@@ -60,13 +104,24 @@ fn every_perspective_variant_labels_noise_free_scenes_exactly() {
             let s = scene(motions, 0.0, 10 + seed);
             for method in PERSPECTIVE {
                 let solution = solve(&s, method, Some(motions));
-                assert_eq!(solution.segmentation.labels, s.labels, "{} motions, seed {seed}, {}", motions, method.name());
+                assert_eq!(
+                    solution.segmentation.labels,
+                    s.labels,
+                    "{} motions, seed {seed}, {}",
+                    motions,
+                    method.name()
+                );
                 // The GPCA variants may end on the best round plus K-subspaces polishing instead.
                 if matches!(method, Method::DepthinitLsa | Method::SeginitLsa) {
                     assert!(solution.segmentation.converged, "{}", method.name());
                 }
                 for d in &solution.details {
-                    assert!(d.rank4_residual < 1e-9, "{}: residual {}", method.name(), d.rank4_residual);
+                    assert!(
+                        d.rank4_residual < 1e-9,
+                        "{}: residual {}",
+                        method.name(),
+                        d.rank4_residual
+                    );
                 }
             }
         }
@@ -82,7 +137,11 @@ fn fundamental_matrices_from_the_cameras_fit_every_frame() {
         for (f, fm) in detail.fundamentals.iter().enumerate() {
             assert!((fm.norm() - 1.0).abs() < 1e-12);
             for p in (0..s.labels.len()).filter(|&p| s.labels[p] == label) {
-                let d = sampson_distance(fm, &homogeneous(&s.frames[0][p]), &homogeneous(&s.frames[f + 1][p]));
+                let d = sampson_distance(
+                    fm,
+                    &homogeneous(&s.frames[0][p]),
+                    &homogeneous(&s.frames[f + 1][p]),
+                );
                 assert!(d < 1e-6, "motion {label} frame {} point {p}: {d} px", f + 1);
             }
         }
@@ -98,9 +157,18 @@ fn noisy_scenes_are_segmented_within_tolerance() {
         for seed in 0..3 {
             let s = scene_with_frames(motions, 1.0, 30 + seed, 15);
             for method in [Method::SeginitLsa, Method::DepthinitLsa] {
-                let labels: Vec<i64> = solve(&s, method, Some(motions)).segmentation.labels.iter().map(|&l| l as i64).collect();
+                let labels: Vec<i64> = solve(&s, method, Some(motions))
+                    .segmentation
+                    .labels
+                    .iter()
+                    .map(|&l| l as i64)
+                    .collect();
                 let err = misclassification(&labels, &s.labels);
-                assert!(err <= 0.02, "{motions} motions seed {seed} {}: {err}", method.name());
+                assert!(
+                    err <= 0.02,
+                    "{motions} motions seed {seed} {}: {err}",
+                    method.name()
+                );
             }
         }
     }
@@ -112,7 +180,11 @@ fn the_number_of_motions_is_estimated_on_noise_free_scenes() {
         let s = scene(motions, 0.0, 40);
         let solution = solve(&s, Method::SeginitLsa, None);
         assert!(solution.segmentation.evidence.estimated);
-        assert_eq!(solution.segmentation.motions, motions, "evidence {:?}", solution.segmentation.evidence);
+        assert_eq!(
+            solution.segmentation.motions, motions,
+            "evidence {:?}",
+            solution.segmentation.evidence
+        );
         assert_eq!(solution.segmentation.labels, s.labels);
     }
 }
@@ -120,5 +192,8 @@ fn the_number_of_motions_is_estimated_on_noise_free_scenes() {
 #[test]
 fn solving_is_deterministic() {
     let s = scene(3, 0.5, 50);
-    assert_eq!(solve(&s, Method::SeginitLsa, Some(3)), solve(&s, Method::SeginitLsa, Some(3)));
+    assert_eq!(
+        solve(&s, Method::SeginitLsa, Some(3)),
+        solve(&s, Method::SeginitLsa, Some(3))
+    );
 }

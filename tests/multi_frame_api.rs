@@ -7,13 +7,27 @@ use multibody::synth::{MultiFrameScene, MultiFrameSpec};
 use serde_json::{json, Value};
 
 fn request(motions: usize, seed: u64) -> (Value, Vec<usize>) {
-    let s = MultiFrameScene::generate(&MultiFrameSpec { motions, points_per_motion: 30, frames: 6, seed, ..MultiFrameSpec::default() });
-    let frames: Vec<Vec<[f64; 2]>> = s.frames.iter().map(|f| f.iter().map(|p| [p.x, p.y]).collect()).collect();
+    let s = MultiFrameScene::generate(&MultiFrameSpec {
+        motions,
+        points_per_motion: 30,
+        frames: 6,
+        seed,
+        ..MultiFrameSpec::default()
+    });
+    let frames: Vec<Vec<[f64; 2]>> = s
+        .frames
+        .iter()
+        .map(|f| f.iter().map(|p| [p.x, p.y]).collect())
+        .collect();
     (json!({ "frames": frames, "motions": motions }), s.labels)
 }
 
 fn call(body: &Value) -> Result<MultiFrameResponse, ApiError> {
-    run(body.to_string().as_bytes(), &Limits::default(), Deadline::none())
+    run(
+        body.to_string().as_bytes(),
+        &Limits::default(),
+        Deadline::none(),
+    )
 }
 
 fn error_at(body: &Value) -> (ErrorCode, Option<String>) {
@@ -27,7 +41,10 @@ fn solves_a_valid_request_with_details_and_depths() {
     body["options"] = json!({ "return_depths": true });
     let r = call(&body).expect("valid request");
     assert_eq!(r.motions, 2);
-    assert_eq!(r.labels, labels.iter().map(|&l| l as i64).collect::<Vec<_>>());
+    assert_eq!(
+        r.labels,
+        labels.iter().map(|&l| l as i64).collect::<Vec<_>>()
+    );
     assert_eq!(r.method, multibody::multi_frame::Method::SeginitLsa);
     assert_eq!(r.motions_detail.len(), 2);
     for d in &r.motions_detail {
@@ -44,7 +61,14 @@ fn solves_a_valid_request_with_details_and_depths() {
 
 #[test]
 fn every_method_name_is_accepted_and_depths_are_omitted_by_default() {
-    for method in ["gpca", "lsa", "depthinit-gpca", "depthinit-lsa", "seginit-gpca", "seginit-lsa"] {
+    for method in [
+        "gpca",
+        "lsa",
+        "depthinit-gpca",
+        "depthinit-lsa",
+        "seginit-gpca",
+        "seginit-lsa",
+    ] {
         let (mut body, _) = request(2, 2);
         body["method"] = json!(method);
         let r = call(&body).unwrap_or_else(|e| panic!("{method}: {e}"));
@@ -58,32 +82,52 @@ fn bad_input_is_rejected_with_a_path() {
     let (body, _) = request(2, 3);
     let mut one_frame = body.clone();
     one_frame["frames"] = json!([body["frames"][0]]);
-    assert_eq!(error_at(&one_frame), (ErrorCode::InvalidInput, Some("frames".into())));
+    assert_eq!(
+        error_at(&one_frame),
+        (ErrorCode::InvalidInput, Some("frames".into()))
+    );
 
     let mut ragged = body.clone();
     ragged["frames"][3].as_array_mut().unwrap().pop();
-    assert_eq!(error_at(&ragged), (ErrorCode::InvalidInput, Some("frames[3]".into())));
+    assert_eq!(
+        error_at(&ragged),
+        (ErrorCode::InvalidInput, Some("frames[3]".into()))
+    );
 
     let mut wrong_shape = body.clone();
     wrong_shape["frames"][3][17] = json!([1.0]);
     assert_eq!(error_at(&wrong_shape).0, ErrorCode::InvalidInput);
-    assert!(error_at(&wrong_shape).1.unwrap().starts_with("frames[3][17]"));
+    assert!(error_at(&wrong_shape)
+        .1
+        .unwrap()
+        .starts_with("frames[3][17]"));
 
     let mut method = body.clone();
     method["method"] = json!("ssc");
-    assert_eq!(error_at(&method), (ErrorCode::InvalidInput, Some("method".into())));
+    assert_eq!(
+        error_at(&method),
+        (ErrorCode::InvalidInput, Some("method".into()))
+    );
 
     for n in [0, 6] {
         let mut motions = body.clone();
         motions["motions"] = json!(n);
-        assert_eq!(error_at(&motions), (ErrorCode::InvalidInput, Some("motions".into())));
+        assert_eq!(
+            error_at(&motions),
+            (ErrorCode::InvalidInput, Some("motions".into()))
+        );
     }
 
     let mut unknown = body.clone();
     unknown["colour"] = json!("red");
     assert_eq!(error_at(&unknown).0, ErrorCode::InvalidInput);
 
-    assert_eq!(run(b"{\"frames\": [", &Limits::default(), Deadline::none()).unwrap_err().code, ErrorCode::MalformedJson);
+    assert_eq!(
+        run(b"{\"frames\": [", &Limits::default(), Deadline::none())
+            .unwrap_err()
+            .code,
+        ErrorCode::MalformedJson
+    );
 }
 
 #[test]
@@ -92,13 +136,21 @@ fn non_finite_coordinates_are_rejected_with_their_path() {
     let mut req: MultiFrameRequest = serde_json::from_value(body).unwrap();
     req.frames[2][5][1] = f64::NAN;
     let e = req.validate(&Limits::default()).unwrap_err();
-    assert_eq!((e.code, e.path.as_deref()), (ErrorCode::InvalidInput, Some("frames[2][5][1]")));
+    assert_eq!(
+        (e.code, e.path.as_deref()),
+        (ErrorCode::InvalidInput, Some("frames[2][5][1]"))
+    );
 }
 
 #[test]
 fn too_few_points_for_the_motions_is_its_own_error() {
     let (body, _) = request(2, 5);
-    let frames: Vec<Value> = body["frames"].as_array().unwrap().iter().map(|f| json!(f.as_array().unwrap()[..12])).collect();
+    let frames: Vec<Value> = body["frames"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|f| json!(f.as_array().unwrap()[..12]))
+        .collect();
     let small = json!({ "frames": frames, "motions": 3 });
     let e = call(&small).unwrap_err();
     assert_eq!(e.code, ErrorCode::TooFewPoints);
@@ -108,14 +160,23 @@ fn too_few_points_for_the_motions_is_its_own_error() {
 #[test]
 fn limits_are_enforced() {
     let (body, _) = request(2, 6);
-    let limits = Limits { max_points: 50, ..Limits::default() };
+    let limits = Limits {
+        max_points: 50,
+        ..Limits::default()
+    };
     let e = run(body.to_string().as_bytes(), &limits, Deadline::none()).unwrap_err();
     assert_eq!(e.code, ErrorCode::PayloadTooLarge);
     let many = json!({ "frames": [vec![[0.0, 0.0]; 5001], vec![[0.0, 0.0]; 5001]] });
     assert_eq!(error_at(&many).0, ErrorCode::PayloadTooLarge);
-    let limits = Limits { max_motions: 1, ..Limits::default() };
+    let limits = Limits {
+        max_motions: 1,
+        ..Limits::default()
+    };
     let e = run(body.to_string().as_bytes(), &limits, Deadline::none()).unwrap_err();
-    assert_eq!((e.code, e.path.as_deref()), (ErrorCode::InvalidInput, Some("motions")));
+    assert_eq!(
+        (e.code, e.path.as_deref()),
+        (ErrorCode::InvalidInput, Some("motions"))
+    );
 }
 
 #[test]

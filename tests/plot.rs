@@ -18,24 +18,40 @@ fn load<T: serde::de::DeserializeOwned>(path: &str) -> T {
 /// Every id occurs once, and every `url(#id)` reference names a clip path.
 fn assert_ids_unique_and_resolved(svg: &str) {
     let doc = roxmltree::Document::parse(svg).expect("XML");
-    let ids: Vec<&str> = doc.descendants().filter_map(|n| n.attribute("id")).collect();
+    let ids: Vec<&str> = doc
+        .descendants()
+        .filter_map(|n| n.attribute("id"))
+        .collect();
     let unique: std::collections::BTreeSet<&str> = ids.iter().copied().collect();
     assert_eq!(unique.len(), ids.len(), "duplicate ids: {ids:?}");
     for node in doc.descendants() {
         if let Some(clip) = node.attribute("clip-path") {
             let id = clip.trim_start_matches("url(#").trim_end_matches(')');
-            let target = doc.descendants().find(|n| n.attribute("id") == Some(id)).expect("the clip path exists");
-            assert!(target.has_tag_name("clipPath"), "{clip} names a <{}>", target.tag_name().name());
+            let target = doc
+                .descendants()
+                .find(|n| n.attribute("id") == Some(id))
+                .expect("the clip path exists");
+            assert!(
+                target.has_tag_name("clipPath"),
+                "{clip} names a <{}>",
+                target.tag_name().name()
+            );
         }
     }
 }
 
 fn two_view_example() -> (TwoViewRequest, TwoViewResponse) {
-    (load("examples/two_view.json"), load("examples/two_view.response.json"))
+    (
+        load("examples/two_view.json"),
+        load("examples/two_view.response.json"),
+    )
 }
 
 fn cars1_two_view() -> (TwoViewRequest, TwoViewResponse) {
-    (load("examples/hopkins155_cars1_two_view.json"), load("examples/hopkins155_cars1_two_view.response.json"))
+    (
+        load("examples/hopkins155_cars1_two_view.json"),
+        load("examples/hopkins155_cars1_two_view.response.json"),
+    )
 }
 
 #[test]
@@ -45,22 +61,39 @@ fn two_view_picture_has_one_circle_per_point_per_view_in_its_motions_colour() {
     assert_ids_unique_and_resolved(&out);
     let groups = point_groups(&out);
     assert_points_coloured(&groups, 2, &response.labels);
-    assert_eq!(circle_count(&out), 2 * request.x1.len(), "no circles besides the points");
+    assert_eq!(
+        circle_count(&out),
+        2 * request.x1.len(),
+        "no circles besides the points"
+    );
     // Two motions, two different colours, neither grey.
-    let colours: std::collections::BTreeSet<&str> = groups[0].iter().map(|d| d.fill.as_str()).collect();
+    let colours: std::collections::BTreeSet<&str> =
+        groups[0].iter().map(|d| d.fill.as_str()).collect();
     assert_eq!(colours.len(), 2, "{colours:?}");
     assert!(!colours.contains(OUTLIER_COLOUR));
     // 640 x 480 images in 480-wide panels: 0.75 units per pixel, view 1 at x = 20, view 2 at x = 524.
     let [w, _] = request.image_sizes.expect("the example has image sizes")[0];
     let scale = 480.0 / w;
-    for (dots, points, left) in [(&groups[0], &request.x1, 20.0), (&groups[1], &request.x2, 20.0 + 480.0 + 24.0)] {
+    for (dots, points, left) in [
+        (&groups[0], &request.x1, 20.0),
+        (&groups[1], &request.x2, 20.0 + 480.0 + 24.0),
+    ] {
         for (dot, p) in dots.iter().zip(points) {
-            assert!((dot.cx - (left + p[0] * scale)).abs() <= 0.006 && (dot.cy - (34.0 + p[1] * scale)).abs() <= 0.006, "{dot:?} {p:?}");
+            assert!(
+                (dot.cx - (left + p[0] * scale)).abs() <= 0.006
+                    && (dot.cy - (34.0 + p[1] * scale)).abs() <= 0.006,
+                "{dot:?} {p:?}"
+            );
         }
     }
     for k in 0..response.motions {
         let count = response.labels.iter().filter(|&&l| l == k as i64).count();
-        assert!(out.contains(&format!("motion {k}: {count} points, median Sampson residual")), "legend of motion {k}");
+        assert!(
+            out.contains(&format!(
+                "motion {k}: {count} points, median Sampson residual"
+            )),
+            "legend of motion {k}"
+        );
     }
 }
 
@@ -89,14 +122,29 @@ fn epipoles_are_marked_exactly_when_they_lie_in_the_image() {
         .map(|g| g.children().filter(|c| c.has_tag_name("line")).count())
         .collect();
     let [w, h] = request.image_sizes.expect("the example has image sizes")[0];
-    let inside = |e: [f64; 3]| e[2] != 0.0 && (0.0..=w).contains(&(e[0] / e[2])) && (0.0..=h).contains(&(e[1] / e[2]));
+    let inside = |e: [f64; 3]| {
+        e[2] != 0.0 && (0.0..=w).contains(&(e[0] / e[2])) && (0.0..=h).contains(&(e[1] / e[2]))
+    };
     let views: [fn(&EpipolePair) -> [f64; 3]; 2] = [|p| p.view1, |p| p.view2];
     let expected: Vec<usize> = views
         .iter()
-        .map(|view| response.epipoles.iter().filter(|pair| inside(view(pair))).count() * 4)
+        .map(|view| {
+            response
+                .epipoles
+                .iter()
+                .filter(|pair| inside(view(pair)))
+                .count()
+                * 4
+        })
         .collect();
-    assert_eq!(markers, expected, "4 lines (a haloed cross) per epipole in view");
-    assert!(expected.iter().sum::<usize>() > 0, "cars1 has an epipole in view; the test would prove nothing otherwise");
+    assert_eq!(
+        markers, expected,
+        "4 lines (a haloed cross) per epipole in view"
+    );
+    assert!(
+        expected.iter().sum::<usize>() > 0,
+        "cars1 has an epipole in view; the test would prove nothing otherwise"
+    );
 }
 
 #[test]
@@ -119,7 +167,10 @@ fn same_input_same_bytes() {
     let b = plot::two_view::svg(&request.clone(), &response.clone()).expect("draws");
     assert_eq!(a, b);
     let (request, response) = multi_frame_example();
-    assert_eq!(plot::multi_frame::svg(&request, &response).expect("draws"), plot::multi_frame::svg(&request, &response).expect("draws"));
+    assert_eq!(
+        plot::multi_frame::svg(&request, &response).expect("draws"),
+        plot::multi_frame::svg(&request, &response).expect("draws")
+    );
 }
 
 #[test]
@@ -127,7 +178,10 @@ fn a_response_that_does_not_fit_its_request_is_an_error() {
     let (request, response) = two_view_example();
     let mut short = response.clone();
     short.labels.pop();
-    assert!(plot::two_view::svg(&request, &short).expect_err("too few labels").0.contains("labels"));
+    assert!(plot::two_view::svg(&request, &short)
+        .expect_err("too few labels")
+        .0
+        .contains("labels"));
     let mut unknown = response.clone();
     unknown.labels[3] = 2;
     let e = plot::two_view::svg(&request, &unknown).expect_err("label without a motion");
@@ -142,7 +196,10 @@ fn a_response_that_does_not_fit_its_request_is_an_error() {
 }
 
 fn multi_frame_example() -> (MultiFrameRequest, MultiFrameResponse) {
-    (load("examples/hopkins155_cars1_multi_frame.json"), load("examples/hopkins155_cars1_multi_frame.response.json"))
+    (
+        load("examples/hopkins155_cars1_multi_frame.json"),
+        load("examples/hopkins155_cars1_multi_frame.response.json"),
+    )
 }
 
 #[test]
@@ -153,21 +210,38 @@ fn multi_frame_picture_has_one_circle_and_one_trajectory_per_point() {
     assert_points_coloured(&point_groups(&out), 1, &response.labels);
     assert_eq!(circle_count(&out), response.labels.len());
     let doc = roxmltree::Document::parse(&out).expect("XML");
-    let tracks: Vec<roxmltree::Node> = doc.descendants().filter(|n| n.has_tag_name("polyline")).collect();
+    let tracks: Vec<roxmltree::Node> = doc
+        .descendants()
+        .filter(|n| n.has_tag_name("polyline"))
+        .collect();
     assert_eq!(tracks.len(), response.labels.len());
     for (track, &label) in tracks.iter().zip(&response.labels) {
         assert_eq!(track.attribute("stroke"), Some(plot::colour(label)));
-        let vertices = track.attribute("points").expect("points").split(' ').count();
+        let vertices = track
+            .attribute("points")
+            .expect("points")
+            .split(' ')
+            .count();
         assert_eq!(vertices, request.frames.len(), "one vertex per frame");
     }
-    assert!(out.contains(&format!("{} frames: {} trajectories, 2 motions", request.frames.len(), response.labels.len())));
+    assert!(out.contains(&format!(
+        "{} frames: {} trajectories, 2 motions",
+        request.frames.len(),
+        response.labels.len()
+    )));
 }
 
 #[test]
 fn histogram_counts_every_sequence_once() {
     let series = [
-        histogram::Series { name: "a <b>".into(), errors: vec![0.0, 0.0, 0.03, 0.4] },
-        histogram::Series { name: "c".into(), errors: vec![0.6] },
+        histogram::Series {
+            name: "a <b>".into(),
+            errors: vec![0.0, 0.0, 0.03, 0.4],
+        },
+        histogram::Series {
+            name: "c".into(),
+            errors: vec![0.6],
+        },
     ];
     let out = histogram::svg("title & more", &series);
     let doc = roxmltree::Document::parse(&out).expect("XML");
@@ -177,7 +251,14 @@ fn histogram_counts_every_sequence_once() {
         .collect();
     assert_eq!(bars.len(), 2, "one panel per method");
     let heights = |g: &roxmltree::Node| -> Vec<f64> {
-        g.children().filter(|c| c.has_tag_name("rect")).map(|r| r.attribute("height").and_then(|h| h.parse().ok()).expect("height")).collect()
+        g.children()
+            .filter(|c| c.has_tag_name("rect"))
+            .map(|r| {
+                r.attribute("height")
+                    .and_then(|h| h.parse().ok())
+                    .expect("height")
+            })
+            .collect()
     };
     let first = heights(&bars[0]);
     assert_eq!(first.len(), 10);

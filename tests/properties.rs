@@ -27,34 +27,74 @@ fn config(cases: u32) -> Config {
 
 /// A two-view scene: 1 or 2 motions, 40..60 points each, up to `noise` px noise.
 fn two_view_scene(noise: f64) -> impl Strategy<Value = Scene> {
-    (1usize..=2, 40usize..=60, 0.0..=noise, any::<u64>()).prop_map(|(motions, points_per_motion, noise_px, seed)| {
-        Scene::generate(&SceneSpec { motions, points_per_motion, noise_px, seed, ..SceneSpec::default() })
-    })
+    (1usize..=2, 40usize..=60, 0.0..=noise, any::<u64>()).prop_map(
+        |(motions, points_per_motion, noise_px, seed)| {
+            Scene::generate(&SceneSpec {
+                motions,
+                points_per_motion,
+                noise_px,
+                seed,
+                ..SceneSpec::default()
+            })
+        },
+    )
 }
 
 /// A multi-frame sequence: 1 or 2 motions, 20..30 points each, 5..8 frames, up to `noise` px noise.
 fn multi_frame_scene(noise: f64) -> impl Strategy<Value = MultiFrameScene> {
-    (1usize..=2, 20usize..=30, 5usize..=8, 0.0..=noise, any::<u64>()).prop_map(
-        |(motions, points_per_motion, frames, noise_px, seed)| {
-            MultiFrameScene::generate(&MultiFrameSpec { motions, points_per_motion, frames, noise_px, seed, ..MultiFrameSpec::default() })
-        },
+    (
+        1usize..=2,
+        20usize..=30,
+        5usize..=8,
+        0.0..=noise,
+        any::<u64>(),
     )
+        .prop_map(|(motions, points_per_motion, frames, noise_px, seed)| {
+            MultiFrameScene::generate(&MultiFrameSpec {
+                motions,
+                points_per_motion,
+                frames,
+                noise_px,
+                seed,
+                ..MultiFrameSpec::default()
+            })
+        })
 }
 
 /// Solve with n given (the properties are about the segmentation, not model selection); check the
 /// invariants of the answer.
 fn solve_two_view(x1: &[Vector2<f64>], x2: &[Vector2<f64>], motions: usize) -> TwoViewResponse {
-    let options = TwoViewOptions { motions: Some(motions), ..TwoViewOptions::default() };
-    let input = TwoViewInput { x1: x1.to_vec(), x2: x2.to_vec() };
+    let options = TwoViewOptions {
+        motions: Some(motions),
+        ..TwoViewOptions::default()
+    };
+    let input = TwoViewInput {
+        x1: x1.to_vec(),
+        x2: x2.to_vec(),
+    };
     let solution = two_view::solve(&input, &options).expect("a synthetic scene solves");
     let response = TwoViewResponse::from_solution(&solution, 0.0);
     invariants::check_two_view(&response, x1.len());
     response
 }
 
-fn solve_multi_frame(frames: &[Vec<Vector2<f64>>], motions: usize, method: Method) -> MultiFrameResponse {
-    let options = MultiFrameOptions { motions: Some(motions), method, ..MultiFrameOptions::default() };
-    let solution = multi_frame::solve(&MultiFrameInput { frames: frames.to_vec() }, &options).expect("a synthetic scene solves");
+fn solve_multi_frame(
+    frames: &[Vec<Vector2<f64>>],
+    motions: usize,
+    method: Method,
+) -> MultiFrameResponse {
+    let options = MultiFrameOptions {
+        motions: Some(motions),
+        method,
+        ..MultiFrameOptions::default()
+    };
+    let solution = multi_frame::solve(
+        &MultiFrameInput {
+            frames: frames.to_vec(),
+        },
+        &options,
+    )
+    .expect("a synthetic scene solves");
     let response = MultiFrameResponse::from_solution(&solution, 0.0);
     invariants::check_multi_frame(&response, frames[0].len());
     response
@@ -82,7 +122,9 @@ fn canonical(labels: &[i64]) -> Vec<i64> {
 fn permutation(n: usize, mut seed: u64) -> Vec<usize> {
     let mut p: Vec<usize> = (0..n).collect();
     for i in (1..n).rev() {
-        seed = seed.wrapping_mul(6_364_136_223_846_793_005).wrapping_add(1_442_695_040_888_963_407);
+        seed = seed
+            .wrapping_mul(6_364_136_223_846_793_005)
+            .wrapping_add(1_442_695_040_888_963_407);
         p.swap(i, (seed >> 33) as usize % (i + 1));
     }
     p
@@ -91,7 +133,12 @@ fn permutation(n: usize, mut seed: u64) -> Vec<usize> {
 /// x -> s R(theta) x + t.
 fn similarity(s: f64, theta: f64, t: [f64; 2]) -> impl Fn(&Vector2<f64>) -> Vector2<f64> {
     let (sin, cos) = theta.sin_cos();
-    move |p| Vector2::new(s * (cos * p.x - sin * p.y) + t[0], s * (sin * p.x + cos * p.y) + t[1])
+    move |p| {
+        Vector2::new(
+            s * (cos * p.x - sin * p.y) + t[0],
+            s * (sin * p.x + cos * p.y) + t[1],
+        )
+    }
 }
 
 fn matrix(rows: &[[f64; 3]; 3]) -> Matrix3<f64> {

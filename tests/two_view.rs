@@ -5,15 +5,28 @@ use multibody::synth::{Scene, SceneSpec};
 use multibody::two_view::{solve, Transfer, TwoViewInput, TwoViewOptions, TwoViewSolution};
 
 fn scene(motions: usize, points_per_motion: usize, seed: u64, focal_px: f64) -> Scene {
-    Scene::generate(&SceneSpec { motions, points_per_motion, noise_px: 0.0, focal_px, seed })
+    Scene::generate(&SceneSpec {
+        motions,
+        points_per_motion,
+        noise_px: 0.0,
+        focal_px,
+        seed,
+    })
 }
 
 fn input(s: &Scene) -> TwoViewInput {
-    TwoViewInput { x1: s.x1.clone(), x2: s.x2.clone() }
+    TwoViewInput {
+        x1: s.x1.clone(),
+        x2: s.x2.clone(),
+    }
 }
 
 fn assert_exact(s: &Scene, sol: &TwoViewSolution, what: &str) {
-    assert_eq!(sol.motions, s.fundamentals.len(), "{what}: number of motions");
+    assert_eq!(
+        sol.motions,
+        s.fundamentals.len(),
+        "{what}: number of motions"
+    );
     // Both label sets are canonical (numbered by first appearance), so equality is equality up to
     // permutation.
     assert_eq!(sol.labels, s.labels, "{what}: labels");
@@ -24,9 +37,15 @@ fn assert_exact(s: &Scene, sol: &TwoViewSolution, what: &str) {
         // the true epipoles is amplified by 1 / sigma_2 of the pixel F, large for near-affine views.)
         let (g1, g2) = sol.epipoles[i];
         let (r1, r2) = ((truth * g1).norm(), (truth.transpose() * g2).norm());
-        assert!(r1 < 1e-8 && r2 < 1e-8, "{what}: epipoles of motion {i}: {r1:e} {r2:e}");
+        assert!(
+            r1 < 1e-8 && r2 < 1e-8,
+            "{what}: epipoles of motion {i}: {r1:e} {r2:e}"
+        );
     }
-    assert!(sol.residuals_px.iter().all(|r| *r < 1e-6), "{what}: residuals");
+    assert!(
+        sol.residuals_px.iter().all(|r| *r < 1e-6),
+        "{what}: residuals"
+    );
 }
 
 #[test]
@@ -38,9 +57,16 @@ fn exact_recovery_with_n_given_and_estimated_by_both_transfer_routes() {
                 let s = scene(n, per, seed, focal);
                 for transfer in [Transfer::Derivative, Transfer::Factorization] {
                     for motions in [Some(n), None] {
-                        let options = TwoViewOptions { motions, transfer, ..TwoViewOptions::default() };
-                        let what = format!("n={n} seed={seed} focal={focal} {transfer:?} given={motions:?}");
-                        let sol = solve(&input(&s), &options).unwrap_or_else(|e| panic!("{what}: {e}"));
+                        let options = TwoViewOptions {
+                            motions,
+                            transfer,
+                            ..TwoViewOptions::default()
+                        };
+                        let what = format!(
+                            "n={n} seed={seed} focal={focal} {transfer:?} given={motions:?}"
+                        );
+                        let sol =
+                            solve(&input(&s), &options).unwrap_or_else(|e| panic!("{what}: {e}"));
                         assert_exact(&s, &sol, &what);
                         assert_eq!(sol.model_selection.estimated, motions.is_none(), "{what}");
                     }
@@ -72,8 +98,14 @@ fn exact_recovery_with_unequal_motion_sizes() {
 #[test]
 fn same_input_gives_the_same_solution() {
     let s = scene(3, 100, 4, 500.0);
-    let options = TwoViewOptions { transfer: Transfer::Factorization, ..TwoViewOptions::default() };
-    assert_eq!(solve(&input(&s), &options).unwrap(), solve(&input(&s), &options).unwrap());
+    let options = TwoViewOptions {
+        transfer: Transfer::Factorization,
+        ..TwoViewOptions::default()
+    };
+    assert_eq!(
+        solve(&input(&s), &options).unwrap(),
+        solve(&input(&s), &options).unwrap()
+    );
 }
 
 #[test]
@@ -81,12 +113,33 @@ fn noisy_scenes_keep_most_labels_at_a_tenth_of_a_pixel() {
     // Closed form only: at 0.1 px the multibody F of 2 motions is still well determined.
     let mut errors = Vec::new();
     for seed in 0..10 {
-        let s = Scene::generate(&SceneSpec { motions: 2, points_per_motion: 150, noise_px: 0.1, focal_px: 500.0, seed });
-        let sol = solve(&input(&s), &TwoViewOptions { motions: Some(2), ..TwoViewOptions::default() }).unwrap();
-        let wrong = sol.labels.iter().zip(&s.labels).filter(|(a, b)| a != b).count();
+        let s = Scene::generate(&SceneSpec {
+            motions: 2,
+            points_per_motion: 150,
+            noise_px: 0.1,
+            focal_px: 500.0,
+            seed,
+        });
+        let sol = solve(
+            &input(&s),
+            &TwoViewOptions {
+                motions: Some(2),
+                ..TwoViewOptions::default()
+            },
+        )
+        .unwrap();
+        let wrong = sol
+            .labels
+            .iter()
+            .zip(&s.labels)
+            .filter(|(a, b)| a != b)
+            .count();
         let err = wrong.min(s.labels.len() - wrong) as f64 / s.labels.len() as f64;
         errors.push(err);
     }
     let mean = errors.iter().sum::<f64>() / errors.len() as f64;
-    assert!(mean < 0.05, "mean misclassification {mean} at 0.1 px: {errors:?}");
+    assert!(
+        mean < 0.05,
+        "mean misclassification {mean} at 0.1 px: {errors:?}"
+    );
 }

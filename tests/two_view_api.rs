@@ -14,7 +14,12 @@ fn err(body: &str) -> ApiError {
 }
 
 fn request(motions: usize, per: usize) -> Value {
-    let s = Scene::generate(&SceneSpec { motions, points_per_motion: per, seed: 1, ..SceneSpec::default() });
+    let s = Scene::generate(&SceneSpec {
+        motions,
+        points_per_motion: per,
+        seed: 1,
+        ..SceneSpec::default()
+    });
     json!({
         "x1": s.x1.iter().map(|p| [p.x, p.y]).collect::<Vec<_>>(),
         "x2": s.x2.iter().map(|p| [p.x, p.y]).collect::<Vec<_>>(),
@@ -31,7 +36,11 @@ fn a_valid_request_is_solved_with_canonical_output() {
     for f in &response.fundamental_matrices {
         let norm: f64 = f.iter().flatten().map(|v| v * v).sum::<f64>().sqrt();
         assert!((norm - 1.0).abs() < 1e-12);
-        let largest = f.iter().flatten().copied().fold(0.0f64, |a, v| if v.abs() > a.abs() { v } else { a });
+        let largest =
+            f.iter()
+                .flatten()
+                .copied()
+                .fold(0.0f64, |a, v| if v.abs() > a.abs() { v } else { a });
         assert!(largest > 0.0);
     }
     assert_eq!(response.multibody.matrix.len(), 6);
@@ -44,7 +53,13 @@ fn a_valid_request_is_solved_with_canonical_output() {
 
 #[test]
 fn malformed_json_is_malformed_json() {
-    for body in ["", "{", "{\"x1\": [[1, 2]],", "[1, 2] trailing", "{\"x1\": NaN}"] {
+    for body in [
+        "",
+        "{",
+        "{\"x1\": [[1, 2]],",
+        "[1, 2] trailing",
+        "{\"x1\": NaN}",
+    ] {
         assert_eq!(err(body).code, ErrorCode::MalformedJson, "{body:?}");
     }
 }
@@ -52,11 +67,26 @@ fn malformed_json_is_malformed_json() {
 #[test]
 fn wrong_shapes_name_the_field() {
     let cases = [
-        (json!({"x1": [[1, 2], [3, 4, 5]], "x2": [[1, 2], [3, 4]]}), "x1[1]"),
-        (json!({"x1": [[1, 2], [3, "4"]], "x2": [[1, 2], [3, 4]]}), "x1[1][1]"),
-        (json!({"x1": [[1, 2]], "x2": [[1, 2]], "motions": -1}), "motions"),
-        (json!({"x1": [[1, 2]], "x2": [[1, 2]], "colour": 3}), "colour"),
-        (json!({"x1": [[1, 2]], "x2": [[1, 2]], "options": {"transfer": "magic"}}), "options.transfer"),
+        (
+            json!({"x1": [[1, 2], [3, 4, 5]], "x2": [[1, 2], [3, 4]]}),
+            "x1[1]",
+        ),
+        (
+            json!({"x1": [[1, 2], [3, "4"]], "x2": [[1, 2], [3, 4]]}),
+            "x1[1][1]",
+        ),
+        (
+            json!({"x1": [[1, 2]], "x2": [[1, 2]], "motions": -1}),
+            "motions",
+        ),
+        (
+            json!({"x1": [[1, 2]], "x2": [[1, 2]], "colour": 3}),
+            "colour",
+        ),
+        (
+            json!({"x1": [[1, 2]], "x2": [[1, 2]], "options": {"transfer": "magic"}}),
+            "options.transfer",
+        ),
         (json!({"x1": [[1, 2]]}), "."),
     ];
     for (body, path) in cases {
@@ -71,21 +101,38 @@ fn lengths_empty_and_motion_counts_are_checked() {
     let mut body = request(2, 60);
     body["x2"].as_array_mut().unwrap().pop();
     let e = err(&body.to_string());
-    assert_eq!((e.code, e.path.as_deref()), (ErrorCode::InvalidInput, Some("x2")));
-    assert!(e.message.contains("120") && e.message.contains("119"), "{}", e.message);
+    assert_eq!(
+        (e.code, e.path.as_deref()),
+        (ErrorCode::InvalidInput, Some("x2"))
+    );
+    assert!(
+        e.message.contains("120") && e.message.contains("119"),
+        "{}",
+        e.message
+    );
 
     let e = err(&json!({"x1": [], "x2": []}).to_string());
-    assert_eq!((e.code, e.path.as_deref()), (ErrorCode::InvalidInput, Some("x1")));
+    assert_eq!(
+        (e.code, e.path.as_deref()),
+        (ErrorCode::InvalidInput, Some("x1"))
+    );
 
     for motions in [0, 6, 1000] {
         let mut body = request(2, 60);
         body["motions"] = json!(motions);
         let e = err(&body.to_string());
-        assert_eq!((e.code, e.path.as_deref()), (ErrorCode::InvalidInput, Some("motions")), "{motions}");
+        assert_eq!(
+            (e.code, e.path.as_deref()),
+            (ErrorCode::InvalidInput, Some("motions")),
+            "{motions}"
+        );
     }
     let mut body = request(2, 60);
     body["options"] = json!({"max_motions": 0});
-    assert_eq!(err(&body.to_string()).path.as_deref(), Some("options.max_motions"));
+    assert_eq!(
+        err(&body.to_string()).path.as_deref(),
+        Some("options.max_motions")
+    );
 }
 
 #[test]
@@ -95,7 +142,11 @@ fn too_few_points_says_how_many_are_needed() {
     body["motions"] = json!(3);
     let e = err(&body.to_string());
     assert_eq!(e.code, ErrorCode::TooFewPoints);
-    assert!(e.message.contains("99") && e.message.contains("60"), "{}", e.message);
+    assert!(
+        e.message.contains("99") && e.message.contains("60"),
+        "{}",
+        e.message
+    );
     // Estimating with an explicit maximum of 4 needs 224.
     let mut body = request(2, 50);
     body["options"] = json!({"max_motions": 4});
@@ -103,7 +154,8 @@ fn too_few_points_says_how_many_are_needed() {
     assert_eq!(e.code, ErrorCode::TooFewPoints);
     assert!(e.message.contains("224"), "{}", e.message);
     // Fewer than 8 points cannot hold even one motion.
-    let e = err(&json!({"x1": [[0, 0], [1, 5], [2, 3]], "x2": [[0, 0], [1, 5], [2, 3]]}).to_string());
+    let e =
+        err(&json!({"x1": [[0, 0], [1, 5], [2, 3]], "x2": [[0, 0], [1, 5], [2, 3]]}).to_string());
     assert_eq!(e.code, ErrorCode::TooFewPoints);
     assert!(e.message.contains('8'), "{}", e.message);
 }
@@ -114,19 +166,33 @@ fn non_finite_coordinates_name_the_coordinate() {
     let mut req: TwoViewRequest = serde_json::from_value(request(2, 60)).unwrap();
     req.x2[17][0] = f64::NAN;
     let e = req.validate(&Limits::default()).unwrap_err();
-    assert_eq!((e.code, e.path.as_deref()), (ErrorCode::InvalidInput, Some("x2[17][0]")));
+    assert_eq!(
+        (e.code, e.path.as_deref()),
+        (ErrorCode::InvalidInput, Some("x2[17][0]"))
+    );
     req.x2[17][0] = 1.0;
     req.x1[3][1] = f64::INFINITY;
-    assert_eq!(req.validate(&Limits::default()).unwrap_err().path.as_deref(), Some("x1[3][1]"));
+    assert_eq!(
+        req.validate(&Limits::default())
+            .unwrap_err()
+            .path
+            .as_deref(),
+        Some("x1[3][1]")
+    );
     // Numbers too large for f64 are out of range, at their path.
     let e = err(r#"{"x1": [[1e400, 0]], "x2": [[0, 0]]}"#);
-    assert_eq!((e.code, e.path.as_deref()), (ErrorCode::InvalidInput, Some("x1[0][0]")));
+    assert_eq!(
+        (e.code, e.path.as_deref()),
+        (ErrorCode::InvalidInput, Some("x1[0][0]"))
+    );
 }
 
 #[test]
 fn identical_and_collinear_points_are_degenerate() {
     let same: Vec<[f64; 2]> = vec![[5.0, 5.0]; 40];
-    let spread: Vec<[f64; 2]> = (0..40).map(|i| [(i * 7 % 13) as f64, (i * 5 % 11) as f64]).collect();
+    let spread: Vec<[f64; 2]> = (0..40)
+        .map(|i| [(i * 7 % 13) as f64, (i * 5 % 11) as f64])
+        .collect();
     let line: Vec<[f64; 2]> = (0..40).map(|i| [i as f64, 2.0 * i as f64 + 3.0]).collect();
     for (x1, x2) in [(&same, &spread), (&spread, &line), (&line, &line)] {
         let body = json!({"x1": x1, "x2": x2}).to_string();
@@ -136,7 +202,10 @@ fn identical_and_collinear_points_are_degenerate() {
 
 #[test]
 fn too_many_points_are_refused_by_the_limit() {
-    let limits = Limits { max_points: 100, ..Limits::default() };
+    let limits = Limits {
+        max_points: 100,
+        ..Limits::default()
+    };
     let body = request(2, 60).to_string();
     let e = api::two_view::run(body.as_bytes(), &limits, Deadline::none()).unwrap_err();
     assert_eq!(e.code, ErrorCode::PayloadTooLarge);
@@ -156,10 +225,22 @@ fn solver_options_are_range_checked() {
         (json!({"smoothing": -1.0}), "options.smoothing"),
         (json!({"max_hypotheses": 0}), "options.max_hypotheses"),
         (json!({"max_hypotheses": 10001}), "options.max_hypotheses"),
-        (json!({"outlier_threshold_px": 0.0}), "options.outlier_threshold_px"),
-        (json!({"outlier_threshold_px": -2.0}), "options.outlier_threshold_px"),
-        (json!({"outlier_threshold_px": 1e-7}), "options.outlier_threshold_px"),
-        (json!({"outlier_threshold_px": 1e7}), "options.outlier_threshold_px"),
+        (
+            json!({"outlier_threshold_px": 0.0}),
+            "options.outlier_threshold_px",
+        ),
+        (
+            json!({"outlier_threshold_px": -2.0}),
+            "options.outlier_threshold_px",
+        ),
+        (
+            json!({"outlier_threshold_px": 1e-7}),
+            "options.outlier_threshold_px",
+        ),
+        (
+            json!({"outlier_threshold_px": 1e7}),
+            "options.outlier_threshold_px",
+        ),
         (json!({"init": "magic"}), "options.init"),
         (json!({"refine": "yes"}), "options.refine"),
     ];
@@ -167,7 +248,11 @@ fn solver_options_are_range_checked() {
         let mut body = request(2, 60);
         body["options"] = options.clone();
         let e = err(&body.to_string());
-        assert_eq!((e.code, e.path.as_deref()), (ErrorCode::InvalidInput, Some(path)), "{options}");
+        assert_eq!(
+            (e.code, e.path.as_deref()),
+            (ErrorCode::InvalidInput, Some(path)),
+            "{options}"
+        );
     }
     // Every documented option together is accepted.
     let mut body = request(2, 60);

@@ -6,14 +6,27 @@ use multibody::deadline::Deadline;
 use multibody::synth::{Scene, SceneSpec};
 use serde_json::json;
 
-fn run(x1: &[[f64; 2]], x2: &[[f64; 2]], options: serde_json::Value) -> Result<api::two_view::TwoViewResponse, api::ApiError> {
+fn run(
+    x1: &[[f64; 2]],
+    x2: &[[f64; 2]],
+    options: serde_json::Value,
+) -> Result<api::two_view::TwoViewResponse, api::ApiError> {
     let body = json!({"x1": x1, "x2": x2, "options": options}).to_string();
     api::two_view::run(body.as_bytes(), &Limits::default(), Deadline::none())
 }
 
 fn scene(n: usize) -> (Vec<[f64; 2]>, Vec<[f64; 2]>) {
-    let s = Scene::generate(&SceneSpec { motions: n, points_per_motion: 60, noise_px: 0.3, seed: 8, ..SceneSpec::default() });
-    (s.x1.iter().map(|p| [p.x, p.y]).collect(), s.x2.iter().map(|p| [p.x, p.y]).collect())
+    let s = Scene::generate(&SceneSpec {
+        motions: n,
+        points_per_motion: 60,
+        noise_px: 0.3,
+        seed: 8,
+        ..SceneSpec::default()
+    });
+    (
+        s.x1.iter().map(|p| [p.x, p.y]).collect(),
+        s.x2.iter().map(|p| [p.x, p.y]).collect(),
+    )
 }
 
 fn assert_finite(r: &api::two_view::TwoViewResponse) {
@@ -27,7 +40,10 @@ fn assert_finite(r: &api::two_view::TwoViewResponse) {
         }
     }
     walk(&json);
-    assert!(r.labels.iter().all(|&l| l >= -1 && (l as i128) < r.motions as i128));
+    assert!(r
+        .labels
+        .iter()
+        .all(|&l| l >= -1 && (l as i128) < r.motions as i128));
 }
 
 #[test]
@@ -43,10 +59,22 @@ fn scaled_shifted_duplicated_and_degenerate_inputs_never_panic() {
     for (k, t) in transforms.iter().enumerate() {
         let a: Vec<[f64; 2]> = x1.iter().map(|p| t(*p)).collect();
         let b: Vec<[f64; 2]> = x2.iter().map(|p| t(*p)).collect();
-        for options in [json!({}), json!({"init": "algebraic", "transfer": "factorization"}), json!({"outlier_threshold_px": 2.0})] {
+        for options in [
+            json!({}),
+            json!({"init": "algebraic", "transfer": "factorization"}),
+            json!({"outlier_threshold_px": 2.0}),
+        ] {
             match run(&a, &b, options.clone()) {
                 Ok(r) => assert_finite(&r),
-                Err(e) => assert!(matches!(e.code, ErrorCode::DegenerateInput | ErrorCode::InvalidInput | ErrorCode::TooFewPoints), "transform {k} {options}: {e:?}"),
+                Err(e) => assert!(
+                    matches!(
+                        e.code,
+                        ErrorCode::DegenerateInput
+                            | ErrorCode::InvalidInput
+                            | ErrorCode::TooFewPoints
+                    ),
+                    "transform {k} {options}: {e:?}"
+                ),
             }
         }
     }
@@ -62,15 +90,26 @@ fn scaled_shifted_duplicated_and_degenerate_inputs_never_panic() {
         assert_finite(&r);
     }
     let constant = vec![[3.0, 4.0]; x1.len()];
-    assert_eq!(run(&constant, &x2, json!({})).unwrap_err().code, ErrorCode::DegenerateInput);
+    assert_eq!(
+        run(&constant, &x2, json!({})).unwrap_err().code,
+        ErrorCode::DegenerateInput
+    );
 }
 
 #[test]
 fn pure_noise_and_exactly_minimal_inputs_are_answered() {
     // Random points with no motion structure at all.
-    let noise: Vec<[f64; 2]> = (0..120).map(|i| [((i * 7919) % 640) as f64, ((i * 104_729) % 480) as f64]).collect();
-    let other: Vec<[f64; 2]> = (0..120).map(|i| [((i * 3571) % 640) as f64, ((i * 7_727) % 480) as f64]).collect();
-    for options in [json!({}), json!({"init": "sampling"}), json!({"refine": false})] {
+    let noise: Vec<[f64; 2]> = (0..120)
+        .map(|i| [((i * 7919) % 640) as f64, ((i * 104_729) % 480) as f64])
+        .collect();
+    let other: Vec<[f64; 2]> = (0..120)
+        .map(|i| [((i * 3571) % 640) as f64, ((i * 7_727) % 480) as f64])
+        .collect();
+    for options in [
+        json!({}),
+        json!({"init": "sampling"}),
+        json!({"refine": false}),
+    ] {
         if let Ok(r) = run(&noise, &other, options) {
             assert_finite(&r);
         }

@@ -2,10 +2,14 @@
 //! `invariants.rs`), so it may only use crates both builds have: multibody, arbitrary, nalgebra,
 //! serde_json.
 
-use arbitrary::{Arbitrary, Unstructured};
-use multibody::api::multi_frame::{MultiFrameRequest, MultiFrameRequestOptions, MultiFrameResponse};
-use multibody::api::two_view::{Intrinsics, TwoViewRequest, TwoViewRequestOptions, TwoViewResponse};
 use crate::invariants::{check_error, check_multi_frame, check_two_view};
+use arbitrary::{Arbitrary, Unstructured};
+use multibody::api::multi_frame::{
+    MultiFrameRequest, MultiFrameRequestOptions, MultiFrameResponse,
+};
+use multibody::api::two_view::{
+    Intrinsics, TwoViewRequest, TwoViewRequestOptions, TwoViewResponse,
+};
 use multibody::api::Limits;
 use multibody::deadline::Deadline;
 use multibody::synth::{MultiFrameScene, MultiFrameSpec, Scene, SceneSpec};
@@ -25,17 +29,20 @@ pub fn body(data: &[u8]) {
     check_time(start, "two-view body");
     match result {
         Ok(r) => {
-            let request: TwoViewRequest = serde_json::from_slice(data).expect("a solved body parses");
+            let request: TwoViewRequest =
+                serde_json::from_slice(data).expect("a solved body parses");
             check_two_view(&r, request.x1.len());
         }
         Err(e) => check_error(&e),
     }
     let start = Instant::now();
-    let result = multibody::api::multi_frame::run(data, &Limits::default(), Deadline::after(BUDGET));
+    let result =
+        multibody::api::multi_frame::run(data, &Limits::default(), Deadline::after(BUDGET));
     check_time(start, "multi-frame body");
     match result {
         Ok(r) => {
-            let request: MultiFrameRequest = serde_json::from_slice(data).expect("a solved body parses");
+            let request: MultiFrameRequest =
+                serde_json::from_slice(data).expect("a solved body parses");
             check_multi_frame(&r, request.frames[0].len());
         }
         Err(e) => check_error(&e),
@@ -45,7 +52,9 @@ pub fn body(data: &[u8]) {
 /// A structured request built from `data`, validated and solved.
 pub fn solve(data: &[u8]) {
     let mut u = Unstructured::new(data);
-    let Ok(case) = Case::arbitrary(&mut u) else { return };
+    let Ok(case) = Case::arbitrary(&mut u) else {
+        return;
+    };
     match case {
         Case::TwoView(c) => solve_two_view(&c.request()),
         Case::MultiFrame(c) => solve_multi_frame(&c.request()),
@@ -77,14 +86,20 @@ fn solve_multi_frame(request: &MultiFrameRequest) {
     let result = multi_frame::solve(&input, &options);
     check_time(start, "multi-frame solve");
     match result {
-        Ok(s) => check_multi_frame(&MultiFrameResponse::from_solution(&s, 0.0), input.frames[0].len()),
+        Ok(s) => check_multi_frame(
+            &MultiFrameResponse::from_solution(&s, 0.0),
+            input.frames[0].len(),
+        ),
         Err(e) => check_error(&e.into()),
     }
 }
 
 fn check_time(start: Instant, what: &str) {
     let took = start.elapsed();
-    assert!(took < BUDGET + GRACE, "{what} took {took:?} with a deadline of {BUDGET:?}");
+    assert!(
+        took < BUDGET + GRACE,
+        "{what} took {took:?} with a deadline of {BUDGET:?}"
+    );
 }
 
 /// One fuzzed request.
@@ -109,11 +124,20 @@ impl Coord {
         match self {
             Coord::Int(i) => f64::from(i),
             Coord::Pixel(p) => f64::from(p) / f64::from(u16::MAX) * 640.0,
-            Coord::Scaled(m, e) => f64::from(m) / f64::from(i32::MAX) * 10f64.powi(i32::from(e % 301)),
-            Coord::Bits(b) => f64::from_bits(b),
-            Coord::Special(s) => {
-                [f64::NAN, f64::INFINITY, f64::NEG_INFINITY, 0.0, -0.0, f64::MIN_POSITIVE, 5e-324, f64::MAX][usize::from(s % 8)]
+            Coord::Scaled(m, e) => {
+                f64::from(m) / f64::from(i32::MAX) * 10f64.powi(i32::from(e % 301))
             }
+            Coord::Bits(b) => f64::from_bits(b),
+            Coord::Special(s) => [
+                f64::NAN,
+                f64::INFINITY,
+                f64::NEG_INFINITY,
+                0.0,
+                -0.0,
+                f64::MIN_POSITIVE,
+                5e-324,
+                f64::MAX,
+            ][usize::from(s % 8)],
         }
     }
 }
@@ -124,7 +148,12 @@ enum Base {
     /// Points given directly.
     Raw(Vec<[Coord; 2]>),
     /// A synthetic scene: motions 1..=3, points per motion 1..=80, noise 0..=2.55 px.
-    Scene { motions: u8, per_motion: u8, noise: u8, seed: u64 },
+    Scene {
+        motions: u8,
+        per_motion: u8,
+        noise: u8,
+        seed: u64,
+    },
 }
 
 /// What is done to every point after the edits.
@@ -153,8 +182,12 @@ impl Transform {
                 let s = 10f64.powi(i32::from(e % 301));
                 points.iter_mut().for_each(|p| *p = [p[0] * s, p[1] * s]);
             }
-            Transform::Shift(d) => points.iter_mut().for_each(|p| *p = [p[0] + d.value(), p[1] + d.value()]),
-            Transform::Collinear(a, b) => points.iter_mut().for_each(|p| p[1] = a.value() * p[0] + b.value()),
+            Transform::Shift(d) => points
+                .iter_mut()
+                .for_each(|p| *p = [p[0] + d.value(), p[1] + d.value()]),
+            Transform::Collinear(a, b) => points
+                .iter_mut()
+                .for_each(|p| p[1] = a.value() * p[0] + b.value()),
             Transform::Constant => {
                 let first = points.first().copied().unwrap_or([0.0, 0.0]);
                 points.iter_mut().for_each(|p| *p = first);
@@ -163,7 +196,9 @@ impl Transform {
                 let once = points.clone();
                 (0..=k % 4).for_each(|_| points.extend_from_slice(&once));
             }
-            Transform::Round => points.iter_mut().for_each(|p| *p = [p[0].round(), p[1].round()]),
+            Transform::Round => points
+                .iter_mut()
+                .for_each(|p| *p = [p[0].round(), p[1].round()]),
         }
     }
 }
@@ -193,11 +228,20 @@ impl TwoViewCase {
             Base::Raw(points) => {
                 let x1: Vec<[f64; 2]> = points.iter().map(|p| p.map(Coord::value)).collect();
                 let x2 = (0..x1.len())
-                    .map(|i| self.other_view.get(i).map_or(x1[i], |p| p.map(Coord::value)))
+                    .map(|i| {
+                        self.other_view
+                            .get(i)
+                            .map_or(x1[i], |p| p.map(Coord::value))
+                    })
                     .collect();
                 (x1, x2)
             }
-            Base::Scene { motions, per_motion, noise, seed } => {
+            Base::Scene {
+                motions,
+                per_motion,
+                noise,
+                seed,
+            } => {
                 let s = Scene::generate(&SceneSpec {
                     motions: usize::from(motions % 3) + 1,
                     points_per_motion: usize::from(per_motion % 80) + 1,
@@ -205,7 +249,10 @@ impl TwoViewCase {
                     seed: *seed,
                     ..SceneSpec::default()
                 });
-                (s.x1.iter().map(|p| [p.x, p.y]).collect(), s.x2.iter().map(|p| [p.x, p.y]).collect())
+                (
+                    s.x1.iter().map(|p| [p.x, p.y]).collect(),
+                    s.x2.iter().map(|p| [p.x, p.y]).collect(),
+                )
             }
         };
         for &(i, second, p) in &self.edits {
@@ -223,15 +270,28 @@ impl TwoViewCase {
             motions: self.motions.map(usize::from),
             options: TwoViewRequestOptions {
                 max_motions: self.max_motions.map(usize::from),
-                transfer: Some(if self.factorization { two_view::Transfer::Factorization } else { two_view::Transfer::Derivative }),
+                transfer: Some(if self.factorization {
+                    two_view::Transfer::Factorization
+                } else {
+                    two_view::Transfer::Derivative
+                }),
                 seed: Some(self.seed),
-                init: Some([two_view::Init::Algebraic, two_view::Init::Sampling, two_view::Init::Auto][usize::from(self.init % 3)]),
+                init: Some(
+                    [
+                        two_view::Init::Algebraic,
+                        two_view::Init::Sampling,
+                        two_view::Init::Auto,
+                    ][usize::from(self.init % 3)],
+                ),
                 max_hypotheses: self.max_hypotheses.map(usize::from),
                 smoothing: self.smoothing.map(Coord::value),
                 refine: Some(self.refine),
                 outlier_threshold_px: self.outlier_threshold_px.map(Coord::value),
             },
-            intrinsics: self.focal.map(|[f1, f2]| Intrinsics { k1: k(f1.value()), k2: k(f2.value()) }),
+            intrinsics: self.focal.map(|[f1, f2]| Intrinsics {
+                k1: k(f1.value()),
+                k2: k(f2.value()),
+            }),
             // Pictures only: not drawn by the fuzzer (adding fields would reinterpret the saved inputs).
             image_sizes: None,
         }
@@ -259,9 +319,21 @@ impl MultiFrameCase {
         let mut frames: Vec<Vec<[f64; 2]>> = match &self.base {
             Base::Raw(points) => {
                 let first: Vec<[f64; 2]> = points.iter().map(|p| p.map(Coord::value)).collect();
-                (0..count).map(|f| first.iter().map(|p| [p[0] + f as f64, p[1] - 0.5 * f as f64]).collect()).collect()
+                (0..count)
+                    .map(|f| {
+                        first
+                            .iter()
+                            .map(|p| [p[0] + f as f64, p[1] - 0.5 * f as f64])
+                            .collect()
+                    })
+                    .collect()
             }
-            Base::Scene { motions, per_motion, noise, seed } => {
+            Base::Scene {
+                motions,
+                per_motion,
+                noise,
+                seed,
+            } => {
                 let s = MultiFrameScene::generate(&MultiFrameSpec {
                     motions: usize::from(motions % 3) + 1,
                     points_per_motion: usize::from(per_motion % 40) + 1,
@@ -270,11 +342,17 @@ impl MultiFrameCase {
                     seed: *seed,
                     ..MultiFrameSpec::default()
                 });
-                s.frames.iter().map(|f| f.iter().map(|p| [p.x, p.y]).collect()).collect()
+                s.frames
+                    .iter()
+                    .map(|f| f.iter().map(|p| [p.x, p.y]).collect())
+                    .collect()
             }
         };
         for &(f, i, p) in &self.edits {
-            if let Some(slot) = frames.get_mut(usize::from(f)).and_then(|frame| frame.get_mut(usize::from(i))) {
+            if let Some(slot) = frames
+                .get_mut(usize::from(f))
+                .and_then(|frame| frame.get_mut(usize::from(i)))
+            {
                 *slot = p.map(Coord::value);
             }
         }

@@ -18,7 +18,10 @@ pub fn check_error(e: &ApiError) {
 
 /// A two-view answer for `points` correspondences.
 pub fn check_two_view(r: &TwoViewResponse, points: usize) {
-    check_finite(&serde_json::to_value(r).expect("serialises"), "two-view response");
+    check_finite(
+        &serde_json::to_value(r).expect("serialises"),
+        "two-view response",
+    );
     check_labels(&r.labels, r.motions, points, true);
     assert_eq!(r.fundamental_matrices.len(), r.motions);
     r.fundamental_matrices.iter().for_each(check_fundamental);
@@ -27,37 +30,63 @@ pub fn check_two_view(r: &TwoViewResponse, points: usize) {
 
 /// A multi-frame answer for `points` trajectories.
 pub fn check_multi_frame(r: &MultiFrameResponse, points: usize) {
-    check_finite(&serde_json::to_value(r).expect("serialises"), "multi-frame response");
+    check_finite(
+        &serde_json::to_value(r).expect("serialises"),
+        "multi-frame response",
+    );
     check_labels(&r.labels, r.motions, points, false);
     assert_eq!(r.motions_detail.len(), r.motions);
     // All zeros is the documented answer when a motion's cameras do not determine F.
     let determined = |f: &&[[f64; 3]; 3]| f.iter().flatten().any(|&v| v != 0.0);
-    r.motions_detail.iter().flat_map(|d| &d.fundamental_matrices).filter(determined).for_each(check_fundamental);
+    r.motions_detail
+        .iter()
+        .flat_map(|d| &d.fundamental_matrices)
+        .filter(determined)
+        .for_each(check_fundamental);
 }
 
 /// No null (serde_json's rendering of NaN and infinities) and no non-finite number anywhere.
 fn check_finite(v: &serde_json::Value, at: &str) {
     match v {
         serde_json::Value::Null => panic!("null (a non-finite number) at {at}"),
-        serde_json::Value::Number(n) => assert!(n.as_f64().is_some_and(f64::is_finite), "{n} at {at}"),
-        serde_json::Value::Array(a) => a.iter().enumerate().for_each(|(i, x)| check_finite(x, &format!("{at}[{i}]"))),
-        serde_json::Value::Object(o) => o.iter().for_each(|(k, x)| check_finite(x, &format!("{at}.{k}"))),
+        serde_json::Value::Number(n) => {
+            assert!(n.as_f64().is_some_and(f64::is_finite), "{n} at {at}")
+        }
+        serde_json::Value::Array(a) => a
+            .iter()
+            .enumerate()
+            .for_each(|(i, x)| check_finite(x, &format!("{at}[{i}]"))),
+        serde_json::Value::Object(o) => o
+            .iter()
+            .for_each(|(k, x)| check_finite(x, &format!("{at}.{k}"))),
         _ => {}
     }
 }
 
 fn check_labels(labels: &[i64], motions: usize, points: usize, outliers_allowed: bool) {
     assert_eq!(labels.len(), points, "one label per point");
-    assert!((1..=two_view::MAX_MOTIONS).contains(&motions), "{motions} motions");
+    assert!(
+        (1..=two_view::MAX_MOTIONS).contains(&motions),
+        "{motions} motions"
+    );
     let lowest = if outliers_allowed { -1 } else { 0 };
-    assert!(labels.iter().all(|&l| l >= lowest && l < motions as i64), "labels {labels:?} for {motions} motions");
+    assert!(
+        labels.iter().all(|&l| l >= lowest && l < motions as i64),
+        "labels {labels:?} for {motions} motions"
+    );
 }
 
 /// Unit Frobenius norm and rank <= 2 (the smallest singular value negligible against the largest).
 pub fn check_fundamental(f: &[[f64; 3]; 3]) {
     let m = Matrix3::from_fn(|r, c| f[r][c]);
-    assert!((m.norm() - 1.0).abs() < 1e-9, "|F| = {} for {f:?}", m.norm());
+    assert!(
+        (m.norm() - 1.0).abs() < 1e-9,
+        "|F| = {} for {f:?}",
+        m.norm()
+    );
     let s = m.singular_values();
-    assert!(s.min() <= 1e-6 * s.max(), "F has rank 3 (singular values {s:?}): {f:?}");
+    assert!(
+        s.min() <= 1e-6 * s.max(),
+        "F has rank 3 (singular values {s:?}): {f:?}"
+    );
 }
-

@@ -61,8 +61,16 @@ impl From<SolveError> for ApiError {
     fn from(e: SolveError) -> Self {
         let message = e.to_string();
         match e {
-            SolveError::InvalidInput { path, .. } => ApiError { code: ErrorCode::InvalidInput, message, path },
-            SolveError::TooFewPoints { path, .. } => ApiError { code: ErrorCode::TooFewPoints, message, path: Some(path.into()) },
+            SolveError::InvalidInput { path, .. } => ApiError {
+                code: ErrorCode::InvalidInput,
+                message,
+                path,
+            },
+            SolveError::TooFewPoints { path, .. } => ApiError {
+                code: ErrorCode::TooFewPoints,
+                message,
+                path: Some(path.into()),
+            },
             SolveError::Degenerate(_) => ApiError::new(ErrorCode::DegenerateInput, message),
             SolveError::DeadlineExceeded(_) => ApiError::new(ErrorCode::DeadlineExceeded, message),
         }
@@ -72,17 +80,27 @@ impl From<SolveError> for ApiError {
 impl ApiError {
     /// An error without a path.
     pub fn new(code: ErrorCode, message: impl Into<String>) -> Self {
-        Self { code, message: message.into(), path: None }
+        Self {
+            code,
+            message: message.into(),
+            path: None,
+        }
     }
 
     /// An `invalid_input` error at `path`.
     pub fn invalid_at(path: impl Into<String>, message: impl Into<String>) -> Self {
-        Self { code: ErrorCode::InvalidInput, message: message.into(), path: Some(path.into()) }
+        Self {
+            code: ErrorCode::InvalidInput,
+            message: message.into(),
+            path: Some(path.into()),
+        }
     }
 
     /// The error wrapped as the response body.
     pub fn body(&self) -> ErrorBody {
-        ErrorBody { error: self.clone() }
+        ErrorBody {
+            error: self.clone(),
+        }
     }
 }
 
@@ -91,12 +109,21 @@ impl ApiError {
 pub fn parse_json<T: serde::de::DeserializeOwned>(body: &[u8]) -> Result<T, ApiError> {
     // Syntax first (cheap, allocation-free), so a syntax error is reported as such even when the JSON
     // before it already has the wrong shape. JSON is UTF-8, which skipping a string does not check.
-    std::str::from_utf8(body).map_err(|e| ApiError::new(ErrorCode::MalformedJson, format!("malformed JSON: the body is not UTF-8 ({e})")))?;
+    std::str::from_utf8(body).map_err(|e| {
+        ApiError::new(
+            ErrorCode::MalformedJson,
+            format!("malformed JSON: the body is not UTF-8 ({e})"),
+        )
+    })?;
     serde_json::from_slice::<serde::de::IgnoredAny>(body)
         .map_err(|e| ApiError::new(ErrorCode::MalformedJson, format!("malformed JSON: {e}")))?;
     let mut de = serde_json::Deserializer::from_slice(body);
     serde_path_to_error::deserialize(&mut de).map_err(|e| {
         let path = e.path().to_string();
-        ApiError { code: ErrorCode::InvalidInput, message: e.into_inner().to_string(), path: (path != ".").then_some(path) }
+        ApiError {
+            code: ErrorCode::InvalidInput,
+            message: e.into_inner().to_string(),
+            path: (path != ".").then_some(path),
+        }
     })
 }

@@ -8,9 +8,17 @@ pub mod two_view;
 pub use error::{parse_json, ApiError, ErrorBody, ErrorCode};
 
 /// `invalid_input` at `path` unless an optional count is within min..=max.
-pub(crate) fn check_range(path: &str, value: Option<usize>, min: usize, max: usize) -> Result<(), ApiError> {
+pub(crate) fn check_range(
+    path: &str,
+    value: Option<usize>,
+    min: usize,
+    max: usize,
+) -> Result<(), ApiError> {
     match value {
-        Some(v) if v < min || v > max => Err(ApiError::invalid_at(path, format!("{path} must be between {min} and {max}, got {v}"))),
+        Some(v) if v < min || v > max => Err(ApiError::invalid_at(
+            path,
+            format!("{path} must be between {min} and {max}, got {v}"),
+        )),
         _ => Ok(()),
     }
 }
@@ -23,7 +31,10 @@ pub(crate) fn check_image_size(path: &str, size: &ImageSize) -> Result<(), ApiEr
     match size.iter().position(|v| !(v.is_finite() && *v > 0.0)) {
         Some(k) => Err(ApiError::invalid_at(
             format!("{path}[{k}]"),
-            format!("{path}[{k}] must be a positive number of pixels, got {}", size[k]),
+            format!(
+                "{path}[{k}] must be a positive number of pixels, got {}",
+                size[k]
+            ),
         )),
         None => Ok(()),
     }
@@ -31,7 +42,9 @@ pub(crate) fn check_image_size(path: &str, size: &ImageSize) -> Result<(), ApiEr
 
 /// Deserialise an optional field that, when present, must hold a value: `null` is refused (422 at the
 /// field's path) rather than read as absent, as the OpenAPI schemas say.
-pub(crate) fn present<'de, D: serde::Deserializer<'de>, T: serde::Deserialize<'de>>(d: D) -> Result<Option<T>, D::Error> {
+pub(crate) fn present<'de, D: serde::Deserializer<'de>, T: serde::Deserialize<'de>>(
+    d: D,
+) -> Result<Option<T>, D::Error> {
     T::deserialize(d).map(Some)
 }
 
@@ -48,6 +61,10 @@ pub struct Limits {
 
 impl Default for Limits {
     fn default() -> Self {
-        Self { max_points: 100_000, max_frame_points: 2_000_000, max_motions: 5 }
+        Self {
+            max_points: 100_000,
+            max_frame_points: 2_000_000,
+            max_motions: 5,
+        }
     }
 }

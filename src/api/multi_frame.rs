@@ -3,7 +3,9 @@
 use super::two_view::{rows3, Rows3, Timings};
 use super::{check_image_size, check_range, present, ApiError, ErrorCode, ImageSize, Limits};
 use crate::deadline::Deadline;
-use crate::multi_frame::{self, Method, MotionDetail, MultiFrameInput, MultiFrameOptions, MultiFrameSolution};
+use crate::multi_frame::{
+    self, Method, MotionDetail, MultiFrameInput, MultiFrameOptions, MultiFrameSolution,
+};
 use nalgebra::{Matrix3x4, Vector2};
 use serde::{Deserialize, Serialize};
 
@@ -17,7 +19,11 @@ pub struct MultiFrameRequest {
     /// `frames[f][p] = [x, y]`, pixels: F >= 2 frames of the same P points.
     pub frames: Vec<Vec<[f64; 2]>>,
     /// Number of motions; omitted: estimated.
-    #[serde(default, deserialize_with = "present", skip_serializing_if = "Option::is_none")]
+    #[serde(
+        default,
+        deserialize_with = "present",
+        skip_serializing_if = "Option::is_none"
+    )]
     pub motions: Option<usize>,
     /// Segmentation method (default `seginit-lsa`).
     #[serde(default)]
@@ -26,7 +32,11 @@ pub struct MultiFrameRequest {
     #[serde(default)]
     pub options: MultiFrameRequestOptions,
     /// `[w, h]`: the images' size in pixels, for pictures only (the solve ignores it).
-    #[serde(default, deserialize_with = "present", skip_serializing_if = "Option::is_none")]
+    #[serde(
+        default,
+        deserialize_with = "present",
+        skip_serializing_if = "Option::is_none"
+    )]
     pub image_size: Option<ImageSize>,
 }
 
@@ -35,35 +45,71 @@ pub struct MultiFrameRequest {
 #[serde(deny_unknown_fields)]
 pub struct MultiFrameRequestOptions {
     /// Alternation rounds at most (default 20, at most 100).
-    #[serde(default, deserialize_with = "present", skip_serializing_if = "Option::is_none")]
+    #[serde(
+        default,
+        deserialize_with = "present",
+        skip_serializing_if = "Option::is_none"
+    )]
     pub max_iterations: Option<usize>,
     /// Return the projective depths (F x P).
-    #[serde(default, deserialize_with = "present", skip_serializing_if = "Option::is_none")]
+    #[serde(
+        default,
+        deserialize_with = "present",
+        skip_serializing_if = "Option::is_none"
+    )]
     pub return_depths: Option<bool>,
     /// Largest n tried when `motions` is omitted (default 4).
-    #[serde(default, deserialize_with = "present", skip_serializing_if = "Option::is_none")]
+    #[serde(
+        default,
+        deserialize_with = "present",
+        skip_serializing_if = "Option::is_none"
+    )]
     pub max_motions: Option<usize>,
     /// Seed of the solver's random choices (default 0).
-    #[serde(default, deserialize_with = "present", skip_serializing_if = "Option::is_none")]
+    #[serde(
+        default,
+        deserialize_with = "present",
+        skip_serializing_if = "Option::is_none"
+    )]
     pub seed: Option<u64>,
 }
 
 impl MultiFrameRequest {
     /// Check shapes, values and limits; produce the solver's input and options (deadline unset).
-    pub fn validate(&self, limits: &Limits) -> Result<(MultiFrameInput, MultiFrameOptions), ApiError> {
+    pub fn validate(
+        &self,
+        limits: &Limits,
+    ) -> Result<(MultiFrameInput, MultiFrameOptions), ApiError> {
         let frames = self.checked_frames(limits)?;
         if let Some(size) = &self.image_size {
             check_image_size("image_size", size)?;
         }
         let max_allowed = limits.max_motions.min(multi_frame::MAX_MOTIONS);
         check_range("motions", self.motions, 1, max_allowed)?;
-        check_range("options.max_motions", self.options.max_motions, 1, max_allowed)?;
-        check_range("options.max_iterations", self.options.max_iterations, 0, MAX_ITERATIONS_LIMIT)?;
+        check_range(
+            "options.max_motions",
+            self.options.max_motions,
+            1,
+            max_allowed,
+        )?;
+        check_range(
+            "options.max_iterations",
+            self.options.max_iterations,
+            0,
+            MAX_ITERATIONS_LIMIT,
+        )?;
         let options = MultiFrameOptions {
             motions: self.motions,
-            max_motions: self.options.max_motions.unwrap_or(multi_frame::DEFAULT_MAX_MOTIONS).min(max_allowed),
+            max_motions: self
+                .options
+                .max_motions
+                .unwrap_or(multi_frame::DEFAULT_MAX_MOTIONS)
+                .min(max_allowed),
             method: self.method,
-            max_iterations: self.options.max_iterations.unwrap_or(multi_frame::DEFAULT_MAX_ITERATIONS),
+            max_iterations: self
+                .options
+                .max_iterations
+                .unwrap_or(multi_frame::DEFAULT_MAX_ITERATIONS),
             return_depths: self.options.return_depths.unwrap_or(false),
             seed: self.options.seed.unwrap_or(0),
             deadline: Deadline::none(),
@@ -75,11 +121,15 @@ impl MultiFrameRequest {
     /// [`multi_frame::MAX_POINTS`]), all finite.
     fn checked_frames(&self, limits: &Limits) -> Result<Vec<Vec<Vector2<f64>>>, ApiError> {
         if self.frames.len() < 2 {
-            return Err(ApiError::invalid_at("frames", format!("need at least 2 frames, got {}", self.frames.len())));
+            return Err(ApiError::invalid_at(
+                "frames",
+                format!("need at least 2 frames, got {}", self.frames.len()),
+            ));
         }
         let points = self.frames[0].len();
         let max_points = limits.max_points.min(multi_frame::MAX_POINTS);
-        if points > max_points || points.saturating_mul(self.frames.len()) > limits.max_frame_points {
+        if points > max_points || points.saturating_mul(self.frames.len()) > limits.max_frame_points
+        {
             return Err(ApiError::new(
                 ErrorCode::PayloadTooLarge,
                 format!(
@@ -95,9 +145,16 @@ impl MultiFrameRequest {
             .enumerate()
             .map(|(f, frame)| {
                 if frame.len() != points {
-                    return Err(ApiError::invalid_at(format!("frames[{f}]"), format!("frame {f} has {} points, frame 0 has {points}", frame.len())));
+                    return Err(ApiError::invalid_at(
+                        format!("frames[{f}]"),
+                        format!("frame {f} has {} points, frame 0 has {points}", frame.len()),
+                    ));
                 }
-                frame.iter().enumerate().map(|(p, xy)| finite_point(f, p, xy)).collect()
+                frame
+                    .iter()
+                    .enumerate()
+                    .map(|(p, xy)| finite_point(f, p, xy))
+                    .collect()
             })
             .collect()
     }
@@ -105,7 +162,10 @@ impl MultiFrameRequest {
 
 fn finite_point(f: usize, p: usize, xy: &[f64; 2]) -> Result<Vector2<f64>, ApiError> {
     match xy.iter().position(|v| !v.is_finite()) {
-        Some(k) => Err(ApiError::invalid_at(format!("frames[{f}][{p}][{k}]"), format!("frames[{f}][{p}][{k}] is not a finite number"))),
+        Some(k) => Err(ApiError::invalid_at(
+            format!("frames[{f}][{p}][{k}]"),
+            format!("frames[{f}][{p}][{k}] is not a finite number"),
+        )),
         None => Ok(Vector2::new(xy[0], xy[1])),
     }
 }
@@ -196,10 +256,21 @@ impl MultiFrameResponse {
             iterations: seg.iterations,
             converged: seg.converged,
             motions_detail: s.details.iter().map(MotionDetailDto::from_detail).collect(),
-            depths: s.depths.as_ref().map(|d| d.row_iter().map(|r| r.iter().copied().collect()).collect()),
+            depths: s
+                .depths
+                .as_ref()
+                .map(|d| d.row_iter().map(|r| r.iter().copied().collect()).collect()),
             model_selection: MultiFrameModelSelection {
                 estimated: seg.evidence.estimated,
-                scores: seg.evidence.scores.iter().map(|c| MotionScoreDto { motions: c.motions, residual: c.residual }).collect(),
+                scores: seg
+                    .evidence
+                    .scores
+                    .iter()
+                    .map(|c| MotionScoreDto {
+                        motions: c.motions,
+                        residual: c.residual,
+                    })
+                    .collect(),
             },
             timings_ms: Timings { total: total_ms },
         }
@@ -208,15 +279,26 @@ impl MultiFrameResponse {
 
 /// Parse, validate and solve a multi-frame request body under `limits` and `deadline`. Returns the
 /// response or the contract error.
-pub fn run(body: &[u8], limits: &Limits, deadline: Deadline) -> Result<MultiFrameResponse, ApiError> {
+pub fn run(
+    body: &[u8],
+    limits: &Limits,
+    deadline: Deadline,
+) -> Result<MultiFrameResponse, ApiError> {
     solve(&super::parse_json(body)?, limits, deadline)
 }
 
 /// Validate and solve a parsed multi-frame request under `limits` and `deadline`.
-pub fn solve(request: &MultiFrameRequest, limits: &Limits, deadline: Deadline) -> Result<MultiFrameResponse, ApiError> {
+pub fn solve(
+    request: &MultiFrameRequest,
+    limits: &Limits,
+    deadline: Deadline,
+) -> Result<MultiFrameResponse, ApiError> {
     let (input, mut options) = request.validate(limits)?;
     options.deadline = deadline;
     let start = std::time::Instant::now();
     let solution = multi_frame::solve(&input, &options)?;
-    Ok(MultiFrameResponse::from_solution(&solution, start.elapsed().as_secs_f64() * 1e3))
+    Ok(MultiFrameResponse::from_solution(
+        &solution,
+        start.elapsed().as_secs_f64() * 1e3,
+    ))
 }

@@ -1,7 +1,9 @@
 //! `POST /v1/two-view`: request, validation into solver input, response.
 
 use super::{check_image_size, check_range, present, ApiError, ErrorCode, ImageSize, Limits};
-use crate::two_view::{self, Criterion, Init, ModelSelection, Transfer, TwoViewInput, TwoViewOptions, TwoViewSolution};
+use crate::two_view::{
+    self, Criterion, Init, ModelSelection, Transfer, TwoViewInput, TwoViewOptions, TwoViewSolution,
+};
 use nalgebra::{Matrix3, Vector2};
 use serde::{Deserialize, Serialize};
 
@@ -14,16 +16,28 @@ pub struct TwoViewRequest {
     /// Points in view 2, same length.
     pub x2: Vec<[f64; 2]>,
     /// Number of motions; omitted: estimated.
-    #[serde(default, deserialize_with = "present", skip_serializing_if = "Option::is_none")]
+    #[serde(
+        default,
+        deserialize_with = "present",
+        skip_serializing_if = "Option::is_none"
+    )]
     pub motions: Option<usize>,
     /// Solver options; all optional.
     #[serde(default)]
     pub options: TwoViewRequestOptions,
     /// Intrinsics of calibrated cameras; with them the response has `essential_matrices`.
-    #[serde(default, deserialize_with = "present", skip_serializing_if = "Option::is_none")]
+    #[serde(
+        default,
+        deserialize_with = "present",
+        skip_serializing_if = "Option::is_none"
+    )]
     pub intrinsics: Option<Intrinsics>,
     /// `[[w, h], [w, h]]`: the two images' sizes in pixels, for pictures only (the solve ignores them).
-    #[serde(default, deserialize_with = "present", skip_serializing_if = "Option::is_none")]
+    #[serde(
+        default,
+        deserialize_with = "present",
+        skip_serializing_if = "Option::is_none"
+    )]
     pub image_sizes: Option<[ImageSize; 2]>,
 }
 
@@ -44,29 +58,61 @@ pub struct Intrinsics {
 #[serde(deny_unknown_fields)]
 pub struct TwoViewRequestOptions {
     /// Largest n tried when `motions` is omitted (1..=5).
-    #[serde(default, deserialize_with = "present", skip_serializing_if = "Option::is_none")]
+    #[serde(
+        default,
+        deserialize_with = "present",
+        skip_serializing_if = "Option::is_none"
+    )]
     pub max_motions: Option<usize>,
     /// `derivative` (default) or `factorization`.
-    #[serde(default, deserialize_with = "present", skip_serializing_if = "Option::is_none")]
+    #[serde(
+        default,
+        deserialize_with = "present",
+        skip_serializing_if = "Option::is_none"
+    )]
     pub transfer: Option<Transfer>,
     /// Seed of the solver's random choices (default 0).
-    #[serde(default, deserialize_with = "present", skip_serializing_if = "Option::is_none")]
+    #[serde(
+        default,
+        deserialize_with = "present",
+        skip_serializing_if = "Option::is_none"
+    )]
     pub seed: Option<u64>,
     /// Start of the refinement: `algebraic`, `sampling` or `auto` (default: both, keep the better).
-    #[serde(default, deserialize_with = "present", skip_serializing_if = "Option::is_none")]
+    #[serde(
+        default,
+        deserialize_with = "present",
+        skip_serializing_if = "Option::is_none"
+    )]
     pub init: Option<Init>,
     /// Most local-sample hypotheses for `sampling` / `auto` (1..=10000, default 64).
-    #[serde(default, deserialize_with = "present", skip_serializing_if = "Option::is_none")]
+    #[serde(
+        default,
+        deserialize_with = "present",
+        skip_serializing_if = "Option::is_none"
+    )]
     pub max_hypotheses: Option<usize>,
     /// Weight (>= 0) of the spatial prior on labels when refining (default 1; 0: nearest motion).
-    #[serde(default, deserialize_with = "present", skip_serializing_if = "Option::is_none")]
+    #[serde(
+        default,
+        deserialize_with = "present",
+        skip_serializing_if = "Option::is_none"
+    )]
     pub smoothing: Option<f64>,
     /// Optimal refinement of the multibody Sampson error (default true).
-    #[serde(default, deserialize_with = "present", skip_serializing_if = "Option::is_none")]
+    #[serde(
+        default,
+        deserialize_with = "present",
+        skip_serializing_if = "Option::is_none"
+    )]
     pub refine: Option<bool>,
     /// Outlier threshold in pixels (1e-6..=1e6): robust refinement, and points farther than this from every
     /// motion get label -1. Default: none (no point is an outlier).
-    #[serde(default, deserialize_with = "present", skip_serializing_if = "Option::is_none")]
+    #[serde(
+        default,
+        deserialize_with = "present",
+        skip_serializing_if = "Option::is_none"
+    )]
     pub outlier_threshold_px: Option<f64>,
 }
 
@@ -79,37 +125,61 @@ impl TwoViewRequest {
         if self.x1.len() != self.x2.len() {
             return Err(ApiError::invalid_at(
                 "x2",
-                format!("x1 has {} points but x2 has {}", self.x1.len(), self.x2.len()),
+                format!(
+                    "x1 has {} points but x2 has {}",
+                    self.x1.len(),
+                    self.x2.len()
+                ),
             ));
         }
         if self.x1.len() > limits.max_points {
             return Err(ApiError::new(
                 ErrorCode::PayloadTooLarge,
-                format!("{} points exceed the limit of {}", self.x1.len(), limits.max_points),
+                format!(
+                    "{} points exceed the limit of {}",
+                    self.x1.len(),
+                    limits.max_points
+                ),
             ));
         }
         let x1 = finite_points("x1", &self.x1)?;
         let x2 = finite_points("x2", &self.x2)?;
         let max_allowed = limits.max_motions.min(two_view::MAX_MOTIONS);
         check_range("motions", self.motions, 1, max_allowed)?;
-        check_range("options.max_motions", self.options.max_motions, 1, max_allowed)?;
+        check_range(
+            "options.max_motions",
+            self.options.max_motions,
+            1,
+            max_allowed,
+        )?;
         if let Some(t) = self.options.outlier_threshold_px {
             if !OUTLIER_THRESHOLD_PX.contains(&t) {
                 let (lo, hi) = (OUTLIER_THRESHOLD_PX.start(), OUTLIER_THRESHOLD_PX.end());
                 return Err(ApiError::invalid_at("options.outlier_threshold_px", format!("options.outlier_threshold_px must be between {lo:e} and {hi:e} pixels, got {t}")));
             }
         }
-        check_range("options.max_hypotheses", self.options.max_hypotheses, 1, MAX_HYPOTHESES)?;
+        check_range(
+            "options.max_hypotheses",
+            self.options.max_hypotheses,
+            1,
+            MAX_HYPOTHESES,
+        )?;
         if let Some(b) = self.options.smoothing {
             if !(b.is_finite() && b >= 0.0) {
-                return Err(ApiError::invalid_at("options.smoothing", format!("options.smoothing must be a finite number >= 0, got {b}")));
+                return Err(ApiError::invalid_at(
+                    "options.smoothing",
+                    format!("options.smoothing must be a finite number >= 0, got {b}"),
+                ));
             }
         }
         for (view, size) in self.image_sizes.iter().flatten().enumerate() {
             check_image_size(&format!("image_sizes[{view}]"), size)?;
         }
         let intrinsics = match &self.intrinsics {
-            Some(k) => Some((intrinsic_matrix("intrinsics.K1", &k.k1)?, intrinsic_matrix("intrinsics.K2", &k.k2)?)),
+            Some(k) => Some((
+                intrinsic_matrix("intrinsics.K1", &k.k1)?,
+                intrinsic_matrix("intrinsics.K2", &k.k2)?,
+            )),
             None => None,
         };
         let defaults = TwoViewOptions::default();
@@ -120,7 +190,10 @@ impl TwoViewRequest {
             seed: self.options.seed.unwrap_or(defaults.seed),
             refine: self.options.refine.unwrap_or(defaults.refine),
             init: self.options.init.unwrap_or(defaults.init),
-            max_hypotheses: self.options.max_hypotheses.unwrap_or(defaults.max_hypotheses),
+            max_hypotheses: self
+                .options
+                .max_hypotheses
+                .unwrap_or(defaults.max_hypotheses),
             smoothing: self.options.smoothing.unwrap_or(defaults.smoothing),
             outlier_threshold_px: self.options.outlier_threshold_px,
             intrinsics,
@@ -136,11 +209,19 @@ fn intrinsic_matrix(path: &str, k: &Rows3) -> Result<Matrix3<f64>, ApiError> {
     for (r, row) in k.iter().enumerate() {
         for (c, v) in row.iter().enumerate() {
             if !v.is_finite() {
-                return Err(ApiError::invalid_at(format!("{path}[{r}][{c}]"), format!("{path}[{r}][{c}] is not a finite number")));
+                return Err(ApiError::invalid_at(
+                    format!("{path}[{r}][{c}]"),
+                    format!("{path}[{r}][{c}] is not a finite number"),
+                ));
             }
         }
     }
-    let bad = |what: &str| Err(ApiError::invalid_at(path, format!("{path} must be a calibration matrix: {what}")));
+    let bad = |what: &str| {
+        Err(ApiError::invalid_at(
+            path,
+            format!("{path} must be a calibration matrix: {what}"),
+        ))
+    };
     if k[1][0] != 0.0 || k[2][0] != 0.0 || k[2][1] != 0.0 {
         return bad("upper triangular");
     }
@@ -168,7 +249,10 @@ fn finite_points(name: &str, points: &[[f64; 2]]) -> Result<Vec<Vector2<f64>>, A
         .map(|(i, p)| {
             for (k, v) in p.iter().enumerate() {
                 if !v.is_finite() {
-                    return Err(ApiError::invalid_at(format!("{name}[{i}][{k}]"), format!("{name}[{i}][{k}] is not a finite number")));
+                    return Err(ApiError::invalid_at(
+                        format!("{name}[{i}][{k}]"),
+                        format!("{name}[{i}][{k}] is not a finite number"),
+                    ));
                 }
             }
             Ok(Vector2::new(p[0], p[1]))
@@ -282,19 +366,38 @@ pub fn rows3(m: &Matrix3<f64>) -> Rows3 {
 impl TwoViewResponse {
     /// The response for a solution that took `total_ms`.
     pub fn from_solution(s: &TwoViewSolution, total_ms: f64) -> Self {
-        let ModelSelection { estimated, criterion, scores } = &s.model_selection;
+        let ModelSelection {
+            estimated,
+            criterion,
+            scores,
+        } = &s.model_selection;
         Self {
             motions: s.motions,
-            labels: s.labels.iter().zip(&s.outliers).map(|(&l, &out)| if out { -1 } else { l as i64 }).collect(),
+            labels: s
+                .labels
+                .iter()
+                .zip(&s.outliers)
+                .map(|(&l, &out)| if out { -1 } else { l as i64 })
+                .collect(),
             fundamental_matrices: s.fundamentals.iter().map(rows3).collect(),
-            essential_matrices: s.essentials.as_ref().map(|es| es.iter().map(rows3).collect()),
+            essential_matrices: s
+                .essentials
+                .as_ref()
+                .map(|es| es.iter().map(rows3).collect()),
             epipoles: s
                 .epipoles
                 .iter()
-                .map(|(e1, e2)| EpipolePair { view1: [e1.x, e1.y, e1.z], view2: [e2.x, e2.y, e2.z] })
+                .map(|(e1, e2)| EpipolePair {
+                    view1: [e1.x, e1.y, e1.z],
+                    view2: [e2.x, e2.y, e2.z],
+                })
                 .collect(),
             multibody: MultibodyMatrix {
-                matrix: s.multibody.row_iter().map(|r| r.iter().copied().collect()).collect(),
+                matrix: s
+                    .multibody
+                    .row_iter()
+                    .map(|r| r.iter().copied().collect())
+                    .collect(),
                 t1: rows3(&s.t1),
                 t2: rows3(&s.t2),
             },
@@ -302,7 +405,15 @@ impl TwoViewResponse {
             model_selection: ModelSelectionDto {
                 estimated: *estimated,
                 criterion: *criterion,
-                scores: scores.iter().map(|c| ScoreDto { motions: c.motions, score: c.score, rank_gap: c.rank_gap, rank: c.rank }).collect(),
+                scores: scores
+                    .iter()
+                    .map(|c| ScoreDto {
+                        motions: c.motions,
+                        score: c.score,
+                        rank_gap: c.rank_gap,
+                        rank: c.rank,
+                    })
+                    .collect(),
             },
             refinement: s.refinement.as_ref().map(|r| RefinementDto {
                 iterations: r.iterations,
@@ -317,15 +428,26 @@ impl TwoViewResponse {
 
 /// Parse, validate and solve a two-view request body under `limits` and `deadline` (the whole CLI and
 /// server path). Returns the response or the contract error.
-pub fn run(body: &[u8], limits: &Limits, deadline: crate::deadline::Deadline) -> Result<TwoViewResponse, ApiError> {
+pub fn run(
+    body: &[u8],
+    limits: &Limits,
+    deadline: crate::deadline::Deadline,
+) -> Result<TwoViewResponse, ApiError> {
     solve(&super::parse_json(body)?, limits, deadline)
 }
 
 /// Validate and solve a parsed two-view request under `limits` and `deadline`.
-pub fn solve(request: &TwoViewRequest, limits: &Limits, deadline: crate::deadline::Deadline) -> Result<TwoViewResponse, ApiError> {
+pub fn solve(
+    request: &TwoViewRequest,
+    limits: &Limits,
+    deadline: crate::deadline::Deadline,
+) -> Result<TwoViewResponse, ApiError> {
     let (input, mut options) = request.validate(limits)?;
     options.deadline = deadline;
     let start = std::time::Instant::now();
     let solution = two_view::solve(&input, &options)?;
-    Ok(TwoViewResponse::from_solution(&solution, start.elapsed().as_secs_f64() * 1e3))
+    Ok(TwoViewResponse::from_solution(
+        &solution,
+        start.elapsed().as_secs_f64() * 1e3,
+    ))
 }

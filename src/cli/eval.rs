@@ -2,8 +2,8 @@
 //! data folder and print the benchmark table (progress on stderr), optionally its histogram as SVG.
 
 use multibody::eval::{self, SequenceResult};
-use multibody::plot::histogram::{self, Series};
 use multibody::multi_frame::{self, Method, MultiFrameInput, MultiFrameOptions};
+use multibody::plot::histogram::{self, Series};
 use std::path::PathBuf;
 use std::process::ExitCode;
 use std::time::Instant;
@@ -48,7 +48,11 @@ pub fn run(args: Args) -> ExitCode {
         }
     } else {
         let Some(method) = Method::from_name(&args.method) else {
-            eprintln!("unknown method {:?}; expected one of {:?}", args.method, Method::ALL.map(Method::name));
+            eprintln!(
+                "unknown method {:?}; expected one of {:?}",
+                args.method,
+                Method::ALL.map(Method::name)
+            );
             return ExitCode::from(2);
         };
         multi_frame_solver(method, args.estimate_motions)
@@ -64,7 +68,14 @@ pub fn run(args: Args) -> ExitCode {
             return ExitCode::from(2);
         }
     };
-    let selected: Vec<_> = sequences.iter().filter(|s| args.only.as_ref().is_none_or(|o| s.name.contains(o.as_str()))).collect();
+    let selected: Vec<_> = sequences
+        .iter()
+        .filter(|s| {
+            args.only
+                .as_ref()
+                .is_none_or(|o| s.name.contains(o.as_str()))
+        })
+        .collect();
     let mut results = Vec::with_capacity(selected.len());
     let mut right_motions = 0;
     let bar = super::progress::bar(selected.len() as u64);
@@ -83,22 +94,52 @@ pub fn run(args: Args) -> ExitCode {
                 1.0
             }
         };
-        results.push(SequenceResult { name: seq.name.clone(), category: seq.category.clone(), motions: seq.motions, error, seconds });
+        results.push(SequenceResult {
+            name: seq.name.clone(),
+            category: seq.category.clone(),
+            motions: seq.motions,
+            error,
+            seconds,
+        });
         bar.inc(1);
     }
     bar.finish_and_clear();
     println!("method {}\n\n{}", solver.name, eval::format_table(&results));
     if args.estimate_motions {
-        println!("number of motions estimated correctly on {right_motions} of {} sequences", results.len());
+        println!(
+            "number of motions estimated correctly on {right_motions} of {} sequences",
+            results.len()
+        );
     }
-    let json = args.json.as_ref().map(|path| (path, serde_json::to_string_pretty(&results).map_err(|e| e.to_string())));
-    let series = Series { name: solver.name.clone(), errors: results.iter().map(|r| r.error).collect() };
-    let plot = args.plot.as_ref().map(|path| (path, Ok(histogram::svg(&format!("misclassification per sequence, {}", dir.file_name().unwrap_or(dir.as_os_str()).to_string_lossy()), &[series]))));
+    let json = args.json.as_ref().map(|path| {
+        (
+            path,
+            serde_json::to_string_pretty(&results).map_err(|e| e.to_string()),
+        )
+    });
+    let series = Series {
+        name: solver.name.clone(),
+        errors: results.iter().map(|r| r.error).collect(),
+    };
+    let plot = args.plot.as_ref().map(|path| {
+        (
+            path,
+            Ok(histogram::svg(
+                &format!(
+                    "misclassification per sequence, {}",
+                    dir.file_name().unwrap_or(dir.as_os_str()).to_string_lossy()
+                ),
+                &[series],
+            )),
+        )
+    });
     write_outputs(json.into_iter().chain(plot))
 }
 
 /// Write each (file, contents); a failure is reported and makes the exit status 1.
-fn write_outputs<'a>(outputs: impl IntoIterator<Item = (&'a PathBuf, Result<String, String>)>) -> ExitCode {
+fn write_outputs<'a>(
+    outputs: impl IntoIterator<Item = (&'a PathBuf, Result<String, String>)>,
+) -> ExitCode {
     let mut status = ExitCode::SUCCESS;
     for (path, contents) in outputs {
         if let Err(e) = contents.and_then(|s| std::fs::write(path, s).map_err(|e| e.to_string())) {
@@ -123,10 +164,19 @@ fn multi_frame_solver(method: Method, estimate_motions: bool) -> Solver {
         name: method.name().to_string(),
         solve: Box::new(move |seq| {
             let motions = (!estimate_motions).then_some(seq.motions);
-            let options = MultiFrameOptions { motions, method, ..MultiFrameOptions::default() };
-            multi_frame::segment(&MultiFrameInput { frames: seq.frames.clone() }, &options)
-                .map(|s| s.labels.iter().map(|&l| l as i64).collect())
-                .map_err(|e| e.to_string())
+            let options = MultiFrameOptions {
+                motions,
+                method,
+                ..MultiFrameOptions::default()
+            };
+            multi_frame::segment(
+                &MultiFrameInput {
+                    frames: seq.frames.clone(),
+                },
+                &options,
+            )
+            .map(|s| s.labels.iter().map(|&l| l as i64).collect())
+            .map_err(|e| e.to_string())
         }),
     }
 }
@@ -168,7 +218,11 @@ pub struct SynthArgs {
 /// Mean misclassification (%) of every method per (motions, noise) cell, with the motions given.
 pub fn run_synth(args: SynthArgs) -> ExitCode {
     use multibody::synth::{MultiFrameScene, MultiFrameSpec};
-    let mut out = format!("| motions | noise px | {} |\n|---|---|{}\n", Method::ALL.map(Method::name).join(" | "), "---|".repeat(Method::ALL.len()));
+    let mut out = format!(
+        "| motions | noise px | {} |\n|---|---|{}\n",
+        Method::ALL.map(Method::name).join(" | "),
+        "---|".repeat(Method::ALL.len())
+    );
     let mut errors: [Vec<f64>; 6] = Default::default();
     let bar = super::progress::bar((args.motions.len() * args.noise.len()) as u64 * args.scenes);
     for &motions in &args.motions {
@@ -176,13 +230,29 @@ pub fn run_synth(args: SynthArgs) -> ExitCode {
             bar.set_message(format!("{motions} motions, noise {noise} px"));
             let mut sums = [0.0; 6];
             for seed in 0..args.scenes {
-                let spec = MultiFrameSpec { motions, points_per_motion: args.points, frames: args.frames, noise_px: noise, focal_px: args.focal, seed };
+                let spec = MultiFrameSpec {
+                    motions,
+                    points_per_motion: args.points,
+                    frames: args.frames,
+                    noise_px: noise,
+                    focal_px: args.focal,
+                    seed,
+                };
                 let scene = MultiFrameScene::generate(&spec);
-                let input = MultiFrameInput { frames: scene.frames.clone() };
+                let input = MultiFrameInput {
+                    frames: scene.frames.clone(),
+                };
                 for ((sum, errors), method) in sums.iter_mut().zip(&mut errors).zip(Method::ALL) {
-                    let options = MultiFrameOptions { motions: Some(motions), method, ..MultiFrameOptions::default() };
+                    let options = MultiFrameOptions {
+                        motions: Some(motions),
+                        method,
+                        ..MultiFrameOptions::default()
+                    };
                     let error = match multi_frame::segment(&input, &options) {
-                        Ok(s) => eval::misclassification(&s.labels.iter().map(|&l| l as i64).collect::<Vec<_>>(), &scene.labels),
+                        Ok(s) => eval::misclassification(
+                            &s.labels.iter().map(|&l| l as i64).collect::<Vec<_>>(),
+                            &scene.labels,
+                        ),
                         Err(_) => 1.0,
                     };
                     *sum += error;
@@ -190,15 +260,31 @@ pub fn run_synth(args: SynthArgs) -> ExitCode {
                 }
                 bar.inc(1);
             }
-            let cells: Vec<String> = sums.iter().map(|s| format!("{:.2}", 100.0 * s / args.scenes.max(1) as f64)).collect();
+            let cells: Vec<String> = sums
+                .iter()
+                .map(|s| format!("{:.2}", 100.0 * s / args.scenes.max(1) as f64))
+                .collect();
             out += &format!("| {motions} | {noise} | {} |\n", cells.join(" | "));
         }
     }
     bar.finish_and_clear();
     println!("{out}");
     let plot = args.plot.as_ref().map(|path| {
-        let series: Vec<Series> = Method::ALL.iter().zip(errors).map(|(m, errors)| Series { name: m.name().to_string(), errors }).collect();
-        (path, Ok(histogram::svg("misclassification per synthetic scene, all cells of the sweep", &series)))
+        let series: Vec<Series> = Method::ALL
+            .iter()
+            .zip(errors)
+            .map(|(m, errors)| Series {
+                name: m.name().to_string(),
+                errors,
+            })
+            .collect();
+        (
+            path,
+            Ok(histogram::svg(
+                "misclassification per synthetic scene, all cells of the sweep",
+                &series,
+            )),
+        )
     });
     write_outputs(plot)
 }

@@ -64,7 +64,8 @@ pub struct DatasetArgs {
 /// The two-view solver on each sequence's first and last frame, as `eval` runs it.
 pub fn dataset_solver(args: &DatasetArgs, estimate: bool) -> Result<super::eval::Solver, String> {
     let init = parse_init(&args.init)?;
-    let (refine, max_hypotheses, smoothing) = (!args.no_refine, args.max_hypotheses, args.smoothing);
+    let (refine, max_hypotheses, smoothing) =
+        (!args.no_refine, args.max_hypotheses, args.smoothing);
     Ok(super::eval::Solver {
         name: format!(
             "two-view (first and last frame; init {}, refine {refine}, smoothing {smoothing}, {max_hypotheses} hypotheses, motions {})",
@@ -84,7 +85,8 @@ pub fn dataset_solver(args: &DatasetArgs, estimate: bool) -> Result<super::eval:
 }
 
 fn parse_init(name: &str) -> Result<Init, String> {
-    serde_json::from_value(serde_json::Value::String(name.to_string())).map_err(|_| format!("--init must be algebraic, sampling or auto, got {name:?}"))
+    serde_json::from_value(serde_json::Value::String(name.to_string()))
+        .map_err(|_| format!("--init must be algebraic, sampling or auto, got {name:?}"))
 }
 
 /// Run the sweep and print one table row per (focal, n, noise).
@@ -96,10 +98,22 @@ pub fn run(args: SynthArgs) -> ExitCode {
             return ExitCode::from(2);
         }
     };
-    let args = Settings { seeds: args.seeds, points_per_motion: args.points_per_motion, refine: !args.no_refine, init, outliers: args.outliers, threshold: args.threshold };
+    let args = Settings {
+        seeds: args.seeds,
+        points_per_motion: args.points_per_motion,
+        refine: !args.no_refine,
+        init,
+        outliers: args.outliers,
+        threshold: args.threshold,
+    };
     println!(
         "init {:?}, refine {}, {} seeds, {} points per motion, outliers {:.0}%, threshold {:?} px",
-        args.init, args.refine, args.seeds, args.points_per_motion, 100.0 * args.outliers, args.threshold
+        args.init,
+        args.refine,
+        args.seeds,
+        args.points_per_motion,
+        100.0 * args.outliers,
+        args.threshold
     );
     println!("| focal px | n | noise px | mean miscl. % | median miscl. % | median F error px | n right % | outlier precision | outlier recall | median ms/solve |");
     println!("|---|---|---|---|---|---|---|---|---|---|");
@@ -122,24 +136,59 @@ fn cell(focal: f64, n: usize, noise: f64, args: &Settings) -> String {
     let (mut miscl, mut f_err, mut times) = (Vec::new(), Vec::new(), Vec::new());
     let (mut n_right, mut flagged, mut flagged_right, mut outliers) = (0, 0, 0, 0);
     for seed in 0..args.seeds {
-        let spec = SceneSpec { motions: n, points_per_motion: args.points_per_motion, noise_px: noise, focal_px: focal, seed };
+        let spec = SceneSpec {
+            motions: n,
+            points_per_motion: args.points_per_motion,
+            noise_px: noise,
+            focal_px: focal,
+            seed,
+        };
         let data = Contaminated::generate(&spec, args.outliers);
-        let input = TwoViewInput { x1: data.x1.clone(), x2: data.x2.clone() };
-        let base = TwoViewOptions { refine: args.refine, init: args.init, outlier_threshold_px: args.threshold, ..TwoViewOptions::default() };
+        let input = TwoViewInput {
+            x1: data.x1.clone(),
+            x2: data.x2.clone(),
+        };
+        let base = TwoViewOptions {
+            refine: args.refine,
+            init: args.init,
+            outlier_threshold_px: args.threshold,
+            ..TwoViewOptions::default()
+        };
         let start = Instant::now();
-        let given = solve(&input, &TwoViewOptions { motions: Some(n), ..base.clone() });
+        let given = solve(
+            &input,
+            &TwoViewOptions {
+                motions: Some(n),
+                ..base.clone()
+            },
+        );
         times.push(start.elapsed().as_secs_f64() * 1e3);
         let clean = data.scene.labels.len();
         match given {
             Ok(sol) => {
                 // Misclassification over the true inliers (an inlier marked -1 counts as wrong).
-                let labels: Vec<i64> = sol.labels.iter().zip(&sol.outliers).map(|(&l, &o)| if o { -1 } else { l as i64 }).collect();
+                let labels: Vec<i64> = sol
+                    .labels
+                    .iter()
+                    .zip(&sol.outliers)
+                    .map(|(&l, &o)| if o { -1 } else { l as i64 })
+                    .collect();
                 miscl.push(100.0 * eval::misclassification(&labels[..clean], &data.scene.labels));
                 for truth in 0..n {
-                    f_err.push(sol.fundamentals.iter().map(|f| data.scene.f_error_px(truth, f)).fold(f64::INFINITY, f64::min));
+                    f_err.push(
+                        sol.fundamentals
+                            .iter()
+                            .map(|f| data.scene.f_error_px(truth, f))
+                            .fold(f64::INFINITY, f64::min),
+                    );
                 }
                 flagged += sol.outliers.iter().filter(|o| **o).count();
-                flagged_right += sol.outliers.iter().zip(&data.outlier).filter(|(a, b)| **a && **b).count();
+                flagged_right += sol
+                    .outliers
+                    .iter()
+                    .zip(&data.outlier)
+                    .filter(|(a, b)| **a && **b)
+                    .count();
             }
             Err(_) => miscl.push(100.0),
         }
@@ -147,7 +196,13 @@ fn cell(focal: f64, n: usize, noise: f64, args: &Settings) -> String {
         let estimated = solve(&input, &base);
         n_right += usize::from(estimated.map(|s| s.motions == n).unwrap_or(false));
     }
-    let ratio = |a: usize, b: usize| if b == 0 { "-".to_string() } else { format!("{:.2}", a as f64 / b as f64) };
+    let ratio = |a: usize, b: usize| {
+        if b == 0 {
+            "-".to_string()
+        } else {
+            format!("{:.2}", a as f64 / b as f64)
+        }
+    };
     format!(
         "| {focal} | {n} | {noise} | {:.2} | {:.2} | {:.2e} | {:.0} | {} | {} | {:.3} |",
         eval::mean(&miscl),

@@ -67,8 +67,14 @@ pub fn run(cli: Cli) -> ExitCode {
         Some(Command::TwoView(args)) => run_request(&args.input, api::two_view::run),
         Some(Command::MultiFrame(args)) => run_request(&args.input, api::multi_frame::run),
         Some(Command::Plot(args)) => plot::run(args),
-        Some(Command::Eval(EvalArgs { sweep: Some(EvalCommand::Synth(args)), .. })) => eval_two_view::run(args),
-        Some(Command::Eval(EvalArgs { sweep: Some(EvalCommand::SynthMultiFrame(args)), .. })) => eval::run_synth(args),
+        Some(Command::Eval(EvalArgs {
+            sweep: Some(EvalCommand::Synth(args)),
+            ..
+        })) => eval_two_view::run(args),
+        Some(Command::Eval(EvalArgs {
+            sweep: Some(EvalCommand::SynthMultiFrame(args)),
+            ..
+        })) => eval::run_synth(args),
         Some(Command::Eval(EvalArgs { data, .. })) => eval::run(data),
         Some(Command::Synth(cmd)) => synth::run(cmd),
         None => run(Cli::parse_from(["multibody", "serve"])),
@@ -83,7 +89,10 @@ struct RequestArgs {
 }
 
 /// Solve one request body and print the response, or the JSON error on stderr with exit status 2.
-fn run_request<T: serde::Serialize>(input: &str, run: fn(&[u8], &api::Limits, Deadline) -> Result<T, ApiError>) -> ExitCode {
+fn run_request<T: serde::Serialize>(
+    input: &str,
+    run: fn(&[u8], &api::Limits, Deadline) -> Result<T, ApiError>,
+) -> ExitCode {
     match read_input(input) {
         Ok(body) => {
             let spinner = progress::spinner("solving");
@@ -94,7 +103,10 @@ fn run_request<T: serde::Serialize>(input: &str, run: fn(&[u8], &api::Limits, De
                 Err(e) => fail(&e),
             }
         }
-        Err(e) => fail(&ApiError::new(ErrorCode::InvalidInput, format!("cannot read {input}: {e}"))),
+        Err(e) => fail(&ApiError::new(
+            ErrorCode::InvalidInput,
+            format!("cannot read {input}: {e}"),
+        )),
     }
 }
 
@@ -111,7 +123,10 @@ pub(crate) fn read_input(path: &str) -> std::io::Result<Vec<u8>> {
 
 /// Print a contract error as JSON on stderr; exit status 2.
 pub(crate) fn fail(error: &ApiError) -> ExitCode {
-    eprintln!("{}", serde_json::to_string(&error.body()).unwrap_or_else(|_| error.message.clone()));
+    eprintln!(
+        "{}",
+        serde_json::to_string(&error.body()).unwrap_or_else(|_| error.message.clone())
+    );
     ExitCode::from(2)
 }
 
@@ -119,7 +134,9 @@ pub(crate) fn fail(error: &ApiError) -> ExitCode {
 pub(crate) fn print_json<T: serde::Serialize>(value: &T) -> ExitCode {
     use std::io::Write;
     let mut out = std::io::stdout().lock();
-    let written = serde_json::to_writer(&mut out, value).map_err(std::io::Error::from).and_then(|()| writeln!(out));
+    let written = serde_json::to_writer(&mut out, value)
+        .map_err(std::io::Error::from)
+        .and_then(|()| writeln!(out));
     match written {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => ExitCode::SUCCESS,

@@ -28,10 +28,15 @@ pub fn run(args: Args) -> ExitCode {
         Err(e) => return super::fail(&e),
     };
     let written = match &args.output {
-        Some(path) => std::fs::write(path, svg).map_err(|e| format!("cannot write {}: {e}", path.display())),
+        Some(path) => {
+            std::fs::write(path, svg).map_err(|e| format!("cannot write {}: {e}", path.display()))
+        }
         None => {
             use std::io::Write;
-            std::io::stdout().lock().write_all(svg.as_bytes()).map_err(|e| e.to_string())
+            std::io::stdout()
+                .lock()
+                .write_all(svg.as_bytes())
+                .map_err(|e| e.to_string())
         }
     };
     match written {
@@ -50,21 +55,37 @@ fn draw(request_path: &str, response_path: &str) -> Result<String, ApiError> {
     let kind: serde_json::Value = parse_json(&request).map_err(|e| within(request_path, e))?;
     let drawn = if kind.get("frames").is_some() {
         let request: MultiFrameRequest = parse(request_path, &request)?;
-        request.validate(&Limits::default()).map_err(|e| within(request_path, e))?;
-        plot::multi_frame::svg(&request, &parse::<MultiFrameResponse>(response_path, &response)?)
+        request
+            .validate(&Limits::default())
+            .map_err(|e| within(request_path, e))?;
+        plot::multi_frame::svg(
+            &request,
+            &parse::<MultiFrameResponse>(response_path, &response)?,
+        )
     } else if kind.get("x1").is_some() {
         let request: TwoViewRequest = parse(request_path, &request)?;
-        request.validate(&Limits::default()).map_err(|e| within(request_path, e))?;
-        plot::two_view::svg(&request, &parse::<TwoViewResponse>(response_path, &response)?)
+        request
+            .validate(&Limits::default())
+            .map_err(|e| within(request_path, e))?;
+        plot::two_view::svg(
+            &request,
+            &parse::<TwoViewResponse>(response_path, &response)?,
+        )
     } else {
         let message = format!("{request_path}: neither a two-view request (x1, x2) nor a multi-frame request (frames)");
         return Err(ApiError::new(ErrorCode::InvalidInput, message));
     };
-    drawn.map_err(|e| ApiError::new(ErrorCode::InvalidInput, format!("{request_path} and {response_path} do not fit together: {e}")))
+    drawn.map_err(|e| {
+        ApiError::new(
+            ErrorCode::InvalidInput,
+            format!("{request_path} and {response_path} do not fit together: {e}"),
+        )
+    })
 }
 
 fn read(path: &str) -> Result<Vec<u8>, ApiError> {
-    super::read_input(path).map_err(|e| ApiError::new(ErrorCode::InvalidInput, format!("cannot read {path}: {e}")))
+    super::read_input(path)
+        .map_err(|e| ApiError::new(ErrorCode::InvalidInput, format!("cannot read {path}: {e}")))
 }
 
 fn parse<T: DeserializeOwned>(path: &str, bytes: &[u8]) -> Result<T, ApiError> {
@@ -73,5 +94,8 @@ fn parse<T: DeserializeOwned>(path: &str, bytes: &[u8]) -> Result<T, ApiError> {
 
 /// The error with the file it is about in front of its message.
 fn within(path: &str, e: ApiError) -> ApiError {
-    ApiError { message: format!("{path}: {}", e.message), ..e }
+    ApiError {
+        message: format!("{path}: {}", e.message),
+        ..e
+    }
 }

@@ -7,7 +7,10 @@ use std::process::ExitCode;
 /// shutdown (1 if the service could not start).
 pub fn run(config: Config) -> ExitCode {
     server::logging::init(config.log_format);
-    let runtime = match tokio::runtime::Builder::new_multi_thread().enable_all().build() {
+    let runtime = match tokio::runtime::Builder::new_multi_thread()
+        .enable_all()
+        .build()
+    {
         Ok(rt) => rt,
         Err(e) => {
             tracing::error!(error = %e, "cannot start the async runtime");

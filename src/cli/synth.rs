@@ -55,14 +55,23 @@ fn two_view(a: TwoViewArgs) -> ExitCode {
         eprintln!("need motions >= 1, noise >= 0 and focal > 0");
         return ExitCode::from(2);
     }
-    let spec = SceneSpec { motions: a.motions, points_per_motion: a.points / a.motions, noise_px: a.noise, focal_px: a.focal, seed: a.seed };
+    let spec = SceneSpec {
+        motions: a.motions,
+        points_per_motion: a.points / a.motions,
+        noise_px: a.noise,
+        focal_px: a.focal,
+        seed: a.seed,
+    };
     let scene = Scene::generate(&spec);
     let request = TwoViewRequest {
         x1: scene.x1.iter().map(|p| [p.x, p.y]).collect(),
         x2: scene.x2.iter().map(|p| [p.x, p.y]).collect(),
         motions: a.give_motions.then_some(a.motions),
         options: Default::default(),
-        intrinsics: a.intrinsics.then(|| Intrinsics { k1: rows3(&scene.intrinsics), k2: rows3(&scene.intrinsics) }),
+        intrinsics: a.intrinsics.then(|| Intrinsics {
+            k1: rows3(&scene.intrinsics),
+            k2: rows3(&scene.intrinsics),
+        }),
         image_sizes: Some([IMAGE_SIZE; 2]),
     };
     if let Some(path) = &a.truth {

@@ -47,10 +47,21 @@ pub fn run(a: Args) -> ExitCode {
         eprintln!("need motions >= 1, frames >= 2, noise >= 0 and focal > 0");
         return ExitCode::from(2);
     }
-    let spec = MultiFrameSpec { motions: a.motions, points_per_motion: a.points, frames: a.frames, noise_px: a.noise, focal_px: a.focal, seed: a.seed };
+    let spec = MultiFrameSpec {
+        motions: a.motions,
+        points_per_motion: a.points,
+        frames: a.frames,
+        noise_px: a.noise,
+        focal_px: a.focal,
+        seed: a.seed,
+    };
     let scene = MultiFrameScene::generate(&spec);
     let request = MultiFrameRequest {
-        frames: scene.frames.iter().map(|f| f.iter().map(|p| [p.x, p.y]).collect()).collect(),
+        frames: scene
+            .frames
+            .iter()
+            .map(|f| f.iter().map(|p| [p.x, p.y]).collect())
+            .collect(),
         motions: a.give_motions.then_some(a.motions),
         method,
         options: Default::default(),

@@ -38,7 +38,10 @@ mod tests {
         );
         let eig = symmetric_eigen(m);
         for (v, value) in eig.eigenvectors.column_iter().zip(eig.eigenvalues.iter()) {
-            assert!((m * v - v * *value).norm() <= 1e-9 * m.norm(), "value {value}");
+            assert!(
+                (m * v - v * *value).norm() <= 1e-9 * m.norm(),
+                "value {value}"
+            );
         }
         let recomposed = eig.recompose();
         assert!((recomposed - m).norm() <= 1e-9 * m.norm());

@@ -45,7 +45,10 @@ pub struct EpipolarGram {
 
 impl Default for EpipolarGram {
     fn default() -> Self {
-        Self { gram: SMatrix::zeros(), count: 0 }
+        Self {
+            gram: SMatrix::zeros(),
+            count: 0,
+        }
     }
 }
 
@@ -69,14 +72,21 @@ impl EpipolarGram {
         let mut full = self.gram;
         full.fill_upper_triangle_with_lower_triangle();
         let eigen = symmetric_eigen(full);
-        Matrix3::from_column_slice(eigen.eigenvectors.column(eigen.eigenvalues.imin()).as_slice())
+        Matrix3::from_column_slice(
+            eigen
+                .eigenvectors
+                .column(eigen.eigenvalues.imin())
+                .as_slice(),
+        )
     }
 }
 
 /// The closest rank-2 matrix in Frobenius norm (smallest singular value set to zero).
 pub fn project_rank2(f: &Matrix3<f64>) -> Matrix3<f64> {
     let svd = f.svd(true, true);
-    let (Some(u), Some(v_t)) = (svd.u, svd.v_t) else { return *f };
+    let (Some(u), Some(v_t)) = (svd.u, svd.v_t) else {
+        return *f;
+    };
     let mut s = svd.singular_values;
     let imin = s.imin();
     s[imin] = 0.0;
@@ -86,13 +96,19 @@ pub fn project_rank2(f: &Matrix3<f64>) -> Matrix3<f64> {
 /// Normalised 8-point algorithm: Hartley-normalise each image, solve linearly, project to rank 2,
 /// map back to pixels. Returns the canonical F (unit norm, largest entry positive). Needs >= 8
 /// correspondences, not all identical in either image.
-pub fn eight_point(x1: &[Vector2<f64>], x2: &[Vector2<f64>]) -> Result<Matrix3<f64>, GeometryError> {
+pub fn eight_point(
+    x1: &[Vector2<f64>],
+    x2: &[Vector2<f64>],
+) -> Result<Matrix3<f64>, GeometryError> {
     normalised_eight_point(x1, x2, linear_fundamental)
 }
 
 /// [`eight_point`] with the linear step solved through the [`EpipolarGram`]: several times cheaper
 /// on many points, slightly less accurate; for the many refits of hypotheses.
-pub fn eight_point_gram(x1: &[Vector2<f64>], x2: &[Vector2<f64>]) -> Result<Matrix3<f64>, GeometryError> {
+pub fn eight_point_gram(
+    x1: &[Vector2<f64>],
+    x2: &[Vector2<f64>],
+) -> Result<Matrix3<f64>, GeometryError> {
     normalised_eight_point(x1, x2, |y1, y2| {
         let mut gram = EpipolarGram::default();
         y1.iter().zip(y2).for_each(|(p, q)| gram.add(p, q));
@@ -107,7 +123,9 @@ fn normalised_eight_point(
     linear: impl Fn(&[Vector3<f64>], &[Vector3<f64>]) -> Matrix3<f64>,
 ) -> Result<Matrix3<f64>, GeometryError> {
     if x1.len() != x2.len() {
-        return Err(GeometryError::Degenerate("x1 and x2 differ in length".into()));
+        return Err(GeometryError::Degenerate(
+            "x1 and x2 differ in length".into(),
+        ));
     }
     if x1.len() < 8 {
         return Err(GeometryError::Degenerate(format!(
@@ -117,7 +135,10 @@ fn normalised_eight_point(
     }
     let t1 = normalize::hartley(x1)?;
     let t2 = normalize::hartley(x2)?;
-    let f = linear(&normalize::apply_all(&t1, x1), &normalize::apply_all(&t2, x2));
+    let f = linear(
+        &normalize::apply_all(&t1, x1),
+        &normalize::apply_all(&t2, x2),
+    );
     let f = normalize::denormalize_fundamental(&project_rank2(&f), &t1, &t2);
     Ok(canonical_matrix(&f))
 }
@@ -140,8 +161,14 @@ pub fn sampson_distance(f: &Matrix3<f64>, x1: &Vector3<f64>, x2: &Vector3<f64>) 
 pub fn epipoles(f: &Matrix3<f64>) -> (Vector3<f64>, Vector3<f64>) {
     let svd = f.svd(true, true);
     let imin = svd.singular_values.imin();
-    let mut e1 = svd.v_t.map(|v| v.row(imin).transpose()).unwrap_or_else(Vector3::z);
-    let mut e2 = svd.u.map(|u| u.column(imin).into_owned()).unwrap_or_else(Vector3::z);
+    let mut e1 = svd
+        .v_t
+        .map(|v| v.row(imin).transpose())
+        .unwrap_or_else(Vector3::z);
+    let mut e2 = svd
+        .u
+        .map(|u| u.column(imin).into_owned())
+        .unwrap_or_else(Vector3::z);
     canonical_vector(&mut e1);
     canonical_vector(&mut e2);
     (e1, e2)
@@ -161,7 +188,13 @@ mod tests {
     #[test]
     fn eight_point_is_exact_on_noise_free_data() {
         for seed in 0..5 {
-            let scene = Scene::generate(&SceneSpec { motions: 1, points_per_motion: 40, noise_px: 0.0, seed, ..SceneSpec::default() });
+            let scene = Scene::generate(&SceneSpec {
+                motions: 1,
+                points_per_motion: 40,
+                noise_px: 0.0,
+                seed,
+                ..SceneSpec::default()
+            });
             let f = eight_point(&scene.x1, &scene.x2).unwrap();
             let truth = scene.fundamentals[0];
             assert!(projective_distance(&f, &truth) < 1e-8, "seed {seed}");
@@ -177,8 +210,17 @@ mod tests {
     #[test]
     fn gram_eight_point_is_exact_on_noise_free_data() {
         for seed in 0..5 {
-            let scene = Scene::generate(&SceneSpec { motions: 1, points_per_motion: 40, noise_px: 0.0, seed, ..SceneSpec::default() });
-            let d = projective_distance(&eight_point_gram(&scene.x1, &scene.x2).unwrap(), &scene.fundamentals[0]);
+            let scene = Scene::generate(&SceneSpec {
+                motions: 1,
+                points_per_motion: 40,
+                noise_px: 0.0,
+                seed,
+                ..SceneSpec::default()
+            });
+            let d = projective_distance(
+                &eight_point_gram(&scene.x1, &scene.x2).unwrap(),
+                &scene.fundamentals[0],
+            );
             assert!(d < 1e-8, "seed {seed}: {d}");
         }
     }
@@ -194,7 +236,11 @@ mod tests {
     fn sampson_distance_of_a_shifted_point() {
         // F of a pure horizontal translation: epipolar lines are rows y2 = y1.
         let f = cross_matrix(&Vector3::new(1.0, 0.0, 0.0));
-        let d = sampson_distance(&f, &Vector3::new(3.0, 5.0, 1.0), &Vector3::new(9.0, 7.0, 1.0));
+        let d = sampson_distance(
+            &f,
+            &Vector3::new(3.0, 5.0, 1.0),
+            &Vector3::new(9.0, 7.0, 1.0),
+        );
         // distance of 2 px in y, split over both images: 2 / sqrt 2
         assert!((d - 2.0 / 2f64.sqrt()).abs() < 1e-12);
     }

@@ -30,7 +30,9 @@ impl RankTwo {
         let mut v = v_t.transpose();
         let mut order = [0usize, 1, 2];
         order.sort_by(|&a, &b| svd.singular_values[b].total_cmp(&svd.singular_values[a]));
-        let perm = |m: &Matrix3<f64>| Matrix3::from_columns(&[m.column(order[0]), m.column(order[1]), m.column(order[2])]);
+        let perm = |m: &Matrix3<f64>| {
+            Matrix3::from_columns(&[m.column(order[0]), m.column(order[1]), m.column(order[2])])
+        };
         u = perm(&u);
         v = perm(&v);
         // Third columns multiply the zero singular value: flipping them makes U, V rotations.
@@ -41,12 +43,18 @@ impl RankTwo {
             v.set_column(2, &(-v.column(2)));
         }
         let (s1, s2) = (svd.singular_values[order[0]], svd.singular_values[order[1]]);
-        Some(Self { u, v, t: s2.atan2(s1) })
+        Some(Self {
+            u,
+            v,
+            t: s2.atan2(s1),
+        })
     }
 
     /// The matrix F.
     pub fn matrix(&self) -> Matrix3<f64> {
-        self.u * Matrix3::from_diagonal(&Vector3::new(self.t.cos(), self.t.sin(), 0.0)) * self.v.transpose()
+        self.u
+            * Matrix3::from_diagonal(&Vector3::new(self.t.cos(), self.t.sin(), 0.0))
+            * self.v.transpose()
     }
 
     /// The 7 tangent basis directions dF/dxi_k at this point: U [e_k]x S V^T (k = 0..3),

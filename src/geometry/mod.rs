@@ -24,7 +24,10 @@ pub fn canonical_matrix(m: &nalgebra::Matrix3<f64>) -> nalgebra::Matrix3<f64> {
     if norm == 0.0 {
         return *m;
     }
-    let largest = m.iter().copied().fold(0.0f64, |a, v| if v.abs() > a.abs() { v } else { a });
+    let largest = m
+        .iter()
+        .copied()
+        .fold(0.0f64, |a, v| if v.abs() > a.abs() { v } else { a });
     m * (largest.signum() / norm)
 }
 
@@ -36,7 +39,10 @@ pub fn canonical_vector<D: nalgebra::Dim, S: nalgebra::StorageMut<f64, D>>(
     if norm == 0.0 {
         return;
     }
-    let largest = v.iter().copied().fold(0.0f64, |a, x| if x.abs() > a.abs() { x } else { a });
+    let largest = v
+        .iter()
+        .copied()
+        .fold(0.0f64, |a, x| if x.abs() > a.abs() { x } else { a });
     *v *= largest.signum() / norm;
 }
 

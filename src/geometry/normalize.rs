@@ -18,12 +18,26 @@ pub fn hartley(points: &[Vector2<f64>]) -> Result<Matrix3<f64>, GeometryError> {
         return Err(GeometryError::Degenerate("all points are identical".into()));
     }
     let s = std::f64::consts::SQRT_2 / mean_dist;
-    Ok(Matrix3::new(s, 0.0, -s * centroid.x, 0.0, s, -s * centroid.y, 0.0, 0.0, 1.0))
+    Ok(Matrix3::new(
+        s,
+        0.0,
+        -s * centroid.x,
+        0.0,
+        s,
+        -s * centroid.y,
+        0.0,
+        0.0,
+        1.0,
+    ))
 }
 
 /// Homogeneous image of a pixel point under T: T (x, y, 1)^T.
 pub fn apply(t: &Matrix3<f64>, p: &Vector2<f64>) -> Vector3<f64> {
-    Vector3::new(t[(0, 0)] * p.x + t[(0, 2)], t[(1, 1)] * p.y + t[(1, 2)], 1.0)
+    Vector3::new(
+        t[(0, 0)] * p.x + t[(0, 2)],
+        t[(1, 1)] * p.y + t[(1, 2)],
+        1.0,
+    )
 }
 
 /// Normalised homogeneous points of a whole set.
@@ -34,12 +48,26 @@ pub fn apply_all(t: &Matrix3<f64>, points: &[Vector2<f64>]) -> Vec<Vector3<f64>>
 /// Inverse of a Hartley similarity (closed form, no general inversion).
 pub fn inverse(t: &Matrix3<f64>) -> Matrix3<f64> {
     let s = t[(0, 0)];
-    Matrix3::new(1.0 / s, 0.0, -t[(0, 2)] / s, 0.0, 1.0 / s, -t[(1, 2)] / s, 0.0, 0.0, 1.0)
+    Matrix3::new(
+        1.0 / s,
+        0.0,
+        -t[(0, 2)] / s,
+        0.0,
+        1.0 / s,
+        -t[(1, 2)] / s,
+        0.0,
+        0.0,
+        1.0,
+    )
 }
 
 /// A fundamental matrix estimated between normalised points (x2n^T Fn x1n = 0, xn = T x) as a pixel
 /// fundamental matrix: F = T2^T Fn T1.
-pub fn denormalize_fundamental(f: &Matrix3<f64>, t1: &Matrix3<f64>, t2: &Matrix3<f64>) -> Matrix3<f64> {
+pub fn denormalize_fundamental(
+    f: &Matrix3<f64>,
+    t1: &Matrix3<f64>,
+    t2: &Matrix3<f64>,
+) -> Matrix3<f64> {
     t2.transpose() * f * t1
 }
 
@@ -125,7 +153,9 @@ mod tests {
 
     #[test]
     fn collinearity_is_detected() {
-        let line: Vec<_> = (0..10).map(|i| Vector2::new(i as f64, 2.0 * i as f64 + 1.0)).collect();
+        let line: Vec<_> = (0..10)
+            .map(|i| Vector2::new(i as f64, 2.0 * i as f64 + 1.0))
+            .collect();
         assert!(is_collinear(&line));
         assert!(!is_collinear(&points()));
     }

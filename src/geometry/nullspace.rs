@@ -31,7 +31,10 @@ fn spectrum_of_factor(r: DMatrix<f64>) -> Spectrum {
         if let Some(null_vector) = exact_null_vector(&r) {
             let mut ascending = r.singular_values();
             ascending.as_mut_slice().sort_by(f64::total_cmp);
-            return Spectrum { null_vector, ascending };
+            return Spectrum {
+                null_vector,
+                ascending,
+            };
         }
     }
     by_svd(r)
@@ -53,7 +56,11 @@ impl RowSpectrum {
     /// An accumulator for about `rows` rows (more are fine) of `cols` entries.
     pub fn new(cols: usize, rows: usize) -> Self {
         let block = (4 * cols).max(1024).min(rows.max(1));
-        Self { r: DMatrix::zeros(0, cols), block: DMatrix::zeros(block, cols), filled: 0 }
+        Self {
+            r: DMatrix::zeros(0, cols),
+            block: DMatrix::zeros(block, cols),
+            filled: 0,
+        }
     }
 
     /// Add one row (its length is the column count).
@@ -71,7 +78,9 @@ impl RowSpectrum {
         let cols = self.block.ncols();
         let mut stacked = DMatrix::zeros(self.r.nrows() + self.filled, cols);
         stacked.rows_mut(0, self.r.nrows()).copy_from(&self.r);
-        stacked.rows_mut(self.r.nrows(), self.filled).copy_from(&self.block.rows(0, self.filled));
+        stacked
+            .rows_mut(self.r.nrows(), self.filled)
+            .copy_from(&self.block.rows(0, self.filled));
         self.r = stacked.qr().r();
         self.filled = 0;
     }
@@ -97,7 +106,10 @@ fn by_svd(r: DMatrix<f64>) -> Spectrum {
     };
     let mut ascending = svd.singular_values;
     ascending.as_mut_slice().sort_by(f64::total_cmp);
-    Spectrum { null_vector, ascending }
+    Spectrum {
+        null_vector,
+        ascending,
+    }
 }
 
 /// The unit right singular vector of `a` for its smallest singular value, with that value.
@@ -156,7 +168,9 @@ mod tests {
     use super::*;
 
     fn with_null_vector(rows: usize, v: &DVector<f64>) -> DMatrix<f64> {
-        let mut a = DMatrix::from_fn(rows, v.len(), |i, j| ((i * 7 + j * 3) % 11) as f64 - 5.0 + (i as f64).sin());
+        let mut a = DMatrix::from_fn(rows, v.len(), |i, j| {
+            ((i * 7 + j * 3) % 11) as f64 - 5.0 + (i as f64).sin()
+        });
         for mut row in a.row_iter_mut() {
             let d = row.dot(&v.transpose());
             row -= v.transpose() * d;
@@ -177,7 +191,9 @@ mod tests {
     #[test]
     fn rows_in_blocks_give_the_spectrum_of_the_whole_matrix() {
         // 2500 rows: two full blocks of 1024 and a remainder.
-        let a = DMatrix::from_fn(2500, 6, |i, j| ((i * 13 + j * 5) % 17) as f64 + (i as f64 * 0.3 + j as f64).cos());
+        let a = DMatrix::from_fn(2500, 6, |i, j| {
+            ((i * 13 + j * 5) % 17) as f64 + (i as f64 * 0.3 + j as f64).cos()
+        });
         let whole = spectrum(&a);
         let mut rows = RowSpectrum::new(6, 2500);
         for row in a.row_iter() {
@@ -186,9 +202,14 @@ mod tests {
         let streamed = rows.finish();
         assert!((streamed.null_vector.dot(&whole.null_vector).abs() - 1.0).abs() < 1e-10);
         assert!((&streamed.ascending - &whole.ascending).amax() < 1e-9 * whole.ascending.amax());
-        let (few, _) = null_vector(&with_null_vector(3, &DVector::from_vec(vec![1.0, -2.0, 0.5, 3.0]).normalize()));
+        let (few, _) = null_vector(&with_null_vector(
+            3,
+            &DVector::from_vec(vec![1.0, -2.0, 0.5, 3.0]).normalize(),
+        ));
         let mut wide = RowSpectrum::new(4, 3);
-        for row in with_null_vector(3, &DVector::from_vec(vec![1.0, -2.0, 0.5, 3.0]).normalize()).row_iter() {
+        for row in with_null_vector(3, &DVector::from_vec(vec![1.0, -2.0, 0.5, 3.0]).normalize())
+            .row_iter()
+        {
             wide.push(row.transpose().as_slice());
         }
         assert!((wide.finish().null_vector.dot(&few).abs() - 1.0).abs() < 1e-10);
@@ -206,18 +227,24 @@ mod tests {
         let s = spectrum(&exact);
         assert!((s.null_vector.dot(&v).abs() - 1.0).abs() < 1e-12);
         assert!(s.ascending[0] < 1e-12 * s.ascending[39]);
-        let noisy = DMatrix::from_fn(120, 40, |i, j| exact[(i, j)] + 1e-3 * rng.gen_range(-1.0..1.0));
+        let noisy = DMatrix::from_fn(120, 40, |i, j| {
+            exact[(i, j)] + 1e-3 * rng.gen_range(-1.0..1.0)
+        });
         let s = spectrum(&noisy);
         let svd = noisy.clone().svd(false, true);
         let k = svd.singular_values.imin();
         let truth = svd.v_t.unwrap().row(k).transpose();
         assert!((s.null_vector.dot(&truth).abs() - 1.0).abs() < 1e-10);
-        assert!((s.ascending[0] - svd.singular_values[k]).abs() < 1e-12 * svd.singular_values.max());
+        assert!(
+            (s.ascending[0] - svd.singular_values[k]).abs() < 1e-12 * svd.singular_values.max()
+        );
     }
 
     #[test]
     fn matches_the_svd_on_a_full_rank_matrix() {
-        let a = DMatrix::from_fn(40, 6, |i, j| ((i * 13 + j * 5) % 17) as f64 + (i as f64 * 0.3 + j as f64).cos());
+        let a = DMatrix::from_fn(40, 6, |i, j| {
+            ((i * 13 + j * 5) % 17) as f64 + (i as f64 * 0.3 + j as f64).cos()
+        });
         let s = spectrum(&a);
         let svd = a.clone().svd(false, true);
         let k = svd.singular_values.imin();

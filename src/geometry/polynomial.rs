@@ -50,8 +50,14 @@ pub fn factor_linear_forms<R: Rng>(
     n: usize,
     rng: &mut R,
 ) -> Result<(Vec<Vector3<f64>>, f64), GeometryError> {
-    if n == 0 || c.len() != veronese::dimension(n) || c.norm() == 0.0 || !c.iter().all(|v| v.is_finite()) {
-        return Err(GeometryError::Degenerate("not a nonzero polynomial of the given degree".into()));
+    if n == 0
+        || c.len() != veronese::dimension(n)
+        || c.norm() == 0.0
+        || !c.iter().all(|v| v.is_finite())
+    {
+        return Err(GeometryError::Degenerate(
+            "not a nonzero polynomial of the given degree".into(),
+        ));
     }
     let c = c.normalize();
     if n == 1 {
@@ -62,7 +68,9 @@ pub fn factor_linear_forms<R: Rng>(
     for _ in 0..ROTATIONS {
         let rotation = random_rotation(rng);
         let rotated = veronese::lift(&rotation, n).transpose() * &c;
-        let Some(forms) = factor_rotated(&veronese::unscaled_from_scaled(&rotated, n), n) else { continue };
+        let Some(forms) = factor_rotated(&veronese::unscaled_from_scaled(&rotated, n), n) else {
+            continue;
+        };
         let forms: Vec<Vector3<f64>> = forms.iter().map(|b| rotation * b).collect();
         let residual = relative_residual(&forms, &c);
         if best.as_ref().is_none_or(|(_, r)| residual < *r) {
@@ -72,11 +80,18 @@ pub fn factor_linear_forms<R: Rng>(
             break;
         }
     }
-    let (forms, _) = best.ok_or_else(|| GeometryError::Degenerate("the polynomial could not be factored".into()))?;
+    let (forms, _) = best
+        .ok_or_else(|| GeometryError::Degenerate("the polynomial could not be factored".into()))?;
     let forms = polish(forms, &c, n);
     let residual = relative_residual(&forms, &c);
     let mut forms: Vec<Vector3<f64>> = forms.into_iter().map(canonical).collect();
-    forms.sort_by(|a, b| a.iter().zip(b.iter()).map(|(x, y)| y.total_cmp(x)).find(|o| o.is_ne()).unwrap_or(std::cmp::Ordering::Equal));
+    forms.sort_by(|a, b| {
+        a.iter()
+            .zip(b.iter())
+            .map(|(x, y)| y.total_cmp(x))
+            .find(|o| o.is_ne())
+            .unwrap_or(std::cmp::Ordering::Equal)
+    });
     Ok((forms, residual))
 }
 
@@ -99,14 +114,19 @@ fn factor_rotated(u: &[f64], n: usize) -> Option<Vec<Vector3<f64>>> {
     // Coefficient of x0 x1^b x2^(n-1-b) is K sum_i a_i [prod_{j != i} (x1 - t_j x2)]_b.
     let mut system = DMatrix::zeros(n, n);
     for i in 0..n {
-        let others: Vec<Vector3<f64>> =
-            (0..n).filter(|&j| j != i).map(|j| Vector3::new(0.0, 1.0, -t[j])).collect();
+        let others: Vec<Vector3<f64>> = (0..n)
+            .filter(|&j| j != i)
+            .map(|j| Vector3::new(0.0, 1.0, -t[j]))
+            .collect();
         let prod = veronese::product_of_linear_forms(&others);
         for b in 0..n {
             system[(b, i)] = prod[monomial_index(&[0, b, n - 1 - b])];
         }
     }
-    let rhs = DVector::from_iterator(n, (0..n).map(|b| u[monomial_index(&[1, b, n - 1 - b])] / lead));
+    let rhs = DVector::from_iterator(
+        n,
+        (0..n).map(|b| u[monomial_index(&[1, b, n - 1 - b])] / lead),
+    );
     let a = system.svd(true, true).solve(&rhs, 1e-12).ok()?;
     let mut forms: Vec<Vector3<f64>> = (0..n).map(|i| Vector3::new(a[i], 1.0, -t[i])).collect();
     forms[0] *= lead;
@@ -123,13 +143,21 @@ fn polish(mut forms: Vec<Vector3<f64>>, c: &DVector<f64>, n: usize) -> Vec<Vecto
             let others: Vec<Vector3<f64>> = (0..n).filter(|&j| j != i).map(|j| forms[j]).collect();
             let rest = veronese::product_of_linear_forms(&others);
             for k in 0..3 {
-                let col = veronese::scaled_from_unscaled(&veronese::multiply_by_linear(&rest, n - 1, &Vector3::ith(k, 1.0)), n);
+                let col = veronese::scaled_from_unscaled(
+                    &veronese::multiply_by_linear(&rest, n - 1, &Vector3::ith(k, 1.0)),
+                    n,
+                );
                 jac.set_column(3 * i + k, &col);
             }
         }
-        let Ok(step) = jac.svd(true, true).solve(&residual, 1e-12) else { break };
-        let trial: Vec<Vector3<f64>> =
-            forms.iter().enumerate().map(|(i, b)| b - step.fixed_rows::<3>(3 * i)).collect();
+        let Ok(step) = jac.svd(true, true).solve(&residual, 1e-12) else {
+            break;
+        };
+        let trial: Vec<Vector3<f64>> = forms
+            .iter()
+            .enumerate()
+            .map(|(i, b)| b - step.fixed_rows::<3>(3 * i))
+            .collect();
         let trial_cost = (product_coefficients(&trial) - c).norm_squared();
         if !(trial_cost < cost) {
             break;
@@ -161,7 +189,11 @@ fn canonical(mut b: Vector3<f64>) -> Vector3<f64> {
 }
 
 fn random_rotation<R: Rng>(rng: &mut R) -> Matrix3<f64> {
-    let axis = Vector3::new(rng.gen_range(-1.0..1.0), rng.gen_range(-1.0..1.0), rng.gen_range(-1.0..1.0));
+    let axis = Vector3::new(
+        rng.gen_range(-1.0..1.0),
+        rng.gen_range(-1.0..1.0),
+        rng.gen_range(-1.0..1.0),
+    );
     let axis = Unit::try_new(axis, 1e-6).unwrap_or_else(Vector3::x_axis);
     Rotation3::from_axis_angle(&axis, rng.gen_range(0.3..2.8)).into_inner()
 }
@@ -175,14 +207,19 @@ mod tests {
     #[test]
     fn roots_of_known_polynomials() {
         // (t - 1)(t + 2)(t - 3) = t^3 - 2t^2 - 5t + 6
-        let mut r: Vec<f64> = roots(&[6.0, -5.0, -2.0, 1.0]).iter().map(|z| z.re).collect();
+        let mut r: Vec<f64> = roots(&[6.0, -5.0, -2.0, 1.0])
+            .iter()
+            .map(|z| z.re)
+            .collect();
         r.sort_by(f64::total_cmp);
         for (got, want) in r.iter().zip([-2.0, 1.0, 3.0]) {
             assert!((got - want).abs() < 1e-12);
         }
         // t^2 + 1: roots +-i
         let z = roots(&[1.0, 0.0, 1.0]);
-        assert!(z.iter().all(|z| z.re.abs() < 1e-12 && (z.im.abs() - 1.0).abs() < 1e-12));
+        assert!(z
+            .iter()
+            .all(|z| z.re.abs() < 1e-12 && (z.im.abs() - 1.0).abs() < 1e-12));
         // leading zero lowers the degree: 2 + t (+ 0 t^2)
         assert_eq!(roots(&[2.0, 1.0, 0.0]).len(), 1);
     }
@@ -197,13 +234,23 @@ mod tests {
         for n in 1..=5 {
             for _trial in 0..10 {
                 let truth: Vec<Vector3<f64>> = (0..n)
-                    .map(|_| Vector3::new(rng.gen_range(-1.0..1.0), rng.gen_range(-1.0..1.0), rng.gen_range(-1.0..1.0)).normalize())
+                    .map(|_| {
+                        Vector3::new(
+                            rng.gen_range(-1.0..1.0),
+                            rng.gen_range(-1.0..1.0),
+                            rng.gen_range(-1.0..1.0),
+                        )
+                        .normalize()
+                    })
                     .collect();
                 let c = product_coefficients(&truth) * rng.gen_range(0.5..3.0);
                 let (forms, residual) = factor_linear_forms(&c, n, &mut rng).unwrap();
                 assert!(residual < 1e-10, "n={n} residual={residual}");
                 for t in &truth {
-                    let best = forms.iter().map(|f| matches_up_to_sign(f, t)).fold(f64::INFINITY, f64::min);
+                    let best = forms
+                        .iter()
+                        .map(|f| matches_up_to_sign(f, t))
+                        .fold(f64::INFINITY, f64::min);
                     assert!(best < 1e-9, "n={n} best={best}");
                 }
             }

@@ -60,9 +60,14 @@ pub fn monomial_index(exps: &[usize]) -> usize {
 pub fn scales(k: usize, n: usize) -> Vec<f64> {
     if k == 3 {
         // The hot case (polynomial arithmetic in the plane): no exponent vectors to allocate.
-        return monomials3(n).map(|(x, y)| multinomial(&[x, y, n - x - y]).sqrt()).collect();
+        return monomials3(n)
+            .map(|(x, y)| multinomial(&[x, y, n - x - y]).sqrt())
+            .collect();
     }
-    exponents(k, n).iter().map(|e| multinomial(e).sqrt()).collect()
+    exponents(k, n)
+        .iter()
+        .map(|e| multinomial(e).sqrt())
+        .collect()
 }
 
 /// A precomputed Veronese map of degree `n` on R^k: exponents and scales, evaluated many times.
@@ -80,7 +85,12 @@ pub struct Veronese {
 impl Veronese {
     /// The map of degree `degree` on R^`vars`.
     pub fn new(vars: usize, degree: usize) -> Self {
-        Self { vars, degree, exps: exponents(vars, degree).concat(), scales: scales(vars, degree) }
+        Self {
+            vars,
+            degree,
+            exps: exponents(vars, degree).concat(),
+            scales: scales(vars, degree),
+        }
     }
 
     /// Number of monomials M.
@@ -104,8 +114,16 @@ impl Veronese {
     pub fn embed_into(&self, x: &[f64], out: &mut [f64]) {
         let stride = self.degree + 1;
         self.with_powers(x, |pow| {
-            for ((o, e), s) in out.iter_mut().zip(self.exps.chunks_exact(self.vars.max(1))).zip(&self.scales) {
-                *o = s * e.iter().enumerate().map(|(v, &p)| pow[v * stride + p]).product::<f64>();
+            for ((o, e), s) in out
+                .iter_mut()
+                .zip(self.exps.chunks_exact(self.vars.max(1)))
+                .zip(&self.scales)
+            {
+                *o = s * e
+                    .iter()
+                    .enumerate()
+                    .map(|(v, &p)| pow[v * stride + p])
+                    .product::<f64>();
             }
         })
     }
@@ -127,7 +145,12 @@ impl Veronese {
     fn for_each_derivative(&self, x: &[f64], mut f: impl FnMut(usize, usize, f64)) {
         let stride = self.degree + 1;
         self.with_powers(x, |pow| {
-            for (row, (e, s)) in self.exps.chunks_exact(self.vars.max(1)).zip(&self.scales).enumerate() {
+            for (row, (e, s)) in self
+                .exps
+                .chunks_exact(self.vars.max(1))
+                .zip(&self.scales)
+                .enumerate()
+            {
                 for d in 0..self.vars {
                     if e[d] == 0 {
                         continue;
@@ -198,7 +221,9 @@ pub fn multiply_by_linear(coeffs: &[f64], deg: usize, b: &Vector3<f64>) -> Vec<f
 /// The (x, y) exponents of the degree-`deg` monomials in 3 variables, in the pinned order (the z
 /// exponent is the rest): x falling, then y falling.
 fn monomials3(deg: usize) -> impl Iterator<Item = (usize, usize)> {
-    (0..=deg).rev().flat_map(move |x| (0..=deg - x).rev().map(move |y| (x, y)))
+    (0..=deg)
+        .rev()
+        .flat_map(move |x| (0..=deg - x).rev().map(move |y| (x, y)))
 }
 
 /// Position of x^a y^b z^(deg - a - b) in the pinned order: the T(deg - a) monomials with a larger x
@@ -227,8 +252,9 @@ pub fn lift(a: &nalgebra::Matrix3<f64>, n: usize) -> DMatrix<f64> {
     let rows: Vec<Vector3<f64>> = (0..3).map(|r| a.row(r).transpose()).collect();
     let mut out = DMatrix::zeros(m, m);
     for (k, e) in exps.iter().enumerate() {
-        let forms: Vec<Vector3<f64>> =
-            (0..3).flat_map(|v| std::iter::repeat(rows[v]).take(e[v])).collect();
+        let forms: Vec<Vector3<f64>> = (0..3)
+            .flat_map(|v| std::iter::repeat(rows[v]).take(e[v]))
+            .collect();
         let unscaled = product_of_linear_forms(&forms);
         for (col, u) in unscaled.iter().enumerate() {
             out[(k, col)] = s[k] * u / s[col];
@@ -286,7 +312,9 @@ mod tests {
     fn three_variable_order_and_index_match_the_general_ones() {
         for deg in 0..=6 {
             let general = exponents(3, deg);
-            let fast: Vec<Vec<usize>> = monomials3(deg).map(|(x, y)| vec![x, y, deg - x - y]).collect();
+            let fast: Vec<Vec<usize>> = monomials3(deg)
+                .map(|(x, y)| vec![x, y, deg - x - y])
+                .collect();
             assert_eq!(fast, general, "deg {deg}");
             for (k, e) in general.iter().enumerate() {
                 assert_eq!(index3(deg, e[0], e[1]), k, "deg {deg} {e:?}");
@@ -316,7 +344,10 @@ mod tests {
                 let lhs = map.embed(&u).dot(&map.embed(&v));
                 let dot: f64 = u.iter().zip(&v).map(|(a, b)| a * b).sum();
                 let rhs = dot.powi(n as i32);
-                assert!((lhs - rhs).abs() <= 1e-12 * (1.0 + rhs.abs()), "k={k} n={n}");
+                assert!(
+                    (lhs - rhs).abs() <= 1e-12 * (1.0 + rhs.abs()),
+                    "k={k} n={n}"
+                );
             }
         }
     }
@@ -345,8 +376,9 @@ mod tests {
     fn product_of_forms_evaluates_correctly() {
         let mut rng = ChaCha8Rng::seed_from_u64(3);
         for n in 1..=5 {
-            let forms: Vec<Vector3<f64>> =
-                (0..n).map(|_| Vector3::from_vec(random_vec(&mut rng, 3))).collect();
+            let forms: Vec<Vector3<f64>> = (0..n)
+                .map(|_| Vector3::from_vec(random_vec(&mut rng, 3)))
+                .collect();
             let c = scaled_from_unscaled(&product_of_linear_forms(&forms), n);
             let x = Vector3::from_vec(random_vec(&mut rng, 3));
             let direct: f64 = forms.iter().map(|b| b.dot(&x)).product();

@@ -40,9 +40,13 @@ mod tests {
     #[test]
     fn recovers_depths_of_an_exact_point() {
         // Cameras: 3 frames, random-ish; orthonormalise their stacked columns (same column space).
-        let stacked = DMatrix::from_fn(9, 4, |r, c| ((r * 5 + c * 3) as f64 * 0.7).sin() + if r % 3 == 2 && c == 3 { 4.0 } else { 0.0 });
+        let stacked = DMatrix::from_fn(9, 4, |r, c| {
+            ((r * 5 + c * 3) as f64 * 0.7).sin() + if r % 3 == 2 && c == 3 { 4.0 } else { 0.0 }
+        });
         let q = stacked.clone().qr().q();
-        let cameras: Vec<Matrix3x4<f64>> = (0..3).map(|f| Matrix3x4::from_fn(|r, c| q[(3 * f + r, c)])).collect();
+        let cameras: Vec<Matrix3x4<f64>> = (0..3)
+            .map(|f| Matrix3x4::from_fn(|r, c| q[(3 * f + r, c)]))
+            .collect();
         let x = nalgebra::Vector4::new(0.2, -0.4, 0.9, 0.3);
         let true_depths: Vec<f64> = (0..3).map(|f| (cameras[f] * x).z).collect();
         let track: Vec<Vector3<f64>> = (0..3).map(|f| cameras[f] * x / true_depths[f]).collect();

@@ -24,10 +24,18 @@ pub struct MotionDetail {
 /// The pixel-coordinate report of a factorisation made in Hartley-normalised coordinates
 /// (`transforms[f]` maps frame f's pixels to normalised coordinates).
 pub fn detail(fact: &Factorization, transforms: &[nalgebra::Matrix3<f64>]) -> MotionDetail {
-    let cameras: Vec<Matrix3x4<f64>> =
-        fact.cameras.iter().zip(transforms).map(|(p, t)| normalize::inverse(t) * p).collect();
+    let cameras: Vec<Matrix3x4<f64>> = fact
+        .cameras
+        .iter()
+        .zip(transforms)
+        .map(|(p, t)| normalize::inverse(t) * p)
+        .collect();
     let fundamentals = match cameras.first() {
-        Some(first) => cameras.iter().skip(1).map(|p| fundamental_from_cameras(first, p)).collect(),
+        Some(first) => cameras
+            .iter()
+            .skip(1)
+            .map(|p| fundamental_from_cameras(first, p))
+            .collect(),
         None => Vec::new(),
     };
     MotionDetail {
@@ -43,7 +51,9 @@ pub fn detail(fact: &Factorization, transforms: &[nalgebra::Matrix3<f64>]) -> Mo
 /// vector, by cofactors) and P1^+ = P1^T (P1 P1^T)^-1. Canonical form; zero if P1 has rank < 3.
 pub fn fundamental_from_cameras(p1: &Matrix3x4<f64>, p2: &Matrix3x4<f64>) -> Matrix3<f64> {
     let centre = camera_centre(p1);
-    let Some(inv) = (p1 * p1.transpose()).try_inverse() else { return Matrix3::zeros() };
+    let Some(inv) = (p1 * p1.transpose()).try_inverse() else {
+        return Matrix3::zeros();
+    };
     let pinv: Matrix4x3<f64> = p1.transpose() * inv;
     let f = cross_matrix(&(p2 * centre)) * p2 * pinv;
     if f.iter().all(|v| v.is_finite()) {
@@ -69,12 +79,20 @@ mod tests {
 
     #[test]
     fn fundamental_from_cameras_satisfies_the_epipolar_constraint() {
-        let p1 = Matrix3x4::new(500.0, 0.0, 320.0, 10.0, 0.0, 500.0, 240.0, -5.0, 0.0, 0.0, 1.0, 0.2);
-        let p2 = Matrix3x4::new(480.0, 30.0, 300.0, 80.0, -20.0, 510.0, 250.0, 15.0, 0.05, -0.02, 1.0, 0.5);
+        let p1 = Matrix3x4::new(
+            500.0, 0.0, 320.0, 10.0, 0.0, 500.0, 240.0, -5.0, 0.0, 0.0, 1.0, 0.2,
+        );
+        let p2 = Matrix3x4::new(
+            480.0, 30.0, 300.0, 80.0, -20.0, 510.0, 250.0, 15.0, 0.05, -0.02, 1.0, 0.5,
+        );
         let f = fundamental_from_cameras(&p1, &p2);
         assert!((f.norm() - 1.0).abs() < 1e-12);
         assert!((p1 * camera_centre(&p1)).norm() < 1e-9 * p1.norm().powi(3));
-        for x in [Vector4::new(0.3, -0.2, 4.0, 1.0), Vector4::new(-1.0, 0.5, 6.0, 1.0), Vector4::new(2.0, 1.0, 8.0, 1.0)] {
+        for x in [
+            Vector4::new(0.3, -0.2, 4.0, 1.0),
+            Vector4::new(-1.0, 0.5, 6.0, 1.0),
+            Vector4::new(2.0, 1.0, 8.0, 1.0),
+        ] {
             let (a, b): (Vector3<f64>, Vector3<f64>) = (p1 * x, p2 * x);
             assert!(b.dot(&(f * a)).abs() < 1e-9 * a.norm() * b.norm());
         }

@@ -56,9 +56,16 @@ pub(crate) mod tests {
     use rand_chacha::ChaCha8Rng;
 
     /// Points on `n` random 4-dim subspaces of R^dim, interleaved.
-    pub(crate) fn union_of_subspaces(n: usize, dim: usize, per: usize, seed: u64) -> (DMatrix<f64>, Vec<usize>) {
+    pub(crate) fn union_of_subspaces(
+        n: usize,
+        dim: usize,
+        per: usize,
+        seed: u64,
+    ) -> (DMatrix<f64>, Vec<usize>) {
         let mut rng = ChaCha8Rng::seed_from_u64(seed);
-        let bases: Vec<DMatrix<f64>> = (0..n).map(|_| DMatrix::from_fn(dim, 4, |_, _| rng.gen::<f64>() - 0.5)).collect();
+        let bases: Vec<DMatrix<f64>> = (0..n)
+            .map(|_| DMatrix::from_fn(dim, 4, |_, _| rng.gen::<f64>() - 0.5))
+            .collect();
         let p = n * per;
         let truth: Vec<usize> = (0..p).map(|i| (i * 7) % n).collect();
         let mut data = DMatrix::zeros(dim, p);

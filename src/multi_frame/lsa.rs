@@ -48,9 +48,16 @@ fn local_projectors(y: &DMatrix<f64>) -> DMatrix<f64> {
             local.set_column(c + 1, &y.column(j));
         }
         let d = LOCAL_DIM.min(r).min(k + 1);
-        let basis = local.svd(true, false).u.map(|u| u.columns(0, d).into_owned()).unwrap_or_else(|| DMatrix::zeros(r, d));
+        let basis = local
+            .svd(true, false)
+            .u
+            .map(|u| u.columns(0, d).into_owned())
+            .unwrap_or_else(|| DMatrix::zeros(r, d));
         let projector = &basis * basis.transpose();
-        out.set_column(i, &nalgebra::DVector::from_column_slice(projector.as_slice()));
+        out.set_column(
+            i,
+            &nalgebra::DVector::from_column_slice(projector.as_slice()),
+        );
     }
     out
 }

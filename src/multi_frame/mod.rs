@@ -77,8 +77,14 @@ enum Segmenter {
 
 impl Method {
     /// All methods, baselines first.
-    pub const ALL: [Method; 6] =
-        [Method::Gpca, Method::Lsa, Method::DepthinitGpca, Method::DepthinitLsa, Method::SeginitGpca, Method::SeginitLsa];
+    pub const ALL: [Method; 6] = [
+        Method::Gpca,
+        Method::Lsa,
+        Method::DepthinitGpca,
+        Method::DepthinitLsa,
+        Method::SeginitGpca,
+        Method::SeginitLsa,
+    ];
 
     /// The contract's name, e.g. `seginit-lsa`.
     pub fn name(self) -> &'static str {
@@ -174,37 +180,71 @@ pub struct MultiFrameSolution {
 pub use crate::solve_error::SolveError;
 
 /// Solve: segment, then factorise every motion and derive its cameras and fundamental matrices.
-pub fn solve(input: &MultiFrameInput, options: &MultiFrameOptions) -> Result<MultiFrameSolution, SolveError> {
+pub fn solve(
+    input: &MultiFrameInput,
+    options: &MultiFrameOptions,
+) -> Result<MultiFrameSolution, SolveError> {
     let data = Normalized::new(input)?;
     let (segmentation, factorizations) = run(&data, options, true)?;
-    let details = factorizations.iter().map(|f| details::detail(f, &data.transforms)).collect();
-    let depths = options.return_depths.then(|| data.depths(&segmentation.labels, &factorizations));
-    Ok(MultiFrameSolution { segmentation, method: options.method, details, depths })
+    let details = factorizations
+        .iter()
+        .map(|f| details::detail(f, &data.transforms))
+        .collect();
+    let depths = options
+        .return_depths
+        .then(|| data.depths(&segmentation.labels, &factorizations));
+    Ok(MultiFrameSolution {
+        segmentation,
+        method: options.method,
+        details,
+        depths,
+    })
 }
 
 /// Segment only (what the benchmark times): labels, without the final per-motion factorisations of the
 /// affine baselines.
-pub fn segment(input: &MultiFrameInput, options: &MultiFrameOptions) -> Result<Segmentation, SolveError> {
+pub fn segment(
+    input: &MultiFrameInput,
+    options: &MultiFrameOptions,
+) -> Result<Segmentation, SolveError> {
     let data = Normalized::new(input)?;
     Ok(run(&data, options, false)?.0)
 }
 
 /// Check the input shapes and values (the API layer reports the same errors with its own paths).
 fn validate(input: &MultiFrameInput) -> Result<(), SolveError> {
-    let invalid = |message: String, path: String| SolveError::InvalidInput { message, path: Some(path) };
+    let invalid = |message: String, path: String| SolveError::InvalidInput {
+        message,
+        path: Some(path),
+    };
     if input.frames.len() < 2 {
-        return Err(invalid(format!("need at least 2 frames, got {}", input.frames.len()), "frames".into()));
+        return Err(invalid(
+            format!("need at least 2 frames, got {}", input.frames.len()),
+            "frames".into(),
+        ));
     }
     let p = input.frames[0].len();
     if p > MAX_POINTS {
-        return Err(invalid(format!("{p} trajectories exceed the solver's limit of {MAX_POINTS}"), "frames[0]".into()));
+        return Err(invalid(
+            format!("{p} trajectories exceed the solver's limit of {MAX_POINTS}"),
+            "frames[0]".into(),
+        ));
     }
     for (f, frame) in input.frames.iter().enumerate() {
         if frame.len() != p {
-            return Err(invalid(format!("frame {f} has {} points, frame 0 has {p}", frame.len()), format!("frames[{f}]")));
+            return Err(invalid(
+                format!("frame {f} has {} points, frame 0 has {p}", frame.len()),
+                format!("frames[{f}]"),
+            ));
         }
-        if let Some(j) = frame.iter().position(|x| !(x.x.is_finite() && x.y.is_finite())) {
-            return Err(invalid(format!("frames[{f}][{j}] is not finite"), format!("frames[{f}][{j}]")));
+        if let Some(j) = frame
+            .iter()
+            .position(|x| !(x.x.is_finite() && x.y.is_finite()))
+        {
+            return Err(invalid(
+                format!("frames[{f}][{j}] is not finite"),
+                format!("frames[{f}][{j}]"),
+            ));
         }
     }
     Ok(())
@@ -223,11 +263,16 @@ impl Normalized {
         let mut points = Vec::with_capacity(input.frames.len());
         let mut transforms = Vec::with_capacity(input.frames.len());
         for (f, frame) in input.frames.iter().enumerate() {
-            let t = normalize::hartley(frame).map_err(|e| SolveError::Degenerate(format!("frame {f}: {e}")))?;
+            let t = normalize::hartley(frame)
+                .map_err(|e| SolveError::Degenerate(format!("frame {f}: {e}")))?;
             points.push(normalize::apply_all(&t, frame));
             transforms.push(t);
         }
-        Ok(Self { pixels: input.frames.clone(), points, transforms })
+        Ok(Self {
+            pixels: input.frames.clone(),
+            points,
+            transforms,
+        })
     }
 
     fn frames(&self) -> usize {
@@ -241,7 +286,9 @@ impl Normalized {
     /// The 2F x P affine trajectory matrix in pixels (uncentred: the whitened projection of GPCA and LSA
     /// is what the published baselines use, and it is not invariant to re-centring).
     fn affine(&self) -> DMatrix<f64> {
-        DMatrix::from_fn(2 * self.frames(), self.len(), |r, j| self.pixels[r / 2][j][r % 2])
+        DMatrix::from_fn(2 * self.frames(), self.len(), |r, j| {
+            self.pixels[r / 2][j][r % 2]
+        })
     }
 
     /// W(lambda) with unit columns, from per-point depths (frames x P).
@@ -251,7 +298,10 @@ impl Normalized {
 
     /// The trajectories of the points in `group`.
     fn subset(&self, group: &[usize]) -> Vec<Vec<Vector3<f64>>> {
-        self.points.iter().map(|frame| group.iter().map(|&j| frame[j]).collect()).collect()
+        self.points
+            .iter()
+            .map(|frame| group.iter().map(|&j| frame[j]).collect())
+            .collect()
     }
 
     /// Depths of every point under the motion whose camera subspace it fits best (the trajectory's
@@ -275,10 +325,20 @@ impl Normalized {
     /// Reassign every point to the motion whose camera subspace it fits best and refactorise, while
     /// that lowers the objective (at most [`POLISH_ROUNDS`] rounds, no motion below the minimum size):
     /// projective K-subspaces, the usual remedy for GPCA's errors near subspace intersections.
-    fn polish(&self, mut labels: Vec<usize>, mut facts: Vec<Factorization>, n: usize, deadline: &Deadline) -> Result<(Vec<usize>, Vec<Factorization>), SolveError> {
+    fn polish(
+        &self,
+        mut labels: Vec<usize>,
+        mut facts: Vec<Factorization>,
+        n: usize,
+        deadline: &Deadline,
+    ) -> Result<(Vec<usize>, Vec<Factorization>), SolveError> {
         for _ in 0..POLISH_ROUNDS {
             let next = labels::canonical(&self.best_motion(&facts));
-            if next == labels || labels::groups(&next, n).iter().any(|g| g.len() < MIN_POINTS_PER_MOTION) {
+            if next == labels
+                || labels::groups(&next, n)
+                    .iter()
+                    .any(|g| g.len() < MIN_POINTS_PER_MOTION)
+            {
                 break;
             }
             let next_facts = self.factorize(&next, n, deadline)?;
@@ -299,7 +359,10 @@ impl Normalized {
                     .iter()
                     .enumerate()
                     .map(|(i, f)| (i, depths::fit_track(&track, &f.cameras).1))
-                    .fold((0, f64::INFINITY), |best, cur| if cur.1 < best.1 { cur } else { best })
+                    .fold(
+                        (0, f64::INFINITY),
+                        |best, cur| if cur.1 < best.1 { cur } else { best },
+                    )
                     .0
             })
             .collect()
@@ -308,7 +371,10 @@ impl Normalized {
     /// Depths of all points (frames x P) from the per-motion factorisations.
     fn depths(&self, labels: &[usize], factorizations: &[Factorization]) -> DMatrix<f64> {
         let mut out = DMatrix::from_element(self.frames(), self.len(), 1.0);
-        for (group, fact) in labels::groups(labels, factorizations.len()).iter().zip(factorizations) {
+        for (group, fact) in labels::groups(labels, factorizations.len())
+            .iter()
+            .zip(factorizations)
+        {
             for (c, &j) in group.iter().enumerate() {
                 out.set_column(j, &fact.depths.column(c));
             }
@@ -317,21 +383,42 @@ impl Normalized {
     }
 
     /// Sturm–Triggs per motion.
-    fn factorize(&self, labels: &[usize], n: usize, deadline: &Deadline) -> Result<Vec<Factorization>, SolveError> {
-        labels::groups(labels, n).iter().map(|g| Ok(sturm_triggs::factorize(&self.subset(g), deadline)?)).collect()
+    fn factorize(
+        &self,
+        labels: &[usize],
+        n: usize,
+        deadline: &Deadline,
+    ) -> Result<Vec<Factorization>, SolveError> {
+        labels::groups(labels, n)
+            .iter()
+            .map(|g| Ok(sturm_triggs::factorize(&self.subset(g), deadline)?))
+            .collect()
     }
 }
 
 /// Choose n (given, or the best of the candidates by the residual drop), then segment. With
 /// `factorize_affine`, the affine baselines also return the per-motion factorisations of their labels.
-fn run(data: &Normalized, options: &MultiFrameOptions, factorize_affine: bool) -> Result<(Segmentation, Vec<Factorization>), SolveError> {
+fn run(
+    data: &Normalized,
+    options: &MultiFrameOptions,
+    factorize_affine: bool,
+) -> Result<(Segmentation, Vec<Factorization>), SolveError> {
     if let Some(n) = options.motions {
         let evidence = motions::given(n, data.len())?;
         return alternate(data, options, evidence, factorize_affine);
     }
     let mut results = Vec::new();
     let evidence = motions::estimate(data.len(), options.max_motions, |n| {
-        let result = alternate(data, options, MotionEvidence { motions: n, estimated: true, scores: Vec::new() }, true)?;
+        let result = alternate(
+            data,
+            options,
+            MotionEvidence {
+                motions: n,
+                estimated: true,
+                scores: Vec::new(),
+            },
+            true,
+        )?;
         let residual = (objective(&result.1) / data.len() as f64).sqrt();
         results.push(result);
         Ok(residual)
@@ -363,8 +450,21 @@ fn alternate(
     };
     options.deadline.check()?;
     if options.method.is_affine() {
-        let facts = if factorize_affine { data.factorize(&labels, n, &options.deadline)? } else { Vec::new() };
-        return Ok((Segmentation { motions: n, labels, iterations: 0, converged: true, evidence }, facts));
+        let facts = if factorize_affine {
+            data.factorize(&labels, n, &options.deadline)?
+        } else {
+            Vec::new()
+        };
+        return Ok((
+            Segmentation {
+                motions: n,
+                labels,
+                iterations: 0,
+                converged: true,
+                evidence,
+            },
+            facts,
+        ));
     }
     let (mut iterations, mut converged) = (0, false);
     let mut facts = data.factorize(&labels, n, &options.deadline)?;
@@ -382,11 +482,23 @@ fn alternate(
     if options.method.segmenter() == Segmenter::Gpca {
         (labels, facts) = data.polish(labels, facts, n, &options.deadline)?;
     }
-    Ok((Segmentation { motions: n, labels, iterations, converged, evidence }, facts))
+    Ok((
+        Segmentation {
+            motions: n,
+            labels,
+            iterations,
+            converged,
+            evidence,
+        },
+        facts,
+    ))
 }
 
 /// The alternation's objective: the total squared rank-4 residual of the balanced per-motion matrices
 /// (each has squared norm equal to its number of points).
 fn objective(facts: &[Factorization]) -> f64 {
-    facts.iter().map(|f| f.residual * f.residual * f.depths.ncols() as f64).sum()
+    facts
+        .iter()
+        .map(|f| f.residual * f.residual * f.depths.ncols() as f64)
+        .sum()
 }

@@ -39,7 +39,11 @@ pub fn given(n: usize, points: usize) -> Result<MotionEvidence, SolveError> {
         });
     }
     check_points(n, points)?;
-    Ok(MotionEvidence { motions: n, estimated: false, scores: Vec::new() })
+    Ok(MotionEvidence {
+        motions: n,
+        estimated: false,
+        scores: Vec::new(),
+    })
 }
 
 /// Estimate n in 1..=max_motions (capped by the points): `residual(n)` gives e(n).
@@ -49,10 +53,15 @@ pub fn estimate(
     mut residual: impl FnMut(usize) -> Result<f64, SolveError>,
 ) -> Result<MotionEvidence, SolveError> {
     check_points(1, points)?;
-    let max = max_motions.clamp(1, MAX_MOTIONS).min(points / MIN_POINTS_PER_MOTION);
+    let max = max_motions
+        .clamp(1, MAX_MOTIONS)
+        .min(points / MIN_POINTS_PER_MOTION);
     let mut scores = Vec::with_capacity(max);
     for n in 1..=max {
-        scores.push(MotionScore { motions: n, residual: residual(n)? });
+        scores.push(MotionScore {
+            motions: n,
+            residual: residual(n)?,
+        });
         if scores[n - 1].residual < EXACT {
             break;
         }
@@ -63,13 +72,22 @@ pub fn estimate(
         .filter(|w| drop(w) >= MIN_DROP)
         .max_by(|a, b| drop(a).total_cmp(&drop(b)))
         .map_or(1, |w| w[1].motions);
-    Ok(MotionEvidence { motions, estimated: true, scores })
+    Ok(MotionEvidence {
+        motions,
+        estimated: true,
+        scores,
+    })
 }
 
 fn check_points(n: usize, points: usize) -> Result<(), SolveError> {
     let needed = n * MIN_POINTS_PER_MOTION;
     if points < needed {
-        return Err(SolveError::TooFewPoints { motions: n, needed, got: points, path: "frames" });
+        return Err(SolveError::TooFewPoints {
+            motions: n,
+            needed,
+            got: points,
+            path: "frames",
+        });
     }
     Ok(())
 }
@@ -84,7 +102,10 @@ mod tests {
         assert_eq!(pick(vec![0.3, 0.2, 0.19, 0.18]), 1);
         assert_eq!(pick(vec![0.3, 0.01, 0.009, 0.008]), 2);
         assert_eq!(pick(vec![0.3, 0.1, 1e-15]), 3);
-        assert!(matches!(estimate(3, 4, |_| Ok(1.0)), Err(SolveError::TooFewPoints { .. })));
+        assert!(matches!(
+            estimate(3, 4, |_| Ok(1.0)),
+            Err(SolveError::TooFewPoints { .. })
+        ));
         assert!(given(6, 100).is_err() && given(0, 100).is_err() && given(3, 14).is_err());
     }
 }

@@ -25,7 +25,11 @@ const RESIDUAL_TOLERANCE: f64 = 1e-9;
 pub fn cluster(affinity: &DMatrix<f64>, n: usize, seed: u64) -> Vec<usize> {
     let p = affinity.nrows();
     if n <= 1 || p <= n {
-        return canonical(&(0..p).map(|i| if n <= 1 { 0 } else { i }).collect::<Vec<_>>());
+        return canonical(
+            &(0..p)
+                .map(|i| if n <= 1 { 0 } else { i })
+                .collect::<Vec<_>>(),
+        );
     }
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let (_, mut embedding) = top_eigenpairs(&normalized_affinity(affinity), n, &mut rng);
@@ -51,13 +55,19 @@ pub fn normalized_affinity(affinity: &DMatrix<f64>) -> DMatrix<f64> {
             }
         })
         .collect();
-    DMatrix::from_fn(affinity.nrows(), affinity.ncols(), |i, j| affinity[(i, j)] * inv_sqrt[i] * inv_sqrt[j])
+    DMatrix::from_fn(affinity.nrows(), affinity.ncols(), |i, j| {
+        affinity[(i, j)] * inv_sqrt[i] * inv_sqrt[j]
+    })
 }
 
 /// The `k` largest (algebraic) eigenvalues of the symmetric matrix `m`, descending, with orthonormal
 /// eigenvectors as columns. Small matrices are decomposed directly; larger ones by restarted block Krylov
 /// iteration with Rayleigh–Ritz, started from a seeded Gaussian block.
-pub fn top_eigenpairs(m: &DMatrix<f64>, k: usize, rng: &mut ChaCha8Rng) -> (Vec<f64>, DMatrix<f64>) {
+pub fn top_eigenpairs(
+    m: &DMatrix<f64>,
+    k: usize,
+    rng: &mut ChaCha8Rng,
+) -> (Vec<f64>, DMatrix<f64>) {
     let p = m.nrows();
     let k = k.min(p);
     if p <= DIRECT_LIMIT {
@@ -80,7 +90,12 @@ pub fn top_eigenpairs(m: &DMatrix<f64>, k: usize, rng: &mut ChaCha8Rng) -> (Vec<
 
 /// An orthonormal basis (P x dim) of the block Krylov space [X, M X, M^2 X, ...], orthogonalised twice
 /// (classical Gram–Schmidt with reorthogonalisation); exhausted directions are replaced by random ones.
-fn krylov_basis(m: &DMatrix<f64>, start: &DMatrix<f64>, dim: usize, rng: &mut ChaCha8Rng) -> DMatrix<f64> {
+fn krylov_basis(
+    m: &DMatrix<f64>,
+    start: &DMatrix<f64>,
+    dim: usize,
+    rng: &mut ChaCha8Rng,
+) -> DMatrix<f64> {
     let p = m.nrows();
     let mut basis = DMatrix::zeros(p, dim);
     let mut filled = 0;
@@ -91,8 +106,13 @@ fn krylov_basis(m: &DMatrix<f64>, start: &DMatrix<f64>, dim: usize, rng: &mut Ch
             if filled == dim {
                 break;
             }
-            let q = orthogonalize(&basis, filled, v)
-                .or_else(|| orthogonalize(&basis, filled, DVector::from_fn(p, |_, _| rng.sample(StandardNormal))));
+            let q = orthogonalize(&basis, filled, v).or_else(|| {
+                orthogonalize(
+                    &basis,
+                    filled,
+                    DVector::from_fn(p, |_, _| rng.sample(StandardNormal)),
+                )
+            });
             if let Some(q) = q {
                 basis.set_column(filled, &q);
                 next.push(m * &q);
@@ -156,7 +176,8 @@ pub fn kmeans(points: &DMatrix<f64>, k: usize, rng: &mut ChaCha8Rng) -> Vec<usiz
             best = Some((energy, labels));
         }
     }
-    best.map(|(_, l)| l).unwrap_or_else(|| vec![0; points.nrows()])
+    best.map(|(_, l)| l)
+        .unwrap_or_else(|| vec![0; points.nrows()])
 }
 
 /// k-means++ seeding: the first centre uniformly, each next one with probability proportional to the
@@ -165,7 +186,9 @@ fn kmeans_pp(points: &DMatrix<f64>, k: usize, rng: &mut ChaCha8Rng) -> DMatrix<f
     let p = points.nrows();
     let mut centres = DMatrix::zeros(k, points.ncols());
     centres.set_row(0, &points.row(rng.gen_range(0..p)));
-    let mut nearest: Vec<f64> = (0..p).map(|i| (points.row(i) - centres.row(0)).norm_squared()).collect();
+    let mut nearest: Vec<f64> = (0..p)
+        .map(|i| (points.row(i) - centres.row(0)).norm_squared())
+        .collect();
     for c in 1..k {
         let total: f64 = nearest.iter().sum();
         let pick = if total > 0.0 {
@@ -210,7 +233,9 @@ fn lloyd(points: &DMatrix<f64>, mut centres: DMatrix<f64>) -> (f64, Vec<usize>) 
             if counts[c] > 0 {
                 centres.set_row(c, &(sums.row(c) / counts[c] as f64));
             } else {
-                let far = (0..p).max_by(|&a, &b| distances[a].total_cmp(&distances[b])).unwrap_or(0);
+                let far = (0..p)
+                    .max_by(|&a, &b| distances[a].total_cmp(&distances[b]))
+                    .unwrap_or(0);
                 centres.set_row(c, &points.row(far));
             }
         }
@@ -225,7 +250,10 @@ fn assign(points: &DMatrix<f64>, centres: &DMatrix<f64>) -> (Vec<usize>, Vec<f64
         .map(|row| {
             (0..centres.nrows())
                 .map(|c| (c, (row - centres.row(c)).norm_squared()))
-                .fold((0, f64::INFINITY), |best, cur| if cur.1 < best.1 { cur } else { best })
+                .fold(
+                    (0, f64::INFINITY),
+                    |best, cur| if cur.1 < best.1 { cur } else { best },
+                )
         })
         .unzip()
 }
@@ -235,7 +263,11 @@ mod tests {
     use super::*;
 
     fn noisy_blocks(sizes: &[usize], seed: u64) -> (DMatrix<f64>, Vec<usize>) {
-        let truth: Vec<usize> = sizes.iter().enumerate().flat_map(|(b, &s)| std::iter::repeat_n(b, s)).collect();
+        let truth: Vec<usize> = sizes
+            .iter()
+            .enumerate()
+            .flat_map(|(b, &s)| std::iter::repeat_n(b, s))
+            .collect();
         // Interleave so the blocks are not contiguous.
         let order: Vec<usize> = {
             let mut o: Vec<usize> = (0..truth.len()).collect();
@@ -259,7 +291,11 @@ mod tests {
 
     #[test]
     fn recovers_noisy_blocks_exactly() {
-        for (sizes, seed) in [(vec![40, 60], 1), (vec![30, 50, 70], 2), (vec![20, 25, 30, 35], 3)] {
+        for (sizes, seed) in [
+            (vec![40, 60], 1),
+            (vec![30, 50, 70], 2),
+            (vec![20, 25, 30, 35], 3),
+        ] {
             let (a, truth) = noisy_blocks(&sizes, seed);
             assert_eq!(cluster(&a, sizes.len(), 7), truth, "sizes {sizes:?}");
         }
@@ -277,7 +313,10 @@ mod tests {
         let k1 = kmeans(&points, 3, &mut ChaCha8Rng::seed_from_u64(5));
         let k2 = kmeans(&points, 3, &mut ChaCha8Rng::seed_from_u64(5));
         assert_eq!(k1, k2);
-        assert_eq!(canonical(&k1), canonical(&(0..90).map(|i| i / 30).collect::<Vec<_>>()));
+        assert_eq!(
+            canonical(&k1),
+            canonical(&(0..90).map(|i| i / 30).collect::<Vec<_>>())
+        );
     }
 
     #[test]

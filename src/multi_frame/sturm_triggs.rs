@@ -4,8 +4,8 @@
 //! Works in the (Hartley-normalised) homogeneous coordinates it is given.
 
 use crate::deadline::{Deadline, DeadlineExceeded};
-use crate::geometry::fundamental::{epipoles, linear_fundamental, project_rank2};
 use crate::geometry::eigen::symmetric_eigen;
+use crate::geometry::fundamental::{epipoles, linear_fundamental, project_rank2};
 use nalgebra::{DMatrix, Matrix3x4, Vector3};
 
 /// Refinement iterations at most.
@@ -36,7 +36,10 @@ pub struct Factorization {
 }
 
 /// Factorise the trajectories `points[f][p]` (homogeneous, frames x points of one motion).
-pub fn factorize(points: &[Vec<Vector3<f64>>], deadline: &Deadline) -> Result<Factorization, DeadlineExceeded> {
+pub fn factorize(
+    points: &[Vec<Vector3<f64>>],
+    deadline: &Deadline,
+) -> Result<Factorization, DeadlineExceeded> {
     let mut depths = initial_depths(points);
     balance(points, &mut depths);
     let w = measurement(points, &depths);
@@ -83,7 +86,11 @@ fn initial_depths(points: &[Vec<Vector3<f64>>]) -> DMatrix<f64> {
             })
             .collect();
         if row.iter().all(|v| v.is_finite()) && row.iter().any(|v| *v != 0.0) {
-            let sign = if row.iter().filter(|v| **v < 0.0).count() * 2 > p { -1.0 } else { 1.0 };
+            let sign = if row.iter().filter(|v| **v < 0.0).count() * 2 > p {
+                -1.0
+            } else {
+                1.0
+            };
             for (j, v) in row.iter().enumerate() {
                 depths[(f, j)] = sign * v;
             }
@@ -96,7 +103,9 @@ fn initial_depths(points: &[Vec<Vector3<f64>>]) -> DMatrix<f64> {
 /// (two alternations, ending with the columns).
 fn balance(points: &[Vec<Vector3<f64>>], depths: &mut DMatrix<f64>) {
     let (frames, p) = depths.shape();
-    let norm2 = |f: usize, j: usize, d: &DMatrix<f64>| (d[(f, j)] * d[(f, j)]) * points[f][j].norm_squared();
+    let norm2 = |f: usize, j: usize, d: &DMatrix<f64>| {
+        (d[(f, j)] * d[(f, j)]) * points[f][j].norm_squared()
+    };
     for _ in 0..2 {
         for f in 0..frames {
             let s: f64 = (0..p).map(|j| norm2(f, j, depths)).sum::<f64>().sqrt();
@@ -117,7 +126,9 @@ fn balance(points: &[Vec<Vector3<f64>>], depths: &mut DMatrix<f64>) {
 /// W (3F x P): block (f, p) is lambda_fp x_fp.
 pub fn measurement(points: &[Vec<Vector3<f64>>], depths: &DMatrix<f64>) -> DMatrix<f64> {
     let (frames, p) = depths.shape();
-    DMatrix::from_fn(3 * frames, p, |r, j| depths[(r / 3, j)] * points[r / 3][j][r % 3])
+    DMatrix::from_fn(3 * frames, p, |r, j| {
+        depths[(r / 3, j)] * points[r / 3][j][r % 3]
+    })
 }
 
 /// The top-4 left singular vectors of `w` (3F x 4, fewer columns when W is smaller), from the
@@ -140,17 +151,34 @@ fn subspace_steps(w: &DMatrix<f64>, mut basis: DMatrix<f64>) -> DMatrix<f64> {
 }
 
 /// The rank-4 fit U U^T W: cameras from U S, structure from the coefficients, and the residual.
-fn fit(points: &[Vec<Vector3<f64>>], depths: &DMatrix<f64>, w: &DMatrix<f64>, basis: &DMatrix<f64>) -> Factorization {
+fn fit(
+    points: &[Vec<Vector3<f64>>],
+    depths: &DMatrix<f64>,
+    w: &DMatrix<f64>,
+    basis: &DMatrix<f64>,
+) -> Factorization {
     let coeffs = basis.tr_mul(w);
     let approx = basis * &coeffs;
     let total = w.norm();
-    let residual = if total > 0.0 { (w - &approx).norm() / total } else { 0.0 };
+    let residual = if total > 0.0 {
+        (w - &approx).norm() / total
+    } else {
+        0.0
+    };
     let mut full_basis = DMatrix::zeros(w.nrows(), RANK);
     full_basis.columns_mut(0, basis.ncols()).copy_from(basis);
     let mut structure = DMatrix::zeros(RANK, w.ncols());
     structure.rows_mut(0, coeffs.nrows()).copy_from(&coeffs);
-    let cameras = (0..points.len()).map(|f| Matrix3x4::from_fn(|r, c| full_basis[(3 * f + r, c)])).collect();
-    Factorization { depths: depths.clone(), cameras, structure, residual, iterations: 0 }
+    let cameras = (0..points.len())
+        .map(|f| Matrix3x4::from_fn(|r, c| full_basis[(3 * f + r, c)]))
+        .collect();
+    Factorization {
+        depths: depths.clone(),
+        cameras,
+        structure,
+        residual,
+        iterations: 0,
+    }
 }
 
 /// New depths from the rank-4 fit: lambda_fp = x_fp . (P_f X_p) / |x_fp|^2.

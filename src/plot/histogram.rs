@@ -15,7 +15,9 @@ pub struct Series {
 
 /// Upper edges (%) of the bins after the first (exactly 0): (0, 1], (1, 2], (2, 5], ...
 const EDGES: [f64; 9] = [1.0, 2.0, 5.0, 10.0, 20.0, 30.0, 40.0, 50.0, 100.0];
-const BIN_LABELS: [&str; 10] = ["0", "0-1", "1-2", "2-5", "5-10", "10-20", "20-30", "30-40", "40-50", "50-100"];
+const BIN_LABELS: [&str; 10] = [
+    "0", "0-1", "1-2", "2-5", "5-10", "10-20", "20-30", "30-40", "40-50", "50-100",
+];
 
 const WIDTH: f64 = 640.0;
 const LEFT: f64 = 56.0;
@@ -29,7 +31,14 @@ pub fn counts(errors: &[f64]) -> [usize; 10] {
     let mut counts = [0; 10];
     for &e in errors {
         let percent = 100.0 * e;
-        let bin = if percent <= 0.0 { 0 } else { 1 + EDGES.iter().position(|&hi| percent <= hi).unwrap_or(EDGES.len() - 1) };
+        let bin = if percent <= 0.0 {
+            0
+        } else {
+            1 + EDGES
+                .iter()
+                .position(|&hi| percent <= hi)
+                .unwrap_or(EDGES.len() - 1)
+        };
         counts[bin] += 1;
     }
     counts
@@ -40,7 +49,12 @@ pub fn svg(title: &str, series: &[Series]) -> String {
     let mut svg = Svg::new(WIDTH, 40.0 + PANEL_HEIGHT * series.len() as f64);
     svg.text(20.0, 24.0, 15.0, Anchor::Start, title);
     for (i, s) in series.iter().enumerate() {
-        panel(&mut svg, 40.0 + PANEL_HEIGHT * i as f64, s, MOTION_COLOURS[i % MOTION_COLOURS.len()]);
+        panel(
+            &mut svg,
+            40.0 + PANEL_HEIGHT * i as f64,
+            s,
+            MOTION_COLOURS[i % MOTION_COLOURS.len()],
+        );
     }
     svg.finish()
 }
@@ -66,14 +80,38 @@ fn panel(svg: &mut Svg, top: f64, series: &Series, fill: &str) {
         let h = BARS_HEIGHT * count as f64 / highest;
         svg.rect(x + 4.0, base - h, slot - 8.0, h, fill, None);
         if count > 0 {
-            svg.text(x + slot / 2.0, base - h - 4.0, 11.0, Anchor::Middle, &count.to_string());
+            svg.text(
+                x + slot / 2.0,
+                base - h - 4.0,
+                11.0,
+                Anchor::Middle,
+                &count.to_string(),
+            );
         }
-        svg.text(x + slot / 2.0, base + 15.0, 11.0, Anchor::Middle, BIN_LABELS[b]);
+        svg.text(
+            x + slot / 2.0,
+            base + 15.0,
+            11.0,
+            Anchor::Middle,
+            BIN_LABELS[b],
+        );
     }
     svg.close_group();
     svg.line((LEFT, base), (WIDTH - RIGHT, base), "#444444", 1.0);
-    svg.text(WIDTH / 2.0, base + 32.0, 11.0, Anchor::Middle, "misclassification %");
-    svg.text(LEFT - 6.0, top + BARS_TOP + 4.0, 11.0, Anchor::End, &format!("{}", highest as usize));
+    svg.text(
+        WIDTH / 2.0,
+        base + 32.0,
+        11.0,
+        Anchor::Middle,
+        "misclassification %",
+    );
+    svg.text(
+        LEFT - 6.0,
+        top + BARS_TOP + 4.0,
+        11.0,
+        Anchor::End,
+        &format!("{}", highest as usize),
+    );
     svg.text(LEFT - 6.0, base, 11.0, Anchor::End, "0");
 }
 

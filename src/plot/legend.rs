@@ -18,7 +18,10 @@ pub struct Entry {
 /// The row counting the outliers (negative labels), if there are any.
 pub fn outliers(labels: &[i64]) -> Option<Entry> {
     let count = labels.iter().filter(|&&l| l < 0).count();
-    (count > 0).then(|| Entry { colour: OUTLIER_COLOUR, text: format!("outliers: {count} points") })
+    (count > 0).then(|| Entry {
+        colour: OUTLIER_COLOUR,
+        text: format!("outliers: {count} points"),
+    })
 }
 
 /// Height of a legend of `rows` rows.

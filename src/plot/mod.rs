@@ -52,13 +52,22 @@ fn point_radius(n: usize) -> f64 {
 /// Check that every label is -1 or a motion below `motions`; `what` names the response for messages.
 fn check_labels(labels: &[i64], motions: usize, what: &str) -> Result<(), PlotError> {
     match labels.iter().position(|&l| l < -1 || l >= motions as i64) {
-        Some(i) => Err(PlotError(format!("{what}: label {} of point {i} is neither -1 nor a motion below {motions}", labels[i]))),
+        Some(i) => Err(PlotError(format!(
+            "{what}: label {} of point {i} is neither -1 nor a motion below {motions}",
+            labels[i]
+        ))),
         None => Ok(()),
     }
 }
 
 /// The median Sampson distance (px) under `f` of the correspondences `x1[i] <-> x2[i]` labelled `k`.
-fn median_sampson(f: &Matrix3<f64>, x1: &[[f64; 2]], x2: &[[f64; 2]], labels: &[i64], k: usize) -> Option<f64> {
+fn median_sampson(
+    f: &Matrix3<f64>,
+    x1: &[[f64; 2]],
+    x2: &[[f64; 2]],
+    labels: &[i64],
+    k: usize,
+) -> Option<f64> {
     let residuals: Vec<f64> = (0..labels.len())
         .filter(|&i| labels[i] == k as i64)
         .map(|i| sampson_distance(f, &homogeneous(&x1[i].into()), &homogeneous(&x2[i].into())))

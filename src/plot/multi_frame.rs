@@ -5,7 +5,10 @@
 use super::legend::{self, Entry};
 use super::panel::{clip_id, Panel, Rect};
 use super::svg::{Anchor, Svg};
-use super::{CAPTION, MARGIN, TOP, check_labels, colour, format_px, matrix3, median_sampson, point_radius, PlotError};
+use super::{
+    check_labels, colour, format_px, matrix3, median_sampson, point_radius, PlotError, CAPTION,
+    MARGIN, TOP,
+};
 use crate::api::multi_frame::{MultiFrameRequest, MultiFrameResponse};
 
 const PANEL_WIDTH: f64 = 720.0;
@@ -13,17 +16,26 @@ const PANEL_HEIGHT: f64 = 540.0;
 
 /// The SVG of a multi-frame segmentation: `response` must answer `request` (one label per
 /// trajectory, labels -1 or below the number of motions).
-pub fn svg(request: &MultiFrameRequest, response: &MultiFrameResponse) -> Result<String, PlotError> {
+pub fn svg(
+    request: &MultiFrameRequest,
+    response: &MultiFrameResponse,
+) -> Result<String, PlotError> {
     let frames = &request.frames;
     if frames.is_empty() {
         return Err(PlotError("the request has no frames".into()));
     }
     let points = frames.first().map_or(0, Vec::len);
     if let Some(f) = frames.iter().position(|frame| frame.len() != points) {
-        return Err(PlotError(format!("frame {f} of the request has {} points, frame 0 has {points}", frames[f].len())));
+        return Err(PlotError(format!(
+            "frame {f} of the request has {} points, frame 0 has {points}",
+            frames[f].len()
+        )));
     }
     if response.labels.len() != points {
-        return Err(PlotError(format!("the request has {points} trajectories, the response {} labels", response.labels.len())));
+        return Err(PlotError(format!(
+            "the request has {points} trajectories, the response {} labels",
+            response.labels.len()
+        )));
     }
     let labels = &response.labels;
     check_labels(labels, response.motions_detail.len(), "the response")?;
@@ -34,7 +46,10 @@ pub fn svg(request: &MultiFrameRequest, response: &MultiFrameResponse) -> Result
     let panel = Panel::fit(image, (MARGIN, TOP), PANEL_WIDTH, PANEL_HEIGHT);
     let entries = legend_entries(request, response);
     let legend_top = TOP + panel.height() + CAPTION + 8.0;
-    let mut svg = Svg::new(panel.width() + 2.0 * MARGIN, legend_top + legend::height(entries.len()) + MARGIN);
+    let mut svg = Svg::new(
+        panel.width() + 2.0 * MARGIN,
+        legend_top + legend::height(entries.len()) + MARGIN,
+    );
     let motions = response.motions;
     let title = format!(
         "{} frames: {points} trajectories, {motions} motion{} ({})",
@@ -45,14 +60,30 @@ pub fn svg(request: &MultiFrameRequest, response: &MultiFrameResponse) -> Result
     svg.text(MARGIN, 22.0, 15.0, Anchor::Start, &title);
     panel.frame(&mut svg, "frames");
     let caption = match sized {
-        Some(r) => format!("trajectories over frame 0 ({} x {} px); dots: frame 0", r.width(), r.height()),
+        Some(r) => format!(
+            "trajectories over frame 0 ({} x {} px); dots: frame 0",
+            r.width(),
+            r.height()
+        ),
         None => "trajectories over frame 0 (points' bounding box); dots: frame 0".to_string(),
     };
-    svg.text(MARGIN, TOP + panel.height() + 17.0, 13.0, Anchor::Start, &caption);
-    svg.open_group(&[("id", "frames"), ("clip-path", &format!("url(#{})", clip_id("frames")))]);
+    svg.text(
+        MARGIN,
+        TOP + panel.height() + 17.0,
+        13.0,
+        Anchor::Start,
+        &caption,
+    );
+    svg.open_group(&[
+        ("id", "frames"),
+        ("clip-path", &format!("url(#{})", clip_id("frames"))),
+    ]);
     svg.open_group(&[("class", "trajectories"), ("stroke-opacity", "0.6")]);
     for (p, &label) in labels.iter().enumerate() {
-        let track: Vec<(f64, f64)> = frames.iter().map(|frame| panel.map((frame[p][0], frame[p][1]))).collect();
+        let track: Vec<(f64, f64)> = frames
+            .iter()
+            .map(|frame| panel.map((frame[p][0], frame[p][1])))
+            .collect();
         svg.polyline(&track, colour(label), 1.0);
     }
     svg.close_group();
@@ -71,7 +102,10 @@ pub fn svg(request: &MultiFrameRequest, response: &MultiFrameResponse) -> Result
 /// One row per motion, and one for outliers if any.
 fn legend_entries(request: &MultiFrameRequest, response: &MultiFrameResponse) -> Vec<Entry> {
     let labels = &response.labels;
-    let (first, last) = (&request.frames[0], &request.frames[request.frames.len() - 1]);
+    let (first, last) = (
+        &request.frames[0],
+        &request.frames[request.frames.len() - 1],
+    );
     let mut entries: Vec<Entry> = response
         .motions_detail
         .iter()

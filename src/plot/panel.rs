@@ -20,20 +20,45 @@ pub struct Rect {
 impl Rect {
     /// The image `[0, w] x [0, h]`, when both sides are finite and positive.
     pub fn image(size: [f64; 2]) -> Option<Self> {
-        size.iter().all(|v| v.is_finite() && *v > 0.0).then(|| Self { x0: 0.0, y0: 0.0, x1: size[0], y1: size[1] })
+        size.iter()
+            .all(|v| v.is_finite() && *v > 0.0)
+            .then(|| Self {
+                x0: 0.0,
+                y0: 0.0,
+                x1: size[0],
+                y1: size[1],
+            })
     }
 
     /// The bounding box of the finite points, padded by 5 % of its larger side (at least 1 px), so
     /// that no point sits on the border. None without finite points.
     pub fn around(points: impl IntoIterator<Item = [f64; 2]>) -> Option<Self> {
         let mut bounds: Option<Self> = None;
-        for [x, y] in points.into_iter().filter(|p| p[0].is_finite() && p[1].is_finite()) {
-            let b = bounds.get_or_insert(Self { x0: x, y0: y, x1: x, y1: y });
-            *b = Self { x0: b.x0.min(x), y0: b.y0.min(y), x1: b.x1.max(x), y1: b.y1.max(y) };
+        for [x, y] in points
+            .into_iter()
+            .filter(|p| p[0].is_finite() && p[1].is_finite())
+        {
+            let b = bounds.get_or_insert(Self {
+                x0: x,
+                y0: y,
+                x1: x,
+                y1: y,
+            });
+            *b = Self {
+                x0: b.x0.min(x),
+                y0: b.y0.min(y),
+                x1: b.x1.max(x),
+                y1: b.y1.max(y),
+            };
         }
         bounds.map(|b| {
             let pad = (0.05 * (b.x1 - b.x0).max(b.y1 - b.y0)).max(1.0);
-            Self { x0: b.x0 - pad, y0: b.y0 - pad, x1: b.x1 + pad, y1: b.y1 + pad }
+            Self {
+                x0: b.x0 - pad,
+                y0: b.y0 - pad,
+                x1: b.x1 + pad,
+                y1: b.y1 + pad,
+            }
         })
     }
 
@@ -67,12 +92,23 @@ impl Rect {
             }
         }
         let slack = 1e-9 * self.width().max(self.height());
-        let grown = Self { x0: self.x0 - slack, y0: self.y0 - slack, x1: self.x1 + slack, y1: self.y1 + slack };
+        let grown = Self {
+            x0: self.x0 - slack,
+            y0: self.y0 - slack,
+            x1: self.x1 + slack,
+            y1: self.y1 + slack,
+        };
         hits.retain(|&p| p.0.is_finite() && p.1.is_finite() && grown.contains(p));
         // The two hits farthest apart along the line's direction (-b, a).
         let along = |p: &(f64, f64)| -b * p.0 + a * p.1;
-        let first = hits.iter().copied().min_by(|p, q| along(p).total_cmp(&along(q)))?;
-        let last = hits.iter().copied().max_by(|p, q| along(p).total_cmp(&along(q)))?;
+        let first = hits
+            .iter()
+            .copied()
+            .min_by(|p, q| along(p).total_cmp(&along(q)))?;
+        let last = hits
+            .iter()
+            .copied()
+            .max_by(|p, q| along(p).total_cmp(&along(q)))?;
         (first != last).then_some((first, last))
     }
 }
@@ -92,7 +128,11 @@ impl Panel {
     /// `image` at `origin`, as large as fits in `max_width` x `max_height`.
     pub fn fit(image: Rect, origin: (f64, f64), max_width: f64, max_height: f64) -> Self {
         let scale = (max_width / image.width()).min(max_height / image.height());
-        Self { image, origin, scale }
+        Self {
+            image,
+            origin,
+            scale,
+        }
     }
 
     /// Width in the figure.
@@ -107,13 +147,29 @@ impl Panel {
 
     /// Figure position of an image point.
     pub fn map(&self, (x, y): (f64, f64)) -> (f64, f64) {
-        (self.origin.0 + (x - self.image.x0) * self.scale, self.origin.1 + (y - self.image.y0) * self.scale)
+        (
+            self.origin.0 + (x - self.image.x0) * self.scale,
+            self.origin.1 + (y - self.image.y0) * self.scale,
+        )
     }
 
     /// Draw the panel's frame and define the clip path [`clip_id`]`(id)` for what is drawn inside it.
     pub fn frame(&self, svg: &mut Svg, id: &str) {
-        svg.clip_path(&clip_id(id), self.origin.0, self.origin.1, self.width(), self.height());
-        svg.rect(self.origin.0, self.origin.1, self.width(), self.height(), "#f7f7f7", Some("#444444"));
+        svg.clip_path(
+            &clip_id(id),
+            self.origin.0,
+            self.origin.1,
+            self.width(),
+            self.height(),
+        );
+        svg.rect(
+            self.origin.0,
+            self.origin.1,
+            self.width(),
+            self.height(),
+            "#f7f7f7",
+            Some("#444444"),
+        );
     }
 }
 
@@ -128,10 +184,21 @@ mod tests {
 
     #[test]
     fn lines_are_clipped_to_the_rectangle() {
-        let r = Rect { x0: 0.0, y0: 0.0, x1: 10.0, y1: 5.0 };
+        let r = Rect {
+            x0: 0.0,
+            y0: 0.0,
+            x1: 10.0,
+            y1: 5.0,
+        };
         // The segment's endpoints, in lexicographic order.
         let ends = |a: f64, b: f64, c: f64| {
-            r.clip_line(&Vector3::new(a, b, c)).map(|(p, q)| if p.0 < q.0 || (p.0 == q.0 && p.1 < q.1) { (p, q) } else { (q, p) })
+            r.clip_line(&Vector3::new(a, b, c)).map(|(p, q)| {
+                if p.0 < q.0 || (p.0 == q.0 && p.1 < q.1) {
+                    (p, q)
+                } else {
+                    (q, p)
+                }
+            })
         };
         // y = 2: horizontal through the whole width; x = 3: vertical through the whole height.
         assert_eq!(ends(0.0, 1.0, -2.0), Some(((0.0, 2.0), (10.0, 2.0))));
@@ -146,10 +213,23 @@ mod tests {
     #[test]
     fn bounding_boxes_and_fitting() {
         let r = Rect::around([[0.0, 0.0], [100.0, 50.0], [f64::NAN, 1.0]]).expect("points");
-        assert_eq!(r, Rect { x0: -5.0, y0: -5.0, x1: 105.0, y1: 55.0 });
+        assert_eq!(
+            r,
+            Rect {
+                x0: -5.0,
+                y0: -5.0,
+                x1: 105.0,
+                y1: 55.0
+            }
+        );
         assert_eq!(Rect::around([[f64::NAN, 0.0]]), None);
         assert_eq!(Rect::image([0.0, 10.0]), None);
-        let p = Panel::fit(Rect::image([640.0, 480.0]).expect("size"), (10.0, 20.0), 320.0, 320.0);
+        let p = Panel::fit(
+            Rect::image([640.0, 480.0]).expect("size"),
+            (10.0, 20.0),
+            320.0,
+            320.0,
+        );
         assert_eq!((p.width(), p.height()), (320.0, 240.0));
         assert_eq!(p.map((640.0, 480.0)), (330.0, 260.0));
     }

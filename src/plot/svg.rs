@@ -58,7 +58,10 @@ impl Svg {
             r#"<svg xmlns="http://www.w3.org/2000/svg" width="{w}" height="{h}" viewBox="0 0 {w} {h}" font-family="sans-serif">"#
         );
         out.push('\n');
-        let mut svg = Self { out, open_groups: 0 };
+        let mut svg = Self {
+            out,
+            open_groups: 0,
+        };
         svg.rect(0.0, 0.0, width, height, "#ffffff", None);
         svg
     }
@@ -81,12 +84,27 @@ impl Svg {
 
     /// A filled circle.
     pub fn circle(&mut self, cx: f64, cy: f64, r: f64, fill: &str) {
-        let _ = writeln!(self.out, r#"<circle cx="{}" cy="{}" r="{}" fill="{}"/>"#, num(cx), num(cy), num(r), escape(fill));
+        let _ = writeln!(
+            self.out,
+            r#"<circle cx="{}" cy="{}" r="{}" fill="{}"/>"#,
+            num(cx),
+            num(cy),
+            num(r),
+            escape(fill)
+        );
     }
 
     /// A rectangle, filled, and outlined when `stroke` is given.
     pub fn rect(&mut self, x: f64, y: f64, w: f64, h: f64, fill: &str, stroke: Option<&str>) {
-        let _ = write!(self.out, r#"<rect x="{}" y="{}" width="{}" height="{}" fill="{}""#, num(x), num(y), num(w), num(h), escape(fill));
+        let _ = write!(
+            self.out,
+            r#"<rect x="{}" y="{}" width="{}" height="{}" fill="{}""#,
+            num(x),
+            num(y),
+            num(w),
+            num(h),
+            escape(fill)
+        );
         if let Some(s) = stroke {
             let _ = write!(self.out, r#" stroke="{}""#, escape(s));
         }
@@ -129,7 +147,12 @@ impl Svg {
             }
             let _ = write!(self.out, "{},{}", num(*x), num(*y));
         }
-        let _ = writeln!(self.out, r#"" fill="none" stroke="{}" stroke-width="{}"/>"#, escape(stroke), num(width));
+        let _ = writeln!(
+            self.out,
+            r#"" fill="none" stroke="{}" stroke-width="{}"/>"#,
+            escape(stroke),
+            num(width)
+        );
     }
 
     /// A line of text with its baseline at y.

@@ -5,7 +5,10 @@
 use super::legend::{self, Entry};
 use super::panel::{clip_id, Panel, Rect};
 use super::svg::{Anchor, Svg};
-use super::{CAPTION, MARGIN, TOP, check_labels, colour, format_px, matrix3, median_sampson, point_radius, PlotError};
+use super::{
+    check_labels, colour, format_px, matrix3, median_sampson, point_radius, PlotError, CAPTION,
+    MARGIN, TOP,
+};
 use crate::api::two_view::{TwoViewRequest, TwoViewResponse};
 use crate::geometry::fundamental::{epipoles, homogeneous};
 use nalgebra::{Matrix3, Vector3};
@@ -27,24 +30,46 @@ pub fn svg(request: &TwoViewRequest, response: &TwoViewResponse) -> Result<Strin
             response.labels.len()
         )));
     }
-    let fundamentals: Vec<Matrix3<f64>> = response.fundamental_matrices.iter().map(matrix3).collect();
+    let fundamentals: Vec<Matrix3<f64>> =
+        response.fundamental_matrices.iter().map(matrix3).collect();
     check_labels(&response.labels, fundamentals.len(), "the response")?;
-    let scene = Scene { x1: &request.x1, x2: &request.x2, labels: &response.labels, fundamentals: &fundamentals };
+    let scene = Scene {
+        x1: &request.x1,
+        x2: &request.x2,
+        labels: &response.labels,
+        fundamentals: &fundamentals,
+    };
     let shared = Rect::around(request.x1.iter().chain(&request.x2).copied());
-    let image = |v: usize| request.image_sizes.and_then(|s| Rect::image(s[v])).or(shared);
+    let image = |v: usize| {
+        request
+            .image_sizes
+            .and_then(|s| Rect::image(s[v]))
+            .or(shared)
+    };
     let (Some(image1), Some(image2)) = (image(0), image(1)) else {
         return Err(PlotError("no finite points to draw".into()));
     };
     let left = Panel::fit(image1, (MARGIN, TOP), PANEL_WIDTH, PANEL_HEIGHT);
-    let right = Panel::fit(image2, (MARGIN + left.width() + GAP, TOP), PANEL_WIDTH, PANEL_HEIGHT);
+    let right = Panel::fit(
+        image2,
+        (MARGIN + left.width() + GAP, TOP),
+        PANEL_WIDTH,
+        PANEL_HEIGHT,
+    );
     let entries = scene.legend();
     let legend_top = TOP + left.height().max(right.height()) + CAPTION + 8.0;
     let width = right.origin.0 + right.width() + MARGIN;
     let mut svg = Svg::new(width, legend_top + legend::height(entries.len()) + MARGIN);
-    let title = format!("two views: {n} correspondences, {} motion{}", response.motions, if response.motions == 1 { "" } else { "s" });
+    let title = format!(
+        "two views: {n} correspondences, {} motion{}",
+        response.motions,
+        if response.motions == 1 { "" } else { "s" }
+    );
     svg.text(MARGIN, 22.0, 15.0, Anchor::Start, &title);
     for (view, panel) in [left, right].iter().enumerate() {
-        let sized = request.image_sizes.is_some_and(|s| Rect::image(s[view]).is_some());
+        let sized = request
+            .image_sizes
+            .is_some_and(|s| Rect::image(s[view]).is_some());
         scene.draw_view(&mut svg, panel, view, sized);
     }
     legend::draw(&mut svg, (MARGIN, legend_top), &entries);
@@ -65,14 +90,31 @@ impl Scene<'_> {
         let id = format!("view{}", view + 1);
         panel.frame(svg, &id);
         let (w, h) = (panel.image.width(), panel.image.height());
-        let caption = if sized { format!("view {} ({w} x {h} px)", view + 1) } else { format!("view {} (points' bounding box)", view + 1) };
-        svg.text(panel.origin.0, panel.origin.1 + panel.height() + 17.0, 13.0, Anchor::Start, &caption);
-        svg.open_group(&[("id", &id), ("clip-path", &format!("url(#{})", clip_id(&id)))]);
+        let caption = if sized {
+            format!("view {} ({w} x {h} px)", view + 1)
+        } else {
+            format!("view {} (points' bounding box)", view + 1)
+        };
+        svg.text(
+            panel.origin.0,
+            panel.origin.1 + panel.height() + 17.0,
+            13.0,
+            Anchor::Start,
+            &caption,
+        );
+        svg.open_group(&[
+            ("id", &id),
+            ("clip-path", &format!("url(#{})", clip_id(&id))),
+        ]);
         svg.open_group(&[("class", "epipolar-lines"), ("stroke-opacity", "0.6")]);
         for (k, f) in self.fundamentals.iter().enumerate() {
             for i in self.sample(k) {
                 // The line in this view of the point's partner in the other view.
-                let line = if view == 0 { f.transpose() * homogeneous(&self.x2[i].into()) } else { f * homogeneous(&self.x1[i].into()) };
+                let line = if view == 0 {
+                    f.transpose() * homogeneous(&self.x2[i].into())
+                } else {
+                    f * homogeneous(&self.x1[i].into())
+                };
                 if let Some((p, q)) = panel.image.clip_line(&line) {
                     svg.line(panel.map(p), panel.map(q), colour(k as i64), 1.0);
                 }
@@ -101,9 +143,13 @@ impl Scene<'_> {
 
     /// Up to [`LINES_PER_MOTION`] points of motion `k`, spread evenly over its points in index order.
     fn sample(&self, k: usize) -> Vec<usize> {
-        let members: Vec<usize> = (0..self.labels.len()).filter(|&i| self.labels[i] == k as i64).collect();
+        let members: Vec<usize> = (0..self.labels.len())
+            .filter(|&i| self.labels[i] == k as i64)
+            .collect();
         let m = members.len().min(LINES_PER_MOTION);
-        (0..m).map(|j| members[(2 * j + 1) * members.len() / (2 * m)]).collect()
+        (0..m)
+            .map(|j| members[(2 * j + 1) * members.len() / (2 * m)])
+            .collect()
     }
 
     /// One row per motion (points, median Sampson residual under its F), and one for outliers if any.
@@ -115,8 +161,14 @@ impl Scene<'_> {
             .map(|(k, f)| {
                 let count = self.labels.iter().filter(|&&l| l == k as i64).count();
                 let residual = median_sampson(f, self.x1, self.x2, self.labels, k);
-                let text = format!("motion {k}: {count} points, median Sampson residual {}", format_px(residual));
-                Entry { colour: colour(k as i64), text }
+                let text = format!(
+                    "motion {k}: {count} points, median Sampson residual {}",
+                    format_px(residual)
+                );
+                Entry {
+                    colour: colour(k as i64),
+                    text,
+                }
             })
             .collect();
         entries.extend(legend::outliers(self.labels));

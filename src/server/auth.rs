@@ -39,8 +39,12 @@ pub async fn require_bearer(State(token): State<Token>, request: Request, next: 
 }
 
 fn unauthorized(message: &str) -> Response {
-    let mut response = ErrorResponse(ApiError::new(ErrorCode::Unauthorized, message)).into_response();
-    response.headers_mut().insert(header::WWW_AUTHENTICATE, header::HeaderValue::from_static("Bearer"));
+    let mut response =
+        ErrorResponse(ApiError::new(ErrorCode::Unauthorized, message)).into_response();
+    response.headers_mut().insert(
+        header::WWW_AUTHENTICATE,
+        header::HeaderValue::from_static("Bearer"),
+    );
     response
 }
 

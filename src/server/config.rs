@@ -78,14 +78,19 @@ fn parse_token(s: &str) -> Result<String, String> {
     if s.is_empty() {
         return Err("the API token must not be empty (unset it to turn auth off)".into());
     }
-    axum::http::HeaderValue::from_str(s).map_err(|_| "the API token must be printable ASCII".to_owned())?;
+    axum::http::HeaderValue::from_str(s)
+        .map_err(|_| "the API token must be printable ASCII".to_owned())?;
     Ok(s.to_owned())
 }
 
 impl Config {
     /// The validation limits these flags set.
     pub fn limits(&self) -> Limits {
-        Limits { max_points: self.max_points, max_frame_points: self.max_frame_points, max_motions: self.max_motions }
+        Limits {
+            max_points: self.max_points,
+            max_frame_points: self.max_frame_points,
+            max_motions: self.max_motions,
+        }
     }
 
     /// The per-request compute budget.
@@ -105,7 +110,8 @@ impl Config {
 
     /// Number of concurrent solves.
     pub fn worker_count(&self) -> usize {
-        self.workers.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()))
+        self.workers
+            .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()))
     }
 }
 
@@ -148,10 +154,25 @@ mod tests {
 
     #[test]
     fn defaults_match_the_flags_defaults() {
-        let vars = ["ADDR", "MAX_BODY_BYTES", "MAX_POINTS", "MAX_FRAME_POINTS", "MAX_MOTIONS", "DEADLINE_MS", "HEADER_TIMEOUT_MS",
-            "BODY_TIMEOUT_MS", "WORKERS",
-            "QUEUE", "LOG_FORMAT", "CORS_ORIGINS", "API_TOKEN"];
-        if vars.iter().any(|v| std::env::var_os(format!("MULTIBODY_{v}")).is_some()) {
+        let vars = [
+            "ADDR",
+            "MAX_BODY_BYTES",
+            "MAX_POINTS",
+            "MAX_FRAME_POINTS",
+            "MAX_MOTIONS",
+            "DEADLINE_MS",
+            "HEADER_TIMEOUT_MS",
+            "BODY_TIMEOUT_MS",
+            "WORKERS",
+            "QUEUE",
+            "LOG_FORMAT",
+            "CORS_ORIGINS",
+            "API_TOKEN",
+        ];
+        if vars
+            .iter()
+            .any(|v| std::env::var_os(format!("MULTIBODY_{v}")).is_some())
+        {
             return; // the environment overrides the defaults; nothing to compare
         }
         assert_eq!(parse(&[]).expect("no flags parse"), Config::default());
@@ -173,7 +194,13 @@ mod tests {
         ] {
             assert!(parse(bad).is_err(), "{bad:?}");
         }
-        let c = parse(&["--cors-origins", "https://a.example,https://b.example", "--workers", "3"]).expect("parses");
+        let c = parse(&[
+            "--cors-origins",
+            "https://a.example,https://b.example",
+            "--workers",
+            "3",
+        ])
+        .expect("parses");
         assert_eq!(c.cors_origins, ["https://a.example", "https://b.example"]);
         assert_eq!(c.worker_count(), 3);
     }

@@ -63,10 +63,19 @@ impl IntoResponse for ErrorResponse {
         let body = serde_json::to_vec(&self.0.body()).unwrap_or_else(|_| {
             br#"{"error":{"code":"internal","message":"could not serialise the error"}}"#.to_vec()
         });
-        let mut response = (status, [(header::CONTENT_TYPE, HeaderValue::from_static("application/json"))], body)
+        let mut response = (
+            status,
+            [(
+                header::CONTENT_TYPE,
+                HeaderValue::from_static("application/json"),
+            )],
+            body,
+        )
             .into_response();
         if status == StatusCode::SERVICE_UNAVAILABLE {
-            response.headers_mut().insert(header::RETRY_AFTER, HeaderValue::from(RETRY_AFTER_SECS));
+            response
+                .headers_mut()
+                .insert(header::RETRY_AFTER, HeaderValue::from(RETRY_AFTER_SECS));
         }
         response
     }

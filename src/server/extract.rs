@@ -18,9 +18,15 @@ impl<S: Send + Sync> FromRequest<S> for JsonBody {
         check_content_type(req.headers())?;
         let bytes = Bytes::from_request(req, state).await.map_err(|rejection| {
             if rejection.status() == StatusCode::PAYLOAD_TOO_LARGE {
-                ApiError::new(ErrorCode::PayloadTooLarge, "the request body exceeds the size limit")
+                ApiError::new(
+                    ErrorCode::PayloadTooLarge,
+                    "the request body exceeds the size limit",
+                )
             } else {
-                ApiError::new(ErrorCode::MalformedJson, format!("could not read the request body: {rejection}"))
+                ApiError::new(
+                    ErrorCode::MalformedJson,
+                    format!("could not read the request body: {rejection}"),
+                )
             }
         })?;
         Ok(Self(bytes))
@@ -32,13 +38,22 @@ fn check_content_type(headers: &HeaderMap) -> Result<(), ApiError> {
     let essence = headers
         .get(header::CONTENT_TYPE)
         .and_then(|v| v.to_str().ok())
-        .map(|v| v.split(';').next().unwrap_or("").trim().to_ascii_lowercase());
+        .map(|v| {
+            v.split(';')
+                .next()
+                .unwrap_or("")
+                .trim()
+                .to_ascii_lowercase()
+        });
     match essence.as_deref() {
         Some("application/json") => Ok(()),
         Some(other) => Err(ApiError::new(
             ErrorCode::UnsupportedMediaType,
             format!("content type must be application/json, got {other:?}"),
         )),
-        None => Err(ApiError::new(ErrorCode::UnsupportedMediaType, "content type must be application/json, got none")),
+        None => Err(ApiError::new(
+            ErrorCode::UnsupportedMediaType,
+            "content type must be application/json, got none",
+        )),
     }
 }

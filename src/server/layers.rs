@@ -35,7 +35,10 @@ pub async fn json_errors(request: Request, next: Next) -> Response {
         return response;
     }
     let (mut parts, _) = response.into_parts();
-    let message = status.canonical_reason().unwrap_or("error").to_ascii_lowercase();
+    let message = status
+        .canonical_reason()
+        .unwrap_or("error")
+        .to_ascii_lowercase();
     let fresh = ErrorResponse(ApiError::new(code_of(status), message)).into_response();
     let (fresh_parts, body) = fresh.into_parts();
     parts.headers.remove(header::CONTENT_LENGTH);
@@ -45,13 +48,23 @@ pub async fn json_errors(request: Request, next: Next) -> Response {
 
 /// Middleware: count the request and its latency under its route template (also recorded as the
 /// `route` field of the request's tracing span).
-pub async fn record_metrics(State(state): State<AppState>, request: Request, next: Next) -> Response {
+pub async fn record_metrics(
+    State(state): State<AppState>,
+    request: Request,
+    next: Next,
+) -> Response {
     let start = Instant::now();
     let method = method_label(request.method());
-    let route = request.extensions().get::<MatchedPath>().map_or("unmatched", |p| p.as_str()).to_owned();
+    let route = request
+        .extensions()
+        .get::<MatchedPath>()
+        .map_or("unmatched", |p| p.as_str())
+        .to_owned();
     tracing::Span::current().record("route", route.as_str());
     let response = next.run(request).await;
-    state.metrics().observe(method, &route, response.status().as_u16(), start.elapsed());
+    state
+        .metrics()
+        .observe(method, &route, response.status().as_u16(), start.elapsed());
     response
 }
 
@@ -70,7 +83,12 @@ fn method_label(method: &Method) -> &'static str {
 }
 
 /// The request-tracing layer's type.
-pub type Trace = TraceLayer<SharedClassifier<ServerErrorsAsFailures>, fn(&Request) -> tracing::Span, (), DefaultOnResponse>;
+pub type Trace = TraceLayer<
+    SharedClassifier<ServerErrorsAsFailures>,
+    fn(&Request) -> tracing::Span,
+    (),
+    DefaultOnResponse,
+>;
 
 /// Tracing of each request: a span with method, path, route template and request id; one INFO event
 /// per response with status and latency.
@@ -78,11 +96,19 @@ pub fn trace() -> Trace {
     TraceLayer::new_for_http()
         .make_span_with(request_span as fn(&Request) -> tracing::Span)
         .on_request(())
-        .on_response(DefaultOnResponse::new().level(Level::INFO).latency_unit(tower_http::LatencyUnit::Micros))
+        .on_response(
+            DefaultOnResponse::new()
+                .level(Level::INFO)
+                .latency_unit(tower_http::LatencyUnit::Micros),
+        )
 }
 
 fn request_span(request: &Request) -> tracing::Span {
-    let id = request.headers().get(&REQUEST_ID).and_then(|v| v.to_str().ok()).unwrap_or("-");
+    let id = request
+        .headers()
+        .get(&REQUEST_ID)
+        .and_then(|v| v.to_str().ok())
+        .unwrap_or("-");
     tracing::info_span!(
         "request",
         method = %request.method(),
@@ -106,13 +132,21 @@ pub fn cors(origins: &[String]) -> Option<CorsLayer> {
     let allow = if origins.iter().any(|o| o == "*") {
         AllowOrigin::any()
     } else {
-        AllowOrigin::list(origins.iter().filter_map(|o| HeaderValue::from_str(o.trim()).ok()))
+        AllowOrigin::list(
+            origins
+                .iter()
+                .filter_map(|o| HeaderValue::from_str(o.trim()).ok()),
+        )
     };
     Some(
         CorsLayer::new()
             .allow_origin(allow)
             .allow_methods([Method::GET, Method::POST])
-            .allow_headers([header::CONTENT_TYPE, header::AUTHORIZATION, REQUEST_ID.clone()])
+            .allow_headers([
+                header::CONTENT_TYPE,
+                header::AUTHORIZATION,
+                REQUEST_ID.clone(),
+            ])
             .expose_headers([REQUEST_ID.clone(), header::RETRY_AFTER])
             .max_age(Duration::from_secs(600)),
     )

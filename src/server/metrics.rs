@@ -9,7 +9,9 @@ use std::sync::Mutex;
 use std::time::Duration;
 
 /// Upper bounds (seconds) of the latency histogram buckets.
-pub const BUCKETS_SECS: [f64; 12] = [0.001, 0.0025, 0.005, 0.01, 0.025, 0.05, 0.1, 0.25, 0.5, 1.0, 5.0, 30.0];
+pub const BUCKETS_SECS: [f64; 12] = [
+    0.001, 0.0025, 0.005, 0.01, 0.025, 0.05, 0.1, 0.25, 0.5, 1.0, 5.0, 30.0,
+];
 
 #[derive(Debug, Default, Clone)]
 struct Series {
@@ -28,8 +30,13 @@ impl Metrics {
     /// Record one finished request.
     pub fn observe(&self, method: &str, route: &str, status: u16, latency: Duration) {
         let secs = latency.as_secs_f64();
-        let mut map = self.series.lock().unwrap_or_else(|poisoned| poisoned.into_inner());
-        let s = map.entry((method.to_owned(), route.to_owned(), status)).or_default();
+        let mut map = self
+            .series
+            .lock()
+            .unwrap_or_else(|poisoned| poisoned.into_inner());
+        let s = map
+            .entry((method.to_owned(), route.to_owned(), status))
+            .or_default();
         s.count += 1;
         s.sum_secs += secs;
         for (bucket, le) in s.buckets.iter_mut().zip(BUCKETS_SECS) {
@@ -41,12 +48,21 @@ impl Metrics {
 
     /// The exposition text, including the pool's current gauges.
     pub fn render(&self, pool: &SolvePool) -> String {
-        let map = self.series.lock().unwrap_or_else(|poisoned| poisoned.into_inner()).clone();
+        let map = self
+            .series
+            .lock()
+            .unwrap_or_else(|poisoned| poisoned.into_inner())
+            .clone();
         let mut out = String::new();
         out.push_str("# HELP multibody_http_requests_total HTTP requests answered, by method, route and status.\n");
         out.push_str("# TYPE multibody_http_requests_total counter\n");
         for ((method, route, status), s) in &map {
-            let _ = writeln!(out, "multibody_http_requests_total{{{}}} {}", labels(method, route, *status), s.count);
+            let _ = writeln!(
+                out,
+                "multibody_http_requests_total{{{}}} {}",
+                labels(method, route, *status),
+                s.count
+            );
         }
         out.push_str("# HELP multibody_http_request_duration_seconds Time to answer, by method, route and status.\n");
         out.push_str("# TYPE multibody_http_request_duration_seconds histogram\n");
@@ -64,11 +80,18 @@ impl Metrics {
 }
 
 fn labels(method: &str, route: &str, status: u16) -> String {
-    format!("method=\"{}\",route=\"{}\",status=\"{status}\"", escape(method), escape(route))
+    format!(
+        "method=\"{}\",route=\"{}\",status=\"{status}\"",
+        escape(method),
+        escape(route)
+    )
 }
 
 fn escape(value: &str) -> String {
-    value.replace('\\', "\\\\").replace('"', "\\\"").replace('\n', "\\n")
+    value
+        .replace('\\', "\\\\")
+        .replace('"', "\\\"")
+        .replace('\n', "\\n")
 }
 
 fn write_histogram(out: &mut String, labels: &str, s: &Series) {
@@ -92,7 +115,9 @@ mod tests {
         m.observe("POST", "/v1/two-view", 200, Duration::from_millis(40));
         let text = m.render(&SolvePool::new(1, 0));
         assert!(text.contains("multibody_http_requests_total{method=\"POST\",route=\"/v1/two-view\",status=\"200\"} 2\n"));
-        let bucket = |le: &str| format!("_bucket{{method=\"POST\",route=\"/v1/two-view\",status=\"200\",le=\"{le}\"}} ");
+        let bucket = |le: &str| {
+            format!("_bucket{{method=\"POST\",route=\"/v1/two-view\",status=\"200\",le=\"{le}\"}} ")
+        };
         assert!(text.contains(&format!("{}0\n", bucket("0.0025"))));
         assert!(text.contains(&format!("{}1\n", bucket("0.005"))));
         assert!(text.contains(&format!("{}2\n", bucket("0.05"))));

@@ -34,15 +34,22 @@ impl<S: Send + Sync> FromRequestParts<S> for Accepts {
     type Rejection = ErrorResponse;
 
     async fn from_request_parts(parts: &mut Parts, _state: &S) -> Result<Self, Self::Rejection> {
-        negotiate(&parts.headers).map(Accepts).map_err(ErrorResponse)
+        negotiate(&parts.headers)
+            .map(Accepts)
+            .map_err(ErrorResponse)
     }
 }
 
 /// The offered format with the highest quality; on a tie the one matched by the more specific range
 /// (`image/svg+xml` beats `*/*`), then JSON. No `Accept` header (or an empty one) means JSON.
 pub fn negotiate(headers: &HeaderMap) -> Result<Format, ApiError> {
-    let ranges: Vec<MediaRange> =
-        headers.get_all(header::ACCEPT).iter().filter_map(|v| v.to_str().ok()).flat_map(|v| v.split(',')).filter_map(MediaRange::parse).collect();
+    let ranges: Vec<MediaRange> = headers
+        .get_all(header::ACCEPT)
+        .iter()
+        .filter_map(|v| v.to_str().ok())
+        .flat_map(|v| v.split(','))
+        .filter_map(MediaRange::parse)
+        .collect();
     if ranges.is_empty() {
         return Ok(Format::Json);
     }
@@ -55,13 +62,20 @@ pub fn negotiate(headers: &HeaderMap) -> Result<Format, ApiError> {
         .max_by(|(_, (q1, s1)), (_, (q2, s2))| q1.total_cmp(q2).then(s1.cmp(s2)))
         .map(|(format, _)| format)
         .ok_or_else(|| {
-            ApiError::new(ErrorCode::NotAcceptable, "responses are application/json or image/svg+xml; the Accept header excludes both")
+            ApiError::new(
+                ErrorCode::NotAcceptable,
+                "responses are application/json or image/svg+xml; the Accept header excludes both",
+            )
         })
 }
 
 /// (quality, specificity) of `media` under the most specific range that matches it, if any does.
 fn preference(ranges: &[MediaRange], media: &str) -> Option<(f64, u8)> {
-    ranges.iter().filter_map(|r| r.specificity(media).map(|s| (s, r.q))).max_by_key(|(s, _)| *s).map(|(s, q)| (q, s))
+    ranges
+        .iter()
+        .filter_map(|r| r.specificity(media).map(|s| (s, r.q)))
+        .max_by_key(|(s, _)| *s)
+        .map(|(s, q)| (q, s))
 }
 
 /// One element of an `Accept` header: `type/subtype` (either may be `*`) and its quality.
@@ -86,11 +100,20 @@ impl MediaRange {
         for param in parts {
             if let Some((name, value)) = param.split_once('=') {
                 if name.trim().eq_ignore_ascii_case("q") {
-                    q = value.trim().parse::<f64>().ok().filter(|q| (0.0..=1.0).contains(q)).unwrap_or(0.0);
+                    q = value
+                        .trim()
+                        .parse::<f64>()
+                        .ok()
+                        .filter(|q| (0.0..=1.0).contains(q))
+                        .unwrap_or(0.0);
                 }
             }
         }
-        Some(Self { kind: kind.to_string(), subtype: subtype.to_string(), q })
+        Some(Self {
+            kind: kind.to_string(),
+            subtype: subtype.to_string(),
+            q,
+        })
     }
 
     /// 2 for an exact match of `media`, 1 for `type/*`, 0 for `*/*`, None when it does not match.
@@ -120,11 +143,24 @@ mod tests {
 
     #[test]
     fn json_by_default() {
-        for accept in [&[][..], &[""], &["*/*"], &["application/json"], &["application/*"], &[" Application/JSON; charset=utf-8"]] {
+        for accept in [
+            &[][..],
+            &[""],
+            &["*/*"],
+            &["application/json"],
+            &["application/*"],
+            &[" Application/JSON; charset=utf-8"],
+        ] {
             assert_eq!(with_accept(accept).ok(), Some(Format::Json), "{accept:?}");
         }
-        assert_eq!(with_accept(&["image/svg+xml, application/json"]).ok(), Some(Format::Json));
-        assert_eq!(with_accept(&["text/html, application/json;q=0.5"]).ok(), Some(Format::Json));
+        assert_eq!(
+            with_accept(&["image/svg+xml, application/json"]).ok(),
+            Some(Format::Json)
+        );
+        assert_eq!(
+            with_accept(&["text/html, application/json;q=0.5"]).ok(),
+            Some(Format::Json)
+        );
     }
 
     #[test]
@@ -144,14 +180,30 @@ mod tests {
 
     #[test]
     fn q_values_are_respected() {
-        assert_eq!(with_accept(&["*/*, application/json;q=0"]).ok(), Some(Format::Svg));
-        assert_eq!(with_accept(&["image/*;q=0.9, image/svg+xml;q=0, */*;q=0.1"]).ok(), Some(Format::Json));
-        assert_eq!(with_accept(&["application/json;q=0.3, image/svg+xml;q=0.2"]).ok(), Some(Format::Json));
+        assert_eq!(
+            with_accept(&["*/*, application/json;q=0"]).ok(),
+            Some(Format::Svg)
+        );
+        assert_eq!(
+            with_accept(&["image/*;q=0.9, image/svg+xml;q=0, */*;q=0.1"]).ok(),
+            Some(Format::Json)
+        );
+        assert_eq!(
+            with_accept(&["application/json;q=0.3, image/svg+xml;q=0.2"]).ok(),
+            Some(Format::Json)
+        );
     }
 
     #[test]
     fn anything_else_is_not_acceptable() {
-        for accept in [&["text/html"][..], &["application/json;q=0"], &["image/png"], &["application/jsonx"], &["*/*;q=0"], &["image/svg+xml;q=abc"]] {
+        for accept in [
+            &["text/html"][..],
+            &["application/json;q=0"],
+            &["image/png"],
+            &["application/jsonx"],
+            &["*/*;q=0"],
+            &["image/svg+xml;q=abc"],
+        ] {
             let e = with_accept(accept).expect_err(accept[0]);
             assert_eq!(e.code, ErrorCode::NotAcceptable);
         }

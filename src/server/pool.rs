@@ -74,9 +74,13 @@ impl SolvePool {
     /// Take a place if one is free (None: the pool is full).
     pub fn try_admit(&self) -> Option<Admission> {
         self.admitted
-            .fetch_update(Ordering::AcqRel, Ordering::Acquire, |n| (n < self.capacity).then_some(n + 1))
+            .fetch_update(Ordering::AcqRel, Ordering::Acquire, |n| {
+                (n < self.capacity).then_some(n + 1)
+            })
             .ok()
-            .map(|_| Admission { admitted: Arc::clone(&self.admitted) })
+            .map(|_| Admission {
+                admitted: Arc::clone(&self.admitted),
+            })
     }
 
     /// True when [`SolvePool::try_admit`] would currently succeed.
@@ -91,7 +95,9 @@ impl SolvePool {
 
     /// Admitted solves waiting for a worker.
     pub fn waiting(&self) -> usize {
-        self.admitted.load(Ordering::Acquire).saturating_sub(self.running())
+        self.admitted
+            .load(Ordering::Acquire)
+            .saturating_sub(self.running())
     }
 
     /// Queue `job` for a worker and wait for its value. The admission is held until the job returns,
@@ -145,7 +151,10 @@ mod tests {
     async fn one_worker_runs_every_admitted_job_and_refuses_beyond_the_queue() {
         let pool = SolvePool::new(1, 2);
         let places: Vec<Admission> = (0..3).map(|_| pool.try_admit().expect("a place")).collect();
-        assert!(pool.try_admit().is_none() && !pool.has_room(), "1 worker + 2 waiting is full");
+        assert!(
+            pool.try_admit().is_none() && !pool.has_room(),
+            "1 worker + 2 waiting is full"
+        );
         let order = Arc::new(Mutex::new(Vec::new()));
         let job = |i: usize| {
             let order = Arc::clone(&order);
@@ -157,13 +166,24 @@ mod tests {
         let mut places = places.into_iter();
         let mut place = || places.next().expect("a place");
         // Polled together: all three are queued at once and the one worker runs them in turn.
-        let values = tokio::join!(pool.run(place(), job(0)), pool.run(place(), job(1)), pool.run(place(), job(2)));
+        let values = tokio::join!(
+            pool.run(place(), job(0)),
+            pool.run(place(), job(1)),
+            pool.run(place(), job(2))
+        );
         assert_eq!(values, (Ok(0), Ok(10), Ok(20)));
         assert_eq!(order.lock().expect("lock").len(), 3);
         assert!(pool.has_room() && pool.running() == 0 && pool.waiting() == 0);
         let place = pool.try_admit().expect("room again");
-        assert_eq!(pool.run(place, || -> usize { panic!("a bug") }).await, Err(PoolError::Failed));
+        assert_eq!(
+            pool.run(place, || -> usize { panic!("a bug") }).await,
+            Err(PoolError::Failed)
+        );
         let place = pool.try_admit().expect("the panic released its place");
-        assert_eq!(pool.run(place, || 7).await, Ok(7), "the worker survived the panic");
+        assert_eq!(
+            pool.run(place, || 7).await,
+            Ok(7),
+            "the worker survived the panic"
+        );
     }
 }

@@ -23,7 +23,11 @@ pub async fn serve(config: Config) -> std::io::Result<()> {
 
 /// Serve `config` on `listener` until `stop` completes; then accept no more connections, let open
 /// ones finish the request they are on (and close), and return. Errors: the listener has no address.
-pub async fn serve_on(listener: TcpListener, config: &Config, stop: impl Future<Output = ()>) -> std::io::Result<()> {
+pub async fn serve_on(
+    listener: TcpListener,
+    config: &Config,
+    stop: impl Future<Output = ()>,
+) -> std::io::Result<()> {
     let addr = listener.local_addr()?;
     let (router, _state) = app(config);
     tracing::info!(
@@ -37,7 +41,8 @@ pub async fn serve_on(listener: TcpListener, config: &Config, stop: impl Future<
         "listening"
     );
     let mut http = hyper::server::conn::http1::Builder::new();
-    http.timer(TokioTimer::new()).header_read_timeout(config.header_timeout());
+    http.timer(TokioTimer::new())
+        .header_read_timeout(config.header_timeout());
     let graceful = GracefulShutdown::new();
     let mut stop = std::pin::pin!(stop);
     loop {
@@ -52,7 +57,10 @@ pub async fn serve_on(listener: TcpListener, config: &Config, stop: impl Future<
             },
             () = &mut stop => break,
         };
-        let connection = graceful.watch(http.serve_connection(TokioIo::new(stream), TowerToHyperService::new(router.clone())));
+        let connection = graceful.watch(http.serve_connection(
+            TokioIo::new(stream),
+            TowerToHyperService::new(router.clone()),
+        ));
         tokio::spawn(async move {
             if let Err(e) = connection.await {
                 tracing::debug!(error = %e, "connection closed with an error");

@@ -17,13 +17,35 @@ use serde::de::DeserializeOwned;
 use serde::Serialize;
 
 /// `POST /v1/two-view`.
-pub async fn two_view(State(state): State<AppState>, Accepts(format): Accepts, JsonBody(body): JsonBody) -> Response {
-    solve(state, body, format, api::two_view::solve, plot::two_view::svg).await
+pub async fn two_view(
+    State(state): State<AppState>,
+    Accepts(format): Accepts,
+    JsonBody(body): JsonBody,
+) -> Response {
+    solve(
+        state,
+        body,
+        format,
+        api::two_view::solve,
+        plot::two_view::svg,
+    )
+    .await
 }
 
 /// `POST /v1/multi-frame`.
-pub async fn multi_frame(State(state): State<AppState>, Accepts(format): Accepts, JsonBody(body): JsonBody) -> Response {
-    solve(state, body, format, api::multi_frame::solve, plot::multi_frame::svg).await
+pub async fn multi_frame(
+    State(state): State<AppState>,
+    Accepts(format): Accepts,
+    JsonBody(body): JsonBody,
+) -> Response {
+    solve(
+        state,
+        body,
+        format,
+        api::multi_frame::solve,
+        plot::multi_frame::svg,
+    )
+    .await
 }
 
 /// Parse `body` as a `Q`, `run(request, limits, deadline)` it on the solve pool, and answer in `format`
@@ -40,28 +62,49 @@ where
     R: Serialize + 'static,
 {
     let Some(admission) = state.pool().try_admit() else {
-        return ErrorResponse(ApiError::new(ErrorCode::Overloaded, "the solve queue is full; retry later"))
-            .into_response();
+        return ErrorResponse(ApiError::new(
+            ErrorCode::Overloaded,
+            "the solve queue is full; retry later",
+        ))
+        .into_response();
     };
     let deadline = Deadline::after(state.deadline());
     let limits = state.limits().clone();
     let job = move || -> Result<Vec<u8>, ApiError> {
-        deadline.check().map_err(|e| ApiError::new(ErrorCode::DeadlineExceeded, e.to_string()))?;
+        deadline
+            .check()
+            .map_err(|e| ApiError::new(ErrorCode::DeadlineExceeded, e.to_string()))?;
         let request: Q = api::parse_json(&body)?;
         let response = run(&request, &limits, deadline)?;
         match format {
-            Format::Json => serde_json::to_vec(&response)
-                .map_err(|e| ApiError::new(ErrorCode::Internal, format!("could not serialise the response: {e}"))),
+            Format::Json => serde_json::to_vec(&response).map_err(|e| {
+                ApiError::new(
+                    ErrorCode::Internal,
+                    format!("could not serialise the response: {e}"),
+                )
+            }),
             Format::Svg => draw(&request, &response)
                 .map(String::into_bytes)
-                .map_err(|e| ApiError::new(ErrorCode::Internal, format!("could not draw the response: {e}"))),
+                .map_err(|e| {
+                    ApiError::new(
+                        ErrorCode::Internal,
+                        format!("could not draw the response: {e}"),
+                    )
+                }),
         }
     };
     match state.pool().run(admission, job).await {
         Ok(Ok(bytes)) => {
             let content_type = HeaderValue::from_static(format.media_type());
             // The answer depends on Accept: caches must key on it.
-            ([(header::CONTENT_TYPE, content_type), (header::VARY, HeaderValue::from_static("accept"))], bytes).into_response()
+            (
+                [
+                    (header::CONTENT_TYPE, content_type),
+                    (header::VARY, HeaderValue::from_static("accept")),
+                ],
+                bytes,
+            )
+                .into_response()
         }
         Ok(Err(e)) => {
             if e.code == ErrorCode::Internal {
@@ -71,7 +114,11 @@ where
         }
         Err(e) => {
             tracing::error!(error = ?e, "the solve panicked or its worker was lost");
-            ErrorResponse(ApiError::new(ErrorCode::Internal, "the solve failed unexpectedly")).into_response()
+            ErrorResponse(ApiError::new(
+                ErrorCode::Internal,
+                "the solve failed unexpectedly",
+            ))
+            .into_response()
         }
     }
 }

@@ -13,21 +13,39 @@ use std::time::Duration;
 
 /// Middleware: read the body within `timeout`, then pass the request on with the body in memory.
 /// It runs inside the body size limit, whose error it answers as 413 like the extractor would.
-pub async fn read_body_within(State(timeout): State<Duration>, request: Request, next: Next) -> Response {
+pub async fn read_body_within(
+    State(timeout): State<Duration>,
+    request: Request,
+    next: Next,
+) -> Response {
     let (parts, body) = request.into_parts();
     match tokio::time::timeout(timeout, body.collect()).await {
-        Ok(Ok(collected)) => next.run(Request::from_parts(parts, Body::from(collected.to_bytes()))).await,
-        Ok(Err(e)) if is_length_limit(&e) => {
-            ErrorResponse(ApiError::new(ErrorCode::PayloadTooLarge, "the request body exceeds the size limit")).into_response()
+        Ok(Ok(collected)) => {
+            next.run(Request::from_parts(parts, Body::from(collected.to_bytes())))
+                .await
         }
-        Ok(Err(e)) => {
-            ErrorResponse(ApiError::new(ErrorCode::MalformedJson, format!("could not read the request body: {e}"))).into_response()
-        }
+        Ok(Err(e)) if is_length_limit(&e) => ErrorResponse(ApiError::new(
+            ErrorCode::PayloadTooLarge,
+            "the request body exceeds the size limit",
+        ))
+        .into_response(),
+        Ok(Err(e)) => ErrorResponse(ApiError::new(
+            ErrorCode::MalformedJson,
+            format!("could not read the request body: {e}"),
+        ))
+        .into_response(),
         Err(_) => {
-            let message = format!("the request body did not arrive within {} ms", timeout.as_millis());
-            let mut response = ErrorResponse(ApiError::new(ErrorCode::RequestTimeout, message)).into_response();
+            let message = format!(
+                "the request body did not arrive within {} ms",
+                timeout.as_millis()
+            );
+            let mut response =
+                ErrorResponse(ApiError::new(ErrorCode::RequestTimeout, message)).into_response();
             // The rest of the body may still be on its way; the connection cannot be reused.
-            response.headers_mut().insert(axum::http::header::CONNECTION, axum::http::HeaderValue::from_static("close"));
+            response.headers_mut().insert(
+                axum::http::header::CONNECTION,
+                axum::http::HeaderValue::from_static("close"),
+            );
             response
         }
     }

@@ -25,7 +25,14 @@ pub struct MultiFrameSpec {
 
 impl Default for MultiFrameSpec {
     fn default() -> Self {
-        Self { motions: 2, points_per_motion: 60, frames: 8, noise_px: 0.0, focal_px: 500.0, seed: 0 }
+        Self {
+            motions: 2,
+            points_per_motion: 60,
+            frames: 8,
+            noise_px: 0.0,
+            focal_px: 500.0,
+            seed: 0,
+        }
     }
 }
 
@@ -53,7 +60,17 @@ impl MultiFrameScene {
     /// turning 2..5 degrees and moving 0.05..0.15 units per frame.
     pub fn generate(spec: &MultiFrameSpec) -> MultiFrameScene {
         let mut rng = ChaCha8Rng::seed_from_u64(spec.seed);
-        let k = Matrix3::new(spec.focal_px, 0.0, 320.0, 0.0, spec.focal_px, 240.0, 0.0, 0.0, 1.0);
+        let k = Matrix3::new(
+            spec.focal_px,
+            0.0,
+            320.0,
+            0.0,
+            spec.focal_px,
+            240.0,
+            0.0,
+            0.0,
+            1.0,
+        );
         let k_inv = k.try_inverse().unwrap_or_else(Matrix3::identity);
         let noise = Normal::new(0.0, spec.noise_px.max(0.0)).ok();
         let mut tracks = Vec::new();
@@ -78,9 +95,13 @@ impl MultiFrameScene {
         tracks.shuffle(&mut rng);
         let raw: Vec<usize> = tracks.iter().map(|t| t.1).collect();
         MultiFrameScene {
-            frames: (0..spec.frames).map(|f| tracks.iter().map(|t| t.0[f].0).collect()).collect(),
+            frames: (0..spec.frames)
+                .map(|f| tracks.iter().map(|t| t.0[f].0).collect())
+                .collect(),
             labels: crate::multi_frame::labels::canonical(&raw),
-            depths: (0..spec.frames).map(|f| tracks.iter().map(|t| t.0[f].1).collect()).collect(),
+            depths: (0..spec.frames)
+                .map(|f| tracks.iter().map(|t| t.0[f].1).collect())
+                .collect(),
         }
     }
 }
@@ -91,12 +112,20 @@ fn position(body: &Body, offset: &Vector3<f64>, t: f64) -> Vector3<f64> {
 }
 
 fn random_body(rng: &mut ChaCha8Rng, k_inv: &Matrix3<f64>) -> Body {
-    let pixel = Vector3::new(rng.gen_range(160.0..480.0), rng.gen_range(120.0..360.0), 1.0);
+    let pixel = Vector3::new(
+        rng.gen_range(160.0..480.0),
+        rng.gen_range(120.0..360.0),
+        1.0,
+    );
     let centre = k_inv * pixel * rng.gen_range(4.0..6.0);
     let axis = Unit::new_normalize(random_direction(rng));
     let spin = axis.into_inner() * rng.gen_range(2.0f64..5.0).to_radians();
     let velocity = random_direction(rng) * rng.gen_range(0.05..0.15);
-    Body { centre, spin, velocity }
+    Body {
+        centre,
+        spin,
+        velocity,
+    }
 }
 
 fn random_direction(rng: &mut ChaCha8Rng) -> Vector3<f64> {

@@ -24,7 +24,13 @@ pub struct SceneSpec {
 
 impl Default for SceneSpec {
     fn default() -> Self {
-        Self { motions: 2, points_per_motion: 100, noise_px: 0.0, focal_px: 500.0, seed: 0 }
+        Self {
+            motions: 2,
+            points_per_motion: 100,
+            noise_px: 0.0,
+            focal_px: 500.0,
+            seed: 0,
+        }
     }
 }
 
@@ -51,7 +57,10 @@ pub struct Scene {
 impl Scene {
     /// True essential matrices K^T F_i K (canonical form, label order).
     pub fn essentials(&self) -> Vec<Matrix3<f64>> {
-        self.fundamentals.iter().map(|f| canonical_matrix(&(self.intrinsics.transpose() * f * self.intrinsics))).collect()
+        self.fundamentals
+            .iter()
+            .map(|f| canonical_matrix(&(self.intrinsics.transpose() * f * self.intrinsics)))
+            .collect()
     }
 
     /// Geometric error (px) of an estimate of motion `i`'s F: the RMS Sampson distance of that motion's
@@ -61,7 +70,14 @@ impl Scene {
         use crate::geometry::fundamental::{homogeneous, sampson_distance};
         let d: Vec<f64> = (0..self.labels.len())
             .filter(|&j| self.labels[j] == i)
-            .map(|j| sampson_distance(f, &homogeneous(&self.clean1[j]), &homogeneous(&self.clean2[j])).powi(2))
+            .map(|j| {
+                sampson_distance(
+                    f,
+                    &homogeneous(&self.clean1[j]),
+                    &homogeneous(&self.clean2[j]),
+                )
+                .powi(2)
+            })
             .collect();
         (d.iter().sum::<f64>() / d.len().max(1) as f64).sqrt()
     }
@@ -69,20 +85,49 @@ impl Scene {
     /// Generate the scene a spec describes.
     pub fn generate(spec: &SceneSpec) -> Scene {
         let mut rng = ChaCha8Rng::seed_from_u64(spec.seed);
-        let k = Matrix3::new(spec.focal_px, 0.0, 320.0, 0.0, spec.focal_px, 240.0, 0.0, 0.0, 1.0);
-        let k_inv = Matrix3::new(1.0 / spec.focal_px, 0.0, -320.0 / spec.focal_px, 0.0, 1.0 / spec.focal_px, -240.0 / spec.focal_px, 0.0, 0.0, 1.0);
-        let sd = if spec.noise_px.is_finite() { spec.noise_px.max(0.0) } else { 0.0 };
+        let k = Matrix3::new(
+            spec.focal_px,
+            0.0,
+            320.0,
+            0.0,
+            spec.focal_px,
+            240.0,
+            0.0,
+            0.0,
+            1.0,
+        );
+        let k_inv = Matrix3::new(
+            1.0 / spec.focal_px,
+            0.0,
+            -320.0 / spec.focal_px,
+            0.0,
+            1.0 / spec.focal_px,
+            -240.0 / spec.focal_px,
+            0.0,
+            0.0,
+            1.0,
+        );
+        let sd = if spec.noise_px.is_finite() {
+            spec.noise_px.max(0.0)
+        } else {
+            0.0
+        };
         let noise = Normal::new(0.0, sd).ok();
         let mut points = Vec::new();
         let mut fundamentals = Vec::new();
         for motion in 0..spec.motions {
             let cell = image_cell(motion, spec.motions);
             let depth = rng.gen_range(4.0..8.0);
-            let center = k_inv * Vector3::new(0.5 * (cell.0 + cell.1), 0.5 * (cell.2 + cell.3), 1.0) * depth;
+            let center =
+                k_inv * Vector3::new(0.5 * (cell.0 + cell.1), 0.5 * (cell.2 + cell.3), 1.0) * depth;
             let (rotation, translation) = random_motion(&mut rng, &center);
             fundamentals.push(k_inv.transpose() * cross_matrix(&translation) * rotation * k_inv);
             for _ in 0..spec.points_per_motion {
-                let pixel = Vector3::new(rng.gen_range(cell.0..cell.1), rng.gen_range(cell.2..cell.3), 1.0);
+                let pixel = Vector3::new(
+                    rng.gen_range(cell.0..cell.1),
+                    rng.gen_range(cell.2..cell.3),
+                    1.0,
+                );
                 let x = k_inv * pixel * (depth + rng.gen_range(-DEPTH_SPREAD..DEPTH_SPREAD));
                 let y = rotation * x + translation;
                 let (c1, c2) = (project(&k, &x), project(&k, &y));
@@ -133,7 +178,12 @@ fn image_cell(i: usize, n: usize) -> (f64, f64, f64, f64) {
     let rows = n.div_ceil(cols);
     let (w, h) = (640.0 / cols as f64, 480.0 / rows as f64);
     let (c, r) = ((i % cols) as f64, (i / cols) as f64);
-    (c * w + 20.0, (c + 1.0) * w - 20.0, r * h + 20.0, (r + 1.0) * h - 20.0)
+    (
+        c * w + 20.0,
+        (c + 1.0) * w - 20.0,
+        r * h + 20.0,
+        (r + 1.0) * h - 20.0,
+    )
 }
 
 /// A rigid motion X -> R X + t of a body centred at `center`: a rotation of 6..17 degrees about the
@@ -147,7 +197,11 @@ fn random_motion(rng: &mut ChaCha8Rng, center: &Vector3<f64>) -> (Matrix3<f64>, 
 
 fn random_direction(rng: &mut ChaCha8Rng) -> Vector3<f64> {
     loop {
-        let v = Vector3::new(rng.gen_range(-1.0..1.0), rng.gen_range(-1.0..1.0), rng.gen_range(-1.0..1.0));
+        let v = Vector3::new(
+            rng.gen_range(-1.0..1.0),
+            rng.gen_range(-1.0..1.0),
+            rng.gen_range(-1.0..1.0),
+        );
         let n = v.norm();
         if n > 0.1 && n <= 1.0 {
             return v / n;
@@ -180,7 +234,11 @@ impl Contaminated {
         let scene = Scene::generate(spec);
         let mut rng = ChaCha8Rng::seed_from_u64(spec.seed ^ 0x0u64.wrapping_sub(1));
         let clean = scene.x1.len();
-        let fraction = if fraction.is_finite() { fraction.clamp(0.0, 0.95) } else { 0.0 };
+        let fraction = if fraction.is_finite() {
+            fraction.clamp(0.0, 0.95)
+        } else {
+            0.0
+        };
         let extra = (clean as f64 * fraction / (1.0 - fraction)).round() as usize;
         let mut random = || Vector2::new(rng.gen_range(0.0..640.0), rng.gen_range(0.0..480.0));
         let (mut x1, mut x2) = (scene.x1.clone(), scene.x2.clone());
@@ -189,6 +247,11 @@ impl Contaminated {
             x2.push(random());
         }
         let outlier = (0..clean + extra).map(|j| j >= clean).collect();
-        Contaminated { scene, x1, x2, outlier }
+        Contaminated {
+            scene,
+            x1,
+            x2,
+            outlier,
+        }
     }
 }

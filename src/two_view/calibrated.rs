@@ -11,24 +11,69 @@ use nalgebra::{Matrix3, Vector2};
 
 /// Refine every motion of `fit` as an essential matrix; update its F_i and residuals in place and
 /// return the E_i (canonical form, in the fit's motion order).
-pub fn refine_essentials(problem: &Problem, fit: &mut Fit, k1: &Matrix3<f64>, k2: &Matrix3<f64>, options: &TwoViewOptions) -> Result<Vec<Matrix3<f64>>, SolveError> {
-    let inverse = |k: &Matrix3<f64>| k.try_inverse().ok_or_else(|| SolveError::InvalidInput { message: "intrinsics are not invertible".into(), path: Some("intrinsics".into()) });
+pub fn refine_essentials(
+    problem: &Problem,
+    fit: &mut Fit,
+    k1: &Matrix3<f64>,
+    k2: &Matrix3<f64>,
+    options: &TwoViewOptions,
+) -> Result<Vec<Matrix3<f64>>, SolveError> {
+    let inverse = |k: &Matrix3<f64>| {
+        k.try_inverse().ok_or_else(|| SolveError::InvalidInput {
+            message: "intrinsics are not invertible".into(),
+            path: Some("intrinsics".into()),
+        })
+    };
     let (k1_inv, k2_inv) = (inverse(k1)?, inverse(k2)?);
-    let settings = RefineOptions { outlier_threshold_px: options.outlier_threshold_px, essential: true, ..RefineOptions::default() };
+    let settings = RefineOptions {
+        outlier_threshold_px: options.outlier_threshold_px,
+        essential: true,
+        ..RefineOptions::default()
+    };
     let mut essentials = Vec::with_capacity(fit.fundamentals.len());
     for (i, f) in fit.fundamentals.iter_mut().enumerate() {
         let idx: Vec<usize> = (0..problem.len())
-            .filter(|&j| fit.labels[j] == i && options.outlier_threshold_px.is_none_or(|t| fit.residuals_px[j] <= t))
+            .filter(|&j| {
+                fit.labels[j] == i
+                    && options
+                        .outlier_threshold_px
+                        .is_none_or(|t| fit.residuals_px[j] <= t)
+            })
             .collect();
         let pick = |pts: &[Vector2<f64>]| idx.iter().map(|&j| pts[j]).collect::<Vec<_>>();
-        let group = Problem::normalised_by(&TwoViewInput { x1: pick(&problem.x1), x2: pick(&problem.x2) }, k1_inv, k2_inv)?;
+        let group = Problem::normalised_by(
+            &TwoViewInput {
+                x1: pick(&problem.x1),
+                x2: pick(&problem.x2),
+            },
+            k1_inv,
+            k2_inv,
+        )?;
         // With fewer than 5 points (E's degrees of freedom) the current F is only projected.
-        let max_iterations = if group.len() >= 5 { settings.max_iterations } else { 0 };
-        *f = refine(&group, &[*f], &RefineOptions { max_iterations, ..settings }, &options.deadline)?.fundamentals[0];
+        let max_iterations = if group.len() >= 5 {
+            settings.max_iterations
+        } else {
+            0
+        };
+        *f = refine(
+            &group,
+            &[*f],
+            &RefineOptions {
+                max_iterations,
+                ..settings
+            },
+            &options.deadline,
+        )?
+        .fundamentals[0];
         let e = canonical_matrix(&(k2.transpose() * *f * k1));
         // Focal lengths absurdly far from the pixel scale (e.g. 1e94) overflow to NaN.
         if !f.iter().chain(e.iter()).all(|v| v.is_finite()) {
-            return Err(SolveError::InvalidInput { message: "the intrinsics are numerically unusable (the essential matrix is not finite)".into(), path: Some("intrinsics".into()) });
+            return Err(SolveError::InvalidInput {
+                message:
+                    "the intrinsics are numerically unusable (the essential matrix is not finite)"
+                        .into(),
+                path: Some("intrinsics".into()),
+            });
         }
         essentials.push(e);
     }

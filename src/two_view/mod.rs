@@ -1,7 +1,6 @@
 //! The multibody 8-point pipeline: from correspondences in two views of n rigid bodies to n, one label
 //! per point and one fundamental matrix per motion (DESIGN.md §3).
 
-
 pub mod calibrated;
 pub mod fit;
 pub mod motions;
@@ -185,7 +184,10 @@ pub fn points_needed(n: usize) -> usize {
 }
 
 /// Solve the two-view problem: estimate (or take) n, fit and refine the motions, label the points.
-pub fn solve(input: &TwoViewInput, options: &TwoViewOptions) -> Result<TwoViewSolution, SolveError> {
+pub fn solve(
+    input: &TwoViewInput,
+    options: &TwoViewOptions,
+) -> Result<TwoViewSolution, SolveError> {
     let problem = multibody::Problem::new(input)?;
     let candidates = motions::candidates(&problem, options)?;
     let mut evidence = Vec::with_capacity(candidates.len());
@@ -198,16 +200,37 @@ pub fn solve(input: &TwoViewInput, options: &TwoViewOptions) -> Result<TwoViewSo
             break;
         }
     }
-    let graph = if options.refine && options.smoothing > 0.0 { smooth::Neighbourhood::new(&problem) } else { smooth::Neighbourhood::none(problem.len()) };
+    let graph = if options.refine && options.smoothing > 0.0 {
+        smooth::Neighbourhood::new(&problem)
+    } else {
+        smooth::Neighbourhood::none(problem.len())
+    };
     let (criterion, chosen, mut fitted) = choose(&problem, &graph, &mut evidence, options)?;
     let essentials = match &options.intrinsics {
-        Some((k1, k2)) => Some(calibrated::refine_essentials(&problem, &mut fitted, k1, k2, options)?),
+        Some((k1, k2)) => Some(calibrated::refine_essentials(
+            &problem,
+            &mut fitted,
+            k1,
+            k2,
+            options,
+        )?),
         None => None,
     };
     let scores = evidence.iter().map(|(s, _)| s.clone()).collect();
-    let model_selection = ModelSelection { estimated: options.motions.is_none(), criterion, scores };
+    let model_selection = ModelSelection {
+        estimated: options.motions.is_none(),
+        criterion,
+        scores,
+    };
     let mb = evidence.swap_remove(chosen).1;
-    Ok(segment::finish(&problem, mb, fitted, essentials, options.outlier_threshold_px, model_selection))
+    Ok(segment::finish(
+        &problem,
+        mb,
+        fitted,
+        essentials,
+        options.outlier_threshold_px,
+        model_selection,
+    ))
 }
 
 /// Pick the candidate (index into `evidence`) and its fit: the given n; a clean rank deficiency; the
@@ -221,7 +244,11 @@ fn choose(
 ) -> Result<(Criterion, usize, fit::Fit), SolveError> {
     let last = evidence.len() - 1;
     let single = |criterion, i: usize| -> Result<(Criterion, usize, fit::Fit), SolveError> {
-        Ok((criterion, i, fit::fit_motions(problem, graph, &evidence[i].1, options)?))
+        Ok((
+            criterion,
+            i,
+            fit::fit_motions(problem, graph, &evidence[i].1, options)?,
+        ))
     };
     if options.motions.is_some() {
         return single(Criterion::Given, 0);
@@ -230,7 +257,9 @@ fn choose(
         return single(Criterion::Rank, last);
     }
     if !options.refine {
-        let best = (0..evidence.len()).min_by(|&a, &b| evidence[a].0.rank_gap.total_cmp(&evidence[b].0.rank_gap)).unwrap_or(0);
+        let best = (0..evidence.len())
+            .min_by(|&a, &b| evidence[a].0.rank_gap.total_cmp(&evidence[b].0.rank_gap))
+            .unwrap_or(0);
         return single(Criterion::Rank, best);
     }
     let mut fits = Vec::with_capacity(evidence.len());
@@ -238,8 +267,15 @@ fn choose(
         fits.push(fit::fit_motions(problem, graph, mb, options)?);
     }
     for ((score, _), f) in evidence.iter_mut().zip(&fits) {
-        score.score = motions::unique_support(problem, &f.fundamentals, motions::noise_sigma(&f.residuals_px));
+        score.score = motions::unique_support(
+            problem,
+            &f.fundamentals,
+            motions::noise_sigma(&f.residuals_px),
+        );
     }
-    let best = (0..fits.len()).rev().find(|&i| evidence[i].0.score >= motions::MIN_UNIQUE_SUPPORT).unwrap_or(0);
+    let best = (0..fits.len())
+        .rev()
+        .find(|&i| evidence[i].0.score >= motions::MIN_UNIQUE_SUPPORT)
+        .unwrap_or(0);
     Ok((Criterion::Support, best, fits.swap_remove(best)))
 }

@@ -13,9 +13,11 @@
 //! cost even rewards duplicates; a duplicate, however, owns almost no point alone.
 
 use super::multibody::{try_for_each_embedded_row, Multibody, Problem};
-use super::{points_needed, MotionScore, SolveError, TwoViewOptions, DEFAULT_MAX_MOTIONS, MAX_MOTIONS};
-use crate::geometry::fundamental::{homogeneous, sampson_distance};
+use super::{
+    points_needed, MotionScore, SolveError, TwoViewOptions, DEFAULT_MAX_MOTIONS, MAX_MOTIONS,
+};
 use crate::deadline::{Deadline, DeadlineExceeded};
+use crate::geometry::fundamental::{homogeneous, sampson_distance};
 use crate::geometry::nullspace::RowSpectrum;
 use crate::geometry::veronese::Veronese;
 use nalgebra::{DVector, Matrix3};
@@ -78,14 +80,25 @@ pub fn unique_support(problem: &Problem, fundamentals: &[Matrix3<f64>], sigma: f
     let (mut owned, mut unique) = (vec![0usize; n], vec![0usize; n]);
     for (p, q) in problem.x1.iter().zip(&problem.x2) {
         let (p, q) = (homogeneous(p), homogeneous(q));
-        let d: Vec<f64> = fundamentals.iter().map(|f| sampson_distance(f, &p, &q)).collect();
+        let d: Vec<f64> = fundamentals
+            .iter()
+            .map(|f| sampson_distance(f, &p, &q))
+            .collect();
         let i = (0..n).min_by(|&a, &b| d[a].total_cmp(&d[b])).unwrap_or(0);
         owned[i] += 1;
         if d[i] <= limit && (0..n).all(|k| k == i || d[k] > limit) {
             unique[i] += 1;
         }
     }
-    (0..n).map(|i| if owned[i] < MIN_OWNED { 0.0 } else { unique[i] as f64 / owned[i] as f64 }).fold(1.0, f64::min)
+    (0..n)
+        .map(|i| {
+            if owned[i] < MIN_OWNED {
+                0.0
+            } else {
+                unique[i] as f64 / owned[i] as f64
+            }
+        })
+        .fold(1.0, f64::min)
 }
 
 /// The largest n to try: `max_motions` when given (strict: the points must support it), otherwise the
@@ -99,7 +112,10 @@ fn max_candidates(max_motions: Option<usize>, got: usize) -> Result<usize, Solve
         }
         None => {
             require_points(1, got)?;
-            Ok((1..=DEFAULT_MAX_MOTIONS).filter(|&n| points_needed(n) <= got).max().unwrap_or(1))
+            Ok((1..=DEFAULT_MAX_MOTIONS)
+                .filter(|&n| points_needed(n) <= got)
+                .max()
+                .unwrap_or(1))
         }
     }
 }
@@ -117,7 +133,12 @@ fn check_range(n: usize, path: &str) -> Result<(), SolveError> {
 fn require_points(n: usize, got: usize) -> Result<(), SolveError> {
     let needed = points_needed(n);
     if got < needed {
-        return Err(SolveError::TooFewPoints { motions: n, needed, got, path: "x1" });
+        return Err(SolveError::TooFewPoints {
+            motions: n,
+            needed,
+            got,
+            path: "x1",
+        });
     }
     Ok(())
 }
@@ -126,7 +147,11 @@ fn require_points(n: usize, got: usize) -> Result<(), SolveError> {
 /// as the gap ratio sigma_min / sigma_next; the unique support replaces it when candidates are refined.
 /// L_n is reduced to its triangular factor block by block (it can be N x 441 for n = 5), with the
 /// deadline checked between blocks of rows.
-pub fn algebraic(problem: &Problem, n: usize, deadline: &Deadline) -> Result<(MotionScore, Multibody), DeadlineExceeded> {
+pub fn algebraic(
+    problem: &Problem,
+    n: usize,
+    deadline: &Deadline,
+) -> Result<(MotionScore, Multibody), DeadlineExceeded> {
     let m = Veronese::new(3, n).dim();
     let mut rows = RowSpectrum::new(m * m, problem.len());
     try_for_each_embedded_row(problem, n, |j, row| {
@@ -139,7 +164,15 @@ pub fn algebraic(problem: &Problem, n: usize, deadline: &Deadline) -> Result<(Mo
     let s = rows.finish();
     let mb = Multibody::from_null_vector(&s.null_vector, n);
     let gap = gap_ratio(&s.ascending, 0);
-    Ok((MotionScore { motions: n, score: gap, rank_gap: gap, rank: rank(&s.ascending) }, mb))
+    Ok((
+        MotionScore {
+            motions: n,
+            score: gap,
+            rank_gap: gap,
+            rank: rank(&s.ascending),
+        },
+        mb,
+    ))
 }
 
 /// sigma_k / sigma_{k+1} of ascending singular values (0 when both vanish).

@@ -28,16 +28,29 @@ impl Problem {
     /// Check the input (same lengths, finite, not all identical or collinear in either view) and
     /// normalise it.
     pub fn new(input: &TwoViewInput) -> Result<Self, SolveError> {
-        let invalid = |message: String, path: &str| SolveError::InvalidInput { message, path: Some(path.into()) };
+        let invalid = |message: String, path: &str| SolveError::InvalidInput {
+            message,
+            path: Some(path.into()),
+        };
         if input.x1.is_empty() {
             return Err(invalid("x1 is empty".into(), "x1"));
         }
         if input.x1.len() != input.x2.len() {
-            return Err(invalid(format!("x1 has {} points but x2 has {}", input.x1.len(), input.x2.len()), "x2"));
+            return Err(invalid(
+                format!(
+                    "x1 has {} points but x2 has {}",
+                    input.x1.len(),
+                    input.x2.len()
+                ),
+                "x2",
+            ));
         }
         for (name, pts) in [("x1", &input.x1), ("x2", &input.x2)] {
             if let Some(i) = pts.iter().position(|p| !p.iter().all(|v| v.is_finite())) {
-                return Err(invalid(format!("{name}[{i}] is not finite"), &format!("{name}[{i}]")));
+                return Err(invalid(
+                    format!("{name}[{i}] is not finite"),
+                    &format!("{name}[{i}]"),
+                ));
             }
         }
         let t1 = hartley(&input.x1, "x1")?;
@@ -54,7 +67,11 @@ impl Problem {
 
     /// The same correspondences normalised by given maps (e.g. K^-1 for calibrated cameras): y = T x.
     /// Checks only that every normalised point is finite.
-    pub fn normalised_by(input: &TwoViewInput, t1: Matrix3<f64>, t2: Matrix3<f64>) -> Result<Self, SolveError> {
+    pub fn normalised_by(
+        input: &TwoViewInput,
+        t1: Matrix3<f64>,
+        t2: Matrix3<f64>,
+    ) -> Result<Self, SolveError> {
         let map = |t: &Matrix3<f64>, pts: &[Vector2<f64>]| -> Option<Vec<Vector3<f64>>> {
             pts.iter()
                 .map(|p| {
@@ -64,9 +81,18 @@ impl Problem {
                 .collect()
         };
         let (Some(y1), Some(y2)) = (map(&t1, &input.x1), map(&t2, &input.x2)) else {
-            return Err(SolveError::Degenerate("a point has no finite normalised coordinates".into()));
+            return Err(SolveError::Degenerate(
+                "a point has no finite normalised coordinates".into(),
+            ));
         };
-        Ok(Self { x1: input.x1.clone(), x2: input.x2.clone(), t1, t2, y1, y2 })
+        Ok(Self {
+            x1: input.x1.clone(),
+            x2: input.x2.clone(),
+            t1,
+            t2,
+            y1,
+            y2,
+        })
     }
 
     /// Number of correspondences.
@@ -81,9 +107,12 @@ impl Problem {
 }
 
 fn hartley(points: &[Vector2<f64>], name: &str) -> Result<Matrix3<f64>, SolveError> {
-    let t = normalize::hartley(points).map_err(|GeometryError::Degenerate(m)| SolveError::Degenerate(format!("{name}: {m}")))?;
+    let t = normalize::hartley(points)
+        .map_err(|GeometryError::Degenerate(m)| SolveError::Degenerate(format!("{name}: {m}")))?;
     if normalize::is_collinear(points) {
-        return Err(SolveError::Degenerate(format!("{name}: all points are collinear")));
+        return Err(SolveError::Degenerate(format!(
+            "{name}: all points are collinear"
+        )));
     }
     Ok(t)
 }
@@ -91,7 +120,11 @@ fn hartley(points: &[Vector2<f64>], name: &str) -> Result<Matrix3<f64>, SolveErr
 /// Call `f(j, row j of L_n)` for every correspondence in order, without holding L_n (N x M_n^2, row j
 /// kron(nu_n(y1_j), nu_n(y2_j))^T, so that L_n vec(M) = 0 with vec column-major); stop at the first
 /// error `f` returns.
-pub fn try_for_each_embedded_row<E>(problem: &Problem, n: usize, mut f: impl FnMut(usize, &[f64]) -> Result<(), E>) -> Result<(), E> {
+pub fn try_for_each_embedded_row<E>(
+    problem: &Problem,
+    n: usize,
+    mut f: impl FnMut(usize, &[f64]) -> Result<(), E>,
+) -> Result<(), E> {
     let map = Veronese::new(3, n);
     let m = map.dim();
     let (mut row, mut a, mut b) = (vec![0.0; m * m], vec![0.0; m], vec![0.0; m]);
@@ -122,9 +155,20 @@ impl Multibody {
     /// Wrap an M_n x M_n matrix, scaling it to canonical form.
     pub fn from_matrix(matrix: DMatrix<f64>, n: usize) -> Self {
         let norm = matrix.norm();
-        let largest = matrix.iter().copied().fold(0.0f64, |a, v| if v.abs() > a.abs() { v } else { a });
-        let matrix = if norm > 0.0 { matrix * (largest.signum() / norm) } else { matrix };
-        Self { n, matrix, map: Veronese::new(3, n) }
+        let largest = matrix
+            .iter()
+            .copied()
+            .fold(0.0f64, |a, v| if v.abs() > a.abs() { v } else { a });
+        let matrix = if norm > 0.0 {
+            matrix * (largest.signum() / norm)
+        } else {
+            matrix
+        };
+        Self {
+            n,
+            matrix,
+            map: Veronese::new(3, n),
+        }
     }
 
     /// From the right singular vector of L_n (column-major vec(M)).
@@ -138,17 +182,25 @@ impl Multibody {
     pub fn line_by_derivative(&self, y1: &Vector3<f64>, y2: &Vector3<f64>) -> Option<Vector3<f64>> {
         let coeffs = &self.matrix * self.map.embed(y1.as_slice());
         let mut l = Vector3::zeros();
-        self.map.gradient(y2.as_slice(), coeffs.as_slice(), l.as_mut_slice());
+        self.map
+            .gradient(y2.as_slice(), coeffs.as_slice(), l.as_mut_slice());
         let norm = l.norm();
         (norm > 0.0 && norm.is_finite()).then(|| l / norm)
     }
 
     /// Factorisation route: M nu_n(y1) is the product of the n epipolar lines of y1 in view 2; factor
     /// it and keep the line closest to y2 (unit).
-    pub fn line_by_factorization<R: Rng>(&self, y1: &Vector3<f64>, y2: &Vector3<f64>, rng: &mut R) -> Option<Vector3<f64>> {
+    pub fn line_by_factorization<R: Rng>(
+        &self,
+        y1: &Vector3<f64>,
+        y2: &Vector3<f64>,
+        rng: &mut R,
+    ) -> Option<Vector3<f64>> {
         let coeffs = &self.matrix * self.map.embed(y1.as_slice());
         let (lines, _) = polynomial::factor_linear_forms(&coeffs, self.n, rng).ok()?;
-        lines.into_iter().min_by(|a, b| point_line_distance(y2, a).total_cmp(&point_line_distance(y2, b)))
+        lines
+            .into_iter()
+            .min_by(|a, b| point_line_distance(y2, a).total_cmp(&point_line_distance(y2, b)))
     }
 }
 
@@ -219,29 +271,46 @@ mod tests {
     }
 
     fn scene(n: usize, seed: u64) -> (Scene, Problem) {
-        let s = Scene::generate(&SceneSpec { motions: n, points_per_motion: 260 / n + 20, seed, ..SceneSpec::default() });
-        let p = Problem::new(&TwoViewInput { x1: s.x1.clone(), x2: s.x2.clone() }).unwrap();
+        let s = Scene::generate(&SceneSpec {
+            motions: n,
+            points_per_motion: 260 / n + 20,
+            seed,
+            ..SceneSpec::default()
+        });
+        let p = Problem::new(&TwoViewInput {
+            x1: s.x1.clone(),
+            x2: s.x2.clone(),
+        })
+        .unwrap();
         (s, p)
     }
 
     /// The true F_i in the problem's normalised coordinates.
     fn normalised_truth(s: &Scene, p: &Problem) -> Vec<Matrix3<f64>> {
         let (i1, i2) = (normalize::inverse(&p.t1), normalize::inverse(&p.t2));
-        s.fundamentals.iter().map(|f| i2.transpose() * f * i1).collect()
+        s.fundamentals
+            .iter()
+            .map(|f| i2.transpose() * f * i1)
+            .collect()
     }
 
     #[test]
     fn multibody_matrix_of_known_fundamentals_reproduces_the_product() {
         let mut rng = ChaCha8Rng::seed_from_u64(11);
         for n in 1..=5 {
-            let fs: Vec<Matrix3<f64>> = (0..n).map(|_| Matrix3::from_fn(|_, _| rng.gen_range(-1.0..1.0))).collect();
+            let fs: Vec<Matrix3<f64>> = (0..n)
+                .map(|_| Matrix3::from_fn(|_, _| rng.gen_range(-1.0..1.0)))
+                .collect();
             let m = from_fundamentals(&fs);
             for _ in 0..20 {
                 let x1 = Vector3::from_fn(|_, _| rng.gen_range(-2.0..2.0));
                 let x2 = Vector3::from_fn(|_, _| rng.gen_range(-2.0..2.0));
                 let direct: f64 = fs.iter().map(|f| x2.dot(&(f * x1))).product();
                 let via = embed3(&x2, n).dot(&(&m * embed3(&x1, n)));
-                assert!((direct - via).abs() <= 1e-12 * direct.abs().max(1e-3), "n={n}");
+                assert!(
+                    (direct - via).abs() <= 1e-12 * direct.abs().max(1e-3),
+                    "n={n}"
+                );
             }
         }
     }
@@ -254,7 +323,10 @@ mod tests {
             let m = from_fundamentals(&fs);
             for f in &fs {
                 let (e1, e2) = epipoles(f);
-                assert!((embed3(&e2, n).transpose() * &m).amax() < 1e-10 * m.amax(), "n={n}");
+                assert!(
+                    (embed3(&e2, n).transpose() * &m).amax() < 1e-10 * m.amax(),
+                    "n={n}"
+                );
                 assert!((&m * embed3(&e1, n)).amax() < 1e-10 * m.amax(), "n={n}");
             }
         }
@@ -282,9 +354,14 @@ mod tests {
             for j in (0..p.len()).step_by(17) {
                 let truth = (fs[s.labels[j]] * p.y1[j]).normalize();
                 let d = mb.line_by_derivative(&p.y1[j], &p.y2[j]).unwrap();
-                let f = mb.line_by_factorization(&p.y1[j], &p.y2[j], &mut rng).unwrap();
+                let f = mb
+                    .line_by_factorization(&p.y1[j], &p.y2[j], &mut rng)
+                    .unwrap();
                 for l in [d, f] {
-                    assert!((l - truth).norm().min((l + truth).norm()) < 1e-8, "n={n} j={j}");
+                    assert!(
+                        (l - truth).norm().min((l + truth).norm()) < 1e-8,
+                        "n={n} j={j}"
+                    );
                 }
             }
         }
@@ -296,12 +373,19 @@ mod tests {
         for n in 2..=4 {
             let (s, p) = scene(n, 9);
             let fs = normalised_truth(&s, &p);
-            let lines: Vec<Vector3<f64>> = (0..p.len()).map(|j| (fs[s.labels[j]] * p.y1[j]).normalize()).collect();
-            let (found, residual) = polynomial::factor_linear_forms(&multibody_epipole(&lines, n), n, &mut rng).unwrap();
+            let lines: Vec<Vector3<f64>> = (0..p.len())
+                .map(|j| (fs[s.labels[j]] * p.y1[j]).normalize())
+                .collect();
+            let (found, residual) =
+                polynomial::factor_linear_forms(&multibody_epipole(&lines, n), n, &mut rng)
+                    .unwrap();
             assert!(residual < 1e-9);
             for f in &fs {
                 let e2 = epipoles(f).1;
-                let best = found.iter().map(|e| (e - e2).norm().min((e + e2).norm())).fold(f64::INFINITY, f64::min);
+                let best = found
+                    .iter()
+                    .map(|e| (e - e2).norm().min((e + e2).norm()))
+                    .fold(f64::INFINITY, f64::min);
                 assert!(best < 1e-8, "n={n} best={best}");
             }
         }
@@ -309,19 +393,46 @@ mod tests {
 
     #[test]
     fn problem_rejects_bad_input() {
-        let pts = |v: &[(f64, f64)]| v.iter().map(|&(x, y)| Vector2::new(x, y)).collect::<Vec<_>>();
+        let pts = |v: &[(f64, f64)]| {
+            v.iter()
+                .map(|&(x, y)| Vector2::new(x, y))
+                .collect::<Vec<_>>()
+        };
         let good = pts(&[(0.0, 0.0), (1.0, 0.0), (0.0, 1.0), (3.0, 2.0)]);
-        let short = TwoViewInput { x1: good.clone(), x2: good[..3].to_vec() };
-        assert!(matches!(Problem::new(&short), Err(SolveError::InvalidInput { .. })));
+        let short = TwoViewInput {
+            x1: good.clone(),
+            x2: good[..3].to_vec(),
+        };
+        assert!(matches!(
+            Problem::new(&short),
+            Err(SolveError::InvalidInput { .. })
+        ));
         let mut nan = good.clone();
         nan[2].y = f64::NAN;
-        match Problem::new(&TwoViewInput { x1: good.clone(), x2: nan }) {
-            Err(SolveError::InvalidInput { path, .. }) => assert_eq!(path.as_deref(), Some("x2[2]")),
+        match Problem::new(&TwoViewInput {
+            x1: good.clone(),
+            x2: nan,
+        }) {
+            Err(SolveError::InvalidInput { path, .. }) => {
+                assert_eq!(path.as_deref(), Some("x2[2]"))
+            }
             other => panic!("{other:?}"),
         }
         let same = vec![Vector2::new(4.0, 4.0); 4];
-        assert!(matches!(Problem::new(&TwoViewInput { x1: same, x2: good.clone() }), Err(SolveError::Degenerate(_))));
+        assert!(matches!(
+            Problem::new(&TwoViewInput {
+                x1: same,
+                x2: good.clone()
+            }),
+            Err(SolveError::Degenerate(_))
+        ));
         let line = pts(&[(0.0, 0.0), (1.0, 1.0), (2.0, 2.0), (3.0, 3.0)]);
-        assert!(matches!(Problem::new(&TwoViewInput { x1: good.clone(), x2: line }), Err(SolveError::Degenerate(_))));
+        assert!(matches!(
+            Problem::new(&TwoViewInput {
+                x1: good.clone(),
+                x2: line
+            }),
+            Err(SolveError::Degenerate(_))
+        ));
     }
 }

@@ -24,8 +24,22 @@ impl JointNeighbours {
         for (pos, &j) in order.iter().enumerate() {
             position[j] = pos;
         }
-        let sorted = order.iter().map(|&j| [problem.x1[j].x, problem.x1[j].y, problem.x2[j].x, problem.x2[j].y]).collect();
-        Self { sorted, order, position }
+        let sorted = order
+            .iter()
+            .map(|&j| {
+                [
+                    problem.x1[j].x,
+                    problem.x1[j].y,
+                    problem.x2[j].x,
+                    problem.x2[j].y,
+                ]
+            })
+            .collect();
+        Self {
+            sorted,
+            order,
+            position,
+        }
     }
 
     /// The k (at most [`MAX_K`]) points nearest to point j, nearest first (ties by index), j itself
@@ -78,7 +92,11 @@ struct Best {
 impl Best {
     /// k is at least 1 (callers ask for none without a search).
     fn new(k: usize) -> Self {
-        Self { entries: [(f64::INFINITY, usize::MAX); MAX_K], found: 0, k: k.clamp(1, MAX_K) }
+        Self {
+            entries: [(f64::INFINITY, usize::MAX); MAX_K],
+            found: 0,
+            k: k.clamp(1, MAX_K),
+        }
     }
 
     /// The k-th distance, or infinity while fewer than k are held (empty slots hold infinity).
@@ -90,7 +108,12 @@ impl Best {
     /// Offer `candidate(at)` for each slot in turn, until the gap along the sort axis alone, `gap(at)`
     /// (growing along `slots`), exceeds the k-th distance.
     #[inline(always)]
-    fn sweep(&mut self, slots: impl Iterator<Item = usize>, gap: impl Fn(usize) -> f64, candidate: impl Fn(usize) -> (f64, usize)) {
+    fn sweep(
+        &mut self,
+        slots: impl Iterator<Item = usize>,
+        gap: impl Fn(usize) -> f64,
+        candidate: impl Fn(usize) -> (f64, usize),
+    ) {
         for at in slots {
             if gap(at) > self.bound() {
                 break;
@@ -126,7 +149,8 @@ mod tests {
     fn the_sweep_finds_the_same_neighbours_as_brute_force() {
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(9);
         // Coordinates on a coarse grid so that distances and x values tie often (and points repeat).
-        let mut pt = || nalgebra::Vector2::new(rng.gen_range(0..12) as f64, rng.gen_range(0..12) as f64);
+        let mut pt =
+            || nalgebra::Vector2::new(rng.gen_range(0..12) as f64, rng.gen_range(0..12) as f64);
         let (x1, x2): (Vec<_>, Vec<_>) = (0..150).map(|_| (pt(), pt())).unzip();
         let p = Problem::new(&TwoViewInput { x1, x2 }).unwrap();
         let search = JointNeighbours::new(&p);
@@ -136,11 +160,21 @@ mod tests {
                 for j in 0..p.len() {
                     let mut d: Vec<(f64, usize)> = (0..p.len())
                         .filter(|&i| include_self || i != j)
-                        .map(|i| ((p.x1[i] - p.x1[j]).norm_squared() + (p.x2[i] - p.x2[j]).norm_squared(), i))
+                        .map(|i| {
+                            (
+                                (p.x1[i] - p.x1[j]).norm_squared()
+                                    + (p.x2[i] - p.x2[j]).norm_squared(),
+                                i,
+                            )
+                        })
                         .collect();
                     d.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
                     let brute: Vec<usize> = d[..k].iter().map(|e| e.1).collect();
-                    assert_eq!(search.nearest(j, k, include_self), brute, "point {j}, k {k}, self {include_self}");
+                    assert_eq!(
+                        search.nearest(j, k, include_self),
+                        brute,
+                        "point {j}, k {k}, self {include_self}"
+                    );
                 }
             }
         }

@@ -36,7 +36,12 @@ pub struct RefineOptions {
 
 impl Default for RefineOptions {
     fn default() -> Self {
-        Self { max_iterations: 100, relative_tolerance: 1e-10, outlier_threshold_px: None, essential: false }
+        Self {
+            max_iterations: 100,
+            relative_tolerance: 1e-10,
+            outlier_threshold_px: None,
+            essential: false,
+        }
     }
 }
 
@@ -86,7 +91,12 @@ impl<'a> MultibodyCost<'a> {
             let a = t.fixed_view::<2, 2>(0, 0).into_owned();
             a * a.transpose()
         };
-        Self { problem, w1: weight(&problem.t1), w2: weight(&problem.t2), tau: tau.filter(|t| *t > 0.0) }
+        Self {
+            problem,
+            w1: weight(&problem.t1),
+            w2: weight(&problem.t2),
+            tau: tau.filter(|t| *t > 0.0),
+        }
     }
 
     /// Pixel F_i -> the problem's normalised coordinates: T2^-T F T1^-1.
@@ -114,7 +124,13 @@ impl<'a> MultibodyCost<'a> {
     /// The products and gradients of q at one correspondence, written to `t` (a buffer reused across
     /// points); false where grad q vanishes (e = 0 there).
     #[inline(always)]
-    fn terms(&self, t: &mut Terms, fs: &[Matrix3<f64>], y1: &Vector3<f64>, y2: &Vector3<f64>) -> bool {
+    fn terms(
+        &self,
+        t: &mut Terms,
+        fs: &[Matrix3<f64>],
+        y1: &Vector3<f64>,
+        y2: &Vector3<f64>,
+    ) -> bool {
         let n = fs.len().min(MAX_MOTIONS);
         (t.n, t.y1, t.y2) = (n, *y1, *y2);
         for i in 0..n {
@@ -180,12 +196,17 @@ impl<'a> MultibodyCost<'a> {
         let mut a = DMatrix::zeros(dim, dim);
         for m1 in 0..n {
             for m2 in 0..=m1 {
-                a.fixed_view_mut::<DIM, DIM>(DIM * m1, DIM * m2).copy_from(&blocks[m1][m2]);
+                a.fixed_view_mut::<DIM, DIM>(DIM * m1, DIM * m2)
+                    .copy_from(&blocks[m1][m2]);
             }
         }
         a.fill_upper_triangle_with_lower_triangle();
         let g = DVector::from_iterator(dim, grad[..n].iter().flat_map(|g| g.iter().copied()));
-        Evaluation { cost: total / self.problem.len().max(1) as f64, a, g }
+        Evaluation {
+            cost: total / self.problem.len().max(1) as f64,
+            a,
+            g,
+        }
     }
 
     /// Cost of a set of manifold points.
@@ -193,7 +214,17 @@ impl<'a> MultibodyCost<'a> {
         let fs: Vec<Matrix3<f64>> = points.iter().map(RankTwo::matrix).collect();
         let p = self.problem;
         let mut t = Terms::default();
-        let total: f64 = p.y1.iter().zip(&p.y2).map(|(y1, y2)| if self.terms(&mut t, &fs, y1, y2) { self.loss(t.e * t.e) } else { 0.0 }).sum();
+        let total: f64 =
+            p.y1.iter()
+                .zip(&p.y2)
+                .map(|(y1, y2)| {
+                    if self.terms(&mut t, &fs, y1, y2) {
+                        self.loss(t.e * t.e)
+                    } else {
+                        0.0
+                    }
+                })
+                .sum();
         total / p.len().max(1) as f64
     }
 }
@@ -294,18 +325,41 @@ struct Frame {
 impl Frame {
     fn new(point: &RankTwo) -> Self {
         let (sin, cos) = point.t.sin_cos();
-        Self { ut: point.u.transpose(), vt: point.v.transpose(), s: Vector3::new(cos, sin, 0.0), ds: Vector3::new(-sin, cos, 0.0) }
+        Self {
+            ut: point.u.transpose(),
+            vt: point.v.transpose(),
+            s: Vector3::new(cos, sin, 0.0),
+            ds: Vector3::new(-sin, cos, 0.0),
+        }
     }
 }
 
 /// Refine pixel F_i by Riemannian Levenberg–Marquardt on the multibody Sampson cost.
-pub fn refine(problem: &Problem, fundamentals: &[Matrix3<f64>], options: &RefineOptions, deadline: &Deadline) -> Result<Refinement, SolveError> {
+pub fn refine(
+    problem: &Problem,
+    fundamentals: &[Matrix3<f64>],
+    options: &RefineOptions,
+    deadline: &Deadline,
+) -> Result<Refinement, SolveError> {
     let cost_model = MultibodyCost::new(problem, options.outlier_threshold_px);
     let mut points: Vec<RankTwo> = fundamentals
         .iter()
-        .map(|f| RankTwo::from_matrix(&cost_model.to_normalised(f)).map(|p| if options.essential { RankTwo { t: std::f64::consts::FRAC_PI_4, ..p } } else { p }))
+        .map(|f| {
+            RankTwo::from_matrix(&cost_model.to_normalised(f)).map(|p| {
+                if options.essential {
+                    RankTwo {
+                        t: std::f64::consts::FRAC_PI_4,
+                        ..p
+                    }
+                } else {
+                    p
+                }
+            })
+        })
         .collect::<Option<_>>()
-        .ok_or_else(|| SolveError::Degenerate("a starting fundamental matrix is zero or not finite".into()))?;
+        .ok_or_else(|| {
+            SolveError::Degenerate("a starting fundamental matrix is zero or not finite".into())
+        })?;
     // In essential mode t stays at pi/4: its coordinate does not move.
     let frozen = options.essential.then_some(DIM - 1);
     let mut here = cost_model.evaluate(&points, frozen);
@@ -313,7 +367,16 @@ pub fn refine(problem: &Problem, fundamentals: &[Matrix3<f64>], options: &Refine
     let mut lambda = 1e-3;
     while history.len() <= options.max_iterations && here.cost > COST_FLOOR_PX2 {
         deadline.check()?;
-        let Some((next, there)) = damped_step(&cost_model, &points, &here, frozen, options.relative_tolerance, &mut lambda) else { break };
+        let Some((next, there)) = damped_step(
+            &cost_model,
+            &points,
+            &here,
+            frozen,
+            options.relative_tolerance,
+            &mut lambda,
+        ) else {
+            break;
+        };
         let decrease = (here.cost - there.cost) / here.cost;
         points = next;
         here = there;
@@ -326,7 +389,13 @@ pub fn refine(problem: &Problem, fundamentals: &[Matrix3<f64>], options: &Refine
     Ok(Refinement {
         fundamentals: points
             .iter()
-            .map(|p| canonical_matrix(&normalize::denormalize_fundamental(&p.matrix(), &problem.t1, &problem.t2)))
+            .map(|p| {
+                canonical_matrix(&normalize::denormalize_fundamental(
+                    &p.matrix(),
+                    &problem.t1,
+                    &problem.t2,
+                ))
+            })
             .collect(),
         iterations: history.len() - 1,
         initial_cost_px2: history[0],
@@ -340,7 +409,14 @@ pub fn refine(problem: &Problem, fundamentals: &[Matrix3<f64>], options: &Refine
 /// lambda until the step lowers the cost. Each trial is evaluated whole (cost and system), so an
 /// accepted step already carries the system the next step needs. None when converged (the step's
 /// predicted decrease is below `tolerance` of the cost) or when no damping up to lambda = 1e10 helps.
-fn damped_step(model: &MultibodyCost, points: &[RankTwo], here: &Evaluation, frozen: Option<usize>, tolerance: f64, lambda: &mut f64) -> Option<(Vec<RankTwo>, Evaluation)> {
+fn damped_step(
+    model: &MultibodyCost,
+    points: &[RankTwo],
+    here: &Evaluation,
+    frozen: Option<usize>,
+    tolerance: f64,
+    lambda: &mut f64,
+) -> Option<(Vec<RankTwo>, Evaluation)> {
     let (a, g, cost) = (&here.a, &here.g, here.cost);
     let floor = 1e-12 * a.diagonal().amax().max(f64::MIN_POSITIVE);
     let n = model.problem.len().max(1) as f64;
@@ -355,7 +431,11 @@ fn damped_step(model: &MultibodyCost, points: &[RankTwo], here: &Evaluation, fro
             if predicted < tolerance * cost {
                 return None;
             }
-            let trial: Vec<RankTwo> = points.iter().enumerate().map(|(m, p)| p.retract(&delta.as_slice()[DIM * m..DIM * (m + 1)])).collect();
+            let trial: Vec<RankTwo> = points
+                .iter()
+                .enumerate()
+                .map(|(m, p)| p.retract(&delta.as_slice()[DIM * m..DIM * (m + 1)]))
+                .collect();
             let there = model.evaluate(&trial, frozen);
             if there.cost < cost {
                 *lambda = (*lambda * 0.1).max(1e-12);
@@ -376,8 +456,18 @@ mod tests {
     use rand_chacha::ChaCha8Rng;
 
     fn problem(n: usize, noise: f64, seed: u64) -> (Scene, Problem) {
-        let s = Scene::generate(&SceneSpec { motions: n, points_per_motion: 60, noise_px: noise, seed, ..SceneSpec::default() });
-        let p = Problem::new(&TwoViewInput { x1: s.x1.clone(), x2: s.x2.clone() }).unwrap();
+        let s = Scene::generate(&SceneSpec {
+            motions: n,
+            points_per_motion: 60,
+            noise_px: noise,
+            seed,
+            ..SceneSpec::default()
+        });
+        let p = Problem::new(&TwoViewInput {
+            x1: s.x1.clone(),
+            x2: s.x2.clone(),
+        })
+        .unwrap();
         (s, p)
     }
 
@@ -392,21 +482,37 @@ mod tests {
                 let points: Vec<RankTwo> = s
                     .fundamentals
                     .iter()
-                    .map(|f| RankTwo::from_matrix(&model.to_normalised(f)).unwrap().retract(&[0.01, -0.02, 0.01, 0.02, 0.01, -0.01, 0.01]))
+                    .map(|f| {
+                        RankTwo::from_matrix(&model.to_normalised(f))
+                            .unwrap()
+                            .retract(&[0.01, -0.02, 0.01, 0.02, 0.01, -0.01, 0.01])
+                    })
                     .collect();
                 // d/dh mean rho(e^2) = (2 / N) sum_j w_j e_j J_j . xi = (2 / N) g . xi
                 let here = model.evaluate(&points, None);
-                assert!((here.cost - model.cost(&points)).abs() <= 1e-14 * here.cost, "n={n}: one-pass cost");
+                assert!(
+                    (here.cost - model.cost(&points)).abs() <= 1e-14 * here.cost,
+                    "n={n}: one-pass cost"
+                );
                 let grad = here.g * (2.0 / p.len() as f64);
                 for _ in 0..5 {
                     let xi = DVector::from_fn(DIM * n, |_, _| rng.gen_range(-1.0..1.0));
                     let h = 1e-6;
                     let step = |sign: f64| -> Vec<RankTwo> {
-                        points.iter().enumerate().map(|(m, p)| p.retract(&(&xi * (sign * h)).as_slice()[DIM * m..DIM * (m + 1)])).collect()
+                        points
+                            .iter()
+                            .enumerate()
+                            .map(|(m, p)| {
+                                p.retract(&(&xi * (sign * h)).as_slice()[DIM * m..DIM * (m + 1)])
+                            })
+                            .collect()
                     };
                     let fd = (model.cost(&step(1.0)) - model.cost(&step(-1.0))) / (2.0 * h);
                     let analytic = grad.dot(&xi);
-                    assert!((fd - analytic).abs() <= 1e-5 * (1.0 + analytic.abs()), "n={n} tau={tau:?}: fd {fd} analytic {analytic}");
+                    assert!(
+                        (fd - analytic).abs() <= 1e-5 * (1.0 + analytic.abs()),
+                        "n={n} tau={tau:?}: fd {fd} analytic {analytic}"
+                    );
                 }
             }
         }
@@ -416,16 +522,33 @@ mod tests {
     fn cost_never_increases_and_noise_free_truth_stays_put() {
         for n in 1..=3 {
             let (s, p) = problem(n, 1.0, 20 + n as u64);
-            let perturbed: Vec<Matrix3<f64>> = s.fundamentals.iter().map(|f| f + Matrix3::from_fn(|r, c| 1e-4 * ((r * 3 + c) as f64).sin() * f.amax())).collect();
+            let perturbed: Vec<Matrix3<f64>> = s
+                .fundamentals
+                .iter()
+                .map(|f| f + Matrix3::from_fn(|r, c| 1e-4 * ((r * 3 + c) as f64).sin() * f.amax()))
+                .collect();
             let out = refine(&p, &perturbed, &RefineOptions::default(), &Deadline::none()).unwrap();
-            assert!(out.cost_history.windows(2).all(|w| w[1] <= w[0]), "n={n}: {:?}", out.cost_history);
+            assert!(
+                out.cost_history.windows(2).all(|w| w[1] <= w[0]),
+                "n={n}: {:?}",
+                out.cost_history
+            );
             assert!(out.final_cost_px2 < out.initial_cost_px2, "n={n}");
 
             let (s, p) = problem(n, 0.0, 30 + n as u64);
-            let out = refine(&p, &s.fundamentals, &RefineOptions::default(), &Deadline::none()).unwrap();
+            let out = refine(
+                &p,
+                &s.fundamentals,
+                &RefineOptions::default(),
+                &Deadline::none(),
+            )
+            .unwrap();
             assert!(out.final_cost_px2 < 1e-18, "n={n}: {}", out.final_cost_px2);
             for (f, truth) in out.fundamentals.iter().zip(&s.fundamentals) {
-                assert!(crate::geometry::projective_distance(f, truth) < 1e-8, "n={n}");
+                assert!(
+                    crate::geometry::projective_distance(f, truth) < 1e-8,
+                    "n={n}"
+                );
             }
         }
     }

@@ -28,7 +28,11 @@ pub fn hypotheses<R: Rng>(problem: &Problem, count: usize, rng: &mut R) -> Vec<M
         return Vec::new();
     }
     let k = NEIGHBOURS.min(n);
-    let seeds: Vec<usize> = if count >= n { (0..n).collect() } else { sample(rng, n, count).into_vec() };
+    let seeds: Vec<usize> = if count >= n {
+        (0..n).collect()
+    } else {
+        sample(rng, n, count).into_vec()
+    };
     let search = JointNeighbours::new(problem);
     seeds
         .iter()
@@ -62,8 +66,17 @@ pub fn grow(problem: &Problem, mut f: Matrix3<f64>, inlier_px: f64) -> Matrix3<f
 /// A truncation scale (px) for the selection: three times the median, over points, of the distance to
 /// the point's best hypothesis (a noise-level estimate), at least 0.5 px.
 pub fn truncation_px(dist: &[Vec<f64>]) -> f64 {
-    let Some(first) = dist.first() else { return 1.0 };
-    let mut best: Vec<f64> = (0..first.len()).map(|j| dist.iter().map(|row| row[j]).fold(f64::INFINITY, f64::min).sqrt()).collect();
+    let Some(first) = dist.first() else {
+        return 1.0;
+    };
+    let mut best: Vec<f64> = (0..first.len())
+        .map(|j| {
+            dist.iter()
+                .map(|row| row[j])
+                .fold(f64::INFINITY, f64::min)
+                .sqrt()
+        })
+        .collect();
     if best.is_empty() {
         return 1.0;
     }
@@ -76,10 +89,19 @@ pub fn truncation_px(dist: &[Vec<f64>]) -> f64 {
 /// they lower the cost. Fewer than n when there are fewer hypotheses.
 pub fn select(dist: &[Vec<f64>], n: usize, truncation_px: f64) -> Vec<usize> {
     let cap = truncation_px * truncation_px;
-    let capped: Vec<Vec<f64>> = dist.iter().map(|row| row.iter().map(|d| if d.is_nan() { cap } else { d.min(cap) }).collect()).collect();
+    let capped: Vec<Vec<f64>> = dist
+        .iter()
+        .map(|row| {
+            row.iter()
+                .map(|d| if d.is_nan() { cap } else { d.min(cap) })
+                .collect()
+        })
+        .collect();
     let cost = |chosen: &[usize]| -> f64 {
         let points = capped.first().map_or(0, Vec::len);
-        (0..points).map(|j| chosen.iter().map(|&h| capped[h][j]).fold(cap, f64::min)).sum()
+        (0..points)
+            .map(|j| chosen.iter().map(|&h| capped[h][j]).fold(cap, f64::min))
+            .sum()
     };
     let mut chosen: Vec<usize> = Vec::with_capacity(n);
     while chosen.len() < n.min(capped.len()) {
@@ -129,8 +151,17 @@ mod tests {
 
     #[test]
     fn most_selected_hypotheses_fit_one_motion_exactly() {
-        let s = Scene::generate(&SceneSpec { motions: 3, points_per_motion: 60, seed: 3, ..SceneSpec::default() });
-        let p = Problem::new(&TwoViewInput { x1: s.x1.clone(), x2: s.x2.clone() }).unwrap();
+        let s = Scene::generate(&SceneSpec {
+            motions: 3,
+            points_per_motion: 60,
+            seed: 3,
+            ..SceneSpec::default()
+        });
+        let p = Problem::new(&TwoViewInput {
+            x1: s.x1.clone(),
+            x2: s.x2.clone(),
+        })
+        .unwrap();
         let hyps = hypotheses(&p, 64, &mut ChaCha8Rng::seed_from_u64(1));
         assert_eq!(hyps.len(), 64);
         let dist = crate::two_view::segment::squared_distances(&p, &hyps);
@@ -138,21 +169,47 @@ mod tests {
         assert_eq!(chosen.len(), 3);
         let exact = chosen
             .iter()
-            .filter(|&&h| s.fundamentals.iter().any(|t| crate::geometry::projective_distance(&hyps[h], t) < 1e-6))
+            .filter(|&&h| {
+                s.fundamentals
+                    .iter()
+                    .any(|t| crate::geometry::projective_distance(&hyps[h], t) < 1e-6)
+            })
             .count();
-        assert!(exact >= 2, "only {exact} of 3 selected hypotheses are exact");
+        assert!(
+            exact >= 2,
+            "only {exact} of 3 selected hypotheses are exact"
+        );
     }
 
     #[test]
     fn sampling_start_alone_recovers_clean_scenes() {
         for n in 1..=4 {
             for seed in 0..3 {
-                let s = Scene::generate(&SceneSpec { motions: n, points_per_motion: 100, seed, ..SceneSpec::default() });
-                let options = TwoViewOptions { motions: Some(n), init: Init::Sampling, ..TwoViewOptions::default() };
-                let sol = solve(&TwoViewInput { x1: s.x1.clone(), x2: s.x2.clone() }, &options).unwrap();
+                let s = Scene::generate(&SceneSpec {
+                    motions: n,
+                    points_per_motion: 100,
+                    seed,
+                    ..SceneSpec::default()
+                });
+                let options = TwoViewOptions {
+                    motions: Some(n),
+                    init: Init::Sampling,
+                    ..TwoViewOptions::default()
+                };
+                let sol = solve(
+                    &TwoViewInput {
+                        x1: s.x1.clone(),
+                        x2: s.x2.clone(),
+                    },
+                    &options,
+                )
+                .unwrap();
                 assert_eq!(sol.labels, s.labels, "n={n} seed={seed}");
                 for (f, t) in sol.fundamentals.iter().zip(&s.fundamentals) {
-                    assert!(crate::geometry::projective_distance(f, t) < 1e-8, "n={n} seed={seed}");
+                    assert!(
+                        crate::geometry::projective_distance(f, t) < 1e-8,
+                        "n={n} seed={seed}"
+                    );
                 }
             }
         }

@@ -2,8 +2,8 @@
 //! multibody epipole factored into the epipoles, assignment by epipole, per-group 8-point, and
 //! reassignment by Sampson distance to a fixed point.
 
-use super::multibody::{multibody_epipole, Multibody, Problem};
 use super::fit::Fit;
+use super::multibody::{multibody_epipole, Multibody, Problem};
 use super::{ModelSelection, SolveError, Transfer, TwoViewOptions, TwoViewSolution};
 use crate::geometry::fundamental::{eight_point, epipoles, homogeneous, sampson_distance};
 use crate::geometry::polynomial::factor_linear_forms;
@@ -26,34 +26,61 @@ pub struct Segmentation {
 }
 
 /// Segment the correspondences given their multibody F.
-pub fn segment(problem: &Problem, mb: &Multibody, options: &TwoViewOptions) -> Result<Segmentation, SolveError> {
+pub fn segment(
+    problem: &Problem,
+    mb: &Multibody,
+    options: &TwoViewOptions,
+) -> Result<Segmentation, SolveError> {
     let n = mb.n;
     if n == 1 {
-        let f = eight_point(&problem.x1, &problem.x2).map_err(|e| SolveError::Degenerate(e.to_string()))?;
-        return Ok(Segmentation { labels: vec![0; problem.len()], fundamentals: vec![f] });
+        let f = eight_point(&problem.x1, &problem.x2)
+            .map_err(|e| SolveError::Degenerate(e.to_string()))?;
+        return Ok(Segmentation {
+            labels: vec![0; problem.len()],
+            fundamentals: vec![f],
+        });
     }
     let mut rng = ChaCha8Rng::seed_from_u64(options.seed);
     let lines = epipolar_lines(problem, mb, options, &mut rng)?;
     let known: Vec<Vector3<f64>> = lines.iter().flatten().copied().collect();
     if known.len() < crate::geometry::veronese::dimension(n) {
-        return Err(SolveError::Degenerate("too few points have a defined epipolar line".into()));
+        return Err(SolveError::Degenerate(
+            "too few points have a defined epipolar line".into(),
+        ));
     }
     let (epipoles2, _) = factor_linear_forms(&multibody_epipole(&known, n), n, &mut rng)
         .map_err(|e| SolveError::Degenerate(format!("multibody epipole: {e}")))?;
-    let labels: Vec<usize> = lines.iter().map(|l| l.map_or(0, |l| nearest_epipole(&epipoles2, &l))).collect();
+    let labels: Vec<usize> = lines
+        .iter()
+        .map(|l| l.map_or(0, |l| nearest_epipole(&epipoles2, &l)))
+        .collect();
     let mut fundamentals = Vec::with_capacity(n);
     for (i, e) in epipoles2.iter().enumerate() {
         let f = fit_group(problem, &labels, i)
             .or_else(|| fit_closest_to_epipole(problem, &lines, e))
-            .ok_or_else(|| SolveError::Degenerate(format!("cannot fit the fundamental matrix of motion {i}")))?;
+            .ok_or_else(|| {
+                SolveError::Degenerate(format!("cannot fit the fundamental matrix of motion {i}"))
+            })?;
         fundamentals.push(f);
     }
     options.deadline.check()?;
-    reassign(problem, Segmentation { labels, fundamentals }, options)
+    reassign(
+        problem,
+        Segmentation {
+            labels,
+            fundamentals,
+        },
+        options,
+    )
 }
 
 /// Every point's epipolar line in view 2 (normalised coordinates, unit), by the chosen route.
-fn epipolar_lines(problem: &Problem, mb: &Multibody, options: &TwoViewOptions, rng: &mut ChaCha8Rng) -> Result<Vec<Option<Vector3<f64>>>, SolveError> {
+fn epipolar_lines(
+    problem: &Problem,
+    mb: &Multibody,
+    options: &TwoViewOptions,
+    rng: &mut ChaCha8Rng,
+) -> Result<Vec<Option<Vector3<f64>>>, SolveError> {
     let mut lines = Vec::with_capacity(problem.len());
     for (j, (y1, y2)) in problem.y1.iter().zip(&problem.y2).enumerate() {
         if j % 256 == 0 {
@@ -73,7 +100,13 @@ fn nearest_epipole(epipoles: &[Vector3<f64>], l: &Vector3<f64>) -> usize {
 }
 
 fn argmin(values: impl Iterator<Item = f64>) -> usize {
-    values.enumerate().fold((0, f64::INFINITY), |best, (i, v)| if v < best.1 { (i, v) } else { best }).0
+    values
+        .enumerate()
+        .fold(
+            (0, f64::INFINITY),
+            |best, (i, v)| if v < best.1 { (i, v) } else { best },
+        )
+        .0
 }
 
 /// 8-point on the points labelled `motion` (None when there are too few or they are degenerate).
@@ -84,12 +117,22 @@ fn fit_group(problem: &Problem, labels: &[usize], motion: usize) -> Option<Matri
 
 /// 8-point on the points whose lines pass closest to epipole `e`: a start for a motion that the
 /// epipole assignment left with fewer than 8 points.
-fn fit_closest_to_epipole(problem: &Problem, lines: &[Option<Vector3<f64>>], e: &Vector3<f64>) -> Option<Matrix3<f64>> {
-    let mut idx: Vec<(f64, usize)> =
-        lines.iter().enumerate().filter_map(|(j, l)| l.map(|l| (e.dot(&l).abs(), j))).collect();
+fn fit_closest_to_epipole(
+    problem: &Problem,
+    lines: &[Option<Vector3<f64>>],
+    e: &Vector3<f64>,
+) -> Option<Matrix3<f64>> {
+    let mut idx: Vec<(f64, usize)> = lines
+        .iter()
+        .enumerate()
+        .filter_map(|(j, l)| l.map(|l| (e.dot(&l).abs(), j)))
+        .collect();
     idx.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
     let take = (2 * MIN_GROUP).min(idx.len());
-    fit_indices(problem, &idx[..take].iter().map(|p| p.1).collect::<Vec<_>>())
+    fit_indices(
+        problem,
+        &idx[..take].iter().map(|p| p.1).collect::<Vec<_>>(),
+    )
 }
 
 fn fit_indices(problem: &Problem, idx: &[usize]) -> Option<Matrix3<f64>> {
@@ -102,7 +145,11 @@ fn fit_indices(problem: &Problem, idx: &[usize]) -> Option<Matrix3<f64>> {
 
 /// Alternate: label each point by its smallest Sampson distance, refit each F, until labels stop
 /// changing. A motion left with too few points keeps its previous F.
-pub fn reassign(problem: &Problem, mut seg: Segmentation, options: &TwoViewOptions) -> Result<Segmentation, SolveError> {
+pub fn reassign(
+    problem: &Problem,
+    mut seg: Segmentation,
+    options: &TwoViewOptions,
+) -> Result<Segmentation, SolveError> {
     for _ in 0..MAX_REASSIGN {
         options.deadline.check()?;
         let labels = nearest(problem, &seg.fundamentals).0;
@@ -121,8 +168,20 @@ pub fn reassign(problem: &Problem, mut seg: Segmentation, options: &TwoViewOptio
 
 /// Squared Sampson distances (px^2) of every correspondence to every F: [motion][point].
 pub fn squared_distances(problem: &Problem, fundamentals: &[Matrix3<f64>]) -> Vec<Vec<f64>> {
-    let pts: Vec<_> = problem.x1.iter().zip(&problem.x2).map(|(p, q)| (homogeneous(p), homogeneous(q))).collect();
-    fundamentals.iter().map(|f| pts.iter().map(|(p, q)| sampson_distance(f, p, q).powi(2)).collect()).collect()
+    let pts: Vec<_> = problem
+        .x1
+        .iter()
+        .zip(&problem.x2)
+        .map(|(p, q)| (homogeneous(p), homogeneous(q)))
+        .collect();
+    fundamentals
+        .iter()
+        .map(|f| {
+            pts.iter()
+                .map(|(p, q)| sampson_distance(f, p, q).powi(2))
+                .collect()
+        })
+        .collect()
 }
 
 /// Each correspondence's nearest F_i (Sampson distance) and that distance (px).
@@ -147,7 +206,11 @@ pub fn finish(
     model_selection: ModelSelection,
 ) -> TwoViewSolution {
     let n = fit.fundamentals.len();
-    let outliers: Vec<bool> = fit.residuals_px.iter().map(|d| threshold_px.is_some_and(|t| !(*d <= t))).collect();
+    let outliers: Vec<bool> = fit
+        .residuals_px
+        .iter()
+        .map(|d| threshold_px.is_some_and(|t| !(*d <= t)))
+        .collect();
     let mut order = Vec::with_capacity(n);
     for (&l, _) in fit.labels.iter().zip(&outliers).filter(|(_, out)| !**out) {
         if !order.contains(&l) {
@@ -160,7 +223,10 @@ pub fn finish(
     for (new, &old) in order.iter().enumerate() {
         rank[old] = new;
     }
-    let fundamentals: Vec<Matrix3<f64>> = order.iter().map(|&i| crate::geometry::canonical_matrix(&fit.fundamentals[i])).collect();
+    let fundamentals: Vec<Matrix3<f64>> = order
+        .iter()
+        .map(|&i| crate::geometry::canonical_matrix(&fit.fundamentals[i]))
+        .collect();
     TwoViewSolution {
         motions: n,
         labels: fit.labels.iter().map(|&l| rank[l]).collect(),

@@ -11,7 +11,10 @@ use tower::ServiceExt;
 
 /// A test configuration: the defaults with 2 workers.
 pub fn config() -> Config {
-    Config { workers: Some(2), ..Config::default() }
+    Config {
+        workers: Some(2),
+        ..Config::default()
+    }
 }
 
 /// The app for `config`.
@@ -29,8 +32,12 @@ pub struct Answer {
 impl Answer {
     /// The body as JSON (panics with the body text if it is not JSON).
     pub fn json(&self) -> Value {
-        serde_json::from_slice(&self.body)
-            .unwrap_or_else(|e| panic!("body is not JSON ({e}): {}", String::from_utf8_lossy(&self.body)))
+        serde_json::from_slice(&self.body).unwrap_or_else(|e| {
+            panic!(
+                "body is not JSON ({e}): {}",
+                String::from_utf8_lossy(&self.body)
+            )
+        })
     }
 
     /// The body as text.
@@ -41,14 +48,30 @@ impl Answer {
     /// Assert this is the contract's error with `status` and `code`; returns the error object.
     pub fn expect_error(&self, status: StatusCode, code: &str) -> Value {
         assert_eq!(self.status, status, "body: {}", self.text());
-        let content_type = self.headers.get(header::CONTENT_TYPE).and_then(|v| v.to_str().ok());
+        let content_type = self
+            .headers
+            .get(header::CONTENT_TYPE)
+            .and_then(|v| v.to_str().ok());
         assert_eq!(content_type, Some("application/json"), "status {status}");
         let body = self.json();
-        let error = body.get("error").unwrap_or_else(|| panic!("no error object: {body}")).clone();
+        let error = body
+            .get("error")
+            .unwrap_or_else(|| panic!("no error object: {body}"))
+            .clone();
         assert_eq!(error["code"], code, "{body}");
-        assert!(error["message"].as_str().is_some_and(|m| !m.is_empty()), "{body}");
-        let keys: Vec<&String> = error.as_object().map(|o| o.keys().collect()).unwrap_or_default();
-        assert!(keys.iter().all(|k| ["code", "message", "path"].contains(&k.as_str())), "{body}");
+        assert!(
+            error["message"].as_str().is_some_and(|m| !m.is_empty()),
+            "{body}"
+        );
+        let keys: Vec<&String> = error
+            .as_object()
+            .map(|o| o.keys().collect())
+            .unwrap_or_default();
+        assert!(
+            keys.iter()
+                .all(|k| ["code", "message", "path"].contains(&k.as_str())),
+            "{body}"
+        );
         assert_eq!(body.as_object().map(|o| o.len()), Some(1), "{body}");
         error
     }
@@ -56,10 +79,18 @@ impl Answer {
 
 /// Send one request through `router`.
 pub async fn send(router: &Router, request: Request<Body>) -> Answer {
-    let response = router.clone().oneshot(request).await.unwrap_or_else(|e| match e {});
+    let response = router
+        .clone()
+        .oneshot(request)
+        .await
+        .unwrap_or_else(|e| match e {});
     let (parts, body) = response.into_parts();
     let body = body.collect().await.expect("body").to_bytes().to_vec();
-    Answer { status: parts.status, headers: parts.headers, body }
+    Answer {
+        status: parts.status,
+        headers: parts.headers,
+        body,
+    }
 }
 
 /// `GET path`.
@@ -69,7 +100,10 @@ pub fn get(path: &str) -> Request<Body> {
 
 /// `POST path` with a JSON content type.
 pub fn post_json(path: &str, body: impl Into<Body>) -> Request<Body> {
-    Request::post(path).header(header::CONTENT_TYPE, "application/json").body(body.into()).expect("request")
+    Request::post(path)
+        .header(header::CONTENT_TYPE, "application/json")
+        .body(body.into())
+        .expect("request")
 }
 
 /// The bytes of a file in the repository.

@@ -6,15 +6,31 @@
 use serde_json::Value;
 
 const KNOWN: [&str; 14] = [
-    "$ref", "type", "properties", "required", "additionalProperties", "items", "minItems", "maxItems", "enum",
-    "minimum", "maximum", "exclusiveMinimum", "description", "default",
+    "$ref",
+    "type",
+    "properties",
+    "required",
+    "additionalProperties",
+    "items",
+    "minItems",
+    "maxItems",
+    "enum",
+    "minimum",
+    "maximum",
+    "exclusiveMinimum",
+    "description",
+    "default",
 ];
 
 /// Check `value` against `schema`, resolving `$ref`s in `root`; errors name the JSON path.
 pub fn check(root: &Value, schema: &Value, value: &Value, path: &str) -> Result<(), String> {
-    let obj = schema.as_object().ok_or_else(|| format!("{path}: schema is not an object"))?;
+    let obj = schema
+        .as_object()
+        .ok_or_else(|| format!("{path}: schema is not an object"))?;
     if let Some(k) = obj.keys().find(|k| !KNOWN.contains(&k.as_str())) {
-        return Err(format!("{path}: schema keyword {k:?} is not supported by the checker"));
+        return Err(format!(
+            "{path}: schema keyword {k:?} is not supported by the checker"
+        ));
     }
     if let Some(r) = obj.get("$ref") {
         check(root, resolve(root, r)?, value, path)?;
@@ -34,8 +50,11 @@ pub fn check(root: &Value, schema: &Value, value: &Value, path: &str) -> Result<
 
 fn resolve<'a>(root: &'a Value, reference: &Value) -> Result<&'a Value, String> {
     let r = reference.as_str().ok_or("$ref is not a string")?;
-    let pointer = r.strip_prefix('#').ok_or_else(|| format!("only local refs are supported: {r}"))?;
-    root.pointer(pointer).ok_or_else(|| format!("dangling $ref {r}"))
+    let pointer = r
+        .strip_prefix('#')
+        .ok_or_else(|| format!("only local refs are supported: {r}"))?;
+    root.pointer(pointer)
+        .ok_or_else(|| format!("dangling $ref {r}"))
 }
 
 fn check_type(t: &Value, value: &Value, path: &str) -> Result<(), String> {
@@ -61,27 +80,60 @@ fn check_type(t: &Value, value: &Value, path: &str) -> Result<(), String> {
     }
 }
 
-fn check_number(obj: &serde_json::Map<String, Value>, value: &Value, path: &str) -> Result<(), String> {
-    let Some(x) = value.as_f64() else { return Ok(()) };
-    if obj.get("minimum").and_then(Value::as_f64).is_some_and(|m| x < m) {
+fn check_number(
+    obj: &serde_json::Map<String, Value>,
+    value: &Value,
+    path: &str,
+) -> Result<(), String> {
+    let Some(x) = value.as_f64() else {
+        return Ok(());
+    };
+    if obj
+        .get("minimum")
+        .and_then(Value::as_f64)
+        .is_some_and(|m| x < m)
+    {
         return Err(format!("{path}: {x} is below the minimum"));
     }
-    if obj.get("exclusiveMinimum").and_then(Value::as_f64).is_some_and(|m| x <= m) {
+    if obj
+        .get("exclusiveMinimum")
+        .and_then(Value::as_f64)
+        .is_some_and(|m| x <= m)
+    {
         return Err(format!("{path}: {x} is not above the exclusive minimum"));
     }
-    if obj.get("maximum").and_then(Value::as_f64).is_some_and(|m| x > m) {
+    if obj
+        .get("maximum")
+        .and_then(Value::as_f64)
+        .is_some_and(|m| x > m)
+    {
         return Err(format!("{path}: {x} is above the maximum"));
     }
     Ok(())
 }
 
-fn check_array(root: &Value, obj: &serde_json::Map<String, Value>, value: &Value, path: &str) -> Result<(), String> {
-    let Some(items) = value.as_array() else { return Ok(()) };
+fn check_array(
+    root: &Value,
+    obj: &serde_json::Map<String, Value>,
+    value: &Value,
+    path: &str,
+) -> Result<(), String> {
+    let Some(items) = value.as_array() else {
+        return Ok(());
+    };
     let n = items.len() as u64;
-    if obj.get("minItems").and_then(Value::as_u64).is_some_and(|m| n < m) {
+    if obj
+        .get("minItems")
+        .and_then(Value::as_u64)
+        .is_some_and(|m| n < m)
+    {
         return Err(format!("{path}: {n} items, fewer than minItems"));
     }
-    if obj.get("maxItems").and_then(Value::as_u64).is_some_and(|m| n > m) {
+    if obj
+        .get("maxItems")
+        .and_then(Value::as_u64)
+        .is_some_and(|m| n > m)
+    {
         return Err(format!("{path}: {n} items, more than maxItems"));
     }
     if let Some(schema) = obj.get("items") {
@@ -92,9 +144,22 @@ fn check_array(root: &Value, obj: &serde_json::Map<String, Value>, value: &Value
     Ok(())
 }
 
-fn check_object(root: &Value, obj: &serde_json::Map<String, Value>, value: &Value, path: &str) -> Result<(), String> {
-    let Some(fields) = value.as_object() else { return Ok(()) };
-    for name in obj.get("required").and_then(Value::as_array).into_iter().flatten().filter_map(Value::as_str) {
+fn check_object(
+    root: &Value,
+    obj: &serde_json::Map<String, Value>,
+    value: &Value,
+    path: &str,
+) -> Result<(), String> {
+    let Some(fields) = value.as_object() else {
+        return Ok(());
+    };
+    for name in obj
+        .get("required")
+        .and_then(Value::as_array)
+        .into_iter()
+        .flatten()
+        .filter_map(Value::as_str)
+    {
         if !fields.contains_key(name) {
             return Err(format!("{path}: missing required {name:?}"));
         }
@@ -124,8 +189,17 @@ mod tests {
             "properties": {"p": {"$ref": "#/defs/P"}, "n": {"type": "integer", "minimum": 1, "enum": [1, 2]},
                            "t": {"type": "number", "exclusiveMinimum": 0}}});
         assert!(check(&root, &schema, &json!({"p": [1.5, 2], "n": 2}), "$").is_ok());
-        for bad in [json!({"n": 1}), json!({"p": [1]}), json!({"p": [1, "x"]}), json!({"p": [1, 2], "q": 0}),
-                    json!({"p": [1, 2], "n": 0}), json!({"p": [1, 2], "t": 0}), json!({"p": [1, 2], "n": 1.5}), json!({"p": [1, 2], "n": 3}), json!([])] {
+        for bad in [
+            json!({"n": 1}),
+            json!({"p": [1]}),
+            json!({"p": [1, "x"]}),
+            json!({"p": [1, 2], "q": 0}),
+            json!({"p": [1, 2], "n": 0}),
+            json!({"p": [1, 2], "t": 0}),
+            json!({"p": [1, 2], "n": 1.5}),
+            json!({"p": [1, 2], "n": 3}),
+            json!([]),
+        ] {
             assert!(check(&root, &schema, &bad, "$").is_err(), "{bad}");
         }
         assert!(check(&root, &json!({"oneOf": []}), &json!(1), "$").is_err());

@@ -14,16 +14,31 @@ pub struct Dot {
 pub fn point_groups(svg: &str) -> Vec<Vec<Dot>> {
     let doc = roxmltree::Document::parse(svg).unwrap_or_else(|e| panic!("not XML: {e}"));
     assert_eq!(doc.root_element().tag_name().name(), "svg");
-    assert_eq!(doc.root_element().tag_name().namespace(), Some("http://www.w3.org/2000/svg"));
+    assert_eq!(
+        doc.root_element().tag_name().namespace(),
+        Some("http://www.w3.org/2000/svg")
+    );
     doc.descendants()
         .filter(|n| n.has_tag_name("g") && n.attribute("class") == Some("points"))
         .map(|g| {
             g.children()
                 .filter(|c| c.is_element())
                 .map(|c| {
-                    assert!(c.has_tag_name("circle"), "a points group holds only circles, found {:?}", c.tag_name());
-                    let number = |name: &str| c.attribute(name).and_then(|v| v.parse().ok()).expect("numeric attribute");
-                    Dot { cx: number("cx"), cy: number("cy"), fill: c.attribute("fill").expect("fill").to_string() }
+                    assert!(
+                        c.has_tag_name("circle"),
+                        "a points group holds only circles, found {:?}",
+                        c.tag_name()
+                    );
+                    let number = |name: &str| {
+                        c.attribute(name)
+                            .and_then(|v| v.parse().ok())
+                            .expect("numeric attribute")
+                    };
+                    Dot {
+                        cx: number("cx"),
+                        cy: number("cy"),
+                        fill: c.attribute("fill").expect("fill").to_string(),
+                    }
                 })
                 .collect()
         })
@@ -33,7 +48,9 @@ pub fn point_groups(svg: &str) -> Vec<Vec<Dot>> {
 /// Every circle in the document (points or not).
 pub fn circle_count(svg: &str) -> usize {
     let doc = roxmltree::Document::parse(svg).unwrap_or_else(|e| panic!("not XML: {e}"));
-    doc.descendants().filter(|n| n.has_tag_name("circle")).count()
+    doc.descendants()
+        .filter(|n| n.has_tag_name("circle"))
+        .count()
 }
 
 /// The fill each label must have.
@@ -47,7 +64,11 @@ pub fn assert_points_coloured(groups: &[Vec<Dot>], views: usize, labels: &[i64])
     for (v, group) in groups.iter().enumerate() {
         assert_eq!(group.len(), labels.len(), "view {v}: one circle per point");
         for (i, (dot, &label)) in group.iter().zip(labels).enumerate() {
-            assert_eq!(dot.fill, expected_fill(label), "view {v}, point {i} (label {label})");
+            assert_eq!(
+                dot.fill,
+                expected_fill(label),
+                "view {v}, point {i} (label {label})"
+            );
         }
     }
 }
