@@ -5,6 +5,8 @@
 //! request/response types and their validation, shared by the CLI and the HTTP [`server`]; [`plot`]
 //! draws segmentations as SVG.
 
+#![warn(missing_docs)]
+
 pub mod api;
 pub mod deadline;
 pub mod eval;

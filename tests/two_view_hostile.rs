@@ -49,7 +49,8 @@ fn assert_finite(r: &api::two_view::TwoViewResponse) {
 #[test]
 fn scaled_shifted_duplicated_and_degenerate_inputs_never_panic() {
     let (x1, x2) = scene(2);
-    let transforms: Vec<Box<dyn Fn([f64; 2]) -> [f64; 2]>> = vec![
+    type Transform = Box<dyn Fn([f64; 2]) -> [f64; 2]>;
+    let transforms: Vec<Transform> = vec![
         Box::new(|p| [p[0] * 1e-150, p[1] * 1e-150]),
         Box::new(|p| [p[0] * 1e150, p[1] * 1e150]),
         Box::new(|p| [p[0] + 1e12, p[1] - 1e12]),

@@ -150,12 +150,15 @@ fn write_outputs<'a>(
     status
 }
 
+/// Labels (-1: outlier) of every trajectory of a sequence, or why there are none.
+pub type SolveSequence = dyn Fn(&eval::Sequence) -> Result<Vec<i64>, String>;
+
 /// A named way to label one sequence.
 pub struct Solver {
     /// What the table header says.
     pub name: String,
     /// Labels (-1: outlier) of every trajectory, or why there are none.
-    pub solve: Box<dyn Fn(&eval::Sequence) -> Result<Vec<i64>, String>>,
+    pub solve: Box<SolveSequence>,
 }
 
 /// The multi-frame solver with `method`, given the true number of motions unless `estimate_motions`.

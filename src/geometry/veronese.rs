@@ -253,7 +253,7 @@ pub fn lift(a: &nalgebra::Matrix3<f64>, n: usize) -> DMatrix<f64> {
     let mut out = DMatrix::zeros(m, m);
     for (k, e) in exps.iter().enumerate() {
         let forms: Vec<Vector3<f64>> = (0..3)
-            .flat_map(|v| std::iter::repeat(rows[v]).take(e[v]))
+            .flat_map(|v| std::iter::repeat_n(rows[v], e[v]))
             .collect();
         let unscaled = product_of_linear_forms(&forms);
         for (col, u) in unscaled.iter().enumerate() {

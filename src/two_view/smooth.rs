@@ -35,7 +35,7 @@ impl Neighbourhood {
     /// The k nearest neighbours of every point (empty lists above MAX_POINTS points).
     pub fn new(problem: &Problem) -> Self {
         let n = problem.len();
-        if n > MAX_POINTS || n < 2 {
+        if !(2..=MAX_POINTS).contains(&n) {
             return Self::none(n);
         }
         let k = NEIGHBOURS.min(n - 1);
