@@ -66,7 +66,7 @@ paths:
                 one_motion:
                   summary: The response to the `one_motion` request (timings vary).
                   # one_motion response (examples/regenerate.sh rewrites the next line)
-                  value: {"motions":1,"labels":[0,0,0,0,0,0,0,0,0,0,0,0],"fundamental_matrices":[[[-4.802402415393741e-6,0.00010257515385016313,-0.027848399892103453],[-0.00011161112647337026,5.703413097126668e-6,-0.05335079143280977],[0.032488846483323536,0.056542408858728306,0.9960550022449967]]],"epipoles":[{"view1":[0.8811061301286666,-0.4729147923000483,-0.001893851495593955],"view2":[0.8744323425516479,-0.48514504502722505,-0.0015373955800536132]}],"multibody":{"matrix":[[-0.0011212111636092076,0.02394809881811093,-0.12126721188382146],[-0.02605771656831938,0.0013315690527544468,-0.6922602429272436],[0.10200164161579454,0.703138460015801,-0.002538566161516785]],"T1":[[0.03149324721823656,0.0,-11.718653709280142],[0.0,0.03149324721823656,-4.0350822686044125],[0.0,0.0,1.0]],"T2":[[0.030814262985698462,0.0,-12.12313194947284],[0.0,0.030814262985698462,-4.533629287375886],[0.0,0.0,1.0]]},"residuals_px":[3.6015835823629605e-12,5.121317256516043e-12,1.8889422265153002e-11,3.85164183936056e-12,1.1657180848063772e-11,9.454138136241196e-12,1.5080800573545434e-11,1.585547820693688e-11,4.343955053829805e-12,1.092433067068109e-11,8.12427080998474e-12,1.9192446045758976e-11],"model_selection":{"estimated":true,"criterion":"support","scores":[{"motions":1,"score":1.0,"rank_gap":0.0,"rank":8}]},"refinement":{"iterations":1,"initial_cost_px2":1.0807461970523362e-17,"final_cost_px2":4.1507367624457347e-22,"labelled_cost_px2":1.4062556241427633e-22},"timings_ms":{"total":0.288068}}
+                  value: {"motions":1,"labels":[0,0,0,0,0,0,0,0,0,0,0,0],"fundamental_matrices":[[[-4.8024024153954474e-6,0.00010257515385064148,-0.027848399892128558],[-0.00011161112647384043,5.703413097155736e-6,-0.05335079143275871],[0.032488846483357495,0.05654240885865814,0.9960550022450015]]],"epipoles":[{"view1":[0.8811061301301849,-0.4729147922972184,-0.0018938514958665377],"view2":[0.8744323425512053,-0.4851450450280226,-0.0015373955800618284]}],"multibody":{"matrix":[[-0.0011212111636092076,0.02394809881811093,-0.12126721188382146],[-0.02605771656831938,0.0013315690527544468,-0.6922602429272436],[0.10200164161579454,0.703138460015801,-0.002538566161516785]],"T1":[[0.03149324721823656,0.0,-11.718653709280142],[0.0,0.03149324721823656,-4.0350822686044125],[0.0,0.0,1.0]],"T2":[[0.030814262985698462,0.0,-12.12313194947284],[0.0,0.030814262985698462,-4.533629287375886],[0.0,0.0,1.0]]},"residuals_px":[3.1928932467717964e-12,4.1785872142667724e-12,1.584598672041438e-11,3.2474627272999688e-12,9.666930459358222e-12,9.730574923841112e-12,1.3180069489631995e-11,1.3510294935154637e-11,3.429438200387817e-12,9.701250392020926e-12,6.41389800787609e-12,1.6085574884283763e-11],"model_selection":{"estimated":true,"criterion":"support","scores":[{"motions":1,"log10_nfa":-51.86450287176022,"inliers":12,"rank_gap":0.0,"rank":8,"support":1.0}]},"refinement":{"iterations":1,"initial_cost_px2":1.564700875166854e-19,"final_cost_px2":3.376046163293067e-22,"labelled_cost_px2":1.0302724384885851e-22},"outliers":{"count":0,"thresholds_px":[8.681485663885244e-9],"noise_px":1e-9},"start":"algebraic","timings_ms":{"total":0.404807}}
                 two_motions:
                   summary: The response to the `two_motions` request (timings vary).
                   externalValue: ../examples/two_view.response.json
@@ -298,12 +298,12 @@ components:
           type: boolean
           default: true
         init:
-          description: Start of the refinement - the closed form (algebraic), local-sample hypotheses (sampling), or both keeping the better (auto).
+          description: Start of the refinement - the closed form (algebraic; needs M_n^2 - 1 points), the robust sampling start (sampling; local and global 7-point samples, a sequential a-contrario search and a joint selection; needs 8 points per motion), or both keeping the better (auto; the closed form is skipped when there are too few points for it).
           type: string
           enum: [algebraic, sampling, auto]
           default: auto
         max_hypotheses:
-          description: Most local-sample hypotheses for init sampling or auto.
+          description: Most local-sample hypotheses for init sampling or auto (the global samples have their own adaptive budget).
           type: integer
           minimum: 1
           maximum: 10000
@@ -314,14 +314,18 @@ components:
           minimum: 0
           default: 1
         outlier_threshold_px:
-          description: When set, refinement is robust and points farther than this many pixels from every motion get label -1.
+          description: A fixed inlier threshold (pixels) for every motion instead of the one chosen from the data; points beyond it from every motion get label -1.
           type: number
           minimum: 1.0e-6
           maximum: 1.0e6
+        reject_outliers:
+          description: Label -1 the points no motion explains, at each motion's threshold chosen from the data (an inlier/outlier mixture of its distances started from the a-contrario scale) unless outlier_threshold_px is given. false - every point gets a motion and the fit is plain least squares (cannot be combined with outlier_threshold_px).
+          type: boolean
+          default: true
     TwoViewResponse:
       type: object
       additionalProperties: false
-      required: [motions, labels, fundamental_matrices, epipoles, multibody, residuals_px, model_selection, timings_ms]
+      required: [motions, labels, fundamental_matrices, epipoles, multibody, residuals_px, model_selection, outliers, start, timings_ms]
       properties:
         motions:
           type: integer
@@ -358,8 +362,34 @@ components:
           $ref: '#/components/schemas/ModelSelection'
         refinement:
           $ref: '#/components/schemas/Refinement'
+        outliers:
+          $ref: '#/components/schemas/Outliers'
+        start:
+          description: The start the kept fit came from - algebraic (closed form) or sampling.
+          type: string
+          enum: [algebraic, sampling]
         timings_ms:
           $ref: '#/components/schemas/Timings'
+    Outliers:
+      description: What outlier rejection did.
+      type: object
+      additionalProperties: false
+      required: [count, noise_px]
+      properties:
+        count:
+          description: Points labelled -1.
+          type: integer
+          minimum: 0
+        thresholds_px:
+          description: Inlier threshold (pixels) of each motion, in label order - the given outlier_threshold_px, or the one chosen from the data; absent with reject_outliers false.
+          type: array
+          items: {type: number, minimum: 0}
+          minItems: 1
+          maxItems: 5
+        noise_px:
+          description: Robust noise level (pixels) of the inliers' Sampson distances to their motion.
+          type: number
+          minimum: 0
     EpipolePair:
       description: Unit homogeneous epipoles of one motion, pixels.
       type: object
@@ -397,7 +427,7 @@ components:
           description: True when the number of motions was estimated rather than given.
           type: boolean
         criterion:
-          description: What decided - given; rank (a clean rank deficiency of L_n, or without refinement the smallest rank_gap); support (the largest refined candidate in which every motion alone explains at least half of its points).
+          description: What decided - given; rank (a clean rank deficiency of L_n, exact data); support (the largest candidate whose robust fit has every motion alone explaining at least half of its inliers).
           type: string
           enum: [given, rank, support]
         scores:
@@ -406,21 +436,29 @@ components:
     MotionScore:
       type: object
       additionalProperties: false
-      required: [motions, score, rank_gap, rank]
+      required: [motions, inliers]
       properties:
         motions: {type: integer, minimum: 1, maximum: 5}
-        score:
-          description: The value the criterion compared - rank_gap for rank (lower is better); for support, the smallest fraction of any motion's points that it alone explains (qualifies at 0.5).
+        log10_nfa:
+          description: log10 of the number of false alarms of the n-th motion the sequential a-contrario search found (below 0 - meaningful); absent when the search found fewer than n meaningful motions.
           type: number
+        inliers:
+          description: That motion's inliers at its a-contrario scale (0 when not found).
+          type: integer
           minimum: 0
         rank_gap:
-          description: sigma_min / sigma_next of the embedded data matrix L_n (near 0 - a clean fit).
+          description: sigma_min / sigma_next of the embedded data matrix L_n (near 0 - a clean fit); absent when there are too few points for the closed form.
           type: number
           minimum: 0
         rank:
-          description: Rank of L_n read off its singular-value gaps (M_n^2 - 1 for a clean fit).
+          description: Rank of L_n read off its singular-value gaps (M_n^2 - 1 for a clean fit); absent as rank_gap.
           type: integer
           minimum: 0
+        support:
+          description: For criterion support - the smallest fraction of any motion's inliers that it alone explains in the robust fit of n motions (qualifies at 0.5); absent when n was not fitted.
+          type: number
+          minimum: 0
+          maximum: 1
     Refinement:
       description: What the optimal refinement did; absent when options.refine is false.
       type: object

@@ -60,12 +60,19 @@ struct IndexFile {
 #[derive(Deserialize)]
 struct IndexEntry {
     name: String,
+    #[serde(default)]
     category: String,
 }
 
+/// A sequence: `frames` (multi-frame), or `x1`, `x2` (a two-view pair, read as two frames).
 #[derive(Deserialize)]
 struct SequenceFile {
+    #[serde(default)]
     frames: Vec<Vec<Option<[f64; 2]>>>,
+    #[serde(default)]
+    x1: Option<Vec<Option<[f64; 2]>>>,
+    #[serde(default)]
+    x2: Option<Vec<Option<[f64; 2]>>>,
     labels: Vec<i64>,
 }
 
@@ -90,9 +97,13 @@ pub fn load_dir(dir: &Path) -> Result<Vec<Sequence>, LoadError> {
         .collect()
 }
 
-/// One `NAME.json` sequence file; labels > 0 become 0-based, label 0 becomes [`OUTLIER`].
+/// One `NAME.json` sequence file (multi-frame `frames`, or a two-view `x1`, `x2` pair as two
+/// frames); labels > 0 become 0-based, label 0 becomes [`OUTLIER`].
 pub fn load_sequence(path: &Path, name: &str, category: &str) -> Result<Sequence, LoadError> {
-    let file: SequenceFile = read_json(path)?;
+    let mut file: SequenceFile = read_json(path)?;
+    if let (true, Some(x1), Some(x2)) = (file.frames.is_empty(), file.x1.take(), file.x2.take()) {
+        file.frames = vec![x1, x2];
+    }
     let invalid = |message: String| LoadError::Invalid {
         path: path.into(),
         message,
@@ -129,9 +140,40 @@ pub fn load_sequence(path: &Path, name: &str, category: &str) -> Result<Sequence
     })
 }
 
+/// The sequence with wrong matches between its first and last frames: `fraction` of the points
+/// (chosen with a seeded RNG) have their last-frame positions re-paired among themselves (a cyclic
+/// shift over a random order, so none keeps its own), and become [`OUTLIER`]s. The first and last
+/// frames only (a two-view pair); `motions` keeps the true number of motions.
+pub fn repaired(seq: &Sequence, fraction: f64, seed: u64) -> Sequence {
+    use rand::{seq::SliceRandom, SeedableRng};
+    let points = seq.labels.len();
+    let chosen_count = ((points as f64 * fraction.clamp(0.0, 1.0)).round() as usize).min(points);
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+    let mut order: Vec<usize> = (0..points).collect();
+    order.shuffle(&mut rng);
+    let chosen = &order[..chosen_count];
+    let (Some(first), Some(last)) = (seq.frames.first(), seq.frames.last()) else {
+        return seq.clone();
+    };
+    let mut moved = last.clone();
+    let mut labels = seq.labels.clone();
+    if chosen.len() >= 2 {
+        for (k, &j) in chosen.iter().enumerate() {
+            moved[j] = last[chosen[(k + 1) % chosen.len()]];
+            labels[j] = OUTLIER;
+        }
+    }
+    Sequence {
+        frames: vec![first.clone(), moved],
+        labels,
+        ..seq.clone()
+    }
+}
+
 /// Fraction of points mislabelled under the best one-to-one matching of predicted labels to true
-/// labels (maximum matched count, by dynamic programming over subsets of true labels). A predicted -1
-/// is always wrong, and so is any point whose true label is [`OUTLIER`]. 0 for no points.
+/// labels (maximum matched count, by dynamic programming over subsets of true labels). Outliers are a
+/// class of their own: a point whose true label is [`OUTLIER`] is right only when predicted -1, and a
+/// predicted -1 is right only on a true outlier. 0 for no points.
 pub fn misclassification(predicted: &[i64], truth: &[usize]) -> f64 {
     let n = predicted.len().min(truth.len());
     if n == 0 {
@@ -152,7 +194,12 @@ pub fn misclassification(predicted: &[i64], truth: &[usize]) -> f64 {
             }
         }
     }
-    let correct = best_matching(&counts, t);
+    let outliers_found = predicted
+        .iter()
+        .zip(truth)
+        .filter(|(&p, &l)| p < 0 && l == OUTLIER)
+        .count();
+    let correct = best_matching(&counts, t) + outliers_found;
     (n - correct) as f64 / n as f64
 }
 
@@ -274,6 +321,8 @@ mod tests {
         );
         assert_eq!(misclassification(&[2, 0, 1], &[0, 1, 2]), 0.0);
         assert_eq!(misclassification(&[0, 0], &[OUTLIER, 0]), 0.5);
+        assert_eq!(misclassification(&[-1, 0], &[OUTLIER, 0]), 0.0);
+        assert_eq!(misclassification(&[-1, 0], &[1, 0]), 0.5);
     }
 
     #[test]

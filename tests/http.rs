@@ -160,8 +160,20 @@ async fn too_few_points_is_422() {
     let pts: Vec<[f64; 2]> = (0..12)
         .map(|i| [(i * 37 % 101) as f64, (i * 53 % 97) as f64])
         .collect();
+    // The sampling start needs 8 points per motion; the closed form alone M_n^2 - 1 (35 for n = 2).
     let body = json!({"x1": pts, "x2": pts, "motions": 2}).to_string();
     let error = send(&app, post_json(TWO_VIEW, body))
+        .await
+        .expect_error(StatusCode::UNPROCESSABLE_ENTITY, "too_few_points");
+    assert!(
+        error["message"].as_str().is_some_and(|m| m.contains("16")),
+        "{error}"
+    );
+    let pts: Vec<[f64; 2]> = (0..20)
+        .map(|i| [(i * 37 % 101) as f64, (i * 53 % 97) as f64])
+        .collect();
+    let body = json!({"x1": pts, "x2": pts, "motions": 2, "options": {"init": "algebraic"}});
+    let error = send(&app, post_json(TWO_VIEW, body.to_string()))
         .await
         .expect_error(StatusCode::UNPROCESSABLE_ENTITY, "too_few_points");
     assert!(

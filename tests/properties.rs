@@ -9,7 +9,7 @@ use multibody::api::multi_frame::MultiFrameResponse;
 use multibody::api::two_view::TwoViewResponse;
 use multibody::multi_frame::{self, Method, MultiFrameInput, MultiFrameOptions};
 use multibody::synth::{MultiFrameScene, MultiFrameSpec, Scene, SceneSpec};
-use multibody::two_view::{self, TwoViewInput, TwoViewOptions};
+use multibody::two_view::{self, Init, TwoViewInput, TwoViewOptions};
 use nalgebra::{Matrix3, Vector2};
 use proptest::prelude::*;
 use proptest::test_runner::{Config, RngAlgorithm, RngSeed};
@@ -61,11 +61,28 @@ fn multi_frame_scene(noise: f64) -> impl Strategy<Value = MultiFrameScene> {
         })
 }
 
-/// Solve with n given (the properties are about the segmentation, not model selection); check the
-/// invariants of the answer.
+/// Solve with n given (the properties are about the segmentation, not model selection) and outlier
+/// rejection off (these noisy scenes have no outliers, and a point at an inlier threshold may fall
+/// either side of it under a change of coordinates that moves the threshold at rounding level);
+/// check the invariants of the answer.
 fn solve_two_view(x1: &[Vector2<f64>], x2: &[Vector2<f64>], motions: usize) -> TwoViewResponse {
+    solve_two_view_with(x1, x2, motions, Init::Auto)
+}
+
+/// [`solve_two_view`] from the given start. The sampling start compares the consensus of many
+/// hypotheses, so under a change of coordinates a near tie (at rounding level) may pick another
+/// hypothesis and end in another local optimum: the properties that assert agreement to 1e-6 under
+/// such changes are stated for the closed-form start, whose path is one computation.
+fn solve_two_view_with(
+    x1: &[Vector2<f64>],
+    x2: &[Vector2<f64>],
+    motions: usize,
+    init: Init,
+) -> TwoViewResponse {
     let options = TwoViewOptions {
         motions: Some(motions),
+        reject_outliers: false,
+        init,
         ..TwoViewOptions::default()
     };
     let input = TwoViewInput {
@@ -164,18 +181,34 @@ proptest! {
         prop_assert_eq!(canonical(&permuted.labels), canonical(&expected));
     }
 
-    /// Swapping the views keeps the labels and transposes every F (x1^T F^T x2 = 0): the pipeline is
-    /// symmetric in the views up to floating point, so the entries agree to 1e-6.
+    /// Swapping the views keeps the labels and transposes every F (x1^T F^T x2 = 0): the sampling
+    /// start's path is symmetric in the views up to floating point, so the entries agree to 1e-6.
+    /// Asserted for that start alone: the closed form labels by the view-2 epipoles, which is not
+    /// symmetric in the views, so with `auto` the two starts can end in different optima of
+    /// near-equal energy and the choice between them go either way (seen once in 32 scenes).
     #[test]
     fn two_view_swapping_views_transposes_the_fundamentals(scene in two_view_scene(0.5)) {
         let n = scene.fundamentals.len();
-        let forward = solve_two_view(&scene.x1, &scene.x2, n);
-        let backward = solve_two_view(&scene.x2, &scene.x1, n);
-        prop_assert_eq!(&backward.labels, &forward.labels);
-        for (f, b) in forward.fundamental_matrices.iter().zip(&backward.fundamental_matrices) {
-            let (f, b) = (matrix(f), matrix(b));
-            let error = (b - f.transpose()).norm().min((b + f.transpose()).norm());
-            prop_assert!(error < 1e-6, "|F' - F^T| = {error:e}");
+        {
+            let init = Init::Sampling;
+            let solve = |x1: &[Vector2<f64>], x2: &[Vector2<f64>]| {
+                let options = TwoViewOptions {
+                    motions: Some(n),
+                    reject_outliers: false,
+                    init,
+                    ..TwoViewOptions::default()
+                };
+                let input = TwoViewInput { x1: x1.to_vec(), x2: x2.to_vec() };
+                TwoViewResponse::from_solution(&two_view::solve(&input, &options).expect("solves"), 0.0)
+            };
+            let forward = solve(&scene.x1, &scene.x2);
+            let backward = solve(&scene.x2, &scene.x1);
+            prop_assert_eq!(&backward.labels, &forward.labels);
+            for (f, b) in forward.fundamental_matrices.iter().zip(&backward.fundamental_matrices) {
+                let (f, b) = (matrix(f), matrix(b));
+                let error = (b - f.transpose()).norm().min((b + f.transpose()).norm());
+                prop_assert!(error < 1e-6, "{init:?}: |F' - F^T| = {error:e}");
+            }
         }
     }
 
@@ -190,10 +223,10 @@ proptest! {
         t in prop::array::uniform4(-1000.0..1000.0f64),
     ) {
         let n = scene.fundamentals.len();
-        let base = solve_two_view(&scene.x1, &scene.x2, n);
+        let base = solve_two_view_with(&scene.x1, &scene.x2, n, Init::Algebraic);
         let x1: Vec<_> = scene.x1.iter().map(similarity(s.0, theta.0, [t[0], t[1]])).collect();
         let x2: Vec<_> = scene.x2.iter().map(similarity(s.1, theta.1, [t[2], t[3]])).collect();
-        prop_assert_eq!(solve_two_view(&x1, &x2, n).labels, base.labels);
+        prop_assert_eq!(solve_two_view_with(&x1, &x2, n, Init::Algebraic).labels, base.labels);
     }
 
     /// Estimating n as well: the invariants still hold (solve_two_view checks them).

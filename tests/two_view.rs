@@ -11,6 +11,7 @@ fn scene(motions: usize, points_per_motion: usize, seed: u64, focal_px: f64) -> 
         noise_px: 0.0,
         focal_px,
         seed,
+        layout: Default::default(),
     })
 }
 
@@ -119,6 +120,7 @@ fn noisy_scenes_keep_most_labels_at_a_tenth_of_a_pixel() {
             noise_px: 0.1,
             focal_px: 500.0,
             seed,
+            layout: Default::default(),
         });
         let sol = solve(
             &input(&s),

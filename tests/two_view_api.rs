@@ -137,9 +137,20 @@ fn lengths_empty_and_motion_counts_are_checked() {
 
 #[test]
 fn too_few_points_says_how_many_are_needed() {
-    // 3 motions need 99 points; 60 given.
+    // 3 motions need 8 points each for the sampling start: 24; 21 given.
+    let mut body = request(3, 7);
+    body["motions"] = json!(3);
+    let e = err(&body.to_string());
+    assert_eq!(e.code, ErrorCode::TooFewPoints);
+    assert!(
+        e.message.contains("24") && e.message.contains("21"),
+        "{}",
+        e.message
+    );
+    // The closed form alone needs M_n^2 - 1: 99 for 3 motions; 60 given.
     let mut body = request(3, 20);
     body["motions"] = json!(3);
+    body["options"] = json!({"init": "algebraic"});
     let e = err(&body.to_string());
     assert_eq!(e.code, ErrorCode::TooFewPoints);
     assert!(
@@ -147,12 +158,12 @@ fn too_few_points_says_how_many_are_needed() {
         "{}",
         e.message
     );
-    // Estimating with an explicit maximum of 4 needs 224.
-    let mut body = request(2, 50);
+    // Estimating with an explicit maximum of 4 needs 32.
+    let mut body = request(2, 10);
     body["options"] = json!({"max_motions": 4});
     let e = err(&body.to_string());
     assert_eq!(e.code, ErrorCode::TooFewPoints);
-    assert!(e.message.contains("224"), "{}", e.message);
+    assert!(e.message.contains("32"), "{}", e.message);
     // Fewer than 8 points cannot hold even one motion.
     let e =
         err(&json!({"x1": [[0, 0], [1, 5], [2, 3]], "x2": [[0, 0], [1, 5], [2, 3]]}).to_string());

@@ -99,10 +99,13 @@ fn refinement_beats_the_closed_form_at_one_pixel() {
                 noise_px: 1.0,
                 focal_px: 500.0,
                 seed: 100 + seed,
+                layout: Default::default(),
             });
+            // The least-squares refinement (no outliers here; rejection would make it robust).
             let base = TwoViewOptions {
                 motions: Some(n),
                 init: Init::Algebraic,
+                reject_outliers: false,
                 ..TwoViewOptions::default()
             };
             let closed = solve(
@@ -162,8 +165,10 @@ fn outliers_are_labelled_and_motions_still_found() {
                 noise_px: 0.5,
                 focal_px: 500.0,
                 seed,
+                layout: Default::default(),
             },
             0.3,
+            multibody::synth::OutlierKind::Uniform,
         );
         let options = TwoViewOptions {
             motions: Some(2),
@@ -181,11 +186,12 @@ fn outliers_are_labelled_and_motions_still_found() {
         }
         let err = f_error(&sol.fundamentals, &c.scene);
         assert!(err < 1.0, "seed {seed}: motions not found (error {err} px)");
-        // Without a threshold nothing is an outlier.
+        // With rejection off nothing is an outlier.
         let plain = solve(
             &input(&c.x1, &c.x2),
             &TwoViewOptions {
                 motions: Some(2),
+                reject_outliers: false,
                 ..TwoViewOptions::default()
             },
         )
@@ -211,6 +217,7 @@ fn sampling_init_rescues_what_the_closed_form_misses() {
             noise_px: 0.5,
             focal_px: 500.0,
             seed: 200 + seed,
+            layout: Default::default(),
         });
         let run = |init| {
             solve(
@@ -244,6 +251,7 @@ fn the_number_of_motions_is_estimated_at_a_quarter_pixel() {
                 noise_px: 0.25,
                 focal_px: 500.0,
                 seed: 300 + seed,
+                layout: Default::default(),
             });
             let sol = solve(&input(&s.x1, &s.x2), &TwoViewOptions::default()).unwrap();
             assert_eq!(

@@ -287,6 +287,8 @@ impl TwoViewCase {
                 smoothing: self.smoothing.map(Coord::value),
                 refine: Some(self.refine),
                 outlier_threshold_px: self.outlier_threshold_px.map(Coord::value),
+                // Not drawn (a new field would reinterpret the saved inputs): the default.
+                reject_outliers: None,
             },
             intrinsics: self.focal.map(|[f1, f2]| Intrinsics {
                 k1: k(f1.value()),

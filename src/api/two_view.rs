@@ -106,14 +106,22 @@ pub struct TwoViewRequestOptions {
         skip_serializing_if = "Option::is_none"
     )]
     pub refine: Option<bool>,
-    /// Outlier threshold in pixels (1e-6..=1e6): robust refinement, and points farther than this from every
-    /// motion get label -1. Default: none (no point is an outlier).
+    /// Outlier threshold in pixels (1e-6..=1e6): robust refinement, and points farther than this from
+    /// their motion get label -1. Default: each motion's threshold is chosen from the data (a contrario).
     #[serde(
         default,
         deserialize_with = "present",
         skip_serializing_if = "Option::is_none"
     )]
     pub outlier_threshold_px: Option<f64>,
+    /// Label -1 the points no motion explains (default true); false: every point gets a motion and
+    /// the fit is plain least squares. Cannot be false with `outlier_threshold_px`.
+    #[serde(
+        default,
+        deserialize_with = "present",
+        skip_serializing_if = "Option::is_none"
+    )]
+    pub reject_outliers: Option<bool>,
 }
 
 impl TwoViewRequest {
@@ -157,6 +165,12 @@ impl TwoViewRequest {
                 let (lo, hi) = (OUTLIER_THRESHOLD_PX.start(), OUTLIER_THRESHOLD_PX.end());
                 return Err(ApiError::invalid_at("options.outlier_threshold_px", format!("options.outlier_threshold_px must be between {lo:e} and {hi:e} pixels, got {t}")));
             }
+            if self.options.reject_outliers == Some(false) {
+                return Err(ApiError::invalid_at(
+                    "options.reject_outliers",
+                    "options.reject_outliers cannot be false when options.outlier_threshold_px is given",
+                ));
+            }
         }
         check_range(
             "options.max_hypotheses",
@@ -196,6 +210,10 @@ impl TwoViewRequest {
                 .unwrap_or(defaults.max_hypotheses),
             smoothing: self.options.smoothing.unwrap_or(defaults.smoothing),
             outlier_threshold_px: self.options.outlier_threshold_px,
+            reject_outliers: self
+                .options
+                .reject_outliers
+                .unwrap_or(defaults.reject_outliers),
             intrinsics,
             ..defaults
         };
@@ -287,8 +305,35 @@ pub struct TwoViewResponse {
     /// What the refinement did; absent when `options.refine` is false.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub refinement: Option<RefinementDto>,
+    /// Outlier rejection: how many points got -1, and at which scale.
+    pub outliers: OutliersDto,
+    /// The start the kept fit came from: `algebraic` (closed form) or `sampling`.
+    pub start: StartDto,
     /// Wall time spent, milliseconds.
     pub timings_ms: Timings,
+}
+
+/// What outlier rejection did.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct OutliersDto {
+    /// Points labelled -1.
+    pub count: usize,
+    /// Inlier threshold (px) of each motion, label order: the given `outlier_threshold_px`, or the
+    /// scale its residuals chose a contrario; absent with `reject_outliers: false`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub thresholds_px: Option<Vec<f64>>,
+    /// Robust noise level (px) of the inliers' Sampson distances to their motion.
+    pub noise_px: f64,
+}
+
+/// The start of the kept fit.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum StartDto {
+    /// The closed-form multibody 8-point solution.
+    Algebraic,
+    /// The robust sampling start.
+    Sampling,
 }
 
 /// The epipoles of one motion.
@@ -318,7 +363,8 @@ pub struct MultibodyMatrix {
 pub struct ModelSelectionDto {
     /// True when n was estimated.
     pub estimated: bool,
-    /// What decided: `given`, `rank` (clean rank deficiency of L_n) or `support` (refined fits).
+    /// What decided: `given`, `rank` (clean rank deficiency of L_n) or `support` (unique support of
+    /// every motion in the robust fits).
     pub criterion: Criterion,
     /// Per candidate n.
     pub scores: Vec<ScoreDto>,
@@ -329,13 +375,23 @@ pub struct ModelSelectionDto {
 pub struct ScoreDto {
     /// Candidate n.
     pub motions: usize,
-    /// The value the criterion compared: `rank_gap` (lower is better), or for `support` the smallest
-    /// fraction of any motion's points that it alone explains (a candidate qualifies at 1/2).
-    pub score: f64,
-    /// sigma_min / sigma_next of the embedded data matrix L_n (near 0: a clean fit).
-    pub rank_gap: f64,
-    /// Rank of L_n chosen by model selection (M_n^2 - 1 at the true n on exact data).
-    pub rank: usize,
+    /// log10 of the number of false alarms of the n-th motion the robust search found (below 0:
+    /// meaningful); absent when the search did not reach n.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub log10_nfa: Option<f64>,
+    /// That motion's inliers (0 when not reached).
+    pub inliers: usize,
+    /// sigma_min / sigma_next of the embedded data matrix L_n (near 0: a clean fit); absent when
+    /// there are too few points for the closed form.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub rank_gap: Option<f64>,
+    /// Rank of L_n read off its singular-value gaps (M_n^2 - 1 at the true n on exact data).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub rank: Option<usize>,
+    /// For `support`: the smallest fraction of any motion's inliers that it alone explains in the
+    /// robust fit of n motions (a candidate qualifies at 1/2); absent when n was not fitted.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub support: Option<f64>,
 }
 
 /// The refinement's report.
@@ -409,9 +465,11 @@ impl TwoViewResponse {
                     .iter()
                     .map(|c| ScoreDto {
                         motions: c.motions,
-                        score: c.score,
+                        log10_nfa: c.log10_nfa,
+                        inliers: c.inliers,
                         rank_gap: c.rank_gap,
                         rank: c.rank,
+                        support: c.support,
                     })
                     .collect(),
             },
@@ -421,6 +479,15 @@ impl TwoViewResponse {
                 final_cost_px2: r.final_cost_px2,
                 labelled_cost_px2: r.labelled_cost_px2,
             }),
+            outliers: OutliersDto {
+                count: s.outliers.iter().filter(|o| **o).count(),
+                thresholds_px: s.inlier_thresholds_px.clone(),
+                noise_px: s.noise_px,
+            },
+            start: match s.start {
+                two_view::fit::Start::Algebraic => StartDto::Algebraic,
+                two_view::fit::Start::Sampling => StartDto::Sampling,
+            },
             timings_ms: Timings { total: total_ms },
         }
     }

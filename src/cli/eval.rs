@@ -34,6 +34,10 @@ pub struct Args {
     /// Do not give the solver the true number of motions; estimate it and report how often it is right.
     #[arg(long)]
     estimate_motions: bool,
+    /// With --two-view: re-pair this fraction (0..1) of the correspondences among themselves (seeded
+    /// per sequence), making them wrong matches that must be labelled -1.
+    #[arg(long, default_value_t = 0.0)]
+    repair: f64,
 }
 
 /// Evaluate and print the table.
@@ -76,6 +80,17 @@ pub fn run(args: Args) -> ExitCode {
                 .is_none_or(|o| s.name.contains(o.as_str()))
         })
         .collect();
+    let repaired: Vec<eval::Sequence>;
+    let selected: Vec<&eval::Sequence> = if args.repair > 0.0 {
+        repaired = selected
+            .iter()
+            .enumerate()
+            .map(|(i, s)| eval::repaired(s, args.repair, i as u64))
+            .collect();
+        repaired.iter().collect()
+    } else {
+        selected
+    };
     let mut results = Vec::with_capacity(selected.len());
     let mut right_motions = 0;
     let bar = super::progress::bar(selected.len() as u64);

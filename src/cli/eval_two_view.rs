@@ -3,7 +3,7 @@
 //! under the estimated F), how often n is estimated right, and time per solve.
 
 use multibody::eval;
-use multibody::synth::{Contaminated, SceneSpec};
+use multibody::synth::{Contaminated, OutlierKind, SceneSpec};
 use multibody::two_view::{solve, Init, TwoViewInput, TwoViewOptions};
 use std::process::ExitCode;
 use std::time::Instant;
@@ -23,12 +23,40 @@ pub struct SynthArgs {
     /// Start of the refinement: algebraic, sampling or auto.
     #[arg(long, default_value = "auto")]
     init: String,
-    /// Fraction (0..0.95) of all points that are gross outliers (uniform in both images).
+    /// Fraction (0..0.95) of all points that are wrong matches (see --outlier-kind).
     #[arg(long, default_value_t = 0.0)]
     outliers: f64,
+    /// How wrong matches are made: `repaired` (the view-1 point of one scene point with the view-2
+    /// point of another) or `uniform` (both drawn uniformly in the images).
+    #[arg(long, value_enum, default_value_t = OutlierKindArg::Repaired)]
+    outlier_kind: OutlierKindArg,
+    /// Where the bodies lie in the image.
+    #[arg(long, value_enum, default_value_t = super::synth::LayoutArg::Regions)]
+    layout: super::synth::LayoutArg,
     /// Outlier threshold (px) passed to the solver.
     #[arg(long)]
     threshold: Option<f64>,
+    /// Turn outlier rejection off.
+    #[arg(long)]
+    no_reject: bool,
+    /// Numbers of motions, comma separated.
+    #[arg(long, value_delimiter = ',', default_value = "1,2,3,4")]
+    motions: Vec<usize>,
+    /// Pixel noise levels, comma separated.
+    #[arg(long, value_delimiter = ',', default_value = "0,0.25,0.5,1,2")]
+    noise: Vec<f64>,
+    /// Focal lengths (px), comma separated.
+    #[arg(long, value_delimiter = ',', default_value = "500,900")]
+    focal: Vec<f64>,
+}
+
+/// `--outlier-kind` of the synthetic sweep.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum OutlierKindArg {
+    /// Both points uniform in the images.
+    Uniform,
+    /// Two real image points joined wrongly.
+    Repaired,
 }
 
 struct Settings {
@@ -37,12 +65,11 @@ struct Settings {
     refine: bool,
     init: Init,
     outliers: f64,
+    kind: OutlierKind,
+    layout: multibody::synth::Layout,
     threshold: Option<f64>,
+    reject: bool,
 }
-
-const MOTIONS: [usize; 4] = [1, 2, 3, 4];
-const NOISE: [f64; 5] = [0.0, 0.25, 0.5, 1.0, 2.0];
-const FOCAL: [f64; 2] = [500.0, 900.0];
 
 /// Two-view options of `eval DIR --two-view`.
 #[derive(Debug, clap::Args)]
@@ -59,6 +86,12 @@ pub struct DatasetArgs {
     /// Two-view: local-sample hypotheses per solve.
     #[arg(long, default_value_t = multibody::two_view::DEFAULT_MAX_HYPOTHESES)]
     max_hypotheses: usize,
+    /// Two-view: turn outlier rejection off.
+    #[arg(long)]
+    no_reject: bool,
+    /// Two-view: a fixed outlier threshold (px) instead of the a-contrario scale.
+    #[arg(long)]
+    threshold: Option<f64>,
 }
 
 /// The two-view solver on each sequence's first and last frame, as `eval` runs it.
@@ -66,9 +99,10 @@ pub fn dataset_solver(args: &DatasetArgs, estimate: bool) -> Result<super::eval:
     let init = parse_init(&args.init)?;
     let (refine, max_hypotheses, smoothing) =
         (!args.no_refine, args.max_hypotheses, args.smoothing);
+    let (reject_outliers, outlier_threshold_px) = (!args.no_reject, args.threshold);
     Ok(super::eval::Solver {
         name: format!(
-            "two-view (first and last frame; init {}, refine {refine}, smoothing {smoothing}, {max_hypotheses} hypotheses, motions {})",
+            "two-view (first and last frame; init {}, refine {refine}, smoothing {smoothing}, {max_hypotheses} hypotheses, reject outliers {reject_outliers}, threshold {outlier_threshold_px:?}, motions {})",
             args.init,
             if estimate { "estimated" } else { "given" }
         ),
@@ -77,7 +111,16 @@ pub fn dataset_solver(args: &DatasetArgs, estimate: bool) -> Result<super::eval:
                 (Some(f), Some(l)) => (f.clone(), l.clone()),
                 _ => return Err("no frames".into()),
             };
-            let options = TwoViewOptions { motions: (!estimate).then_some(seq.motions), init, refine, max_hypotheses, smoothing, ..TwoViewOptions::default() };
+            let options = TwoViewOptions {
+                motions: (!estimate).then_some(seq.motions),
+                init,
+                refine,
+                max_hypotheses,
+                smoothing,
+                reject_outliers,
+                outlier_threshold_px,
+                ..TwoViewOptions::default()
+            };
             let sol = solve(&TwoViewInput { x1: first, x2: last }, &options).map_err(|e| e.to_string())?;
             Ok(sol.labels.iter().zip(&sol.outliers).map(|(&l, &o)| if o { -1 } else { l as i64 }).collect())
         }),
@@ -98,29 +141,39 @@ pub fn run(args: SynthArgs) -> ExitCode {
             return ExitCode::from(2);
         }
     };
+    let (motions, noises, focals) = (args.motions.clone(), args.noise.clone(), args.focal.clone());
     let args = Settings {
         seeds: args.seeds,
         points_per_motion: args.points_per_motion,
         refine: !args.no_refine,
         init,
         outliers: args.outliers,
+        kind: match args.outlier_kind {
+            OutlierKindArg::Uniform => OutlierKind::Uniform,
+            OutlierKindArg::Repaired => OutlierKind::Repaired,
+        },
+        layout: args.layout.into(),
         threshold: args.threshold,
+        reject: !args.no_reject,
     };
     println!(
-        "init {:?}, refine {}, {} seeds, {} points per motion, outliers {:.0}%, threshold {:?} px",
+        "init {:?}, refine {}, {} seeds, {} points per motion, layout {:?}, outliers {:.0}% ({:?}), threshold {:?} px, reject {}; misclassification counts wrong matches as a class (a wrong match must get -1)",
         args.init,
         args.refine,
         args.seeds,
         args.points_per_motion,
+        args.layout,
         100.0 * args.outliers,
-        args.threshold
+        args.kind,
+        args.threshold,
+        args.reject
     );
     println!("| focal px | n | noise px | mean miscl. % | median miscl. % | median F error px | n right % | outlier precision | outlier recall | median ms/solve |");
     println!("|---|---|---|---|---|---|---|---|---|---|");
-    let bar = super::progress::bar((FOCAL.len() * MOTIONS.len() * NOISE.len()) as u64);
-    for focal in FOCAL {
-        for n in MOTIONS {
-            for noise in NOISE {
+    let bar = super::progress::bar((focals.len() * motions.len() * noises.len()) as u64);
+    for &focal in &focals {
+        for &n in &motions {
+            for &noise in &noises {
                 bar.set_message(format!("focal {focal} px, {n} motions, noise {noise} px"));
                 let row = cell(focal, n, noise, &args);
                 bar.suspend(|| println!("{row}"));
@@ -142,8 +195,9 @@ fn cell(focal: f64, n: usize, noise: f64, args: &Settings) -> String {
             noise_px: noise,
             focal_px: focal,
             seed,
+            layout: args.layout,
         };
-        let data = Contaminated::generate(&spec, args.outliers);
+        let data = Contaminated::generate(&spec, args.outliers, args.kind);
         let input = TwoViewInput {
             x1: data.x1.clone(),
             x2: data.x2.clone(),
@@ -152,6 +206,7 @@ fn cell(focal: f64, n: usize, noise: f64, args: &Settings) -> String {
             refine: args.refine,
             init: args.init,
             outlier_threshold_px: args.threshold,
+            reject_outliers: args.reject,
             ..TwoViewOptions::default()
         };
         let start = Instant::now();
@@ -163,17 +218,20 @@ fn cell(focal: f64, n: usize, noise: f64, args: &Settings) -> String {
             },
         );
         times.push(start.elapsed().as_secs_f64() * 1e3);
-        let clean = data.scene.labels.len();
+        let truth: Vec<usize> = data
+            .truth()
+            .iter()
+            .map(|&l| if l < 0 { eval::OUTLIER } else { l as usize })
+            .collect();
         match given {
             Ok(sol) => {
-                // Misclassification over the true inliers (an inlier marked -1 counts as wrong).
                 let labels: Vec<i64> = sol
                     .labels
                     .iter()
                     .zip(&sol.outliers)
                     .map(|(&l, &o)| if o { -1 } else { l as i64 })
                     .collect();
-                miscl.push(100.0 * eval::misclassification(&labels[..clean], &data.scene.labels));
+                miscl.push(100.0 * eval::misclassification(&labels, &truth));
                 for truth in 0..n {
                     f_err.push(
                         sol.fundamentals

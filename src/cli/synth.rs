@@ -1,7 +1,7 @@
 //! `multibody synth ...`: synthetic requests with ground truth.
 
 use multibody::api::two_view::{rows3, Intrinsics, TwoViewRequest};
-use multibody::synth::{Scene, SceneSpec, IMAGE_SIZE};
+use multibody::synth::{Contaminated, Layout, OutlierKind, SceneSpec, IMAGE_SIZE};
 use std::process::ExitCode;
 
 /// Which kind of scene.
@@ -37,9 +37,35 @@ pub struct TwoViewArgs {
     /// Include the camera intrinsics in the request (calibrated mode).
     #[arg(long)]
     intrinsics: bool,
-    /// Write the ground truth (labels, pixel fundamental and essential matrices) to this file.
+    /// Write the ground truth (labels, -1 for wrong matches; pixel fundamental and essential
+    /// matrices) to this file.
     #[arg(long)]
     truth: Option<String>,
+    /// Where the bodies lie: each in its own image region, or all spanning the whole image.
+    #[arg(long, value_enum, default_value_t = LayoutArg::Regions)]
+    layout: LayoutArg,
+    /// Fraction (0..0.95) of all correspondences that are wrong matches, each joining the view-1 point
+    /// of one scene point with the view-2 point of another (appended after the scene's points).
+    #[arg(long, default_value_t = 0.0)]
+    outliers: f64,
+}
+
+/// `--layout` of the synthetic scenes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum LayoutArg {
+    /// Each body in its own cell of a grid over the image.
+    Regions,
+    /// Every body spans the whole image (points of different motions interleaved).
+    Interleaved,
+}
+
+impl From<LayoutArg> for Layout {
+    fn from(a: LayoutArg) -> Self {
+        match a {
+            LayoutArg::Regions => Layout::Regions,
+            LayoutArg::Interleaved => Layout::Interleaved,
+        }
+    }
 }
 
 /// Print the request; optionally write the truth.
@@ -61,11 +87,17 @@ fn two_view(a: TwoViewArgs) -> ExitCode {
         noise_px: a.noise,
         focal_px: a.focal,
         seed: a.seed,
+        layout: a.layout.into(),
     };
-    let scene = Scene::generate(&spec);
+    if !(0.0..=0.95).contains(&a.outliers) {
+        eprintln!("need 0 <= outliers <= 0.95");
+        return ExitCode::from(2);
+    }
+    let data = Contaminated::generate(&spec, a.outliers, OutlierKind::Repaired);
+    let scene = &data.scene;
     let request = TwoViewRequest {
-        x1: scene.x1.iter().map(|p| [p.x, p.y]).collect(),
-        x2: scene.x2.iter().map(|p| [p.x, p.y]).collect(),
+        x1: data.x1.iter().map(|p| [p.x, p.y]).collect(),
+        x2: data.x2.iter().map(|p| [p.x, p.y]).collect(),
         motions: a.give_motions.then_some(a.motions),
         options: Default::default(),
         intrinsics: a.intrinsics.then(|| Intrinsics {
@@ -76,7 +108,7 @@ fn two_view(a: TwoViewArgs) -> ExitCode {
     };
     if let Some(path) = &a.truth {
         let truth = serde_json::json!({
-            "labels": scene.labels,
+            "labels": data.truth(),
             "fundamental_matrices": scene.fundamentals.iter().map(rows3).collect::<Vec<_>>(),
             "essential_matrices": scene.essentials().iter().map(rows3).collect::<Vec<_>>(),
         });

@@ -143,6 +143,49 @@ fn normalised_eight_point(
     Ok(canonical_matrix(&f))
 }
 
+/// Hartley-normalised 7-point algorithm: the one to three F (canonical, rank 2, pixels) through
+/// exactly 7 correspondences. The 2-D null space {F1, F2} of the epipolar rows gives the pencil
+/// l F1 + (1 - l) F2, whose determinant is a cubic in l; each real root is a solution. Empty when the
+/// points are degenerate (identical, or a null space of more than two dimensions).
+pub fn seven_point(x1: &[Vector2<f64>; 7], x2: &[Vector2<f64>; 7]) -> Vec<Matrix3<f64>> {
+    let (Ok(t1), Ok(t2)) = (normalize::hartley(x1), normalize::hartley(x2)) else {
+        return Vec::new();
+    };
+    let mut gram = EpipolarGram::default();
+    for (p, q) in x1.iter().zip(x2) {
+        gram.add(&normalize::apply(&t1, p), &normalize::apply(&t2, q));
+    }
+    let mut full = gram.gram;
+    full.fill_upper_triangle_with_lower_triangle();
+    let eigen = symmetric_eigen(full);
+    let mut order: Vec<usize> = (0..9).collect();
+    order.sort_by(|&a, &b| eigen.eigenvalues[a].total_cmp(&eigen.eigenvalues[b]));
+    let scale = eigen.eigenvalues[order[8]].abs();
+    if !(scale > 0.0) || eigen.eigenvalues[order[2]].abs() <= 1e-12 * scale {
+        return Vec::new();
+    }
+    let basis =
+        |k: usize| Matrix3::from_column_slice(eigen.eigenvectors.column(order[k]).as_slice());
+    let (f1, f2) = (basis(0), basis(1));
+    let pencil = |l: f64| f1 * l + f2 * (1.0 - l);
+    let cubic = cubic_through(|l| pencil(l).determinant());
+    crate::geometry::polynomial::roots(&cubic)
+        .into_iter()
+        .filter(|r| r.im.abs() <= 1e-9 * (1.0 + r.re.abs()))
+        .map(|r| canonical_matrix(&normalize::denormalize_fundamental(&pencil(r.re), &t1, &t2)))
+        .collect()
+}
+
+/// Coefficients c0..c3 of the cubic p(l) from its values at l = -1, 0, 1, 2 (exact for a cubic):
+/// c2 = (p(1) + p(-1)) / 2 - p(0), c1 + c3 = (p(1) - p(-1)) / 2, 2 c1 + 8 c3 = p(2) - p(0) - 4 c2.
+fn cubic_through(p: impl Fn(f64) -> f64) -> [f64; 4] {
+    let (m, z, o, t) = (p(-1.0), p(0.0), p(1.0), p(2.0));
+    let c2 = 0.5 * (o + m) - z;
+    let c3 = (t - z - 4.0 * c2 - (o - m)) / 6.0;
+    let c1 = 0.5 * (o - m) - c3;
+    [z, c1, c2, c3]
+}
+
 /// First-order geometric error (Sampson distance, in the units of the points) of x1 <-> x2 under F:
 /// |x2^T F x1| / sqrt((F x1)_1^2 + (F x1)_2^2 + (F^T x2)_1^2 + (F^T x2)_2^2).
 pub fn sampson_distance(f: &Matrix3<f64>, x1: &Vector3<f64>, x2: &Vector3<f64>) -> f64 {
@@ -184,6 +227,56 @@ mod tests {
     use super::*;
     use crate::geometry::projective_distance;
     use crate::synth::{Scene, SceneSpec};
+
+    #[test]
+    fn seven_point_has_the_true_f_among_its_solutions_on_exact_data() {
+        for seed in 0..10 {
+            let scene = Scene::generate(&SceneSpec {
+                motions: 1,
+                points_per_motion: 7,
+                seed,
+                ..SceneSpec::default()
+            });
+            let x1: [Vector2<f64>; 7] = std::array::from_fn(|j| scene.x1[j]);
+            let x2: [Vector2<f64>; 7] = std::array::from_fn(|j| scene.x2[j]);
+            let fs = seven_point(&x1, &x2);
+            assert!(
+                (1..=3).contains(&fs.len()),
+                "seed {seed}: {} solutions",
+                fs.len()
+            );
+            let best = fs
+                .iter()
+                .map(|f| projective_distance(f, &scene.fundamentals[0]))
+                .fold(f64::INFINITY, f64::min);
+            assert!(best < 1e-7, "seed {seed}: closest solution {best}");
+            for f in &fs {
+                assert!(f.determinant().abs() < 1e-9, "seed {seed}: not rank 2");
+                for j in 0..7 {
+                    let d = sampson_distance(f, &homogeneous(&x1[j]), &homogeneous(&x2[j]));
+                    assert!(d < 1e-6, "seed {seed}: point {j} at {d} px");
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn seven_point_rejects_repeated_points() {
+        let p = Vector2::new(10.0, 20.0);
+        let mut x1 = [p; 7];
+        x1[0] = Vector2::new(30.0, 5.0);
+        assert!(seven_point(&x1, &x1).is_empty());
+    }
+
+    #[test]
+    fn cubic_through_four_values_is_exact() {
+        let c = [0.5, -2.0, 3.0, 1.5];
+        let p = |l: f64| c[0] + c[1] * l + c[2] * l * l + c[3] * l * l * l;
+        let got = cubic_through(p);
+        for (a, b) in got.iter().zip(&c) {
+            assert!((a - b).abs() < 1e-12);
+        }
+    }
 
     #[test]
     fn eight_point_is_exact_on_noise_free_data() {

@@ -1,5 +1,6 @@
 //! Two perspective views of n rigid bodies moving independently in front of a static camera, each body
-//! filling its own region of the image.
+//! filling its own region of the image or all of them spanning the whole image (interleaved), with
+//! optional wrong matches.
 
 use crate::geometry::{canonical_matrix, fundamental::cross_matrix};
 use nalgebra::{Matrix3, Rotation3, Unit, Vector2, Vector3};
@@ -20,6 +21,29 @@ pub struct SceneSpec {
     pub focal_px: f64,
     /// Seed of every random choice.
     pub seed: u64,
+    /// Where each body's points lie in the image.
+    pub layout: Layout,
+}
+
+/// Where the bodies' points lie in the image.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Layout {
+    /// Each body in its own cell of a grid over the image, as occlusion makes real bodies do.
+    #[default]
+    Regions,
+    /// Every body spans the whole image: points of different motions interleaved everywhere.
+    Interleaved,
+}
+
+/// How wrong matches are made.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum OutlierKind {
+    /// Both points drawn uniformly and independently in the two images.
+    Uniform,
+    /// A wrong match joins two real image points: the view-1 point of one scene point with the view-2
+    /// point of another (as when a feature matcher pairs the wrong keypoints).
+    #[default]
+    Repaired,
 }
 
 impl Default for SceneSpec {
@@ -30,6 +54,7 @@ impl Default for SceneSpec {
             noise_px: 0.0,
             focal_px: 500.0,
             seed: 0,
+            layout: Layout::Regions,
         }
     }
 }
@@ -116,7 +141,10 @@ impl Scene {
         let mut points = Vec::new();
         let mut fundamentals = Vec::new();
         for motion in 0..spec.motions {
-            let cell = image_cell(motion, spec.motions);
+            let cell = match spec.layout {
+                Layout::Regions => image_cell(motion, spec.motions),
+                Layout::Interleaved => image_cell(0, 1),
+            };
             let depth = rng.gen_range(4.0..8.0);
             let center =
                 k_inv * Vector3::new(0.5 * (cell.0 + cell.1), 0.5 * (cell.2 + cell.3), 1.0) * depth;
@@ -214,8 +242,7 @@ fn project(k: &Matrix3<f64>, x: &Vector3<f64>) -> Vector2<f64> {
     Vector2::new(p.x / p.z, p.y / p.z)
 }
 
-/// A scene with gross outliers appended: correspondences drawn uniformly and independently in the two
-/// 640 x 480 images.
+/// A scene with wrong matches appended (see [`OutlierKind`]).
 #[derive(Debug, Clone)]
 pub struct Contaminated {
     /// The clean scene (its points come first).
@@ -229,8 +256,21 @@ pub struct Contaminated {
 }
 
 impl Contaminated {
-    /// Append outliers so that they make up `fraction` (0..1) of all points.
-    pub fn generate(spec: &SceneSpec, fraction: f64) -> Contaminated {
+    /// The true label of every point: the scene's motion, -1 for a wrong match.
+    pub fn truth(&self) -> Vec<i64> {
+        (0..self.x1.len())
+            .map(|j| {
+                if self.outlier[j] {
+                    -1
+                } else {
+                    self.scene.labels[j] as i64
+                }
+            })
+            .collect()
+    }
+
+    /// Append wrong matches of the given kind so that they make up `fraction` (0..0.95) of all points.
+    pub fn generate(spec: &SceneSpec, fraction: f64, kind: OutlierKind) -> Contaminated {
         let scene = Scene::generate(spec);
         let mut rng = ChaCha8Rng::seed_from_u64(spec.seed ^ 0x0u64.wrapping_sub(1));
         let clean = scene.x1.len();
@@ -240,12 +280,29 @@ impl Contaminated {
             0.0
         };
         let extra = (clean as f64 * fraction / (1.0 - fraction)).round() as usize;
-        let mut random = || Vector2::new(rng.gen_range(0.0..640.0), rng.gen_range(0.0..480.0));
         let (mut x1, mut x2) = (scene.x1.clone(), scene.x2.clone());
         for _ in 0..extra {
-            x1.push(random());
-            x2.push(random());
+            match kind {
+                OutlierKind::Uniform => {
+                    x1.push(Vector2::new(
+                        rng.gen_range(0.0..640.0),
+                        rng.gen_range(0.0..480.0),
+                    ));
+                    x2.push(Vector2::new(
+                        rng.gen_range(0.0..640.0),
+                        rng.gen_range(0.0..480.0),
+                    ));
+                }
+                OutlierKind::Repaired if clean >= 2 => {
+                    let a = rng.gen_range(0..clean);
+                    let b = (a + rng.gen_range(1..clean)) % clean;
+                    x1.push(scene.x1[a]);
+                    x2.push(scene.x2[b]);
+                }
+                OutlierKind::Repaired => {}
+            }
         }
+        let extra = x1.len() - clean;
         let outlier = (0..clean + extra).map(|j| j >= clean).collect();
         Contaminated {
             scene,

@@ -26,19 +26,17 @@ pub fn refine_essentials(
     };
     let (k1_inv, k2_inv) = (inverse(k1)?, inverse(k2)?);
     let settings = RefineOptions {
-        outlier_threshold_px: options.outlier_threshold_px,
+        outlier_threshold_px: fit
+            .thresholds_px
+            .as_ref()
+            .map(|t| t.iter().copied().fold(0.0, f64::max)),
         essential: true,
         ..RefineOptions::default()
     };
     let mut essentials = Vec::with_capacity(fit.fundamentals.len());
     for (i, f) in fit.fundamentals.iter_mut().enumerate() {
         let idx: Vec<usize> = (0..problem.len())
-            .filter(|&j| {
-                fit.labels[j] == i
-                    && options
-                        .outlier_threshold_px
-                        .is_none_or(|t| fit.residuals_px[j] <= t)
-            })
+            .filter(|&j| fit.labels[j] == i && !fit.outliers[j])
             .collect();
         let pick = |pts: &[Vector2<f64>]| idx.iter().map(|&j| pts[j]).collect::<Vec<_>>();
         let group = Problem::normalised_by(

@@ -1,14 +1,17 @@
-//! Fit n motions: from the closed-form start, from local-sample hypotheses, or both; refine each start
-//! (multibody refinement, then relabelling with the spatial prior and per-motion refits); keep the
-//! start with the lowest labelling energy.
+//! Fit n motions: from the closed-form start, from the robust sampling start, or both; refine each
+//! start (multibody refinement, robust at the inlier scale, then relabelling with the spatial prior and
+//! per-motion refits); keep the start with the lowest labelling energy; then mark the points that no
+//! motion explains as outliers.
 
+use super::contrario::Background;
 use super::motions::noise_sigma;
 use super::multibody::{Multibody, Problem};
 use super::refine::{refine, MultibodyCost, RefineOptions, Refinement};
+use super::sampling::{self, Scored};
 use super::smooth::{Labelling, Neighbourhood};
-use super::{sampling, segment, Init, SolveError, TwoViewInput, TwoViewOptions};
+use super::{inliers, segment, Init, SolveError, TwoViewOptions};
 use crate::geometry::fundamental::{homogeneous, sampson_distance};
-use nalgebra::{Matrix3, Vector2};
+use nalgebra::Matrix3;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
@@ -18,6 +21,15 @@ const SAMPLING_STREAM: u64 = 0x5A4D_504C;
 /// Most rounds of relabelling and per-motion refits after the multibody refinement.
 const RELABEL_ROUNDS: usize = 5;
 
+/// Which start a fit came from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Start {
+    /// The closed-form multibody 8-point solution.
+    Algebraic,
+    /// The robust sampling start (local and global samples, joint selection).
+    Sampling,
+}
+
 /// The fit of one candidate n.
 #[derive(Debug, Clone)]
 pub struct Fit {
@@ -25,35 +37,118 @@ pub struct Fit {
     pub fundamentals: Vec<Matrix3<f64>>,
     /// Motion of each point (nearest, or spatially smoothed when refining with a prior).
     pub labels: Vec<usize>,
+    /// Points no motion explains (all false when outlier rejection is off).
+    pub outliers: Vec<bool>,
     /// The refinement of the kept start (None when refinement is off).
     pub refinement: Option<Refinement>,
     /// Each point's Sampson distance (px) to its own motion.
     pub residuals_px: Vec<f64>,
-    /// Robust noise level (px) of each point's distance to its nearest motion.
+    /// Robust noise level (px) of the inliers' distances to their own motion.
     pub sigma_px: f64,
+    /// Inlier threshold (px) of each motion: given, or chosen a contrario (None: no rejection).
+    pub thresholds_px: Option<Vec<f64>>,
+    /// The start the fit came from.
+    pub start: Start,
 }
 
-/// Fit n = mb.n motions as `options.init` says, and keep the start whose labelling energy (smoothed
-/// truncated Sampson cost, at the smallest noise level any start reached) is lowest. With `Auto`, a
-/// start that fails is skipped as long as the other succeeds.
+/// A start's motions, or why it has none.
+type StartResult = Result<Vec<Matrix3<f64>>, SolveError>;
+
+/// The robust search of a problem, shared by every candidate n: the scoring subset, its background
+/// model, the local hypotheses and the sequentially found motions.
+pub struct Search {
+    subset: Vec<usize>,
+    background: Background,
+    local: Vec<Scored>,
+    /// The motions found by the sequential a-contrario RANSAC, most meaningful first.
+    pub found: Vec<Scored>,
+}
+
+impl Search {
+    /// Search for up to `motions` motions.
+    pub fn run(
+        problem: &Problem,
+        motions: usize,
+        options: &TwoViewOptions,
+    ) -> Result<Self, SolveError> {
+        let mut rng = ChaCha8Rng::seed_from_u64(options.seed ^ SAMPLING_STREAM);
+        let raw = sampling::hypotheses(problem, options.max_hypotheses.max(motions), &mut rng);
+        let subset = sampling::scoring_subset(problem.len(), &mut rng);
+        let background = Background::new(problem, problem.len());
+        let local = sampling::polished(problem, &background, &raw, &subset, &options.deadline)?;
+        let found = sampling::peel(
+            problem,
+            &background,
+            &local,
+            &subset,
+            motions,
+            &mut rng,
+            &options.deadline,
+        )?;
+        Ok(Self {
+            subset,
+            background,
+            local,
+            found,
+        })
+    }
+
+    /// No search (the closed form alone, n given): the background model only.
+    pub fn none(problem: &Problem) -> Self {
+        let subset = sampling::scoring_subset(
+            problem.len(),
+            &mut ChaCha8Rng::seed_from_u64(SAMPLING_STREAM),
+        );
+        Self {
+            background: Background::new(problem, problem.len()),
+            subset,
+            local: Vec::new(),
+            found: Vec::new(),
+        }
+    }
+
+    /// The inlier scale (px) of n motions: the widest a-contrario scale among the first n found
+    /// (bodies differ in noise, and a robust step must not treat a noisier body as outliers).
+    pub fn scale_px(&self, n: usize) -> Option<f64> {
+        self.found
+            .iter()
+            .take(n)
+            .map(|s| s.significance.scale_px)
+            .reduce(f64::max)
+    }
+}
+
+/// Fit n motions as `options.init` says, and keep the start whose labelling energy (smoothed
+/// truncated Sampson cost, at the smallest noise level any start reached) is lowest. The closed form
+/// is a start only when `mb` is given (enough points for it). With `Auto`, a start that fails is
+/// skipped as long as another succeeds.
 pub fn fit_motions(
     problem: &Problem,
     graph: &Neighbourhood,
-    mb: &Multibody,
+    mb: Option<&Multibody>,
+    search: &Search,
+    n: usize,
     options: &TwoViewOptions,
 ) -> Result<Fit, SolveError> {
-    let mut starts: Vec<Result<Vec<Matrix3<f64>>, SolveError>> = Vec::new();
-    if options.init != Init::Sampling {
-        starts.push(segment::segment(problem, mb, options).map(|s| s.fundamentals));
+    let mut starts: Vec<(Start, StartResult)> = Vec::new();
+    let tau = threshold(options, search.scale_px(n));
+    if let (Some(mb), true) = (mb, options.init != Init::Sampling) {
+        starts.push((
+            Start::Algebraic,
+            segment::segment(problem, mb, tau, options).map(|s| s.fundamentals),
+        ));
     }
     if options.init != Init::Algebraic {
-        starts.push(sampling_start(problem, mb.n, options));
+        starts.push((
+            Start::Sampling,
+            sampling_start(problem, search, n, tau, options),
+        ));
     }
     let mut fits = Vec::new();
     let mut first_error = None;
-    for start in starts {
+    for (start, fs) in starts {
         options.deadline.check()?;
-        match start.and_then(|fs| refine_start(problem, graph, fs, options)) {
+        match fs.and_then(|fs| refine_start(problem, graph, fs, start, search, options)) {
             Ok(f) => fits.push(f),
             Err(SolveError::DeadlineExceeded(d)) => return Err(d.into()),
             Err(e) => first_error = first_error.or(Some(e)),
@@ -68,13 +163,22 @@ pub fn fit_motions(
         .fold(f64::INFINITY, f64::min);
     let energy = |f: &Fit| {
         let d2 = segment::squared_distances(problem, &f.fundamentals);
+        let n = f.fundamentals.len();
+        let labels: Vec<usize> = f
+            .labels
+            .iter()
+            .zip(&f.outliers)
+            .map(|(&l, &o)| if o { n } else { l })
+            .collect();
         Labelling {
             d2: &d2,
             sigma,
             beta: options.smoothing,
             graph,
+            eligible: Some(&f.outliers),
+            limits: None,
         }
-        .energy(&f.labels)
+        .energy(&labels)
     };
     let energies: Vec<f64> = fits.iter().map(energy).collect();
     let best = (0..fits.len()).min_by(|&a, &b| energies[a].total_cmp(&energies[b]));
@@ -84,35 +188,39 @@ pub fn fit_motions(
             .unwrap_or_else(|| SolveError::Degenerate("no start could be fitted".into()))),
     }
 }
-/// n hypotheses from local samples, grown over their bodies and selected under a Sampson cost
-/// truncated at the outlier threshold (or a noise-level estimate), then polished by Sampson
-/// reassignment and per-group 8-point.
+
+/// The threshold (px) of the robust steps: the given one; with rejection on, the search's scale;
+/// none with rejection off.
+fn threshold(options: &TwoViewOptions, scale_px: Option<f64>) -> Option<f64> {
+    options
+        .outlier_threshold_px
+        .or(scale_px.filter(|_| options.reject_outliers))
+}
+
+/// n motions chosen jointly among the found motions and the polished local hypotheses, under the
+/// Sampson cost truncated at the inlier scale (or a noise-level estimate when nothing meaningful was
+/// found), then polished by robust Sampson reassignment and per-group 8-point.
 fn sampling_start(
     problem: &Problem,
+    search: &Search,
     n: usize,
+    tau: Option<f64>,
     options: &TwoViewOptions,
 ) -> Result<Vec<Matrix3<f64>>, SolveError> {
-    let mut rng = ChaCha8Rng::seed_from_u64(options.seed ^ SAMPLING_STREAM);
-    let local = sampling::hypotheses(problem, options.max_hypotheses.max(n), &mut rng);
-    let cap = options
-        .outlier_threshold_px
-        .unwrap_or_else(|| sampling::truncation_px(&segment::squared_distances(problem, &local)));
-    let grow_px = options
-        .outlier_threshold_px
-        .unwrap_or(cap.max(sampling::MIN_GROW_PX));
-    let hyps: Vec<Matrix3<f64>> = local
-        .into_iter()
-        .map(|f| sampling::grow(problem, f, grow_px))
-        .collect();
-    let dist = segment::squared_distances(problem, &hyps);
+    let pool = sampling::pool(&search.found, &search.local);
+    let dist = sampling::squared_distances(problem, &pool, &search.subset);
+    let cap = search
+        .scale_px(n)
+        .or(tau)
+        .unwrap_or_else(|| sampling::truncation_px(&dist));
     let chosen = sampling::select(&dist, n, cap);
     if chosen.len() < n {
         return Err(SolveError::Degenerate(format!(
-            "only {} distinct local hypotheses for {n} motions",
+            "only {} distinct hypotheses for {n} motions",
             chosen.len()
         )));
     }
-    let fundamentals: Vec<Matrix3<f64>> = chosen.iter().map(|&h| hyps[h]).collect();
+    let fundamentals: Vec<Matrix3<f64>> = chosen.iter().map(|&h| pool[h]).collect();
     let labels = segment::nearest(problem, &fundamentals).0;
     Ok(segment::reassign(
         problem,
@@ -120,97 +228,221 @@ fn sampling_start(
             labels,
             fundamentals,
         },
+        tau,
         options,
     )?
     .fundamentals)
 }
 
-/// Refine a start (when asked): the multibody refinement, then relabelling and per-motion refits.
+/// Refine a start (when asked): the multibody refinement (Cauchy loss at the threshold), then
+/// relabelling (with the outlier label when rejecting) and per-motion refits.
 fn refine_start(
     problem: &Problem,
     graph: &Neighbourhood,
     start: Vec<Matrix3<f64>>,
+    kind: Start,
+    search: &Search,
     options: &TwoViewOptions,
 ) -> Result<Fit, SolveError> {
-    let model = MultibodyCost::new(problem, options.outlier_threshold_px);
+    let tau = threshold(
+        options,
+        search
+            .scale_px(start.len())
+            .or_else(|| start_scale(search, problem, &start)),
+    );
+    let model = MultibodyCost::new(problem, tau);
     let settings = RefineOptions {
-        outlier_threshold_px: options.outlier_threshold_px,
+        outlier_threshold_px: tau,
         ..RefineOptions::default()
     };
-    let (fundamentals, labels, refinement) = if options.refine {
+    let beta = if options.refine {
+        options.smoothing
+    } else {
+        0.0
+    };
+    let (fundamentals, labelled, refinement) = if options.refine {
         let mut r = refine(problem, &start, &settings, &options.deadline)?;
-        let (fs, labels) =
-            relabel_and_refit(problem, graph, r.fundamentals.clone(), &settings, options)?;
-        let own = own_distances(problem, &fs, &labels);
+        let (fs, labelled) =
+            relabel_and_refit(problem, graph, r.fundamentals.clone(), search, options)?;
+        let own = own_distances(problem, &fs, &labelled.labels);
         r.labelled_cost_px2 =
             own.iter().map(|d| model.loss(d * d)).sum::<f64>() / own.len().max(1) as f64;
-        (fs, labels, Some(r))
+        (fs, labelled, Some(r))
     } else {
-        let labels = segment::nearest(problem, &start).0;
-        (start, labels, None)
+        let labelled = label(problem, graph, &start, search, beta, options);
+        (start, labelled, None)
     };
-    let residuals_px = own_distances(problem, &fundamentals, &labels);
-    let sigma_px = noise_sigma(&segment::nearest(problem, &fundamentals).1);
+    let residuals_px = own_distances(problem, &fundamentals, &labelled.labels);
+    let inliers: Vec<f64> = residuals_px
+        .iter()
+        .zip(&labelled.outliers)
+        .filter(|(_, o)| !**o)
+        .map(|(d, _)| *d)
+        .collect();
     Ok(Fit {
         fundamentals,
-        labels,
+        labels: labelled.labels,
+        outliers: labelled.outliers,
         refinement,
         residuals_px,
-        sigma_px,
+        sigma_px: noise_sigma(&inliers),
+        thresholds_px: labelled.thresholds_px,
+        start: kind,
     })
 }
 
-/// Alternate labelling (nearest motion smoothed by the spatial prior, see [`smooth`]) and refining each
-/// F_i alone on its labelled points (the n = 1 case of the same cost and LM), until the labels stop
-/// changing. Points beyond the outlier threshold take no part in the refits. The multibody cost blurs
-/// motions whose varieties pass near a point; given labels, each F_i is fitted to its own points only.
+/// A labelling of the points by fixed motions.
+struct Labelled {
+    /// Motion of each point (for an outlier: its nearest motion).
+    labels: Vec<usize>,
+    /// Points with the outlier label.
+    outliers: Vec<bool>,
+    /// The motions' inlier thresholds (None with rejection off).
+    thresholds_px: Option<Vec<f64>>,
+}
+
+/// Label the points by `fs`: each motion's inlier threshold from the points nearest to it; points
+/// beyond every threshold may be outliers; the spatial prior (weight `beta`) decides among the
+/// labels, never against a point that fits one motion alone.
+fn label(
+    problem: &Problem,
+    graph: &Neighbourhood,
+    fs: &[Matrix3<f64>],
+    search: &Search,
+    beta: f64,
+    options: &TwoViewOptions,
+) -> Labelled {
+    let d2 = segment::squared_distances(problem, fs);
+    let (nearest, distance) = segment::nearest(problem, fs);
+    let thresholds_px = thresholds(search, fs.len(), &nearest, &distance, options);
+    let eligible: Option<Vec<bool>> = thresholds_px.as_ref().map(|t| {
+        (0..problem.len())
+            .map(|j| (0..fs.len()).all(|i| !(d2[i][j] <= t[i] * t[i])))
+            .collect()
+    });
+    let inlier_distances: Vec<f64> = distance
+        .iter()
+        .enumerate()
+        .filter(|(j, _)| !eligible.as_ref().is_some_and(|e| e[*j]))
+        .map(|(_, d)| *d)
+        .collect();
+    let limits: Option<Vec<f64>> = thresholds_px
+        .as_ref()
+        .map(|t| t.iter().map(|v| v * v).collect());
+    let labels = Labelling {
+        d2: &d2,
+        sigma: noise_sigma(&inlier_distances),
+        beta,
+        graph,
+        eligible: eligible.as_deref(),
+        limits: limits.as_deref(),
+    }
+    .solve();
+    let outliers: Vec<bool> = labels.iter().map(|&l| l == fs.len()).collect();
+    let labels = labels
+        .iter()
+        .zip(&nearest)
+        .map(|(&l, &near)| if l == fs.len() { near } else { l })
+        .collect();
+    Labelled {
+        labels,
+        outliers,
+        thresholds_px,
+    }
+}
+
+/// The inlier scale of a start when the search found nothing meaningful: the largest a-contrario
+/// scale of its meaningful motions.
+fn start_scale(search: &Search, problem: &Problem, fs: &[Matrix3<f64>]) -> Option<f64> {
+    fs.iter()
+        .map(|f| search.background.of(problem, f, &search.subset))
+        .filter(|s| s.is_meaningful())
+        .map(|s| s.scale_px)
+        .reduce(f64::max)
+}
+
+/// Each motion's inlier threshold (px): the given threshold for all; with rejection on, the Bayes
+/// threshold of the inlier-outlier mixture of the distances of the points nearest to it (see
+/// [`inliers`]), started from the scale those distances choose a contrario; a motion nearest to
+/// too few points for that gets the largest threshold of the others (or the search's scale). None
+/// with rejection off.
+fn thresholds(
+    search: &Search,
+    motions: usize,
+    nearest: &[usize],
+    distance_px: &[f64],
+    options: &TwoViewOptions,
+) -> Option<Vec<f64>> {
+    if let Some(t) = options.outlier_threshold_px {
+        return Some(vec![t; motions]);
+    }
+    if !options.reject_outliers {
+        return None;
+    }
+    let density = search.background.density_per_px();
+    let own: Vec<Option<f64>> = (0..motions)
+        .map(|i| {
+            let mut mine: Vec<f64> = (0..nearest.len())
+                .filter(|&j| nearest[j] == i)
+                .map(|j| distance_px[j])
+                .collect();
+            let s = search.background.significance(&mut mine);
+            if s.inliers == 0 {
+                return None;
+            }
+            // `mine` is sorted: the first s.inliers are within the scale.
+            let sigma0 = noise_sigma(&mine[..s.inliers]);
+            let w0 = s.inliers as f64 / mine.len() as f64;
+            Some(inliers::fit(&mine, density, sigma0, w0).threshold_px)
+        })
+        .collect();
+    let fallback = own
+        .iter()
+        .flatten()
+        .copied()
+        .reduce(f64::max)
+        .or(search.scale_px(motions))?;
+    Some(own.iter().map(|t| t.unwrap_or(fallback)).collect())
+}
+
+/// Alternate labelling (see [`label`]) and refining each F_i alone on its labelled inliers (the n = 1
+/// case of the same cost and LM), until the labels stop changing. The multibody cost blurs motions
+/// whose varieties pass near a point; given labels, each F_i is fitted to its own points only.
 fn relabel_and_refit(
     problem: &Problem,
     graph: &Neighbourhood,
     mut fundamentals: Vec<Matrix3<f64>>,
-    settings: &RefineOptions,
+    search: &Search,
     options: &TwoViewOptions,
-) -> Result<(Vec<Matrix3<f64>>, Vec<usize>), SolveError> {
-    let label = |fs: &[Matrix3<f64>]| {
-        let d2 = segment::squared_distances(problem, fs);
-        let sigma = noise_sigma(&segment::nearest(problem, fs).1);
-        Labelling {
-            d2: &d2,
-            sigma,
-            beta: options.smoothing,
-            graph,
-        }
-        .solve()
-    };
-    let mut labels = label(&fundamentals);
+) -> Result<(Vec<Matrix3<f64>>, Labelled), SolveError> {
+    let relabel =
+        |fs: &[Matrix3<f64>]| label(problem, graph, fs, search, options.smoothing, options);
+    let mut labelled = relabel(&fundamentals);
     for _ in 0..RELABEL_ROUNDS {
-        let own = own_distances(problem, &fundamentals, &labels);
         for (i, f) in fundamentals.iter_mut().enumerate() {
             let idx: Vec<usize> = (0..problem.len())
-                .filter(|&j| {
-                    labels[j] == i && settings.outlier_threshold_px.is_none_or(|t| own[j] <= t)
-                })
+                .filter(|&j| labelled.labels[j] == i && !labelled.outliers[j])
                 .collect();
             if idx.len() < 8 {
                 continue;
             }
-            let pick = |pts: &[Vector2<f64>]| idx.iter().map(|&j| pts[j]).collect::<Vec<_>>();
-            let Ok(group) = Problem::new(&TwoViewInput {
-                x1: pick(&problem.x1),
-                x2: pick(&problem.x2),
-            }) else {
+            let Ok(group) = problem.subset(&idx) else {
                 continue;
             };
-            *f = refine(&group, &[*f], settings, &options.deadline)?.fundamentals[0];
+            let settings = RefineOptions {
+                outlier_threshold_px: labelled.thresholds_px.as_ref().map(|t| t[i]),
+                ..RefineOptions::default()
+            };
+            *f = refine(&group, &[*f], &settings, &options.deadline)?.fundamentals[0];
         }
-        let next = label(&fundamentals);
-        let done = next == labels;
-        labels = next;
+        let next = relabel(&fundamentals);
+        let done = next.labels == labelled.labels && next.outliers == labelled.outliers;
+        labelled = next;
         if done {
             break;
         }
     }
-    Ok((fundamentals, labels))
+    Ok((fundamentals, labelled))
 }
 
 /// Each point's Sampson distance (px) to the F of its label.

@@ -2,7 +2,9 @@
 //! per point and one fundamental matrix per motion (DESIGN.md §3).
 
 pub mod calibrated;
+pub mod contrario;
 pub mod fit;
+pub mod inliers;
 pub mod motions;
 pub mod multibody;
 pub mod neighbours;
@@ -81,7 +83,11 @@ pub struct TwoViewOptions {
     /// Weight beta of the spatial (Potts) prior on labels when refining; 0: nearest motion.
     pub smoothing: f64,
     /// Outlier threshold (px): robust refinement, and points farther from every motion are outliers.
+    /// None: chosen from the data (a contrario) when `reject_outliers` is on.
     pub outlier_threshold_px: Option<f64>,
+    /// Mark points that no motion explains as outliers, at a scale estimated from the data unless
+    /// `outlier_threshold_px` is given; off: every point gets a motion (plain least squares).
+    pub reject_outliers: bool,
     /// Intrinsics (K1, K2) of calibrated cameras: essential matrices are refined and returned.
     pub intrinsics: Option<(Matrix3<f64>, Matrix3<f64>)>,
     /// Cooperative compute deadline.
@@ -100,6 +106,7 @@ impl Default for TwoViewOptions {
             max_hypotheses: DEFAULT_MAX_HYPOTHESES,
             smoothing: DEFAULT_SMOOTHING,
             outlier_threshold_px: None,
+            reject_outliers: true,
             intrinsics: None,
             deadline: Deadline::none(),
         }
@@ -111,14 +118,20 @@ impl Default for TwoViewOptions {
 pub struct MotionScore {
     /// Candidate n.
     pub motions: usize,
-    /// The value the criterion compared: `rank_gap` for the rank criterion (lower is better); for the
-    /// support criterion, the smallest fraction of any motion's points it supports uniquely (a
-    /// candidate qualifies at MIN_UNIQUE_SUPPORT; the largest qualifying n wins).
-    pub score: f64,
-    /// sigma_min / sigma_next of the embedded data L_n (near 0: a clean fit).
-    pub rank_gap: f64,
-    /// Rank of L_n read off its singular-value gaps (M_n^2 - 1 for a clean fit).
-    pub rank: usize,
+    /// log10 of the number of false alarms of the n-th motion the robust search found (below 0: it
+    /// is meaningful; the largest n whose motions are all meaningful wins); None when the search did
+    /// not reach n (the (n-1)-th was the last meaningful one, or the search did not run).
+    pub log10_nfa: Option<f64>,
+    /// Its consensus: correspondences within its a-contrario scale (0 when not reached).
+    pub inliers: usize,
+    /// sigma_min / sigma_next of the embedded data L_n (near 0: a clean fit); None when there are too
+    /// few points for the closed form.
+    pub rank_gap: Option<f64>,
+    /// Rank of L_n read off its singular-value gaps (M_n^2 - 1 for a clean fit); None as `rank_gap`.
+    pub rank: Option<usize>,
+    /// The smallest fraction of any motion's inliers that it alone explains, in the robust fit of n
+    /// motions (a candidate qualifies at 1/2; None when the candidate was not fitted).
+    pub support: Option<f64>,
 }
 
 /// Which evidence decided n.
@@ -127,9 +140,9 @@ pub struct MotionScore {
 pub enum Criterion {
     /// n was given.
     Given,
-    /// A clean rank deficiency of L_n, or (without refinement) the smallest gap ratio.
+    /// A clean rank deficiency of L_n (exact data).
     Rank,
-    /// Unique support of every motion in the refined candidates.
+    /// Unique support of every motion in the robust fits of the candidates.
     Support,
 }
 
@@ -152,7 +165,8 @@ pub struct TwoViewSolution {
     /// Motion of each point, 0..n-1 (nearest by Sampson distance; smoothed by the spatial prior when
     /// refining).
     pub labels: Vec<usize>,
-    /// Points farther than the outlier threshold from every motion (all false without a threshold).
+    /// Points no motion explains: farther from their own motion than its inlier threshold (all false
+    /// with rejection off).
     pub outliers: Vec<bool>,
     /// Pixel F_i, unit norm, largest entry positive, x2^T F_i x1 = 0.
     pub fundamentals: Vec<Matrix3<f64>>,
@@ -173,14 +187,26 @@ pub struct TwoViewSolution {
     /// Essential matrices E_i = K2^T F_i K1 (unit norm, largest entry positive, label order) in
     /// calibrated mode.
     pub essentials: Option<Vec<Matrix3<f64>>>,
+    /// Inlier threshold (px) of each motion, label order (None with rejection off).
+    pub inlier_thresholds_px: Option<Vec<f64>>,
+    /// Robust noise level (px) of the inliers' distances to their own motion.
+    pub noise_px: f64,
+    /// The start the kept fit came from.
+    pub start: fit::Start,
 }
 
 pub use crate::solve_error::SolveError;
 
-/// Points needed to estimate the multibody F of n motions: M_n^2 - 1 (8, 35, 99, 224, 440).
+/// Points needed to estimate the multibody F of n motions in closed form: M_n^2 - 1 (8, 35, 99, 224,
+/// 440).
 pub fn points_needed(n: usize) -> usize {
     let m = crate::geometry::veronese::dimension(n);
     m * m - 1
+}
+
+/// Points the sampling start needs for n motions: 8 per motion.
+pub fn points_sampled(n: usize) -> usize {
+    8 * n
 }
 
 /// Solve the two-view problem: estimate (or take) n, fit and refine the motions, label the points.
@@ -190,12 +216,27 @@ pub fn solve(
 ) -> Result<TwoViewSolution, SolveError> {
     let problem = multibody::Problem::new(input)?;
     let candidates = motions::candidates(&problem, options)?;
+    let most = candidates.iter().copied().max().unwrap_or(1);
+    let search = if options.motions.is_some() && options.init == Init::Algebraic {
+        fit::Search::none(&problem)
+    } else {
+        fit::Search::run(&problem, most, options)?
+    };
     let mut evidence = Vec::with_capacity(candidates.len());
     for &n in &candidates {
         options.deadline.check()?;
-        let (score, mb) = motions::algebraic(&problem, n, &options.deadline)?;
-        let clean = motions::is_clean(&score, problem.len());
-        evidence.push((score, mb));
+        // The closed form is a start, and (n estimated) the rank evidence.
+        let closed_form = problem.len() >= points_needed(n)
+            && (options.init != Init::Sampling || options.motions.is_none());
+        let algebraic = if closed_form {
+            Some(motions::algebraic(&problem, n, &options.deadline)?)
+        } else {
+            None
+        };
+        let clean = algebraic
+            .as_ref()
+            .is_some_and(|(gap, _)| motions::is_clean(n, gap, problem.len()));
+        evidence.push(motions::Evidence::new(n, algebraic, &search));
         if clean && options.motions.is_none() {
             break;
         }
@@ -205,7 +246,43 @@ pub fn solve(
     } else {
         smooth::Neighbourhood::none(problem.len())
     };
-    let (criterion, chosen, mut fitted) = choose(&problem, &graph, &mut evidence, options)?;
+    let fit_candidate = |e: &mut motions::Evidence| {
+        let mb = e
+            .multibody
+            .take()
+            .filter(|_| options.init != Init::Sampling);
+        let fit = fit::fit_motions(
+            &problem,
+            &graph,
+            mb.as_ref(),
+            &search,
+            e.score.motions,
+            options,
+        );
+        (mb, fit)
+    };
+    let last = evidence.len() - 1;
+    let (criterion, mb, mut fitted) = if options.motions.is_some() {
+        let (mb, fit) = fit_candidate(&mut evidence[0]);
+        (Criterion::Given, mb, fit?)
+    } else if evidence[last].is_clean(problem.len()) {
+        let (mb, fit) = fit_candidate(&mut evidence[last]);
+        (Criterion::Rank, mb, fit?)
+    } else {
+        let mut fits = Vec::with_capacity(evidence.len());
+        for e in evidence.iter_mut() {
+            let (mb, fit) = fit_candidate(e);
+            let fit = fit?;
+            e.score.support = Some(motions::unique_support(&problem, &fit));
+            fits.push((mb, fit));
+        }
+        let best = (0..fits.len())
+            .rev()
+            .find(|&i| evidence[i].score.support >= Some(motions::MIN_UNIQUE_SUPPORT))
+            .unwrap_or(0);
+        let (mb, fit) = fits.swap_remove(best);
+        (Criterion::Support, mb, fit)
+    };
     let essentials = match &options.intrinsics {
         Some((k1, k2)) => Some(calibrated::refine_essentials(
             &problem,
@@ -216,66 +293,16 @@ pub fn solve(
         )?),
         None => None,
     };
-    let scores = evidence.iter().map(|(s, _)| s.clone()).collect();
     let model_selection = ModelSelection {
         estimated: options.motions.is_none(),
         criterion,
-        scores,
+        scores: evidence.into_iter().map(|e| e.score).collect(),
     };
-    let mb = evidence.swap_remove(chosen).1;
     Ok(segment::finish(
         &problem,
         mb,
         fitted,
         essentials,
-        options.outlier_threshold_px,
         model_selection,
     ))
-}
-
-/// Pick the candidate (index into `evidence`) and its fit: the given n; a clean rank deficiency; the
-/// smallest gap ratio without refinement; else the largest refined candidate whose motions all have
-/// unique support of every candidate.
-fn choose(
-    problem: &multibody::Problem,
-    graph: &smooth::Neighbourhood,
-    evidence: &mut [(MotionScore, multibody::Multibody)],
-    options: &TwoViewOptions,
-) -> Result<(Criterion, usize, fit::Fit), SolveError> {
-    let last = evidence.len() - 1;
-    let single = |criterion, i: usize| -> Result<(Criterion, usize, fit::Fit), SolveError> {
-        Ok((
-            criterion,
-            i,
-            fit::fit_motions(problem, graph, &evidence[i].1, options)?,
-        ))
-    };
-    if options.motions.is_some() {
-        return single(Criterion::Given, 0);
-    }
-    if motions::is_clean(&evidence[last].0, problem.len()) {
-        return single(Criterion::Rank, last);
-    }
-    if !options.refine {
-        let best = (0..evidence.len())
-            .min_by(|&a, &b| evidence[a].0.rank_gap.total_cmp(&evidence[b].0.rank_gap))
-            .unwrap_or(0);
-        return single(Criterion::Rank, best);
-    }
-    let mut fits = Vec::with_capacity(evidence.len());
-    for (_, mb) in evidence.iter() {
-        fits.push(fit::fit_motions(problem, graph, mb, options)?);
-    }
-    for ((score, _), f) in evidence.iter_mut().zip(&fits) {
-        score.score = motions::unique_support(
-            problem,
-            &f.fundamentals,
-            motions::noise_sigma(&f.residuals_px),
-        );
-    }
-    let best = (0..fits.len())
-        .rev()
-        .find(|&i| evidence[i].0.score >= motions::MIN_UNIQUE_SUPPORT)
-        .unwrap_or(0);
-    Ok((Criterion::Support, best, fits.swap_remove(best)))
 }

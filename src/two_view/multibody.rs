@@ -95,6 +95,15 @@ impl Problem {
         })
     }
 
+    /// The correspondences `idx` as a problem of their own (Hartley-normalised anew).
+    pub fn subset(&self, idx: &[usize]) -> Result<Self, SolveError> {
+        let pick = |pts: &[Vector2<f64>]| idx.iter().map(|&j| pts[j]).collect::<Vec<_>>();
+        Self::new(&TwoViewInput {
+            x1: pick(&self.x1),
+            x2: pick(&self.x2),
+        })
+    }
+
     /// Number of correspondences.
     pub fn len(&self) -> usize {
         self.x1.len()

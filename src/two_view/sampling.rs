@@ -1,24 +1,53 @@
-//! Robust starting points from local samples: points of one rigid body cluster in the images, so an
-//! 8-point fit to a small spatial neighbourhood is usually a fit to one motion. Many such hypotheses
-//! are generated (seeded), and the n that together explain the most points under a truncated Sampson
-//! cost are kept (greedy selection, then swaps: a k-medoids on hypotheses).
+//! Robust starting points, with no assumption on where the bodies lie in the images.
+//!
+//! Two kinds of hypotheses. Local samples: points of one rigid body usually cluster in the images, so
+//! an 8-point fit to a small joint-space (x1, x2) neighbourhood is usually a fit to one motion, and a
+//! wrong match is far from its neighbours in that space. Global minimal samples: 7-point fits to
+//! correspondences drawn from anywhere, in a sequential a-contrario RANSAC ([`peel`]): find the most
+//! meaningful motion (see [`contrario`](super::contrario)) with an adaptive budget, set its
+//! consensus aside, search the rest. Every hypothesis is polished by local optimisation (refits to its
+//! own a-contrario inliers). The n motions are then chosen among all hypotheses jointly ([`select`]):
+//! the n that together minimise the Sampson cost truncated at the inlier scale, a facility location
+//! over the hypotheses' consensus sets (greedy additions, then swaps).
 
+use super::contrario::{residuals, Background, Significance, SAMPLE};
 use super::multibody::Problem;
 use super::neighbours::JointNeighbours;
-use crate::geometry::fundamental::{eight_point, eight_point_gram, homogeneous, sampson_distance};
+use crate::deadline::{Deadline, DeadlineExceeded};
+use crate::geometry::fundamental::{eight_point, eight_point_gram, seven_point};
 use nalgebra::{Matrix3, Vector2};
 use rand::seq::index::sample;
 use rand::Rng;
 
 /// Points in each local sample (the 8-point minimum plus slack against noise).
 pub const NEIGHBOURS: usize = 12;
-/// Smallest inlier distance (px) used to grow a hypothesis when no outlier threshold is given: local
-/// fits underestimate the noise, and growing needs every inlier of a body at 1-2 px noise.
-pub const MIN_GROW_PX: f64 = 3.0;
-/// Rounds of growing.
-const GROW_ROUNDS: usize = 2;
+/// Confidence of the adaptive budget: a motion's search stops once a sample of 7 of its best
+/// hypothesis' inliers would have been drawn with this probability.
+pub const CONFIDENCE: f64 = 0.99;
+/// Most global samples drawn per motion (the budget when the adaptive rule asks for more).
+pub const MAX_SAMPLES: usize = 1500;
+/// Most correspondences a hypothesis is scored on: above this, a seeded subset of this size.
+pub const SCORE_POINTS: usize = 1000;
+/// Most hypotheses the joint selection chooses from (the most meaningful ones).
+const POOL: usize = 256;
+/// Most rounds of local optimisation of a hypothesis.
+const LO_ROUNDS: usize = 3;
 /// Rounds of swap improvement after the greedy selection.
 const SWAP_ROUNDS: usize = 5;
+/// Samples between deadline checks.
+const DEADLINE_SAMPLES: usize = 64;
+/// A found motion's consensus set aside before searching for the next is its inliers within this many
+/// times its a-contrario scale: the tail of a motion's noise is not evidence of another motion.
+const SET_ASIDE: f64 = 2.0;
+
+/// A hypothesis with its significance on the correspondences it was scored on.
+#[derive(Debug, Clone, Copy)]
+pub struct Scored {
+    /// Pixel F.
+    pub f: Matrix3<f64>,
+    /// Its a-contrario significance.
+    pub significance: Significance,
+}
 
 /// Up to `count` pixel F hypotheses, each fitted to a seed point and its nearest neighbours in the
 /// joint (x1, x2) image space. Degenerate samples are skipped.
@@ -44,27 +73,181 @@ pub fn hypotheses<R: Rng>(problem: &Problem, count: usize, rng: &mut R) -> Vec<M
         .collect()
 }
 
-/// Grow a local hypothesis over its body: refit F to the points within `inlier_px` (Sampson) of it,
-/// GROW_ROUNDS times, keeping the last good fit (by the Gram-matrix 8-point: these refits are many).
-pub fn grow(problem: &Problem, mut f: Matrix3<f64>, inlier_px: f64) -> Matrix3<f64> {
-    for _ in 0..GROW_ROUNDS {
-        let (x1, x2): (Vec<Vector2<f64>>, Vec<Vector2<f64>>) = problem
-            .x1
-            .iter()
-            .zip(&problem.x2)
-            .filter(|(p, q)| sampson_distance(&f, &homogeneous(p), &homogeneous(q)) < inlier_px)
-            .map(|(p, q)| (*p, *q))
-            .unzip();
-        match eight_point_gram(&x1, &x2) {
-            Ok(g) => f = g,
-            Err(_) => break,
-        }
+/// The correspondences hypotheses are scored on: all, or a seeded subset of [`SCORE_POINTS`].
+pub fn scoring_subset<R: Rng>(points: usize, rng: &mut R) -> Vec<usize> {
+    if points <= SCORE_POINTS {
+        return (0..points).collect();
     }
-    f
+    let mut idx = sample(rng, points, SCORE_POINTS).into_vec();
+    idx.sort_unstable();
+    idx
 }
 
-/// A truncation scale (px) for the selection: three times the median, over points, of the distance to
-/// the point's best hypothesis (a noise-level estimate), at least 0.5 px.
+/// Local optimisation: refit F (Gram 8-point) to its a-contrario inliers among `subset` while that
+/// makes it more meaningful, at most LO_ROUNDS times.
+pub fn polish(problem: &Problem, bg: &Background, f: Matrix3<f64>, subset: &[usize]) -> Scored {
+    let mut best = Scored {
+        f,
+        significance: bg.of(problem, &f, subset),
+    };
+    for _ in 0..LO_ROUNDS {
+        let r = residuals(problem, &best.f, subset);
+        let limit = best.significance.scale_px;
+        let (x1, x2): (Vec<Vector2<f64>>, Vec<Vector2<f64>>) = subset
+            .iter()
+            .zip(&r)
+            .filter(|(_, d)| **d <= limit)
+            .map(|(&j, _)| (problem.x1[j], problem.x2[j]))
+            .unzip();
+        let Ok(g) = eight_point_gram(&x1, &x2) else {
+            break;
+        };
+        let s = bg.of(problem, &g, subset);
+        if !(s.log10_nfa < best.significance.log10_nfa) {
+            break;
+        }
+        best = Scored {
+            f: g,
+            significance: s,
+        };
+    }
+    best
+}
+
+/// Samples needed to draw, with probability CONFIDENCE, one all-inlier 7-point sample from a set of
+/// `total` correspondences of which `inliers` fit (capped at MAX_SAMPLES).
+fn samples_needed(inliers: usize, total: usize) -> usize {
+    if total == 0 || inliers < SAMPLE {
+        return MAX_SAMPLES;
+    }
+    let w = (inliers as f64 / total as f64).powi(SAMPLE as i32);
+    if w >= 1.0 {
+        return 1;
+    }
+    let k = (1.0 - CONFIDENCE).ln() / (1.0 - w).ln();
+    if k.is_finite() {
+        (k.ceil() as usize).clamp(1, MAX_SAMPLES)
+    } else {
+        MAX_SAMPLES
+    }
+}
+
+/// Sequential a-contrario RANSAC over `subset`: up to `motions` times, the most meaningful of the
+/// (polished) local hypotheses and of global 7-point samples drawn from the correspondences not yet
+/// set aside, with the adaptive budget; its consensus is then set aside. Stops early when fewer than
+/// a sample's worth of correspondences remain or nothing meaningful is found. Returns the found
+/// motions in order, each scored on the correspondences that remained when it was found.
+pub fn peel<R: Rng>(
+    problem: &Problem,
+    bg: &Background,
+    local: &[Scored],
+    subset: &[usize],
+    motions: usize,
+    rng: &mut R,
+    deadline: &Deadline,
+) -> Result<Vec<Scored>, DeadlineExceeded> {
+    let mut remaining: Vec<usize> = subset.to_vec();
+    let mut found = Vec::new();
+    let mut r = Vec::with_capacity(subset.len());
+    while found.len() < motions && remaining.len() > SAMPLE + 1 {
+        let mut best: Option<Scored> = None;
+        let consider = |f: Matrix3<f64>, best: &mut Option<Scored>, r: &mut Vec<f64>| {
+            r.clear();
+            r.extend(residuals(problem, &f, &remaining));
+            if let Some(b) = best {
+                // A hypothesis with under half the best one's consensus at its scale cannot win.
+                let within = r.iter().filter(|d| **d <= b.significance.scale_px).count();
+                if 2 * within < b.significance.inliers {
+                    return;
+                }
+            }
+            let s = bg.significance(r);
+            if best.is_none_or(|b| s.log10_nfa < b.significance.log10_nfa) {
+                *best = Some(polish(problem, bg, f, &remaining));
+            }
+        };
+        for s in local {
+            consider(s.f, &mut best, &mut r);
+        }
+        deadline.check()?;
+        let mut drawn = 0;
+        while drawn < samples_needed(best.map_or(0, |b| b.significance.inliers), remaining.len()) {
+            if drawn % DEADLINE_SAMPLES == 0 {
+                deadline.check()?;
+            }
+            drawn += 1;
+            let pick = sample(rng, remaining.len(), SAMPLE);
+            let x1: [Vector2<f64>; SAMPLE] =
+                std::array::from_fn(|i| problem.x1[remaining[pick.index(i)]]);
+            let x2: [Vector2<f64>; SAMPLE] =
+                std::array::from_fn(|i| problem.x2[remaining[pick.index(i)]]);
+            for f in seven_point(&x1, &x2) {
+                consider(f, &mut best, &mut r);
+            }
+        }
+        let Some(b) = best.filter(|b| b.significance.is_meaningful()) else {
+            break;
+        };
+        let limit = SET_ASIDE * b.significance.scale_px;
+        let r = residuals(problem, &b.f, &remaining);
+        remaining = remaining
+            .iter()
+            .zip(&r)
+            .filter(|(_, d)| !(**d <= limit))
+            .map(|(&j, _)| j)
+            .collect();
+        found.push(b);
+    }
+    Ok(found)
+}
+
+/// The local hypotheses polished on `subset`, most meaningful first.
+pub fn polished(
+    problem: &Problem,
+    bg: &Background,
+    local: &[Matrix3<f64>],
+    subset: &[usize],
+    deadline: &Deadline,
+) -> Result<Vec<Scored>, DeadlineExceeded> {
+    let mut scored = Vec::with_capacity(local.len());
+    for (k, &f) in local.iter().enumerate() {
+        if k % DEADLINE_SAMPLES == 0 {
+            deadline.check()?;
+        }
+        scored.push(polish(problem, bg, f, subset));
+    }
+    scored.sort_by(|a, b| {
+        a.significance
+            .log10_nfa
+            .total_cmp(&b.significance.log10_nfa)
+    });
+    Ok(scored)
+}
+
+/// The hypotheses the joint selection chooses from: the found motions, then the polished local
+/// hypotheses (most meaningful first), at most POOL in all.
+pub fn pool(found: &[Scored], local: &[Scored]) -> Vec<Matrix3<f64>> {
+    found.iter().chain(local).take(POOL).map(|s| s.f).collect()
+}
+
+/// Squared Sampson distances (px^2) of the correspondences `subset` to each hypothesis: [hyp][point].
+pub fn squared_distances(
+    problem: &Problem,
+    hyps: &[Matrix3<f64>],
+    subset: &[usize],
+) -> Vec<Vec<f64>> {
+    hyps.iter()
+        .map(|f| {
+            residuals(problem, f, subset)
+                .into_iter()
+                .map(|d| d * d)
+                .collect()
+        })
+        .collect()
+}
+
+/// A truncation scale (px) for the selection when nothing meaningful was found: three times the
+/// median, over points, of the distance to the point's best hypothesis, at least 0.5 px.
 pub fn truncation_px(dist: &[Vec<f64>]) -> f64 {
     let Some(first) = dist.first() else {
         return 1.0;

@@ -3,7 +3,7 @@
 //! reassignment by Sampson distance to a fixed point.
 
 use super::fit::Fit;
-use super::multibody::{multibody_epipole, Multibody, Problem};
+use super::multibody::{from_fundamentals, multibody_epipole, Multibody, Problem};
 use super::{ModelSelection, SolveError, Transfer, TwoViewOptions, TwoViewSolution};
 use crate::geometry::fundamental::{eight_point, epipoles, homogeneous, sampson_distance};
 use crate::geometry::polynomial::factor_linear_forms;
@@ -29,6 +29,7 @@ pub struct Segmentation {
 pub fn segment(
     problem: &Problem,
     mb: &Multibody,
+    tau: Option<f64>,
     options: &TwoViewOptions,
 ) -> Result<Segmentation, SolveError> {
     let n = mb.n;
@@ -70,6 +71,7 @@ pub fn segment(
             labels,
             fundamentals,
         },
+        tau,
         options,
     )
 }
@@ -111,7 +113,19 @@ fn argmin(values: impl Iterator<Item = f64>) -> usize {
 
 /// 8-point on the points labelled `motion` (None when there are too few or they are degenerate).
 fn fit_group(problem: &Problem, labels: &[usize], motion: usize) -> Option<Matrix3<f64>> {
-    let idx: Vec<usize> = (0..labels.len()).filter(|&j| labels[j] == motion).collect();
+    fit_inliers(problem, labels, None, motion)
+}
+
+/// 8-point on the points labelled `motion` whose distance is within `tau` (all of them without).
+fn fit_inliers(
+    problem: &Problem,
+    labels: &[usize],
+    within: Option<(&[f64], f64)>,
+    motion: usize,
+) -> Option<Matrix3<f64>> {
+    let idx: Vec<usize> = (0..labels.len())
+        .filter(|&j| labels[j] == motion && within.is_none_or(|(d, t)| d[j] <= t))
+        .collect();
     fit_indices(problem, &idx)
 }
 
@@ -143,21 +157,23 @@ fn fit_indices(problem: &Problem, idx: &[usize]) -> Option<Matrix3<f64>> {
     eight_point(&pick(&problem.x1), &pick(&problem.x2)).ok()
 }
 
-/// Alternate: label each point by its smallest Sampson distance, refit each F, until labels stop
-/// changing. A motion left with too few points keeps its previous F.
+/// Alternate: label each point by its smallest Sampson distance, refit each F to its points (those
+/// within `tau` of it, when given), until labels stop changing. A motion left with too few points
+/// keeps its previous F.
 pub fn reassign(
     problem: &Problem,
     mut seg: Segmentation,
+    tau: Option<f64>,
     options: &TwoViewOptions,
 ) -> Result<Segmentation, SolveError> {
     for _ in 0..MAX_REASSIGN {
         options.deadline.check()?;
-        let labels = nearest(problem, &seg.fundamentals).0;
+        let (labels, d) = nearest(problem, &seg.fundamentals);
         if labels == seg.labels {
             break;
         }
         for (i, f) in seg.fundamentals.iter_mut().enumerate() {
-            if let Some(new) = fit_group(problem, &labels, i) {
+            if let Some(new) = fit_inliers(problem, &labels, tau.map(|t| (d.as_slice(), t)), i) {
                 *f = new;
             }
         }
@@ -195,22 +211,18 @@ pub fn nearest(problem: &Problem, fundamentals: &[Matrix3<f64>]) -> (Vec<usize>,
         .unzip()
 }
 
-/// Assemble the solution from a fit: an outlier is a point farther than `threshold_px` from its own
-/// motion; motions renumbered by first appearance among the inliers; epipoles in pixels.
+/// Assemble the solution from a fit: motions renumbered by first appearance among the inliers;
+/// epipoles in pixels; the multibody F the closed form found, or (when it was skipped) the one of the
+/// fitted motions.
 pub fn finish(
     problem: &Problem,
-    mb: Multibody,
+    mb: Option<Multibody>,
     fit: Fit,
     essentials: Option<Vec<Matrix3<f64>>>,
-    threshold_px: Option<f64>,
     model_selection: ModelSelection,
 ) -> TwoViewSolution {
     let n = fit.fundamentals.len();
-    let outliers: Vec<bool> = fit
-        .residuals_px
-        .iter()
-        .map(|d| threshold_px.is_some_and(|t| !(*d <= t)))
-        .collect();
+    let outliers = fit.outliers;
     let mut order = Vec::with_capacity(n);
     for (&l, _) in fit.labels.iter().zip(&outliers).filter(|(_, out)| !**out) {
         if !order.contains(&l) {
@@ -232,13 +244,26 @@ pub fn finish(
         labels: fit.labels.iter().map(|&l| rank[l]).collect(),
         outliers,
         epipoles: fundamentals.iter().map(epipoles).collect(),
+        multibody: match mb {
+            Some(mb) => mb.matrix,
+            None => {
+                let cost = super::refine::MultibodyCost::new(problem, None);
+                let normalised: Vec<Matrix3<f64>> =
+                    fundamentals.iter().map(|f| cost.to_normalised(f)).collect();
+                Multibody::from_matrix(from_fundamentals(&normalised), n).matrix
+            }
+        },
         fundamentals,
-        multibody: mb.matrix,
         t1: problem.t1,
         t2: problem.t2,
         residuals_px: fit.residuals_px,
         model_selection,
         refinement: fit.refinement,
         essentials: essentials.map(|es| order.iter().map(|&i| es[i]).collect()),
+        inlier_thresholds_px: fit
+            .thresholds_px
+            .map(|t| order.iter().map(|&i| t[i]).collect()),
+        noise_px: fit.sigma_px,
+        start: fit.start,
     }
 }

@@ -4,7 +4,9 @@
 //! was below that of the true segmentation's own F's in most failures). Labels therefore minimise
 //!   E = sum_j min(d_{j,l_j}^2 / sigma^2, CAP) + beta sum_j #{k in N(j) : l_k != l_j},
 //! a Potts prior over the k nearest neighbours in the joint (x1, x2) image space, by iterated
-//! conditional modes from the nearest-motion labels (deterministic; E never increases).
+//! conditional modes from the nearest-motion labels (deterministic; E never increases). Points beyond
+//! every motion's inlier threshold may take an extra outlier label at a fixed cost; points within the
+//! noise of one motion and far from the others are never moved by the prior.
 
 use super::multibody::Problem;
 use super::neighbours::JointNeighbours;
@@ -13,6 +15,13 @@ use super::neighbours::JointNeighbours;
 pub const NEIGHBOURS: usize = 8;
 /// Cap on a point's normalised squared distance (3 sigma), so far points do not dominate.
 const CAP: f64 = 9.0;
+/// Cost of the outlier label for a point beyond every inlier threshold: half the cap, so that a
+/// point far from every motion is an outlier unless most of its neighbours agree on one motion (a
+/// tracking error in the noise tail of a body is surrounded by that body; a wrong match is not).
+const OUTLIER_COST: f64 = 0.5 * CAP;
+/// A point within this many sigmas of its nearest motion, and beyond the cap of every other, keeps
+/// its label: the prior never overrules the data.
+const LOCK: f64 = 2.0;
 /// Most ICM sweeps.
 const MAX_SWEEPS: usize = 20;
 /// Above this many points the neighbour search (O(N^2) at worst) is skipped and labels are nearest-motion.
@@ -46,7 +55,8 @@ impl Neighbourhood {
     }
 }
 
-/// The labelling problem for fixed F's: distances, noise level and prior weight.
+/// The labelling problem for fixed F's: distances, noise level, prior weight and which points may be
+/// outliers. Labels are 0..n-1 for the n motions and n for "outlier".
 pub struct Labelling<'a> {
     /// [motion][point] squared distances, px^2.
     pub d2: &'a [Vec<f64>],
@@ -56,10 +66,32 @@ pub struct Labelling<'a> {
     pub beta: f64,
     /// Neighbour lists.
     pub graph: &'a Neighbourhood,
+    /// Points beyond every motion's inlier threshold, which may take the outlier label (None: no
+    /// outlier label).
+    pub eligible: Option<&'a [bool]>,
+    /// Squared inlier threshold (px^2) of each motion: a point may only take a motion it is within
+    /// (None: any motion). The prior chooses among the motions that explain a point, never against
+    /// the data.
+    pub limits: Option<&'a [f64]>,
 }
 
 impl Labelling<'_> {
+    /// The number of motions n (the outlier label).
+    fn outlier(&self) -> usize {
+        self.d2.len()
+    }
+
     fn unary(&self, i: usize, j: usize) -> f64 {
+        if i == self.outlier() {
+            return if self.eligible.is_some_and(|e| e[j]) {
+                OUTLIER_COST
+            } else {
+                f64::INFINITY
+            };
+        }
+        if self.limits.is_some_and(|t| !(self.d2[i][j] <= t[i])) {
+            return f64::INFINITY;
+        }
         let v = self.d2[i][j] / (self.sigma * self.sigma);
         if v.is_nan() {
             CAP
@@ -75,28 +107,49 @@ impl Labelling<'_> {
             .count() as f64
     }
 
-    /// Nearest-motion labels, then ICM sweeps until no label changes.
+    fn local(&self, labels: &[usize], j: usize, i: usize) -> f64 {
+        self.unary(i, j) + self.beta * self.disagreements(labels, j, i)
+    }
+
+    /// Whether point j's label is settled by the data alone: within LOCK sigmas of its nearest motion
+    /// and beyond the cap of every other. The prior never moves such a point.
+    fn locked(&self, j: usize, nearest: usize) -> bool {
+        let s2 = self.sigma * self.sigma;
+        self.d2[nearest][j] <= LOCK * LOCK * s2
+            && (0..self.d2.len()).all(|i| i == nearest || self.d2[i][j] > CAP * s2)
+    }
+
+    /// Nearest-motion labels (the outlier label for eligible points), then ICM sweeps until no label
+    /// changes.
     pub fn solve(&self) -> Vec<usize> {
         let n = self.d2.len();
         let points = self.d2.first().map_or(0, Vec::len);
-        let mut labels: Vec<usize> = (0..points)
+        let nearest: Vec<usize> = (0..points)
             .map(|j| argmin((0..n).map(|i| self.d2[i][j])))
             .collect();
-        if self.beta <= 0.0 || n < 2 {
+        let mut labels: Vec<usize> = (0..points)
+            .map(|j| {
+                if self.eligible.is_some_and(|e| e[j]) {
+                    self.outlier()
+                } else {
+                    nearest[j]
+                }
+            })
+            .collect();
+        if self.beta <= 0.0 || n + usize::from(self.eligible.is_some()) < 2 {
             return labels;
         }
+        let free: Vec<usize> = (0..points)
+            .filter(|&j| !self.locked(j, nearest[j]))
+            .collect();
+        let choices = n + usize::from(self.eligible.is_some());
         for _ in 0..MAX_SWEEPS {
             let mut changed = false;
-            for j in 0..points {
-                let best = argmin(
-                    (0..n)
-                        .map(|i| self.unary(i, j) + self.beta * self.disagreements(&labels, j, i)),
-                );
-                let current = self.unary(labels[j], j)
-                    + self.beta * self.disagreements(&labels, j, labels[j]);
-                let candidate =
-                    self.unary(best, j) + self.beta * self.disagreements(&labels, j, best);
-                if best != labels[j] && candidate < current {
+            for &j in &free {
+                let best = argmin((0..choices).map(|i| self.local(&labels, j, i)));
+                if best != labels[j]
+                    && self.local(&labels, j, best) < self.local(&labels, j, labels[j])
+                {
                     labels[j] = best;
                     changed = true;
                 }
@@ -111,9 +164,7 @@ impl Labelling<'_> {
     /// E of a labelling (each disagreeing neighbour pair counted from both ends).
     pub fn energy(&self, labels: &[usize]) -> f64 {
         (0..labels.len())
-            .map(|j| {
-                self.unary(labels[j], j) + self.beta * self.disagreements(labels, j, labels[j])
-            })
+            .map(|j| self.local(labels, j, labels[j]))
             .sum()
     }
 }
@@ -155,6 +206,8 @@ mod tests {
             sigma: 0.5,
             beta: 1.0,
             graph: &graph,
+            eligible: None,
+            limits: None,
         };
         let nearest: Vec<usize> = (0..p.len())
             .map(|j| if d2[0][j] <= d2[1][j] { 0 } else { 1 })
@@ -170,5 +223,86 @@ mod tests {
         );
         // beta = 0 is the nearest motion.
         assert_eq!(Labelling { beta: 0.0, ..lab }.solve(), nearest);
+    }
+
+    #[test]
+    fn the_prior_never_moves_a_point_that_fits_one_motion_exactly() {
+        use crate::synth::Layout;
+        for seed in 0..3 {
+            let s = Scene::generate(&SceneSpec {
+                motions: 3,
+                points_per_motion: 60,
+                seed,
+                layout: Layout::Interleaved,
+                ..SceneSpec::default()
+            });
+            let p = Problem::new(&TwoViewInput {
+                x1: s.x1.clone(),
+                x2: s.x2.clone(),
+            })
+            .unwrap();
+            let graph = Neighbourhood::new(&p);
+            let d2 = crate::two_view::segment::squared_distances(&p, &s.fundamentals);
+            // Interleaved bodies: most neighbours of a point belong to other motions.
+            let lab = Labelling {
+                d2: &d2,
+                sigma: 1e-6,
+                beta: 10.0,
+                graph: &graph,
+                eligible: None,
+                limits: None,
+            };
+            assert_eq!(lab.solve(), s.labels, "seed {seed}");
+        }
+    }
+
+    #[test]
+    fn a_point_beyond_every_threshold_is_an_outlier_and_the_prior_respects_the_thresholds() {
+        let s = Scene::generate(&SceneSpec {
+            motions: 2,
+            points_per_motion: 60,
+            noise_px: 0.3,
+            seed: 5,
+            ..SceneSpec::default()
+        });
+        let mut x2 = s.x2.clone();
+        // A wrong match: point 0's view-2 position is another body's point.
+        let other = (0..s.labels.len())
+            .find(|&j| s.labels[j] != s.labels[0])
+            .unwrap();
+        x2[0] = s.x2[other];
+        let p = Problem::new(&TwoViewInput {
+            x1: s.x1.clone(),
+            x2,
+        })
+        .unwrap();
+        let graph = Neighbourhood::new(&p);
+        let d2 = crate::two_view::segment::squared_distances(&p, &s.fundamentals);
+        let limits = [4.0, 4.0];
+        let eligible: Vec<bool> = (0..p.len())
+            .map(|j| (0..2).all(|i| d2[i][j] > limits[i]))
+            .collect();
+        assert!(eligible[0]);
+        let labels = Labelling {
+            d2: &d2,
+            sigma: 0.3,
+            beta: 1.0,
+            graph: &graph,
+            eligible: Some(&eligible),
+            limits: Some(&limits),
+        }
+        .solve();
+        for j in 0..p.len() {
+            if eligible[j] {
+                assert_eq!(labels[j], 2, "point {j} is beyond every threshold");
+            } else {
+                assert!(
+                    d2[labels[j]][j] <= limits[labels[j]],
+                    "point {j} took a motion it is beyond"
+                );
+            }
+        }
+        let wrong = (1..p.len()).filter(|&j| labels[j] != s.labels[j]).count();
+        assert!(wrong <= 2, "{wrong} inliers mislabelled");
     }
 }

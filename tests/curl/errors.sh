@@ -11,9 +11,10 @@ echo '{"x1": [[1, 2]], "x2": [[1, 2], [3, 4]]}' >"$WORK/lengths.json"
 got=$(post /v1/two-view "$WORK/lengths.json"); expect_error 422 invalid_input
 jq -e '.error.path == "x2"' "$WORK/body" >/dev/null || fail "invalid_input path"
 
-jq '.motions = 3 | .x1 = .x1[:40] | .x2 = .x2[:40]' "$EXAMPLE" >"$WORK/few.json"
+# 3 motions need 24 points (8 per motion for the sampling start).
+jq '.motions = 3 | .x1 = .x1[:20] | .x2 = .x2[:20]' "$EXAMPLE" >"$WORK/few.json"
 got=$(post /v1/two-view "$WORK/few.json"); expect_error 422 too_few_points
-jq -e '.error.message | test("99")' "$WORK/body" >/dev/null || fail "too_few_points does not say how many"
+jq -e '.error.message | test("24")' "$WORK/body" >/dev/null || fail "too_few_points does not say how many"
 
 jq -n '[range(40)] | {x1: map([., 2 * . + 3]), x2: map([., 2 * . + 3])}' >"$WORK/line.json"
 got=$(post /v1/two-view "$WORK/line.json"); expect_error 422 degenerate_input

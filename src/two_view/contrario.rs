@@ -1,0 +1,243 @@
+//! A-contrario significance of one fundamental matrix (AC-RANSAC / ORSA: Moisan and Stival, IJCV
+//! 2004; Moisan, Moulon and Monasse, IPOL 2012). No inlier threshold is given: for a hypothesis F and
+//! the sorted Sampson distances r_(1) <= ... <= r_(N) of N correspondences to it, the number of false
+//! alarms of "the k nearest are inliers" is
+//!   NFA(k) = N_models (N - s) C(N, k) C(k, s) alpha(r_(k))^(k - s),
+//! the expected number of equally good hypotheses if the correspondences were random (s = 7 points
+//! per sample, up to 3 models per sample). alpha(eps) is the chance that a random correspondence lies
+//! within eps of the epipolar variety: a band of half-width sqrt 2 eps about an epipolar line that
+//! crosses the image, 2 sqrt 2 eps D / A for the image's diagonal D and area A (of the bounding box
+//! of the points; the geometric mean over the two views). The best k gives both the inlier set and its scale r_(k); a hypothesis with
+//! NFA < 1 is meaningful, and the smaller the better. Scales are bounded by 1 % of the diagonal.
+
+use super::multibody::Problem;
+use crate::geometry::fundamental::{homogeneous, sampson_distance};
+use nalgebra::{Matrix3, Vector2};
+
+/// Correspondences in a minimal sample (the 7-point algorithm).
+pub const SAMPLE: usize = 7;
+/// Most models one sample yields (the 7-point cubic's real roots).
+const MODELS_PER_SAMPLE: f64 = 3.0;
+/// Largest inlier scale considered, as a fraction of the image diagonal (as AC-RANSAC bounds its
+/// precision): beyond about 1 % of the image the uniform background no longer describes real
+/// correspondences (they cluster, so a wide band around a line holds more than its share of them),
+/// and a coarse model of everything would look meaningful.
+const MAX_SCALE: f64 = 0.01;
+/// Smallest residual (px) the background model distinguishes: exact data have residuals at rounding
+/// level, and log alpha must stay finite.
+const MIN_EPS_PX: f64 = 1e-12;
+
+/// The background model of a problem: log alpha(eps) = log eps + `log_density`.
+#[derive(Debug, Clone)]
+pub struct Background {
+    log_density: f64,
+    max_scale_px: f64,
+    /// ln k! for k = 0..=N.
+    log_factorial: Vec<f64>,
+}
+
+/// How meaningful a hypothesis is on a set of correspondences.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Significance {
+    /// log10 NFA at the best k (below 0: meaningful).
+    pub log10_nfa: f64,
+    /// The best k: correspondences within `scale_px`.
+    pub inliers: usize,
+    /// r_(k), px: the inlier threshold the data chose.
+    pub scale_px: f64,
+}
+
+impl Significance {
+    /// Nothing significant (fewer correspondences than a sample).
+    pub const NONE: Significance = Significance {
+        log10_nfa: f64::INFINITY,
+        inliers: 0,
+        scale_px: 0.0,
+    };
+
+    /// Whether the hypothesis is meaningful (NFA < 1).
+    pub fn is_meaningful(&self) -> bool {
+        self.log10_nfa < 0.0
+    }
+}
+
+impl Background {
+    /// The background of a problem with up to `points` correspondences tested at once.
+    pub fn new(problem: &Problem, points: usize) -> Self {
+        // Both views' extents, so that swapping the views changes nothing.
+        let ((d1, a1), (d2, a2)) = (extent(&problem.x1), extent(&problem.x2));
+        let (d, a) = ((d1 * d2).sqrt(), (a1 * a2).sqrt());
+        let log_density = (2.0 * std::f64::consts::SQRT_2 * d / a).ln();
+        let mut log_factorial = Vec::with_capacity(points + 1);
+        let mut acc = 0.0;
+        log_factorial.push(0.0);
+        for k in 1..=points {
+            acc += (k as f64).ln();
+            log_factorial.push(acc);
+        }
+        Self {
+            log_density,
+            max_scale_px: MAX_SCALE * d,
+            log_factorial,
+        }
+    }
+
+    /// The background's density (per px) of Sampson distances near 0: alpha(eps) / eps.
+    pub fn density_per_px(&self) -> f64 {
+        self.log_density.exp()
+    }
+
+    fn log_choose(&self, n: usize, k: usize) -> f64 {
+        self.log_factorial[n] - self.log_factorial[k] - self.log_factorial[n - k]
+    }
+
+    /// ln alpha(eps), at most 0.
+    fn log_alpha(&self, eps: f64) -> f64 {
+        (eps.max(MIN_EPS_PX).ln() + self.log_density).min(0.0)
+    }
+
+    /// The significance of residuals `r` (px, any order; sorted in place, NaN last). `r.len()` must
+    /// not exceed the `points` the background was made for.
+    pub fn significance(&self, r: &mut [f64]) -> Significance {
+        let n = r.len().min(self.log_factorial.len() - 1);
+        if n <= SAMPLE {
+            return Significance::NONE;
+        }
+        r.sort_unstable_by(f64::total_cmp);
+        let base = (MODELS_PER_SAMPLE * (n - SAMPLE) as f64).ln();
+        let mut best = Significance::NONE;
+        let mut best_ln = f64::INFINITY;
+        for k in SAMPLE + 1..=n {
+            let eps = r[k - 1];
+            if !(eps <= self.max_scale_px) {
+                break;
+            }
+            let ln_nfa = base
+                + self.log_choose(n, k)
+                + self.log_choose(k, SAMPLE)
+                + (k - SAMPLE) as f64 * self.log_alpha(eps);
+            if ln_nfa < best_ln {
+                best_ln = ln_nfa;
+                best = Significance {
+                    log10_nfa: ln_nfa / std::f64::consts::LN_10,
+                    inliers: k,
+                    scale_px: eps,
+                };
+            }
+        }
+        best
+    }
+
+    /// The significance of F on the correspondences `subset` of the problem.
+    pub fn of(&self, problem: &Problem, f: &Matrix3<f64>, subset: &[usize]) -> Significance {
+        let mut r = residuals(problem, f, subset);
+        self.significance(&mut r)
+    }
+}
+
+/// Sampson distances (px) of the correspondences `subset` to F.
+pub fn residuals(problem: &Problem, f: &Matrix3<f64>, subset: &[usize]) -> Vec<f64> {
+    subset
+        .iter()
+        .map(|&j| {
+            sampson_distance(
+                f,
+                &homogeneous(&problem.x1[j]),
+                &homogeneous(&problem.x2[j]),
+            )
+        })
+        .collect()
+}
+
+/// Diagonal and area (at least 1 px a side) of the rectangle with the points' second moments: W x H
+/// with W^2 / 12 and H^2 / 12 the eigenvalues of their covariance (exact for points uniform in a
+/// rectangle; unlike a bounding box, unchanged by a rotation of the image).
+fn extent(points: &[Vector2<f64>]) -> (f64, f64) {
+    let count = points.len().max(1) as f64;
+    let mean = points.iter().fold(Vector2::zeros(), |a, p| a + p) / count;
+    let cov = points.iter().fold(nalgebra::Matrix2::zeros(), |a, p| {
+        let d = p - mean;
+        a + d * d.transpose()
+    }) / count;
+    let (tr, det) = (cov.trace(), cov.determinant());
+    let disc = (0.25 * tr * tr - det).max(0.0).sqrt();
+    let side = |lambda: f64| {
+        let s = (12.0 * lambda.max(0.0)).sqrt();
+        if s.is_finite() {
+            s.max(1.0)
+        } else {
+            1.0
+        }
+    };
+    let (w, h) = (side(0.5 * tr + disc), side(0.5 * tr - disc));
+    ((w * w + h * h).sqrt(), w * h)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::synth::{Contaminated, Layout, OutlierKind, SceneSpec};
+    use crate::two_view::TwoViewInput;
+
+    fn problem(x1: &[Vector2<f64>], x2: &[Vector2<f64>]) -> Problem {
+        Problem::new(&TwoViewInput {
+            x1: x1.to_vec(),
+            x2: x2.to_vec(),
+        })
+        .unwrap()
+    }
+
+    #[test]
+    fn the_true_motion_is_meaningful_and_its_scale_separates_the_outliers() {
+        let spec = SceneSpec {
+            motions: 1,
+            points_per_motion: 150,
+            noise_px: 0.5,
+            seed: 2,
+            layout: Layout::Interleaved,
+            ..SceneSpec::default()
+        };
+        let data = Contaminated::generate(&spec, 0.5, OutlierKind::Repaired);
+        let p = problem(&data.x1, &data.x2);
+        let all: Vec<usize> = (0..p.len()).collect();
+        let bg = Background::new(&p, p.len());
+        let s = bg.of(&p, &data.scene.fundamentals[0], &all);
+        assert!(s.is_meaningful(), "{s:?}");
+        // 150 inliers at 0.5 px: the chosen scale is a few sigma, and it keeps nearly every inlier.
+        assert!(s.scale_px > 0.5 && s.scale_px < 4.0, "{s:?}");
+        assert!(s.inliers >= 140 && s.inliers <= 175, "{s:?}");
+    }
+
+    #[test]
+    fn a_random_f_is_not_meaningful() {
+        let spec = SceneSpec {
+            motions: 1,
+            points_per_motion: 200,
+            noise_px: 0.5,
+            seed: 3,
+            ..SceneSpec::default()
+        };
+        let data = Contaminated::generate(&spec, 0.0, OutlierKind::Repaired);
+        let p = problem(&data.x1, &data.x2);
+        let all: Vec<usize> = (0..p.len()).collect();
+        let bg = Background::new(&p, p.len());
+        let wrong = Matrix3::new(0.0, -1e-3, 0.2, 1e-3, 0.0, -0.5, -0.3, 0.4, 0.01);
+        assert!(!bg.of(&p, &wrong, &all).is_meaningful());
+    }
+
+    #[test]
+    fn exact_inliers_give_a_rounding_level_scale() {
+        let spec = SceneSpec {
+            motions: 1,
+            points_per_motion: 60,
+            seed: 4,
+            ..SceneSpec::default()
+        };
+        let data = Contaminated::generate(&spec, 0.3, OutlierKind::Repaired);
+        let p = problem(&data.x1, &data.x2);
+        let all: Vec<usize> = (0..p.len()).collect();
+        let s = Background::new(&p, p.len()).of(&p, &data.scene.fundamentals[0], &all);
+        assert_eq!(s.inliers, 60);
+        assert!(s.scale_px < 1e-6, "{s:?}");
+    }
+}
