@@ -1,0 +1,135 @@
+"""The solve endpoints' answers as small objects with numpy fields; the whole JSON stays in ``raw``.
+
+Only the fields named here are read, so fields the service adds later do not break the client: they
+are in ``raw``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any, Dict, Optional
+
+import numpy as np
+
+
+def _array(value: Any, dtype: Any = float) -> np.ndarray:
+    """A JSON array as a numpy array (``null`` becomes NaN in float arrays)."""
+    return np.array(value, dtype=dtype)
+
+
+@dataclass(frozen=True, eq=False)
+class TwoViewResult:
+    """The answer of ``POST /v1/two-view`` (n motions, N correspondences).
+
+    Attributes:
+        motions: n, the number of motions (given or estimated).
+        labels: (N,) int, the motion of each correspondence, 0..n-1 by first appearance; -1 an outlier.
+        fundamental_matrices: (n, 3, 3), F_i with x2^T F_i x1 = 0 in pixels, rank 2, unit Frobenius norm.
+        epipoles: (n, 2, 3), ``epipoles[i, 0]`` the epipole of motion i in view 1 (F_i e = 0) and
+            ``epipoles[i, 1]`` in view 2 (e^T F_i = 0), homogeneous, unit norm.
+        residuals_px: (N,), each correspondence's Sampson distance to its own motion, pixels.
+        essential_matrices: (n, 3, 3) when the request gave intrinsics, else ``None``.
+        multibody: the multibody fundamental matrix: ``{"matrix": (M, M), "T1": (3, 3), "T2": (3, 3)}``.
+        model_selection: how n was chosen (JSON object as a dict).
+        refinement: the refinement's iterations and costs (dict), ``None`` when it did not run.
+        timings_ms: the service's timings (dict).
+        raw: the whole JSON response.
+    """
+
+    motions: int
+    labels: np.ndarray
+    fundamental_matrices: np.ndarray
+    epipoles: np.ndarray
+    residuals_px: np.ndarray
+    essential_matrices: Optional[np.ndarray]
+    multibody: Dict[str, np.ndarray]
+    model_selection: Dict[str, Any]
+    refinement: Optional[Dict[str, Any]]
+    timings_ms: Dict[str, Any]
+    raw: Dict[str, Any] = field(repr=False)
+
+    @property
+    def labels_(self) -> np.ndarray:
+        """The labels under scikit-learn's naming (as ``DBSCAN.labels_``): 0..n-1, -1 for outliers."""
+        return self.labels
+
+    @classmethod
+    def from_json(cls, raw: Dict[str, Any]) -> "TwoViewResult":
+        """Read a two-view response (a parsed JSON object)."""
+        essential = raw.get("essential_matrices")
+        return cls(
+            motions=int(raw["motions"]),
+            labels=_array(raw["labels"], np.int64),
+            fundamental_matrices=_array(raw["fundamental_matrices"]).reshape(-1, 3, 3),
+            epipoles=_array([[e["view1"], e["view2"]] for e in raw["epipoles"]]).reshape(-1, 2, 3),
+            residuals_px=_array(raw["residuals_px"]),
+            essential_matrices=None if essential is None else _array(essential).reshape(-1, 3, 3),
+            multibody={k: _array(v) for k, v in raw.get("multibody", {}).items()},
+            model_selection=raw.get("model_selection", {}),
+            refinement=raw.get("refinement"),
+            timings_ms=raw.get("timings_ms", {}),
+            raw=raw,
+        )
+
+
+@dataclass(frozen=True, eq=False)
+class MultiFrameResult:
+    """The answer of ``POST /v1/multi-frame`` (n motions, F frames, P trajectories).
+
+    Attributes:
+        motions: n, the number of motions (given or estimated).
+        labels: (P,) int, the motion of each trajectory, 0..n-1 by first appearance; -1 an outlier.
+        method: the method that ran (e.g. ``"seginit-lsa"``).
+        iterations: iterations of the alternation.
+        converged: whether the labels stopped changing.
+        points: (n,) int, trajectories per motion.
+        cameras: (n, F, 3, 4), each motion's projective cameras (pixels).
+        fundamental_matrices: (n, F - 1, 3, 3), each motion's F from frame 0 to frame f >= 1.
+        rank4_residual: (n,), each motion's relative rank-4 residual.
+        depths: (F, P) projective depths when the request asked (``return_depths=True``), else ``None``.
+        model_selection: how n was chosen (dict).
+        timings_ms: the service's timings (dict).
+        raw: the whole JSON response.
+    """
+
+    motions: int
+    labels: np.ndarray
+    method: str
+    iterations: int
+    converged: bool
+    points: np.ndarray
+    cameras: np.ndarray
+    fundamental_matrices: np.ndarray
+    rank4_residual: np.ndarray
+    depths: Optional[np.ndarray]
+    model_selection: Dict[str, Any]
+    timings_ms: Dict[str, Any]
+    raw: Dict[str, Any] = field(repr=False)
+
+    @property
+    def labels_(self) -> np.ndarray:
+        """The labels under scikit-learn's naming (as ``DBSCAN.labels_``): 0..n-1, -1 for outliers."""
+        return self.labels
+
+    @classmethod
+    def from_json(cls, raw: Dict[str, Any]) -> "MultiFrameResult":
+        """Read a multi-frame response (a parsed JSON object)."""
+        detail = raw["motions_detail"]
+        depths = raw.get("depths")
+        return cls(
+            motions=int(raw["motions"]),
+            labels=_array(raw["labels"], np.int64),
+            method=raw["method"],
+            iterations=int(raw["iterations"]),
+            converged=bool(raw["converged"]),
+            points=_array([m["points"] for m in detail], np.int64),
+            cameras=_array([m["cameras"] for m in detail]).reshape(len(detail), -1, 3, 4),
+            fundamental_matrices=_array([m["fundamental_matrices"] for m in detail]).reshape(
+                len(detail), -1, 3, 3
+            ),
+            rank4_residual=_array([m["rank4_residual"] for m in detail]),
+            depths=None if depths is None else _array(depths),
+            model_selection=raw.get("model_selection", {}),
+            timings_ms=raw.get("timings_ms", {}),
+            raw=raw,
+        )
