@@ -7,7 +7,7 @@ import json
 import time
 import urllib.error
 import urllib.request
-from typing import Any, Dict, Mapping, Optional, Sequence, Tuple
+from typing import Any, Dict, List, Mapping, Optional, Sequence, Tuple
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -19,7 +19,7 @@ JSON = "application/json"
 SVG = "image/svg+xml"
 
 
-def _points(name: str, value: ArrayLike, ndim: int) -> list:
+def _points(name: str, value: ArrayLike, ndim: int) -> List[Any]:
     """A (N, 2) or (F, P, 2) array as nested lists for JSON; a point with a NaN coordinate becomes
     ``null`` (a missing entry). Raises ``ValueError`` on another shape or an infinite coordinate."""
     array = np.asarray(value, dtype=float)
@@ -30,7 +30,7 @@ def _points(name: str, value: ArrayLike, ndim: int) -> list:
         raise ValueError(f"{name} must have shape {want}, not {array.shape}")
     if np.isinf(array).any():
         raise ValueError(f"{name} has infinite coordinates")
-    nested = array.tolist()
+    nested: List[Any] = array.tolist()
     for index in np.argwhere(np.isnan(array).any(axis=-1)):
         *outer, last = index
         row = nested
@@ -40,7 +40,7 @@ def _points(name: str, value: ArrayLike, ndim: int) -> list:
     return nested
 
 
-def _matrix(value: ArrayLike) -> list:
+def _matrix(value: ArrayLike) -> List[List[float]]:
     """A 3x3 matrix as nested lists."""
     return np.asarray(value, dtype=float).reshape(3, 3).tolist()
 
