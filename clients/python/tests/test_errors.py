@@ -29,7 +29,7 @@ def test_invalid_input_names_the_field(service: Service) -> None:
 
 def test_too_few_points_is_invalid_input(service: Service) -> None:
     with pytest.raises(multibody.InvalidInputError) as caught:
-        multibody.Client(service.url).two_view(X1[:20], X2[:20], motions=2)
+        multibody.Client(service.url).two_view(X1[:12], X2[:12], motions=2)
     assert (caught.value.status, caught.value.code) == (422, "too_few_points")
 
 
