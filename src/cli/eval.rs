@@ -38,6 +38,11 @@ pub struct Args {
     /// per sequence), making them wrong matches that must be labelled -1.
     #[arg(long, default_value_t = 0.0)]
     repair: f64,
+    /// With --two-view: also write each sequence's (re-paired) first and last frames to this folder
+    /// as two-view files (x1, x2, labels with 0 for a wrong match, motions) with an index.json, so
+    /// that other tools (benches/two_view_ransac_baseline.py) score the very same pairs.
+    #[arg(long)]
+    write_pairs: Option<PathBuf>,
 }
 
 /// Evaluate and print the table.
@@ -91,6 +96,12 @@ pub fn run(args: Args) -> ExitCode {
     } else {
         selected
     };
+    if let Some(out) = &args.write_pairs {
+        if let Err(e) = write_pairs(out, &selected) {
+            eprintln!("cannot write pairs to {}: {e}", out.display());
+            return ExitCode::FAILURE;
+        }
+    }
     let mut results = Vec::with_capacity(selected.len());
     let mut right_motions = 0;
     let bar = super::progress::bar(selected.len() as u64);
@@ -149,6 +160,34 @@ pub fn run(args: Args) -> ExitCode {
         )
     });
     write_outputs(json.into_iter().chain(plot))
+}
+
+/// Write the first and last frames of each sequence as a two-view file, and an index.
+fn write_pairs(out: &std::path::Path, sequences: &[&eval::Sequence]) -> std::io::Result<()> {
+    std::fs::create_dir_all(out)?;
+    let xy = |f: &[nalgebra::Vector2<f64>]| f.iter().map(|p| [p.x, p.y]).collect::<Vec<_>>();
+    let mut index = Vec::with_capacity(sequences.len());
+    for seq in sequences {
+        let (Some(first), Some(last)) = (seq.frames.first(), seq.frames.last()) else {
+            continue;
+        };
+        let labels: Vec<i64> = seq
+            .labels
+            .iter()
+            .map(|&l| if l == eval::OUTLIER { 0 } else { l as i64 + 1 })
+            .collect();
+        let file = serde_json::json!({
+            "name": seq.name, "motions": seq.motions, "x1": xy(first), "x2": xy(last), "labels": labels,
+        });
+        std::fs::write(out.join(format!("{}.json", seq.name)), file.to_string())?;
+        index.push(
+            serde_json::json!({"name": seq.name, "category": seq.category, "motions": seq.motions}),
+        );
+    }
+    std::fs::write(
+        out.join("index.json"),
+        serde_json::json!({ "sequences": index }).to_string(),
+    )
 }
 
 /// Write each (file, contents); a failure is reported and makes the exit status 1.

@@ -76,8 +76,10 @@ impl Search {
         let subset = sampling::scoring_subset(problem.len(), &mut rng);
         let background = Background::new(problem, problem.len());
         let local = sampling::polished(problem, &background, &raw, &subset, &options.deadline)?;
+        let neighbours = super::neighbours::JointNeighbours::new(problem);
         let found = sampling::peel(
             problem,
+            &neighbours,
             &background,
             &local,
             &subset,
@@ -119,7 +121,9 @@ impl Search {
 }
 
 /// Fit n motions as `options.init` says, and keep the start whose labelling energy (smoothed
-/// truncated Sampson cost, at the smallest noise level any start reached) is lowest. The closed form
+/// truncated Sampson cost at the smallest noise level any start reached, outliers at their fixed
+/// cost) is lowest. (Measured against it: the energy at the largest noise level, and the summed
+/// a-contrario significance of the motions; each was better on some benchmarks and worse on others.) The closed form
 /// is a start only when `mb` is given (enough points for it). With `Auto`, a start that fails is
 /// skipped as long as another succeeds.
 pub fn fit_motions(

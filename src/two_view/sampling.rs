@@ -24,8 +24,12 @@ pub const NEIGHBOURS: usize = 12;
 /// Confidence of the adaptive budget: a motion's search stops once a sample of 7 of its best
 /// hypothesis' inliers would have been drawn with this probability.
 pub const CONFIDENCE: f64 = 0.99;
-/// Most global samples drawn per motion (the budget when the adaptive rule asks for more).
-pub const MAX_SAMPLES: usize = 1500;
+/// Most samples drawn per motion: the budget when the adaptive rule asks for more (measured: 300,
+/// 500, 1500 and 3000 give 22.4, 22.5, 21.8 and 20.7 % on Hopkins155 with half the matches
+/// re-paired, at 28, 33, 55 and 89 ms per pair; the local and guided samples find most motions).
+pub const MAX_SAMPLES: usize = 500;
+/// Joint-space neighbours a guided sample draws from.
+const NEAR_POOL: usize = 24;
 /// Most correspondences a hypothesis is scored on: above this, a seeded subset of this size.
 pub const SCORE_POINTS: usize = 1000;
 /// Most hypotheses the joint selection chooses from (the most meaningful ones).
@@ -132,13 +136,44 @@ fn samples_needed(inliers: usize, total: usize) -> usize {
     }
 }
 
+/// A 7-point sample of a seed and 6 of its NEAR_POOL nearest correspondences in the joint image
+/// space among those `left` (a NAPSAC-style guided sample: a body's correspondences share its
+/// displacement, so they are near in the joint space even where bodies interleave in each image).
+/// None when too few of the seed's neighbours are left.
+fn near_sample<R: Rng>(
+    search: &JointNeighbours,
+    left: &[bool],
+    seed: usize,
+    rng: &mut R,
+) -> Option<[usize; SAMPLE]> {
+    let near: Vec<usize> = search
+        .nearest(seed, NEAR_POOL, false)
+        .into_iter()
+        .filter(|&j| left[j])
+        .collect();
+    if near.len() < SAMPLE - 1 {
+        return None;
+    }
+    let pick = sample(rng, near.len(), SAMPLE - 1);
+    Some(std::array::from_fn(|i| {
+        if i == 0 {
+            seed
+        } else {
+            near[pick.index(i - 1)]
+        }
+    }))
+}
+
 /// Sequential a-contrario RANSAC over `subset`: up to `motions` times, the most meaningful of the
-/// (polished) local hypotheses and of global 7-point samples drawn from the correspondences not yet
-/// set aside, with the adaptive budget; its consensus is then set aside. Stops early when fewer than
+/// (polished) local hypotheses and of 7-point samples drawn from the correspondences not yet set
+/// aside (alternately uniform and guided by the joint-space neighbourhood of a random seed), with
+/// the adaptive budget of uniform samples; its consensus is then set aside. Stops early when fewer than
 /// a sample's worth of correspondences remain or nothing meaningful is found. Returns the found
 /// motions in order, each scored on the correspondences that remained when it was found.
+#[allow(clippy::too_many_arguments)]
 pub fn peel<R: Rng>(
     problem: &Problem,
+    search: &JointNeighbours,
     bg: &Background,
     local: &[Scored],
     subset: &[usize],
@@ -171,16 +206,29 @@ pub fn peel<R: Rng>(
         }
         deadline.check()?;
         let mut drawn = 0;
+        let mut left = vec![false; problem.len()];
+        remaining.iter().for_each(|&j| left[j] = true);
         while drawn < samples_needed(best.map_or(0, |b| b.significance.inliers), remaining.len()) {
             if drawn % DEADLINE_SAMPLES == 0 {
                 deadline.check()?;
             }
             drawn += 1;
-            let pick = sample(rng, remaining.len(), SAMPLE);
-            let x1: [Vector2<f64>; SAMPLE] =
-                std::array::from_fn(|i| problem.x1[remaining[pick.index(i)]]);
-            let x2: [Vector2<f64>; SAMPLE] =
-                std::array::from_fn(|i| problem.x2[remaining[pick.index(i)]]);
+            let idx = if drawn % 2 == 0 {
+                near_sample(
+                    search,
+                    &left,
+                    remaining[rng.gen_range(0..remaining.len())],
+                    rng,
+                )
+            } else {
+                None
+            }
+            .unwrap_or_else(|| {
+                let pick = sample(rng, remaining.len(), SAMPLE);
+                std::array::from_fn(|i| remaining[pick.index(i)])
+            });
+            let x1: [Vector2<f64>; SAMPLE] = std::array::from_fn(|i| problem.x1[idx[i]]);
+            let x2: [Vector2<f64>; SAMPLE] = std::array::from_fn(|i| problem.x2[idx[i]]);
             for f in seven_point(&x1, &x2) {
                 consider(f, &mut best, &mut r);
             }
