@@ -2,6 +2,7 @@
 //! 3-motion perspective scene (180 points, 15 frames, 0.5 px noise).
 
 use criterion::{criterion_group, criterion_main, Criterion};
+use multibody::deadline::Deadline;
 use multibody::multi_frame::{segment, spectral, Method, MultiFrameInput, MultiFrameOptions};
 use multibody::synth::{MultiFrameScene, MultiFrameSpec};
 use nalgebra::DMatrix;
@@ -39,7 +40,7 @@ fn clustering(c: &mut Criterion) {
     );
     let affinity = (&affinity + affinity.transpose()) * 0.5;
     c.bench_function("spectral/cluster_450_into_3", |b| {
-        b.iter(|| spectral::cluster(&affinity, 3, 0))
+        b.iter(|| spectral::cluster(affinity.clone(), 3, 0, &Deadline::none()))
     });
 }
 

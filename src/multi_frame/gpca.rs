@@ -3,8 +3,12 @@
 //! where n subspaces of dimension <= 4 become (parts of) n hyperplanes; fit one homogeneous degree-n
 //! polynomial; its gradient at each point is the normal of that point's hyperplane; cluster with the
 //! affinity (b_j^T b_k)^2.
+//!
+//! Memory: the dense P x P affinity (8 P^2 bytes, squared in place), plus the P x C(n+4, 4) embedded
+//! data (at most 126 columns).
 
 use super::{project, spectral};
+use crate::deadline::{Deadline, DeadlineExceeded};
 use crate::geometry::{nullspace::null_vector, veronese::Veronese};
 use nalgebra::DMatrix;
 
@@ -12,13 +16,20 @@ use nalgebra::DMatrix;
 pub const PROJECTION_DIM: usize = 5;
 
 /// Segment the columns of `data` (D x P) into `n` subspaces; labels 0..n-1 by first appearance.
-pub fn segment(data: &DMatrix<f64>, n: usize, seed: u64) -> Vec<usize> {
+pub fn segment(
+    data: &DMatrix<f64>,
+    n: usize,
+    seed: u64,
+    deadline: &Deadline,
+) -> Result<Vec<usize>, DeadlineExceeded> {
     if n <= 1 {
-        return vec![0; data.ncols()];
+        return Ok(vec![0; data.ncols()]);
     }
     let normals = normals(data, n);
-    let g = normals.tr_mul(&normals);
-    spectral::cluster(&g.map(|v| v * v), n, seed)
+    deadline.check()?;
+    let mut g = normals.tr_mul(&normals);
+    g.apply(|v| *v = *v * *v);
+    spectral::cluster(g, n, seed, deadline)
 }
 
 /// Unit normals (K x P, K = min(5, D, P)) of the fitted degree-n polynomial (least squares over plain
@@ -80,7 +91,11 @@ pub(crate) mod tests {
     fn separates_noise_free_subspaces_exactly() {
         for (n, seed) in [(2, 1), (3, 2)] {
             let (data, truth) = union_of_subspaces(n, 20, 60, seed);
-            assert_eq!(segment(&data, n, 0), truth, "n = {n}");
+            assert_eq!(
+                segment(&data, n, 0, &Deadline::none()).unwrap(),
+                truth,
+                "n = {n}"
+            );
         }
     }
 }

@@ -2,9 +2,14 @@
 //! sphere, fit a local 4-dim subspace to each point and its nearest neighbours by angle, and cluster with
 //! the affinity exp(-sum_m sin^2 theta_m) over the principal angles between local subspaces. Since
 //! sum_m cos^2 theta_m = |U_i^T U_j|_F^2 = <U_i U_i^T, U_j U_j^T>, all pairs come from one matrix product.
+//!
+//! Memory: the dense P x P affinity (8 P^2 bytes: 200 MB at the solver's limit of
+//! [`super::MAX_POINTS`] = 5000 points), built in place, plus O(P r^2) for the local projectors; the
+//! neighbour search reads one row of cosines at a time.
 
 use super::{project, spectral};
-use nalgebra::DMatrix;
+use crate::deadline::{Deadline, DeadlineExceeded};
+use nalgebra::{DMatrix, DVector};
 
 /// Nearest neighbours (by angle) that, with the point itself, span its local subspace: 8 points in all.
 /// (7 rather than 6: with 6 the Hopkins155 3-motion mean is 10.97% against the published 9.73%, with 7
@@ -16,32 +21,78 @@ pub const LOCAL_DIM: usize = 4;
 pub const DIMS_PER_MOTION: usize = 4;
 
 /// Segment the columns of `data` (D x P) into `n` subspaces; labels 0..n-1 by first appearance.
-pub fn segment(data: &DMatrix<f64>, n: usize, seed: u64) -> Vec<usize> {
+pub fn segment(
+    data: &DMatrix<f64>,
+    n: usize,
+    seed: u64,
+    deadline: &Deadline,
+) -> Result<Vec<usize>, DeadlineExceeded> {
     if n <= 1 {
-        return vec![0; data.ncols()];
+        return Ok(vec![0; data.ncols()]);
     }
-    spectral::cluster(&affinity(data, DIMS_PER_MOTION * n), n, seed)
+    spectral::cluster(
+        affinity(data, DIMS_PER_MOTION * n, deadline)?,
+        n,
+        seed,
+        deadline,
+    )
 }
 
 /// The LSA affinity (P x P, entries in (0, 1]) of the columns of `data` projected to `r` dimensions.
-pub fn affinity(data: &DMatrix<f64>, r: usize) -> DMatrix<f64> {
+pub fn affinity(
+    data: &DMatrix<f64>,
+    r: usize,
+    deadline: &Deadline,
+) -> Result<DMatrix<f64>, DeadlineExceeded> {
     let y = project::unit_columns(project::whitened(data, r));
-    let projectors = local_projectors(&y);
-    let overlap = projectors.tr_mul(&projectors);
+    let projectors = local_projectors(&y, deadline)?;
     let dim = LOCAL_DIM.min(y.nrows()).min(NEIGHBOURS + 1) as f64;
-    overlap.map(|c| (-(dim - c).max(0.0)).exp())
+    // P^T P by column dots, one triangle mirrored: the dot is symmetric in its arguments.
+    let p = projectors.ncols();
+    let mut out = DMatrix::zeros(p, p);
+    for j in 0..p {
+        if j % CHECK_EVERY == 0 {
+            deadline.check()?;
+        }
+        let pj = projectors.column(j);
+        for i in 0..=j {
+            let a = (-(dim - projectors.column(i).dot(&pj)).max(0.0)).exp();
+            out[(i, j)] = a;
+            out[(j, i)] = a;
+        }
+    }
+    Ok(out)
 }
 
+/// Points between deadline checks in the per-point loops.
+const CHECK_EVERY: usize = 64;
+
 /// Column p is vec(U_p U_p^T) for the local subspace U_p of point p: the top singular directions of the
-/// point and its nearest neighbours (largest |cos| of the angle between unit columns).
-fn local_projectors(y: &DMatrix<f64>) -> DMatrix<f64> {
+/// point and its nearest neighbours (largest |cos| of the angle between unit columns, ties by index).
+fn local_projectors(
+    y: &DMatrix<f64>,
+    deadline: &Deadline,
+) -> Result<DMatrix<f64>, DeadlineExceeded> {
     let (r, p) = y.shape();
-    let cosines = y.tr_mul(y);
     let k = NEIGHBOURS.min(p.saturating_sub(1));
     let mut out = DMatrix::zeros(r * r, p);
+    let mut cosines = vec![0.0; p];
     for i in 0..p {
+        if i % CHECK_EVERY == 0 {
+            deadline.check()?;
+        }
+        let yi = y.column(i);
+        for (j, c) in cosines.iter_mut().enumerate() {
+            *c = yi.dot(&y.column(j)).abs();
+        }
         let mut others: Vec<usize> = (0..p).filter(|&j| j != i).collect();
-        others.sort_by(|&a, &b| cosines[(i, b)].abs().total_cmp(&cosines[(i, a)].abs()));
+        // The k largest |cos| first, ties by index: the order a stable sort by |cos| gives.
+        let by_cosine = |a: &usize, b: &usize| cosines[*b].total_cmp(&cosines[*a]).then(a.cmp(b));
+        if k < others.len() {
+            others.select_nth_unstable_by(k, by_cosine);
+            others.truncate(k);
+        }
+        others.sort_by(by_cosine);
         let mut local = DMatrix::zeros(r, k + 1);
         local.set_column(0, &y.column(i));
         for (c, &j) in others.iter().take(k).enumerate() {
@@ -54,12 +105,9 @@ fn local_projectors(y: &DMatrix<f64>) -> DMatrix<f64> {
             .map(|u| u.columns(0, d).into_owned())
             .unwrap_or_else(|| DMatrix::zeros(r, d));
         let projector = &basis * basis.transpose();
-        out.set_column(
-            i,
-            &nalgebra::DVector::from_column_slice(projector.as_slice()),
-        );
+        out.set_column(i, &DVector::from_column_slice(projector.as_slice()));
     }
-    out
+    Ok(out)
 }
 
 #[cfg(test)]
@@ -71,14 +119,18 @@ mod tests {
     fn separates_noise_free_subspaces_exactly() {
         for (n, seed) in [(2, 3), (3, 4)] {
             let (data, truth) = union_of_subspaces(n, 20, 60, seed);
-            assert_eq!(segment(&data, n, 0), truth, "n = {n}");
+            assert_eq!(
+                segment(&data, n, 0, &Deadline::none()).unwrap(),
+                truth,
+                "n = {n}"
+            );
         }
     }
 
     #[test]
     fn affinity_is_one_on_the_diagonal_and_symmetric() {
         let (data, _) = union_of_subspaces(2, 12, 30, 5);
-        let a = affinity(&data, 8);
+        let a = affinity(&data, 8, &Deadline::none()).unwrap();
         assert!((0..a.nrows()).all(|i| (a[(i, i)] - 1.0).abs() < 1e-9));
         assert!((&a - a.transpose()).amax() < 1e-12);
     }

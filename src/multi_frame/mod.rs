@@ -306,9 +306,14 @@ impl Normalized {
 
     /// Depths of every point under the motion whose camera subspace it fits best (the trajectory's
     /// column of W(lambda) then lies in that motion's subspace when the point belongs to it).
-    fn best_depths(&self, factorizations: &[Factorization]) -> DMatrix<f64> {
+    fn best_depths(
+        &self,
+        factorizations: &[Factorization],
+        deadline: &Deadline,
+    ) -> Result<DMatrix<f64>, SolveError> {
         let mut out = DMatrix::from_element(self.frames(), self.len(), 1.0);
         for j in 0..self.len() {
+            deadline.check()?;
             let track: Vec<Vector3<f64>> = self.points.iter().map(|frame| frame[j]).collect();
             let best = factorizations
                 .iter()
@@ -319,7 +324,7 @@ impl Normalized {
                 out.set_column(j, &d);
             }
         }
-        out
+        Ok(out)
     }
 
     /// Reassign every point to the motion whose camera subspace it fits best and refactorise, while
@@ -333,7 +338,7 @@ impl Normalized {
         deadline: &Deadline,
     ) -> Result<(Vec<usize>, Vec<Factorization>), SolveError> {
         for _ in 0..POLISH_ROUNDS {
-            let next = labels::canonical(&self.best_motion(&facts));
+            let next = labels::canonical(&self.best_motion(&facts, deadline)?);
             if next == labels
                 || labels::groups(&next, n)
                     .iter()
@@ -351,11 +356,16 @@ impl Normalized {
     }
 
     /// The motion whose camera subspace each point fits best.
-    fn best_motion(&self, factorizations: &[Factorization]) -> Vec<usize> {
+    fn best_motion(
+        &self,
+        factorizations: &[Factorization],
+        deadline: &Deadline,
+    ) -> Result<Vec<usize>, SolveError> {
         (0..self.len())
             .map(|j| {
+                deadline.check()?;
                 let track: Vec<Vector3<f64>> = self.points.iter().map(|frame| frame[j]).collect();
-                factorizations
+                let best = factorizations
                     .iter()
                     .enumerate()
                     .map(|(i, f)| (i, depths::fit_track(&track, &f.cameras).1))
@@ -363,7 +373,8 @@ impl Normalized {
                         (0, f64::INFINITY),
                         |best, cur| if cur.1 < best.1 { cur } else { best },
                     )
-                    .0
+                    .0;
+                Ok(best)
             })
             .collect()
     }
@@ -436,17 +447,18 @@ fn alternate(
     factorize_affine: bool,
 ) -> Result<(Segmentation, Vec<Factorization>), SolveError> {
     let n = evidence.motions;
-    let segment_with = |m: &DMatrix<f64>| -> Vec<usize> {
-        labels::canonical(&match options.method.segmenter() {
-            Segmenter::Gpca => gpca::segment(m, n, options.seed),
-            Segmenter::Lsa => lsa::segment(m, n, options.seed),
-        })
+    let deadline = &options.deadline;
+    let segment_with = |m: &DMatrix<f64>| -> Result<Vec<usize>, SolveError> {
+        Ok(labels::canonical(&match options.method.segmenter() {
+            Segmenter::Gpca => gpca::segment(m, n, options.seed, deadline)?,
+            Segmenter::Lsa => lsa::segment(m, n, options.seed, deadline)?,
+        }))
     };
     let mut labels = match options.method {
         Method::DepthinitGpca | Method::DepthinitLsa => {
-            segment_with(&data.scaled(&DMatrix::from_element(data.frames(), data.len(), 1.0)))
+            segment_with(&data.scaled(&DMatrix::from_element(data.frames(), data.len(), 1.0)))?
         }
-        _ => segment_with(&data.affine()),
+        _ => segment_with(&data.affine())?,
     };
     options.deadline.check()?;
     if options.method.is_affine() {
@@ -471,7 +483,7 @@ fn alternate(
     while iterations < options.max_iterations {
         options.deadline.check()?;
         iterations += 1;
-        let next = segment_with(&data.scaled(&data.best_depths(&facts)));
+        let next = segment_with(&data.scaled(&data.best_depths(&facts, deadline)?))?;
         if next == labels {
             converged = true;
             break;

@@ -1,8 +1,13 @@
 //! Normalised spectral clustering (Ng, Jordan and Weiss): L = D^-1/2 A D^-1/2, its top-n eigenvectors by
 //! a restarted block Krylov method with Rayleigh–Ritz (no full P x P eigendecomposition), rows scaled to
 //! unit length, then k-means++ with 10 seeded restarts.
+//!
+//! Memory: the one P x P affinity the caller hands over (normalised in place), plus O(P (6n + 24)) for
+//! the Krylov basis. The deadline is checked between Krylov restarts, between blocks of the basis and
+//! between k-means restarts and Lloyd iterations.
 
 use super::labels::canonical;
+use crate::deadline::{Deadline, DeadlineExceeded};
 use crate::geometry::eigen::symmetric_eigen;
 use nalgebra::{DMatrix, DVector};
 use rand::{Rng, SeedableRng};
@@ -17,33 +22,46 @@ const KMEANS_MAX_ITERATIONS: usize = 100;
 const DIRECT_LIMIT: usize = 48;
 /// Krylov restarts at most.
 const MAX_RESTARTS: usize = 60;
-/// Convergence: residual |L y - theta y| of every wanted Ritz pair below this.
+/// Convergence of the clustering's eigenvectors: residual |L y - theta y| of every wanted Ritz pair
+/// below this (the eigenvalues of L are at most 1).
 const RESIDUAL_TOLERANCE: f64 = 1e-9;
 
-/// Cluster P items with the symmetric non-negative affinity `affinity` (P x P) into `n` groups; labels
-/// 0..n-1 by first appearance. Deterministic for a given `seed`.
-pub fn cluster(affinity: &DMatrix<f64>, n: usize, seed: u64) -> Vec<usize> {
+/// Cluster P items with the symmetric non-negative affinity `affinity` (P x P, consumed: it is
+/// normalised in place) into `n` groups; labels 0..n-1 by first appearance. Deterministic for a given
+/// `seed`.
+pub fn cluster(
+    affinity: DMatrix<f64>,
+    n: usize,
+    seed: u64,
+    deadline: &Deadline,
+) -> Result<Vec<usize>, DeadlineExceeded> {
     let p = affinity.nrows();
     if n <= 1 || p <= n {
-        return canonical(
+        return Ok(canonical(
             &(0..p)
                 .map(|i| if n <= 1 { 0 } else { i })
                 .collect::<Vec<_>>(),
-        );
+        ));
     }
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
-    let (_, mut embedding) = top_eigenpairs(&normalized_affinity(affinity), n, &mut rng);
+    let (_, mut embedding) = top_eigenpairs(
+        &normalized_affinity(affinity),
+        n,
+        RESIDUAL_TOLERANCE,
+        &mut rng,
+        deadline,
+    )?;
     for mut row in embedding.row_iter_mut() {
         let norm = row.norm();
         if norm > 0.0 {
             row /= norm;
         }
     }
-    canonical(&kmeans(&embedding, n, &mut rng))
+    Ok(canonical(&kmeans(&embedding, n, &mut rng, deadline)?))
 }
 
-/// D^-1/2 A D^-1/2 with D = diag of row sums; rows of zero degree stay zero.
-pub fn normalized_affinity(affinity: &DMatrix<f64>) -> DMatrix<f64> {
+/// D^-1/2 A D^-1/2 with D = diag of row sums, in place; rows of zero degree stay zero.
+pub fn normalized_affinity(mut affinity: DMatrix<f64>) -> DMatrix<f64> {
     let inv_sqrt: Vec<f64> = affinity
         .row_iter()
         .map(|r| {
@@ -55,52 +73,86 @@ pub fn normalized_affinity(affinity: &DMatrix<f64>) -> DMatrix<f64> {
             }
         })
         .collect();
-    DMatrix::from_fn(affinity.nrows(), affinity.ncols(), |i, j| {
-        affinity[(i, j)] * inv_sqrt[i] * inv_sqrt[j]
-    })
+    for (j, mut column) in affinity.column_iter_mut().enumerate() {
+        for (i, v) in column.iter_mut().enumerate() {
+            *v = *v * inv_sqrt[i] * inv_sqrt[j];
+        }
+    }
+    affinity
 }
 
-/// The `k` largest (algebraic) eigenvalues of the symmetric matrix `m`, descending, with orthonormal
-/// eigenvectors as columns. Small matrices are decomposed directly; larger ones by restarted block Krylov
-/// iteration with Rayleigh–Ritz, started from a seeded Gaussian block.
+/// A symmetric linear map on R^p, applied to vectors and to blocks of them.
+pub trait SymmetricOperator {
+    /// The dimension p.
+    fn dim(&self) -> usize;
+    /// M v.
+    fn apply(&self, v: &DVector<f64>) -> DVector<f64>;
+    /// M X for a block X (p x b).
+    fn apply_block(&self, x: &DMatrix<f64>) -> DMatrix<f64>;
+}
+
+impl SymmetricOperator for DMatrix<f64> {
+    fn dim(&self) -> usize {
+        self.nrows()
+    }
+
+    fn apply(&self, v: &DVector<f64>) -> DVector<f64> {
+        self * v
+    }
+
+    fn apply_block(&self, x: &DMatrix<f64>) -> DMatrix<f64> {
+        self * x
+    }
+}
+
+/// The `k` largest (algebraic) eigenvalues of the symmetric operator `m`, descending, with orthonormal
+/// eigenvectors as columns. Small operators are decomposed directly; larger ones by restarted block
+/// Krylov iteration with Rayleigh–Ritz, started from a seeded Gaussian block, until every residual
+/// |m y - theta y| is below `tolerance` (or after [`MAX_RESTARTS`] restarts). Memory O(p (6k + 24))
+/// beyond the operator; the deadline is checked between restarts and between blocks of the basis.
 pub fn top_eigenpairs(
-    m: &DMatrix<f64>,
+    m: &impl SymmetricOperator,
     k: usize,
+    tolerance: f64,
     rng: &mut ChaCha8Rng,
-) -> (Vec<f64>, DMatrix<f64>) {
-    let p = m.nrows();
+    deadline: &Deadline,
+) -> Result<(Vec<f64>, DMatrix<f64>), DeadlineExceeded> {
+    let p = m.dim();
     let k = k.min(p);
     if p <= DIRECT_LIMIT {
-        return ritz_pairs(&DMatrix::identity(p, p), m, k).0;
+        return Ok(ritz_pairs(&DMatrix::identity(p, p), m, k).0);
     }
     let dim = (6 * k + 24).min(p);
     let mut block = DMatrix::from_fn(p, k, |_, _| rng.sample::<f64, _>(StandardNormal));
     let mut best = ritz_pairs(&DMatrix::identity(p, k), m, k).0;
     for _ in 0..MAX_RESTARTS {
-        let basis = krylov_basis(m, &block, dim, rng);
+        deadline.check()?;
+        let basis = krylov_basis(m, &block, dim, rng, deadline)?;
         let (pairs, residual) = ritz_pairs(&basis, m, k);
         block = pairs.1.clone();
         best = pairs;
-        if residual < RESIDUAL_TOLERANCE {
+        if residual < tolerance {
             break;
         }
     }
-    best
+    Ok(best)
 }
 
 /// An orthonormal basis (P x dim) of the block Krylov space [X, M X, M^2 X, ...], orthogonalised twice
 /// (classical Gram–Schmidt with reorthogonalisation); exhausted directions are replaced by random ones.
 fn krylov_basis(
-    m: &DMatrix<f64>,
+    m: &impl SymmetricOperator,
     start: &DMatrix<f64>,
     dim: usize,
     rng: &mut ChaCha8Rng,
-) -> DMatrix<f64> {
-    let p = m.nrows();
+    deadline: &Deadline,
+) -> Result<DMatrix<f64>, DeadlineExceeded> {
+    let p = m.dim();
     let mut basis = DMatrix::zeros(p, dim);
     let mut filled = 0;
     let mut pending: Vec<DVector<f64>> = start.column_iter().map(|c| c.into_owned()).collect();
     while filled < dim {
+        deadline.check()?;
         let mut next = Vec::new();
         for v in pending {
             if filled == dim {
@@ -115,7 +167,7 @@ fn krylov_basis(
             });
             if let Some(q) = q {
                 basis.set_column(filled, &q);
-                next.push(m * &q);
+                next.push(m.apply(&q));
                 filled += 1;
             }
         }
@@ -124,7 +176,7 @@ fn krylov_basis(
             pending.push(DVector::from_fn(p, |_, _| rng.sample(StandardNormal)));
         }
     }
-    basis
+    Ok(basis)
 }
 
 /// `v` made orthogonal to the first `filled` columns of `basis` (twice) and unit; None if it vanishes.
@@ -144,8 +196,12 @@ fn orthogonalize(basis: &DMatrix<f64>, filled: usize, mut v: DVector<f64>) -> Op
 
 /// Rayleigh–Ritz on the orthonormal `basis`: the top `k` Ritz pairs of `m` and the largest residual
 /// norm |m y - theta y| among them.
-fn ritz_pairs(basis: &DMatrix<f64>, m: &DMatrix<f64>, k: usize) -> ((Vec<f64>, DMatrix<f64>), f64) {
-    let mq = m * basis;
+fn ritz_pairs(
+    basis: &DMatrix<f64>,
+    m: &impl SymmetricOperator,
+    k: usize,
+) -> ((Vec<f64>, DMatrix<f64>), f64) {
+    let mq = m.apply_block(basis);
     let mut t = basis.tr_mul(&mq);
     t = (&t + t.transpose()) * 0.5;
     let eig = symmetric_eigen(t);
@@ -168,16 +224,23 @@ fn ritz_pairs(basis: &DMatrix<f64>, m: &DMatrix<f64>, k: usize) -> ((Vec<f64>, D
 
 /// k-means of the rows of `points` into `k` clusters: k-means++ seeding, Lloyd iterations, best of
 /// [`KMEANS_RESTARTS`] restarts by within-cluster sum of squares (ties keep the earlier restart).
-pub fn kmeans(points: &DMatrix<f64>, k: usize, rng: &mut ChaCha8Rng) -> Vec<usize> {
+pub fn kmeans(
+    points: &DMatrix<f64>,
+    k: usize,
+    rng: &mut ChaCha8Rng,
+    deadline: &Deadline,
+) -> Result<Vec<usize>, DeadlineExceeded> {
     let mut best: Option<(f64, Vec<usize>)> = None;
     for _ in 0..KMEANS_RESTARTS {
-        let (energy, labels) = lloyd(points, kmeans_pp(points, k, rng));
+        deadline.check()?;
+        let (energy, labels) = lloyd(points, kmeans_pp(points, k, rng), deadline)?;
         if best.as_ref().is_none_or(|(e, _)| energy < *e) {
             best = Some((energy, labels));
         }
     }
-    best.map(|(_, l)| l)
-        .unwrap_or_else(|| vec![0; points.nrows()])
+    Ok(best
+        .map(|(_, l)| l)
+        .unwrap_or_else(|| vec![0; points.nrows()]))
 }
 
 /// k-means++ seeding: the first centre uniformly, each next one with probability proportional to the
@@ -211,11 +274,16 @@ fn kmeans_pp(points: &DMatrix<f64>, k: usize, rng: &mut ChaCha8Rng) -> DMatrix<f
 
 /// Lloyd iterations from `centres` until the assignment is stable; (energy, labels). An emptied cluster
 /// is re-seeded at the point farthest from its centre.
-fn lloyd(points: &DMatrix<f64>, mut centres: DMatrix<f64>) -> (f64, Vec<usize>) {
+fn lloyd(
+    points: &DMatrix<f64>,
+    mut centres: DMatrix<f64>,
+    deadline: &Deadline,
+) -> Result<(f64, Vec<usize>), DeadlineExceeded> {
     let (p, k) = (points.nrows(), centres.nrows());
     let mut labels = vec![usize::MAX; p];
     let mut energy = f64::INFINITY;
     for _ in 0..KMEANS_MAX_ITERATIONS {
+        deadline.check()?;
         let (new_labels, distances) = assign(points, &centres);
         energy = distances.iter().sum();
         if new_labels == labels {
@@ -240,7 +308,7 @@ fn lloyd(points: &DMatrix<f64>, mut centres: DMatrix<f64>) -> (f64, Vec<usize>) 
             }
         }
     }
-    (energy, labels)
+    Ok((energy, labels))
 }
 
 /// Nearest centre of every row and the squared distance to it (ties go to the lower centre index).
@@ -297,21 +365,26 @@ mod tests {
             (vec![20, 25, 30, 35], 3),
         ] {
             let (a, truth) = noisy_blocks(&sizes, seed);
-            assert_eq!(cluster(&a, sizes.len(), 7), truth, "sizes {sizes:?}");
+            assert_eq!(
+                cluster(a, sizes.len(), 7, &Deadline::none()).unwrap(),
+                truth,
+                "sizes {sizes:?}"
+            );
         }
     }
 
     #[test]
     fn clustering_is_deterministic() {
         let (a, _) = noisy_blocks(&[50, 50, 50], 4);
-        let first = cluster(&a, 3, 11);
+        let none = Deadline::none();
+        let first = cluster(a.clone(), 3, 11, &none).unwrap();
         for _ in 0..3 {
-            assert_eq!(cluster(&a, 3, 11), first);
+            assert_eq!(cluster(a.clone(), 3, 11, &none).unwrap(), first);
         }
         let mut rng = ChaCha8Rng::seed_from_u64(3);
         let points = DMatrix::from_fn(90, 2, |i, _| (i / 30) as f64 * 10.0 + rng.gen::<f64>());
-        let k1 = kmeans(&points, 3, &mut ChaCha8Rng::seed_from_u64(5));
-        let k2 = kmeans(&points, 3, &mut ChaCha8Rng::seed_from_u64(5));
+        let k1 = kmeans(&points, 3, &mut ChaCha8Rng::seed_from_u64(5), &none).unwrap();
+        let k2 = kmeans(&points, 3, &mut ChaCha8Rng::seed_from_u64(5), &none).unwrap();
         assert_eq!(k1, k2);
         assert_eq!(
             canonical(&k1),
@@ -324,7 +397,8 @@ mod tests {
         let mut rng = ChaCha8Rng::seed_from_u64(9);
         let b = DMatrix::from_fn(200, 200, |_, _| rng.gen::<f64>() - 0.5);
         let m = (&b + b.transpose()) * 0.5;
-        let (values, vectors) = top_eigenpairs(&m, 4, &mut rng);
+        let (values, vectors) =
+            top_eigenpairs(&m, 4, RESIDUAL_TOLERANCE, &mut rng, &Deadline::none()).unwrap();
         let full = symmetric_eigen(m.clone());
         let mut all: Vec<f64> = full.eigenvalues.iter().copied().collect();
         all.sort_by(|a, b| b.total_cmp(a));

@@ -2,11 +2,20 @@
 //! fundamental matrices and epipoles of every frame against frame 0, then refined by iterating
 //! "balance W, truncate W to rank 4, read the depths back" while the relative rank-4 residual falls.
 //! Works in the (Hartley-normalised) homogeneous coordinates it is given.
+//!
+//! Memory is linear in the size of the motion's 3F x P measurement matrix W: no matrix has two request
+//! dimensions unless one of them is at most [`DENSE_SIDE`] (the initial rank-4 basis comes from the
+//! Gram matrix of W's shorter side when that side is short, else from a block Krylov method on W W^T
+//! applied as W (W^T x)). The deadline is checked between frames of the initial depths, inside the
+//! Krylov method, and between refinement iterations (each of which is linear in the size of W).
 
+use super::spectral::{top_eigenpairs, SymmetricOperator};
 use crate::deadline::{Deadline, DeadlineExceeded};
 use crate::geometry::eigen::symmetric_eigen;
 use crate::geometry::fundamental::{epipoles, linear_fundamental, project_rank2};
-use nalgebra::{DMatrix, Matrix3x4, Vector3};
+use nalgebra::{DMatrix, DVector, Matrix3x4, Vector3};
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
 
 /// Refinement iterations at most.
 pub const MAX_ITERATIONS: usize = 30;
@@ -18,6 +27,12 @@ const EXACT_RESIDUAL: f64 = 1e-13;
 const RANK: usize = 4;
 /// Subspace iterations per refinement step (warm-started from the previous step's basis).
 const SUBSPACE_STEPS: usize = 3;
+/// Largest side of W whose Gram matrix is formed and decomposed densely (a 192 x 192 matrix).
+pub const DENSE_SIDE: usize = 192;
+/// Convergence of the Krylov basis, relative to |W|_F^2 (the trace of W W^T).
+const KRYLOV_TOLERANCE: f64 = 1e-10;
+/// Frames between deadline checks while initialising depths.
+const FRAMES_PER_CHECK: usize = 256;
 
 /// The projective factorisation of one motion: lambda_fp x_fp = P_f X_p up to the rank-4 residual.
 #[derive(Debug, Clone, PartialEq)]
@@ -40,10 +55,10 @@ pub fn factorize(
     points: &[Vec<Vector3<f64>>],
     deadline: &Deadline,
 ) -> Result<Factorization, DeadlineExceeded> {
-    let mut depths = initial_depths(points);
+    let mut depths = initial_depths(points, deadline)?;
     balance(points, &mut depths);
     let w = measurement(points, &depths);
-    let mut basis = top_left_vectors(&w);
+    let mut basis = top_left_vectors(&w, deadline)?;
     let mut best = fit(points, &depths, &w, &basis);
     let mut iterations = 0;
     while iterations < MAX_ITERATIONS && best.residual > EXACT_RESIDUAL {
@@ -70,13 +85,19 @@ pub fn factorize(
 /// rank-2 linear fundamental matrix 0 -> f and e its epipole in frame f (Sturm and Triggs, eq. 3). A
 /// frame whose estimate is unusable (fewer than 8 points, non-finite) keeps depth 1; each frame's sign
 /// is chosen so most depths are positive.
-fn initial_depths(points: &[Vec<Vector3<f64>>]) -> DMatrix<f64> {
+fn initial_depths(
+    points: &[Vec<Vector3<f64>>],
+    deadline: &Deadline,
+) -> Result<DMatrix<f64>, DeadlineExceeded> {
     let (frames, p) = (points.len(), points.first().map_or(0, Vec::len));
     let mut depths = DMatrix::from_element(frames, p, 1.0);
     if p < 8 {
-        return depths;
+        return Ok(depths);
     }
     for f in 1..frames {
+        if f % FRAMES_PER_CHECK == 0 {
+            deadline.check()?;
+        }
         let fm = project_rank2(&linear_fundamental(&points[0], &points[f]));
         let (_, e) = epipoles(&fm);
         let row: Vec<f64> = (0..p)
@@ -96,7 +117,7 @@ fn initial_depths(points: &[Vec<Vector3<f64>>]) -> DMatrix<f64> {
             }
         }
     }
-    depths
+    Ok(depths)
 }
 
 /// Rescale depths so the columns of W have unit norm and the 3-row blocks norm sqrt(P / F)
@@ -131,14 +152,50 @@ pub fn measurement(points: &[Vec<Vector3<f64>>], depths: &DMatrix<f64>) -> DMatr
     })
 }
 
-/// The top-4 left singular vectors of `w` (3F x 4, fewer columns when W is smaller), from the
-/// eigendecomposition of the 3F x 3F Gram matrix.
-fn top_left_vectors(w: &DMatrix<f64>) -> DMatrix<f64> {
-    let eig = symmetric_eigen(w * w.transpose());
-    let mut order: Vec<usize> = (0..eig.eigenvalues.len()).collect();
-    order.sort_by(|&a, &b| eig.eigenvalues[b].total_cmp(&eig.eigenvalues[a]));
+/// An orthonormal basis (3F x k, k = min(4, 3F, P)) of the span of the top-4 left singular vectors of
+/// `w`. Up to [`DENSE_SIDE`] rows: the singular vectors themselves, from the eigendecomposition of the
+/// 3F x 3F Gram matrix W W^T. Else up to [`DENSE_SIDE`] columns: from the top eigenvectors V of the
+/// P x P Gram matrix W^T W, as the orthonormalised W V. Else: the top eigenvectors of W W^T by block
+/// Krylov iteration (seeded, deterministic) without forming it.
+fn top_left_vectors(
+    w: &DMatrix<f64>,
+    deadline: &Deadline,
+) -> Result<DMatrix<f64>, DeadlineExceeded> {
     let k = RANK.min(w.nrows()).min(w.ncols());
-    DMatrix::from_fn(w.nrows(), k, |r, c| eig.eigenvectors[(r, order[c])])
+    let top = |m: DMatrix<f64>| {
+        let eig = symmetric_eigen(m);
+        let mut order: Vec<usize> = (0..eig.eigenvalues.len()).collect();
+        order.sort_by(|&a, &b| eig.eigenvalues[b].total_cmp(&eig.eigenvalues[a]));
+        DMatrix::from_fn(eig.eigenvectors.nrows(), k, |r, c| {
+            eig.eigenvectors[(r, order[c])]
+        })
+    };
+    if w.nrows() <= DENSE_SIDE {
+        return Ok(top(w * w.transpose()));
+    }
+    if w.ncols() <= DENSE_SIDE {
+        return Ok((w * top(w.tr_mul(w))).qr().q());
+    }
+    let mut rng = ChaCha8Rng::seed_from_u64(0);
+    let tolerance = KRYLOV_TOLERANCE * w.norm_squared();
+    Ok(top_eigenpairs(&OuterGram(w), k, tolerance, &mut rng, deadline)?.1)
+}
+
+/// W W^T as an operator, applied as W (W^T x): never formed.
+struct OuterGram<'a>(&'a DMatrix<f64>);
+
+impl SymmetricOperator for OuterGram<'_> {
+    fn dim(&self) -> usize {
+        self.0.nrows()
+    }
+
+    fn apply(&self, v: &DVector<f64>) -> DVector<f64> {
+        self.0 * self.0.tr_mul(v)
+    }
+
+    fn apply_block(&self, x: &DMatrix<f64>) -> DMatrix<f64> {
+        self.0 * self.0.tr_mul(x)
+    }
 }
 
 /// A few orthogonal (subspace) iterations U <- orth(W W^T U), warm-started from `basis`.
@@ -189,4 +246,96 @@ fn read_depths(points: &[Vec<Vector3<f64>>], fit: &Factorization) -> DMatrix<f64
         let x = &points[f][j];
         x.dot(&projected) / x.norm_squared()
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::synth::{MultiFrameScene, MultiFrameSpec};
+
+    /// The projector onto the span of the top-4 left singular vectors, by a full SVD.
+    fn svd_projector(w: &DMatrix<f64>) -> DMatrix<f64> {
+        let u = w.clone().svd(true, false).u.expect("u");
+        let u4 = u.columns(0, RANK).into_owned();
+        &u4 * u4.transpose()
+    }
+
+    #[test]
+    fn every_route_to_the_rank_4_basis_spans_the_top_singular_subspace() {
+        // Rows <= DENSE_SIDE (3F Gram), columns <= DENSE_SIDE (P Gram), neither (Krylov). A rank-4
+        // matrix plus a little full-rank noise, so the top-4 subspace is well separated.
+        for (rows, cols) in [(60, 300), (300, 100), (300, 250)] {
+            let mut seed = 1u64;
+            let mut next = || {
+                seed = seed
+                    .wrapping_mul(6364136223846793005)
+                    .wrapping_add(1442695040888963407);
+                (seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+            };
+            let a = DMatrix::from_fn(rows, RANK, |_, _| next());
+            let b = DMatrix::from_fn(RANK, cols, |_, _| next());
+            let w = &a * &b + DMatrix::from_fn(rows, cols, |_, _| 1e-3 * next());
+            let basis = top_left_vectors(&w, &Deadline::none()).unwrap();
+            assert_eq!(basis.shape(), (rows, RANK));
+            let gram = basis.tr_mul(&basis);
+            assert!(
+                (gram - DMatrix::identity(RANK, RANK)).amax() < 1e-10,
+                "{rows} x {cols}"
+            );
+            let projector = &basis * basis.transpose();
+            assert!(
+                (projector - svd_projector(&w)).amax() < 1e-8,
+                "{rows} x {cols}"
+            );
+        }
+    }
+
+    #[test]
+    fn long_sequences_factorise_exactly() {
+        // 80 frames (3F = 240 rows): the P-side Gram for 150 points, Krylov for 250.
+        for points in [150, 250] {
+            let scene = MultiFrameScene::generate(&MultiFrameSpec {
+                motions: 1,
+                points_per_motion: points,
+                frames: 80,
+                noise_px: 0.0,
+                seed: 2,
+                ..MultiFrameSpec::default()
+            });
+            let homogeneous: Vec<Vec<Vector3<f64>>> = scene
+                .frames
+                .iter()
+                .map(|f| {
+                    f.iter()
+                        .map(|x| Vector3::new(x.x / 500.0, x.y / 500.0, 1.0))
+                        .collect()
+                })
+                .collect();
+            let fact = factorize(&homogeneous, &Deadline::none()).unwrap();
+            assert!(
+                fact.residual < 1e-9,
+                "{points} points: residual {}",
+                fact.residual
+            );
+        }
+    }
+
+    #[test]
+    fn a_passed_deadline_stops_the_factorisation() {
+        let scene = MultiFrameScene::generate(&MultiFrameSpec {
+            motions: 1,
+            points_per_motion: 250,
+            frames: 80,
+            noise_px: 1.0,
+            seed: 3,
+            ..MultiFrameSpec::default()
+        });
+        let homogeneous: Vec<Vec<Vector3<f64>>> = scene
+            .frames
+            .iter()
+            .map(|f| f.iter().map(|x| Vector3::new(x.x, x.y, 1.0)).collect())
+            .collect();
+        let past = Deadline::after(std::time::Duration::ZERO);
+        assert_eq!(factorize(&homogeneous, &past), Err(DeadlineExceeded));
+    }
 }
