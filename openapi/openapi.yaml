@@ -604,12 +604,12 @@ components:
     ErrorCode:
       description: |
         Stable error codes and their statuses: malformed_json 400, unauthorized 401, not_found 404,
-        method_not_allowed 405, not_acceptable 406, request_timeout 408, payload_too_large 413, unsupported_media_type 415,
-        invalid_input 422, too_few_points 422, degenerate_input 422, internal 500, overloaded 503 (with
-        Retry-After), deadline_exceeded 504.
+        method_not_allowed 405, not_acceptable 406, request_timeout 408, payload_too_large 413, too_costly 413,
+        unsupported_media_type 415, invalid_input 422, too_few_points 422, degenerate_input 422, internal 500,
+        overloaded 503 (with Retry-After), deadline_exceeded 504.
       type: string
       enum: [malformed_json, unauthorized, not_found, method_not_allowed, not_acceptable, request_timeout, payload_too_large,
-             unsupported_media_type, invalid_input, too_few_points, degenerate_input, internal, overloaded,
+             too_costly, unsupported_media_type, invalid_input, too_few_points, degenerate_input, internal, overloaded,
              deadline_exceeded]
     Error:
       type: object
@@ -670,11 +670,22 @@ components:
           schema: {$ref: '#/components/schemas/Error'}
           example: {"error": {"code": "request_timeout", "message": "the request body did not arrive within 30000 ms"}}
     PayloadTooLarge:
-      description: The body exceeds the byte limit, or the request has more points than the limit (code payload_too_large).
+      description: |
+        The body exceeds the byte limit, or the request has more points (or frames x points) than the limits
+        (code payload_too_large); or the request's estimated peak memory, from its dimensions and options, is
+        over the per-request memory budget (`--max-request-memory-mb`, default 256 MiB; code too_costly): the
+        message names the dimension to reduce (frames, points or `options.max_hypotheses`) and the most of it
+        that fits. With the default budget: a multi-frame request of 100 points fits up to about 10 000 frames
+        with `motions` given, 20 frames fit up to 5 000 points; a two-view request of 100 000 points fits up to
+        about 125 hypotheses (its body included), one of 20 000 points up to about 780.
       content:
         application/json:
           schema: {$ref: '#/components/schemas/Error'}
-          example: {"error": {"code": "payload_too_large", "message": "payload too large"}}
+          examples:
+            payload_too_large:
+              value: {"error": {"code": "payload_too_large", "message": "payload too large"}}
+            too_costly:
+              value: {"error": {"code": "too_costly", "message": "this request needs about 527 MiB, over the per-request memory budget of 256 MiB: reduce the frames: at most 9900 frames of 100 points fit"}}
     UnsupportedMediaType:
       description: The content type is not application/json (code unsupported_media_type).
       content:

@@ -17,10 +17,11 @@ fn spec() -> Value {
     serde_norway::from_str(&text).expect("openapi.yaml parses")
 }
 
-const ALL_CODES: [ErrorCode; 14] = [
+const ALL_CODES: [ErrorCode; 15] = [
     ErrorCode::MalformedJson,
     ErrorCode::UnsupportedMediaType,
     ErrorCode::PayloadTooLarge,
+    ErrorCode::TooCostly,
     ErrorCode::InvalidInput,
     ErrorCode::TooFewPoints,
     ErrorCode::DegenerateInput,

@@ -13,6 +13,9 @@ pub enum ErrorCode {
     UnsupportedMediaType,
     /// The body exceeds the configured limit.
     PayloadTooLarge,
+    /// The request's estimated memory is over the per-request budget (the message names the
+    /// dimension to reduce).
+    TooCostly,
     /// Well-formed JSON with wrong shapes, types, lengths, values or unknown fields.
     InvalidInput,
     /// Not enough points for the requested (or maximum) number of motions.

@@ -1,6 +1,7 @@
 //! The JSON contract (DESIGN.md §2): serde request/response types and their validation, shared by the
 //! CLI and the HTTP server. Nothing here does linear algebra; nothing here knows HTTP.
 
+pub mod budget;
 mod error;
 pub mod multi_frame;
 pub mod two_view;
@@ -57,7 +58,14 @@ pub struct Limits {
     pub max_frame_points: usize,
     /// Most motions per request (never above the solvers' hard cap of 5).
     pub max_motions: usize,
+    /// Per-request memory budget, bytes: the server refuses a request whose estimated peak memory
+    /// ([`budget`]) is larger with 413 `too_costly`.
+    pub max_request_bytes: u64,
 }
+
+/// Default per-request memory budget, MiB: two workers' budgets (the Kubernetes manifests run two)
+/// plus the process and the bodies of waiting requests fit a 1 GiB container.
+pub const DEFAULT_MAX_REQUEST_MEMORY_MB: u64 = 256;
 
 impl Default for Limits {
     fn default() -> Self {
@@ -65,6 +73,7 @@ impl Default for Limits {
             max_points: 100_000,
             max_frame_points: 2_000_000,
             max_motions: 5,
+            max_request_bytes: DEFAULT_MAX_REQUEST_MEMORY_MB << 20,
         }
     }
 }

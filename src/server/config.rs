@@ -1,6 +1,6 @@
 //! Service configuration: command-line flags with environment-variable fallbacks (clap).
 
-use crate::api::Limits;
+use crate::api::{Limits, DEFAULT_MAX_REQUEST_MEMORY_MB};
 use clap::builder::TypedValueParser as _;
 use std::net::SocketAddr;
 use std::time::Duration;
@@ -34,6 +34,12 @@ pub struct Config {
     #[arg(long, env = "MULTIBODY_MAX_MOTIONS", default_value_t = Limits::default().max_motions,
           value_parser = clap::value_parser!(u8).range(1..=5).map(usize::from))]
     pub max_motions: usize,
+    /// Per-request memory budget, MiB: a request whose estimated peak memory is larger gets 413
+    /// too_costly (the message names the dimension to reduce). Keep workers x budget within the
+    /// memory limit, with room for the process and the queued bodies.
+    #[arg(long, env = "MULTIBODY_MAX_REQUEST_MEMORY_MB", default_value_t = DEFAULT_MAX_REQUEST_MEMORY_MB,
+          value_parser = clap::value_parser!(u64).range(1..=1 << 20))]
+    pub max_request_memory_mb: u64,
     /// Compute deadline per request, milliseconds, counted from admission to the solve queue
     /// (exceeded: 504 deadline_exceeded).
     #[arg(long, env = "MULTIBODY_DEADLINE_MS", default_value_t = 30_000,
@@ -90,6 +96,7 @@ impl Config {
             max_points: self.max_points,
             max_frame_points: self.max_frame_points,
             max_motions: self.max_motions,
+            max_request_bytes: self.max_request_memory_mb << 20,
         }
     }
 
@@ -125,6 +132,7 @@ impl Default for Config {
             max_points: limits.max_points,
             max_frame_points: limits.max_frame_points,
             max_motions: limits.max_motions,
+            max_request_memory_mb: DEFAULT_MAX_REQUEST_MEMORY_MB,
             deadline_ms: 30_000,
             header_timeout_ms: 10_000,
             body_timeout_ms: 30_000,
@@ -160,6 +168,7 @@ mod tests {
             "MAX_POINTS",
             "MAX_FRAME_POINTS",
             "MAX_MOTIONS",
+            "MAX_REQUEST_MEMORY_MB",
             "DEADLINE_MS",
             "HEADER_TIMEOUT_MS",
             "BODY_TIMEOUT_MS",
@@ -184,6 +193,7 @@ mod tests {
             &["--max-motions", "6"][..],
             &["--max-motions", "0"],
             &["--deadline-ms", "0"],
+            &["--max-request-memory-mb", "0"],
             &["--header-timeout-ms", "0"],
             &["--body-timeout-ms", "0"],
             &["--workers", "0"],

@@ -1,6 +1,7 @@
-//! The one solve path shared by the `/v1/*` endpoints: admit to the pool (or 503), parse, validate and
-//! solve off the async runtime under the compute deadline, then answer JSON or, when the `Accept`
-//! header asks for it, the SVG picture (rendered on the pool too).
+//! The one solve path shared by the `/v1/*` endpoints: admit to the pool (or 503), parse, admit by
+//! estimated cost (or 413 `too_costly`), validate and solve off the async runtime under the compute
+//! deadline, then answer JSON or, when the `Accept` header asks for it, the SVG picture (rendered on
+//! the pool too).
 
 use super::error::ErrorResponse;
 use super::extract::JsonBody;
@@ -26,6 +27,7 @@ pub async fn two_view(
         state,
         body,
         format,
+        api::budget::admit_two_view,
         api::two_view::solve,
         plot::two_view::svg,
     )
@@ -42,18 +44,21 @@ pub async fn multi_frame(
         state,
         body,
         format,
+        api::budget::admit_multi_frame,
         api::multi_frame::solve,
         plot::multi_frame::svg,
     )
     .await
 }
 
-/// Parse `body` as a `Q`, `run(request, limits, deadline)` it on the solve pool, and answer in `format`
-/// (the SVG drawn by `draw(request, response)`).
+/// Parse `body` as a `Q`, check its cost with `admit(request, body length, svg?, limits)`,
+/// `run(request, limits, deadline)` it on the solve pool, and answer in `format` (the SVG drawn by
+/// `draw(request, response)`).
 pub async fn solve<Q, R>(
     state: AppState,
     body: Bytes,
     format: Format,
+    admit: fn(&Q, usize, bool, &Limits) -> Result<(), ApiError>,
     run: fn(&Q, &Limits, Deadline) -> Result<R, ApiError>,
     draw: fn(&Q, &R) -> Result<String, PlotError>,
 ) -> Response
@@ -75,6 +80,7 @@ where
             .check()
             .map_err(|e| ApiError::new(ErrorCode::DeadlineExceeded, e.to_string()))?;
         let request: Q = api::parse_json(&body)?;
+        admit(&request, body.len(), format == Format::Svg, &limits)?;
         let response = run(&request, &limits, deadline)?;
         match format {
             Format::Json => serde_json::to_vec(&response).map_err(|e| {
