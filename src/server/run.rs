@@ -1,5 +1,6 @@
 //! Running the service: bind, serve HTTP/1.1 connections (with a header read timeout, which
-//! `axum::serve` lacks) until SIGTERM/SIGINT, then let in-flight requests finish.
+//! `axum::serve` lacks) until SIGTERM/SIGINT, then let in-flight requests finish within their
+//! deadline (and exit anyway after it).
 
 use super::config::Config;
 use super::router::app;
@@ -22,7 +23,8 @@ pub async fn serve(config: Config) -> std::io::Result<()> {
 }
 
 /// Serve `config` on `listener` until `stop` completes; then accept no more connections, let open
-/// ones finish the request they are on (and close), and return. Errors: the listener has no address.
+/// ones finish the request they are on (and close) for at most the compute deadline plus its slack,
+/// and return. Errors: the listener has no address.
 pub async fn serve_on(
     listener: TcpListener,
     config: &Config,
@@ -68,7 +70,16 @@ pub async fn serve_on(
         });
     }
     drop(listener);
-    graceful.shutdown().await;
-    tracing::info!("shut down cleanly");
+    // Every in-flight solve is answered by its deadline plus slack (counted from its admission, so
+    // at most that long from now); connections still open after that (e.g. a client still sending a
+    // body) do not hold the exit.
+    let grace = config.deadline() + crate::deadline::slack(config.deadline());
+    match tokio::time::timeout(grace, graceful.shutdown()).await {
+        Ok(()) => tracing::info!("shut down cleanly"),
+        Err(_) => tracing::warn!(
+            grace_ms = grace.as_millis() as u64,
+            "connections still open after the solve deadline and its slack: exiting anyway"
+        ),
+    }
     Ok(())
 }

@@ -99,7 +99,26 @@ where
                 }),
         }
     };
-    match state.pool().run(admission, job).await {
+    // The solver checks its deadline in every long loop; should a step overrun anyway, the client
+    // still gets its 504 on time, and the solve keeps its place in the pool until it returns.
+    let answer_by = deadline
+        .instant()
+        .and_then(|at| at.checked_add(crate::deadline::slack(state.deadline())));
+    let solved = state.pool().run(admission, job);
+    let outcome = match answer_by {
+        Some(at) => match tokio::time::timeout_at(at.into(), solved).await {
+            Ok(outcome) => outcome,
+            Err(_) => {
+                tracing::warn!("a solve overran its deadline and slack: answered 504, it finishes in the background");
+                Ok(Err(ApiError::new(
+                    ErrorCode::DeadlineExceeded,
+                    crate::deadline::DeadlineExceeded.to_string(),
+                )))
+            }
+        },
+        None => solved.await,
+    };
+    match outcome {
         Ok(Ok(bytes)) => {
             let content_type = HeaderValue::from_static(format.media_type());
             // The answer depends on Accept: caches must key on it.
