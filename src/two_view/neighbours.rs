@@ -1,32 +1,52 @@
 //! The k nearest correspondences of a correspondence in the joint (x1, x2) image space, by (squared
 //! distance, index): points of one rigid body cluster in both images. Used by the spatial prior and by
 //! the local samples of the sampling start.
+//!
+//! A k-d tree over the 4-D joint points: built in O(N log N), a search visits O(log N + k) points on
+//! spread-out data. Pruning is exact, also on ties: a subtree is skipped only when its lower bound
+//! (squared gap to the splitting plane, smallest index in it) is not below the k-th best
+//! (distance, index) held, so the result is the brute-force one, many identical points included.
 
 use super::multibody::Problem;
 
-/// The points of a problem sorted by x1.x, for sweeps outwards from any point.
+/// Points per leaf.
+const LEAF: usize = 8;
+
+/// A k-d tree of the points of a problem in the joint (x1, y1, x2, y2) space.
 #[derive(Debug, Clone)]
 pub struct JointNeighbours {
-    /// Joint coordinates (x1, y1, x2, y2) in sorted order: a sweep reads them contiguously.
-    sorted: Vec<[f64; 4]>,
-    /// Point indices sorted by (x1.x, index).
+    /// Joint coordinates of every point, by point index.
+    points: Vec<[f64; 4]>,
+    /// Point indices, arranged so that every node covers a contiguous range.
     order: Vec<usize>,
-    /// Where each point is in `order`.
-    position: Vec<usize>,
+    /// The nodes; node 0 is the root.
+    nodes: Vec<Node>,
+}
+
+/// A node: the range of `order` it covers, the smallest point index in it, and its split (leaves
+/// have none).
+#[derive(Debug, Clone)]
+struct Node {
+    start: usize,
+    end: usize,
+    min_index: usize,
+    split: Option<Split>,
+}
+
+/// Points of the left child have coordinate `dim` at most `value`, those of the right child at least.
+#[derive(Debug, Clone)]
+struct Split {
+    dim: usize,
+    value: f64,
+    left: usize,
+    right: usize,
 }
 
 impl JointNeighbours {
-    /// Sort the points of `problem` once.
+    /// Build the tree over the points of `problem` once.
     pub fn new(problem: &Problem) -> Self {
-        let mut order: Vec<usize> = (0..problem.len()).collect();
-        order.sort_by(|&a, &b| problem.x1[a].x.total_cmp(&problem.x1[b].x).then(a.cmp(&b)));
-        let mut position = vec![0; order.len()];
-        for (pos, &j) in order.iter().enumerate() {
-            position[j] = pos;
-        }
-        let sorted = order
-            .iter()
-            .map(|&j| {
+        let points: Vec<[f64; 4]> = (0..problem.len())
+            .map(|j| {
                 [
                     problem.x1[j].x,
                     problem.x1[j].y,
@@ -35,47 +55,103 @@ impl JointNeighbours {
                 ]
             })
             .collect();
-        Self {
-            sorted,
-            order,
-            position,
+        let mut tree = Self {
+            order: (0..points.len()).collect(),
+            points,
+            nodes: Vec::new(),
+        };
+        tree.build(0, tree.order.len());
+        tree
+    }
+
+    /// Add the node over `order[start..end]` (and its subtree); returns its index.
+    fn build(&mut self, start: usize, end: usize) -> usize {
+        let at = self.nodes.len();
+        let min_index = self.order[start..end]
+            .iter()
+            .copied()
+            .min()
+            .unwrap_or(usize::MAX);
+        self.nodes.push(Node {
+            start,
+            end,
+            min_index,
+            split: None,
+        });
+        if end - start <= LEAF {
+            return at;
         }
+        // Split the widest coordinate at the median of (coordinate, index).
+        let spread = |d: usize| {
+            let (lo, hi) = self.order[start..end]
+                .iter()
+                .map(|&j| self.points[j][d])
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| {
+                    (lo.min(v), hi.max(v))
+                });
+            hi - lo
+        };
+        let dim = (1..4).fold(0, |best, d| if spread(d) > spread(best) { d } else { best });
+        let mid = start + (end - start) / 2;
+        let points = &self.points;
+        self.order[start..end].select_nth_unstable_by(mid - start, |&a, &b| {
+            points[a][dim].total_cmp(&points[b][dim]).then(a.cmp(&b))
+        });
+        let value = self.points[self.order[mid]][dim];
+        let left = self.build(start, mid);
+        let right = self.build(mid, end);
+        self.nodes[at].split = Some(Split {
+            dim,
+            value,
+            left,
+            right,
+        });
+        at
     }
 
     /// The k (at most [`MAX_K`]) points nearest to point j, nearest first (ties by index), j itself
-    /// among the candidates when `include_self`. Sweeps outwards from j along x1.x that stop once the
-    /// x gap alone exceeds the k-th distance found.
+    /// among the candidates when `include_self`.
     pub fn nearest(&self, j: usize, k: usize, include_self: bool) -> Vec<usize> {
         if k == 0 {
             return Vec::new();
         }
-        let (sorted, pos) = (&self.sorted, self.position[j]);
-        let a = sorted[pos];
-        let sq = |c: usize, b: &[f64; 4]| (b[c] - a[c]) * (b[c] - a[c]);
-        let gap = |at: usize| sq(0, &sorted[at]);
-        let distance = |b: &[f64; 4]| (sq(0, b) + sq(1, b)) + (sq(2, b) + sq(3, b));
-        let candidate = |at: usize| (distance(&sorted[at]), self.order[at]);
-        // The k best so far, sorted by (distance, index): an insertion step per candidate.
         let mut best = Best::new(k);
         if include_self {
             best.offer((0.0, j));
         }
-        // Seed the bound with the 2k slots next to pos (k on each side, alternating), then sweep each
-        // side outwards: straight loops, few mispredictions.
-        let (mut below, mut above) = (pos, pos + 1);
-        for _ in 0..best.k {
-            if below > 0 {
-                below -= 1;
-                best.offer(candidate(below));
-            }
-            if above < sorted.len() {
-                best.offer(candidate(above));
-                above += 1;
-            }
+        if !self.nodes.is_empty() {
+            self.search(0, j, &self.points[j], &mut best);
         }
-        best.sweep((0..below).rev(), gap, candidate);
-        best.sweep(above..sorted.len(), gap, candidate);
         best.entries[..best.found].iter().map(|&(_, i)| i).collect()
+    }
+
+    /// Offer every point of node `at` other than j that can still be among the k best.
+    fn search(&self, at: usize, j: usize, a: &[f64; 4], best: &mut Best) {
+        let node = &self.nodes[at];
+        let Some(split) = &node.split else {
+            let sq = |c: usize, b: &[f64; 4]| (b[c] - a[c]) * (b[c] - a[c]);
+            for &i in &self.order[node.start..node.end] {
+                if i != j {
+                    let b = &self.points[i];
+                    best.offer(((sq(0, b) + sq(1, b)) + (sq(2, b) + sq(3, b)), i));
+                }
+            }
+            return;
+        };
+        let gap = a[split.dim] - split.value;
+        let (near, far) = if gap < 0.0 {
+            (split.left, split.right)
+        } else {
+            (split.right, split.left)
+        };
+        self.search(near, j, a, best);
+        // Every point of the far side is at least |gap| away along the split coordinate (rounding
+        // is monotone, so this holds for the computed distances too) and has an index at least the
+        // far side's smallest.
+        let far_bound = (gap * gap, self.nodes[far].min_index);
+        if far_bound < best.worst() {
+            self.search(far, j, a, best);
+        }
     }
 }
 
@@ -99,27 +175,10 @@ impl Best {
         }
     }
 
-    /// The k-th distance, or infinity while fewer than k are held (empty slots hold infinity).
+    /// The k-th best (distance, index), or (infinity, usize::MAX) while fewer than k are held.
     #[inline(always)]
-    fn bound(&self) -> f64 {
-        self.entries[self.k - 1].0
-    }
-
-    /// Offer `candidate(at)` for each slot in turn, until the gap along the sort axis alone, `gap(at)`
-    /// (growing along `slots`), exceeds the k-th distance.
-    #[inline(always)]
-    fn sweep(
-        &mut self,
-        slots: impl Iterator<Item = usize>,
-        gap: impl Fn(usize) -> f64,
-        candidate: impl Fn(usize) -> (f64, usize),
-    ) {
-        for at in slots {
-            if gap(at) > self.bound() {
-                break;
-            }
-            self.offer(candidate(at));
-        }
+    fn worst(&self) -> (f64, usize) {
+        self.entries[self.k - 1]
     }
 
     /// Keep `candidate` if it is among the k best: an insertion step over the last slot.
@@ -143,40 +202,90 @@ impl Best {
 mod tests {
     use super::*;
     use crate::two_view::TwoViewInput;
+    use nalgebra::Vector2;
     use rand::{Rng, SeedableRng};
 
-    #[test]
-    fn the_sweep_finds_the_same_neighbours_as_brute_force() {
-        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(9);
-        // Coordinates on a coarse grid so that distances and x values tie often (and points repeat).
-        let mut pt =
-            || nalgebra::Vector2::new(rng.gen_range(0..12) as f64, rng.gen_range(0..12) as f64);
-        let (x1, x2): (Vec<_>, Vec<_>) = (0..150).map(|_| (pt(), pt())).unzip();
+    /// The k nearest by sorting all distances.
+    fn brute_force(p: &Problem, j: usize, k: usize, include_self: bool) -> Vec<usize> {
+        let mut d: Vec<(f64, usize)> = (0..p.len())
+            .filter(|&i| include_self || i != j)
+            .map(|i| {
+                (
+                    (p.x1[i] - p.x1[j]).norm_squared() + (p.x2[i] - p.x2[j]).norm_squared(),
+                    i,
+                )
+            })
+            .collect();
+        d.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+        d[..k.min(d.len())].iter().map(|e| e.1).collect()
+    }
+
+    fn check(x1: Vec<Vector2<f64>>, x2: Vec<Vector2<f64>>, ks: &[usize]) {
         let p = Problem::new(&TwoViewInput { x1, x2 }).unwrap();
         let search = JointNeighbours::new(&p);
         assert!(search.nearest(0, 0, true).is_empty());
-        for k in [1, 8, 12] {
+        for &k in ks {
             for include_self in [false, true] {
                 for j in 0..p.len() {
-                    let mut d: Vec<(f64, usize)> = (0..p.len())
-                        .filter(|&i| include_self || i != j)
-                        .map(|i| {
-                            (
-                                (p.x1[i] - p.x1[j]).norm_squared()
-                                    + (p.x2[i] - p.x2[j]).norm_squared(),
-                                i,
-                            )
-                        })
-                        .collect();
-                    d.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
-                    let brute: Vec<usize> = d[..k].iter().map(|e| e.1).collect();
                     assert_eq!(
                         search.nearest(j, k, include_self),
-                        brute,
+                        brute_force(&p, j, k, include_self),
                         "point {j}, k {k}, self {include_self}"
                     );
                 }
             }
         }
+    }
+
+    #[test]
+    fn the_tree_finds_the_same_neighbours_as_brute_force() {
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(9);
+        // Coordinates on a coarse grid so that distances and coordinates tie often (and points repeat).
+        let mut pt = || Vector2::new(rng.gen_range(0..12) as f64, rng.gen_range(0..12) as f64);
+        let (x1, x2): (Vec<_>, Vec<_>) = (0..150).map(|_| (pt(), pt())).unzip();
+        check(x1, x2, &[1, 8, 12]);
+    }
+
+    #[test]
+    fn ties_and_degenerate_layouts_keep_the_brute_force_order() {
+        // A deep tree over: a grid with many ties, 300 copies of one point, 300 points sharing x1
+        // (the layout that made a sweep along x1.x quadratic), and spread-out points.
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(4);
+        let mut x1 = Vec::new();
+        let mut x2 = Vec::new();
+        for _ in 0..900 {
+            x1.push(Vector2::new(
+                rng.gen_range(0..30) as f64,
+                rng.gen_range(0..30) as f64,
+            ));
+            x2.push(Vector2::new(
+                rng.gen_range(0..30) as f64,
+                rng.gen_range(0..30) as f64,
+            ));
+        }
+        for _ in 0..300 {
+            x1.push(Vector2::new(7.0, 7.0));
+            x2.push(Vector2::new(3.0, 3.0));
+        }
+        for i in 0..300 {
+            x1.push(Vector2::new(100.0, i as f64 * 0.5));
+            x2.push(Vector2::new(rng.gen::<f64>() * 50.0, 20.0));
+        }
+        for _ in 0..300 {
+            x1.push(Vector2::new(
+                rng.gen::<f64>() * 640.0,
+                rng.gen::<f64>() * 480.0,
+            ));
+            x2.push(Vector2::new(
+                rng.gen::<f64>() * 640.0,
+                rng.gen::<f64>() * 480.0,
+            ));
+        }
+        // Interleave the groups so indices do not follow the layout.
+        let mut order: Vec<usize> = (0..x1.len()).collect();
+        order.sort_by_key(|&i| (i * 7919) % x1.len());
+        let x1 = order.iter().map(|&i| x1[i]).collect();
+        let x2 = order.iter().map(|&i| x2[i]).collect();
+        check(x1, x2, &[8, 12]);
     }
 }
