@@ -330,7 +330,7 @@ async fn the_extremes_of_every_limit_are_answered_in_time_and_memory() {
             json_,
             format!(
                 "{{\"x1\": [{}]}}",
-                "[1,2],".repeat(17 << 20).trim_end_matches(',')
+                "[1,2],".repeat((17 << 20) / 6).trim_end_matches(',')
             ),
         ),
     ];

@@ -120,15 +120,17 @@ pub fn top_eigenpairs(
     let p = m.dim();
     let k = k.min(p);
     if p <= DIRECT_LIMIT {
-        return Ok(ritz_pairs(&DMatrix::identity(p, p), m, k).0);
+        let identity = DMatrix::identity(p, p);
+        return Ok(ritz_pairs(&identity, &m.apply_block(&identity), k).0);
     }
     let dim = (6 * k + 24).min(p);
     let mut block = DMatrix::from_fn(p, k, |_, _| rng.sample::<f64, _>(StandardNormal));
-    let mut best = ritz_pairs(&DMatrix::identity(p, k), m, k).0;
+    let start = DMatrix::identity(p, k);
+    let mut best = ritz_pairs(&start, &m.apply_block(&start), k).0;
     for _ in 0..MAX_RESTARTS {
         deadline.check()?;
         let basis = krylov_basis(m, &block, dim, rng, deadline)?;
-        let (pairs, residual) = ritz_pairs(&basis, m, k);
+        let (pairs, residual) = ritz_pairs(&basis, &apply_in_chunks(m, &basis, deadline)?, k);
         block = pairs.1.clone();
         best = pairs;
         if residual < tolerance {
@@ -194,14 +196,42 @@ fn orthogonalize(basis: &DMatrix<f64>, filled: usize, mut v: DVector<f64>) -> Op
     (norm > 1e-10 * original).then(|| v / norm)
 }
 
-/// Rayleigh–Ritz on the orthonormal `basis`: the top `k` Ritz pairs of `m` and the largest residual
-/// norm |m y - theta y| among them.
+/// Columns per product in [`apply_in_chunks`] (more than nalgebra's small-matrix threshold of 5, so
+/// every chunk takes the same blocked product as the whole, with the same rounding).
+const CHUNK_COLUMNS: usize = 12;
+
+/// M X, a chunk of [`CHUNK_COLUMNS`] columns at a time (the last chunk takes the remainder) with the
+/// deadline checked between chunks: one product of a 5000 x 5000 affinity with a whole Krylov basis
+/// takes about a second.
+fn apply_in_chunks(
+    m: &impl SymmetricOperator,
+    x: &DMatrix<f64>,
+    deadline: &Deadline,
+) -> Result<DMatrix<f64>, DeadlineExceeded> {
+    let cols = x.ncols();
+    let mut out = DMatrix::zeros(m.dim(), cols);
+    let mut start = 0;
+    while start < cols {
+        deadline.check()?;
+        let len = if cols - start < 2 * CHUNK_COLUMNS {
+            cols - start
+        } else {
+            CHUNK_COLUMNS
+        };
+        out.columns_mut(start, len)
+            .copy_from(&m.apply_block(&x.columns(start, len).into_owned()));
+        start += len;
+    }
+    Ok(out)
+}
+
+/// Rayleigh–Ritz on the orthonormal `basis` with `mq` = M basis: the top `k` Ritz pairs of M and the
+/// largest residual norm |M y - theta y| among them.
 fn ritz_pairs(
     basis: &DMatrix<f64>,
-    m: &impl SymmetricOperator,
+    mq: &DMatrix<f64>,
     k: usize,
 ) -> ((Vec<f64>, DMatrix<f64>), f64) {
-    let mq = m.apply_block(basis);
     let mut t = basis.tr_mul(&mq);
     t = (&t + t.transpose()) * 0.5;
     let eig = symmetric_eigen(t);
@@ -214,7 +244,7 @@ fn ritz_pairs(
     for (col, &i) in order.iter().take(k).enumerate() {
         let s = eig.eigenvectors.column(i);
         let y = basis * s;
-        let r = &mq * s - &y * eig.eigenvalues[i];
+        let r = mq * s - &y * eig.eigenvalues[i];
         residual = residual.max(r.norm());
         values.push(eig.eigenvalues[i]);
         vectors.set_column(col, &y);
@@ -390,6 +420,17 @@ mod tests {
             canonical(&k1),
             canonical(&(0..90).map(|i| i / 30).collect::<Vec<_>>())
         );
+    }
+
+    #[test]
+    fn a_product_in_chunks_has_the_rounding_of_the_whole() {
+        let mut rng = ChaCha8Rng::seed_from_u64(2);
+        let m = DMatrix::from_fn(300, 300, |_, _| rng.gen::<f64>() - 0.5);
+        for cols in [3, 30, 48] {
+            let x = DMatrix::from_fn(300, cols, |_, _| rng.gen::<f64>() - 0.5);
+            let chunked = apply_in_chunks(&m, &x, &Deadline::none()).unwrap();
+            assert_eq!(chunked, &m * &x, "{cols} columns");
+        }
     }
 
     #[test]
