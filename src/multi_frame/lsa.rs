@@ -51,9 +51,7 @@ pub fn affinity(
     let p = projectors.ncols();
     let mut out = DMatrix::zeros(p, p);
     for j in 0..p {
-        if j % CHECK_EVERY == 0 {
-            deadline.check()?;
-        }
+        deadline.check()?;
         let pj = projectors.column(j);
         for i in 0..=j {
             let a = (-(dim - projectors.column(i).dot(&pj)).max(0.0)).exp();
@@ -63,9 +61,6 @@ pub fn affinity(
     }
     Ok(out)
 }
-
-/// Points between deadline checks in the per-point loops.
-const CHECK_EVERY: usize = 64;
 
 /// Column p is vec(U_p U_p^T) for the local subspace U_p of point p: the top singular directions of the
 /// point and its nearest neighbours (largest |cos| of the angle between unit columns, ties by index).
@@ -78,9 +73,7 @@ fn local_projectors(
     let mut out = DMatrix::zeros(r * r, p);
     let mut cosines = vec![0.0; p];
     for i in 0..p {
-        if i % CHECK_EVERY == 0 {
-            deadline.check()?;
-        }
+        deadline.check()?;
         let yi = y.column(i);
         for (j, c) in cosines.iter_mut().enumerate() {
             *c = yi.dot(&y.column(j)).abs();
