@@ -675,9 +675,9 @@ components:
         (code payload_too_large); or the request's estimated peak memory, from its dimensions and options, is
         over the per-request memory budget (`--max-request-memory-mb`, default 256 MiB; code too_costly): the
         message names the dimension to reduce (frames, points or `options.max_hypotheses`) and the most of it
-        that fits. With the default budget: a multi-frame request of 100 points fits up to about 10 000 frames
-        with `motions` given, 20 frames fit up to 5 000 points; a two-view request of 100 000 points fits up to
-        about 125 hypotheses (its body included), one of 20 000 points up to about 780.
+        that fits. With the default budget: a multi-frame request of 100 points fits up to about 9 400-10 000
+        frames with `motions` given (by the body's size), 20 frames fit up to 5 000 points; a two-view request
+        of 100 000 points fits up to about 125 hypotheses, one of 20 000 points up to about 775.
       content:
         application/json:
           schema: {$ref: '#/components/schemas/Error'}
@@ -685,7 +685,7 @@ components:
             payload_too_large:
               value: {"error": {"code": "payload_too_large", "message": "payload too large"}}
             too_costly:
-              value: {"error": {"code": "too_costly", "message": "this request needs about 527 MiB, over the per-request memory budget of 256 MiB: reduce the frames: at most 9900 frames of 100 points fit"}}
+              value: {"error": {"code": "too_costly", "message": "this request needs about 518 MiB, over the per-request memory budget of 256 MiB: reduce the frames: at most 9426 frames of 100 points fit"}}
     UnsupportedMediaType:
       description: The content type is not application/json (code unsupported_media_type).
       content:

@@ -33,7 +33,7 @@ pub use motions::{MotionEvidence, MotionScore};
 pub const MAX_MOTIONS: usize = 5;
 /// Default cap on the number of motions tried when it is not given.
 pub const DEFAULT_MAX_MOTIONS: usize = 4;
-/// Most trajectories per solve: the segmenters build dense P x P affinities (5000 points: 200 MB).
+/// Most trajectories per solve: the segmenters build one dense P x P affinity (5000 points: 200 MB).
 pub const MAX_POINTS: usize = 5000;
 /// Points every motion needs at least.
 pub const MIN_POINTS_PER_MOTION: usize = 5;
