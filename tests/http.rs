@@ -550,10 +550,16 @@ async fn a_panicking_solver_is_500_internal() {
     let draw = |_: &Value, _: &Value| -> Result<String, multibody::plot::PlotError> {
         unreachable!("the solve panics first")
     };
+    let admit = |_: &Value,
+                 _: usize,
+                 _: bool,
+                 _: &multibody::api::Limits|
+     -> Result<(), multibody::api::ApiError> { Ok(()) };
     let response = solve(
         state.clone(),
         Bytes::from_static(b"{}"),
         Format::Json,
+        admit,
         panics,
         draw,
     )
