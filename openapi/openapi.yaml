@@ -714,7 +714,7 @@ components:
           schema: {$ref: '#/components/schemas/Error'}
           example: {"error": {"code": "internal", "message": "the solve failed unexpectedly"}}
     Overloaded:
-      description: The solve queue is full (code overloaded); retry after the Retry-After seconds.
+      description: The solve queue is full, or the bodies of the admitted solves fill the memory set aside for them (`--max-held-body-mb`) (code overloaded); retry after the Retry-After seconds.
       headers:
         Retry-After: {$ref: '#/components/headers/RetryAfter'}
       content:

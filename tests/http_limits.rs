@@ -54,6 +54,57 @@ async fn a_request_over_the_memory_budget_is_413_too_costly_naming_what_to_reduc
     );
 }
 
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn bodies_beyond_the_held_body_memory_are_503_overloaded() {
+    let (router, state) = common::build(&Config {
+        max_held_body_mb: 1,
+        deadline_ms: 1000,
+        ..common::config()
+    });
+    // A 3.7 MB request that runs for its whole deadline holds its body...
+    let slow = multi_frame(2, 2_500, 20, true);
+    let first = {
+        let router = router.clone();
+        tokio::spawn(async move {
+            common::send(&router, common::post_json("/v1/multi-frame", slow)).await
+        })
+    };
+    let start = Instant::now();
+    while state.bodies().held() == 0 {
+        assert!(
+            start.elapsed() < Duration::from_secs(10),
+            "the first request was not admitted"
+        );
+        tokio::time::sleep(Duration::from_millis(5)).await;
+    }
+    // ...so a second body does not fit in 1 MiB, however small.
+    let answer = common::send(
+        &router,
+        common::post_json("/v1/two-view", two_view(2, 50, true, json!({}))),
+    )
+    .await;
+    answer.expect_error(StatusCode::SERVICE_UNAVAILABLE, "overloaded");
+    assert_eq!(
+        first.await.expect("the first request").status,
+        StatusCode::GATEWAY_TIMEOUT
+    );
+    // Released when the solve ends (which may be just after a 504 answered by the handler's timeout).
+    let start = Instant::now();
+    while state.bodies().held() != 0 {
+        assert!(
+            start.elapsed() < Duration::from_secs(10),
+            "the body was not released"
+        );
+        tokio::time::sleep(Duration::from_millis(5)).await;
+    }
+    let answer = common::send(
+        &router,
+        common::post_json("/v1/two-view", two_view(2, 50, true, json!({}))),
+    )
+    .await;
+    assert_eq!(answer.status, StatusCode::OK);
+}
+
 #[tokio::test]
 async fn shutdown_waits_for_open_connections_no_longer_than_the_deadline_and_its_slack() {
     let listener = tokio::net::TcpListener::bind("127.0.0.1:0")

@@ -232,7 +232,7 @@ fn ritz_pairs(
     mq: &DMatrix<f64>,
     k: usize,
 ) -> ((Vec<f64>, DMatrix<f64>), f64) {
-    let mut t = basis.tr_mul(&mq);
+    let mut t = basis.tr_mul(mq);
     t = (&t + t.transpose()) * 0.5;
     let eig = symmetric_eigen(t);
     let mut order: Vec<usize> = (0..eig.eigenvalues.len()).collect();

@@ -61,6 +61,11 @@ pub struct Config {
     /// Solves allowed to wait for a worker; beyond it requests get 503 overloaded.
     #[arg(long, env = "MULTIBODY_QUEUE", default_value_t = 64)]
     pub queue: usize,
+    /// Most MiB of request bodies held by admitted solves (waiting or running) at once; a body that
+    /// does not fit gets 503 overloaded (one body always fits when none is held).
+    #[arg(long, env = "MULTIBODY_MAX_HELD_BODY_MB", default_value_t = 64,
+          value_parser = clap::value_parser!(u64).range(1..=1 << 20))]
+    pub max_held_body_mb: u64,
     /// Log format.
     #[arg(long, env = "MULTIBODY_LOG_FORMAT", value_enum, default_value_t = LogFormat::Text)]
     pub log_format: LogFormat,
@@ -115,6 +120,11 @@ impl Config {
         Duration::from_millis(self.body_timeout_ms)
     }
 
+    /// Most bytes of bodies held by admitted solves.
+    pub fn max_held_body_bytes(&self) -> usize {
+        usize::try_from(self.max_held_body_mb << 20).unwrap_or(usize::MAX)
+    }
+
     /// Number of concurrent solves.
     pub fn worker_count(&self) -> usize {
         self.workers
@@ -138,6 +148,7 @@ impl Default for Config {
             body_timeout_ms: 30_000,
             workers: None,
             queue: 64,
+            max_held_body_mb: 64,
             log_format: LogFormat::Text,
             cors_origins: Vec::new(),
             api_token: None,
@@ -174,6 +185,7 @@ mod tests {
             "BODY_TIMEOUT_MS",
             "WORKERS",
             "QUEUE",
+            "MAX_HELD_BODY_MB",
             "LOG_FORMAT",
             "CORS_ORIGINS",
             "API_TOKEN",
@@ -194,6 +206,7 @@ mod tests {
             &["--max-motions", "0"],
             &["--deadline-ms", "0"],
             &["--max-request-memory-mb", "0"],
+            &["--max-held-body-mb", "0"],
             &["--header-timeout-ms", "0"],
             &["--body-timeout-ms", "0"],
             &["--workers", "0"],

@@ -2,13 +2,15 @@
 //!
 //! One job per file: [`config`] (flags and env vars), [`router`] (routes and layers), [`solve`] (the
 //! shared solve path behind `/v1/*`), [`negotiate`] (JSON or SVG by `Accept`), [`extract`] (content
-//! type and body reading), [`pool`] (bounded solve queue off the async runtime), [`error`] (error code -> status and JSON body),
+//! type and body reading), [`pool`] (bounded solve queue off the async runtime), [`bodies`] (bounded
+//! memory of the bodies in it), [`error`] (error code -> status and JSON body),
 //! [`layers`] (JSON errors, metrics, request id, tracing, compression, CORS), [`auth`] (bearer token),
 //! [`metrics`] (Prometheus text), [`ops`] (health, readiness, metrics, OpenAPI), [`logging`],
 //! [`shutdown`] (signals), [`timeouts`] (slow request bodies) and [`run`] (binding, serving with the
 //! header timeout, graceful shutdown).
 
 pub mod auth;
+pub mod bodies;
 pub mod config;
 pub mod error;
 pub mod extract;

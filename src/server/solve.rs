@@ -73,9 +73,17 @@ where
         ))
         .into_response();
     };
+    let Some(held) = state.bodies().try_hold(body.len()) else {
+        return ErrorResponse(ApiError::new(
+            ErrorCode::Overloaded,
+            "the bodies of the requests in progress fill the memory set aside for them; retry later",
+        ))
+        .into_response();
+    };
     let deadline = Deadline::after(state.deadline());
     let limits = state.limits().clone();
     let job = move || -> Result<Vec<u8>, ApiError> {
+        let _held = held;
         deadline
             .check()
             .map_err(|e| ApiError::new(ErrorCode::DeadlineExceeded, e.to_string()))?;

@@ -1,5 +1,6 @@
 //! Shared state of the running service.
 
+use super::bodies::BodyBytes;
 use super::config::Config;
 use super::metrics::Metrics;
 use super::pool::SolvePool;
@@ -16,6 +17,7 @@ struct Inner {
     limits: Limits,
     deadline: Duration,
     pool: SolvePool,
+    bodies: Arc<BodyBytes>,
     metrics: Metrics,
 }
 
@@ -26,6 +28,7 @@ impl AppState {
             limits: config.limits(),
             deadline: config.deadline(),
             pool: SolvePool::new(config.worker_count(), config.queue),
+            bodies: BodyBytes::new(config.max_held_body_bytes()),
             metrics: Metrics::default(),
         }))
     }
@@ -43,6 +46,11 @@ impl AppState {
     /// The solve pool.
     pub fn pool(&self) -> &SolvePool {
         &self.0.pool
+    }
+
+    /// The bytes of bodies held by admitted solves.
+    pub fn bodies(&self) -> &Arc<BodyBytes> {
+        &self.0.bodies
     }
 
     /// Request metrics.
