@@ -60,10 +60,12 @@ pub fn cluster(
     Ok(canonical(&kmeans(&embedding, n, &mut rng, deadline)?))
 }
 
-/// D^-1/2 A D^-1/2 with D = diag of row sums, in place; rows of zero degree stay zero.
+/// D^-1/2 A D^-1/2 with D = diag of row sums, in place; rows of zero degree stay zero. The affinity
+/// is symmetric, so the row sums are taken as column sums (the same numbers in the same order, read
+/// contiguously: reading rows of a 5000 x 5000 column-major matrix took 0.4 s).
 pub fn normalized_affinity(mut affinity: DMatrix<f64>) -> DMatrix<f64> {
     let inv_sqrt: Vec<f64> = affinity
-        .row_iter()
+        .column_iter()
         .map(|r| {
             let d = r.sum();
             if d > 0.0 {
