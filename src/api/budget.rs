@@ -18,8 +18,8 @@ use crate::two_view::{self, Init};
 /// normalised copies, W(lambda), the per-motion Sturm–Triggs matrices; measured about 200).
 pub const MULTI_FRAME_BYTES_PER_FRAME_POINT: u64 = 240;
 /// Multi-frame: bytes per frame x point for each further candidate n tried when `motions` is not
-/// given (each candidate's depths are kept until n is chosen).
-pub const MULTI_FRAME_BYTES_PER_FRAME_POINT_CANDIDATE: u64 = 48;
+/// given (each candidate's factorisations are kept until n is chosen; measured about 60).
+pub const MULTI_FRAME_BYTES_PER_FRAME_POINT_CANDIDATE: u64 = 80;
 /// Multi-frame: bytes per frame and motion (cameras, fundamental matrices and their JSON; measured
 /// about 780).
 pub const MULTI_FRAME_BYTES_PER_FRAME_MOTION: u64 = 960;
