@@ -675,7 +675,7 @@ components:
         (code payload_too_large); or the request's estimated peak memory, from its dimensions and options, is
         over the per-request memory budget (`--max-request-memory-mb`, default 256 MiB; code too_costly): the
         message names the dimension to reduce (frames, points or `options.max_hypotheses`) and the most of it
-        that fits. With the default budget: a multi-frame request of 100 points fits up to about 9 400-10 000
+        that fits. With the default budget: a multi-frame request of 100 points fits up to about 8 700-9 700
         frames with `motions` given (by the body's size), 20 frames fit up to 5 000 points; a two-view request
         of 100 000 points fits up to about 125 hypotheses, one of 20 000 points up to about 775.
       content:
