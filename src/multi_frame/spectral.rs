@@ -110,7 +110,7 @@ impl SymmetricOperator for DMatrix<f64> {
 /// The `k` largest (algebraic) eigenvalues of the symmetric operator `m`, descending, with orthonormal
 /// eigenvectors as columns. Small operators are decomposed directly; larger ones by restarted block
 /// Krylov iteration with Rayleigh–Ritz, started from a seeded Gaussian block, until every residual
-/// |m y - theta y| is below `tolerance` (or after [`MAX_RESTARTS`] restarts). Memory O(p (6k + 24))
+/// |m y - theta y| is below `tolerance` (or after a fixed number of restarts). Memory O(p (6k + 24))
 /// beyond the operator; the deadline is checked between restarts and between blocks of the basis.
 pub fn top_eigenpairs(
     m: &impl SymmetricOperator,
