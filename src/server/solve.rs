@@ -1,6 +1,7 @@
-//! The one solve path shared by the `/v1/*` endpoints: admit to the pool (or 503), parse, validate and
-//! solve off the async runtime under the compute deadline, then answer JSON or, when the `Accept`
-//! header asks for it, the SVG picture (rendered on the pool too).
+//! The one solve path shared by the `/v1/*` endpoints: admit to the pool (or 503), parse, admit by
+//! estimated cost (or 413 `too_costly`), validate and solve off the async runtime under the compute
+//! deadline, then answer JSON or, when the `Accept` header asks for it, the SVG picture (rendered on
+//! the pool too).
 
 use super::error::ErrorResponse;
 use super::extract::JsonBody;
@@ -26,6 +27,7 @@ pub async fn two_view(
         state,
         body,
         format,
+        api::budget::admit_two_view,
         api::two_view::solve,
         plot::two_view::svg,
     )
@@ -42,18 +44,21 @@ pub async fn multi_frame(
         state,
         body,
         format,
+        api::budget::admit_multi_frame,
         api::multi_frame::solve,
         plot::multi_frame::svg,
     )
     .await
 }
 
-/// Parse `body` as a `Q`, `run(request, limits, deadline)` it on the solve pool, and answer in `format`
-/// (the SVG drawn by `draw(request, response)`).
+/// Parse `body` as a `Q`, check its cost with `admit(request, body length, svg?, limits)`,
+/// `run(request, limits, deadline)` it on the solve pool, and answer in `format` (the SVG drawn by
+/// `draw(request, response)`).
 pub async fn solve<Q, R>(
     state: AppState,
     body: Bytes,
     format: Format,
+    admit: fn(&Q, usize, bool, &Limits) -> Result<(), ApiError>,
     run: fn(&Q, &Limits, Deadline) -> Result<R, ApiError>,
     draw: fn(&Q, &R) -> Result<String, PlotError>,
 ) -> Response
@@ -68,13 +73,22 @@ where
         ))
         .into_response();
     };
+    let Some(held) = state.bodies().try_hold(body.len()) else {
+        return ErrorResponse(ApiError::new(
+            ErrorCode::Overloaded,
+            "the bodies of the requests in progress fill the memory set aside for them; retry later",
+        ))
+        .into_response();
+    };
     let deadline = Deadline::after(state.deadline());
     let limits = state.limits().clone();
     let job = move || -> Result<Vec<u8>, ApiError> {
+        let _held = held;
         deadline
             .check()
             .map_err(|e| ApiError::new(ErrorCode::DeadlineExceeded, e.to_string()))?;
         let request: Q = api::parse_json(&body)?;
+        admit(&request, body.len(), format == Format::Svg, &limits)?;
         let response = run(&request, &limits, deadline)?;
         match format {
             Format::Json => serde_json::to_vec(&response).map_err(|e| {
@@ -93,7 +107,26 @@ where
                 }),
         }
     };
-    match state.pool().run(admission, job).await {
+    // The solver checks its deadline in every long loop; should a step overrun anyway, the client
+    // still gets its 504 on time, and the solve keeps its place in the pool until it returns.
+    let answer_by = deadline
+        .instant()
+        .and_then(|at| at.checked_add(crate::deadline::slack(state.deadline())));
+    let solved = state.pool().run(admission, job);
+    let outcome = match answer_by {
+        Some(at) => match tokio::time::timeout_at(at.into(), solved).await {
+            Ok(outcome) => outcome,
+            Err(_) => {
+                tracing::warn!("a solve overran its deadline and slack: answered 504, it finishes in the background");
+                Ok(Err(ApiError::new(
+                    ErrorCode::DeadlineExceeded,
+                    crate::deadline::DeadlineExceeded.to_string(),
+                )))
+            }
+        },
+        None => solved.await,
+    };
+    match outcome {
         Ok(Ok(bytes)) => {
             let content_type = HeaderValue::from_static(format.media_type());
             // The answer depends on Accept: caches must key on it.
