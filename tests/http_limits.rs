@@ -37,13 +37,14 @@ async fn a_request_over_the_memory_budget_is_413_too_costly_naming_what_to_reduc
     let body = json!({"frames": frames, "motions": 9}).to_string();
     let answer = common::send(&router, common::post_json("/v1/multi-frame", body)).await;
     answer.expect_error(StatusCode::UNPROCESSABLE_ENTITY, "invalid_input");
-    // Two views: the hypotheses are capped by the budget.
+    // Two views: the hypotheses are capped by the budget (11 000 points fit in 16 MiB, with their
+    // 11 000 hypotheses they do not).
     let scene = Scene::generate(&SceneSpec {
-        points_per_motion: 1000,
+        points_per_motion: 5500,
         ..SceneSpec::default()
     });
     let body = json!({"x1": xy(&scene.x1), "x2": xy(&scene.x2), "motions": 2,
-                      "options": {"max_hypotheses": 2000}})
+                      "options": {"max_hypotheses": 10000}})
     .to_string();
     let answer = common::send(&router, common::post_json("/v1/two-view", body)).await;
     let error = answer.expect_error(StatusCode::PAYLOAD_TOO_LARGE, "too_costly");

@@ -30,10 +30,11 @@ pub const MULTI_FRAME_SVG_BYTES_PER_FRAME_POINT: u64 = 32;
 /// Two views: bytes per correspondence (the parsed request, the solver's copies, neighbour lists,
 /// refinement and the JSON answer; measured 200-330).
 pub const TWO_VIEW_BYTES_PER_POINT: u64 = 512;
-/// Two views: bytes per correspondence and local-sample hypothesis (the N x H f64 Sampson distances
-/// of the sampling start's selection, two copies at once; H is at most N, one seed per point). Set
-/// it to 0 when the selection streams them.
-pub const TWO_VIEW_BYTES_PER_POINT_HYPOTHESIS: u64 = 16;
+/// Two views: bytes per local-sample hypothesis (its F, and its polished F with its significance:
+/// 168 bytes, rounded up). Hypotheses are scored on at most `sampling::SCORE_POINTS` correspondences
+/// and the joint selection holds at most 256 of them, so no N x H matrix is held: the selection's
+/// 2 MiB are part of FIXED_BYTES.
+pub const TWO_VIEW_BYTES_PER_HYPOTHESIS: u64 = 256;
 /// Two-view SVG: bytes per correspondence of the picture.
 pub const TWO_VIEW_SVG_BYTES_PER_POINT: u64 = 256;
 /// Bytes any solve needs besides the terms above (workspaces of fixed size).
@@ -86,9 +87,7 @@ pub fn two_view_bytes(points: usize, hypotheses: usize, body_bytes: usize, svg: 
     FIXED_BYTES
         .saturating_add(body_bytes as u64)
         .saturating_add(per_point.saturating_mul(n))
-        .saturating_add(
-            TWO_VIEW_BYTES_PER_POINT_HYPOTHESIS.saturating_mul(n.saturating_mul(hypotheses as u64)),
-        )
+        .saturating_add(TWO_VIEW_BYTES_PER_HYPOTHESIS.saturating_mul(hypotheses as u64))
 }
 
 /// Admit a multi-frame request (its body `body_bytes` long, answered as SVG when `svg`) or refuse
@@ -236,7 +235,7 @@ mod tests {
         );
         assert_eq!(
             two_view_bytes(2000, 64, 0, false) - two_view_bytes(1000, 64, 0, false),
-            1000 * (TWO_VIEW_BYTES_PER_POINT + 64 * TWO_VIEW_BYTES_PER_POINT_HYPOTHESIS)
+            1000 * TWO_VIEW_BYTES_PER_POINT
         );
         // One hypothesis per point at most.
         assert_eq!(
@@ -302,7 +301,11 @@ mod tests {
         };
         let l = limits(256);
         assert!(admit_two_view(&request(100_000, None, "auto"), 0, false, &l).is_ok());
-        let e = admit_two_view(&request(20_000, Some(10_000), "auto"), 0, false, &l).unwrap_err();
+        // No N x H matrix: the most hypotheses fit with 20 000 points...
+        assert!(admit_two_view(&request(20_000, Some(10_000), "auto"), 0, false, &l).is_ok());
+        // ...but a small budget caps them (at most one per point): 8 MiB fixed, 1 MB of points, 0.5 MB.
+        let e =
+            admit_two_view(&request(2000, Some(10_000), "auto"), 0, false, &limits(9)).unwrap_err();
         assert_eq!(e.code, ErrorCode::TooCostly);
         assert!(
             e.message.contains("reduce options.max_hypotheses"),
@@ -310,7 +313,13 @@ mod tests {
             e.message
         );
         // The closed-form start alone needs no hypotheses.
-        assert!(admit_two_view(&request(20_000, Some(10_000), "algebraic"), 0, false, &l).is_ok());
+        assert!(admit_two_view(
+            &request(2000, Some(10_000), "algebraic"),
+            0,
+            false,
+            &limits(10)
+        )
+        .is_ok());
         let e =
             admit_two_view(&request(100_000, Some(1), "auto"), 0, false, &limits(32)).unwrap_err();
         assert!(
