@@ -8,7 +8,7 @@ use super::motions::noise_sigma;
 use super::multibody::{Multibody, Problem};
 use super::refine::{refine, MultibodyCost, RefineOptions, Refinement};
 use super::sampling::{self, Scored};
-use super::smooth::{Labelling, Neighbourhood};
+use super::smooth::{self, Labelling, Neighbourhood};
 use super::{inliers, segment, Init, SolveError, TwoViewOptions};
 use crate::geometry::fundamental::{homogeneous, sampson_distance};
 use nalgebra::Matrix3;
@@ -121,9 +121,8 @@ impl Search {
 }
 
 /// Fit n motions as `options.init` says, and keep the start whose labelling energy (smoothed
-/// truncated Sampson cost at the smallest noise level any start reached, outliers at their fixed
-/// cost) is lowest. (Measured against it: the energy at the largest noise level, and the summed
-/// a-contrario significance of the motions; each was better on some benchmarks and worse on others.) The closed form
+/// truncated Sampson cost at the smallest noise level any start reached, each outlier at the
+/// likelihood-ratio cost of [`smooth::outlier_cost`]) is lowest. The closed form
 /// is a start only when `mb` is given (enough points for it). With `Auto`, a start that fails is
 /// skipped as long as another succeeds.
 pub fn fit_motions(
@@ -180,6 +179,7 @@ pub fn fit_motions(
             beta: options.smoothing,
             graph,
             eligible: Some(&f.outliers),
+            outlier_cost: smooth::outlier_cost(sigma, search.background.density_per_px()),
             limits: None,
         }
         .energy(&labels)
@@ -333,12 +333,14 @@ fn label(
     let limits: Option<Vec<f64>> = thresholds_px
         .as_ref()
         .map(|t| t.iter().map(|v| v * v).collect());
+    let sigma = noise_sigma(&inlier_distances);
     let labels = Labelling {
         d2: &d2,
-        sigma: noise_sigma(&inlier_distances),
+        sigma,
         beta,
         graph,
         eligible: eligible.as_deref(),
+        outlier_cost: smooth::outlier_cost(sigma, search.background.density_per_px()),
         limits: limits.as_deref(),
     }
     .solve();

@@ -15,10 +15,6 @@ use super::neighbours::JointNeighbours;
 pub const NEIGHBOURS: usize = 8;
 /// Cap on a point's normalised squared distance (3 sigma), so far points do not dominate.
 const CAP: f64 = 9.0;
-/// Cost of the outlier label for a point beyond every inlier threshold: half the cap, so that a
-/// point far from every motion is an outlier unless most of its neighbours agree on one motion (a
-/// tracking error in the noise tail of a body is surrounded by that body; a wrong match is not).
-const OUTLIER_COST: f64 = 0.5 * CAP;
 /// A point within this many sigmas of its nearest motion, and beyond the cap of every other, keeps
 /// its label: the prior never overrules the data.
 const LOCK: f64 = 2.0;
@@ -55,6 +51,26 @@ impl Neighbourhood {
     }
 }
 
+/// The cost of the outlier label in the unary's units (squared distances over sigma^2, twice a
+/// negative log-likelihood): 2 ln(sqrt(2 / pi) / (sigma p)), the log-likelihood ratio of an inlier at
+/// distance 0 (half-normal, scale sigma) and a wrong match (background density p per px), at least
+/// 0. A labelling that explains a few points very tightly and calls the rest outliers pays for it.
+pub fn outlier_cost(sigma: f64, density: f64) -> f64 {
+    (2.0 * ((2.0 / std::f64::consts::PI).sqrt() / (sigma * density)).ln()).max(0.0)
+}
+
+impl Neighbourhood {
+    /// Neighbour pairs with different labels, each counted from both ends (the prior's term of the
+    /// energy, without its weight).
+    pub fn disagreements(&self, labels: &[usize]) -> usize {
+        self.lists
+            .iter()
+            .enumerate()
+            .map(|(j, list)| list.iter().filter(|&&k| labels[k] != labels[j]).count())
+            .sum()
+    }
+}
+
 /// The labelling problem for fixed F's: distances, noise level, prior weight and which points may be
 /// outliers. Labels are 0..n-1 for the n motions and n for "outlier".
 pub struct Labelling<'a> {
@@ -69,6 +85,8 @@ pub struct Labelling<'a> {
     /// Points beyond every motion's inlier threshold, which may take the outlier label (None: no
     /// outlier label).
     pub eligible: Option<&'a [bool]>,
+    /// Cost of the outlier label, in the unary's units (see [`outlier_cost`]).
+    pub outlier_cost: f64,
     /// Squared inlier threshold (px^2) of each motion: a point may only take a motion it is within
     /// (None: any motion). The prior chooses among the motions that explain a point, never against
     /// the data.
@@ -84,7 +102,7 @@ impl Labelling<'_> {
     fn unary(&self, i: usize, j: usize) -> f64 {
         if i == self.outlier() {
             return if self.eligible.is_some_and(|e| e[j]) {
-                OUTLIER_COST
+                self.outlier_cost
             } else {
                 f64::INFINITY
             };
@@ -207,6 +225,7 @@ mod tests {
             beta: 1.0,
             graph: &graph,
             eligible: None,
+            outlier_cost: 0.0,
             limits: None,
         };
         let nearest: Vec<usize> = (0..p.len())
@@ -250,6 +269,7 @@ mod tests {
                 beta: 10.0,
                 graph: &graph,
                 eligible: None,
+                outlier_cost: 0.0,
                 limits: None,
             };
             assert_eq!(lab.solve(), s.labels, "seed {seed}");
@@ -289,6 +309,7 @@ mod tests {
             beta: 1.0,
             graph: &graph,
             eligible: Some(&eligible),
+            outlier_cost: outlier_cost(0.3, 1e-3),
             limits: Some(&limits),
         }
         .solve();
