@@ -45,7 +45,8 @@ pub struct TwoViewArgs {
     #[arg(long, value_enum, default_value_t = LayoutArg::Regions)]
     layout: LayoutArg,
     /// Fraction (0..0.95) of all correspondences that are wrong matches, each joining the view-1 point
-    /// of one scene point with the view-2 point of another (appended after the scene's points).
+    /// of one scene point with the view-2 point of another (the scene then has about
+    /// points / (1 - outliers) points, a random fraction of them re-paired among themselves).
     #[arg(long, default_value_t = 0.0)]
     outliers: f64,
 }

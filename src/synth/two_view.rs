@@ -41,7 +41,8 @@ pub enum OutlierKind {
     /// Both points drawn uniformly and independently in the two images.
     Uniform,
     /// A wrong match joins two real image points: the view-1 point of one scene point with the view-2
-    /// point of another (as when a feature matcher pairs the wrong keypoints).
+    /// point of another (as when a feature matcher pairs the wrong keypoints), each image point in one
+    /// match only.
     #[default]
     Repaired,
 }
@@ -269,41 +270,63 @@ impl Contaminated {
             .collect()
     }
 
-    /// Append wrong matches of the given kind so that they make up `fraction` (0..0.95) of all points.
+    /// Wrong matches of the given kind, `fraction` (0..0.95) of all points, with about
+    /// `points_per_motion` correct ones per motion. Uniform: appended after the scene's points.
+    /// Re-paired: the scene is generated with 1 / (1 - fraction) times the points, and a random
+    /// `fraction` of them have their view-2 points re-paired among themselves (a cyclic shift over a
+    /// random order, so none keeps its own and no image point is used twice); `scene` is then the
+    /// whole scene, the re-paired points keeping their true motion and noise-free positions there.
     pub fn generate(spec: &SceneSpec, fraction: f64, kind: OutlierKind) -> Contaminated {
-        let scene = Scene::generate(spec);
-        let mut rng = ChaCha8Rng::seed_from_u64(spec.seed ^ 0x0u64.wrapping_sub(1));
-        let clean = scene.x1.len();
         let fraction = if fraction.is_finite() {
             fraction.clamp(0.0, 0.95)
         } else {
             0.0
         };
+        match kind {
+            OutlierKind::Uniform => Self::appended(spec, fraction),
+            OutlierKind::Repaired => Self::repaired(spec, fraction),
+        }
+    }
+
+    fn appended(spec: &SceneSpec, fraction: f64) -> Contaminated {
+        let scene = Scene::generate(spec);
+        let mut rng = ChaCha8Rng::seed_from_u64(spec.seed ^ 0x0u64.wrapping_sub(1));
+        let clean = scene.x1.len();
         let extra = (clean as f64 * fraction / (1.0 - fraction)).round() as usize;
         let (mut x1, mut x2) = (scene.x1.clone(), scene.x2.clone());
+        let mut uniform = || Vector2::new(rng.gen_range(0.0..640.0), rng.gen_range(0.0..480.0));
         for _ in 0..extra {
-            match kind {
-                OutlierKind::Uniform => {
-                    x1.push(Vector2::new(
-                        rng.gen_range(0.0..640.0),
-                        rng.gen_range(0.0..480.0),
-                    ));
-                    x2.push(Vector2::new(
-                        rng.gen_range(0.0..640.0),
-                        rng.gen_range(0.0..480.0),
-                    ));
-                }
-                OutlierKind::Repaired if clean >= 2 => {
-                    let a = rng.gen_range(0..clean);
-                    let b = (a + rng.gen_range(1..clean)) % clean;
-                    x1.push(scene.x1[a]);
-                    x2.push(scene.x2[b]);
-                }
-                OutlierKind::Repaired => {}
+            x1.push(uniform());
+            x2.push(uniform());
+        }
+        let outlier = (0..clean + extra).map(|j| j >= clean).collect();
+        Contaminated {
+            scene,
+            x1,
+            x2,
+            outlier,
+        }
+    }
+
+    fn repaired(spec: &SceneSpec, fraction: f64) -> Contaminated {
+        let per_motion = (spec.points_per_motion as f64 / (1.0 - fraction)).round() as usize;
+        let scene = Scene::generate(&SceneSpec {
+            points_per_motion: per_motion,
+            ..spec.clone()
+        });
+        let mut rng = ChaCha8Rng::seed_from_u64(spec.seed ^ 0x0u64.wrapping_sub(1));
+        let total = scene.x1.len();
+        let mut order: Vec<usize> = (0..total).collect();
+        order.shuffle(&mut rng);
+        let chosen = &order[..((total as f64 * fraction).round() as usize).min(total)];
+        let (x1, mut x2) = (scene.x1.clone(), scene.x2.clone());
+        let mut outlier = vec![false; total];
+        if chosen.len() >= 2 {
+            for (k, &j) in chosen.iter().enumerate() {
+                x2[j] = scene.x2[chosen[(k + 1) % chosen.len()]];
+                outlier[j] = true;
             }
         }
-        let extra = x1.len() - clean;
-        let outlier = (0..clean + extra).map(|j| j >= clean).collect();
         Contaminated {
             scene,
             x1,
