@@ -20,6 +20,9 @@ const SAMPLING_STREAM: u64 = 0x5A4D_504C;
 
 /// Most rounds of relabelling and per-motion refits after the multibody refinement.
 const RELABEL_ROUNDS: usize = 5;
+/// Most LM steps of one per-motion refit: the labels change between rounds, so each refit only needs
+/// to follow them (the multibody refinement before it runs to convergence).
+const REFIT_ITERATIONS: usize = 10;
 
 /// Which start a fit came from.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -437,6 +440,7 @@ fn relabel_and_refit(
             };
             let settings = RefineOptions {
                 outlier_threshold_px: labelled.thresholds_px.as_ref().map(|t| t[i]),
+                max_iterations: REFIT_ITERATIONS,
                 ..RefineOptions::default()
             };
             *f = refine(&group, &[*f], &settings, &options.deadline)?.fundamentals[0];

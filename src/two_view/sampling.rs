@@ -24,10 +24,10 @@ pub const NEIGHBOURS: usize = 12;
 /// Confidence of the adaptive budget: a motion's search stops once a sample of 7 of its best
 /// hypothesis' inliers would have been drawn with this probability.
 pub const CONFIDENCE: f64 = 0.99;
-/// Most samples drawn per motion: the budget when the adaptive rule asks for more (measured: 300,
-/// 500, 1500 and 3000 give 22.4, 22.5, 21.8 and 20.7 % on Hopkins155 with half the matches
-/// re-paired, at 28, 33, 55 and 89 ms per pair; the local and guided samples find most motions).
-pub const MAX_SAMPLES: usize = 500;
+/// Most samples drawn per motion: the budget when the adaptive rule asks for more. Measured on
+/// Hopkins155 with half the matches re-paired: 300 and 500 give 21.21 and 21.12 % (the local and
+/// guided samples find most motions), at 24 and 30 ms for 300 points with 40 % wrong matches.
+pub const MAX_SAMPLES: usize = 300;
 /// Joint-space neighbours a guided sample draws from.
 const NEAR_POOL: usize = 24;
 /// Most correspondences a hypothesis is scored on: above this, a seeded subset of this size.
