@@ -24,10 +24,11 @@ pub const NEIGHBOURS: usize = 12;
 /// Confidence of the adaptive budget: a motion's search stops once a sample of 7 of its best
 /// hypothesis' inliers would have been drawn with this probability.
 pub const CONFIDENCE: f64 = 0.99;
-/// Most samples drawn per motion: the budget when the adaptive rule asks for more. Measured on
-/// Hopkins155 with half the matches re-paired: 300 and 500 give 21.21 and 21.12 % (the local and
-/// guided samples find most motions), at 24 and 30 ms for 300 points with 40 % wrong matches.
-pub const MAX_SAMPLES: usize = 300;
+/// Most samples drawn per motion: the budget when the adaptive rule asks for more. Measured: 300
+/// and 500 give the same Hopkins155 errors (21.3 % with half the matches re-paired: the local and
+/// guided samples find most motions there), but 13.4 and 8.4 % on interleaved 3-motion scenes at
+/// 1 px (20 seeds), at 23 and 30 ms for 300 points with 40 % wrong matches.
+pub const MAX_SAMPLES: usize = 500;
 /// Joint-space neighbours a guided sample draws from.
 const NEAR_POOL: usize = 24;
 /// Most correspondences a hypothesis is scored on: above this, a seeded subset of this size.
