@@ -218,6 +218,16 @@ components:
     Points:
       type: array
       items: {$ref: '#/components/schemas/Point'}
+    TrackPoint:
+      description: A pixel position [x, y], or null where the track is not seen in this frame.
+      type: [array, 'null']
+      items: {type: number}
+      minItems: 2
+      maxItems: 2
+    TrackFrame:
+      description: One frame of a multi-frame request, one entry per track.
+      type: array
+      items: {$ref: '#/components/schemas/TrackPoint'}
     ImageSize:
       description: An image's [width, height] in pixels (finite, positive). Used only for the SVG picture; the solve ignores it.
       type: array
@@ -496,9 +506,14 @@ components:
       required: [frames]
       properties:
         frames:
-          description: "frames[f][p] = [x, y]: at least 2 frames of the same points (at most max points per frame, max frames x points in all)."
+          description: |
+            frames[f][p] = [x, y]: at least 2 frames of the same points (at most max points per frame, max
+            frames x points in all). frames[f][p] is null where track p is not seen in frame f; every track
+            needs at least 2 observed frames (else 422 invalid_input at path `frames`, naming the track).
+            All methods need complete trajectories: with any null entry they answer 422 invalid_input at
+            path `frames`, naming the method and how many trajectories are incomplete.
           type: array
-          items: {$ref: '#/components/schemas/Points'}
+          items: {$ref: '#/components/schemas/TrackFrame'}
           minItems: 2
         motions:
           description: The number of motions; omitted, it is estimated in 1..=max_motions.

@@ -17,8 +17,10 @@ pub struct Sequence {
     pub category: String,
     /// Number of motions (distinct non-outlier labels).
     pub motions: usize,
-    /// Pixel coordinates, frames x points.
+    /// Pixel coordinates, frames x points; NaN where the entry is missing (see `visible`).
     pub frames: Vec<Vec<Vector2<f64>>>,
+    /// `visible[f][p]`: whether point p is seen in frame f; None when every entry is (complete tracks).
+    pub visible: Option<Vec<Vec<bool>>>,
     /// Ground-truth motion of each point, 0..motions-1 (data-set labels 1..n minus 1), or [`OUTLIER`].
     pub labels: Vec<usize>,
 }
@@ -42,7 +44,8 @@ pub enum LoadError {
         /// The cause.
         source: serde_json::Error,
     },
-    /// A sequence is inconsistent (ragged frames, missing entries, labels of the wrong length).
+    /// A sequence is inconsistent (ragged frames, a `visible` mask that disagrees with the null entries,
+    /// labels of the wrong length).
     #[error("{path}: {message}")]
     Invalid {
         /// The file.
@@ -74,6 +77,8 @@ struct SequenceFile {
     #[serde(default)]
     x2: Option<Vec<Option<[f64; 2]>>>,
     labels: Vec<i64>,
+    #[serde(default)]
+    visible: Option<Vec<Vec<bool>>>,
 }
 
 fn read_json<T: serde::de::DeserializeOwned>(path: &Path) -> Result<T, LoadError> {
@@ -98,7 +103,10 @@ pub fn load_dir(dir: &Path) -> Result<Vec<Sequence>, LoadError> {
 }
 
 /// One `NAME.json` sequence file (multi-frame `frames`, or a two-view `x1`, `x2` pair as two
-/// frames); labels > 0 become 0-based, label 0 becomes [`OUTLIER`].
+/// frames); labels > 0 become 0-based, label 0 becomes [`OUTLIER`]. An entry is missing where it is
+/// null or where the optional `visible` mask (frames x points) says false; a null entry the mask calls
+/// visible is an error. Missing entries are NaN in [`Sequence::frames`] and false in
+/// [`Sequence::visible`] (None when nothing is missing).
 pub fn load_sequence(path: &Path, name: &str, category: &str) -> Result<Sequence, LoadError> {
     let mut file: SequenceFile = read_json(path)?;
     if let (true, Some(x1), Some(x2)) = (file.frames.is_empty(), file.x1.take(), file.x2.take()) {
@@ -109,7 +117,17 @@ pub fn load_sequence(path: &Path, name: &str, category: &str) -> Result<Sequence
         message,
     };
     let points = file.labels.len();
+    if let Some(mask) = &file.visible {
+        if mask.len() != file.frames.len() {
+            return Err(invalid(format!(
+                "visible has {} frames, frames {}",
+                mask.len(),
+                file.frames.len()
+            )));
+        }
+    }
     let mut frames = Vec::with_capacity(file.frames.len());
+    let mut visible = Vec::with_capacity(file.frames.len());
     for (f, frame) in file.frames.iter().enumerate() {
         if frame.len() != points {
             return Err(invalid(format!(
@@ -117,12 +135,37 @@ pub fn load_sequence(path: &Path, name: &str, category: &str) -> Result<Sequence
                 frame.len()
             )));
         }
-        let pts: Option<Vec<_>> = frame
-            .iter()
-            .map(|p| p.map(|[x, y]| Vector2::new(x, y)))
-            .collect();
-        frames.push(pts.ok_or_else(|| invalid(format!("frame {f} has missing entries")))?);
+        let mask = file.visible.as_ref().map(|m| &m[f]);
+        if let Some(mask) = mask.filter(|m| m.len() != points) {
+            return Err(invalid(format!(
+                "visible[{f}] has {} points, labels {points}",
+                mask.len()
+            )));
+        }
+        let mut pts = Vec::with_capacity(points);
+        let mut seen = Vec::with_capacity(points);
+        for (p, entry) in frame.iter().enumerate() {
+            let marked = mask.is_none_or(|m| m[p]);
+            match (entry, marked) {
+                (Some([x, y]), true) => {
+                    pts.push(Vector2::new(*x, *y));
+                    seen.push(true);
+                }
+                (None, true) if mask.is_some() => {
+                    return Err(invalid(format!(
+                        "frames[{f}][{p}] is null but visible[{f}][{p}] is true"
+                    )));
+                }
+                _ => {
+                    pts.push(Vector2::new(f64::NAN, f64::NAN));
+                    seen.push(false);
+                }
+            }
+        }
+        frames.push(pts);
+        visible.push(seen);
     }
+    let complete = visible.iter().flatten().all(|&v| v);
     let labels: Vec<usize> = file
         .labels
         .iter()
@@ -136,8 +179,34 @@ pub fn load_sequence(path: &Path, name: &str, category: &str) -> Result<Sequence
         category: category.into(),
         motions: distinct.len(),
         frames,
+        visible: (!complete).then_some(visible),
         labels,
     })
+}
+
+impl Sequence {
+    /// The trajectories as solver input, with the missing entries as None.
+    pub fn tracks(&self) -> crate::multi_frame::TrackInput {
+        crate::multi_frame::TrackInput {
+            frames: self
+                .frames
+                .iter()
+                .enumerate()
+                .map(|(f, frame)| {
+                    frame
+                        .iter()
+                        .enumerate()
+                        .map(|(p, &x)| self.is_visible(f, p).then_some(x))
+                        .collect()
+                })
+                .collect(),
+        }
+    }
+
+    /// Whether point p is seen in frame f (true for complete sequences).
+    pub fn is_visible(&self, f: usize, p: usize) -> bool {
+        self.visible.as_ref().is_none_or(|v| v[f][p])
+    }
 }
 
 /// The sequence with wrong matches between its first and last frames: `fraction` of the points
@@ -163,8 +232,13 @@ pub fn repaired(seq: &Sequence, fraction: f64, seed: u64) -> Sequence {
             labels[j] = OUTLIER;
         }
     }
+    let visible = seq.visible.as_ref().and_then(|v| {
+        let pair = vec![v[0].clone(), v[v.len() - 1].clone()];
+        (!pair.iter().flatten().all(|&b| b)).then_some(pair)
+    });
     Sequence {
         frames: vec![first.clone(), moved],
+        visible,
         labels,
         ..seq.clone()
     }

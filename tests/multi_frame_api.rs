@@ -134,7 +134,7 @@ fn bad_input_is_rejected_with_a_path() {
 fn non_finite_coordinates_are_rejected_with_their_path() {
     let (body, _) = request(2, 4);
     let mut req: MultiFrameRequest = serde_json::from_value(body).unwrap();
-    req.frames[2][5][1] = f64::NAN;
+    req.frames[2][5].as_mut().expect("a point")[1] = f64::NAN;
     let e = req.validate(&Limits::default()).unwrap_err();
     assert_eq!(
         (e.code, e.path.as_deref()),
@@ -192,4 +192,87 @@ fn the_same_request_gives_the_same_labels_and_matrices() {
     let (body, _) = request(3, 8);
     let (a, b) = (call(&body).unwrap(), call(&body).unwrap());
     assert_eq!((a.labels, a.motions_detail), (b.labels, b.motions_detail));
+}
+
+/// `body` with `frames[f][p] = null` for each (f, p).
+fn with_nulls(body: &Value, entries: &[(usize, usize)]) -> Value {
+    let mut out = body.clone();
+    for &(f, p) in entries {
+        out["frames"][f][p] = Value::Null;
+    }
+    out
+}
+
+#[test]
+fn a_trajectory_seen_in_fewer_than_two_frames_is_rejected_naming_it() {
+    let (body, _) = request(2, 9);
+    // Track 7 is seen in frame 3 only (6 frames); track 8 in two frames, which is enough.
+    let once: Vec<(usize, usize)> = [0, 1, 2, 4, 5].iter().map(|&f| (f, 7)).collect();
+    let twice: Vec<(usize, usize)> = [0, 1, 2, 3].iter().map(|&f| (f, 8)).collect();
+    let e = call(&with_nulls(&body, &[once.clone(), twice.clone()].concat())).unwrap_err();
+    assert_eq!(
+        (e.code, e.path.as_deref()),
+        (ErrorCode::InvalidInput, Some("frames"))
+    );
+    assert!(e.message.contains("trajectory 7"), "{}", e.message);
+    assert!(e.message.contains("seen in 1 frame"), "{}", e.message);
+    assert!(e.message.contains("at least 2"), "{}", e.message);
+    // Never seen at all.
+    let never: Vec<(usize, usize)> = (0..6).map(|f| (f, 11)).collect();
+    let e = call(&with_nulls(&body, &never)).unwrap_err();
+    assert!(e.message.contains("trajectory 11"), "{}", e.message);
+    assert!(e.message.contains("seen in 0 frame"), "{}", e.message);
+    // The 2-frame track alone passes this check (it then meets the complete-data methods' 422).
+    let e = call(&with_nulls(&body, &twice)).unwrap_err();
+    assert!(!e.message.contains("trajectory 8"), "{}", e.message);
+}
+
+#[test]
+fn methods_that_need_complete_trajectories_say_so_with_the_count() {
+    let (body, _) = request(2, 10);
+    let missing = with_nulls(&body, &[(0, 3), (5, 3), (2, 40), (1, 41), (4, 41)]);
+    for method in [
+        "gpca",
+        "lsa",
+        "depthinit-gpca",
+        "depthinit-lsa",
+        "seginit-gpca",
+        "seginit-lsa",
+    ] {
+        let mut b = missing.clone();
+        b["method"] = json!(method);
+        let e = call(&b).unwrap_err();
+        assert_eq!(e.code, ErrorCode::InvalidInput, "{method}: {e}");
+        assert_eq!(e.path.as_deref(), Some("frames"), "{method}");
+        assert!(e.message.contains(method), "{method}: {}", e.message);
+        assert!(e.message.contains("complete trajectories"), "{}", e.message);
+        assert!(e.message.contains("3 of the 60"), "{}", e.message);
+    }
+    // The default method too, and when n is estimated.
+    let mut b = missing.clone();
+    b.as_object_mut().unwrap().remove("motions");
+    let e = call(&b).unwrap_err();
+    assert!(e.message.contains("seginit-lsa"), "{}", e.message);
+}
+
+#[test]
+fn nulls_parse_and_complete_requests_round_trip_unchanged() {
+    let (body, _) = request(2, 11);
+    let req: MultiFrameRequest =
+        serde_json::from_value(with_nulls(&body, &[(1, 2)])).expect("null entries parse");
+    assert_eq!(req.frames[1][2], None);
+    assert!(req.frames[0][2].is_some());
+    assert_eq!(
+        serde_json::to_value(&req).unwrap()["frames"][1][2],
+        Value::Null
+    );
+    let complete: MultiFrameRequest = serde_json::from_value(body.clone()).unwrap();
+    assert_eq!(
+        serde_json::to_value(&complete).unwrap()["frames"],
+        body["frames"]
+    );
+    // A null inside a point is still a shape error at that point.
+    let mut inner = body.clone();
+    inner["frames"][2][4] = json!([1.0, null]);
+    assert!(error_at(&inner).1.unwrap().starts_with("frames[2][4]"));
 }

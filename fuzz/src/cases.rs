@@ -83,7 +83,7 @@ fn solve_multi_frame(request: &MultiFrameRequest) {
     };
     options.deadline = Deadline::after(BUDGET);
     let start = Instant::now();
-    let result = multi_frame::solve(&input, &options);
+    let result = multi_frame::solve_tracks(&input, &options);
     check_time(start, "multi-frame solve");
     match result {
         Ok(s) => check_multi_frame(
@@ -360,7 +360,10 @@ impl MultiFrameCase {
         }
         frames.iter_mut().for_each(|f| self.transform.apply(f));
         MultiFrameRequest {
-            frames,
+            frames: frames
+                .into_iter()
+                .map(|f| f.into_iter().map(Some).collect())
+                .collect(),
             motions: self.motions.map(usize::from),
             method: multi_frame::Method::ALL[usize::from(self.method % 6)],
             options: MultiFrameRequestOptions {

@@ -4,7 +4,7 @@ use super::two_view::{rows3, Rows3, Timings};
 use super::{check_image_size, check_range, present, ApiError, ErrorCode, ImageSize, Limits};
 use crate::deadline::Deadline;
 use crate::multi_frame::{
-    self, Method, MotionDetail, MultiFrameInput, MultiFrameOptions, MultiFrameSolution,
+    self, Method, MotionDetail, MultiFrameOptions, MultiFrameSolution, TrackInput,
 };
 use nalgebra::{Matrix3x4, Vector2};
 use serde::{Deserialize, Serialize};
@@ -16,8 +16,9 @@ pub const MAX_ITERATIONS_LIMIT: usize = 100;
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct MultiFrameRequest {
-    /// `frames[f][p] = [x, y]`, pixels: F >= 2 frames of the same P points.
-    pub frames: Vec<Vec<[f64; 2]>>,
+    /// `frames[f][p] = [x, y]`, pixels, or `null` where track p is not seen in frame f: F >= 2 frames
+    /// of the same P tracks, each seen in at least 2 frames.
+    pub frames: Vec<Vec<Option<[f64; 2]>>>,
     /// Number of motions; omitted: estimated.
     #[serde(
         default,
@@ -76,10 +77,7 @@ pub struct MultiFrameRequestOptions {
 
 impl MultiFrameRequest {
     /// Check shapes, values and limits; produce the solver's input and options (deadline unset).
-    pub fn validate(
-        &self,
-        limits: &Limits,
-    ) -> Result<(MultiFrameInput, MultiFrameOptions), ApiError> {
+    pub fn validate(&self, limits: &Limits) -> Result<(TrackInput, MultiFrameOptions), ApiError> {
         let frames = self.checked_frames(limits)?;
         if let Some(size) = &self.image_size {
             check_image_size("image_size", size)?;
@@ -114,12 +112,12 @@ impl MultiFrameRequest {
             seed: self.options.seed.unwrap_or(0),
             deadline: Deadline::none(),
         };
-        Ok((MultiFrameInput { frames }, options))
+        Ok((TrackInput { frames }, options))
     }
 
     /// At least 2 frames of equally many points, within the limits (and the solver's
-    /// [`multi_frame::MAX_POINTS`]), all finite.
-    fn checked_frames(&self, limits: &Limits) -> Result<Vec<Vec<Vector2<f64>>>, ApiError> {
+    /// [`multi_frame::MAX_POINTS`]), all finite where present, every track seen in at least 2 frames.
+    fn checked_frames(&self, limits: &Limits) -> Result<Vec<Vec<Option<Vector2<f64>>>>, ApiError> {
         if self.frames.len() < 2 {
             return Err(ApiError::invalid_at(
                 "frames",
@@ -140,7 +138,8 @@ impl MultiFrameRequest {
                 ),
             ));
         }
-        self.frames
+        let frames = self
+            .frames
             .iter()
             .enumerate()
             .map(|(f, frame)| {
@@ -153,10 +152,12 @@ impl MultiFrameRequest {
                 frame
                     .iter()
                     .enumerate()
-                    .map(|(p, xy)| finite_point(f, p, xy))
+                    .map(|(p, xy)| xy.as_ref().map(|xy| finite_point(f, p, xy)).transpose())
                     .collect()
             })
-            .collect()
+            .collect::<Result<Vec<Vec<_>>, ApiError>>()?;
+        check_observed(&frames)?;
+        Ok(frames)
     }
 }
 
@@ -168,6 +169,24 @@ fn finite_point(f: usize, p: usize, xy: &[f64; 2]) -> Result<Vector2<f64>, ApiEr
         )),
         None => Ok(Vector2::new(xy[0], xy[1])),
     }
+}
+
+/// Every track is seen (not null) in at least 2 frames; the error names the first that is not.
+fn check_observed(frames: &[Vec<Option<Vector2<f64>>>]) -> Result<(), ApiError> {
+    let points = frames.first().map_or(0, Vec::len);
+    for p in 0..points {
+        let seen = frames.iter().filter(|frame| frame[p].is_some()).count();
+        if seen < 2 {
+            return Err(ApiError::invalid_at(
+                "frames",
+                format!(
+                    "trajectory {p} is seen in {seen} frame(s) (frames[f][{p}] is null elsewhere): \
+                     a trajectory needs at least 2 observed frames"
+                ),
+            ));
+        }
+    }
+    Ok(())
 }
 
 /// A 3x4 camera as rows.
@@ -296,7 +315,7 @@ pub fn solve(
     let (input, mut options) = request.validate(limits)?;
     options.deadline = deadline;
     let start = std::time::Instant::now();
-    let solution = multi_frame::solve(&input, &options)?;
+    let solution = multi_frame::solve_tracks(&input, &options)?;
     Ok(MultiFrameResponse::from_solution(
         &solution,
         start.elapsed().as_secs_f64() * 1e3,

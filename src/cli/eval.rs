@@ -226,14 +226,9 @@ fn multi_frame_solver(method: Method, estimate_motions: bool) -> Solver {
                 method,
                 ..MultiFrameOptions::default()
             };
-            multi_frame::segment(
-                &MultiFrameInput {
-                    frames: seq.frames.clone(),
-                },
-                &options,
-            )
-            .map(|s| s.labels.iter().map(|&l| l as i64).collect())
-            .map_err(|e| e.to_string())
+            multi_frame::segment_tracks(&seq.tracks(), &options)
+                .map(|s| s.labels.iter().map(|&l| l as i64).collect())
+                .map_err(|e| e.to_string())
         }),
     }
 }

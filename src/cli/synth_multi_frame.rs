@@ -60,7 +60,7 @@ pub fn run(a: Args) -> ExitCode {
         frames: scene
             .frames
             .iter()
-            .map(|f| f.iter().map(|p| [p.x, p.y]).collect())
+            .map(|f| f.iter().map(|p| Some([p.x, p.y])).collect())
             .collect(),
         motions: a.give_motions.then_some(a.motions),
         method,

@@ -49,6 +49,50 @@ pub struct MultiFrameInput {
     pub frames: Vec<Vec<Vector2<f64>>>,
 }
 
+/// Trajectories that may have missing entries: `frames[f][p]` is point p in frame f (pixels), or `None`
+/// where track p is not seen in frame f. Every track needs at least 2 observed frames.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TrackInput {
+    /// F frames of P entries each.
+    pub frames: Vec<Vec<Option<Vector2<f64>>>>,
+}
+
+impl TrackInput {
+    /// The number of tracks with at least one missing entry (tracks: the length of frame 0).
+    pub fn incomplete_tracks(&self) -> usize {
+        let points = self.frames.first().map_or(0, Vec::len);
+        (0..points)
+            .filter(|&p| {
+                self.frames
+                    .iter()
+                    .any(|frame| frame.get(p).is_none_or(Option::is_none))
+            })
+            .count()
+    }
+
+    /// The complete trajectories, when no entry is missing (None otherwise).
+    pub fn complete(&self) -> Option<MultiFrameInput> {
+        let frames: Option<Vec<Vec<Vector2<f64>>>> = self
+            .frames
+            .iter()
+            .map(|frame| frame.iter().copied().collect())
+            .collect();
+        frames.map(|frames| MultiFrameInput { frames })
+    }
+}
+
+impl From<&MultiFrameInput> for TrackInput {
+    fn from(input: &MultiFrameInput) -> Self {
+        Self {
+            frames: input
+                .frames
+                .iter()
+                .map(|frame| frame.iter().copied().map(Some).collect())
+                .collect(),
+        }
+    }
+}
+
 /// Segmentation method.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
@@ -209,6 +253,96 @@ pub fn segment(
 ) -> Result<Segmentation, SolveError> {
     let data = Normalized::new(input)?;
     Ok(run(&data, options, false)?.0)
+}
+
+/// Solve trajectories that may have missing entries: complete ones as [`solve`] does; incomplete ones
+/// with a method that handles them, else an [`SolveError::InvalidInput`] that names the method and
+/// counts the incomplete tracks.
+pub fn solve_tracks(
+    input: &TrackInput,
+    options: &MultiFrameOptions,
+) -> Result<MultiFrameSolution, SolveError> {
+    solve(&complete_for(input, options.method)?, options)
+}
+
+/// Segment trajectories that may have missing entries (see [`solve_tracks`]; what the benchmark times).
+pub fn segment_tracks(
+    input: &TrackInput,
+    options: &MultiFrameOptions,
+) -> Result<Segmentation, SolveError> {
+    segment(&complete_for(input, options.method)?, options)
+}
+
+/// The complete input of a method that needs it, after the shape checks of [`validate_tracks`].
+fn complete_for(input: &TrackInput, method: Method) -> Result<MultiFrameInput, SolveError> {
+    validate_tracks(input)?;
+    match input.complete() {
+        Some(complete) => Ok(complete),
+        None => {
+            let incomplete = input.incomplete_tracks();
+            let points = input.frames.first().map_or(0, Vec::len);
+            Err(SolveError::InvalidInput {
+                message: format!(
+                    "method {} needs complete trajectories, but {incomplete} of the {points} trajectories \
+                     have missing (null) entries",
+                    method.name()
+                ),
+                path: Some("frames".into()),
+            })
+        }
+    }
+}
+
+/// Shapes and values of trajectories with missing entries: at least 2 frames of equally many entries,
+/// finite where present, and every track seen in at least 2 frames.
+fn validate_tracks(input: &TrackInput) -> Result<(), SolveError> {
+    let invalid = |message: String, path: String| SolveError::InvalidInput {
+        message,
+        path: Some(path),
+    };
+    if input.frames.len() < 2 {
+        return Err(invalid(
+            format!("need at least 2 frames, got {}", input.frames.len()),
+            "frames".into(),
+        ));
+    }
+    let p = input.frames[0].len();
+    if p > MAX_POINTS {
+        return Err(invalid(
+            format!("{p} trajectories exceed the solver's limit of {MAX_POINTS}"),
+            "frames[0]".into(),
+        ));
+    }
+    let mut seen = vec![0usize; p];
+    for (f, frame) in input.frames.iter().enumerate() {
+        if frame.len() != p {
+            return Err(invalid(
+                format!("frame {f} has {} points, frame 0 has {p}", frame.len()),
+                format!("frames[{f}]"),
+            ));
+        }
+        for (j, x) in frame.iter().enumerate() {
+            if let Some(x) = x {
+                if !(x.x.is_finite() && x.y.is_finite()) {
+                    return Err(invalid(
+                        format!("frames[{f}][{j}] is not finite"),
+                        format!("frames[{f}][{j}]"),
+                    ));
+                }
+                seen[j] += 1;
+            }
+        }
+    }
+    match seen.iter().position(|&k| k < 2) {
+        Some(j) => Err(invalid(
+            format!(
+                "trajectory {j} is seen in {} frame(s): a trajectory needs at least 2 observed frames",
+                seen[j]
+            ),
+            "frames".into(),
+        )),
+        None => Ok(()),
+    }
 }
 
 /// Check the input shapes and values (the API layer reports the same errors with its own paths).

@@ -1,5 +1,5 @@
-//! The multi-frame figure: every trajectory over the first frame, coloured by its motion, with a dot
-//! at its first-frame position and a legend with per-motion point counts, rank-4 residuals and the
+//! The multi-frame figure: every trajectory over the first frame (drawn over the frames where it is
+//! seen), coloured by its motion, with a dot at its first observed position and a legend with per-motion point counts, rank-4 residuals and the
 //! median Sampson residual from the first to the last frame.
 
 use super::legend::{self, Entry};
@@ -40,7 +40,8 @@ pub fn svg(
     let labels = &response.labels;
     check_labels(labels, response.motions_detail.len(), "the response")?;
     let sized = request.image_size.and_then(Rect::image);
-    let Some(image) = sized.or_else(|| Rect::around(frames.iter().flatten().copied())) else {
+    let Some(image) = sized.or_else(|| Rect::around(frames.iter().flatten().flatten().copied()))
+    else {
         return Err(PlotError("no finite points to draw".into()));
     };
     let panel = Panel::fit(image, (MARGIN, TOP), PANEL_WIDTH, PANEL_HEIGHT);
@@ -59,13 +60,19 @@ pub fn svg(
     );
     svg.text(MARGIN, 22.0, 15.0, Anchor::Start, &title);
     panel.frame(&mut svg, "frames");
+    let complete = frames.iter().flatten().all(Option::is_some);
+    let dots = if complete {
+        "dots: frame 0"
+    } else {
+        "dots: first frame seen"
+    };
     let caption = match sized {
         Some(r) => format!(
-            "trajectories over frame 0 ({} x {} px); dots: frame 0",
+            "trajectories over frame 0 ({} x {} px); {dots}",
             r.width(),
             r.height()
         ),
-        None => "trajectories over frame 0 (points' bounding box); dots: frame 0".to_string(),
+        None => format!("trajectories over frame 0 (points' bounding box); {dots}"),
     };
     svg.text(
         MARGIN,
@@ -80,18 +87,31 @@ pub fn svg(
     ]);
     svg.open_group(&[("class", "trajectories"), ("stroke-opacity", "0.6")]);
     for (p, &label) in labels.iter().enumerate() {
-        let track: Vec<(f64, f64)> = frames
-            .iter()
-            .map(|frame| panel.map((frame[p][0], frame[p][1])))
-            .collect();
-        svg.polyline(&track, colour(label), 1.0);
+        // One polyline per run of consecutive frames where the track is seen.
+        let mut run: Vec<(f64, f64)> = Vec::new();
+        for entry in frames.iter().map(|frame| frame[p]) {
+            match entry {
+                Some(xy) => run.push(panel.map((xy[0], xy[1]))),
+                None => {
+                    if run.len() >= 2 {
+                        svg.polyline(&run, colour(label), 1.0);
+                    }
+                    run.clear();
+                }
+            }
+        }
+        if run.len() >= 2 {
+            svg.polyline(&run, colour(label), 1.0);
+        }
     }
     svg.close_group();
     svg.open_group(&[("class", "points")]);
     let r = point_radius(points);
-    for (p, &label) in frames[0].iter().zip(labels) {
-        let (x, y) = panel.map((p[0], p[1]));
-        svg.circle(x, y, r, colour(label));
+    for (p, &label) in labels.iter().enumerate() {
+        if let Some(xy) = frames.iter().find_map(|frame| frame[p]) {
+            let (x, y) = panel.map((xy[0], xy[1]));
+            svg.circle(x, y, r, colour(label));
+        }
     }
     svg.close_group();
     svg.close_group();
@@ -102,9 +122,16 @@ pub fn svg(
 /// One row per motion, and one for outliers if any.
 fn legend_entries(request: &MultiFrameRequest, response: &MultiFrameResponse) -> Vec<Entry> {
     let labels = &response.labels;
+    // Missing entries as NaN: their Sampson residuals are not finite and the median skips them.
+    let pixels = |frame: &[Option<[f64; 2]>]| -> Vec<[f64; 2]> {
+        frame
+            .iter()
+            .map(|xy| xy.unwrap_or([f64::NAN, f64::NAN]))
+            .collect()
+    };
     let (first, last) = (
-        &request.frames[0],
-        &request.frames[request.frames.len() - 1],
+        pixels(&request.frames[0]),
+        pixels(&request.frames[request.frames.len() - 1]),
     );
     let mut entries: Vec<Entry> = response
         .motions_detail
@@ -112,7 +139,7 @@ fn legend_entries(request: &MultiFrameRequest, response: &MultiFrameResponse) ->
         .enumerate()
         .map(|(k, detail)| {
             let count = labels.iter().filter(|&&l| l == k as i64).count();
-            let sampson = detail.fundamental_matrices.last().and_then(|f| median_sampson(&matrix3(f), first, last, labels, k));
+            let sampson = detail.fundamental_matrices.last().and_then(|f| median_sampson(&matrix3(f), &first, &last, labels, k));
             let text = format!(
                 "motion {k}: {count} points, rank-4 residual {:.2e}, median Sampson residual frame 0 to {} {}",
                 detail.rank4_residual,

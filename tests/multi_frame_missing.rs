@@ -1,0 +1,189 @@
+//! Trajectories with missing entries: the data loader (null entries and the `visible` mask), the
+//! library's checks, and the picture drawn over the frames where a track is seen.
+
+use multibody::api::multi_frame::{MultiFrameRequest, MultiFrameResponse};
+use multibody::eval::load_sequence;
+use multibody::multi_frame::{self, Method, MultiFrameOptions, SolveError, TrackInput};
+use multibody::synth::{MultiFrameScene, MultiFrameSpec};
+use nalgebra::Vector2;
+use serde_json::json;
+use std::path::PathBuf;
+
+/// A scratch file under the target directory, unique per test.
+fn scratch(name: &str, contents: &str) -> PathBuf {
+    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("multi_frame_missing");
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join(name);
+    std::fs::write(&path, contents).unwrap();
+    path
+}
+
+#[test]
+fn the_loader_reads_null_entries_and_the_visible_mask() {
+    let file = json!({
+        "frames": [[[1.0, 2.0], null, [5.0, 6.0]], [[1.5, 2.5], [3.0, 4.0], [5.5, 6.5]]],
+        "labels": [1, 2, 0],
+        "visible": [[true, false, true], [true, true, false]],
+    });
+    let path = scratch("mask.json", &file.to_string());
+    let seq = load_sequence(&path, "mask", "test").expect("loads");
+    assert_eq!(seq.motions, 2);
+    let visible = seq.visible.clone().expect("a mask");
+    // frames[1][2] has a coordinate but the mask says unseen: missing.
+    assert_eq!(
+        visible,
+        vec![vec![true, false, true], vec![true, true, false]]
+    );
+    assert!(seq.frames[0][1].x.is_nan() && seq.frames[1][2].y.is_nan());
+    let tracks = seq.tracks();
+    assert_eq!(tracks.frames[0][1], None);
+    assert_eq!(tracks.frames[1][2], None);
+    assert_eq!(tracks.frames[1][0], Some(Vector2::new(1.5, 2.5)));
+    assert_eq!(tracks.incomplete_tracks(), 2);
+
+    // Nulls without a mask are missing too; complete files have no mask.
+    let nulls = json!({"frames": [[[1.0, 2.0], null], [[1.0, 2.0], [3.0, 4.0]]], "labels": [1, 1]});
+    let seq = load_sequence(&scratch("nulls.json", &nulls.to_string()), "n", "").unwrap();
+    assert_eq!(seq.visible, Some(vec![vec![true, false], vec![true, true]]));
+    let complete = json!({"frames": [[[1.0, 2.0]], [[1.0, 2.0]]], "labels": [1]});
+    let seq = load_sequence(&scratch("complete.json", &complete.to_string()), "c", "").unwrap();
+    assert_eq!(seq.visible, None);
+    assert!(seq.tracks().complete().is_some());
+}
+
+#[test]
+fn the_loader_rejects_a_mask_that_disagrees_with_the_entries() {
+    let null_but_visible = json!({
+        "frames": [[[1.0, 2.0], null], [[1.0, 2.0], [3.0, 4.0]]],
+        "labels": [1, 1],
+        "visible": [[true, true], [true, true]],
+    });
+    let e = load_sequence(
+        &scratch("bad1.json", &null_but_visible.to_string()),
+        "b",
+        "",
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(e.contains("frames[0][1] is null"), "{e}");
+    let short_mask = json!({
+        "frames": [[[1.0, 2.0]], [[1.0, 2.0]]],
+        "labels": [1],
+        "visible": [[true]],
+    });
+    let e = load_sequence(&scratch("bad2.json", &short_mask.to_string()), "b", "")
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("visible has 1 frames"), "{e}");
+}
+
+fn scene_tracks() -> (TrackInput, Vec<usize>) {
+    let s = MultiFrameScene::generate(&MultiFrameSpec {
+        motions: 2,
+        points_per_motion: 30,
+        frames: 6,
+        seed: 3,
+        ..MultiFrameSpec::default()
+    });
+    let input = multi_frame::MultiFrameInput {
+        frames: s.frames.clone(),
+    };
+    (TrackInput::from(&input), s.labels)
+}
+
+#[test]
+fn the_library_checks_observations_and_complete_data_needs() {
+    let (tracks, labels) = scene_tracks();
+    let options = MultiFrameOptions {
+        motions: Some(2),
+        ..MultiFrameOptions::default()
+    };
+    // Complete tracks: the same answer as the complete-data entry point.
+    let via_tracks = multi_frame::solve_tracks(&tracks, &options).unwrap();
+    let direct = multi_frame::solve(&tracks.complete().unwrap(), &options).unwrap();
+    assert_eq!(via_tracks, direct);
+    assert_eq!(via_tracks.segmentation.labels, labels);
+
+    let mut once = tracks.clone();
+    for f in 1..6 {
+        once.frames[f][9] = None;
+    }
+    let e = multi_frame::segment_tracks(&once, &options).unwrap_err();
+    let SolveError::InvalidInput { message, path } = e else {
+        panic!("{e:?}")
+    };
+    assert_eq!(path.as_deref(), Some("frames"));
+    assert!(message.contains("trajectory 9"), "{message}");
+
+    let mut gaps = tracks.clone();
+    gaps.frames[0][1] = None;
+    gaps.frames[5][2] = None;
+    for method in Method::ALL {
+        let e = multi_frame::segment_tracks(
+            &gaps,
+            &MultiFrameOptions {
+                method,
+                ..options.clone()
+            },
+        )
+        .unwrap_err();
+        assert!(
+            e.to_string().contains(method.name()) && e.to_string().contains("2 of the 60"),
+            "{e}"
+        );
+    }
+    let mut bad = tracks.clone();
+    bad.frames[3][4] = Some(Vector2::new(f64::INFINITY, 0.0));
+    assert!(multi_frame::segment_tracks(&bad, &options)
+        .unwrap_err()
+        .to_string()
+        .contains("frames[3][4]"));
+}
+
+#[test]
+fn the_picture_draws_a_track_over_the_frames_where_it_is_seen() {
+    let (tracks, labels) = scene_tracks();
+    let input = tracks.complete().unwrap();
+    let solution = multi_frame::solve(
+        &input,
+        &MultiFrameOptions {
+            motions: Some(2),
+            ..MultiFrameOptions::default()
+        },
+    )
+    .unwrap();
+    assert_eq!(solution.segmentation.labels, labels);
+    let response = MultiFrameResponse::from_solution(&solution, 0.0);
+    let mut request = MultiFrameRequest {
+        frames: input
+            .frames
+            .iter()
+            .map(|f| f.iter().map(|p| Some([p.x, p.y])).collect())
+            .collect(),
+        motions: Some(2),
+        method: Method::default(),
+        options: Default::default(),
+        image_size: None,
+    };
+    let polylines = |svg: &str| svg.matches("<polyline").count();
+    let full = multibody::plot::multi_frame::svg(&request, &response).unwrap();
+    assert_eq!(polylines(&full), 60);
+    assert!(full.contains("dots: frame 0"));
+    // Track 0 loses frame 2 (two runs: frames 0-1 and 3-5); track 1 is seen in frames 4-5 only (one
+    // run); track 2 in frames 0 and 2 (no run of 2 frames: no line, but still a dot).
+    request.frames[2][0] = None;
+    for f in 0..4 {
+        request.frames[f][1] = None;
+    }
+    request.frames[1][2] = None;
+    for f in 3..6 {
+        request.frames[f][2] = None;
+    }
+    let gaps = multibody::plot::multi_frame::svg(&request, &response).unwrap();
+    assert_eq!(polylines(&gaps), 60 + 1 - 1);
+    assert!(gaps.contains("dots: first frame seen"));
+    assert_eq!(
+        gaps.matches("<circle").count(),
+        full.matches("<circle").count()
+    );
+}
