@@ -510,8 +510,8 @@ components:
             frames[f][p] = [x, y]: at least 2 frames of the same points (at most max points per frame, max
             frames x points in all). frames[f][p] is null where track p is not seen in frame f; every track
             needs at least 2 observed frames (else 422 invalid_input at path `frames`, naming the track).
-            All methods need complete trajectories: with any null entry they answer 422 invalid_input at
-            path `frames`, naming the method and how many trajectories are incomplete.
+            Every method but pairwise needs complete trajectories: with any null entry it answers 422
+            invalid_input at path `frames`, naming the method and how many trajectories are incomplete.
           type: array
           items: {$ref: '#/components/schemas/TrackFrame'}
           minItems: 2
@@ -531,9 +531,14 @@ components:
       description: |
         Segmentation method: the perspective alternation (Sturm-Triggs depths, then subspace segmentation
         of the depth-scaled measurements) initialised from unit depths (depthinit-*) or from the affine
-        segmentation (seginit-*), or the affine baselines gpca and lsa.
+        segmentation (seginit-*), or the affine baselines gpca and lsa; or pairwise, for tracks with
+        missing entries: the two-view solver over frame pairs (tracks seen in both frames), the
+        co-membership of every two tracks averaged over the pairs where both are seen, then spectral
+        clustering. pairwise needs `motions` (422 at path `motions` otherwise), returns no cameras, no
+        depths and no rank4_residual, and its fundamental matrices are 8-point fits to each motion's
+        tracks seen in frame 0 and frame f.
       type: string
-      enum: [depthinit-lsa, depthinit-gpca, seginit-lsa, seginit-gpca, lsa, gpca]
+      enum: [depthinit-lsa, depthinit-gpca, seginit-lsa, seginit-gpca, lsa, gpca, pairwise]
       default: seginit-lsa
     MultiFrameOptions:
       type: object
@@ -602,14 +607,14 @@ components:
       description: One motion's projective reconstruction, pixels.
       type: object
       additionalProperties: false
-      required: [points, cameras, fundamental_matrices, rank4_residual]
+      required: [points, cameras, fundamental_matrices]
       properties:
         points:
           description: Points labelled with this motion.
           type: integer
           minimum: 0
         cameras:
-          description: "One 3x4 camera per frame: depth (x, y, 1)^T = P_f X, in one projective frame per motion."
+          description: "One 3x4 camera per frame: depth (x, y, 1)^T = P_f X, in one projective frame per motion (empty for pairwise)."
           type: array
           items: {$ref: '#/components/schemas/Matrix3x4'}
         fundamental_matrices:
@@ -617,7 +622,7 @@ components:
           type: array
           items: {$ref: '#/components/schemas/Matrix3'}
         rank4_residual:
-          description: Relative rank-4 residual of the motion's balanced depth-scaled measurement matrix.
+          description: Relative rank-4 residual of the motion's balanced depth-scaled measurement matrix (omitted for pairwise).
           type: number
           minimum: 0
     Matrix3x4:

@@ -116,12 +116,8 @@ fn every_perspective_variant_labels_noise_free_scenes_exactly() {
                     assert!(solution.segmentation.converged, "{}", method.name());
                 }
                 for d in &solution.details {
-                    assert!(
-                        d.rank4_residual < 1e-9,
-                        "{}: residual {}",
-                        method.name(),
-                        d.rank4_residual
-                    );
+                    let residual = d.rank4_residual.expect("a factorisation");
+                    assert!(residual < 1e-9, "{}: residual {residual}", method.name());
                 }
             }
         }

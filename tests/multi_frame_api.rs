@@ -50,7 +50,7 @@ fn solves_a_valid_request_with_details_and_depths() {
     for d in &r.motions_detail {
         assert_eq!(d.cameras.len(), 6);
         assert_eq!(d.fundamental_matrices.len(), 5);
-        assert!(d.rank4_residual < 1e-9);
+        assert!(d.rank4_residual.expect("a factorisation") < 1e-9);
     }
     let depths = r.depths.clone().expect("asked for depths");
     assert_eq!((depths.len(), depths[0].len()), (6, 60));
@@ -275,4 +275,54 @@ fn nulls_parse_and_complete_requests_round_trip_unchanged() {
     let mut inner = body.clone();
     inner["frames"][2][4] = json!([1.0, null]);
     assert!(error_at(&inner).1.unwrap().starts_with("frames[2][4]"));
+}
+
+#[test]
+fn pairwise_solves_tracks_with_missing_entries() {
+    let (body, labels) = request(2, 12);
+    // Tracks 0..20 lose the first two frames, tracks 30..50 the last two (of 6).
+    let mut gaps = Vec::new();
+    for p in 0..20 {
+        gaps.extend([(0, p), (1, p)]);
+    }
+    for p in 30..50 {
+        gaps.extend([(4, p), (5, p)]);
+    }
+    let mut b = with_nulls(&body, &gaps);
+    b["method"] = json!("pairwise");
+    let r = call(&b).expect("pairwise takes null entries");
+    assert_eq!(r.method, multibody::multi_frame::Method::Pairwise);
+    assert_eq!(
+        r.labels,
+        labels.iter().map(|&l| l as i64).collect::<Vec<_>>()
+    );
+    assert_eq!(r.motions_detail.len(), 2);
+    for d in &r.motions_detail {
+        assert!(d.cameras.is_empty() && d.rank4_residual.is_none());
+        assert_eq!(d.fundamental_matrices.len(), 5);
+        assert!(d.fundamental_matrices[0]
+            .iter()
+            .flatten()
+            .any(|&v| v != 0.0));
+    }
+    let text = serde_json::to_value(&r).unwrap();
+    assert!(text["motions_detail"][0].get("rank4_residual").is_none());
+    // The same request again: the same answer.
+    assert_eq!(call(&b).unwrap().labels, r.labels);
+    // n is not estimated by pairwise.
+    b.as_object_mut().unwrap().remove("motions");
+    let e = call(&b).unwrap_err();
+    assert_eq!(
+        (e.code, e.path.as_deref()),
+        (ErrorCode::InvalidInput, Some("motions"))
+    );
+    assert!(e.message.contains("pairwise"), "{}", e.message);
+    // Complete tracks work with pairwise too.
+    let mut complete = body.clone();
+    complete["method"] = json!("pairwise");
+    let r = call(&complete).expect("complete tracks");
+    assert_eq!(
+        r.labels,
+        labels.iter().map(|&l| l as i64).collect::<Vec<_>>()
+    );
 }

@@ -187,3 +187,94 @@ fn the_picture_draws_a_track_over_the_frames_where_it_is_seen() {
         full.matches("<circle").count()
     );
 }
+
+/// A seeded simulated tracker: each track is, with probability `partial`, seen only on a random run of
+/// frames (length uniform in 2..=F, start uniform), else in every frame. Returns the tracks and the
+/// fraction of entries missing.
+fn tracked(frames: &[Vec<Vector2<f64>>], partial: f64, seed: u64) -> (TrackInput, f64) {
+    use rand::{Rng, SeedableRng};
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+    let (f_count, points) = (frames.len(), frames[0].len());
+    let mut out: Vec<Vec<Option<Vector2<f64>>>> = frames
+        .iter()
+        .map(|f| f.iter().copied().map(Some).collect())
+        .collect();
+    let mut missing = 0;
+    for p in 0..points {
+        if rng.gen::<f64>() < partial {
+            let len = rng.gen_range(2..=f_count);
+            let start = rng.gen_range(0..=f_count - len);
+            for (f, frame) in out.iter_mut().enumerate() {
+                if f < start || f >= start + len {
+                    frame[p] = None;
+                    missing += 1;
+                }
+            }
+        }
+    }
+    let fraction = missing as f64 / (f_count * points) as f64;
+    (TrackInput { frames: out }, fraction)
+}
+
+fn pairwise_error(motions: usize, noise: f64, partial: f64, seed: u64) -> (f64, f64) {
+    let s = MultiFrameScene::generate(&MultiFrameSpec {
+        motions,
+        points_per_motion: 80,
+        frames: 10,
+        noise_px: noise,
+        seed,
+        ..MultiFrameSpec::default()
+    });
+    let (tracks, missing) = tracked(&s.frames, partial, seed + 100);
+    let solution = multi_frame::solve_tracks(
+        &tracks,
+        &MultiFrameOptions {
+            motions: Some(motions),
+            method: Method::Pairwise,
+            ..MultiFrameOptions::default()
+        },
+    )
+    .expect("pairwise solves incomplete tracks");
+    let labels: Vec<i64> = solution
+        .segmentation
+        .labels
+        .iter()
+        .map(|&l| l as i64)
+        .collect();
+    assert_eq!(solution.details.len(), motions);
+    assert!(solution
+        .details
+        .iter()
+        .all(|d| d.rank4_residual.is_none() && d.cameras.is_empty()));
+    let error = multibody::eval::misclassification(&labels, &s.labels);
+    eprintln!("pairwise: {motions} motions, noise {noise} px, seed {seed}: {missing:.3} missing, error {error:.4}");
+    (error, missing)
+}
+
+#[test]
+fn pairwise_is_exact_on_noise_free_incomplete_tracks() {
+    for motions in [2, 3] {
+        for seed in 0..3 {
+            let (error, missing) = pairwise_error(motions, 0.0, 0.7, seed);
+            assert!(missing > 0.2, "the tracker removes entries: {missing}");
+            assert_eq!(
+                error, 0.0,
+                "{motions} motions, seed {seed}, {missing:.2} missing"
+            );
+        }
+    }
+}
+
+#[test]
+fn pairwise_stays_within_a_bound_with_noise() {
+    // 0.5 px noise, about 25% of the entries missing (70% of the tracks partial): at most 8% mislabelled in every scene.
+    for motions in [2, 3] {
+        for seed in 0..3 {
+            let (error, missing) = pairwise_error(motions, 0.5, 0.7, seed);
+            assert!(
+                error <= 0.05,
+                "{motions} motions, seed {seed}, {missing:.2} missing: {error}"
+            );
+        }
+    }
+}

@@ -226,8 +226,10 @@ pub struct MotionDetailDto {
     /// F from frame 0 to frame f, f = 1..F-1: x_f^T F x_0 = 0, unit norm, largest entry positive; all
     /// zeros when the motion's cameras do not determine it (e.g. a motion of very few points).
     pub fundamental_matrices: Vec<Rows3>,
-    /// Relative rank-4 residual of the motion's balanced depth-scaled measurement matrix.
-    pub rank4_residual: f64,
+    /// Relative rank-4 residual of the motion's balanced depth-scaled measurement matrix (omitted for
+    /// `pairwise`, which factorises nothing).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub rank4_residual: Option<f64>,
 }
 
 /// Evidence for the number of motions.

@@ -60,7 +60,11 @@ pub fn run(args: Args) -> ExitCode {
             eprintln!(
                 "unknown method {:?}; expected one of {:?}",
                 args.method,
-                Method::ALL.map(Method::name)
+                Method::ALL
+                    .iter()
+                    .chain(&Method::INCOMPLETE)
+                    .map(|m| m.name())
+                    .collect::<Vec<_>>()
             );
             return ExitCode::from(2);
         };
@@ -226,9 +230,26 @@ fn multi_frame_solver(method: Method, estimate_motions: bool) -> Solver {
                 method,
                 ..MultiFrameOptions::default()
             };
-            multi_frame::segment_tracks(&seq.tracks(), &options)
-                .map(|s| s.labels.iter().map(|&l| l as i64).collect())
-                .map_err(|e| e.to_string())
+            // Tracks seen in fewer than 2 frames cannot be solved: they are left out and count as
+            // mislabelled (-1).
+            let tracks = seq.tracks();
+            let kept: Vec<usize> = (0..seq.labels.len())
+                .filter(|&p| tracks.frames.iter().filter(|f| f[p].is_some()).count() >= 2)
+                .collect();
+            let input = multi_frame::TrackInput {
+                frames: tracks
+                    .frames
+                    .iter()
+                    .map(|f| kept.iter().map(|&p| f[p]).collect())
+                    .collect(),
+            };
+            let labels =
+                multi_frame::segment_tracks(&input, &options).map_err(|e| e.to_string())?;
+            let mut out = vec![-1i64; seq.labels.len()];
+            for (&p, &l) in kept.iter().zip(&labels.labels) {
+                out[p] = l as i64;
+            }
+            Ok(out)
         }),
     }
 }

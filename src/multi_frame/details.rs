@@ -15,8 +15,9 @@ pub struct MotionDetail {
     /// F_{0f} for f = 1..F-1: x_f^T F x_0 = 0 in pixels, unit norm, largest entry positive (zero when
     /// the cameras do not determine it).
     pub fundamentals: Vec<Matrix3<f64>>,
-    /// Relative rank-4 residual |W - W_4|_F / |W|_F of the balanced measurement matrix.
-    pub rank4_residual: f64,
+    /// Relative rank-4 residual |W - W_4|_F / |W|_F of the balanced measurement matrix (None for
+    /// `pairwise`, which factorises nothing).
+    pub rank4_residual: Option<f64>,
     /// Sturm–Triggs refinement iterations.
     pub iterations: usize,
 }
@@ -42,7 +43,7 @@ pub fn detail(fact: &Factorization, transforms: &[nalgebra::Matrix3<f64>]) -> Mo
         points: fact.depths.ncols(),
         cameras,
         fundamentals,
-        rank4_residual: fact.residual,
+        rank4_residual: Some(fact.residual),
         iterations: fact.iterations,
     }
 }

@@ -16,6 +16,7 @@ pub mod gpca;
 pub mod labels;
 pub mod lsa;
 mod motions;
+pub mod pairwise;
 pub mod project;
 pub mod spectral;
 pub mod sturm_triggs;
@@ -110,6 +111,9 @@ pub enum Method {
     /// Perspective alternation with LSA, started from the affine LSA segmentation.
     #[default]
     SeginitLsa,
+    /// Two-view fits over frame pairs fused into one affinity, then spectral clustering: works on
+    /// observed entries only, so tracks may have missing entries (`pairwise.rs`); n must be given.
+    Pairwise,
 }
 
 /// Which subspace segmenter a method uses.
@@ -120,7 +124,7 @@ enum Segmenter {
 }
 
 impl Method {
-    /// All methods, baselines first.
+    /// The methods for complete trajectories, baselines first (see also [`Method::INCOMPLETE`]).
     pub const ALL: [Method; 6] = [
         Method::Gpca,
         Method::Lsa,
@@ -129,6 +133,9 @@ impl Method {
         Method::SeginitGpca,
         Method::SeginitLsa,
     ];
+
+    /// The methods that also take trajectories with missing entries.
+    pub const INCOMPLETE: [Method; 1] = [Method::Pairwise];
 
     /// The contract's name, e.g. `seginit-lsa`.
     pub fn name(self) -> &'static str {
@@ -139,17 +146,26 @@ impl Method {
             Method::DepthinitLsa => "depthinit-lsa",
             Method::SeginitGpca => "seginit-gpca",
             Method::SeginitLsa => "seginit-lsa",
+            Method::Pairwise => "pairwise",
         }
     }
 
     /// The method of a contract name.
     pub fn from_name(name: &str) -> Option<Method> {
-        Method::ALL.into_iter().find(|m| m.name() == name)
+        Method::ALL
+            .into_iter()
+            .chain(Method::INCOMPLETE)
+            .find(|m| m.name() == name)
     }
 
     /// True for the two affine baselines (no depths are estimated).
     pub fn is_affine(self) -> bool {
         matches!(self, Method::Gpca | Method::Lsa)
+    }
+
+    /// True for the methods that need complete trajectories (no missing entries).
+    pub fn needs_complete_tracks(self) -> bool {
+        !Method::INCOMPLETE.contains(&self)
     }
 
     fn segmenter(self) -> Segmenter {
@@ -223,11 +239,15 @@ pub struct MultiFrameSolution {
 
 pub use crate::solve_error::SolveError;
 
-/// Solve: segment, then factorise every motion and derive its cameras and fundamental matrices.
+/// Solve: segment, then factorise every motion and derive its cameras and fundamental matrices
+/// (`pairwise`: as [`solve_tracks`] does).
 pub fn solve(
     input: &MultiFrameInput,
     options: &MultiFrameOptions,
 ) -> Result<MultiFrameSolution, SolveError> {
+    if !options.method.needs_complete_tracks() {
+        return solve_tracks(&TrackInput::from(input), options);
+    }
     let data = Normalized::new(input)?;
     let (segmentation, factorizations) = run(&data, options, true)?;
     let details = factorizations
@@ -251,6 +271,9 @@ pub fn segment(
     input: &MultiFrameInput,
     options: &MultiFrameOptions,
 ) -> Result<Segmentation, SolveError> {
+    if !options.method.needs_complete_tracks() {
+        return segment_tracks(&TrackInput::from(input), options);
+    }
     let data = Normalized::new(input)?;
     Ok(run(&data, options, false)?.0)
 }
@@ -262,6 +285,25 @@ pub fn solve_tracks(
     input: &TrackInput,
     options: &MultiFrameOptions,
 ) -> Result<MultiFrameSolution, SolveError> {
+    if options.method == Method::Pairwise {
+        let segmentation = segment_pairwise(input, options)?;
+        let details = labels::groups(&segmentation.labels, segmentation.motions)
+            .iter()
+            .map(|group| MotionDetail {
+                points: group.len(),
+                cameras: Vec::new(),
+                fundamentals: pairwise::fundamentals(&input.frames, group),
+                rank4_residual: None,
+                iterations: 0,
+            })
+            .collect();
+        return Ok(MultiFrameSolution {
+            segmentation,
+            method: options.method,
+            details,
+            depths: None,
+        });
+    }
     solve(&complete_for(input, options.method)?, options)
 }
 
@@ -270,7 +312,36 @@ pub fn segment_tracks(
     input: &TrackInput,
     options: &MultiFrameOptions,
 ) -> Result<Segmentation, SolveError> {
+    if options.method == Method::Pairwise {
+        return segment_pairwise(input, options);
+    }
     segment(&complete_for(input, options.method)?, options)
+}
+
+/// The `pairwise` segmentation (n given, else a 422 at `motions`).
+fn segment_pairwise(
+    input: &TrackInput,
+    options: &MultiFrameOptions,
+) -> Result<Segmentation, SolveError> {
+    validate_tracks(input)?;
+    let Some(n) = options.motions else {
+        return Err(SolveError::InvalidInput {
+            message:
+                "method pairwise needs the number of motions (motions): it does not estimate it"
+                    .into(),
+            path: Some("motions".into()),
+        });
+    };
+    let points = input.frames.first().map_or(0, Vec::len);
+    let evidence = motions::given(n, points)?;
+    let labels = pairwise::segment(&input.frames, n, options.seed, &options.deadline)?;
+    Ok(Segmentation {
+        motions: n,
+        labels,
+        iterations: 0,
+        converged: true,
+        evidence,
+    })
 }
 
 /// The complete input of a method that needs it, after the shape checks of [`validate_tracks`].
@@ -284,7 +355,7 @@ fn complete_for(input: &TrackInput, method: Method) -> Result<MultiFrameInput, S
             Err(SolveError::InvalidInput {
                 message: format!(
                     "method {} needs complete trajectories, but {incomplete} of the {points} trajectories \
-                     have missing (null) entries",
+                     have missing (null) entries (method pairwise takes them)",
                     method.name()
                 ),
                 path: Some("frames".into()),

@@ -139,14 +139,22 @@ fn legend_entries(request: &MultiFrameRequest, response: &MultiFrameResponse) ->
         .enumerate()
         .map(|(k, detail)| {
             let count = labels.iter().filter(|&&l| l == k as i64).count();
-            let sampson = detail.fundamental_matrices.last().and_then(|f| median_sampson(&matrix3(f), &first, &last, labels, k));
+            let sampson = detail
+                .fundamental_matrices
+                .last()
+                .and_then(|f| median_sampson(&matrix3(f), &first, &last, labels, k));
+            let residual = detail
+                .rank4_residual
+                .map_or(String::new(), |r| format!(", rank-4 residual {r:.2e}"));
             let text = format!(
-                "motion {k}: {count} points, rank-4 residual {:.2e}, median Sampson residual frame 0 to {} {}",
-                detail.rank4_residual,
+                "motion {k}: {count} points{residual}, median Sampson residual frame 0 to {} {}",
                 request.frames.len() - 1,
                 format_px(sampson)
             );
-            Entry { colour: colour(k as i64), text }
+            Entry {
+                colour: colour(k as i64),
+                text,
+            }
         })
         .collect();
     entries.extend(legend::outliers(labels));

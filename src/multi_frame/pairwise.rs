@@ -1,0 +1,174 @@
+//! `pairwise`: segmentation of trajectories with missing entries from two-view fits over frame pairs.
+//!
+//! Frame pairs are chosen so that every track is seen in both frames of some pairs (wide baselines
+//! first, see [`frame_pairs`]). In each pair the two-view solver ([`crate::two_view::solve`], n motions
+//! given) labels the tracks seen in both frames; tracks i and j score +1 in a pair where both are seen
+//! and get the same label. The affinity of i and j is that score divided by the number of pairs in
+//! which both are seen (0 when never), and spectral clustering ([`super::spectral::cluster`]) of it
+//! gives the n motions. Only observed entries are used: no completion, no depths.
+
+use super::labels;
+use super::spectral;
+use crate::deadline::Deadline;
+use crate::geometry::fundamental;
+use crate::solve_error::SolveError;
+use crate::two_view::{self, TwoViewInput, TwoViewOptions};
+use nalgebra::{DMatrix, Matrix3, Vector2};
+
+/// Pairs in which a track should be seen (when it can be) before smaller gaps stop adding pairs.
+const TARGET_COVERAGE: usize = 2;
+/// Whether the two-view fits mark outliers (which then add no votes in that pair).
+const REJECT_OUTLIERS: bool = true;
+
+/// The frame pairs (a, b), a < b, over which the two-view solver runs, for `visible[f][p]`.
+///
+/// First every (f, f + g) with the widest gap g = max(1, (F - 1) / 3); then gaps g/2, g/4, ..., 1, a
+/// pair (f, f + gap) being added only when at least `min_points` tracks are seen in both of its frames
+/// and it covers a track seen so far in fewer than [`TARGET_COVERAGE`] chosen pairs (short tracks).
+/// Deterministic; in order of decreasing gap, then of the first frame.
+pub fn frame_pairs(visible: &[Vec<bool>], min_points: usize) -> Vec<(usize, usize)> {
+    let frames = visible.len();
+    if frames < 2 {
+        return Vec::new();
+    }
+    let points = visible[0].len();
+    let both = |a: usize, b: usize| -> Vec<usize> {
+        (0..points)
+            .filter(|&p| visible[a][p] && visible[b][p])
+            .collect()
+    };
+    let widest = ((frames - 1) / 3).max(1);
+    let mut gaps = vec![widest];
+    while let Some(&g) = gaps.last().filter(|&&g| g > 1) {
+        gaps.push(g / 2);
+    }
+    let mut coverage = vec![0usize; points];
+    let mut pairs = Vec::new();
+    for (round, &gap) in gaps.iter().enumerate() {
+        for a in 0..frames - gap {
+            let seen = both(a, a + gap);
+            if seen.len() < min_points {
+                continue;
+            }
+            if round > 0 && seen.iter().all(|&p| coverage[p] >= TARGET_COVERAGE) {
+                continue;
+            }
+            seen.iter().for_each(|&p| coverage[p] += 1);
+            pairs.push((a, a + gap));
+        }
+    }
+    pairs
+}
+
+/// Labels 0..n-1 (by first appearance) of the tracks `frames[f][p]` (None: not seen), n given.
+/// Pairs where the two-view solver finds too few points or degenerate data add no votes; a track with
+/// no votes at all is placed by the clustering alone.
+pub fn segment(
+    frames: &[Vec<Option<Vector2<f64>>>],
+    n: usize,
+    seed: u64,
+    deadline: &Deadline,
+) -> Result<Vec<usize>, SolveError> {
+    let points = frames.first().map_or(0, Vec::len);
+    let visible: Vec<Vec<bool>> = frames
+        .iter()
+        .map(|f| f.iter().map(Option::is_some).collect())
+        .collect();
+    // Upper triangle (i < j): pairs where i and j get the same label; lower: pairs where both are
+    // labelled. One P x P matrix, turned into the affinity in place.
+    let mut votes = DMatrix::<f64>::zeros(points, points);
+    for (a, b) in frame_pairs(&visible, two_view::points_sampled(n)) {
+        deadline.check()?;
+        let seen: Vec<usize> = (0..points)
+            .filter(|&p| visible[a][p] && visible[b][p])
+            .collect();
+        let input = TwoViewInput {
+            x1: seen.iter().filter_map(|&p| frames[a][p]).collect(),
+            x2: seen.iter().filter_map(|&p| frames[b][p]).collect(),
+        };
+        let options = TwoViewOptions {
+            motions: Some(n),
+            seed,
+            deadline: *deadline,
+            reject_outliers: REJECT_OUTLIERS,
+            ..TwoViewOptions::default()
+        };
+        let solution = match two_view::solve(&input, &options) {
+            Ok(s) => s,
+            Err(SolveError::DeadlineExceeded(e)) => return Err(e.into()),
+            Err(_) => continue,
+        };
+        let labelled: Vec<(usize, usize)> = seen
+            .iter()
+            .zip(solution.labels.iter().zip(&solution.outliers))
+            .filter(|(_, (_, &outlier))| !outlier)
+            .map(|(&p, (&l, _))| (p, l))
+            .collect();
+        for (k, &(i, li)) in labelled.iter().enumerate() {
+            for &(j, lj) in &labelled[k + 1..] {
+                votes[(j, i)] += 1.0;
+                if li == lj {
+                    votes[(i, j)] += 1.0;
+                }
+            }
+        }
+    }
+    deadline.check()?;
+    for j in 0..points {
+        for i in 0..j {
+            let (same, both) = (votes[(i, j)], votes[(j, i)]);
+            let a = if both > 0.0 { same / both } else { 0.0 };
+            votes[(i, j)] = a;
+            votes[(j, i)] = a;
+        }
+    }
+    for p in 0..points {
+        let any = (0..points).any(|q| q != p && votes[(q, p)] > 0.0);
+        votes[(p, p)] = if any { 1.0 } else { 0.0 };
+    }
+    Ok(labels::canonical(&spectral::cluster(
+        votes, n, seed, deadline,
+    )?))
+}
+
+/// Per motion, F from frame 0 to each frame f >= 1 by the normalised 8-point algorithm on its tracks
+/// seen in both frames (all zeros with fewer than 8 such tracks or degenerate ones).
+pub fn fundamentals(frames: &[Vec<Option<Vector2<f64>>>], group: &[usize]) -> Vec<Matrix3<f64>> {
+    let Some(first) = frames.first() else {
+        return Vec::new();
+    };
+    frames
+        .iter()
+        .skip(1)
+        .map(|frame| {
+            let (x1, x2): (Vec<Vector2<f64>>, Vec<Vector2<f64>>) =
+                group.iter().filter_map(|&p| first[p].zip(frame[p])).unzip();
+            if x1.len() < 8 {
+                return Matrix3::zeros();
+            }
+            fundamental::eight_point(&x1, &x2).unwrap_or_else(|_| Matrix3::zeros())
+        })
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn pairs_cover_short_tracks_with_smaller_gaps() {
+        // 10 frames; 20 long tracks seen everywhere, 20 short ones seen in frames 4..=5 only.
+        let visible: Vec<Vec<bool>> = (0..10)
+            .map(|f| (0..40).map(|p| p < 20 || f == 4 || f == 5).collect())
+            .collect();
+        let pairs = frame_pairs(&visible, 8);
+        // widest gap 3: (0,3) .. (6,9); then gap 1 adds (4,5) only (gap 1 is the only one that sees
+        // the short tracks, and the long ones are covered already).
+        let wide: Vec<(usize, usize)> = (0..7).map(|a| (a, a + 3)).collect();
+        assert_eq!(pairs[..7], wide[..]);
+        assert_eq!(pairs[7..], [(4, 5)]);
+        // Too few points in every pair: none.
+        assert!(frame_pairs(&visible, 41).is_empty());
+        assert!(frame_pairs(&visible[..1], 1).is_empty());
+    }
+}
