@@ -511,7 +511,8 @@ components:
             frames x points in all). frames[f][p] is null where track p is not seen in frame f; every track
             needs at least 2 observed frames (else 422 invalid_input at path `frames`, naming the track).
             Every method but pairwise needs complete trajectories: with any null entry it answers 422
-            invalid_input at path `frames`, naming the method and how many trajectories are incomplete.
+            invalid_input at the path of the first null entry (frames[f][p], frame by frame), naming the
+            method and how many trajectories are incomplete.
           type: array
           items: {$ref: '#/components/schemas/TrackFrame'}
           minItems: 2

@@ -243,7 +243,8 @@ fn methods_that_need_complete_trajectories_say_so_with_the_count() {
         b["method"] = json!(method);
         let e = call(&b).unwrap_err();
         assert_eq!(e.code, ErrorCode::InvalidInput, "{method}: {e}");
-        assert_eq!(e.path.as_deref(), Some("frames"), "{method}");
+        // The path is the first null entry, frame by frame.
+        assert_eq!(e.path.as_deref(), Some("frames[0][3]"), "{method}");
         assert!(e.message.contains(method), "{method}: {}", e.message);
         assert!(e.message.contains("complete trajectories"), "{}", e.message);
         assert!(e.message.contains("3 of the 60"), "{}", e.message);

@@ -279,8 +279,8 @@ pub fn segment(
 }
 
 /// Solve trajectories that may have missing entries: complete ones as [`solve`] does; incomplete ones
-/// with a method that handles them, else an [`SolveError::InvalidInput`] that names the method and
-/// counts the incomplete tracks.
+/// with a method that handles them, else an [`SolveError::InvalidInput`] at the first missing entry
+/// (`frames[f][p]`, frame by frame) that names the method and counts the incomplete tracks.
 pub fn solve_tracks(
     input: &TrackInput,
     options: &MultiFrameOptions,
@@ -352,13 +352,19 @@ fn complete_for(input: &TrackInput, method: Method) -> Result<MultiFrameInput, S
         None => {
             let incomplete = input.incomplete_tracks();
             let points = input.frames.first().map_or(0, Vec::len);
+            let first = input.frames.iter().enumerate().find_map(|(f, frame)| {
+                frame
+                    .iter()
+                    .position(Option::is_none)
+                    .map(|p| format!("frames[{f}][{p}]"))
+            });
             Err(SolveError::InvalidInput {
                 message: format!(
                     "method {} needs complete trajectories, but {incomplete} of the {points} trajectories \
                      have missing (null) entries (method pairwise takes them)",
                     method.name()
                 ),
-                path: Some("frames".into()),
+                path: Some(first.unwrap_or_else(|| "frames".into())),
             })
         }
     }
