@@ -50,7 +50,7 @@ fn solves_a_valid_request_with_details_and_depths() {
     for d in &r.motions_detail {
         assert_eq!(d.cameras.len(), 6);
         assert_eq!(d.fundamental_matrices.len(), 5);
-        assert!(d.rank4_residual < 1e-9);
+        assert!(d.rank4_residual.expect("a factorisation") < 1e-9);
     }
     let depths = r.depths.clone().expect("asked for depths");
     assert_eq!((depths.len(), depths[0].len()), (6, 60));
@@ -134,7 +134,7 @@ fn bad_input_is_rejected_with_a_path() {
 fn non_finite_coordinates_are_rejected_with_their_path() {
     let (body, _) = request(2, 4);
     let mut req: MultiFrameRequest = serde_json::from_value(body).unwrap();
-    req.frames[2][5][1] = f64::NAN;
+    req.frames[2][5].as_mut().expect("a point")[1] = f64::NAN;
     let e = req.validate(&Limits::default()).unwrap_err();
     assert_eq!(
         (e.code, e.path.as_deref()),
@@ -192,4 +192,138 @@ fn the_same_request_gives_the_same_labels_and_matrices() {
     let (body, _) = request(3, 8);
     let (a, b) = (call(&body).unwrap(), call(&body).unwrap());
     assert_eq!((a.labels, a.motions_detail), (b.labels, b.motions_detail));
+}
+
+/// `body` with `frames[f][p] = null` for each (f, p).
+fn with_nulls(body: &Value, entries: &[(usize, usize)]) -> Value {
+    let mut out = body.clone();
+    for &(f, p) in entries {
+        out["frames"][f][p] = Value::Null;
+    }
+    out
+}
+
+#[test]
+fn a_trajectory_seen_in_fewer_than_two_frames_is_rejected_naming_it() {
+    let (body, _) = request(2, 9);
+    // Track 7 is seen in frame 3 only (6 frames); track 8 in two frames, which is enough.
+    let once: Vec<(usize, usize)> = [0, 1, 2, 4, 5].iter().map(|&f| (f, 7)).collect();
+    let twice: Vec<(usize, usize)> = [0, 1, 2, 3].iter().map(|&f| (f, 8)).collect();
+    let e = call(&with_nulls(&body, &[once.clone(), twice.clone()].concat())).unwrap_err();
+    assert_eq!(
+        (e.code, e.path.as_deref()),
+        (ErrorCode::InvalidInput, Some("frames"))
+    );
+    assert!(e.message.contains("trajectory 7"), "{}", e.message);
+    assert!(e.message.contains("seen in 1 frame"), "{}", e.message);
+    assert!(e.message.contains("at least 2"), "{}", e.message);
+    // Never seen at all.
+    let never: Vec<(usize, usize)> = (0..6).map(|f| (f, 11)).collect();
+    let e = call(&with_nulls(&body, &never)).unwrap_err();
+    assert!(e.message.contains("trajectory 11"), "{}", e.message);
+    assert!(e.message.contains("seen in 0 frame"), "{}", e.message);
+    // The 2-frame track alone passes this check (it then meets the complete-data methods' 422).
+    let e = call(&with_nulls(&body, &twice)).unwrap_err();
+    assert!(!e.message.contains("trajectory 8"), "{}", e.message);
+}
+
+#[test]
+fn methods_that_need_complete_trajectories_say_so_with_the_count() {
+    let (body, _) = request(2, 10);
+    let missing = with_nulls(&body, &[(0, 3), (5, 3), (2, 40), (1, 41), (4, 41)]);
+    for method in [
+        "gpca",
+        "lsa",
+        "depthinit-gpca",
+        "depthinit-lsa",
+        "seginit-gpca",
+        "seginit-lsa",
+    ] {
+        let mut b = missing.clone();
+        b["method"] = json!(method);
+        let e = call(&b).unwrap_err();
+        assert_eq!(e.code, ErrorCode::InvalidInput, "{method}: {e}");
+        // The path is the first null entry, frame by frame.
+        assert_eq!(e.path.as_deref(), Some("frames[0][3]"), "{method}");
+        assert!(e.message.contains(method), "{method}: {}", e.message);
+        assert!(e.message.contains("complete trajectories"), "{}", e.message);
+        assert!(e.message.contains("3 of the 60"), "{}", e.message);
+    }
+    // The default method too, and when n is estimated.
+    let mut b = missing.clone();
+    b.as_object_mut().unwrap().remove("motions");
+    let e = call(&b).unwrap_err();
+    assert!(e.message.contains("seginit-lsa"), "{}", e.message);
+}
+
+#[test]
+fn nulls_parse_and_complete_requests_round_trip_unchanged() {
+    let (body, _) = request(2, 11);
+    let req: MultiFrameRequest =
+        serde_json::from_value(with_nulls(&body, &[(1, 2)])).expect("null entries parse");
+    assert_eq!(req.frames[1][2], None);
+    assert!(req.frames[0][2].is_some());
+    assert_eq!(
+        serde_json::to_value(&req).unwrap()["frames"][1][2],
+        Value::Null
+    );
+    let complete: MultiFrameRequest = serde_json::from_value(body.clone()).unwrap();
+    assert_eq!(
+        serde_json::to_value(&complete).unwrap()["frames"],
+        body["frames"]
+    );
+    // A null inside a point is still a shape error at that point.
+    let mut inner = body.clone();
+    inner["frames"][2][4] = json!([1.0, null]);
+    assert!(error_at(&inner).1.unwrap().starts_with("frames[2][4]"));
+}
+
+#[test]
+fn pairwise_solves_tracks_with_missing_entries() {
+    let (body, labels) = request(2, 12);
+    // Tracks 0..20 lose the first two frames, tracks 30..50 the last two (of 6).
+    let mut gaps = Vec::new();
+    for p in 0..20 {
+        gaps.extend([(0, p), (1, p)]);
+    }
+    for p in 30..50 {
+        gaps.extend([(4, p), (5, p)]);
+    }
+    let mut b = with_nulls(&body, &gaps);
+    b["method"] = json!("pairwise");
+    let r = call(&b).expect("pairwise takes null entries");
+    assert_eq!(r.method, multibody::multi_frame::Method::Pairwise);
+    assert_eq!(
+        r.labels,
+        labels.iter().map(|&l| l as i64).collect::<Vec<_>>()
+    );
+    assert_eq!(r.motions_detail.len(), 2);
+    for d in &r.motions_detail {
+        assert!(d.cameras.is_empty() && d.rank4_residual.is_none());
+        assert_eq!(d.fundamental_matrices.len(), 5);
+        assert!(d.fundamental_matrices[0]
+            .iter()
+            .flatten()
+            .any(|&v| v != 0.0));
+    }
+    let text = serde_json::to_value(&r).unwrap();
+    assert!(text["motions_detail"][0].get("rank4_residual").is_none());
+    // The same request again: the same answer.
+    assert_eq!(call(&b).unwrap().labels, r.labels);
+    // n is not estimated by pairwise.
+    b.as_object_mut().unwrap().remove("motions");
+    let e = call(&b).unwrap_err();
+    assert_eq!(
+        (e.code, e.path.as_deref()),
+        (ErrorCode::InvalidInput, Some("motions"))
+    );
+    assert!(e.message.contains("pairwise"), "{}", e.message);
+    // Complete tracks work with pairwise too.
+    let mut complete = body.clone();
+    complete["method"] = json!("pairwise");
+    let r = call(&complete).expect("complete tracks");
+    assert_eq!(
+        r.labels,
+        labels.iter().map(|&l| l as i64).collect::<Vec<_>>()
+    );
 }

@@ -16,6 +16,7 @@ pub mod gpca;
 pub mod labels;
 pub mod lsa;
 mod motions;
+pub mod pairwise;
 pub mod project;
 pub mod spectral;
 pub mod sturm_triggs;
@@ -49,6 +50,50 @@ pub struct MultiFrameInput {
     pub frames: Vec<Vec<Vector2<f64>>>,
 }
 
+/// Trajectories that may have missing entries: `frames[f][p]` is point p in frame f (pixels), or `None`
+/// where track p is not seen in frame f. Every track needs at least 2 observed frames.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TrackInput {
+    /// F frames of P entries each.
+    pub frames: Vec<Vec<Option<Vector2<f64>>>>,
+}
+
+impl TrackInput {
+    /// The number of tracks with at least one missing entry (tracks: the length of frame 0).
+    pub fn incomplete_tracks(&self) -> usize {
+        let points = self.frames.first().map_or(0, Vec::len);
+        (0..points)
+            .filter(|&p| {
+                self.frames
+                    .iter()
+                    .any(|frame| frame.get(p).is_none_or(Option::is_none))
+            })
+            .count()
+    }
+
+    /// The complete trajectories, when no entry is missing (None otherwise).
+    pub fn complete(&self) -> Option<MultiFrameInput> {
+        let frames: Option<Vec<Vec<Vector2<f64>>>> = self
+            .frames
+            .iter()
+            .map(|frame| frame.iter().copied().collect())
+            .collect();
+        frames.map(|frames| MultiFrameInput { frames })
+    }
+}
+
+impl From<&MultiFrameInput> for TrackInput {
+    fn from(input: &MultiFrameInput) -> Self {
+        Self {
+            frames: input
+                .frames
+                .iter()
+                .map(|frame| frame.iter().copied().map(Some).collect())
+                .collect(),
+        }
+    }
+}
+
 /// Segmentation method.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
@@ -66,6 +111,9 @@ pub enum Method {
     /// Perspective alternation with LSA, started from the affine LSA segmentation.
     #[default]
     SeginitLsa,
+    /// Two-view fits over frame pairs fused into one affinity, then spectral clustering: works on
+    /// observed entries only, so tracks may have missing entries (`pairwise.rs`); n must be given.
+    Pairwise,
 }
 
 /// Which subspace segmenter a method uses.
@@ -76,7 +124,7 @@ enum Segmenter {
 }
 
 impl Method {
-    /// All methods, baselines first.
+    /// The methods for complete trajectories, baselines first (see also [`Method::INCOMPLETE`]).
     pub const ALL: [Method; 6] = [
         Method::Gpca,
         Method::Lsa,
@@ -85,6 +133,9 @@ impl Method {
         Method::SeginitGpca,
         Method::SeginitLsa,
     ];
+
+    /// The methods that also take trajectories with missing entries.
+    pub const INCOMPLETE: [Method; 1] = [Method::Pairwise];
 
     /// The contract's name, e.g. `seginit-lsa`.
     pub fn name(self) -> &'static str {
@@ -95,17 +146,26 @@ impl Method {
             Method::DepthinitLsa => "depthinit-lsa",
             Method::SeginitGpca => "seginit-gpca",
             Method::SeginitLsa => "seginit-lsa",
+            Method::Pairwise => "pairwise",
         }
     }
 
     /// The method of a contract name.
     pub fn from_name(name: &str) -> Option<Method> {
-        Method::ALL.into_iter().find(|m| m.name() == name)
+        Method::ALL
+            .into_iter()
+            .chain(Method::INCOMPLETE)
+            .find(|m| m.name() == name)
     }
 
     /// True for the two affine baselines (no depths are estimated).
     pub fn is_affine(self) -> bool {
         matches!(self, Method::Gpca | Method::Lsa)
+    }
+
+    /// True for the methods that need complete trajectories (no missing entries).
+    pub fn needs_complete_tracks(self) -> bool {
+        !Method::INCOMPLETE.contains(&self)
     }
 
     fn segmenter(self) -> Segmenter {
@@ -179,11 +239,15 @@ pub struct MultiFrameSolution {
 
 pub use crate::solve_error::SolveError;
 
-/// Solve: segment, then factorise every motion and derive its cameras and fundamental matrices.
+/// Solve: segment, then factorise every motion and derive its cameras and fundamental matrices
+/// (`pairwise`: as [`solve_tracks`] does).
 pub fn solve(
     input: &MultiFrameInput,
     options: &MultiFrameOptions,
 ) -> Result<MultiFrameSolution, SolveError> {
+    if !options.method.needs_complete_tracks() {
+        return solve_tracks(&TrackInput::from(input), options);
+    }
     let data = Normalized::new(input)?;
     let (segmentation, factorizations) = run(&data, options, true)?;
     let details = factorizations
@@ -207,8 +271,155 @@ pub fn segment(
     input: &MultiFrameInput,
     options: &MultiFrameOptions,
 ) -> Result<Segmentation, SolveError> {
+    if !options.method.needs_complete_tracks() {
+        return segment_tracks(&TrackInput::from(input), options);
+    }
     let data = Normalized::new(input)?;
     Ok(run(&data, options, false)?.0)
+}
+
+/// Solve trajectories that may have missing entries: complete ones as [`solve`] does; incomplete ones
+/// with a method that handles them, else an [`SolveError::InvalidInput`] at the first missing entry
+/// (`frames[f][p]`, frame by frame) that names the method and counts the incomplete tracks.
+pub fn solve_tracks(
+    input: &TrackInput,
+    options: &MultiFrameOptions,
+) -> Result<MultiFrameSolution, SolveError> {
+    if options.method == Method::Pairwise {
+        let segmentation = segment_pairwise(input, options)?;
+        let details = labels::groups(&segmentation.labels, segmentation.motions)
+            .iter()
+            .map(|group| MotionDetail {
+                points: group.len(),
+                cameras: Vec::new(),
+                fundamentals: pairwise::fundamentals(&input.frames, group),
+                rank4_residual: None,
+                iterations: 0,
+            })
+            .collect();
+        return Ok(MultiFrameSolution {
+            segmentation,
+            method: options.method,
+            details,
+            depths: None,
+        });
+    }
+    solve(&complete_for(input, options.method)?, options)
+}
+
+/// Segment trajectories that may have missing entries (see [`solve_tracks`]; what the benchmark times).
+pub fn segment_tracks(
+    input: &TrackInput,
+    options: &MultiFrameOptions,
+) -> Result<Segmentation, SolveError> {
+    if options.method == Method::Pairwise {
+        return segment_pairwise(input, options);
+    }
+    segment(&complete_for(input, options.method)?, options)
+}
+
+/// The `pairwise` segmentation (n given, else a 422 at `motions`).
+fn segment_pairwise(
+    input: &TrackInput,
+    options: &MultiFrameOptions,
+) -> Result<Segmentation, SolveError> {
+    validate_tracks(input)?;
+    let Some(n) = options.motions else {
+        return Err(SolveError::InvalidInput {
+            message:
+                "method pairwise needs the number of motions (motions): it does not estimate it"
+                    .into(),
+            path: Some("motions".into()),
+        });
+    };
+    let points = input.frames.first().map_or(0, Vec::len);
+    let evidence = motions::given(n, points)?;
+    let labels = pairwise::segment(&input.frames, n, options.seed, &options.deadline)?;
+    Ok(Segmentation {
+        motions: n,
+        labels,
+        iterations: 0,
+        converged: true,
+        evidence,
+    })
+}
+
+/// The complete input of a method that needs it, after the shape checks of [`validate_tracks`].
+fn complete_for(input: &TrackInput, method: Method) -> Result<MultiFrameInput, SolveError> {
+    validate_tracks(input)?;
+    match input.complete() {
+        Some(complete) => Ok(complete),
+        None => {
+            let incomplete = input.incomplete_tracks();
+            let points = input.frames.first().map_or(0, Vec::len);
+            let first = input.frames.iter().enumerate().find_map(|(f, frame)| {
+                frame
+                    .iter()
+                    .position(Option::is_none)
+                    .map(|p| format!("frames[{f}][{p}]"))
+            });
+            Err(SolveError::InvalidInput {
+                message: format!(
+                    "method {} needs complete trajectories, but {incomplete} of the {points} trajectories \
+                     have missing (null) entries (method pairwise takes them)",
+                    method.name()
+                ),
+                path: Some(first.unwrap_or_else(|| "frames".into())),
+            })
+        }
+    }
+}
+
+/// Shapes and values of trajectories with missing entries: at least 2 frames of equally many entries,
+/// finite where present, and every track seen in at least 2 frames.
+fn validate_tracks(input: &TrackInput) -> Result<(), SolveError> {
+    let invalid = |message: String, path: String| SolveError::InvalidInput {
+        message,
+        path: Some(path),
+    };
+    if input.frames.len() < 2 {
+        return Err(invalid(
+            format!("need at least 2 frames, got {}", input.frames.len()),
+            "frames".into(),
+        ));
+    }
+    let p = input.frames[0].len();
+    if p > MAX_POINTS {
+        return Err(invalid(
+            format!("{p} trajectories exceed the solver's limit of {MAX_POINTS}"),
+            "frames[0]".into(),
+        ));
+    }
+    let mut seen = vec![0usize; p];
+    for (f, frame) in input.frames.iter().enumerate() {
+        if frame.len() != p {
+            return Err(invalid(
+                format!("frame {f} has {} points, frame 0 has {p}", frame.len()),
+                format!("frames[{f}]"),
+            ));
+        }
+        for (j, x) in frame.iter().enumerate() {
+            if let Some(x) = x {
+                if !(x.x.is_finite() && x.y.is_finite()) {
+                    return Err(invalid(
+                        format!("frames[{f}][{j}] is not finite"),
+                        format!("frames[{f}][{j}]"),
+                    ));
+                }
+                seen[j] += 1;
+            }
+        }
+    }
+    match seen.iter().position(|&k| k < 2) {
+        Some(j) => Err(invalid(
+            format!(
+                "trajectory {j} is seen in {} frame(s): a trajectory needs at least 2 observed frames",
+                seen[j]
+            ),
+            "frames".into(),
+        )),
+        None => Ok(()),
+    }
 }
 
 /// Check the input shapes and values (the API layer reports the same errors with its own paths).
