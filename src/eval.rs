@@ -209,6 +209,33 @@ impl Sequence {
     }
 }
 
+/// The two-view pair of a sequence: its first and last frames, cut to the tracks seen in both (all of
+/// them for complete tracks), with `motions` the number of motions left among those tracks.
+pub fn first_last_pair(seq: &Sequence) -> Sequence {
+    let (Some(first), Some(last)) = (seq.frames.first(), seq.frames.last()) else {
+        return seq.clone();
+    };
+    let seen = |p: &Vector2<f64>| p.iter().all(|v| v.is_finite());
+    let keep: Vec<usize> = (0..seq.labels.len())
+        .filter(|&j| seen(&first[j]) && seen(&last[j]))
+        .collect();
+    let labels: Vec<usize> = keep.iter().map(|&j| seq.labels[j]).collect();
+    let mut distinct: Vec<usize> = labels.iter().copied().filter(|&l| l != OUTLIER).collect();
+    distinct.sort_unstable();
+    distinct.dedup();
+    Sequence {
+        name: seq.name.clone(),
+        category: seq.category.clone(),
+        motions: distinct.len(),
+        frames: vec![
+            keep.iter().map(|&j| first[j]).collect(),
+            keep.iter().map(|&j| last[j]).collect(),
+        ],
+        visible: None,
+        labels,
+    }
+}
+
 /// The sequence with wrong matches between its first and last frames: `fraction` of the points
 /// (chosen with a seeded RNG) have their last-frame positions re-paired among themselves (a cyclic
 /// shift over a random order, so none keeps its own), and become [`OUTLIER`]s. The first and last

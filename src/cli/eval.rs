@@ -158,14 +158,23 @@ pub fn run(args: Args) -> ExitCode {
     } else {
         selected
     };
-    let repaired: Vec<eval::Sequence>;
-    let selected: Vec<&eval::Sequence> = if args.repair > 0.0 {
-        repaired = selected
+    // Two views: each sequence's first and last frames, cut to the tracks seen in both, re-paired
+    // when asked.
+    let pairs: Vec<eval::Sequence>;
+    let selected: Vec<&eval::Sequence> = if args.two_view {
+        pairs = selected
             .iter()
             .enumerate()
-            .map(|(i, s)| eval::repaired(s, args.repair, i as u64))
+            .map(|(i, s)| {
+                let pair = eval::first_last_pair(s);
+                if args.repair > 0.0 {
+                    eval::repaired(&pair, args.repair, i as u64)
+                } else {
+                    pair
+                }
+            })
             .collect();
-        repaired.iter().collect()
+        pairs.iter().collect()
     } else {
         selected
     };
