@@ -320,7 +320,7 @@ fn label(
     options: &TwoViewOptions,
 ) -> Labelled {
     let d2 = segment::squared_distances(problem, fs);
-    let (nearest, distance) = segment::nearest(problem, fs);
+    let (nearest, distance) = segment::nearest_of(&d2);
     let thresholds_px = thresholds(search, fs.len(), &nearest, &distance, options);
     let eligible: Option<Vec<bool>> = thresholds_px.as_ref().map(|t| {
         (0..problem.len())

@@ -202,8 +202,13 @@ pub fn squared_distances(problem: &Problem, fundamentals: &[Matrix3<f64>]) -> Ve
 
 /// Each correspondence's nearest F_i (Sampson distance) and that distance (px).
 pub fn nearest(problem: &Problem, fundamentals: &[Matrix3<f64>]) -> (Vec<usize>, Vec<f64>) {
-    let d2 = squared_distances(problem, fundamentals);
-    (0..problem.len())
+    nearest_of(&squared_distances(problem, fundamentals))
+}
+
+/// [`nearest`] from the squared distances [`squared_distances`] gave.
+pub fn nearest_of(d2: &[Vec<f64>]) -> (Vec<usize>, Vec<f64>) {
+    let points = d2.first().map_or(0, Vec::len);
+    (0..points)
         .map(|j| {
             let i = argmin(d2.iter().map(|row| row[j]));
             (i, d2.get(i).map_or(f64::INFINITY, |row| row[j].sqrt()))

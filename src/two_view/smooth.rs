@@ -59,18 +59,6 @@ pub fn outlier_cost(sigma: f64, density: f64) -> f64 {
     (2.0 * ((2.0 / std::f64::consts::PI).sqrt() / (sigma * density)).ln()).max(0.0)
 }
 
-impl Neighbourhood {
-    /// Neighbour pairs with different labels, each counted from both ends (the prior's term of the
-    /// energy, without its weight).
-    pub fn disagreements(&self, labels: &[usize]) -> usize {
-        self.lists
-            .iter()
-            .enumerate()
-            .map(|(j, list)| list.iter().filter(|&&k| labels[k] != labels[j]).count())
-            .sum()
-    }
-}
-
 /// The labelling problem for fixed F's: distances, noise level, prior weight and which points may be
 /// outliers. Labels are 0..n-1 for the n motions and n for "outlier".
 pub struct Labelling<'a> {
