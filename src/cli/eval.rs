@@ -13,8 +13,9 @@ use std::time::Instant;
 pub struct Args {
     /// Data folder with `index.json` and one `NAME.json` per sequence (e.g. ../shared/data/hopkins155).
     dir: Option<PathBuf>,
-    /// Method: gpca | lsa | depthinit-gpca | depthinit-lsa | seginit-gpca | seginit-lsa | pairwise (the
-    /// one for tracks with missing entries, e.g. KT3DMoSeg; it needs n, not --estimate-motions).
+    /// Method: gpca | lsa | depthinit-gpca | depthinit-lsa | seginit-gpca | seginit-lsa | siminit-lsa |
+    /// pairwise (the one for tracks with missing entries, e.g. KT3DMoSeg; it needs n, not
+    /// --estimate-motions).
     #[arg(long, default_value = "seginit-lsa")]
     method: String,
     /// Write the per-sequence results (name, category, motions, error, seconds) as JSON to this file.

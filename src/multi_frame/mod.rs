@@ -9,10 +9,14 @@
 //! point wrongly assigned in one round is scaled consistently with its own motion in the next. The GPCA variants
 //! end with a few rounds of reassignment to the best-fitting motion (projective K-subspaces), which fixes
 //! GPCA's errors near subspace intersections; for LSA it does not help on Hopkins155 (BENCHMARKS.md).
+//! `siminit-lsa` starts from the shape-interaction segmentation of the affine matrix (`interaction.rs`)
+//! and keeps a round only while it lowers the total rank-4 residual: a descent from that start, which
+//! stops before the alternation can drift away from it.
 
 mod depths;
 mod details;
 pub mod gpca;
+pub mod interaction;
 pub mod labels;
 pub mod lsa;
 mod motions;
@@ -114,6 +118,9 @@ pub enum Method {
     /// Two-view fits over frame pairs fused into one affinity, then spectral clustering: works on
     /// observed entries only, so tracks may have missing entries (`pairwise.rs`); n must be given.
     Pairwise,
+    /// Perspective alternation with LSA, started from the shape-interaction segmentation of the affine
+    /// trajectory matrix (`interaction.rs`), keeping a round only while it lowers the rank-4 residual.
+    SiminitLsa,
 }
 
 /// Which subspace segmenter a method uses.
@@ -125,13 +132,14 @@ enum Segmenter {
 
 impl Method {
     /// The methods for complete trajectories, baselines first (see also [`Method::INCOMPLETE`]).
-    pub const ALL: [Method; 6] = [
+    pub const ALL: [Method; 7] = [
         Method::Gpca,
         Method::Lsa,
         Method::DepthinitGpca,
         Method::DepthinitLsa,
         Method::SeginitGpca,
         Method::SeginitLsa,
+        Method::SiminitLsa,
     ];
 
     /// The methods that also take trajectories with missing entries.
@@ -147,6 +155,7 @@ impl Method {
             Method::SeginitGpca => "seginit-gpca",
             Method::SeginitLsa => "seginit-lsa",
             Method::Pairwise => "pairwise",
+            Method::SiminitLsa => "siminit-lsa",
         }
     }
 
@@ -166,6 +175,11 @@ impl Method {
     /// True for the methods that need complete trajectories (no missing entries).
     pub fn needs_complete_tracks(self) -> bool {
         !Method::INCOMPLETE.contains(&self)
+    }
+
+    /// True when a round is kept only if it lowers the alternation's objective (else the loop stops).
+    fn descends(self) -> bool {
+        self == Method::SiminitLsa
     }
 
     fn segmenter(self) -> Segmenter {
@@ -218,7 +232,8 @@ pub struct Segmentation {
     pub labels: Vec<usize>,
     /// Alternation rounds run (0 for the affine baselines).
     pub iterations: usize,
-    /// True when the labels stopped changing (always true for the affine baselines).
+    /// True when the labels stopped changing, or (`siminit-lsa`) the next round would not have lowered
+    /// the rank-4 residual (always true for the affine baselines).
     pub converged: bool,
     /// How n was chosen.
     pub evidence: MotionEvidence,
@@ -669,6 +684,12 @@ fn alternate(
         Method::DepthinitGpca | Method::DepthinitLsa => {
             segment_with(&data.scaled(&DMatrix::from_element(data.frames(), data.len(), 1.0)))?
         }
+        Method::SiminitLsa => labels::canonical(&interaction::segment(
+            &data.affine(),
+            n,
+            options.seed,
+            deadline,
+        )?),
         _ => segment_with(&data.affine())?,
     };
     options.deadline.check()?;
@@ -699,8 +720,12 @@ fn alternate(
             converged = true;
             break;
         }
-        labels = next;
-        facts = data.factorize(&labels, n, &options.deadline)?;
+        let next_facts = data.factorize(&next, n, &options.deadline)?;
+        if options.method.descends() && objective(&next_facts) >= objective(&facts) {
+            converged = true;
+            break;
+        }
+        (labels, facts) = (next, next_facts);
     }
     if options.method.segmenter() == Segmenter::Gpca {
         (labels, facts) = data.polish(labels, facts, n, &options.deadline)?;
