@@ -6,11 +6,12 @@ use multibody::multi_frame::{self, sturm_triggs, Method, MultiFrameInput, MultiF
 use multibody::synth::{MultiFrameScene, MultiFrameSpec};
 use nalgebra::{Vector2, Vector3};
 
-const PERSPECTIVE: [Method; 4] = [
+const PERSPECTIVE: [Method; 5] = [
     Method::DepthinitGpca,
     Method::DepthinitLsa,
     Method::SeginitGpca,
     Method::SeginitLsa,
+    Method::SiminitLsa,
 ];
 
 fn scene(motions: usize, noise_px: f64, seed: u64) -> MultiFrameScene {
@@ -112,7 +113,10 @@ fn every_perspective_variant_labels_noise_free_scenes_exactly() {
                     method.name()
                 );
                 // The GPCA variants may end on the best round plus K-subspaces polishing instead.
-                if matches!(method, Method::DepthinitLsa | Method::SeginitLsa) {
+                if matches!(
+                    method,
+                    Method::DepthinitLsa | Method::SeginitLsa | Method::SiminitLsa
+                ) {
                     assert!(solution.segmentation.converged, "{}", method.name());
                 }
                 for d in &solution.details {
@@ -152,7 +156,7 @@ fn noisy_scenes_are_segmented_within_tolerance() {
     for motions in [2, 3] {
         for seed in 0..3 {
             let s = scene_with_frames(motions, 1.0, 30 + seed, 15);
-            for method in [Method::SeginitLsa, Method::DepthinitLsa] {
+            for method in [Method::SeginitLsa, Method::DepthinitLsa, Method::SiminitLsa] {
                 let labels: Vec<i64> = solve(&s, method, Some(motions))
                     .segmentation
                     .labels
@@ -188,8 +192,7 @@ fn the_number_of_motions_is_estimated_on_noise_free_scenes() {
 #[test]
 fn solving_is_deterministic() {
     let s = scene(3, 0.5, 50);
-    assert_eq!(
-        solve(&s, Method::SeginitLsa, Some(3)),
-        solve(&s, Method::SeginitLsa, Some(3))
-    );
+    for method in [Method::SeginitLsa, Method::SiminitLsa] {
+        assert_eq!(solve(&s, method, Some(3)), solve(&s, method, Some(3)));
+    }
 }

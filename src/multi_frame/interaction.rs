@@ -6,7 +6,9 @@
 //!
 //! r is not fixed: a rigid motion's trajectories span between 2 (e.g. a translating plane) and 4
 //! dimensions, so every r in [2n, 4n] is tried and the one whose normalised affinity separates n
-//! clusters best (the largest relative gap between the n-th and (n+1)-th eigenvalues) is kept.
+//! clusters best (the largest relative gap between the n-th and (n+1)-th eigenvalues) is kept. Ranks
+//! above the data's numerical rank are not tried: their extra whitened directions would be rounding
+//! noise at unit weight.
 //!
 //! Memory: one P x P affinity per candidate r at a time (8 P^2 bytes), plus O(P r) for the coordinates.
 
@@ -20,6 +22,8 @@ use rand_chacha::ChaCha8Rng;
 pub const MIN_DIMS_PER_MOTION: usize = 2;
 /// Most dimensions per motion tried (a general rigid motion spans 4).
 pub const MAX_DIMS_PER_MOTION: usize = 4;
+/// Singular values below this fraction of the largest are rounding, not data.
+const RANK_TOLERANCE: f64 = 1e-9;
 /// Ritz residual of the eigenvalues compared across ranks: their error is of the order of its square
 /// (1e-12), far below any gap that decides between two ranks.
 const GAP_TOLERANCE: f64 = 1e-6;
@@ -47,7 +51,7 @@ pub fn best_affinity(
     seed: u64,
     deadline: &Deadline,
 ) -> Result<(usize, DMatrix<f64>), DeadlineExceeded> {
-    let coordinates = project::whitened(data, MAX_DIMS_PER_MOTION * n);
+    let coordinates = principal_coordinates(data, MAX_DIMS_PER_MOTION * n);
     let ranks = (MIN_DIMS_PER_MOTION * n).min(coordinates.nrows())..=coordinates.nrows();
     let mut best: Option<(f64, usize, DMatrix<f64>)> = None;
     for r in ranks {
@@ -60,6 +64,23 @@ pub fn best_affinity(
     }
     let (_, r, affinity) = best.expect("at least one rank");
     Ok((r, affinity))
+}
+
+/// The whitened principal coordinates (rows of V^T, descending singular values) of `data`, at most
+/// `max` of them and only those of singular values above [`RANK_TOLERANCE`] times the largest.
+fn principal_coordinates(data: &DMatrix<f64>, max: usize) -> DMatrix<f64> {
+    let svd = data.clone().svd(false, true);
+    let largest = svd.singular_values.max();
+    let rank = svd
+        .singular_values
+        .iter()
+        .filter(|&&s| s > RANK_TOLERANCE * largest)
+        .count()
+        .clamp(1, max.max(1));
+    match svd.v_t {
+        Some(v_t) => v_t.rows(0, rank.min(v_t.nrows())).into_owned(),
+        None => project::whitened(data, rank),
+    }
 }
 
 /// |y_i . y_j|^4 over the unit columns y of the principal coordinates `coordinates` (r x P).
@@ -122,7 +143,8 @@ mod tests {
 
     #[test]
     fn picks_the_rank_of_the_data() {
-        // Three 2-dim subspaces: rank 6 = 2n, the lowest candidate; three 4-dim ones: rank 12 = 4n.
+        // Three 2-dim subspaces: rank 6 = 2n (higher ranks are rounding and not tried); three 4-dim
+        // ones: rank 12 = 4n (the gap picks it: every lower rank leaves directions out).
         for (dim, rank) in [(2, 6), (4, 12)] {
             let (data, truth) = subspaces_of_dim(3, dim, 40, 7);
             let (r, _) = best_affinity(&data, 3, 0, &Deadline::none()).unwrap();
