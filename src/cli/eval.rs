@@ -375,12 +375,12 @@ pub fn run_synth(args: SynthArgs) -> ExitCode {
         Method::ALL.map(Method::name).join(" | "),
         "---|".repeat(Method::ALL.len())
     );
-    let mut errors: [Vec<f64>; 6] = Default::default();
+    let mut errors: [Vec<f64>; Method::ALL.len()] = Default::default();
     let bar = super::progress::bar((args.motions.len() * args.noise.len()) as u64 * args.scenes);
     for &motions in &args.motions {
         for &noise in &args.noise {
             bar.set_message(format!("{motions} motions, noise {noise} px"));
-            let mut sums = [0.0; 6];
+            let mut sums = [0.0; Method::ALL.len()];
             for seed in 0..args.scenes {
                 let spec = MultiFrameSpec {
                     motions,

@@ -133,7 +133,7 @@ class Client:
                 missing entry, sent as ``null`` (services without missing-data support answer 422).
             motions: the number of motions; ``None`` lets the service estimate it.
             method: ``"seginit-lsa"`` (the service's default), ``"seginit-gpca"``, ``"depthinit-lsa"``,
-                ``"depthinit-gpca"``, ``"lsa"`` or ``"gpca"``.
+                ``"depthinit-gpca"``, ``"siminit-lsa"``, ``"lsa"`` or ``"gpca"``.
             image_size: ``(w, h)``, only to frame the picture.
             **options: the request's ``options`` object, e.g. ``return_depths=True``, ``seed=1``.
         """
