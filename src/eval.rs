@@ -1,6 +1,7 @@
 //! Evaluation on motion-segmentation data sets (DESIGN.md §5): loading the JSON sequences, the
 //! misclassification metric under the best one-to-one label matching, and the benchmark table.
 
+use crate::stats::{mean, median};
 use nalgebra::Vector2;
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
@@ -322,6 +323,79 @@ fn best_matching(counts: &[Vec<usize>], t: usize) -> usize {
     best.into_iter().max().unwrap_or(0)
 }
 
+/// Number of distinct motions among labels (-1, an outlier, is not a motion): the n a solver found.
+pub fn distinct_motions(labels: &[i64]) -> usize {
+    let mut l: Vec<i64> = labels.iter().copied().filter(|&v| v >= 0).collect();
+    l.sort_unstable();
+    l.dedup();
+    l.len()
+}
+
+/// Ground truth as [`misclassification`] reads it: the contract's signed labels with -1 as
+/// [`OUTLIER`].
+pub fn truth_classes(truth: &[i64]) -> Vec<usize> {
+    truth
+        .iter()
+        .map(|&l| if l < 0 { OUTLIER } else { l as usize })
+        .collect()
+}
+
+/// How well outliers were found, summed over solves.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct OutlierCounts {
+    /// Points the solver flagged.
+    pub flagged: usize,
+    /// Flagged points that are true outliers.
+    pub flagged_right: usize,
+    /// True outliers.
+    pub outliers: usize,
+}
+
+impl OutlierCounts {
+    /// Add one solve: the solver's flags and the true ones.
+    pub fn add(&mut self, flagged: &[bool], truth: &[bool]) {
+        self.flagged += flagged.iter().filter(|o| **o).count();
+        self.flagged_right += flagged
+            .iter()
+            .zip(truth)
+            .filter(|(a, b)| **a && **b)
+            .count();
+        self.outliers += truth.iter().filter(|o| **o).count();
+    }
+
+    /// Count true outliers only (for a solve that failed: nothing flagged).
+    pub fn add_missed(&mut self, truth: &[bool]) {
+        self.outliers += truth.iter().filter(|o| **o).count();
+    }
+
+    /// Fraction of the flagged points that are outliers (None when none was flagged).
+    pub fn precision(&self) -> Option<f64> {
+        ratio(self.flagged_right, self.flagged)
+    }
+
+    /// Fraction of the outliers that were flagged (None when there were none).
+    pub fn recall(&self) -> Option<f64> {
+        ratio(self.flagged_right, self.outliers)
+    }
+}
+
+fn ratio(a: usize, b: usize) -> Option<f64> {
+    (b > 0).then(|| a as f64 / b as f64)
+}
+
+/// The F error (px, [`crate::synth::Scene::f_error_px`]) of the true motion `motion` under the best
+/// of the estimated `fundamentals` (infinite when there are none).
+pub fn best_f_error_px(
+    scene: &crate::synth::Scene,
+    motion: usize,
+    fundamentals: &[nalgebra::Matrix3<f64>],
+) -> f64 {
+    fundamentals
+        .iter()
+        .map(|f| scene.f_error_px(motion, f))
+        .fold(f64::INFINITY, f64::min)
+}
+
 /// The outcome of one method on one sequence.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct SequenceResult {
@@ -384,26 +458,6 @@ pub fn format_table(results: &[SequenceResult]) -> String {
         per * 1e3
     );
     out
-}
-
-/// Mean of a slice (NaN when empty).
-pub fn mean(v: &[f64]) -> f64 {
-    v.iter().sum::<f64>() / v.len() as f64
-}
-
-/// Median of a slice (NaN when empty).
-pub fn median(v: &[f64]) -> f64 {
-    if v.is_empty() {
-        return f64::NAN;
-    }
-    let mut s = v.to_vec();
-    s.sort_by(f64::total_cmp);
-    let m = s.len() / 2;
-    if s.len() % 2 == 1 {
-        s[m]
-    } else {
-        (s[m - 1] + s[m]) / 2.0
-    }
 }
 
 #[cfg(test)]

@@ -32,3 +32,30 @@ pub enum SolveError {
     #[error(transparent)]
     DeadlineExceeded(#[from] DeadlineExceeded),
 }
+
+impl SolveError {
+    /// `invalid_input` at `path`: the value is not in `min..=max` (the one wording of a range rule).
+    pub fn out_of_range(path: &str, min: usize, max: usize, got: usize) -> Self {
+        SolveError::InvalidInput {
+            message: format!("{path} must be between {min} and {max}, got {got}"),
+            path: Some(path.into()),
+        }
+    }
+
+    /// `invalid_input` at `path` unless `value` is in `min..=max`.
+    pub fn check_range(path: &str, value: usize, min: usize, max: usize) -> Result<(), Self> {
+        if (min..=max).contains(&value) {
+            Ok(())
+        } else {
+            Err(Self::out_of_range(path, min, max, value))
+        }
+    }
+
+    /// `invalid_input` at `path`, a coordinate that is not a finite number.
+    pub fn not_finite(path: String) -> Self {
+        SolveError::InvalidInput {
+            message: format!("{path} is not a finite number"),
+            path: Some(path),
+        }
+    }
+}

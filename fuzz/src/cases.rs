@@ -8,7 +8,7 @@ use multibody::api::multi_frame::{
     MultiFrameRequest, MultiFrameRequestOptions, MultiFrameResponse,
 };
 use multibody::api::two_view::{
-    Intrinsics, TwoViewRequest, TwoViewRequestOptions, TwoViewResponse,
+    InitDto, Intrinsics, TransferDto, TwoViewRequest, TwoViewRequestOptions, TwoViewResponse,
 };
 use multibody::api::Limits;
 use multibody::deadline::Deadline;
@@ -271,17 +271,14 @@ impl TwoViewCase {
             options: TwoViewRequestOptions {
                 max_motions: self.max_motions.map(usize::from),
                 transfer: Some(if self.factorization {
-                    two_view::Transfer::Factorization
+                    TransferDto::Factorization
                 } else {
-                    two_view::Transfer::Derivative
+                    TransferDto::Derivative
                 }),
                 seed: Some(self.seed),
                 init: Some(
-                    [
-                        two_view::Init::Algebraic,
-                        two_view::Init::Sampling,
-                        two_view::Init::Auto,
-                    ][usize::from(self.init % 3)],
+                    [InitDto::Algebraic, InitDto::Sampling, InitDto::Auto]
+                        [usize::from(self.init % 3)],
                 ),
                 max_hypotheses: self.max_hypotheses.map(usize::from),
                 smoothing: self.smoothing.map(Coord::value),

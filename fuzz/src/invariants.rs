@@ -7,7 +7,6 @@
 use multibody::api::multi_frame::MultiFrameResponse;
 use multibody::api::two_view::TwoViewResponse;
 use multibody::api::{ApiError, ErrorCode};
-use multibody::two_view;
 use nalgebra::Matrix3;
 
 /// A refusal: a documented code other than `internal`, with a message.
@@ -66,7 +65,7 @@ fn check_finite(v: &serde_json::Value, at: &str) {
 fn check_labels(labels: &[i64], motions: usize, points: usize, outliers_allowed: bool) {
     assert_eq!(labels.len(), points, "one label per point");
     assert!(
-        (1..=two_view::MAX_MOTIONS).contains(&motions),
+        (1..=multibody::labels::MAX_MOTIONS).contains(&motions),
         "{motions} motions"
     );
     let lowest = if outliers_allowed { -1 } else { 0 };

@@ -12,7 +12,7 @@
 use super::multi_frame::MultiFrameRequest;
 use super::two_view::TwoViewRequest;
 use super::{ApiError, ErrorCode, Limits};
-use crate::two_view::{self, Init};
+use crate::two_view::{self, Init, TwoViewOptions};
 
 /// Multi-frame: bytes per frame x point of one candidate number of motions (the parsed request, the
 /// normalised copies, W(lambda), the per-motion Sturm–Triggs matrices; measured about 200).
@@ -108,7 +108,7 @@ pub fn admit_multi_frame(
             let max = request
                 .options
                 .max_motions
-                .unwrap_or(crate::multi_frame::DEFAULT_MAX_MOTIONS);
+                .unwrap_or(crate::labels::DEFAULT_MAX_MOTIONS);
             (max, max)
         }
     };
@@ -146,7 +146,11 @@ pub fn admit_two_view(
 ) -> Result<(), ApiError> {
     request.validate(limits)?;
     let points = request.x1.len();
-    let hypotheses = match request.options.init.unwrap_or_default() {
+    let init = request
+        .options
+        .init
+        .map_or(TwoViewOptions::default().init, Into::into);
+    let hypotheses = match init {
         Init::Algebraic => 0,
         Init::Sampling | Init::Auto => request
             .options

@@ -16,11 +16,10 @@ pub(crate) fn check_range(
     max: usize,
 ) -> Result<(), ApiError> {
     match value {
-        Some(v) if v < min || v > max => Err(ApiError::invalid_at(
-            path,
-            format!("{path} must be between {min} and {max}, got {v}"),
-        )),
-        _ => Ok(()),
+        Some(v) => Ok(crate::solve_error::SolveError::check_range(
+            path, v, min, max,
+        )?),
+        None => Ok(()),
     }
 }
 

@@ -82,7 +82,7 @@ impl MultiFrameRequest {
         if let Some(size) = &self.image_size {
             check_image_size("image_size", size)?;
         }
-        let max_allowed = limits.max_motions.min(multi_frame::MAX_MOTIONS);
+        let max_allowed = limits.max_motions.min(crate::labels::MAX_MOTIONS);
         check_range("motions", self.motions, 1, max_allowed)?;
         check_range(
             "options.max_motions",
@@ -101,7 +101,7 @@ impl MultiFrameRequest {
             max_motions: self
                 .options
                 .max_motions
-                .unwrap_or(multi_frame::DEFAULT_MAX_MOTIONS)
+                .unwrap_or(crate::labels::DEFAULT_MAX_MOTIONS)
                 .min(max_allowed),
             method: self.method,
             max_iterations: self

@@ -1,11 +1,72 @@
 //! `POST /v1/two-view`: request, validation into solver input, response.
 
 use super::{check_image_size, check_range, present, ApiError, ErrorCode, ImageSize, Limits};
-use crate::two_view::{
-    self, Criterion, Init, ModelSelection, Transfer, TwoViewInput, TwoViewOptions, TwoViewSolution,
-};
+use crate::two_view::{self, ModelSelection, TwoViewInput, TwoViewOptions, TwoViewSolution};
 use nalgebra::{Matrix3, Vector2};
 use serde::{Deserialize, Serialize};
+
+/// `options.transfer`: how each point's epipolar line is computed from the multibody F.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
+#[serde(rename_all = "snake_case")]
+pub enum TransferDto {
+    /// Gradient of nu(x2)^T M nu(x1) with respect to x2 (the default).
+    Derivative,
+    /// Factor M nu(x1) into n lines and keep the one closest to x2.
+    Factorization,
+}
+
+impl From<TransferDto> for two_view::Transfer {
+    fn from(transfer: TransferDto) -> Self {
+        match transfer {
+            TransferDto::Derivative => Self::Derivative,
+            TransferDto::Factorization => Self::Factorization,
+        }
+    }
+}
+
+/// `options.init`: where the refinement starts.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
+#[serde(rename_all = "snake_case")]
+pub enum InitDto {
+    /// The closed-form multibody 8-point solution.
+    Algebraic,
+    /// The robust sampling start.
+    Sampling,
+    /// Both; keep the better (the default).
+    Auto,
+}
+
+impl From<InitDto> for two_view::Init {
+    fn from(init: InitDto) -> Self {
+        match init {
+            InitDto::Algebraic => Self::Algebraic,
+            InitDto::Sampling => Self::Sampling,
+            InitDto::Auto => Self::Auto,
+        }
+    }
+}
+
+/// `model_selection.criterion`: which evidence decided n.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum CriterionDto {
+    /// n was given.
+    Given,
+    /// A clean rank deficiency of L_n (exact data).
+    Rank,
+    /// Unique support of every motion in the robust fits of the candidates.
+    Support,
+}
+
+impl From<two_view::Criterion> for CriterionDto {
+    fn from(criterion: two_view::Criterion) -> Self {
+        match criterion {
+            two_view::Criterion::Given => Self::Given,
+            two_view::Criterion::Rank => Self::Rank,
+            two_view::Criterion::Support => Self::Support,
+        }
+    }
+}
 
 /// The request body.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -70,7 +131,7 @@ pub struct TwoViewRequestOptions {
         deserialize_with = "present",
         skip_serializing_if = "Option::is_none"
     )]
-    pub transfer: Option<Transfer>,
+    pub transfer: Option<TransferDto>,
     /// Seed of the solver's random choices (default 0).
     #[serde(
         default,
@@ -84,7 +145,7 @@ pub struct TwoViewRequestOptions {
         deserialize_with = "present",
         skip_serializing_if = "Option::is_none"
     )]
-    pub init: Option<Init>,
+    pub init: Option<InitDto>,
     /// Most local-sample hypotheses for `sampling` / `auto` (1..=10000, default 64).
     #[serde(
         default,
@@ -127,32 +188,22 @@ pub struct TwoViewRequestOptions {
 impl TwoViewRequest {
     /// Check shapes, values and limits; produce the solver's input and options (deadline unset).
     pub fn validate(&self, limits: &Limits) -> Result<(TwoViewInput, TwoViewOptions), ApiError> {
-        if self.x1.is_empty() {
-            return Err(ApiError::invalid_at("x1", "x1 is empty"));
-        }
-        if self.x1.len() != self.x2.len() {
-            return Err(ApiError::invalid_at(
-                "x2",
-                format!(
-                    "x1 has {} points but x2 has {}",
-                    self.x1.len(),
-                    self.x2.len()
-                ),
-            ));
-        }
-        if self.x1.len() > limits.max_points {
+        let input = TwoViewInput {
+            x1: self.x1.iter().map(|p| Vector2::new(p[0], p[1])).collect(),
+            x2: self.x2.iter().map(|p| Vector2::new(p[0], p[1])).collect(),
+        };
+        input.check()?;
+        if input.x1.len() > limits.max_points {
             return Err(ApiError::new(
                 ErrorCode::PayloadTooLarge,
                 format!(
                     "{} points exceed the limit of {}",
-                    self.x1.len(),
+                    input.x1.len(),
                     limits.max_points
                 ),
             ));
         }
-        let x1 = finite_points("x1", &self.x1)?;
-        let x2 = finite_points("x2", &self.x2)?;
-        let max_allowed = limits.max_motions.min(two_view::MAX_MOTIONS);
+        let max_allowed = limits.max_motions.min(crate::labels::MAX_MOTIONS);
         check_range("motions", self.motions, 1, max_allowed)?;
         check_range(
             "options.max_motions",
@@ -200,10 +251,10 @@ impl TwoViewRequest {
         let options = TwoViewOptions {
             motions: self.motions,
             max_motions: self.options.max_motions,
-            transfer: self.options.transfer.unwrap_or_default(),
+            transfer: self.options.transfer.map_or(defaults.transfer, Into::into),
             seed: self.options.seed.unwrap_or(defaults.seed),
             refine: self.options.refine.unwrap_or(defaults.refine),
-            init: self.options.init.unwrap_or(defaults.init),
+            init: self.options.init.map_or(defaults.init, Into::into),
             max_hypotheses: self
                 .options
                 .max_hypotheses
@@ -217,7 +268,7 @@ impl TwoViewRequest {
             intrinsics,
             ..defaults
         };
-        Ok((TwoViewInput { x1, x2 }, options))
+        Ok((input, options))
     }
 }
 
@@ -259,24 +310,6 @@ pub const OUTLIER_THRESHOLD_PX: std::ops::RangeInclusive<f64> = 1e-6..=1e6;
 
 /// Largest accepted `options.max_hypotheses`.
 pub const MAX_HYPOTHESES: usize = 10_000;
-
-fn finite_points(name: &str, points: &[[f64; 2]]) -> Result<Vec<Vector2<f64>>, ApiError> {
-    points
-        .iter()
-        .enumerate()
-        .map(|(i, p)| {
-            for (k, v) in p.iter().enumerate() {
-                if !v.is_finite() {
-                    return Err(ApiError::invalid_at(
-                        format!("{name}[{i}][{k}]"),
-                        format!("{name}[{i}][{k}] is not a finite number"),
-                    ));
-                }
-            }
-            Ok(Vector2::new(p[0], p[1]))
-        })
-        .collect()
-}
 
 /// A 3x3 matrix as rows.
 pub type Rows3 = [[f64; 3]; 3];
@@ -336,6 +369,15 @@ pub enum StartDto {
     Sampling,
 }
 
+impl From<two_view::fit::Start> for StartDto {
+    fn from(start: two_view::fit::Start) -> Self {
+        match start {
+            two_view::fit::Start::Algebraic => Self::Algebraic,
+            two_view::fit::Start::Sampling => Self::Sampling,
+        }
+    }
+}
+
 /// The epipoles of one motion.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct EpipolePair {
@@ -365,7 +407,7 @@ pub struct ModelSelectionDto {
     pub estimated: bool,
     /// What decided: `given`, `rank` (clean rank deficiency of L_n) or `support` (unique support of
     /// every motion in the robust fits).
-    pub criterion: Criterion,
+    pub criterion: CriterionDto,
     /// Per candidate n.
     pub scores: Vec<ScoreDto>,
 }
@@ -429,12 +471,7 @@ impl TwoViewResponse {
         } = &s.model_selection;
         Self {
             motions: s.motions,
-            labels: s
-                .labels
-                .iter()
-                .zip(&s.outliers)
-                .map(|(&l, &out)| if out { -1 } else { l as i64 })
-                .collect(),
+            labels: s.signed_labels(),
             fundamental_matrices: s.fundamentals.iter().map(rows3).collect(),
             essential_matrices: s
                 .essentials
@@ -460,7 +497,7 @@ impl TwoViewResponse {
             residuals_px: s.residuals_px.clone(),
             model_selection: ModelSelectionDto {
                 estimated: *estimated,
-                criterion: *criterion,
+                criterion: (*criterion).into(),
                 scores: scores
                     .iter()
                     .map(|c| ScoreDto {
@@ -484,10 +521,7 @@ impl TwoViewResponse {
                 thresholds_px: s.inlier_thresholds_px.clone(),
                 noise_px: s.noise_px,
             },
-            start: match s.start {
-                two_view::fit::Start::Algebraic => StartDto::Algebraic,
-                two_view::fit::Start::Sampling => StartDto::Sampling,
-            },
+            start: s.start.into(),
             timings_ms: Timings { total: total_ms },
         }
     }

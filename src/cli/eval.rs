@@ -95,13 +95,7 @@ fn tracked(seq: &eval::Sequence, missing: f64, seed: u64) -> eval::Sequence {
 /// Evaluate and print the table.
 pub fn run(args: Args) -> ExitCode {
     let solver: Solver = if args.two_view {
-        match super::eval_two_view::dataset_solver(&args.two_view_options, args.estimate_motions) {
-            Ok(s) => s,
-            Err(e) => {
-                eprintln!("{e}");
-                return ExitCode::from(2);
-            }
-        }
+        super::eval_two_view::dataset_solver(&args.two_view_options, args.estimate_motions)
     } else {
         let Some(method) = Method::from_name(&args.method) else {
             eprintln!(
@@ -194,7 +188,7 @@ pub fn run(args: Args) -> ExitCode {
         let seconds = start.elapsed().as_secs_f64();
         let error = match outcome {
             Ok(labels) => {
-                right_motions += usize::from(distinct_labels(&labels) == seq.motions);
+                right_motions += usize::from(eval::distinct_motions(&labels) == seq.motions);
                 eval::misclassification(&labels, &seq.labels)
             }
             Err(e) => {
@@ -330,14 +324,6 @@ fn multi_frame_solver(method: Method, estimate_motions: bool) -> Solver {
             Ok(out)
         }),
     }
-}
-
-/// Number of distinct non-negative labels (the number of motions a solver found).
-fn distinct_labels(labels: &[i64]) -> usize {
-    let mut l: Vec<i64> = labels.iter().copied().filter(|&v| v >= 0).collect();
-    l.sort_unstable();
-    l.dedup();
-    l.len()
 }
 
 /// Arguments of `eval synth-multi-frame`: a sweep over synthetic perspective scenes.

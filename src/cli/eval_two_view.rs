@@ -2,9 +2,10 @@
 //! misclassification, F error (RMS Sampson distance, px, of the motion's noise-free correspondences
 //! under the estimated F), how often n is estimated right, and time per solve.
 
-use multibody::eval;
+use multibody::api::two_view::InitDto;
 use multibody::synth::{Contaminated, OutlierKind, SceneSpec};
 use multibody::two_view::{solve, Init, TwoViewInput, TwoViewOptions};
+use multibody::{eval, stats};
 use std::process::ExitCode;
 use std::time::Instant;
 
@@ -20,9 +21,9 @@ pub struct SynthArgs {
     /// Closed form only (no optimal refinement).
     #[arg(long)]
     no_refine: bool,
-    /// Start of the refinement: algebraic, sampling or auto.
-    #[arg(long, default_value = "auto")]
-    init: String,
+    /// Start of the refinement.
+    #[arg(long, value_enum, default_value_t = InitDto::Auto)]
+    init: InitDto,
     /// Fraction (0..0.95) of all points that are wrong matches (see --outlier-kind).
     #[arg(long, default_value_t = 0.0)]
     outliers: f64,
@@ -74,9 +75,9 @@ struct Settings {
 /// Two-view options of `eval DIR --two-view`.
 #[derive(Debug, clap::Args)]
 pub struct DatasetArgs {
-    /// Two-view: start of the refinement (algebraic, sampling or auto).
-    #[arg(long, default_value = "auto")]
-    init: String,
+    /// Two-view: start of the refinement.
+    #[arg(long, value_enum, default_value_t = InitDto::Auto)]
+    init: InitDto,
     /// Two-view: closed form only (no optimal refinement).
     #[arg(long)]
     no_refine: bool,
@@ -95,15 +96,15 @@ pub struct DatasetArgs {
 }
 
 /// The two-view solver on each sequence's first and last frame, as `eval` runs it.
-pub fn dataset_solver(args: &DatasetArgs, estimate: bool) -> Result<super::eval::Solver, String> {
-    let init = parse_init(&args.init)?;
+pub fn dataset_solver(args: &DatasetArgs, estimate: bool) -> super::eval::Solver {
+    let init: Init = args.init.into();
     let (refine, max_hypotheses, smoothing) =
         (!args.no_refine, args.max_hypotheses, args.smoothing);
     let (reject_outliers, outlier_threshold_px) = (!args.no_reject, args.threshold);
-    Ok(super::eval::Solver {
+    super::eval::Solver {
         name: format!(
             "two-view (first and last frame; init {}, refine {refine}, smoothing {smoothing}, {max_hypotheses} hypotheses, reject outliers {reject_outliers}, threshold {outlier_threshold_px:?}, motions {})",
-            args.init,
+            value_name(args.init),
             if estimate { "estimated" } else { "given" }
         ),
         solve: Box::new(move |seq| {
@@ -122,25 +123,21 @@ pub fn dataset_solver(args: &DatasetArgs, estimate: bool) -> Result<super::eval:
                 ..TwoViewOptions::default()
             };
             let sol = solve(&TwoViewInput { x1: first, x2: last }, &options).map_err(|e| e.to_string())?;
-            Ok(sol.labels.iter().zip(&sol.outliers).map(|(&l, &o)| if o { -1 } else { l as i64 }).collect())
+            Ok(sol.signed_labels())
         }),
-    })
+    }
 }
 
-fn parse_init(name: &str) -> Result<Init, String> {
-    serde_json::from_value(serde_json::Value::String(name.to_string()))
-        .map_err(|_| format!("--init must be algebraic, sampling or auto, got {name:?}"))
+/// The name clap reads for `value`, e.g. `auto`.
+fn value_name(value: impl clap::ValueEnum) -> String {
+    value
+        .to_possible_value()
+        .map_or_else(String::new, |v| v.get_name().to_string())
 }
 
 /// Run the sweep and print one table row per (focal, n, noise).
 pub fn run(args: SynthArgs) -> ExitCode {
-    let init = match parse_init(&args.init) {
-        Ok(i) => i,
-        Err(e) => {
-            eprintln!("{e}");
-            return ExitCode::from(2);
-        }
-    };
+    let init: Init = args.init.into();
     let (motions, noises, focals) = (args.motions.clone(), args.noise.clone(), args.focal.clone());
     let args = Settings {
         seeds: args.seeds,
@@ -187,7 +184,7 @@ pub fn run(args: SynthArgs) -> ExitCode {
 
 fn cell(focal: f64, n: usize, noise: f64, args: &Settings) -> String {
     let (mut miscl, mut f_err, mut times) = (Vec::new(), Vec::new(), Vec::new());
-    let (mut n_right, mut flagged, mut flagged_right, mut outliers) = (0, 0, 0, 0);
+    let (mut n_right, mut outliers) = (0, eval::OutlierCounts::default());
     for seed in 0..args.seeds {
         let spec = SceneSpec {
             motions: n,
@@ -218,57 +215,32 @@ fn cell(focal: f64, n: usize, noise: f64, args: &Settings) -> String {
             },
         );
         times.push(start.elapsed().as_secs_f64() * 1e3);
-        let truth: Vec<usize> = data
-            .truth()
-            .iter()
-            .map(|&l| if l < 0 { eval::OUTLIER } else { l as usize })
-            .collect();
+        let truth = eval::truth_classes(&data.truth());
         match given {
             Ok(sol) => {
-                let labels: Vec<i64> = sol
-                    .labels
-                    .iter()
-                    .zip(&sol.outliers)
-                    .map(|(&l, &o)| if o { -1 } else { l as i64 })
-                    .collect();
-                miscl.push(100.0 * eval::misclassification(&labels, &truth));
+                miscl.push(100.0 * eval::misclassification(&sol.signed_labels(), &truth));
                 for truth in 0..n {
-                    f_err.push(
-                        sol.fundamentals
-                            .iter()
-                            .map(|f| data.scene.f_error_px(truth, f))
-                            .fold(f64::INFINITY, f64::min),
-                    );
+                    f_err.push(eval::best_f_error_px(&data.scene, truth, &sol.fundamentals));
                 }
-                flagged += sol.outliers.iter().filter(|o| **o).count();
-                flagged_right += sol
-                    .outliers
-                    .iter()
-                    .zip(&data.outlier)
-                    .filter(|(a, b)| **a && **b)
-                    .count();
+                outliers.add(&sol.outliers, &data.outlier);
             }
-            Err(_) => miscl.push(100.0),
+            Err(_) => {
+                miscl.push(100.0);
+                outliers.add_missed(&data.outlier);
+            }
         }
-        outliers += data.outlier.iter().filter(|o| **o).count();
         let estimated = solve(&input, &base);
         n_right += usize::from(estimated.map(|s| s.motions == n).unwrap_or(false));
     }
-    let ratio = |a: usize, b: usize| {
-        if b == 0 {
-            "-".to_string()
-        } else {
-            format!("{:.2}", a as f64 / b as f64)
-        }
-    };
+    let ratio = |r: Option<f64>| r.map_or_else(|| "-".to_string(), |r| format!("{r:.2}"));
     format!(
         "| {focal} | {n} | {noise} | {:.2} | {:.2} | {:.2e} | {:.0} | {} | {} | {:.3} |",
-        eval::mean(&miscl),
-        eval::median(&miscl),
-        eval::median(&f_err),
+        stats::mean(&miscl),
+        stats::median(&miscl),
+        stats::median(&f_err),
         100.0 * n_right as f64 / args.seeds as f64,
-        ratio(flagged_right, flagged),
-        ratio(flagged_right, outliers),
-        eval::median(&times)
+        ratio(outliers.precision()),
+        ratio(outliers.recall()),
+        stats::median(&times)
     )
 }

@@ -62,7 +62,7 @@ pub fn normals(data: &DMatrix<f64>, n: usize) -> DMatrix<f64> {
 #[cfg(test)]
 pub(crate) mod tests {
     use super::*;
-    use crate::multi_frame::labels::canonical;
+    use crate::labels::canonical;
     use rand::{Rng, SeedableRng};
     use rand_chacha::ChaCha8Rng;
 

@@ -13,7 +13,6 @@
 mod depths;
 mod details;
 pub mod gpca;
-pub mod labels;
 pub mod lsa;
 mod motions;
 pub mod pairwise;
@@ -30,10 +29,7 @@ use sturm_triggs::Factorization;
 pub use details::MotionDetail;
 pub use motions::{MotionEvidence, MotionScore};
 
-/// Largest number of motions the solver accepts.
-pub const MAX_MOTIONS: usize = 5;
-/// Default cap on the number of motions tried when it is not given.
-pub const DEFAULT_MAX_MOTIONS: usize = 4;
+use crate::labels::{self, DEFAULT_MAX_MOTIONS, MAX_MOTIONS};
 /// Most trajectories per solve: the segmenters build one dense P x P affinity (5000 points: 200 MB).
 pub const MAX_POINTS: usize = 5000;
 /// Points every motion needs at least.

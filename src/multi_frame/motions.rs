@@ -32,12 +32,7 @@ pub struct MotionEvidence {
 
 /// Check a given n against the number of points.
 pub fn given(n: usize, points: usize) -> Result<MotionEvidence, SolveError> {
-    if n == 0 || n > MAX_MOTIONS {
-        return Err(SolveError::InvalidInput {
-            message: format!("motions must be between 1 and {MAX_MOTIONS}, got {n}"),
-            path: Some("motions".into()),
-        });
-    }
+    SolveError::check_range("motions", n, 1, MAX_MOTIONS)?;
     check_points(n, points)?;
     Ok(MotionEvidence {
         motions: n,

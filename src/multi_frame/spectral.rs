@@ -6,9 +6,9 @@
 //! the Krylov basis. The deadline is checked between Krylov restarts, between blocks of the basis and
 //! between k-means restarts and Lloyd iterations.
 
-use super::labels::canonical;
 use crate::deadline::{Deadline, DeadlineExceeded};
 use crate::geometry::eigen::symmetric_eigen;
+use crate::labels::canonical;
 use nalgebra::{DMatrix, DVector};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;

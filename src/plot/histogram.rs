@@ -67,8 +67,8 @@ fn panel(svg: &mut Svg, top: f64, series: &Series, fill: &str) {
         "{}: {} sequences, mean {:.2} %, median {:.2} %",
         series.name,
         percents.len(),
-        crate::eval::mean(&percents),
-        crate::eval::median(&percents)
+        crate::stats::mean(&percents),
+        crate::stats::median(&percents)
     );
     svg.text(20.0, top + 18.0, 13.0, Anchor::Start, &heading);
     let highest = counts.iter().copied().max().unwrap_or(0).max(1) as f64;

@@ -83,7 +83,7 @@ fn matrix3(rows: &Rows3) -> Matrix3<f64> {
 /// Median of the finite values (None when there are none).
 fn finite_median(values: &[f64]) -> Option<f64> {
     let finite: Vec<f64> = values.iter().copied().filter(|v| v.is_finite()).collect();
-    (!finite.is_empty()).then(|| crate::eval::median(&finite))
+    (!finite.is_empty()).then(|| crate::stats::median(&finite))
 }
 
 /// A residual in pixels for a legend: three decimals, or scientific when tiny.

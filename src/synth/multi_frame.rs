@@ -98,7 +98,7 @@ impl MultiFrameScene {
             frames: (0..spec.frames)
                 .map(|f| tracks.iter().map(|t| t.0[f].0).collect())
                 .collect(),
-            labels: crate::multi_frame::labels::canonical(&raw),
+            labels: crate::labels::canonical(&raw),
             depths: (0..spec.frames)
                 .map(|f| tracks.iter().map(|t| t.0[f].1).collect())
                 .collect(),

@@ -11,7 +11,6 @@
 //! NFA < 1 is meaningful, and the smaller the better. Scales are bounded by 1 % of the diagonal.
 
 use super::multibody::Problem;
-use crate::geometry::fundamental::{homogeneous, sampson_distance};
 use nalgebra::{Matrix3, Vector2};
 
 /// Correspondences in a minimal sample (the 7-point algorithm).
@@ -130,23 +129,9 @@ impl Background {
 
     /// The significance of F on the correspondences `subset` of the problem.
     pub fn of(&self, problem: &Problem, f: &Matrix3<f64>, subset: &[usize]) -> Significance {
-        let mut r = residuals(problem, f, subset);
+        let mut r = problem.sampson_of(f, subset);
         self.significance(&mut r)
     }
-}
-
-/// Sampson distances (px) of the correspondences `subset` to F.
-pub fn residuals(problem: &Problem, f: &Matrix3<f64>, subset: &[usize]) -> Vec<f64> {
-    subset
-        .iter()
-        .map(|&j| {
-            sampson_distance(
-                f,
-                &homogeneous(&problem.x1[j]),
-                &homogeneous(&problem.x2[j]),
-            )
-        })
-        .collect()
 }
 
 /// Diagonal and area (at least 1 px a side) of the rectangle with the points' second moments: W x H

@@ -10,7 +10,6 @@ use super::refine::{refine, MultibodyCost, RefineOptions, Refinement};
 use super::sampling::{self, Scored};
 use super::smooth::{self, Labelling, Neighbourhood};
 use super::{inliers, segment, Init, SolveError, TwoViewOptions};
-use crate::geometry::fundamental::{homogeneous, sampson_distance};
 use nalgebra::Matrix3;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
@@ -168,7 +167,7 @@ pub fn fit_motions(
         .map(|f| f.sigma_px)
         .fold(f64::INFINITY, f64::min);
     let energy = |f: &Fit| {
-        let d2 = segment::squared_distances(problem, &f.fundamentals);
+        let d2 = problem.squared_sampson(&f.fundamentals, 0..problem.len());
         let n = f.fundamentals.len();
         let labels: Vec<usize> = f
             .labels
@@ -215,7 +214,7 @@ fn sampling_start(
     options: &TwoViewOptions,
 ) -> Result<Vec<Matrix3<f64>>, SolveError> {
     let pool = sampling::pool(&search.found, &search.local);
-    let dist = sampling::squared_distances(problem, &pool, &search.subset);
+    let dist = problem.squared_sampson(&pool, search.subset.iter().copied());
     let cap = search
         .scale_px(n)
         .or(tau)
@@ -228,10 +227,10 @@ fn sampling_start(
         )));
     }
     let fundamentals: Vec<Matrix3<f64>> = chosen.iter().map(|&h| pool[h]).collect();
-    let labels = segment::nearest(problem, &fundamentals).0;
+    let labels = segment::nearest(problem, &fundamentals).labels;
     Ok(segment::reassign(
         problem,
-        segment::Segmentation {
+        segment::Assignment {
             labels,
             fundamentals,
         },
@@ -319,8 +318,11 @@ fn label(
     beta: f64,
     options: &TwoViewOptions,
 ) -> Labelled {
-    let d2 = segment::squared_distances(problem, fs);
-    let (nearest, distance) = segment::nearest_of(&d2);
+    let d2 = problem.squared_sampson(fs, 0..problem.len());
+    let segment::Nearest {
+        labels: nearest,
+        distances_px: distance,
+    } = segment::nearest_of(&d2);
     let thresholds_px = thresholds(search, fs.len(), &nearest, &distance, options);
     let eligible: Option<Vec<bool>> = thresholds_px.as_ref().map(|t| {
         (0..problem.len())
@@ -462,12 +464,6 @@ pub fn own_distances(
     labels: &[usize],
 ) -> Vec<f64> {
     (0..problem.len())
-        .map(|j| {
-            sampson_distance(
-                &fundamentals[labels[j]],
-                &homogeneous(&problem.x1[j]),
-                &homogeneous(&problem.x2[j]),
-            )
-        })
+        .map(|j| problem.sampson(&fundamentals[labels[j]], j))
         .collect()
 }

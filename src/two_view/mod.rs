@@ -15,12 +15,8 @@ pub mod smooth;
 
 use crate::deadline::Deadline;
 use nalgebra::{DMatrix, Matrix3, Vector2, Vector3};
-use serde::{Deserialize, Serialize};
 
-/// Largest number of motions the solver accepts (M_5^2 - 1 = 440 points already).
-pub const MAX_MOTIONS: usize = 5;
-/// Default cap on the number of motions tried when it is not given.
-pub const DEFAULT_MAX_MOTIONS: usize = 4;
+use crate::labels::{DEFAULT_MAX_MOTIONS, MAX_MOTIONS};
 
 /// Correspondences x1[j] <-> x2[j], pixels.
 #[derive(Debug, Clone, PartialEq)]
@@ -31,9 +27,39 @@ pub struct TwoViewInput {
     pub x2: Vec<Vector2<f64>>,
 }
 
+impl TwoViewInput {
+    /// The shape and value rules of the input (the one place they are written): x1 not empty, x2 as
+    /// long, every coordinate finite.
+    pub fn check(&self) -> Result<(), SolveError> {
+        if self.x1.is_empty() {
+            return Err(SolveError::InvalidInput {
+                message: "x1 is empty".into(),
+                path: Some("x1".into()),
+            });
+        }
+        if self.x1.len() != self.x2.len() {
+            return Err(SolveError::InvalidInput {
+                message: format!(
+                    "x1 has {} points but x2 has {}",
+                    self.x1.len(),
+                    self.x2.len()
+                ),
+                path: Some("x2".into()),
+            });
+        }
+        for (name, points) in [("x1", &self.x1), ("x2", &self.x2)] {
+            for (i, p) in points.iter().enumerate() {
+                if let Some(k) = p.iter().position(|v| !v.is_finite()) {
+                    return Err(SolveError::not_finite(format!("{name}[{i}][{k}]")));
+                }
+            }
+        }
+        Ok(())
+    }
+}
+
 /// How each point's epipolar line is computed from the multibody F.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum Transfer {
     /// Gradient of nu(x2)^T M nu(x1) with respect to x2 (no factoring).
     #[default]
@@ -43,8 +69,7 @@ pub enum Transfer {
 }
 
 /// Where the refinement starts.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum Init {
     /// The closed-form multibody 8-point solution.
     Algebraic,
@@ -115,7 +140,7 @@ impl Default for TwoViewOptions {
 
 /// Evidence for one candidate number of motions.
 #[derive(Debug, Clone, PartialEq)]
-pub struct MotionScore {
+pub struct CandidateScore {
     /// Candidate n.
     pub motions: usize,
     /// log10 of the number of false alarms of the n-th motion the robust search found (below 0: it
@@ -135,8 +160,7 @@ pub struct MotionScore {
 }
 
 /// Which evidence decided n.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Criterion {
     /// n was given.
     Given,
@@ -154,7 +178,7 @@ pub struct ModelSelection {
     /// The evidence that decided.
     pub criterion: Criterion,
     /// One entry per candidate examined.
-    pub scores: Vec<MotionScore>,
+    pub scores: Vec<CandidateScore>,
 }
 
 /// The result of a two-view solve. Motions are numbered by first appearance (point 0 has label 0).
@@ -196,6 +220,13 @@ pub struct TwoViewSolution {
 }
 
 pub use crate::solve_error::SolveError;
+
+impl TwoViewSolution {
+    /// The contract's labels: each point's motion, -1 for an outlier.
+    pub fn signed_labels(&self) -> Vec<i64> {
+        crate::labels::signed(&self.labels, &self.outliers)
+    }
+}
 
 /// Points needed to estimate the multibody F of n motions in closed form: M_n^2 - 1 (8, 35, 99, 224,
 /// 440).

@@ -16,9 +16,8 @@
 
 use super::fit::{Fit, Search};
 use super::multibody::{try_for_each_embedded_row, Multibody, Problem};
-use super::segment;
 use super::{
-    points_needed, points_sampled, Init, MotionScore, SolveError, TwoViewOptions,
+    points_needed, points_sampled, CandidateScore, Init, SolveError, TwoViewOptions,
     DEFAULT_MAX_MOTIONS, MAX_MOTIONS,
 };
 use crate::deadline::{Deadline, DeadlineExceeded};
@@ -55,13 +54,13 @@ pub fn candidates(problem: &Problem, options: &TwoViewOptions) -> Result<Vec<usi
         }
     };
     if let Some(n) = options.motions {
-        check_range(n, "motions")?;
+        SolveError::check_range("motions", n, 1, MAX_MOTIONS)?;
         require_points(n, need(n), got)?;
         return Ok(vec![n]);
     }
     let max = match options.max_motions {
         Some(max) => {
-            check_range(max, "options.max_motions")?;
+            SolveError::check_range("options.max_motions", max, 1, MAX_MOTIONS)?;
             require_points(max, need(max), got)?;
             max
         }
@@ -89,7 +88,7 @@ pub struct Algebraic {
 #[derive(Debug, Clone)]
 pub struct Evidence {
     /// The scores reported in `model_selection`.
-    pub score: MotionScore,
+    pub score: CandidateScore,
     /// The closed form's multibody F.
     pub multibody: Option<Multibody>,
     algebraic: Option<Algebraic>,
@@ -104,7 +103,7 @@ impl Evidence {
             None => (None, None),
         };
         Self {
-            score: MotionScore {
+            score: CandidateScore {
                 motions: n,
                 log10_nfa: found.map(|s| s.log10_nfa),
                 inliers: found.map_or(0, |s| s.inliers),
@@ -142,7 +141,7 @@ pub fn unique_support(problem: &Problem, fit: &Fit) -> f64 {
         return 1.0;
     }
     let limit = 3.0 * fit.sigma_px;
-    let d2 = segment::squared_distances(problem, &fit.fundamentals);
+    let d2 = problem.squared_sampson(&fit.fundamentals, 0..problem.len());
     let (mut owned, mut unique) = (vec![0usize; n], vec![0usize; n]);
     for j in (0..problem.len()).filter(|&j| !fit.outliers[j]) {
         let i = fit.labels[j];
@@ -166,22 +165,7 @@ pub fn unique_support(problem: &Problem, fit: &Fit) -> f64 {
 /// The noise level (px) implied by residuals: sqrt(median d^2 / median chi2_1), floored at 1e-9 px.
 pub fn noise_sigma(residuals_px: &[f64]) -> f64 {
     let mut sq: Vec<f64> = residuals_px.iter().map(|d| d * d).collect();
-    if sq.is_empty() {
-        return 1e-9;
-    }
-    let mid = sq.len() / 2;
-    sq.select_nth_unstable_by(mid, f64::total_cmp);
-    (sq[mid] / CHI2_1_MEDIAN).sqrt().max(1e-9)
-}
-
-fn check_range(n: usize, path: &str) -> Result<(), SolveError> {
-    if n == 0 || n > MAX_MOTIONS {
-        return Err(SolveError::InvalidInput {
-            message: format!("{path} must be between 1 and {MAX_MOTIONS}, got {n}"),
-            path: Some(path.into()),
-        });
-    }
-    Ok(())
+    crate::stats::upper_median(&mut sq).map_or(1e-9, |m| (m / CHI2_1_MEDIAN).sqrt().max(1e-9))
 }
 
 fn require_points(n: usize, needed: usize, got: usize) -> Result<(), SolveError> {

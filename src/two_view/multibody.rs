@@ -3,6 +3,7 @@
 //! coordinates of the [`Problem`].
 
 use super::{SolveError, TwoViewInput};
+use crate::geometry::fundamental::{homogeneous, sampson_distance};
 use crate::geometry::{normalize, nullspace, polynomial, veronese::Veronese, GeometryError};
 use nalgebra::{DMatrix, DVector, Matrix3, Vector2, Vector3};
 use rand::Rng;
@@ -28,31 +29,7 @@ impl Problem {
     /// Check the input (same lengths, finite, not all identical or collinear in either view) and
     /// normalise it.
     pub fn new(input: &TwoViewInput) -> Result<Self, SolveError> {
-        let invalid = |message: String, path: &str| SolveError::InvalidInput {
-            message,
-            path: Some(path.into()),
-        };
-        if input.x1.is_empty() {
-            return Err(invalid("x1 is empty".into(), "x1"));
-        }
-        if input.x1.len() != input.x2.len() {
-            return Err(invalid(
-                format!(
-                    "x1 has {} points but x2 has {}",
-                    input.x1.len(),
-                    input.x2.len()
-                ),
-                "x2",
-            ));
-        }
-        for (name, pts) in [("x1", &input.x1), ("x2", &input.x2)] {
-            if let Some(i) = pts.iter().position(|p| !p.iter().all(|v| v.is_finite())) {
-                return Err(invalid(
-                    format!("{name}[{i}] is not finite"),
-                    &format!("{name}[{i}]"),
-                ));
-            }
-        }
+        input.check()?;
         let t1 = hartley(&input.x1, "x1")?;
         let t2 = hartley(&input.x2, "x2")?;
         Ok(Self {
@@ -107,6 +84,29 @@ impl Problem {
     /// Number of correspondences.
     pub fn len(&self) -> usize {
         self.x1.len()
+    }
+
+    /// Sampson distance (px) of correspondence `j` to the pixel F `f`: the solver's one Sampson
+    /// routine.
+    pub fn sampson(&self, f: &Matrix3<f64>, j: usize) -> f64 {
+        sampson_distance(f, &homogeneous(&self.x1[j]), &homogeneous(&self.x2[j]))
+    }
+
+    /// Sampson distances (px) of the correspondences `points` to `f`.
+    pub fn sampson_of(&self, f: &Matrix3<f64>, points: &[usize]) -> Vec<f64> {
+        points.iter().map(|&j| self.sampson(f, j)).collect()
+    }
+
+    /// Squared Sampson distances (px^2) of the correspondences `points` to each F: [F][point].
+    pub fn squared_sampson(
+        &self,
+        fundamentals: &[Matrix3<f64>],
+        points: impl Iterator<Item = usize> + Clone,
+    ) -> Vec<Vec<f64>> {
+        fundamentals
+            .iter()
+            .map(|f| points.clone().map(|j| self.sampson(f, j).powi(2)).collect())
+            .collect()
     }
 
     /// Whether there are no correspondences (never true for a constructed problem).
@@ -423,7 +423,7 @@ mod tests {
             x2: nan,
         }) {
             Err(SolveError::InvalidInput { path, .. }) => {
-                assert_eq!(path.as_deref(), Some("x2[2]"))
+                assert_eq!(path.as_deref(), Some("x2[2][1]"))
             }
             other => panic!("{other:?}"),
         }

@@ -10,7 +10,7 @@
 //! the n that together minimise the Sampson cost truncated at the inlier scale, a facility location
 //! over the hypotheses' consensus sets (greedy additions, then swaps).
 
-use super::contrario::{residuals, Background, Significance, SAMPLE};
+use super::contrario::{Background, Significance, SAMPLE};
 use super::multibody::Problem;
 use super::neighbours::JointNeighbours;
 use crate::deadline::{Deadline, DeadlineExceeded};
@@ -96,7 +96,7 @@ pub fn polish(problem: &Problem, bg: &Background, f: Matrix3<f64>, subset: &[usi
         significance: bg.of(problem, &f, subset),
     };
     for _ in 0..LO_ROUNDS {
-        let r = residuals(problem, &best.f, subset);
+        let r = problem.sampson_of(&best.f, subset);
         let limit = best.significance.scale_px;
         let (x1, x2): (Vec<Vector2<f64>>, Vec<Vector2<f64>>) = subset
             .iter()
@@ -189,7 +189,7 @@ pub fn peel<R: Rng>(
         let mut best: Option<Scored> = None;
         let consider = |f: Matrix3<f64>, best: &mut Option<Scored>, r: &mut Vec<f64>| {
             r.clear();
-            r.extend(residuals(problem, &f, &remaining));
+            r.extend(problem.sampson_of(&f, &remaining));
             if let Some(b) = best {
                 // A hypothesis with under half the best one's consensus at its scale cannot win.
                 let within = r.iter().filter(|d| **d <= b.significance.scale_px).count();
@@ -238,7 +238,7 @@ pub fn peel<R: Rng>(
             break;
         };
         let limit = SET_ASIDE * b.significance.scale_px;
-        let r = residuals(problem, &b.f, &remaining);
+        let r = problem.sampson_of(&b.f, &remaining);
         remaining = remaining
             .iter()
             .zip(&r)
@@ -279,22 +279,6 @@ pub fn pool(found: &[Scored], local: &[Scored]) -> Vec<Matrix3<f64>> {
     found.iter().chain(local).take(POOL).map(|s| s.f).collect()
 }
 
-/// Squared Sampson distances (px^2) of the correspondences `subset` to each hypothesis: [hyp][point].
-pub fn squared_distances(
-    problem: &Problem,
-    hyps: &[Matrix3<f64>],
-    subset: &[usize],
-) -> Vec<Vec<f64>> {
-    hyps.iter()
-        .map(|f| {
-            residuals(problem, f, subset)
-                .into_iter()
-                .map(|d| d * d)
-                .collect()
-        })
-        .collect()
-}
-
 /// A truncation scale (px) for the selection when nothing meaningful was found: three times the
 /// median, over points, of the distance to the point's best hypothesis, at least 0.5 px.
 pub fn truncation_px(dist: &[Vec<f64>]) -> f64 {
@@ -309,12 +293,7 @@ pub fn truncation_px(dist: &[Vec<f64>]) -> f64 {
                 .sqrt()
         })
         .collect();
-    if best.is_empty() {
-        return 1.0;
-    }
-    let mid = best.len() / 2;
-    best.select_nth_unstable_by(mid, f64::total_cmp);
-    (3.0 * best[mid]).max(0.5)
+    crate::stats::upper_median(&mut best).map_or(1.0, |m| (3.0 * m).max(0.5))
 }
 
 /// Indices of n hypotheses minimising sum_j min_i min(d_ij, c^2): greedy additions, then swaps while
@@ -396,7 +375,7 @@ mod tests {
         .unwrap();
         let hyps = hypotheses(&p, 64, &mut ChaCha8Rng::seed_from_u64(1));
         assert_eq!(hyps.len(), 64);
-        let dist = crate::two_view::segment::squared_distances(&p, &hyps);
+        let dist = p.squared_sampson(&hyps, 0..p.len());
         let chosen = select(&dist, 3, truncation_px(&dist));
         assert_eq!(chosen.len(), 3);
         let exact = chosen

@@ -5,7 +5,7 @@
 use super::fit::Fit;
 use super::multibody::{from_fundamentals, multibody_epipole, Multibody, Problem};
 use super::{ModelSelection, SolveError, Transfer, TwoViewOptions, TwoViewSolution};
-use crate::geometry::fundamental::{eight_point, epipoles, homogeneous, sampson_distance};
+use crate::geometry::fundamental::{eight_point, epipoles};
 use crate::geometry::polynomial::factor_linear_forms;
 use nalgebra::{Matrix3, Vector2, Vector3};
 use rand::SeedableRng;
@@ -18,7 +18,7 @@ const MIN_GROUP: usize = 8;
 
 /// Labels (not yet canonical) and pixel F per motion.
 #[derive(Debug, Clone)]
-pub struct Segmentation {
+pub struct Assignment {
     /// Motion of each point, 0..n-1.
     pub labels: Vec<usize>,
     /// Pixel F of each motion.
@@ -31,12 +31,12 @@ pub fn segment(
     mb: &Multibody,
     tau: Option<f64>,
     options: &TwoViewOptions,
-) -> Result<Segmentation, SolveError> {
+) -> Result<Assignment, SolveError> {
     let n = mb.n;
     if n == 1 {
         let f = eight_point(&problem.x1, &problem.x2)
             .map_err(|e| SolveError::Degenerate(e.to_string()))?;
-        return Ok(Segmentation {
+        return Ok(Assignment {
             labels: vec![0; problem.len()],
             fundamentals: vec![f],
         });
@@ -67,7 +67,7 @@ pub fn segment(
     options.deadline.check()?;
     reassign(
         problem,
-        Segmentation {
+        Assignment {
             labels,
             fundamentals,
         },
@@ -98,17 +98,7 @@ fn epipolar_lines(
 
 /// The epipole (unit) most nearly on the line (unit): argmin_i |e_i^T l|.
 fn nearest_epipole(epipoles: &[Vector3<f64>], l: &Vector3<f64>) -> usize {
-    argmin(epipoles.iter().map(|e| e.dot(l).abs()))
-}
-
-fn argmin(values: impl Iterator<Item = f64>) -> usize {
-    values
-        .enumerate()
-        .fold(
-            (0, f64::INFINITY),
-            |best, (i, v)| if v < best.1 { (i, v) } else { best },
-        )
-        .0
+    crate::stats::argmin(epipoles.iter().map(|e| e.dot(l).abs()))
 }
 
 /// 8-point on the points labelled `motion` (None when there are too few or they are degenerate).
@@ -162,13 +152,16 @@ fn fit_indices(problem: &Problem, idx: &[usize]) -> Option<Matrix3<f64>> {
 /// keeps its previous F.
 pub fn reassign(
     problem: &Problem,
-    mut seg: Segmentation,
+    mut seg: Assignment,
     tau: Option<f64>,
     options: &TwoViewOptions,
-) -> Result<Segmentation, SolveError> {
+) -> Result<Assignment, SolveError> {
     for _ in 0..MAX_REASSIGN {
         options.deadline.check()?;
-        let (labels, d) = nearest(problem, &seg.fundamentals);
+        let Nearest {
+            labels,
+            distances_px: d,
+        } = nearest(problem, &seg.fundamentals);
         if labels == seg.labels {
             break;
         }
@@ -182,38 +175,33 @@ pub fn reassign(
     Ok(seg)
 }
 
-/// Squared Sampson distances (px^2) of every correspondence to every F: [motion][point].
-pub fn squared_distances(problem: &Problem, fundamentals: &[Matrix3<f64>]) -> Vec<Vec<f64>> {
-    let pts: Vec<_> = problem
-        .x1
-        .iter()
-        .zip(&problem.x2)
-        .map(|(p, q)| (homogeneous(p), homogeneous(q)))
-        .collect();
-    fundamentals
-        .iter()
-        .map(|f| {
-            pts.iter()
-                .map(|(p, q)| sampson_distance(f, p, q).powi(2))
-                .collect()
-        })
-        .collect()
+/// Each correspondence's nearest motion and its distance to it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Nearest {
+    /// The index of the nearest F, per correspondence.
+    pub labels: Vec<usize>,
+    /// The Sampson distance (px) to it.
+    pub distances_px: Vec<f64>,
 }
 
-/// Each correspondence's nearest F_i (Sampson distance) and that distance (px).
-pub fn nearest(problem: &Problem, fundamentals: &[Matrix3<f64>]) -> (Vec<usize>, Vec<f64>) {
-    nearest_of(&squared_distances(problem, fundamentals))
+/// Each correspondence's nearest F_i (Sampson distance) and that distance.
+pub fn nearest(problem: &Problem, fundamentals: &[Matrix3<f64>]) -> Nearest {
+    nearest_of(&problem.squared_sampson(fundamentals, 0..problem.len()))
 }
 
-/// [`nearest`] from the squared distances [`squared_distances`] gave.
-pub fn nearest_of(d2: &[Vec<f64>]) -> (Vec<usize>, Vec<f64>) {
+/// [`nearest`] from the squared distances [`Problem::squared_sampson`] gave.
+pub fn nearest_of(d2: &[Vec<f64>]) -> Nearest {
     let points = d2.first().map_or(0, Vec::len);
-    (0..points)
+    let (labels, distances_px) = (0..points)
         .map(|j| {
-            let i = argmin(d2.iter().map(|row| row[j]));
+            let i = crate::stats::argmin(d2.iter().map(|row| row[j]));
             (i, d2.get(i).map_or(f64::INFINITY, |row| row[j].sqrt()))
         })
-        .unzip()
+        .unzip();
+    Nearest {
+        labels,
+        distances_px,
+    }
 }
 
 /// Assemble the solution from a fit: motions renumbered by first appearance among the inliers;

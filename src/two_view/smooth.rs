@@ -131,7 +131,7 @@ impl Labelling<'_> {
         let n = self.d2.len();
         let points = self.d2.first().map_or(0, Vec::len);
         let nearest: Vec<usize> = (0..points)
-            .map(|j| argmin((0..n).map(|i| self.d2[i][j])))
+            .map(|j| crate::stats::argmin((0..n).map(|i| self.d2[i][j])))
             .collect();
         let mut labels: Vec<usize> = (0..points)
             .map(|j| {
@@ -152,7 +152,7 @@ impl Labelling<'_> {
         for _ in 0..MAX_SWEEPS {
             let mut changed = false;
             for &j in &free {
-                let best = argmin((0..choices).map(|i| self.local(&labels, j, i)));
+                let best = crate::stats::argmin((0..choices).map(|i| self.local(&labels, j, i)));
                 if best != labels[j]
                     && self.local(&labels, j, best) < self.local(&labels, j, labels[j])
                 {
@@ -173,16 +173,6 @@ impl Labelling<'_> {
             .map(|j| self.local(labels, j, labels[j]))
             .sum()
     }
-}
-
-fn argmin(values: impl Iterator<Item = f64>) -> usize {
-    values
-        .enumerate()
-        .fold(
-            (0, f64::INFINITY),
-            |best, (i, v)| if v < best.1 { (i, v) } else { best },
-        )
-        .0
 }
 
 #[cfg(test)]
@@ -206,7 +196,7 @@ mod tests {
         })
         .unwrap();
         let graph = Neighbourhood::new(&p);
-        let d2 = crate::two_view::segment::squared_distances(&p, &s.fundamentals);
+        let d2 = p.squared_sampson(&s.fundamentals, 0..p.len());
         let lab = Labelling {
             d2: &d2,
             sigma: 0.5,
@@ -249,7 +239,7 @@ mod tests {
             })
             .unwrap();
             let graph = Neighbourhood::new(&p);
-            let d2 = crate::two_view::segment::squared_distances(&p, &s.fundamentals);
+            let d2 = p.squared_sampson(&s.fundamentals, 0..p.len());
             // Interleaved bodies: most neighbours of a point belong to other motions.
             let lab = Labelling {
                 d2: &d2,
@@ -285,7 +275,7 @@ mod tests {
         })
         .unwrap();
         let graph = Neighbourhood::new(&p);
-        let d2 = crate::two_view::segment::squared_distances(&p, &s.fundamentals);
+        let d2 = p.squared_sampson(&s.fundamentals, 0..p.len());
         let limits = [4.0, 4.0];
         let eligible: Vec<bool> = (0..p.len())
             .map(|j| (0..2).all(|i| d2[i][j] > limits[i]))

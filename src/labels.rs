@@ -1,4 +1,21 @@
-//! Label bookkeeping shared by the segmenters: canonical numbering and grouping.
+//! Motion labels, shared by both solvers, the api, synth and eval: the cap on motions, canonical
+//! numbering, grouping, and the contract's signed labels (-1: outlier).
+
+/// Most motions either solver accepts (the two-view closed form of 5 motions already needs
+/// M_5^2 - 1 = 440 points).
+pub const MAX_MOTIONS: usize = 5;
+
+/// Default cap on the number of motions tried when it is not given.
+pub const DEFAULT_MAX_MOTIONS: usize = 4;
+
+/// The contract's labels: `labels[j]`, or -1 where `outliers[j]`.
+pub fn signed(labels: &[usize], outliers: &[bool]) -> Vec<i64> {
+    labels
+        .iter()
+        .zip(outliers)
+        .map(|(&l, &out)| if out { -1 } else { l as i64 })
+        .collect()
+}
 
 /// Renumber labels by first appearance (point 0 gets label 0), so equal partitions compare equal.
 pub fn canonical(labels: &[usize]) -> Vec<usize> {
@@ -35,5 +52,6 @@ mod tests {
     fn canonical_numbers_by_first_appearance() {
         assert_eq!(canonical(&[2, 2, 0, 1, 0]), vec![0, 0, 1, 2, 1]);
         assert_eq!(groups(&[1, 0, 1], 2), vec![vec![1], vec![0, 2]]);
+        assert_eq!(signed(&[0, 1, 1], &[false, true, false]), vec![0, -1, 1]);
     }
 }
