@@ -409,6 +409,34 @@ pub struct SequenceResult {
     pub error: f64,
     /// Wall time of the solve, seconds.
     pub seconds: f64,
+    /// Number of motions the solver found (None when it failed).
+    #[serde(default)]
+    pub found_motions: Option<usize>,
+}
+
+/// How often the number of motions was found right, and the counts of (true, found) pairs.
+pub fn format_motion_counts(results: &[SequenceResult]) -> String {
+    let right = results
+        .iter()
+        .filter(|r| r.found_motions == Some(r.motions))
+        .count();
+    let mut pairs: Vec<(usize, Option<usize>)> = results
+        .iter()
+        .map(|r| (r.motions, r.found_motions))
+        .collect();
+    pairs.sort_unstable();
+    let mut out = format!(
+        "number of motions estimated correctly on {right} of {} sequences\n",
+        results.len()
+    );
+    let mut k = 0;
+    while k < pairs.len() {
+        let same = pairs[k..].iter().take_while(|p| **p == pairs[k]).count();
+        let found = pairs[k].1.map_or("failed".to_string(), |f| f.to_string());
+        out += &format!("  true {} found {found}: {same}\n", pairs[k].0);
+        k += same;
+    }
+    out
 }
 
 /// The benchmark table: mean and median misclassification (%) for 2 motions, 3 motions and all, per
@@ -488,6 +516,7 @@ mod tests {
             motions,
             error,
             seconds: 0.5,
+            found_motions: Some(motions),
         };
         let t = format_table(&[
             r("a", "x", 2, 0.1),

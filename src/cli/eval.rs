@@ -179,21 +179,20 @@ pub fn run(args: Args) -> ExitCode {
         }
     }
     let mut results = Vec::with_capacity(selected.len());
-    let mut right_motions = 0;
     let bar = super::progress::bar(selected.len() as u64);
     for seq in &selected {
         bar.set_message(seq.name.clone());
         let start = Instant::now();
         let outcome = (solver.solve)(seq);
         let seconds = start.elapsed().as_secs_f64();
-        let error = match outcome {
-            Ok(labels) => {
-                right_motions += usize::from(eval::distinct_motions(&labels) == seq.motions);
-                eval::misclassification(&labels, &seq.labels)
-            }
+        let (error, found_motions) = match outcome {
+            Ok(labels) => (
+                eval::misclassification(&labels, &seq.labels),
+                Some(eval::distinct_motions(&labels)),
+            ),
             Err(e) => {
                 bar.suspend(|| eprintln!("{}: {e}", seq.name));
-                1.0
+                (1.0, None)
             }
         };
         results.push(SequenceResult {
@@ -202,16 +201,14 @@ pub fn run(args: Args) -> ExitCode {
             motions: seq.motions,
             error,
             seconds,
+            found_motions,
         });
         bar.inc(1);
     }
     bar.finish_and_clear();
     println!("method {}\n\n{}", solver.name, eval::format_table(&results));
     if args.estimate_motions {
-        println!(
-            "number of motions estimated correctly on {right_motions} of {} sequences",
-            results.len()
-        );
+        print!("{}", eval::format_motion_counts(&results));
     }
     let json = args.json.as_ref().map(|path| {
         (

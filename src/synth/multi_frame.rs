@@ -60,17 +60,7 @@ impl MultiFrameScene {
     /// turning 2..5 degrees and moving 0.05..0.15 units per frame.
     pub fn generate(spec: &MultiFrameSpec) -> MultiFrameScene {
         let mut rng = ChaCha8Rng::seed_from_u64(spec.seed);
-        let k = Matrix3::new(
-            spec.focal_px,
-            0.0,
-            320.0,
-            0.0,
-            spec.focal_px,
-            240.0,
-            0.0,
-            0.0,
-            1.0,
-        );
+        let k = super::intrinsics(spec.focal_px);
         let k_inv = k.try_inverse().unwrap_or_else(Matrix3::identity);
         let noise = Normal::new(0.0, spec.noise_px.max(0.0)).ok();
         let mut tracks = Vec::new();

@@ -111,17 +111,7 @@ impl Scene {
     /// Generate the scene a spec describes.
     pub fn generate(spec: &SceneSpec) -> Scene {
         let mut rng = ChaCha8Rng::seed_from_u64(spec.seed);
-        let k = Matrix3::new(
-            spec.focal_px,
-            0.0,
-            320.0,
-            0.0,
-            spec.focal_px,
-            240.0,
-            0.0,
-            0.0,
-            1.0,
-        );
+        let k = super::intrinsics(spec.focal_px);
         let k_inv = Matrix3::new(
             1.0 / spec.focal_px,
             0.0,

@@ -5,9 +5,9 @@
 use super::fit::{own_distances, Fit};
 use super::multibody::Problem;
 use super::refine::{refine, RefineOptions};
-use super::{SolveError, TwoViewInput, TwoViewOptions};
+use super::{SolveError, TwoViewOptions};
 use crate::geometry::canonical_matrix;
-use nalgebra::{Matrix3, Vector2};
+use nalgebra::Matrix3;
 
 /// Refine every motion of `fit` as an essential matrix; update its F_i and residuals in place and
 /// return the E_i (canonical form, in the fit's motion order).
@@ -38,15 +38,7 @@ pub fn refine_essentials(
         let idx: Vec<usize> = (0..problem.len())
             .filter(|&j| fit.labels[j] == i && !fit.outliers[j])
             .collect();
-        let pick = |pts: &[Vector2<f64>]| idx.iter().map(|&j| pts[j]).collect::<Vec<_>>();
-        let group = Problem::normalised_by(
-            &TwoViewInput {
-                x1: pick(&problem.x1),
-                x2: pick(&problem.x2),
-            },
-            k1_inv,
-            k2_inv,
-        )?;
+        let group = Problem::normalised_by(&problem.pixels_of(&idx), k1_inv, k2_inv)?;
         // With fewer than 5 points (E's degrees of freedom) the current F is only projected.
         let max_iterations = if group.len() >= 5 {
             settings.max_iterations

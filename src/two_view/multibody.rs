@@ -74,11 +74,16 @@ impl Problem {
 
     /// The correspondences `idx` as a problem of their own (Hartley-normalised anew).
     pub fn subset(&self, idx: &[usize]) -> Result<Self, SolveError> {
-        let pick = |pts: &[Vector2<f64>]| idx.iter().map(|&j| pts[j]).collect::<Vec<_>>();
-        Self::new(&TwoViewInput {
+        Self::new(&self.pixels_of(idx))
+    }
+
+    /// The pixel correspondences `idx`, in that order.
+    pub fn pixels_of(&self, idx: &[usize]) -> TwoViewInput {
+        let pick = |pts: &[Vector2<f64>]| idx.iter().map(|&j| pts[j]).collect();
+        TwoViewInput {
             x1: pick(&self.x1),
             x2: pick(&self.x2),
-        })
+        }
     }
 
     /// Number of correspondences.
@@ -112,6 +117,18 @@ impl Problem {
     /// Whether there are no correspondences (never true for a constructed problem).
     pub fn is_empty(&self) -> bool {
         self.x1.is_empty()
+    }
+}
+
+#[cfg(test)]
+impl Problem {
+    /// The problem of a synthetic scene's correspondences (tests).
+    pub(crate) fn of_scene(scene: &crate::synth::Scene) -> Self {
+        Self::new(&TwoViewInput {
+            x1: scene.x1.clone(),
+            x2: scene.x2.clone(),
+        })
+        .expect("a synthetic scene is a valid problem")
     }
 }
 
@@ -286,11 +303,7 @@ mod tests {
             seed,
             ..SceneSpec::default()
         });
-        let p = Problem::new(&TwoViewInput {
-            x1: s.x1.clone(),
-            x2: s.x2.clone(),
-        })
-        .unwrap();
+        let p = Problem::of_scene(&s);
         (s, p)
     }
 

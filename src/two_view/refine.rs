@@ -451,7 +451,6 @@ fn damped_step(
 mod tests {
     use super::*;
     use crate::synth::{Scene, SceneSpec};
-    use crate::two_view::TwoViewInput;
     use rand::{Rng, SeedableRng};
     use rand_chacha::ChaCha8Rng;
 
@@ -463,11 +462,7 @@ mod tests {
             seed,
             ..SceneSpec::default()
         });
-        let p = Problem::new(&TwoViewInput {
-            x1: s.x1.clone(),
-            x2: s.x2.clone(),
-        })
-        .unwrap();
+        let p = Problem::of_scene(&s);
         (s, p)
     }
 

@@ -71,9 +71,8 @@ pub fn hypotheses<R: Rng>(problem: &Problem, count: usize, rng: &mut R) -> Vec<M
     seeds
         .iter()
         .filter_map(|&seed| {
-            let near = search.nearest(seed, k, true);
-            let pick = |pts: &[Vector2<f64>]| near.iter().map(|&j| pts[j]).collect::<Vec<_>>();
-            eight_point(&pick(&problem.x1), &pick(&problem.x2)).ok()
+            let near = problem.pixels_of(&search.nearest(seed, k, true));
+            eight_point(&near.x1, &near.x2).ok()
         })
         .collect()
 }
@@ -368,11 +367,7 @@ mod tests {
             seed: 3,
             ..SceneSpec::default()
         });
-        let p = Problem::new(&TwoViewInput {
-            x1: s.x1.clone(),
-            x2: s.x2.clone(),
-        })
-        .unwrap();
+        let p = Problem::of_scene(&s);
         let hyps = hypotheses(&p, 64, &mut ChaCha8Rng::seed_from_u64(1));
         assert_eq!(hyps.len(), 64);
         let dist = p.squared_sampson(&hyps, 0..p.len());

@@ -7,7 +7,7 @@ use super::multibody::{from_fundamentals, multibody_epipole, Multibody, Problem}
 use super::{ModelSelection, SolveError, Transfer, TwoViewOptions, TwoViewSolution};
 use crate::geometry::fundamental::{eight_point, epipoles};
 use crate::geometry::polynomial::factor_linear_forms;
-use nalgebra::{Matrix3, Vector2, Vector3};
+use nalgebra::{Matrix3, Vector3};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
@@ -143,8 +143,8 @@ fn fit_indices(problem: &Problem, idx: &[usize]) -> Option<Matrix3<f64>> {
     if idx.len() < MIN_GROUP {
         return None;
     }
-    let pick = |pts: &[Vector2<f64>]| idx.iter().map(|&j| pts[j]).collect::<Vec<_>>();
-    eight_point(&pick(&problem.x1), &pick(&problem.x2)).ok()
+    let group = problem.pixels_of(idx);
+    eight_point(&group.x1, &group.x2).ok()
 }
 
 /// Alternate: label each point by its smallest Sampson distance, refit each F to its points (those

@@ -190,11 +190,7 @@ mod tests {
             seed: 4,
             ..SceneSpec::default()
         });
-        let p = Problem::new(&TwoViewInput {
-            x1: s.x1.clone(),
-            x2: s.x2.clone(),
-        })
-        .unwrap();
+        let p = Problem::of_scene(&s);
         let graph = Neighbourhood::new(&p);
         let d2 = p.squared_sampson(&s.fundamentals, 0..p.len());
         let lab = Labelling {
@@ -233,11 +229,7 @@ mod tests {
                 layout: Layout::Interleaved,
                 ..SceneSpec::default()
             });
-            let p = Problem::new(&TwoViewInput {
-                x1: s.x1.clone(),
-                x2: s.x2.clone(),
-            })
-            .unwrap();
+            let p = Problem::of_scene(&s);
             let graph = Neighbourhood::new(&p);
             let d2 = p.squared_sampson(&s.fundamentals, 0..p.len());
             // Interleaved bodies: most neighbours of a point belong to other motions.
