@@ -188,6 +188,7 @@ fn cubic_through(p: impl Fn(f64) -> f64) -> [f64; 4] {
 
 /// First-order geometric error (Sampson distance, in the units of the points) of x1 <-> x2 under F:
 /// |x2^T F x1| / sqrt((F x1)_1^2 + (F x1)_2^2 + (F^T x2)_1^2 + (F^T x2)_2^2).
+#[inline]
 pub fn sampson_distance(f: &Matrix3<f64>, x1: &Vector3<f64>, x2: &Vector3<f64>) -> f64 {
     let fx1 = f * x1;
     let ftx2 = f.transpose() * x2;

@@ -95,14 +95,23 @@ impl Background {
         (eps.max(MIN_EPS_PX).ln() + self.log_density).min(0.0)
     }
 
-    /// The significance of residuals `r` (px, any order; sorted in place, NaN last). `r.len()` must
-    /// not exceed the `points` the background was made for.
+    /// The significance of residuals `r` (px, any order). `r` is reordered: the residuals within the
+    /// largest scale first, sorted (a sorted `r` stays sorted). `r.len()` must not exceed the `points`
+    /// the background was made for.
     pub fn significance(&self, r: &mut [f64]) -> Significance {
         let n = r.len().min(self.log_factorial.len() - 1);
         if n <= SAMPLE {
             return Significance::NONE;
         }
-        r.sort_unstable_by(f64::total_cmp);
+        // Only the residuals within the largest scale are ever read, in order: sort just those.
+        let mut within = 0;
+        for k in 0..r.len() {
+            if r[k] <= self.max_scale_px {
+                r.swap(k, within);
+                within += 1;
+            }
+        }
+        r[..within].sort_unstable_by(f64::total_cmp);
         let base = (MODELS_PER_SAMPLE * (n - SAMPLE) as f64).ln();
         let mut best = Significance::NONE;
         let mut best_ln = f64::INFINITY;

@@ -397,6 +397,7 @@ fn thresholds(
                 .filter(|&j| nearest[j] == i)
                 .map(|j| distance_px[j])
                 .collect();
+            mine.sort_unstable_by(f64::total_cmp);
             let s = search.background.significance(&mut mine);
             if s.inliers == 0 {
                 return None;

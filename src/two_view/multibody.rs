@@ -93,6 +93,7 @@ impl Problem {
 
     /// Sampson distance (px) of correspondence `j` to the pixel F `f`: the solver's one Sampson
     /// routine.
+    #[inline]
     pub fn sampson(&self, f: &Matrix3<f64>, j: usize) -> f64 {
         sampson_distance(f, &homogeneous(&self.x1[j]), &homogeneous(&self.x2[j]))
     }

@@ -188,13 +188,19 @@ pub fn peel<R: Rng>(
         let mut best: Option<Scored> = None;
         let consider = |f: Matrix3<f64>, best: &mut Option<Scored>, r: &mut Vec<f64>| {
             r.clear();
-            r.extend(problem.sampson_of(&f, &remaining));
-            if let Some(b) = best {
-                // A hypothesis with under half the best one's consensus at its scale cannot win.
-                let within = r.iter().filter(|d| **d <= b.significance.scale_px).count();
-                if 2 * within < b.significance.inliers {
+            // A hypothesis with under half the best one's consensus at its scale cannot win: stop as
+            // soon as the points left cannot bring it there.
+            let (scale, need) = best.as_ref().map_or((f64::INFINITY, 0), |b| {
+                (b.significance.scale_px, b.significance.inliers.div_ceil(2))
+            });
+            let mut within = 0;
+            for (k, &j) in remaining.iter().enumerate() {
+                let d = problem.sampson(&f, j);
+                within += usize::from(d <= scale);
+                if within + (remaining.len() - k - 1) < need {
                     return;
                 }
+                r.push(d);
             }
             let s = bg.significance(r);
             if best.is_none_or(|b| s.log10_nfa < b.significance.log10_nfa) {
