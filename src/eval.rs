@@ -210,6 +210,60 @@ impl Sequence {
     }
 }
 
+/// The sequence seen through a seeded simulated tracker: each track is seen on one run of frames, of
+/// length round(F (1 - u)) with u uniform in [0, 2 `missing`] (at least 2 frames), at a uniform start;
+/// about `missing` of the entries go for `missing` <= 0.5. Missing entries become NaN and not visible.
+pub fn tracked(seq: &Sequence, missing: f64, seed: u64) -> Sequence {
+    use rand::{Rng, SeedableRng};
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+    let (frames, points) = (seq.frames.len(), seq.labels.len());
+    let mut visible: Vec<Vec<bool>> = (0..frames)
+        .map(|f| (0..points).map(|p| seq.is_visible(f, p)).collect())
+        .collect();
+    if frames >= 2 {
+        for p in 0..points {
+            let u: f64 = rng.gen::<f64>() * 2.0 * missing.clamp(0.0, 1.0);
+            let len = ((frames as f64 * (1.0 - u)).round() as usize).clamp(2, frames);
+            let start = rng.gen_range(0..=frames - len);
+            for (f, row) in visible.iter_mut().enumerate() {
+                if f < start || f >= start + len {
+                    row[p] = false;
+                }
+            }
+        }
+    }
+    let nan = nalgebra::Vector2::new(f64::NAN, f64::NAN);
+    let frames_out = seq
+        .frames
+        .iter()
+        .zip(&visible)
+        .map(|(frame, seen)| {
+            frame
+                .iter()
+                .zip(seen)
+                .map(|(&x, &s)| if s { x } else { nan })
+                .collect()
+        })
+        .collect();
+    Sequence {
+        frames: frames_out,
+        visible: Some(visible),
+        ..seq.clone()
+    }
+}
+
+/// The fraction of entries missing over all the sequences' frames.
+pub fn missing_fraction(sequences: &[Sequence]) -> f64 {
+    let (gone, all) = sequences.iter().fold((0, 0), |(g, a), s| {
+        let v = s
+            .visible
+            .as_ref()
+            .map_or(0, |v| v.iter().flatten().filter(|&&b| !b).count());
+        (g + v, a + s.frames.len() * s.labels.len())
+    });
+    gone as f64 / all.max(1) as f64
+}
+
 /// The two-view pair of a sequence: its first and last frames, cut to the tracks seen in both (all of
 /// them for complete tracks), with `motions` the number of motions left among those tracks.
 pub fn first_last_pair(seq: &Sequence) -> Sequence {
@@ -491,6 +545,44 @@ pub fn format_table(results: &[SequenceResult]) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    fn sequence(frames: usize, points: usize) -> Sequence {
+        Sequence {
+            name: "s".into(),
+            category: String::new(),
+            motions: 1,
+            frames: (0..frames)
+                .map(|f| {
+                    (0..points)
+                        .map(|p| nalgebra::Vector2::new(p as f64, f as f64))
+                        .collect()
+                })
+                .collect(),
+            visible: None,
+            labels: vec![0; points],
+        }
+    }
+
+    #[test]
+    fn the_simulated_tracker_removes_about_the_asked_fraction_in_runs() {
+        let seq = sequence(20, 500);
+        for missing in [0.1, 0.3, 0.5] {
+            let t = tracked(&seq, missing, 7);
+            assert_eq!(t.visible, tracked(&seq, missing, 7).visible, "seeded");
+            let visible = t.visible.clone().expect("a mask");
+            let gone = visible.iter().flatten().filter(|&&v| !v).count() as f64 / 10_000.0;
+            assert!((gone - missing).abs() < 0.05, "{missing}: {gone}");
+            for p in 0..500 {
+                let seen: Vec<usize> = (0..20).filter(|&f| visible[f][p]).collect();
+                assert!(seen.len() >= 2, "track {p}");
+                assert_eq!(seen.last().unwrap() - seen[0] + 1, seen.len(), "one run");
+                assert!(seen.iter().all(|&f| t.frames[f][p] == seq.frames[f][p]));
+                assert!((0..20)
+                    .filter(|f| !seen.contains(f))
+                    .all(|f| t.frames[f][p].x.is_nan()));
+            }
+        }
+    }
 
     #[test]
     fn misclassification_uses_the_best_matching() {

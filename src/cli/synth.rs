@@ -13,27 +13,45 @@ pub enum Command {
     MultiFrame(super::synth_multi_frame::Args),
 }
 
+/// The flags of every synthetic scene.
+#[derive(Debug, clap::Args)]
+pub struct SceneArgs {
+    /// Number of motions.
+    #[arg(long, default_value_t = 2)]
+    pub motions: usize,
+    /// Gaussian pixel noise (standard deviation).
+    #[arg(long, default_value_t = 0.0)]
+    pub noise: f64,
+    /// Seed.
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// Focal length in pixels.
+    #[arg(long, default_value_t = 500.0)]
+    pub focal: f64,
+    /// Include `motions` in the request (otherwise the solver estimates it).
+    #[arg(long)]
+    pub give_motions: bool,
+}
+
+impl SceneArgs {
+    /// Why the flags describe no scene, if they do not.
+    pub fn check(&self) -> Result<(), String> {
+        if self.motions == 0 || !self.noise.is_finite() || self.noise < 0.0 || !(self.focal > 0.0) {
+            return Err("need motions >= 1, noise >= 0 and focal > 0".into());
+        }
+        Ok(())
+    }
+}
+
 /// Arguments of `synth two-view`.
 #[derive(Debug, clap::Args)]
 pub struct TwoViewArgs {
-    /// Number of motions.
-    #[arg(long, default_value_t = 2)]
-    motions: usize,
+    /// Motions, noise, seed, focal length.
+    #[command(flatten)]
+    scene: SceneArgs,
     /// Total number of points (split evenly over the motions).
     #[arg(long, default_value_t = 300)]
     points: usize,
-    /// Gaussian pixel noise (standard deviation).
-    #[arg(long, default_value_t = 0.0)]
-    noise: f64,
-    /// Seed.
-    #[arg(long, default_value_t = 0)]
-    seed: u64,
-    /// Focal length in pixels.
-    #[arg(long, default_value_t = 500.0)]
-    focal: f64,
-    /// Include `motions` in the request (otherwise the solver estimates it).
-    #[arg(long)]
-    give_motions: bool,
     /// Include the camera intrinsics in the request (calibrated mode).
     #[arg(long)]
     intrinsics: bool,
@@ -78,16 +96,17 @@ pub fn run(cmd: Command) -> ExitCode {
 }
 
 fn two_view(a: TwoViewArgs) -> ExitCode {
-    if a.motions == 0 || !a.noise.is_finite() || a.noise < 0.0 || !(a.focal > 0.0) {
-        eprintln!("need motions >= 1, noise >= 0 and focal > 0");
+    if let Err(e) = a.scene.check() {
+        eprintln!("{e}");
         return ExitCode::from(2);
     }
+    let c = &a.scene;
     let spec = SceneSpec {
-        motions: a.motions,
-        points_per_motion: a.points / a.motions,
-        noise_px: a.noise,
-        focal_px: a.focal,
-        seed: a.seed,
+        motions: c.motions,
+        points_per_motion: a.points / c.motions,
+        noise_px: c.noise,
+        focal_px: c.focal,
+        seed: c.seed,
         layout: a.layout.into(),
     };
     if !(0.0..=0.95).contains(&a.outliers) {
@@ -99,7 +118,7 @@ fn two_view(a: TwoViewArgs) -> ExitCode {
     let request = TwoViewRequest {
         x1: data.x1.iter().map(|p| [p.x, p.y]).collect(),
         x2: data.x2.iter().map(|p| [p.x, p.y]).collect(),
-        motions: a.give_motions.then_some(a.motions),
+        motions: c.give_motions.then_some(c.motions),
         options: Default::default(),
         intrinsics: a.intrinsics.then(|| Intrinsics {
             k1: rows3(&scene.intrinsics),

@@ -8,30 +8,18 @@ use std::process::ExitCode;
 /// Arguments of `synth multi-frame`.
 #[derive(Debug, clap::Args)]
 pub struct Args {
-    /// Number of motions.
-    #[arg(long, default_value_t = 2)]
-    motions: usize,
+    /// Motions, noise, seed, focal length.
+    #[command(flatten)]
+    scene: super::synth::SceneArgs,
     /// Points per motion.
     #[arg(long, default_value_t = 60)]
     points: usize,
     /// Number of frames.
     #[arg(long, default_value_t = 8)]
     frames: usize,
-    /// Gaussian pixel noise (standard deviation).
-    #[arg(long, default_value_t = 0.0)]
-    noise: f64,
-    /// Seed.
-    #[arg(long, default_value_t = 0)]
-    seed: u64,
-    /// Focal length in pixels.
-    #[arg(long, default_value_t = 500.0)]
-    focal: f64,
     /// Method written into the request.
     #[arg(long, default_value = "seginit-lsa")]
     method: String,
-    /// Include `motions` in the request (otherwise the solver estimates it).
-    #[arg(long)]
-    give_motions: bool,
     /// Write the ground truth (labels, depths) to this file.
     #[arg(long)]
     truth: Option<String>,
@@ -43,17 +31,22 @@ pub fn run(a: Args) -> ExitCode {
         eprintln!("unknown method {:?}", a.method);
         return ExitCode::from(2);
     };
-    if a.motions == 0 || a.frames < 2 || !a.noise.is_finite() || a.noise < 0.0 || !(a.focal > 0.0) {
-        eprintln!("need motions >= 1, frames >= 2, noise >= 0 and focal > 0");
+    if let Err(e) = a.scene.check() {
+        eprintln!("{e}");
         return ExitCode::from(2);
     }
+    if a.frames < 2 {
+        eprintln!("need frames >= 2");
+        return ExitCode::from(2);
+    }
+    let c = &a.scene;
     let spec = MultiFrameSpec {
-        motions: a.motions,
+        motions: c.motions,
         points_per_motion: a.points,
         frames: a.frames,
-        noise_px: a.noise,
-        focal_px: a.focal,
-        seed: a.seed,
+        noise_px: c.noise,
+        focal_px: c.focal,
+        seed: c.seed,
     };
     let scene = MultiFrameScene::generate(&spec);
     let request = MultiFrameRequest {
@@ -62,7 +55,7 @@ pub fn run(a: Args) -> ExitCode {
             .iter()
             .map(|f| f.iter().map(|p| Some([p.x, p.y])).collect())
             .collect(),
-        motions: a.give_motions.then_some(a.motions),
+        motions: c.give_motions.then_some(c.motions),
         method,
         options: Default::default(),
         image_size: Some(IMAGE_SIZE),
