@@ -115,16 +115,10 @@ impl MultiFrameRequest {
         Ok((TrackInput { frames }, options))
     }
 
-    /// At least 2 frames of equally many points, within the limits (and the solver's
-    /// [`multi_frame::MAX_POINTS`]), all finite where present, every track seen in at least 2 frames.
+    /// The trajectories, within the limits (and the solver's [`multi_frame::MAX_POINTS`]) and
+    /// checked by the solver's rules ([`TrackInput::check`]).
     fn checked_frames(&self, limits: &Limits) -> Result<Vec<Vec<Option<Vector2<f64>>>>, ApiError> {
-        if self.frames.len() < 2 {
-            return Err(ApiError::invalid_at(
-                "frames",
-                format!("need at least 2 frames, got {}", self.frames.len()),
-            ));
-        }
-        let points = self.frames[0].len();
+        let points = self.frames.first().map_or(0, Vec::len);
         let max_points = limits.max_points.min(multi_frame::MAX_POINTS);
         if points > max_points || points.saturating_mul(self.frames.len()) > limits.max_frame_points
         {
@@ -138,55 +132,21 @@ impl MultiFrameRequest {
                 ),
             ));
         }
-        let frames = self
-            .frames
-            .iter()
-            .enumerate()
-            .map(|(f, frame)| {
-                if frame.len() != points {
-                    return Err(ApiError::invalid_at(
-                        format!("frames[{f}]"),
-                        format!("frame {f} has {} points, frame 0 has {points}", frame.len()),
-                    ));
-                }
-                frame
-                    .iter()
-                    .enumerate()
-                    .map(|(p, xy)| xy.as_ref().map(|xy| finite_point(f, p, xy)).transpose())
-                    .collect()
-            })
-            .collect::<Result<Vec<Vec<_>>, ApiError>>()?;
-        check_observed(&frames)?;
-        Ok(frames)
+        let input = TrackInput {
+            frames: self
+                .frames
+                .iter()
+                .map(|frame| {
+                    frame
+                        .iter()
+                        .map(|xy| xy.map(|[x, y]| Vector2::new(x, y)))
+                        .collect()
+                })
+                .collect(),
+        };
+        input.check()?;
+        Ok(input.frames)
     }
-}
-
-fn finite_point(f: usize, p: usize, xy: &[f64; 2]) -> Result<Vector2<f64>, ApiError> {
-    match xy.iter().position(|v| !v.is_finite()) {
-        Some(k) => Err(ApiError::invalid_at(
-            format!("frames[{f}][{p}][{k}]"),
-            format!("frames[{f}][{p}][{k}] is not a finite number"),
-        )),
-        None => Ok(Vector2::new(xy[0], xy[1])),
-    }
-}
-
-/// Every track is seen (not null) in at least 2 frames; the error names the first that is not.
-fn check_observed(frames: &[Vec<Option<Vector2<f64>>>]) -> Result<(), ApiError> {
-    let points = frames.first().map_or(0, Vec::len);
-    for p in 0..points {
-        let seen = frames.iter().filter(|frame| frame[p].is_some()).count();
-        if seen < 2 {
-            return Err(ApiError::invalid_at(
-                "frames",
-                format!(
-                    "trajectory {p} is seen in {seen} frame(s) (frames[f][{p}] is null elsewhere): \
-                     a trajectory needs at least 2 observed frames"
-                ),
-            ));
-        }
-    }
-    Ok(())
 }
 
 /// A 3x4 camera as rows.

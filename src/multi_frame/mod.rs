@@ -319,7 +319,7 @@ fn segment_pairwise(
     input: &TrackInput,
     options: &MultiFrameOptions,
 ) -> Result<Segmentation, SolveError> {
-    validate_tracks(input)?;
+    input.check()?;
     let Some(n) = options.motions else {
         return Err(SolveError::InvalidInput {
             message:
@@ -340,9 +340,9 @@ fn segment_pairwise(
     })
 }
 
-/// The complete input of a method that needs it, after the shape checks of [`validate_tracks`].
+/// The complete input of a method that needs it, after the shape checks of [`TrackInput::check`].
 fn complete_for(input: &TrackInput, method: Method) -> Result<MultiFrameInput, SolveError> {
-    validate_tracks(input)?;
+    input.check()?;
     match input.complete() {
         Some(complete) => Ok(complete),
         None => {
@@ -366,20 +366,24 @@ fn complete_for(input: &TrackInput, method: Method) -> Result<MultiFrameInput, S
     }
 }
 
-/// Shapes and values of trajectories with missing entries: at least 2 frames of equally many entries,
-/// finite where present, and every track seen in at least 2 frames.
-fn validate_tracks(input: &TrackInput) -> Result<(), SolveError> {
+/// The shape and value rules of trajectories (the one place they are written): at least 2 frames of
+/// equally many entries (at most [`MAX_POINTS`]), finite where present, every track seen in at least
+/// 2 frames. `entry` reads an entry as a point (None: missing).
+fn check_frames<T>(
+    frames: &[Vec<T>],
+    entry: impl Fn(&T) -> Option<&Vector2<f64>>,
+) -> Result<(), SolveError> {
     let invalid = |message: String, path: String| SolveError::InvalidInput {
         message,
         path: Some(path),
     };
-    if input.frames.len() < 2 {
+    if frames.len() < 2 {
         return Err(invalid(
-            format!("need at least 2 frames, got {}", input.frames.len()),
+            format!("need at least 2 frames, got {}", frames.len()),
             "frames".into(),
         ));
     }
-    let p = input.frames[0].len();
+    let p = frames[0].len();
     if p > MAX_POINTS {
         return Err(invalid(
             format!("{p} trajectories exceed the solver's limit of {MAX_POINTS}"),
@@ -387,7 +391,7 @@ fn validate_tracks(input: &TrackInput) -> Result<(), SolveError> {
         ));
     }
     let mut seen = vec![0usize; p];
-    for (f, frame) in input.frames.iter().enumerate() {
+    for (f, frame) in frames.iter().enumerate() {
         if frame.len() != p {
             return Err(invalid(
                 format!("frame {f} has {} points, frame 0 has {p}", frame.len()),
@@ -395,12 +399,9 @@ fn validate_tracks(input: &TrackInput) -> Result<(), SolveError> {
             ));
         }
         for (j, x) in frame.iter().enumerate() {
-            if let Some(x) = x {
-                if !(x.x.is_finite() && x.y.is_finite()) {
-                    return Err(invalid(
-                        format!("frames[{f}][{j}] is not finite"),
-                        format!("frames[{f}][{j}]"),
-                    ));
+            if let Some(x) = entry(x) {
+                if let Some(k) = x.iter().position(|v| !v.is_finite()) {
+                    return Err(SolveError::not_finite(format!("frames[{f}][{j}][{k}]")));
                 }
                 seen[j] += 1;
             }
@@ -409,7 +410,8 @@ fn validate_tracks(input: &TrackInput) -> Result<(), SolveError> {
     match seen.iter().position(|&k| k < 2) {
         Some(j) => Err(invalid(
             format!(
-                "trajectory {j} is seen in {} frame(s): a trajectory needs at least 2 observed frames",
+                "trajectory {j} is seen in {} frame(s) (frames[f][{j}] is null elsewhere): a \
+                 trajectory needs at least 2 observed frames",
                 seen[j]
             ),
             "frames".into(),
@@ -418,43 +420,18 @@ fn validate_tracks(input: &TrackInput) -> Result<(), SolveError> {
     }
 }
 
-/// Check the input shapes and values (the API layer reports the same errors with its own paths).
-fn validate(input: &MultiFrameInput) -> Result<(), SolveError> {
-    let invalid = |message: String, path: String| SolveError::InvalidInput {
-        message,
-        path: Some(path),
-    };
-    if input.frames.len() < 2 {
-        return Err(invalid(
-            format!("need at least 2 frames, got {}", input.frames.len()),
-            "frames".into(),
-        ));
+impl TrackInput {
+    /// The shape and value rules (see [`check_frames`]).
+    pub fn check(&self) -> Result<(), SolveError> {
+        check_frames(&self.frames, |x| x.as_ref())
     }
-    let p = input.frames[0].len();
-    if p > MAX_POINTS {
-        return Err(invalid(
-            format!("{p} trajectories exceed the solver's limit of {MAX_POINTS}"),
-            "frames[0]".into(),
-        ));
+}
+
+impl MultiFrameInput {
+    /// The shape and value rules (see [`check_frames`]).
+    pub fn check(&self) -> Result<(), SolveError> {
+        check_frames(&self.frames, |x| Some(x))
     }
-    for (f, frame) in input.frames.iter().enumerate() {
-        if frame.len() != p {
-            return Err(invalid(
-                format!("frame {f} has {} points, frame 0 has {p}", frame.len()),
-                format!("frames[{f}]"),
-            ));
-        }
-        if let Some(j) = frame
-            .iter()
-            .position(|x| !(x.x.is_finite() && x.y.is_finite()))
-        {
-            return Err(invalid(
-                format!("frames[{f}][{j}] is not finite"),
-                format!("frames[{f}][{j}]"),
-            ));
-        }
-    }
-    Ok(())
 }
 
 /// The input in Hartley-normalised homogeneous coordinates, one similarity per frame.
@@ -466,7 +443,7 @@ struct Normalized {
 
 impl Normalized {
     fn new(input: &MultiFrameInput) -> Result<Self, SolveError> {
-        validate(input)?;
+        input.check()?;
         let mut points = Vec::with_capacity(input.frames.len());
         let mut transforms = Vec::with_capacity(input.frames.len());
         for (f, frame) in input.frames.iter().enumerate() {

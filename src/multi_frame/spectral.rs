@@ -44,13 +44,14 @@ pub fn cluster(
         ));
     }
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
-    let (_, mut embedding) = top_eigenpairs(
+    let mut embedding = top_eigenpairs(
         &normalized_affinity(affinity),
         n,
         RESIDUAL_TOLERANCE,
         &mut rng,
         deadline,
-    )?;
+    )?
+    .vectors;
     for mut row in embedding.row_iter_mut() {
         let norm = row.norm();
         if norm > 0.0 {
@@ -107,6 +108,21 @@ impl SymmetricOperator for DMatrix<f64> {
     }
 }
 
+/// Eigenvalues, descending, and their orthonormal eigenvectors as columns.
+#[derive(Debug, Clone)]
+pub struct EigenPairs {
+    /// The eigenvalues.
+    pub values: Vec<f64>,
+    /// The eigenvectors (p x k).
+    pub vectors: DMatrix<f64>,
+}
+
+/// Ritz pairs of a basis, and the largest of their residuals |M y - theta y|.
+struct Ritz {
+    pairs: EigenPairs,
+    residual: f64,
+}
+
 /// The `k` largest (algebraic) eigenvalues of the symmetric operator `m`, descending, with orthonormal
 /// eigenvectors as columns. Small operators are decomposed directly; larger ones by restarted block
 /// Krylov iteration with Rayleigh–Ritz, started from a seeded Gaussian block, until every residual
@@ -118,22 +134,23 @@ pub fn top_eigenpairs(
     tolerance: f64,
     rng: &mut ChaCha8Rng,
     deadline: &Deadline,
-) -> Result<(Vec<f64>, DMatrix<f64>), DeadlineExceeded> {
+) -> Result<EigenPairs, DeadlineExceeded> {
     let p = m.dim();
     let k = k.min(p);
     if p <= DIRECT_LIMIT {
         let identity = DMatrix::identity(p, p);
-        return Ok(ritz_pairs(&identity, &m.apply_block(&identity), k).0);
+        return Ok(ritz_pairs(&identity, &m.apply_block(&identity), k).pairs);
     }
     let dim = (6 * k + 24).min(p);
     let mut block = DMatrix::from_fn(p, k, |_, _| rng.sample::<f64, _>(StandardNormal));
     let start = DMatrix::identity(p, k);
-    let mut best = ritz_pairs(&start, &m.apply_block(&start), k).0;
+    let mut best = ritz_pairs(&start, &m.apply_block(&start), k).pairs;
     for _ in 0..MAX_RESTARTS {
         deadline.check()?;
         let basis = krylov_basis(m, &block, dim, rng, deadline)?;
-        let (pairs, residual) = ritz_pairs(&basis, &apply_in_chunks(m, &basis, deadline)?, k);
-        block = pairs.1.clone();
+        let Ritz { pairs, residual } =
+            ritz_pairs(&basis, &apply_in_chunks(m, &basis, deadline)?, k);
+        block = pairs.vectors.clone();
         best = pairs;
         if residual < tolerance {
             break;
@@ -229,11 +246,7 @@ fn apply_in_chunks(
 
 /// Rayleigh–Ritz on the orthonormal `basis` with `mq` = M basis: the top `k` Ritz pairs of M and the
 /// largest residual norm |M y - theta y| among them.
-fn ritz_pairs(
-    basis: &DMatrix<f64>,
-    mq: &DMatrix<f64>,
-    k: usize,
-) -> ((Vec<f64>, DMatrix<f64>), f64) {
+fn ritz_pairs(basis: &DMatrix<f64>, mq: &DMatrix<f64>, k: usize) -> Ritz {
     let mut t = basis.tr_mul(mq);
     t = (&t + t.transpose()) * 0.5;
     let eig = symmetric_eigen(t);
@@ -251,7 +264,10 @@ fn ritz_pairs(
         values.push(eig.eigenvalues[i]);
         vectors.set_column(col, &y);
     }
-    ((values, vectors), residual)
+    Ritz {
+        pairs: EigenPairs { values, vectors },
+        residual,
+    }
 }
 
 /// k-means of the rows of `points` into `k` clusters: k-means++ seeding, Lloyd iterations, best of
@@ -440,7 +456,7 @@ mod tests {
         let mut rng = ChaCha8Rng::seed_from_u64(9);
         let b = DMatrix::from_fn(200, 200, |_, _| rng.gen::<f64>() - 0.5);
         let m = (&b + b.transpose()) * 0.5;
-        let (values, vectors) =
+        let EigenPairs { values, vectors } =
             top_eigenpairs(&m, 4, RESIDUAL_TOLERANCE, &mut rng, &Deadline::none()).unwrap();
         let full = symmetric_eigen(m.clone());
         let mut all: Vec<f64> = full.eigenvalues.iter().copied().collect();

@@ -178,7 +178,7 @@ fn top_left_vectors(
     }
     let mut rng = ChaCha8Rng::seed_from_u64(0);
     let tolerance = KRYLOV_TOLERANCE * w.norm_squared();
-    Ok(top_eigenpairs(&OuterGram(w), k, tolerance, &mut rng, deadline)?.1)
+    Ok(top_eigenpairs(&OuterGram(w), k, tolerance, &mut rng, deadline)?.vectors)
 }
 
 /// W W^T as an operator, applied as W (W^T x): never formed.
