@@ -1,6 +1,7 @@
 //! Evaluation on motion-segmentation data sets (DESIGN.md §5): loading the JSON sequences, the
 //! misclassification metric under the best one-to-one label matching, and the benchmark table.
 
+use crate::stats::{mean, median};
 use nalgebra::Vector2;
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
@@ -209,6 +210,60 @@ impl Sequence {
     }
 }
 
+/// The sequence seen through a seeded simulated tracker: each track is seen on one run of frames, of
+/// length round(F (1 - u)) with u uniform in [0, 2 `missing`] (at least 2 frames), at a uniform start;
+/// about `missing` of the entries go for `missing` <= 0.5. Missing entries become NaN and not visible.
+pub fn tracked(seq: &Sequence, missing: f64, seed: u64) -> Sequence {
+    use rand::{Rng, SeedableRng};
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+    let (frames, points) = (seq.frames.len(), seq.labels.len());
+    let mut visible: Vec<Vec<bool>> = (0..frames)
+        .map(|f| (0..points).map(|p| seq.is_visible(f, p)).collect())
+        .collect();
+    if frames >= 2 {
+        for p in 0..points {
+            let u: f64 = rng.gen::<f64>() * 2.0 * missing.clamp(0.0, 1.0);
+            let len = ((frames as f64 * (1.0 - u)).round() as usize).clamp(2, frames);
+            let start = rng.gen_range(0..=frames - len);
+            for (f, row) in visible.iter_mut().enumerate() {
+                if f < start || f >= start + len {
+                    row[p] = false;
+                }
+            }
+        }
+    }
+    let nan = nalgebra::Vector2::new(f64::NAN, f64::NAN);
+    let frames_out = seq
+        .frames
+        .iter()
+        .zip(&visible)
+        .map(|(frame, seen)| {
+            frame
+                .iter()
+                .zip(seen)
+                .map(|(&x, &s)| if s { x } else { nan })
+                .collect()
+        })
+        .collect();
+    Sequence {
+        frames: frames_out,
+        visible: Some(visible),
+        ..seq.clone()
+    }
+}
+
+/// The fraction of entries missing over all the sequences' frames.
+pub fn missing_fraction(sequences: &[Sequence]) -> f64 {
+    let (gone, all) = sequences.iter().fold((0, 0), |(g, a), s| {
+        let v = s
+            .visible
+            .as_ref()
+            .map_or(0, |v| v.iter().flatten().filter(|&&b| !b).count());
+        (g + v, a + s.frames.len() * s.labels.len())
+    });
+    gone as f64 / all.max(1) as f64
+}
+
 /// The two-view pair of a sequence: its first and last frames, cut to the tracks seen in both (all of
 /// them for complete tracks), with `motions` the number of motions left among those tracks.
 pub fn first_last_pair(seq: &Sequence) -> Sequence {
@@ -322,6 +377,79 @@ fn best_matching(counts: &[Vec<usize>], t: usize) -> usize {
     best.into_iter().max().unwrap_or(0)
 }
 
+/// Number of distinct motions among labels (-1, an outlier, is not a motion): the n a solver found.
+pub fn distinct_motions(labels: &[i64]) -> usize {
+    let mut l: Vec<i64> = labels.iter().copied().filter(|&v| v >= 0).collect();
+    l.sort_unstable();
+    l.dedup();
+    l.len()
+}
+
+/// Ground truth as [`misclassification`] reads it: the contract's signed labels with -1 as
+/// [`OUTLIER`].
+pub fn truth_classes(truth: &[i64]) -> Vec<usize> {
+    truth
+        .iter()
+        .map(|&l| if l < 0 { OUTLIER } else { l as usize })
+        .collect()
+}
+
+/// How well outliers were found, summed over solves.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct OutlierCounts {
+    /// Points the solver flagged.
+    pub flagged: usize,
+    /// Flagged points that are true outliers.
+    pub flagged_right: usize,
+    /// True outliers.
+    pub outliers: usize,
+}
+
+impl OutlierCounts {
+    /// Add one solve: the solver's flags and the true ones.
+    pub fn add(&mut self, flagged: &[bool], truth: &[bool]) {
+        self.flagged += flagged.iter().filter(|o| **o).count();
+        self.flagged_right += flagged
+            .iter()
+            .zip(truth)
+            .filter(|(a, b)| **a && **b)
+            .count();
+        self.outliers += truth.iter().filter(|o| **o).count();
+    }
+
+    /// Count true outliers only (for a solve that failed: nothing flagged).
+    pub fn add_missed(&mut self, truth: &[bool]) {
+        self.outliers += truth.iter().filter(|o| **o).count();
+    }
+
+    /// Fraction of the flagged points that are outliers (None when none was flagged).
+    pub fn precision(&self) -> Option<f64> {
+        ratio(self.flagged_right, self.flagged)
+    }
+
+    /// Fraction of the outliers that were flagged (None when there were none).
+    pub fn recall(&self) -> Option<f64> {
+        ratio(self.flagged_right, self.outliers)
+    }
+}
+
+fn ratio(a: usize, b: usize) -> Option<f64> {
+    (b > 0).then(|| a as f64 / b as f64)
+}
+
+/// The F error (px, [`crate::synth::Scene::f_error_px`]) of the true motion `motion` under the best
+/// of the estimated `fundamentals` (infinite when there are none).
+pub fn best_f_error_px(
+    scene: &crate::synth::Scene,
+    motion: usize,
+    fundamentals: &[nalgebra::Matrix3<f64>],
+) -> f64 {
+    fundamentals
+        .iter()
+        .map(|f| scene.f_error_px(motion, f))
+        .fold(f64::INFINITY, f64::min)
+}
+
 /// The outcome of one method on one sequence.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct SequenceResult {
@@ -335,6 +463,34 @@ pub struct SequenceResult {
     pub error: f64,
     /// Wall time of the solve, seconds.
     pub seconds: f64,
+    /// Number of motions the solver found (None when it failed).
+    #[serde(default)]
+    pub found_motions: Option<usize>,
+}
+
+/// How often the number of motions was found right, and the counts of (true, found) pairs.
+pub fn format_motion_counts(results: &[SequenceResult]) -> String {
+    let right = results
+        .iter()
+        .filter(|r| r.found_motions == Some(r.motions))
+        .count();
+    let mut pairs: Vec<(usize, Option<usize>)> = results
+        .iter()
+        .map(|r| (r.motions, r.found_motions))
+        .collect();
+    pairs.sort_unstable();
+    let mut out = format!(
+        "number of motions estimated correctly on {right} of {} sequences\n",
+        results.len()
+    );
+    let mut k = 0;
+    while k < pairs.len() {
+        let same = pairs[k..].iter().take_while(|p| **p == pairs[k]).count();
+        let found = pairs[k].1.map_or("failed".to_string(), |f| f.to_string());
+        out += &format!("  true {} found {found}: {same}\n", pairs[k].0);
+        k += same;
+    }
+    out
 }
 
 /// The benchmark table: mean and median misclassification (%) for 2 motions, 3 motions and all, per
@@ -386,29 +542,47 @@ pub fn format_table(results: &[SequenceResult]) -> String {
     out
 }
 
-/// Mean of a slice (NaN when empty).
-pub fn mean(v: &[f64]) -> f64 {
-    v.iter().sum::<f64>() / v.len() as f64
-}
-
-/// Median of a slice (NaN when empty).
-pub fn median(v: &[f64]) -> f64 {
-    if v.is_empty() {
-        return f64::NAN;
-    }
-    let mut s = v.to_vec();
-    s.sort_by(f64::total_cmp);
-    let m = s.len() / 2;
-    if s.len() % 2 == 1 {
-        s[m]
-    } else {
-        (s[m - 1] + s[m]) / 2.0
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    fn sequence(frames: usize, points: usize) -> Sequence {
+        Sequence {
+            name: "s".into(),
+            category: String::new(),
+            motions: 1,
+            frames: (0..frames)
+                .map(|f| {
+                    (0..points)
+                        .map(|p| nalgebra::Vector2::new(p as f64, f as f64))
+                        .collect()
+                })
+                .collect(),
+            visible: None,
+            labels: vec![0; points],
+        }
+    }
+
+    #[test]
+    fn the_simulated_tracker_removes_about_the_asked_fraction_in_runs() {
+        let seq = sequence(20, 500);
+        for missing in [0.1, 0.3, 0.5] {
+            let t = tracked(&seq, missing, 7);
+            assert_eq!(t.visible, tracked(&seq, missing, 7).visible, "seeded");
+            let visible = t.visible.clone().expect("a mask");
+            let gone = visible.iter().flatten().filter(|&&v| !v).count() as f64 / 10_000.0;
+            assert!((gone - missing).abs() < 0.05, "{missing}: {gone}");
+            for p in 0..500 {
+                let seen: Vec<usize> = (0..20).filter(|&f| visible[f][p]).collect();
+                assert!(seen.len() >= 2, "track {p}");
+                assert_eq!(seen.last().unwrap() - seen[0] + 1, seen.len(), "one run");
+                assert!(seen.iter().all(|&f| t.frames[f][p] == seq.frames[f][p]));
+                assert!((0..20)
+                    .filter(|f| !seen.contains(f))
+                    .all(|f| t.frames[f][p].x.is_nan()));
+            }
+        }
+    }
 
     #[test]
     fn misclassification_uses_the_best_matching() {
@@ -434,6 +608,7 @@ mod tests {
             motions,
             error,
             seconds: 0.5,
+            found_motions: Some(motions),
         };
         let t = format_table(&[
             r("a", "x", 2, 0.1),

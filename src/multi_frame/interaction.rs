@@ -98,8 +98,8 @@ fn relative_gap(
 ) -> Result<f64, DeadlineExceeded> {
     let normalized = spectral::normalized_affinity(affinity.clone());
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
-    let (values, _) =
-        spectral::top_eigenpairs(&normalized, n + 1, GAP_TOLERANCE, &mut rng, deadline)?;
+    let values =
+        spectral::top_eigenpairs(&normalized, n + 1, GAP_TOLERANCE, &mut rng, deadline)?.values;
     Ok(match (values.get(n - 1), values.get(n)) {
         (Some(&a), Some(&b)) if a > 0.0 => (a - b) / a,
         _ => 0.0,
@@ -109,8 +109,8 @@ fn relative_gap(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::labels::canonical;
     use crate::multi_frame::gpca::tests::union_of_subspaces;
-    use crate::multi_frame::labels::canonical;
     use rand::Rng;
     use rand_distr::StandardNormal;
 

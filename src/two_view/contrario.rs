@@ -11,7 +11,6 @@
 //! NFA < 1 is meaningful, and the smaller the better. Scales are bounded by 1 % of the diagonal.
 
 use super::multibody::Problem;
-use crate::geometry::fundamental::{homogeneous, sampson_distance};
 use nalgebra::{Matrix3, Vector2};
 
 /// Correspondences in a minimal sample (the 7-point algorithm).
@@ -96,14 +95,23 @@ impl Background {
         (eps.max(MIN_EPS_PX).ln() + self.log_density).min(0.0)
     }
 
-    /// The significance of residuals `r` (px, any order; sorted in place, NaN last). `r.len()` must
-    /// not exceed the `points` the background was made for.
+    /// The significance of residuals `r` (px, any order). `r` is reordered: the residuals within the
+    /// largest scale first, sorted (a sorted `r` stays sorted). `r.len()` must not exceed the `points`
+    /// the background was made for.
     pub fn significance(&self, r: &mut [f64]) -> Significance {
         let n = r.len().min(self.log_factorial.len() - 1);
         if n <= SAMPLE {
             return Significance::NONE;
         }
-        r.sort_unstable_by(f64::total_cmp);
+        // Only the residuals within the largest scale are ever read, in order: sort just those.
+        let mut within = 0;
+        for k in 0..r.len() {
+            if r[k] <= self.max_scale_px {
+                r.swap(k, within);
+                within += 1;
+            }
+        }
+        r[..within].sort_unstable_by(f64::total_cmp);
         let base = (MODELS_PER_SAMPLE * (n - SAMPLE) as f64).ln();
         let mut best = Significance::NONE;
         let mut best_ln = f64::INFINITY;
@@ -130,23 +138,9 @@ impl Background {
 
     /// The significance of F on the correspondences `subset` of the problem.
     pub fn of(&self, problem: &Problem, f: &Matrix3<f64>, subset: &[usize]) -> Significance {
-        let mut r = residuals(problem, f, subset);
+        let mut r = problem.sampson_of(f, subset);
         self.significance(&mut r)
     }
-}
-
-/// Sampson distances (px) of the correspondences `subset` to F.
-pub fn residuals(problem: &Problem, f: &Matrix3<f64>, subset: &[usize]) -> Vec<f64> {
-    subset
-        .iter()
-        .map(|&j| {
-            sampson_distance(
-                f,
-                &homogeneous(&problem.x1[j]),
-                &homogeneous(&problem.x2[j]),
-            )
-        })
-        .collect()
 }
 
 /// Diagonal and area (at least 1 px a side) of the rectangle with the points' second moments: W x H
