@@ -68,6 +68,7 @@ fn every_method_name_is_accepted_and_depths_are_omitted_by_default() {
         "depthinit-lsa",
         "seginit-gpca",
         "seginit-lsa",
+        "siminit-lsa",
     ] {
         let (mut body, _) = request(2, 2);
         body["method"] = json!(method);
@@ -238,6 +239,7 @@ fn methods_that_need_complete_trajectories_say_so_with_the_count() {
         "depthinit-lsa",
         "seginit-gpca",
         "seginit-lsa",
+        "siminit-lsa",
     ] {
         let mut b = missing.clone();
         b["method"] = json!(method);
