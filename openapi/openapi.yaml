@@ -590,7 +590,8 @@ components:
           type: integer
           minimum: 0
         converged:
-          description: True when the labels stopped changing.
+          description: True when the labels stopped changing (siminit-lsa also when the next round would
+            not have lowered the rank-4 residual).
           type: boolean
         motions_detail:
           description: Per motion, in label order.

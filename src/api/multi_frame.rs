@@ -163,7 +163,8 @@ pub struct MultiFrameResponse {
     pub method: Method,
     /// Alternation rounds run (0 for the affine baselines).
     pub iterations: usize,
-    /// True when the labels stopped changing.
+    /// True when the labels stopped changing (`siminit-lsa`: or the next round would not have lowered
+    /// the rank-4 residual).
     pub converged: bool,
     /// Per motion, in label order.
     pub motions_detail: Vec<MotionDetailDto>,
