@@ -25,7 +25,10 @@ fn methods(c: &mut Criterion) {
             ..MultiFrameOptions::default()
         };
         c.bench_function(
-            &format!("multi_frame/{}/3x60pts_15frames", method.name()),
+            &format!(
+                "multi_frame/{}/3x60pts_15frames",
+                multibody::api::multi_frame::MethodDto::from(method).name()
+            ),
             |b| b.iter(|| segment(&input, &options)),
         );
     }

@@ -25,6 +25,19 @@ pub enum SolveError {
         /// The input field holding the points (`x1`, `frames`).
         path: &'static str,
     },
+    /// The method needs complete trajectories and some have missing entries.
+    #[error(
+        "this method needs complete trajectories, but {incomplete} of the {points} trajectories have \
+         missing (null) entries (the pairwise method takes them)"
+    )]
+    IncompleteTracks {
+        /// Trajectories with a missing entry.
+        incomplete: usize,
+        /// All trajectories.
+        points: usize,
+        /// The first missing entry, frame by frame (`frames[f][p]`).
+        path: String,
+    },
     /// The points cannot determine the motions (identical, collinear, rank deficient).
     #[error("{0}")]
     Degenerate(String),

@@ -4,6 +4,7 @@
 //! The margin (1 percentage point) absorbs floating-point differences between machines (SIMD kernels);
 //! it is not a tolerance for regressions of the method.
 
+use multibody::api::multi_frame::MethodDto;
 use multibody::eval::{load_dir, misclassification};
 use multibody::multi_frame::{segment, Method, MultiFrameInput, MultiFrameOptions};
 use std::path::Path;
@@ -65,7 +66,7 @@ fn fixture_errors_stay_within_the_measured_bounds() {
                 failures.push(format!(
                     "{} {}: {error:.2}% > {bound:.2}% + {MARGIN_POINTS}",
                     seq.name,
-                    method.name()
+                    MethodDto::from(*method).name()
                 ));
             }
         }

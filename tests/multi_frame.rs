@@ -1,5 +1,6 @@
 //! The multi-frame solver on synthetic perspective scenes with known ground truth.
 
+use multibody::api::multi_frame::MethodDto;
 use multibody::eval::misclassification;
 use multibody::geometry::{fundamental::sampson_distance, normalize};
 use multibody::multi_frame::{self, sturm_triggs, Method, MultiFrameInput, MultiFrameOptions};
@@ -109,15 +110,23 @@ fn every_perspective_variant_labels_noise_free_scenes_exactly() {
                     s.labels,
                     "{} motions, seed {seed}, {}",
                     motions,
-                    method.name()
+                    MethodDto::from(method).name()
                 );
                 // The GPCA variants may end on the best round plus K-subspaces polishing instead.
                 if matches!(method, Method::DepthinitLsa | Method::SeginitLsa) {
-                    assert!(solution.segmentation.converged, "{}", method.name());
+                    assert!(
+                        solution.segmentation.converged,
+                        "{}",
+                        MethodDto::from(method).name()
+                    );
                 }
                 for d in &solution.details {
                     let residual = d.rank4_residual.expect("a factorisation");
-                    assert!(residual < 1e-9, "{}: residual {residual}", method.name());
+                    assert!(
+                        residual < 1e-9,
+                        "{}: residual {residual}",
+                        MethodDto::from(method).name()
+                    );
                 }
             }
         }
@@ -163,7 +172,7 @@ fn noisy_scenes_are_segmented_within_tolerance() {
                 assert!(
                     err <= 0.02,
                     "{motions} motions seed {seed} {}: {err}",
-                    method.name()
+                    MethodDto::from(method).name()
                 );
             }
         }

@@ -45,7 +45,7 @@ fn solves_a_valid_request_with_details_and_depths() {
         r.labels,
         labels.iter().map(|&l| l as i64).collect::<Vec<_>>()
     );
-    assert_eq!(r.method, multibody::multi_frame::Method::SeginitLsa);
+    assert_eq!(r.method, multibody::api::multi_frame::MethodDto::SeginitLsa);
     assert_eq!(r.motions_detail.len(), 2);
     for d in &r.motions_detail {
         assert_eq!(d.cameras.len(), 6);
@@ -292,7 +292,7 @@ fn pairwise_solves_tracks_with_missing_entries() {
     let mut b = with_nulls(&body, &gaps);
     b["method"] = json!("pairwise");
     let r = call(&b).expect("pairwise takes null entries");
-    assert_eq!(r.method, multibody::multi_frame::Method::Pairwise);
+    assert_eq!(r.method, multibody::api::multi_frame::MethodDto::Pairwise);
     assert_eq!(
         r.labels,
         labels.iter().map(|&l| l as i64).collect::<Vec<_>>()

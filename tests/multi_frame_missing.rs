@@ -128,8 +128,9 @@ fn the_library_checks_observations_and_complete_data_needs() {
         )
         .unwrap_err();
         assert!(
-            e.to_string().contains(method.name()) && e.to_string().contains("2 of the 60"),
-            "{e}"
+            e.to_string().contains("needs complete trajectories")
+                && e.to_string().contains("2 of the 60"),
+            "{method:?}: {e}"
         );
     }
     let mut bad = tracks.clone();
@@ -161,7 +162,7 @@ fn the_picture_draws_a_track_over_the_frames_where_it_is_seen() {
             .map(|f| f.iter().map(|p| Some([p.x, p.y])).collect())
             .collect(),
         motions: Some(2),
-        method: Method::default(),
+        method: None,
         options: Default::default(),
         image_size: None,
     };

@@ -74,6 +74,11 @@ impl From<SolveError> for ApiError {
                 message,
                 path: Some(path.into()),
             },
+            SolveError::IncompleteTracks { path, .. } => ApiError {
+                code: ErrorCode::InvalidInput,
+                message,
+                path: Some(path),
+            },
             SolveError::Degenerate(_) => ApiError::new(ErrorCode::DegenerateInput, message),
             SolveError::DeadlineExceeded(_) => ApiError::new(ErrorCode::DeadlineExceeded, message),
         }

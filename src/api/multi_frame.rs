@@ -6,11 +6,69 @@ use crate::deadline::Deadline;
 use crate::multi_frame::{
     self, Method, MotionDetail, MultiFrameOptions, MultiFrameSolution, TrackInput,
 };
+use crate::solve_error::SolveError;
 use nalgebra::{Matrix3x4, Vector2};
 use serde::{Deserialize, Serialize};
 
 /// Most alternation rounds a request may ask for.
 pub const MAX_ITERATIONS_LIMIT: usize = 100;
+
+/// `method`: the segmentation method, by its contract name (the CLI's `--method` reads the same
+/// names).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
+#[serde(rename_all = "kebab-case")]
+pub enum MethodDto {
+    /// Affine GPCA of the 2F x P trajectory matrix.
+    Gpca,
+    /// Affine LSA of the 2F x P trajectory matrix.
+    Lsa,
+    /// Perspective alternation with GPCA, started from W(lambda = 1).
+    DepthinitGpca,
+    /// Perspective alternation with LSA, started from W(lambda = 1).
+    DepthinitLsa,
+    /// Perspective alternation with GPCA, started from the affine GPCA segmentation.
+    SeginitGpca,
+    /// Perspective alternation with LSA, started from the affine LSA segmentation (the default).
+    SeginitLsa,
+    /// Two-view fits over frame pairs fused into one affinity: takes missing entries; n must be given.
+    Pairwise,
+}
+
+impl MethodDto {
+    /// The contract's name, e.g. `seginit-lsa`.
+    pub fn name(self) -> String {
+        clap::ValueEnum::to_possible_value(&self)
+            .map_or_else(String::new, |v| v.get_name().to_string())
+    }
+}
+
+impl From<MethodDto> for Method {
+    fn from(method: MethodDto) -> Self {
+        match method {
+            MethodDto::Gpca => Method::Gpca,
+            MethodDto::Lsa => Method::Lsa,
+            MethodDto::DepthinitGpca => Method::DepthinitGpca,
+            MethodDto::DepthinitLsa => Method::DepthinitLsa,
+            MethodDto::SeginitGpca => Method::SeginitGpca,
+            MethodDto::SeginitLsa => Method::SeginitLsa,
+            MethodDto::Pairwise => Method::Pairwise,
+        }
+    }
+}
+
+impl From<Method> for MethodDto {
+    fn from(method: Method) -> Self {
+        match method {
+            Method::Gpca => MethodDto::Gpca,
+            Method::Lsa => MethodDto::Lsa,
+            Method::DepthinitGpca => MethodDto::DepthinitGpca,
+            Method::DepthinitLsa => MethodDto::DepthinitLsa,
+            Method::SeginitGpca => MethodDto::SeginitGpca,
+            Method::SeginitLsa => MethodDto::SeginitLsa,
+            Method::Pairwise => MethodDto::Pairwise,
+        }
+    }
+}
 
 /// The request body.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -27,8 +85,12 @@ pub struct MultiFrameRequest {
     )]
     pub motions: Option<usize>,
     /// Segmentation method (default `seginit-lsa`).
-    #[serde(default)]
-    pub method: Method,
+    #[serde(
+        default,
+        deserialize_with = "present",
+        skip_serializing_if = "Option::is_none"
+    )]
+    pub method: Option<MethodDto>,
     /// Solver options; all optional.
     #[serde(default)]
     pub options: MultiFrameRequestOptions,
@@ -103,7 +165,9 @@ impl MultiFrameRequest {
                 .max_motions
                 .unwrap_or(crate::labels::DEFAULT_MAX_MOTIONS)
                 .min(max_allowed),
-            method: self.method,
+            method: self
+                .method
+                .map_or(MultiFrameOptions::default().method, Into::into),
             max_iterations: self
                 .options
                 .max_iterations
@@ -160,7 +224,7 @@ pub struct MultiFrameResponse {
     /// Motion of each point, 0..n-1 by first appearance.
     pub labels: Vec<i64>,
     /// Method used.
-    pub method: Method,
+    pub method: MethodDto,
     /// Alternation rounds run (0 for the affine baselines).
     pub iterations: usize,
     /// True when the labels stopped changing.
@@ -233,7 +297,7 @@ impl MultiFrameResponse {
         Self {
             motions: seg.motions,
             labels: seg.labels.iter().map(|&l| l as i64).collect(),
-            method: s.method,
+            method: s.method.into(),
             iterations: seg.iterations,
             converged: seg.converged,
             motions_detail: s.details.iter().map(MotionDetailDto::from_detail).collect(),
@@ -277,9 +341,36 @@ pub fn solve(
     let (input, mut options) = request.validate(limits)?;
     options.deadline = deadline;
     let start = std::time::Instant::now();
-    let solution = multi_frame::solve_tracks(&input, &options)?;
+    let solution = multi_frame::solve_tracks(&input, &options).map_err(|e| {
+        let incomplete = matches!(e, SolveError::IncompleteTracks { .. });
+        let mut error = ApiError::from(e);
+        if incomplete {
+            let method = MethodDto::from(options.method).name();
+            error.message = format!("method {method}: {}", error.message);
+        }
+        error
+    })?;
     Ok(MultiFrameResponse::from_solution(
         &solution,
         start.elapsed().as_secs_f64() * 1e3,
     ))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use clap::ValueEnum;
+
+    #[test]
+    fn every_method_has_one_name_for_json_and_the_cli_and_maps_both_ways() {
+        for &m in MethodDto::value_variants() {
+            assert_eq!(serde_json::to_value(m).unwrap(), m.name().as_str());
+            assert_eq!(MethodDto::from(Method::from(m)), m);
+        }
+        assert_eq!(MethodDto::SeginitLsa.name(), "seginit-lsa");
+        assert_eq!(
+            MethodDto::from(MultiFrameOptions::default().method),
+            MethodDto::SeginitLsa
+        );
+    }
 }

@@ -552,3 +552,33 @@ pub fn solve(
         start.elapsed().as_secs_f64() * 1e3,
     ))
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use clap::ValueEnum;
+
+    fn json_name(v: impl Serialize) -> String {
+        serde_json::to_value(v)
+            .unwrap()
+            .as_str()
+            .unwrap()
+            .to_string()
+    }
+
+    fn cli_name(v: impl ValueEnum) -> String {
+        v.to_possible_value().unwrap().get_name().to_string()
+    }
+
+    #[test]
+    fn options_have_one_name_for_json_and_the_cli() {
+        for &v in InitDto::value_variants() {
+            assert_eq!(json_name(v), cli_name(v));
+        }
+        for &v in TransferDto::value_variants() {
+            assert_eq!(json_name(v), cli_name(v));
+        }
+        assert_eq!(json_name(InitDto::Auto), "auto");
+        assert_eq!(json_name(TransferDto::Factorization), "factorization");
+    }
+}

@@ -1,6 +1,7 @@
 //! `multibody eval DIR --method M [--json OUT] [--plot OUT.svg]`: run a method over every sequence of a
 //! data folder and print the benchmark table (progress on stderr), optionally its histogram as SVG.
 
+use multibody::api::multi_frame::MethodDto;
 use multibody::eval::{self, SequenceResult};
 use multibody::multi_frame::{self, Method, MultiFrameInput, MultiFrameOptions};
 use multibody::plot::histogram::{self, Series};
@@ -13,10 +14,10 @@ use std::time::Instant;
 pub struct Args {
     /// Data folder with `index.json` and one `NAME.json` per sequence (e.g. ../shared/data/hopkins155).
     dir: Option<PathBuf>,
-    /// Method: gpca | lsa | depthinit-gpca | depthinit-lsa | seginit-gpca | seginit-lsa | pairwise (the
-    /// one for tracks with missing entries, e.g. KT3DMoSeg; it needs n, not --estimate-motions).
-    #[arg(long, default_value = "seginit-lsa")]
-    method: String,
+    /// Multi-frame method (`pairwise` is the one for tracks with missing entries, e.g. KT3DMoSeg; it
+    /// needs n, not --estimate-motions).
+    #[arg(long, value_enum, default_value_t = MethodDto::SeginitLsa)]
+    method: MethodDto,
     /// Write the per-sequence results (name, category, motions, error, seconds) as JSON to this file.
     #[arg(long)]
     json: Option<PathBuf>,
@@ -57,19 +58,7 @@ pub fn run(args: Args) -> ExitCode {
     let solver: Solver = if args.two_view {
         super::eval_two_view::dataset_solver(&args.two_view_options, args.estimate_motions)
     } else {
-        let Some(method) = Method::from_name(&args.method) else {
-            eprintln!(
-                "unknown method {:?}; expected one of {:?}",
-                args.method,
-                Method::ALL
-                    .iter()
-                    .chain(&Method::INCOMPLETE)
-                    .map(|m| m.name())
-                    .collect::<Vec<_>>()
-            );
-            return ExitCode::from(2);
-        };
-        multi_frame_solver(method, args.estimate_motions)
+        multi_frame_solver(args.method.into(), args.estimate_motions)
     };
     let Some(dir) = &args.dir else {
         eprintln!("eval needs a data folder DIR (or `eval synth` / `eval synth-multi-frame`)");
@@ -244,7 +233,7 @@ pub struct Solver {
 /// The multi-frame solver with `method`, given the true number of motions unless `estimate_motions`.
 fn multi_frame_solver(method: Method, estimate_motions: bool) -> Solver {
     Solver {
-        name: method.name().to_string(),
+        name: MethodDto::from(method).name(),
         solve: Box::new(move |seq| {
             let motions = (!estimate_motions).then_some(seq.motions);
             let options = MultiFrameOptions {
@@ -307,7 +296,7 @@ pub fn run_synth(args: SynthArgs) -> ExitCode {
     use multibody::synth::{MultiFrameScene, MultiFrameSpec};
     let mut out = format!(
         "| motions | noise px | {} |\n|---|---|{}\n",
-        Method::ALL.map(Method::name).join(" | "),
+        Method::ALL.map(|m| MethodDto::from(m).name()).join(" | "),
         "---|".repeat(Method::ALL.len())
     );
     let mut errors: [Vec<f64>; 6] = Default::default();
@@ -361,7 +350,7 @@ pub fn run_synth(args: SynthArgs) -> ExitCode {
             .iter()
             .zip(errors)
             .map(|(m, errors)| Series {
-                name: m.name().to_string(),
+                name: MethodDto::from(*m).name(),
                 errors,
             })
             .collect();

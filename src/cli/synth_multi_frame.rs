@@ -1,7 +1,6 @@
 //! `multibody synth multi-frame ...`: a synthetic perspective multi-frame request with ground truth.
 
-use multibody::api::multi_frame::MultiFrameRequest;
-use multibody::multi_frame::Method;
+use multibody::api::multi_frame::{MethodDto, MultiFrameRequest};
 use multibody::synth::{MultiFrameScene, MultiFrameSpec, IMAGE_SIZE};
 use std::process::ExitCode;
 
@@ -18,8 +17,8 @@ pub struct Args {
     #[arg(long, default_value_t = 8)]
     frames: usize,
     /// Method written into the request.
-    #[arg(long, default_value = "seginit-lsa")]
-    method: String,
+    #[arg(long, value_enum, default_value_t = MethodDto::SeginitLsa)]
+    method: MethodDto,
     /// Write the ground truth (labels, depths) to this file.
     #[arg(long)]
     truth: Option<String>,
@@ -27,10 +26,6 @@ pub struct Args {
 
 /// Print the request; optionally write the truth.
 pub fn run(a: Args) -> ExitCode {
-    let Some(method) = Method::from_name(&a.method) else {
-        eprintln!("unknown method {:?}", a.method);
-        return ExitCode::from(2);
-    };
     if let Err(e) = a.scene.check() {
         eprintln!("{e}");
         return ExitCode::from(2);
@@ -56,7 +51,7 @@ pub fn run(a: Args) -> ExitCode {
             .map(|f| f.iter().map(|p| Some([p.x, p.y])).collect())
             .collect(),
         motions: c.give_motions.then_some(c.motions),
-        method,
+        method: Some(a.method),
         options: Default::default(),
         image_size: Some(IMAGE_SIZE),
     };

@@ -23,7 +23,6 @@ pub mod sturm_triggs;
 use crate::deadline::Deadline;
 use crate::geometry::normalize;
 use nalgebra::{DMatrix, Matrix3, Vector2, Vector3};
-use serde::{Deserialize, Serialize};
 use sturm_triggs::Factorization;
 
 pub use details::MotionDetail;
@@ -91,8 +90,7 @@ impl From<&MultiFrameInput> for TrackInput {
 }
 
 /// Segmentation method.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case")]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum Method {
     /// Affine GPCA of the 2F x P trajectory matrix.
     Gpca,
@@ -132,27 +130,6 @@ impl Method {
 
     /// The methods that also take trajectories with missing entries.
     pub const INCOMPLETE: [Method; 1] = [Method::Pairwise];
-
-    /// The contract's name, e.g. `seginit-lsa`.
-    pub fn name(self) -> &'static str {
-        match self {
-            Method::Gpca => "gpca",
-            Method::Lsa => "lsa",
-            Method::DepthinitGpca => "depthinit-gpca",
-            Method::DepthinitLsa => "depthinit-lsa",
-            Method::SeginitGpca => "seginit-gpca",
-            Method::SeginitLsa => "seginit-lsa",
-            Method::Pairwise => "pairwise",
-        }
-    }
-
-    /// The method of a contract name.
-    pub fn from_name(name: &str) -> Option<Method> {
-        Method::ALL
-            .into_iter()
-            .chain(Method::INCOMPLETE)
-            .find(|m| m.name() == name)
-    }
 
     /// True for the two affine baselines (no depths are estimated).
     pub fn is_affine(self) -> bool {
@@ -275,7 +252,7 @@ pub fn segment(
 }
 
 /// Solve trajectories that may have missing entries: complete ones as [`solve`] does; incomplete ones
-/// with a method that handles them, else an [`SolveError::InvalidInput`] at the first missing entry
+/// with a method that handles them, else [`SolveError::IncompleteTracks`] at the first missing entry
 /// (`frames[f][p]`, frame by frame) that names the method and counts the incomplete tracks.
 pub fn solve_tracks(
     input: &TrackInput,
@@ -300,7 +277,7 @@ pub fn solve_tracks(
             depths: None,
         });
     }
-    solve(&complete_for(input, options.method)?, options)
+    solve(&complete_for(input)?, options)
 }
 
 /// Segment trajectories that may have missing entries (see [`solve_tracks`]; what the benchmark times).
@@ -311,7 +288,7 @@ pub fn segment_tracks(
     if options.method == Method::Pairwise {
         return segment_pairwise(input, options);
     }
-    segment(&complete_for(input, options.method)?, options)
+    segment(&complete_for(input)?, options)
 }
 
 /// The `pairwise` segmentation (n given, else a 422 at `motions`).
@@ -341,7 +318,7 @@ fn segment_pairwise(
 }
 
 /// The complete input of a method that needs it, after the shape checks of [`TrackInput::check`].
-fn complete_for(input: &TrackInput, method: Method) -> Result<MultiFrameInput, SolveError> {
+fn complete_for(input: &TrackInput) -> Result<MultiFrameInput, SolveError> {
     input.check()?;
     match input.complete() {
         Some(complete) => Ok(complete),
@@ -354,13 +331,10 @@ fn complete_for(input: &TrackInput, method: Method) -> Result<MultiFrameInput, S
                     .position(Option::is_none)
                     .map(|p| format!("frames[{f}][{p}]"))
             });
-            Err(SolveError::InvalidInput {
-                message: format!(
-                    "method {} needs complete trajectories, but {incomplete} of the {points} trajectories \
-                     have missing (null) entries (method pairwise takes them)",
-                    method.name()
-                ),
-                path: Some(first.unwrap_or_else(|| "frames".into())),
+            Err(SolveError::IncompleteTracks {
+                incomplete,
+                points,
+                path: first.unwrap_or_else(|| "frames".into()),
             })
         }
     }
