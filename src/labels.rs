@@ -17,19 +17,26 @@ pub fn signed(labels: &[usize], outliers: &[bool]) -> Vec<i64> {
         .collect()
 }
 
+/// The distinct labels in order of first appearance, then the labels below `n` that never appear,
+/// ascending: `order[new] = old`.
+pub fn first_appearance(labels: impl IntoIterator<Item = usize>, n: usize) -> Vec<usize> {
+    let mut order: Vec<usize> = Vec::with_capacity(n);
+    for l in labels {
+        if !order.contains(&l) {
+            order.push(l);
+        }
+    }
+    let unseen: Vec<usize> = (0..n).filter(|i| !order.contains(i)).collect();
+    order.extend(unseen);
+    order
+}
+
 /// Renumber labels by first appearance (point 0 gets label 0), so equal partitions compare equal.
 pub fn canonical(labels: &[usize]) -> Vec<usize> {
-    let mut map: Vec<(usize, usize)> = Vec::new();
+    let order = first_appearance(labels.iter().copied(), 0);
     labels
         .iter()
-        .map(|&l| match map.iter().find(|(from, _)| *from == l) {
-            Some(&(_, to)) => to,
-            None => {
-                let to = map.len();
-                map.push((l, to));
-                to
-            }
-        })
+        .map(|l| order.iter().position(|o| o == l).unwrap_or(0))
         .collect()
 }
 
@@ -51,6 +58,7 @@ mod tests {
     #[test]
     fn canonical_numbers_by_first_appearance() {
         assert_eq!(canonical(&[2, 2, 0, 1, 0]), vec![0, 0, 1, 2, 1]);
+        assert_eq!(first_appearance([2, 2, 0], 4), vec![2, 0, 1, 3]);
         assert_eq!(groups(&[1, 0, 1], 2), vec![vec![1], vec![0, 2]]);
         assert_eq!(signed(&[0, 1, 1], &[false, true, false]), vec![0, -1, 1]);
     }

@@ -216,14 +216,9 @@ pub fn finish(
 ) -> TwoViewSolution {
     let n = fit.fundamentals.len();
     let outliers = fit.outliers;
-    let mut order = Vec::with_capacity(n);
-    for (&l, _) in fit.labels.iter().zip(&outliers).filter(|(_, out)| !**out) {
-        if !order.contains(&l) {
-            order.push(l);
-        }
-    }
     // Motions no inlier kept go last, in their original order.
-    order.extend((0..n).filter(|i| !order.contains(i)).collect::<Vec<_>>());
+    let inlier_labels = fit.labels.iter().zip(&outliers).filter(|(_, out)| !**out);
+    let order = crate::labels::first_appearance(inlier_labels.map(|(&l, _)| l), n);
     let mut rank = vec![0; n];
     for (new, &old) in order.iter().enumerate() {
         rank[old] = new;
