@@ -10,7 +10,7 @@
 //! above the data's numerical rank are not tried: their extra whitened directions would be rounding
 //! noise at unit weight.
 //!
-//! Memory: one P x P affinity per candidate r at a time (8 P^2 bytes), plus O(P r) for the coordinates.
+//! Memory: one P x P affinity at a time (8 P^2 bytes, as LSA's), plus O(P r) for the coordinates.
 
 use super::{project, spectral};
 use crate::deadline::{Deadline, DeadlineExceeded};
@@ -39,31 +39,40 @@ pub fn segment(
     if n <= 1 {
         return Ok(vec![0; data.ncols()]);
     }
-    let (_, affinity) = best_affinity(data, n, seed, deadline)?;
-    spectral::cluster(affinity, n, seed, deadline)
+    let coordinates = principal_coordinates(data, MAX_DIMS_PER_MOTION * n);
+    let r = best_rank(&coordinates, n, seed, deadline)?;
+    spectral::cluster(
+        interaction(&coordinates.rows(0, r).into_owned()),
+        n,
+        seed,
+        deadline,
+    )
 }
 
-/// The shape-interaction affinity (P x P) of the rank in [2n, 4n] (clipped to the data's shape) whose
-/// normalised affinity has the largest relative eigengap at n, with that rank.
-pub fn best_affinity(
-    data: &DMatrix<f64>,
+/// The rank in [2n, 4n], clipped to the rows of `coordinates` (the output of
+/// [`principal_coordinates`]), whose shape-interaction affinity has the largest relative eigengap at n
+/// (the lowest such rank on ties). One P x P affinity at a time: each is dropped once its gap is known.
+fn best_rank(
+    coordinates: &DMatrix<f64>,
     n: usize,
     seed: u64,
     deadline: &Deadline,
-) -> Result<(usize, DMatrix<f64>), DeadlineExceeded> {
-    let coordinates = principal_coordinates(data, MAX_DIMS_PER_MOTION * n);
+) -> Result<usize, DeadlineExceeded> {
     let ranks = (MIN_DIMS_PER_MOTION * n).min(coordinates.nrows())..=coordinates.nrows();
-    let mut best: Option<(f64, usize, DMatrix<f64>)> = None;
+    let mut best: Option<(f64, usize)> = None;
     for r in ranks {
         deadline.check()?;
-        let affinity = interaction(&coordinates.rows(0, r).into_owned());
-        let gap = relative_gap(&affinity, n, seed, deadline)?;
-        if best.as_ref().is_none_or(|(g, _, _)| gap > *g) {
-            best = Some((gap, r, affinity));
+        let gap = relative_gap(
+            interaction(&coordinates.rows(0, r).into_owned()),
+            n,
+            seed,
+            deadline,
+        )?;
+        if best.is_none_or(|(g, _)| gap > g) {
+            best = Some((gap, r));
         }
     }
-    let (_, r, affinity) = best.expect("at least one rank");
-    Ok((r, affinity))
+    Ok(best.map_or(coordinates.nrows(), |(_, r)| r))
 }
 
 /// The whitened principal coordinates (rows of V^T, descending singular values) of `data`, at most
@@ -83,20 +92,23 @@ fn principal_coordinates(data: &DMatrix<f64>, max: usize) -> DMatrix<f64> {
     }
 }
 
-/// |y_i . y_j|^4 over the unit columns y of the principal coordinates `coordinates` (r x P).
+/// |y_i . y_j|^4 over the unit columns y of the principal coordinates `coordinates` (r x P), built in
+/// place (one P x P matrix).
 pub fn interaction(coordinates: &DMatrix<f64>) -> DMatrix<f64> {
     let y = project::unit_columns(coordinates.clone());
-    y.tr_mul(&y).map(|c| (c * c) * (c * c))
+    let mut affinity = y.tr_mul(&y);
+    affinity.apply(|c| *c = (*c * *c) * (*c * *c));
+    affinity
 }
 
 /// (theta_n - theta_{n+1}) / theta_n for the eigenvalues theta of D^-1/2 A D^-1/2, descending.
 fn relative_gap(
-    affinity: &DMatrix<f64>,
+    affinity: DMatrix<f64>,
     n: usize,
     seed: u64,
     deadline: &Deadline,
 ) -> Result<f64, DeadlineExceeded> {
-    let normalized = spectral::normalized_affinity(affinity.clone());
+    let normalized = spectral::normalized_affinity(affinity);
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let values =
         spectral::top_eigenpairs(&normalized, n + 1, GAP_TOLERANCE, &mut rng, deadline)?.values;
@@ -147,7 +159,8 @@ mod tests {
         // ones: rank 12 = 4n (the gap picks it: every lower rank leaves directions out).
         for (dim, rank) in [(2, 6), (4, 12)] {
             let (data, truth) = subspaces_of_dim(3, dim, 40, 7);
-            let (r, _) = best_affinity(&data, 3, 0, &Deadline::none()).unwrap();
+            let coordinates = principal_coordinates(&data, 12);
+            let r = best_rank(&coordinates, 3, 0, &Deadline::none()).unwrap();
             assert_eq!(r, rank, "subspaces of dimension {dim}");
             assert_eq!(segment(&data, 3, 0, &Deadline::none()).unwrap(), truth);
         }
