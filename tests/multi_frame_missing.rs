@@ -161,7 +161,7 @@ fn the_picture_draws_a_track_over_the_frames_where_it_is_seen() {
             .map(|f| f.iter().map(|p| Some([p.x, p.y])).collect())
             .collect(),
         motions: Some(2),
-        method: Method::default(),
+        method: Some(Method::default()),
         options: Default::default(),
         image_size: None,
     };
@@ -216,7 +216,7 @@ fn tracked(frames: &[Vec<Vector2<f64>>], partial: f64, seed: u64) -> (TrackInput
     (TrackInput { frames: out }, fraction)
 }
 
-fn pairwise_error(motions: usize, noise: f64, partial: f64, seed: u64) -> (f64, f64) {
+fn error_of(method: Method, motions: usize, noise: f64, partial: f64, seed: u64) -> (f64, f64) {
     let s = MultiFrameScene::generate(&MultiFrameSpec {
         motions,
         points_per_motion: 80,
@@ -230,11 +230,11 @@ fn pairwise_error(motions: usize, noise: f64, partial: f64, seed: u64) -> (f64, 
         &tracks,
         &MultiFrameOptions {
             motions: Some(motions),
-            method: Method::Pairwise,
+            method,
             ..MultiFrameOptions::default()
         },
     )
-    .expect("pairwise solves incomplete tracks");
+    .expect("the method solves incomplete tracks");
     let labels: Vec<i64> = solution
         .segmentation
         .labels
@@ -242,39 +242,88 @@ fn pairwise_error(motions: usize, noise: f64, partial: f64, seed: u64) -> (f64, 
         .map(|&l| l as i64)
         .collect();
     assert_eq!(solution.details.len(), motions);
-    assert!(solution
-        .details
-        .iter()
-        .all(|d| d.rank4_residual.is_none() && d.cameras.is_empty()));
+    if method == Method::Pairwise {
+        assert!(solution
+            .details
+            .iter()
+            .all(|d| d.rank4_residual.is_none() && d.cameras.is_empty()));
+    } else {
+        assert!(solution
+            .details
+            .iter()
+            .all(|d| d.rank4_residual.is_some() && d.cameras.len() == 10));
+    }
     let error = multibody::eval::misclassification(&labels, &s.labels);
-    eprintln!("pairwise: {motions} motions, noise {noise} px, seed {seed}: {missing:.3} missing, error {error:.4}");
+    eprintln!(
+        "{}: {motions} motions, noise {noise} px, seed {seed}: {missing:.3} missing, error {error:.4}",
+        method.name()
+    );
     (error, missing)
 }
 
 #[test]
-fn pairwise_is_exact_on_noise_free_incomplete_tracks() {
-    for motions in [2, 3] {
-        for seed in 0..3 {
-            let (error, missing) = pairwise_error(motions, 0.0, 0.7, seed);
-            assert!(missing > 0.2, "the tracker removes entries: {missing}");
-            assert_eq!(
-                error, 0.0,
-                "{motions} motions, seed {seed}, {missing:.2} missing"
-            );
+fn the_incomplete_methods_are_exact_on_noise_free_incomplete_tracks() {
+    for method in Method::INCOMPLETE {
+        for motions in [2, 3] {
+            for seed in 0..3 {
+                let (error, missing) = error_of(method, motions, 0.0, 0.7, seed);
+                assert!(missing > 0.2, "the tracker removes entries: {missing}");
+                assert_eq!(
+                    error,
+                    0.0,
+                    "{}: {motions} motions, seed {seed}, {missing:.2} missing",
+                    method.name()
+                );
+            }
         }
     }
 }
 
 #[test]
-fn pairwise_stays_within_a_bound_with_noise() {
-    // 0.5 px noise, about 25% of the entries missing (70% of the tracks partial): at most 8% mislabelled in every scene.
-    for motions in [2, 3] {
-        for seed in 0..3 {
-            let (error, missing) = pairwise_error(motions, 0.5, 0.7, seed);
-            assert!(
-                error <= 0.05,
-                "{motions} motions, seed {seed}, {missing:.2} missing: {error}"
-            );
+fn the_incomplete_methods_stay_within_a_bound_with_noise() {
+    // 0.5 px noise, about 25% of the entries missing (70% of the tracks partial): at most 5% mislabelled
+    // in every scene.
+    for method in Method::INCOMPLETE {
+        for motions in [2, 3] {
+            for seed in 0..3 {
+                let (error, missing) = error_of(method, motions, 0.5, 0.7, seed);
+                assert!(
+                    error <= 0.05,
+                    "{}: {motions} motions, seed {seed}, {missing:.2} missing: {error}",
+                    method.name()
+                );
+            }
         }
     }
+}
+
+#[test]
+fn without_a_method_incomplete_tracks_get_fused_lsa_and_complete_ones_the_default() {
+    let (tracks, _) = scene_tracks();
+    let request = |frames: &TrackInput| MultiFrameRequest {
+        frames: frames
+            .frames
+            .iter()
+            .map(|f| f.iter().map(|p| p.map(|p| [p.x, p.y])).collect())
+            .collect(),
+        motions: Some(2),
+        method: None,
+        options: Default::default(),
+        image_size: None,
+    };
+    let limits = multibody::api::Limits::default();
+    let (_, options) = request(&tracks).validate(&limits).unwrap();
+    assert_eq!(options.method, Method::default());
+    let mut gaps = tracks.clone();
+    gaps.frames[0][1] = None;
+    let (_, options) = request(&gaps).validate(&limits).unwrap();
+    assert_eq!(options.method, Method::FusedLsa);
+    // An explicit method that needs complete tracks still answers 422 on them.
+    let explicit = MultiFrameRequest {
+        method: Some(Method::SeginitLsa),
+        ..request(&gaps)
+    };
+    let (input, options) = explicit.validate(&limits).unwrap();
+    let e = multi_frame::solve_tracks(&input, &options).unwrap_err();
+    assert!(e.to_string().contains("fused-lsa"), "{e}");
 }

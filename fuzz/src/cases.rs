@@ -365,7 +365,7 @@ impl MultiFrameCase {
                 .map(|f| f.into_iter().map(Some).collect())
                 .collect(),
             motions: self.motions.map(usize::from),
-            method: multi_frame::Method::ALL[usize::from(self.method % 6)],
+            method: Some(multi_frame::Method::ALL[usize::from(self.method % 6)]),
             options: MultiFrameRequestOptions {
                 max_iterations: self.max_iterations.map(usize::from),
                 return_depths: Some(self.return_depths),

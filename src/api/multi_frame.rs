@@ -26,9 +26,14 @@ pub struct MultiFrameRequest {
         skip_serializing_if = "Option::is_none"
     )]
     pub motions: Option<usize>,
-    /// Segmentation method (default `seginit-lsa`).
-    #[serde(default)]
-    pub method: Method,
+    /// Segmentation method; omitted: `seginit-lsa` for complete trajectories, `fused-lsa` when some
+    /// entry is null ([`Method::for_tracks`]).
+    #[serde(
+        default,
+        deserialize_with = "present",
+        skip_serializing_if = "Option::is_none"
+    )]
+    pub method: Option<Method>,
     /// Solver options; all optional.
     #[serde(default)]
     pub options: MultiFrameRequestOptions,
@@ -103,7 +108,9 @@ impl MultiFrameRequest {
                 .max_motions
                 .unwrap_or(multi_frame::DEFAULT_MAX_MOTIONS)
                 .min(max_allowed),
-            method: self.method,
+            method: self.method.unwrap_or_else(|| {
+                Method::for_tracks(frames.iter().flatten().all(Option::is_some))
+            }),
             max_iterations: self
                 .options
                 .max_iterations

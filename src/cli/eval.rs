@@ -13,10 +13,12 @@ use std::time::Instant;
 pub struct Args {
     /// Data folder with `index.json` and one `NAME.json` per sequence (e.g. ../shared/data/hopkins155).
     dir: Option<PathBuf>,
-    /// Method: gpca | lsa | depthinit-gpca | depthinit-lsa | seginit-gpca | seginit-lsa | pairwise (the
-    /// one for tracks with missing entries, e.g. KT3DMoSeg; it needs n, not --estimate-motions).
-    #[arg(long, default_value = "seginit-lsa")]
-    method: String,
+    /// Method: gpca | lsa | depthinit-gpca | depthinit-lsa | seginit-gpca | seginit-lsa, or for tracks
+    /// with missing entries (e.g. KT3DMoSeg) fused-lsa | pairwise (pairwise needs n, not
+    /// --estimate-motions). Omitted: what the service uses, seginit-lsa for complete sequences and
+    /// fused-lsa for sequences with missing entries.
+    #[arg(long)]
+    method: Option<String>,
     /// Write the per-sequence results (name, category, motions, error, seconds) as JSON to this file.
     #[arg(long)]
     json: Option<PathBuf>,
@@ -103,17 +105,22 @@ pub fn run(args: Args) -> ExitCode {
             }
         }
     } else {
-        let Some(method) = Method::from_name(&args.method) else {
-            eprintln!(
-                "unknown method {:?}; expected one of {:?}",
-                args.method,
-                Method::ALL
-                    .iter()
-                    .chain(&Method::INCOMPLETE)
-                    .map(|m| m.name())
-                    .collect::<Vec<_>>()
-            );
-            return ExitCode::from(2);
+        let method = match args.method.as_deref() {
+            None => None,
+            Some(name) => match Method::from_name(name) {
+                Some(m) => Some(m),
+                None => {
+                    eprintln!(
+                        "unknown method {name:?}; expected one of {:?}",
+                        Method::ALL
+                            .iter()
+                            .chain(&Method::INCOMPLETE)
+                            .map(|m| m.name())
+                            .collect::<Vec<_>>()
+                    );
+                    return ExitCode::from(2);
+                }
+            },
         };
         multi_frame_solver(method, args.estimate_motions)
     };
@@ -298,11 +305,22 @@ pub struct Solver {
 }
 
 /// The multi-frame solver with `method`, given the true number of motions unless `estimate_motions`.
-fn multi_frame_solver(method: Method, estimate_motions: bool) -> Solver {
+fn multi_frame_solver(method: Option<Method>, estimate_motions: bool) -> Solver {
+    let name = method.map_or_else(
+        || {
+            format!(
+                "{} (complete) / {} (missing entries)",
+                Method::for_tracks(true).name(),
+                Method::for_tracks(false).name()
+            )
+        },
+        |m| m.name().to_string(),
+    );
     Solver {
-        name: method.name().to_string(),
+        name,
         solve: Box::new(move |seq| {
             let motions = (!estimate_motions).then_some(seq.motions);
+            let method = method.unwrap_or_else(|| Method::for_tracks(seq.visible.is_none()));
             let options = MultiFrameOptions {
                 motions,
                 method,

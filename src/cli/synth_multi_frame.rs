@@ -63,7 +63,7 @@ pub fn run(a: Args) -> ExitCode {
             .map(|f| f.iter().map(|p| Some([p.x, p.y])).collect())
             .collect(),
         motions: a.give_motions.then_some(a.motions),
-        method,
+        method: Some(method),
         options: Default::default(),
         image_size: Some(IMAGE_SIZE),
     };

@@ -12,10 +12,12 @@
 
 mod depths;
 mod details;
+mod fused;
 pub mod gpca;
 pub mod labels;
 pub mod lsa;
 mod motions;
+mod neighbour_fill;
 pub mod pairwise;
 pub mod project;
 pub mod spectral;
@@ -114,6 +116,10 @@ pub enum Method {
     /// Two-view fits over frame pairs fused into one affinity, then spectral clustering: works on
     /// observed entries only, so tracks may have missing entries (`pairwise.rs`); n must be given.
     Pairwise,
+    /// For tracks with missing entries: the perspective LSA affinity of `seginit-lsa` on the tracks
+    /// filled in from their image neighbours, times the `pairwise` affinity, clustered spectrally
+    /// (`fused.rs`); n is estimated as `seginit-lsa` does when not given.
+    FusedLsa,
 }
 
 /// Which subspace segmenter a method uses.
@@ -135,7 +141,7 @@ impl Method {
     ];
 
     /// The methods that also take trajectories with missing entries.
-    pub const INCOMPLETE: [Method; 1] = [Method::Pairwise];
+    pub const INCOMPLETE: [Method; 2] = [Method::Pairwise, Method::FusedLsa];
 
     /// The contract's name, e.g. `seginit-lsa`.
     pub fn name(self) -> &'static str {
@@ -147,6 +153,7 @@ impl Method {
             Method::SeginitGpca => "seginit-gpca",
             Method::SeginitLsa => "seginit-lsa",
             Method::Pairwise => "pairwise",
+            Method::FusedLsa => "fused-lsa",
         }
     }
 
@@ -156,6 +163,16 @@ impl Method {
             .into_iter()
             .chain(Method::INCOMPLETE)
             .find(|m| m.name() == name)
+    }
+
+    /// The method used when none is asked for: the default for complete trajectories, `fused-lsa` for
+    /// trajectories with missing entries.
+    pub fn for_tracks(complete: bool) -> Method {
+        if complete {
+            Method::default()
+        } else {
+            Method::FusedLsa
+        }
     }
 
     /// True for the two affine baselines (no depths are estimated).
@@ -304,6 +321,23 @@ pub fn solve_tracks(
             depths: None,
         });
     }
+    if options.method == Method::FusedLsa {
+        validate_tracks(input)?;
+        let (segmentation, factorizations, data) = fused::segment(input, options)?;
+        let details = factorizations
+            .iter()
+            .map(|f| details::detail(f, &data.transforms))
+            .collect();
+        let depths = options
+            .return_depths
+            .then(|| data.depths(&segmentation.labels, &factorizations));
+        return Ok(MultiFrameSolution {
+            segmentation,
+            method: options.method,
+            details,
+            depths,
+        });
+    }
     solve(&complete_for(input, options.method)?, options)
 }
 
@@ -314,6 +348,10 @@ pub fn segment_tracks(
 ) -> Result<Segmentation, SolveError> {
     if options.method == Method::Pairwise {
         return segment_pairwise(input, options);
+    }
+    if options.method == Method::FusedLsa {
+        validate_tracks(input)?;
+        return Ok(fused::segment(input, options)?.0);
     }
     segment(&complete_for(input, options.method)?, options)
 }
@@ -361,7 +399,7 @@ fn complete_for(input: &TrackInput, method: Method) -> Result<MultiFrameInput, S
             Err(SolveError::InvalidInput {
                 message: format!(
                     "method {} needs complete trajectories, but {incomplete} of the {points} trajectories \
-                     have missing (null) entries (method pairwise takes them)",
+                     have missing (null) entries (methods fused-lsa and pairwise take them)",
                     method.name()
                 ),
                 path: Some(first.unwrap_or_else(|| "frames".into())),

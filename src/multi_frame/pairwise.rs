@@ -60,15 +60,30 @@ pub fn frame_pairs(visible: &[Vec<bool>], min_points: usize) -> Vec<(usize, usiz
     pairs
 }
 
-/// Labels 0..n-1 (by first appearance) of the tracks `frames[f][p]` (None: not seen), n given.
-/// Pairs where the two-view solver finds too few points or degenerate data add no votes; a track with
-/// no votes at all is placed by the clustering alone.
+/// Labels 0..n-1 (by first appearance) of the tracks `frames[f][p]` (None: not seen), n given: the
+/// spectral clustering of [`affinity`]. A track with no votes at all is placed by the clustering alone.
 pub fn segment(
     frames: &[Vec<Option<Vector2<f64>>>],
     n: usize,
     seed: u64,
     deadline: &Deadline,
 ) -> Result<Vec<usize>, SolveError> {
+    let votes = affinity(frames, n, seed, deadline)?;
+    Ok(labels::canonical(&spectral::cluster(
+        votes, n, seed, deadline,
+    )?))
+}
+
+/// The co-membership affinity (P x P, entries in [0, 1], 1 on the diagonal of a track with votes, 0
+/// for a pair never labelled together) of the tracks `frames[f][p]` over the frame pairs of
+/// [`frame_pairs`], n given. Pairs where the two-view solver finds too few points or degenerate data
+/// add no votes.
+pub fn affinity(
+    frames: &[Vec<Option<Vector2<f64>>>],
+    n: usize,
+    seed: u64,
+    deadline: &Deadline,
+) -> Result<DMatrix<f64>, SolveError> {
     let points = frames.first().map_or(0, Vec::len);
     let visible: Vec<Vec<bool>> = frames
         .iter()
@@ -126,9 +141,7 @@ pub fn segment(
         let any = (0..points).any(|q| q != p && votes[(q, p)] > 0.0);
         votes[(p, p)] = if any { 1.0 } else { 0.0 };
     }
-    Ok(labels::canonical(&spectral::cluster(
-        votes, n, seed, deadline,
-    )?))
+    Ok(votes)
 }
 
 /// Per motion, F from frame 0 to each frame f >= 1 by the normalised 8-point algorithm on its tracks

@@ -1,0 +1,48 @@
+//! `fused-lsa`: trajectories with missing entries segmented by the product of two affinities that fail
+//! in different places, the perspective subspace affinity of `seginit-lsa` and the two-view
+//! co-membership affinity of `pairwise`.
+//!
+//! 1. Fill every missing entry from the motion of the track's image neighbours
+//!    ([`super::neighbour_fill`]); observed entries are kept.
+//! 2. Run `seginit-lsa` on the filled trajectories (which also estimates n when it is not given): its
+//!    per-motion Sturm–Triggs factorisations give every track depths under the motion it fits best.
+//! 3. The LSA affinity of that depth-scaled matrix, times (entry by entry) the [`super::pairwise`]
+//!    affinity of the observed entries, clustered spectrally into n motions; each motion is then
+//!    factorised on the filled trajectories.
+//!
+//! A pair of tracks is thus close only when both their subspaces (over all frames, filled where
+//! unseen) and their two-view labels (over the frames where both are seen) agree; a pair never seen
+//! together has affinity 0.
+
+use super::{labels, lsa, neighbour_fill, pairwise, run, spectral};
+use super::{Factorization, MultiFrameInput, MultiFrameOptions, Normalized, Segmentation};
+use super::{SolveError, TrackInput};
+
+/// The segmentation, the per-motion factorisations of the filled trajectories, and those
+/// trajectories (normalised). The alternation's rounds and the evidence for n are those of step 2.
+pub(super) fn segment(
+    input: &TrackInput,
+    options: &MultiFrameOptions,
+) -> Result<(Segmentation, Vec<Factorization>, Normalized), SolveError> {
+    let filled = MultiFrameInput {
+        frames: neighbour_fill::fill(&input.frames),
+    };
+    let data = Normalized::new(&filled)?;
+    let (mut segmentation, facts) = run(&data, options, true)?;
+    let n = segmentation.motions;
+    if n <= 1 {
+        return Ok((segmentation, facts, data));
+    }
+    let deadline = &options.deadline;
+    let scaled = data.scaled(&data.best_depths(&facts, deadline)?);
+    let subspace = lsa::affinity(&scaled, lsa::DIMS_PER_MOTION * n, deadline)?;
+    let votes = pairwise::affinity(&input.frames, n, options.seed, deadline)?;
+    segmentation.labels = labels::canonical(&spectral::cluster(
+        subspace.component_mul(&votes),
+        n,
+        options.seed,
+        deadline,
+    )?);
+    let facts = data.factorize(&segmentation.labels, n, deadline)?;
+    Ok((segmentation, facts, data))
+}
