@@ -19,6 +19,14 @@ jq -c '.labels as $l | (reduce $l[] as $x ([]; if index([$x]) then . else . + [$
 "$BIN" synth multi-frame --motions 2 --points 60 --frames 8 --noise 0 --seed 1 --give-motions \
   --truth examples/multi_frame.truth.json >examples/multi_frame.json
 jq -c '{frames: .frames, motions: .motions, image_size: .image_size}' "$HOPKINS/cars1.json" >examples/hopkins155_cars1_multi_frame.json
+# Real tracks with missing entries (null where the tracker lost a point): KT3DMoSeg Seq028_Clip01 (KITTI
+# traffic, 2 motions, 15 frames, 242 tracks, 41% of the entries missing); no method given, so the
+# service uses fused-lsa.
+KT3D=${KT3D:-../shared/data/kt3dmoseg}
+jq -c '{frames: .frames, motions: .motions}' "$KT3D/Seq028_Clip01.json" >examples/kt3dmoseg_seq028_clip01_multi_frame.json
+jq -c '.labels as $l | (reduce $l[] as $x ([]; if index([$x]) then . else . + [$x] end)) as $order
+  | {name, source, labels: [$l[] | . as $x | $order | index([$x])]}' "$KT3D/Seq028_Clip01.json" \
+  >examples/kt3dmoseg_seq028_clip01.truth.json
 LOG=$(mktemp)
 "$BIN" serve --addr 127.0.0.1:0 2>"$LOG" &
 PID=$!
@@ -31,7 +39,7 @@ echo >>examples/two_view.response.json
 curl -s -X POST "$BASE/v1/two-view" -H 'content-type: application/json' \
   -d @examples/hopkins155_cars1_two_view.json >examples/hopkins155_cars1_two_view.response.json
 echo >>examples/hopkins155_cars1_two_view.response.json
-for name in multi_frame hopkins155_cars1_multi_frame; do
+for name in multi_frame hopkins155_cars1_multi_frame kt3dmoseg_seq028_clip01_multi_frame; do
   curl -s -X POST "$BASE/v1/multi-frame" -H 'content-type: application/json' -d @"examples/$name.json" \
     >"examples/$name.response.json"
   echo >>"examples/$name.response.json"

@@ -222,9 +222,9 @@ fn a_trajectory_seen_in_fewer_than_two_frames_is_rejected_naming_it() {
     let e = call(&with_nulls(&body, &never)).unwrap_err();
     assert!(e.message.contains("trajectory 11"), "{}", e.message);
     assert!(e.message.contains("seen in 0 frame"), "{}", e.message);
-    // The 2-frame track alone passes this check (it then meets the complete-data methods' 422).
-    let e = call(&with_nulls(&body, &twice)).unwrap_err();
-    assert!(!e.message.contains("trajectory 8"), "{}", e.message);
+    // The 2-frame track alone passes this check (and the default for incomplete tracks solves it).
+    let r = call(&with_nulls(&body, &twice)).expect("a track seen in 2 frames is enough");
+    assert_eq!(r.method, multibody::multi_frame::Method::FusedLsa);
 }
 
 #[test]
@@ -249,11 +249,37 @@ fn methods_that_need_complete_trajectories_say_so_with_the_count() {
         assert!(e.message.contains("complete trajectories"), "{}", e.message);
         assert!(e.message.contains("3 of the 60"), "{}", e.message);
     }
-    // The default method too, and when n is estimated.
+    // Without a method, incomplete tracks get fused-lsa (n given or estimated).
+    let r = call(&missing).expect("the default for incomplete tracks takes them");
+    assert_eq!(r.method, multibody::multi_frame::Method::FusedLsa);
     let mut b = missing.clone();
     b.as_object_mut().unwrap().remove("motions");
-    let e = call(&b).unwrap_err();
-    assert!(e.message.contains("seginit-lsa"), "{}", e.message);
+    let r = call(&b).expect("n estimated");
+    assert_eq!(r.method, multibody::multi_frame::Method::FusedLsa);
+}
+
+#[test]
+fn fused_lsa_solves_tracks_with_missing_entries_by_default() {
+    let (body, labels) = request(2, 12);
+    // Tracks 0..20 lose the first two frames, tracks 30..50 the last two (of 6).
+    let mut gaps = Vec::new();
+    for p in 0..20 {
+        gaps.extend([(0, p), (1, p)]);
+    }
+    for p in 30..50 {
+        gaps.extend([(4, p), (5, p)]);
+    }
+    let r = call(&with_nulls(&body, &gaps)).expect("fused-lsa takes null entries");
+    assert_eq!(r.method, multibody::multi_frame::Method::FusedLsa);
+    assert_eq!(
+        r.labels,
+        labels.iter().map(|&l| l as i64).collect::<Vec<_>>()
+    );
+    assert_eq!(r.motions_detail.len(), 2);
+    assert!(r
+        .motions_detail
+        .iter()
+        .all(|d| d.cameras.len() == 6 && d.rank4_residual.is_some()));
 }
 
 #[test]

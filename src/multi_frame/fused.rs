@@ -8,7 +8,8 @@
 //!    per-motion Sturm–Triggs factorisations give every track depths under the motion it fits best.
 //! 3. The LSA affinity of that depth-scaled matrix, times (entry by entry) the [`super::pairwise`]
 //!    affinity of the observed entries, clustered spectrally into n motions; each motion is then
-//!    factorised on the filled trajectories.
+//!    factorised on the filled trajectories. One P x P matrix at a time, as for the other methods: the
+//!    LSA affinity is multiplied into the pairwise one in place.
 //!
 //! A pair of tracks is thus close only when both their subspaces (over all frames, filled where
 //! unseen) and their two-view labels (over the frames where both are seen) agree; a pair never seen
@@ -35,14 +36,9 @@ pub(super) fn segment(
     }
     let deadline = &options.deadline;
     let scaled = data.scaled(&data.best_depths(&facts, deadline)?);
-    let subspace = lsa::affinity(&scaled, lsa::DIMS_PER_MOTION * n, deadline)?;
     let votes = pairwise::affinity(&input.frames, n, options.seed, deadline)?;
-    segmentation.labels = labels::canonical(&spectral::cluster(
-        subspace.component_mul(&votes),
-        n,
-        options.seed,
-        deadline,
-    )?);
+    let fused = lsa::weighted_affinity(&scaled, lsa::DIMS_PER_MOTION * n, votes, deadline)?;
+    segmentation.labels = labels::canonical(&spectral::cluster(fused, n, options.seed, deadline)?);
     let facts = data.factorize(&segmentation.labels, n, deadline)?;
     Ok((segmentation, facts, data))
 }

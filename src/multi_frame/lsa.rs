@@ -44,22 +44,33 @@ pub fn affinity(
     r: usize,
     deadline: &Deadline,
 ) -> Result<DMatrix<f64>, DeadlineExceeded> {
+    let p = data.ncols();
+    weighted_affinity(data, r, DMatrix::from_element(p, p, 1.0), deadline)
+}
+
+/// The LSA affinity of [`affinity`] times `weights` (P x P, symmetric), entry by entry, computed in
+/// the weights' storage (no second P x P matrix).
+pub fn weighted_affinity(
+    data: &DMatrix<f64>,
+    r: usize,
+    mut weights: DMatrix<f64>,
+    deadline: &Deadline,
+) -> Result<DMatrix<f64>, DeadlineExceeded> {
     let y = project::unit_columns(project::whitened(data, r));
     let projectors = local_projectors(&y, deadline)?;
     let dim = LOCAL_DIM.min(y.nrows()).min(NEIGHBOURS + 1) as f64;
     // P^T P by column dots, one triangle mirrored: the dot is symmetric in its arguments.
     let p = projectors.ncols();
-    let mut out = DMatrix::zeros(p, p);
     for j in 0..p {
         deadline.check()?;
         let pj = projectors.column(j);
         for i in 0..=j {
             let a = (-(dim - projectors.column(i).dot(&pj)).max(0.0)).exp();
-            out[(i, j)] = a;
-            out[(j, i)] = a;
+            weights[(i, j)] *= a;
+            weights[(j, i)] = weights[(i, j)];
         }
     }
-    Ok(out)
+    Ok(weights)
 }
 
 /// Column p is vec(U_p U_p^T) for the local subspace U_p of point p: the top singular directions of the
