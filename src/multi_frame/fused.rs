@@ -26,7 +26,7 @@ pub(super) fn segment(
     options: &MultiFrameOptions,
 ) -> Result<(Segmentation, Vec<Factorization>, Normalized), SolveError> {
     let filled = MultiFrameInput {
-        frames: neighbour_fill::fill(&input.frames),
+        frames: neighbour_fill::fill(&input.frames, &options.deadline)?,
     };
     let data = Normalized::new(&filled)?;
     let (mut segmentation, facts) = run(&data, options, true)?;

@@ -5,8 +5,9 @@
 //! filled everywhere; observed entries are unchanged. Nearby points mostly share a motion, so the fill
 //! is right away from motion boundaries, which the perspective refill of `filled.rs` then corrects.
 //!
-//! Work: O(F P^2) for the neighbour searches.
+//! Work: O(F P^2) for the neighbour searches; the deadline is checked between frames.
 
+use crate::deadline::{Deadline, DeadlineExceeded};
 use nalgebra::Vector2;
 
 /// Nearest tracks whose displacement is taken (their median, so a minority of another motion is
@@ -15,16 +16,21 @@ pub const NEIGHBOURS: usize = 8;
 
 /// Every entry of `frames[f][p]` (None: not seen) filled; a frame with no track seen in it and its
 /// neighbour leaves the tracks unmoved across it. Tracks need at least one observed entry.
-pub fn fill(frames: &[Vec<Option<Vector2<f64>>>]) -> Vec<Vec<Vector2<f64>>> {
+pub fn fill(
+    frames: &[Vec<Option<Vector2<f64>>>],
+    deadline: &Deadline,
+) -> Result<Vec<Vec<Vector2<f64>>>, DeadlineExceeded> {
     let count = frames.len();
     let mut known: Vec<Vec<Option<Vector2<f64>>>> = frames.to_vec();
     for f in 1..count {
+        deadline.check()?;
         step(frames, &mut known, f - 1, f);
     }
     for f in (0..count.saturating_sub(1)).rev() {
+        deadline.check()?;
         step(frames, &mut known, f + 1, f);
     }
-    known
+    Ok(known
         .into_iter()
         .map(|frame| {
             frame
@@ -32,7 +38,7 @@ pub fn fill(frames: &[Vec<Option<Vector2<f64>>>]) -> Vec<Vec<Vector2<f64>>> {
                 .map(|x| x.unwrap_or_else(|| Vector2::new(f64::NAN, f64::NAN)))
                 .collect()
         })
-        .collect()
+        .collect())
 }
 
 /// Fill the entries of frame `to` that are missing there but known in frame `from`.
@@ -113,7 +119,7 @@ mod tests {
                     .collect()
             })
             .collect();
-        let filled = fill(&frames);
+        let filled = fill(&frames, &Deadline::none()).unwrap();
         for f in 0..3 {
             let expected = grid[0] + Vector2::new(2.0, -1.0) * f as f64;
             assert!((filled[f][0] - expected).norm() < 1e-12, "frame {f}");
@@ -121,5 +127,7 @@ mod tests {
                 assert_eq!(Some(filled[f][p]), frames[f][p]);
             }
         }
+        let past = Deadline::after(std::time::Duration::ZERO);
+        assert_eq!(fill(&frames, &past), Err(DeadlineExceeded));
     }
 }
