@@ -28,7 +28,7 @@ pub enum SolveError {
     /// The method needs complete trajectories and some have missing entries.
     #[error(
         "this method needs complete trajectories, but {incomplete} of the {points} trajectories have \
-         missing (null) entries (the pairwise method takes them)"
+         missing (null) entries (the methods fused-lsa and pairwise take them)"
     )]
     IncompleteTracks {
         /// Trajectories with a missing entry.

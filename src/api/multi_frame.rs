@@ -35,6 +35,9 @@ pub enum MethodDto {
     /// Perspective alternation with LSA, started from the shape-interaction segmentation and kept only
     /// while it lowers the rank-4 residual (the most accurate on Hopkins155; BENCHMARKS.md).
     SiminitLsa,
+    /// For tracks with missing entries: the perspective LSA affinity on neighbour-filled tracks times
+    /// the `pairwise` affinity (the default when some entry is null).
+    FusedLsa,
 }
 
 impl MethodDto {
@@ -56,6 +59,7 @@ impl From<MethodDto> for Method {
             MethodDto::SeginitLsa => Method::SeginitLsa,
             MethodDto::Pairwise => Method::Pairwise,
             MethodDto::SiminitLsa => Method::SiminitLsa,
+            MethodDto::FusedLsa => Method::FusedLsa,
         }
     }
 }
@@ -71,6 +75,7 @@ impl From<Method> for MethodDto {
             Method::SeginitLsa => MethodDto::SeginitLsa,
             Method::Pairwise => MethodDto::Pairwise,
             Method::SiminitLsa => MethodDto::SiminitLsa,
+            Method::FusedLsa => MethodDto::FusedLsa,
         }
     }
 }
@@ -89,7 +94,8 @@ pub struct MultiFrameRequest {
         skip_serializing_if = "Option::is_none"
     )]
     pub motions: Option<usize>,
-    /// Segmentation method (default `seginit-lsa`).
+    /// Segmentation method; omitted: `seginit-lsa` for complete trajectories, `fused-lsa` when some
+    /// entry is null ([`Method::for_tracks`]).
     #[serde(
         default,
         deserialize_with = "present",
@@ -170,9 +176,10 @@ impl MultiFrameRequest {
                 .max_motions
                 .unwrap_or(crate::labels::DEFAULT_MAX_MOTIONS)
                 .min(max_allowed),
-            method: self
-                .method
-                .map_or(MultiFrameOptions::default().method, Into::into),
+            method: self.method.map_or_else(
+                || Method::for_tracks(frames.iter().flatten().all(Option::is_some)),
+                Into::into,
+            ),
             max_iterations: self
                 .options
                 .max_iterations

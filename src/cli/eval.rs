@@ -14,10 +14,11 @@ use std::time::Instant;
 pub struct Args {
     /// Data folder with `index.json` and one `NAME.json` per sequence (e.g. ../shared/data/hopkins155).
     dir: Option<PathBuf>,
-    /// Multi-frame method (`pairwise` is the one for tracks with missing entries, e.g. KT3DMoSeg; it
-    /// needs n, not --estimate-motions).
-    #[arg(long, value_enum, default_value_t = MethodDto::SeginitLsa)]
-    method: MethodDto,
+    /// Multi-frame method; `fused-lsa` and `pairwise` take tracks with missing entries (e.g.
+    /// KT3DMoSeg; pairwise needs n, not --estimate-motions). Omitted: what the service uses,
+    /// seginit-lsa for complete sequences and fused-lsa for sequences with missing entries.
+    #[arg(long, value_enum)]
+    method: Option<MethodDto>,
     /// Write the per-sequence results (name, category, motions, error, seconds) as JSON to this file.
     #[arg(long)]
     json: Option<PathBuf>,
@@ -58,7 +59,7 @@ pub fn run(args: Args) -> ExitCode {
     let solver: Solver = if args.two_view {
         super::eval_two_view::dataset_solver(&args.two_view_options, args.estimate_motions)
     } else {
-        multi_frame_solver(args.method.into(), args.estimate_motions)
+        multi_frame_solver(args.method.map(Into::into), args.estimate_motions)
     };
     let Some(dir) = &args.dir else {
         eprintln!("eval needs a data folder DIR (or `eval synth` / `eval synth-multi-frame`)");
@@ -231,11 +232,22 @@ pub struct Solver {
 }
 
 /// The multi-frame solver with `method`, given the true number of motions unless `estimate_motions`.
-fn multi_frame_solver(method: Method, estimate_motions: bool) -> Solver {
+fn multi_frame_solver(method: Option<Method>, estimate_motions: bool) -> Solver {
+    let name = method.map_or_else(
+        || {
+            format!(
+                "{} (complete) / {} (missing entries)",
+                MethodDto::from(Method::for_tracks(true)).name(),
+                MethodDto::from(Method::for_tracks(false)).name()
+            )
+        },
+        |m| MethodDto::from(m).name(),
+    );
     Solver {
-        name: MethodDto::from(method).name(),
+        name,
         solve: Box::new(move |seq| {
             let motions = (!estimate_motions).then_some(seq.motions);
+            let method = method.unwrap_or_else(|| Method::for_tracks(seq.visible.is_none()));
             let options = MultiFrameOptions {
                 motions,
                 method,

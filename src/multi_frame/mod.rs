@@ -15,10 +15,12 @@
 
 mod depths;
 mod details;
+mod fused;
 pub mod gpca;
 pub mod interaction;
 pub mod lsa;
 mod motions;
+mod neighbour_fill;
 pub mod pairwise;
 pub mod project;
 pub mod spectral;
@@ -115,6 +117,10 @@ pub enum Method {
     /// Perspective alternation with LSA, started from the shape-interaction segmentation of the affine
     /// trajectory matrix (`interaction.rs`), keeping a round only while it lowers the rank-4 residual.
     SiminitLsa,
+    /// For tracks with missing entries: the perspective LSA affinity of `seginit-lsa` on the tracks
+    /// filled in from their image neighbours, times the `pairwise` affinity, clustered spectrally
+    /// (`fused.rs`); n is estimated as `seginit-lsa` does when not given.
+    FusedLsa,
 }
 
 /// Which subspace segmenter a method uses.
@@ -137,7 +143,17 @@ impl Method {
     ];
 
     /// The methods that also take trajectories with missing entries.
-    pub const INCOMPLETE: [Method; 1] = [Method::Pairwise];
+    pub const INCOMPLETE: [Method; 2] = [Method::Pairwise, Method::FusedLsa];
+
+    /// The method used when none is asked for: the default for complete trajectories, `fused-lsa` for
+    /// trajectories with missing entries.
+    pub fn for_tracks(complete: bool) -> Method {
+        if complete {
+            Method::default()
+        } else {
+            Method::FusedLsa
+        }
+    }
 
     /// True for the two affine baselines (no depths are estimated).
     pub fn is_affine(self) -> bool {
@@ -291,6 +307,23 @@ pub fn solve_tracks(
             depths: None,
         });
     }
+    if options.method == Method::FusedLsa {
+        input.check()?;
+        let (segmentation, factorizations, data) = fused::segment(input, options)?;
+        let details = factorizations
+            .iter()
+            .map(|f| details::detail(f, &data.transforms))
+            .collect();
+        let depths = options
+            .return_depths
+            .then(|| data.depths(&segmentation.labels, &factorizations));
+        return Ok(MultiFrameSolution {
+            segmentation,
+            method: options.method,
+            details,
+            depths,
+        });
+    }
     solve(&complete_for(input)?, options)
 }
 
@@ -301,6 +334,10 @@ pub fn segment_tracks(
 ) -> Result<Segmentation, SolveError> {
     if options.method == Method::Pairwise {
         return segment_pairwise(input, options);
+    }
+    if options.method == Method::FusedLsa {
+        input.check()?;
+        return Ok(fused::segment(input, options)?.0);
     }
     segment(&complete_for(input)?, options)
 }
