@@ -253,19 +253,30 @@ pub fn solve(
     }
     let data = Normalized::new(input)?;
     let (segmentation, factorizations) = run(&data, options, true)?;
+    Ok(factorised(segmentation, &factorizations, &data, options))
+}
+
+/// The solution of a segmentation and its motions' factorisations: cameras and fundamental matrices
+/// per motion, and the depths when asked for.
+fn factorised(
+    segmentation: Segmentation,
+    factorizations: &[Factorization],
+    data: &Normalized,
+    options: &MultiFrameOptions,
+) -> MultiFrameSolution {
     let details = factorizations
         .iter()
         .map(|f| details::detail(f, &data.transforms))
         .collect();
     let depths = options
         .return_depths
-        .then(|| data.depths(&segmentation.labels, &factorizations));
-    Ok(MultiFrameSolution {
+        .then(|| data.depths(&segmentation.labels, factorizations));
+    MultiFrameSolution {
         segmentation,
         method: options.method,
         details,
         depths,
-    })
+    }
 }
 
 /// Segment only (what the benchmark times): labels, without the final per-motion factorisations of the
@@ -283,7 +294,7 @@ pub fn segment(
 
 /// Solve trajectories that may have missing entries: complete ones as [`solve`] does; incomplete ones
 /// with a method that handles them, else [`SolveError::IncompleteTracks`] at the first missing entry
-/// (`frames[f][p]`, frame by frame) that names the method and counts the incomplete tracks.
+/// (`frames[f][p]`, frame by frame) that counts the incomplete tracks.
 pub fn solve_tracks(
     input: &TrackInput,
     options: &MultiFrameOptions,
@@ -310,19 +321,7 @@ pub fn solve_tracks(
     if options.method == Method::FusedLsa {
         input.check()?;
         let (segmentation, factorizations, data) = fused::segment(input, options)?;
-        let details = factorizations
-            .iter()
-            .map(|f| details::detail(f, &data.transforms))
-            .collect();
-        let depths = options
-            .return_depths
-            .then(|| data.depths(&segmentation.labels, &factorizations));
-        return Ok(MultiFrameSolution {
-            segmentation,
-            method: options.method,
-            details,
-            depths,
-        });
+        return Ok(factorised(segmentation, &factorizations, &data, options));
     }
     solve(&complete_for(input)?, options)
 }
