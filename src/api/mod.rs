@@ -23,6 +23,14 @@ pub(crate) fn check_range(
     }
 }
 
+/// The contract's name of an option value, as the CLI (clap) and JSON (serde, same renaming) read it,
+/// e.g. `auto` or `seginit-lsa`.
+pub fn contract_name(value: &impl clap::ValueEnum) -> String {
+    value
+        .to_possible_value()
+        .map_or_else(String::new, |v| v.get_name().to_string())
+}
+
 /// An image size `[width, height]` in pixels.
 pub type ImageSize = [f64; 2];
 

@@ -43,8 +43,7 @@ pub enum MethodDto {
 impl MethodDto {
     /// The contract's name, e.g. `seginit-lsa`.
     pub fn name(self) -> String {
-        clap::ValueEnum::to_possible_value(&self)
-            .map_or_else(String::new, |v| v.get_name().to_string())
+        super::contract_name(&self)
     }
 }
 

@@ -1,6 +1,7 @@
 //! `POST /v1/two-view`: request, validation into solver input, response.
 
 use super::{check_image_size, check_range, present, ApiError, ErrorCode, ImageSize, Limits};
+use crate::solve_error::SolveError;
 use crate::two_view::{self, ModelSelection, TwoViewInput, TwoViewOptions, TwoViewSolution};
 use nalgebra::{Matrix3, Vector2};
 use serde::{Deserialize, Serialize};
@@ -278,10 +279,7 @@ fn intrinsic_matrix(path: &str, k: &Rows3) -> Result<Matrix3<f64>, ApiError> {
     for (r, row) in k.iter().enumerate() {
         for (c, v) in row.iter().enumerate() {
             if !v.is_finite() {
-                return Err(ApiError::invalid_at(
-                    format!("{path}[{r}][{c}]"),
-                    format!("{path}[{r}][{c}] is not a finite number"),
-                ));
+                return Err(SolveError::not_finite(format!("{path}[{r}][{c}]")).into());
             }
         }
     }
@@ -566,17 +564,13 @@ mod tests {
             .to_string()
     }
 
-    fn cli_name(v: impl ValueEnum) -> String {
-        v.to_possible_value().unwrap().get_name().to_string()
-    }
-
     #[test]
     fn options_have_one_name_for_json_and_the_cli() {
         for &v in InitDto::value_variants() {
-            assert_eq!(json_name(v), cli_name(v));
+            assert_eq!(json_name(v), crate::api::contract_name(&v));
         }
         for &v in TransferDto::value_variants() {
-            assert_eq!(json_name(v), cli_name(v));
+            assert_eq!(json_name(v), crate::api::contract_name(&v));
         }
         assert_eq!(json_name(InitDto::Auto), "auto");
         assert_eq!(json_name(TransferDto::Factorization), "factorization");

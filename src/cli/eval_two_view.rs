@@ -104,7 +104,7 @@ pub fn dataset_solver(args: &DatasetArgs, estimate: bool) -> super::eval::Solver
     super::eval::Solver {
         name: format!(
             "two-view (first and last frame; init {}, refine {refine}, smoothing {smoothing}, {max_hypotheses} hypotheses, reject outliers {reject_outliers}, threshold {outlier_threshold_px:?}, motions {})",
-            value_name(args.init),
+            multibody::api::contract_name(&args.init),
             if estimate { "estimated" } else { "given" }
         ),
         solve: Box::new(move |seq| {
@@ -126,13 +126,6 @@ pub fn dataset_solver(args: &DatasetArgs, estimate: bool) -> super::eval::Solver
             Ok(sol.signed_labels())
         }),
     }
-}
-
-/// The name clap reads for `value`, e.g. `auto`.
-fn value_name(value: impl clap::ValueEnum) -> String {
-    value
-        .to_possible_value()
-        .map_or_else(String::new, |v| v.get_name().to_string())
 }
 
 /// Run the sweep and print one table row per (focal, n, noise).
