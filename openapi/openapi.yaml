@@ -309,6 +309,18 @@ components:
           type: integer
           minimum: 0
           default: 0
+        reject_outliers:
+          description: |
+            Label -1 the trajectories that no motion explains (a tracker that jumped to another
+            feature). After the segmentation, a trajectory's error under a motion is its RMS reprojection
+            error (pixels) over the frames where it is seen; a motion's scale is the median error of its
+            trajectories (at least 0.25 px); a trajectory is an outlier when its error exceeds 4 times the
+            scale of every motion. Each motion is refitted without its outliers (first to its better
+            half), alternating until they settle; with missing entries the cameras are refitted to the
+            observed entries. Off by default: on Hopkins155 (no wrong tracks) it flags a few per cent of
+            the trajectories (BENCHMARKS.md). Not with method pairwise (422 at options.reject_outliers).
+          type: boolean
+          default: false
         refine:
           description: Optimal refinement of the multibody Sampson error (Riemannian Levenberg-Marquardt), then relabelling with the spatial prior and per-motion refits.
           type: boolean
@@ -599,11 +611,13 @@ components:
           minimum: 1
           maximum: 5
         labels:
-          description: Motion of each point, 0..n-1 by first appearance.
+          description: Motion of each point, 0..n-1 by first appearance; -1 for an outlier (options.reject_outliers).
           type: array
-          items: {type: integer, minimum: 0, maximum: 4}
+          items: {type: integer, minimum: -1, maximum: 4}
         method:
           $ref: '#/components/schemas/MultiFrameMethod'
+        outliers:
+          $ref: '#/components/schemas/TrackOutliers'
         iterations:
           description: Alternation rounds run (0 for the affine baselines).
           type: integer
@@ -628,6 +642,21 @@ components:
           $ref: '#/components/schemas/MultiFrameModelSelection'
         timings_ms:
           $ref: '#/components/schemas/Timings'
+    TrackOutliers:
+      description: What outlier rejection did (only with options.reject_outliers).
+      type: object
+      additionalProperties: false
+      required: [count, thresholds_px]
+      properties:
+        count:
+          description: Trajectories labelled -1.
+          type: integer
+          minimum: 0
+        thresholds_px:
+          description: Per motion, in label order, the RMS reprojection error (pixels) above which a trajectory does not fit it (4 x the motion's median); an outlier fits none.
+          type: array
+          items: {type: number, minimum: 0}
+          maxItems: 5
     MotionDetail:
       description: One motion's projective reconstruction, pixels.
       type: object
@@ -635,7 +664,7 @@ components:
       required: [points, cameras, fundamental_matrices]
       properties:
         points:
-          description: Points labelled with this motion.
+          description: Points labelled with this motion (outliers not counted).
           type: integer
           minimum: 0
         cameras:

@@ -326,6 +326,45 @@ pub fn repaired(seq: &Sequence, fraction: f64, seed: u64) -> Sequence {
     }
 }
 
+/// The sequence with wrong trajectories, as a tracker that jumps to another feature makes them:
+/// `fraction` of the tracks (seeded choice) follow their own point up to a uniform frame s in
+/// 0..F-2, then the motion of another random track q (any motion), continuing from where they were:
+/// x_p(f) = x_q(f) - x_q(s) + x_p(s) for f > s. They become [`OUTLIER`]s. The visibility mask is
+/// kept; a track whose frames after s are not all seen in q, or that is not seen with q at s, is
+/// left as it is.
+pub fn switched(seq: &Sequence, fraction: f64, seed: u64) -> Sequence {
+    use rand::{seq::SliceRandom, Rng, SeedableRng};
+    let (frames, points) = (seq.frames.len(), seq.labels.len());
+    let count = ((points as f64 * fraction.clamp(0.0, 1.0)).round() as usize).min(points);
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+    let mut order: Vec<usize> = (0..points).collect();
+    order.shuffle(&mut rng);
+    let mut out = seq.clone();
+    if frames < 2 || points < 2 {
+        return out;
+    }
+    for &p in &order[..count] {
+        let s = rng.gen_range(0..frames - 1);
+        let mut q = rng.gen_range(0..points - 1);
+        if q >= p {
+            q += 1;
+        }
+        let followable = seq.is_visible(s, p)
+            && seq.is_visible(s, q)
+            && (s + 1..frames).all(|f| seq.is_visible(f, q) || !seq.is_visible(f, p));
+        if !followable {
+            continue;
+        }
+        for f in s + 1..frames {
+            if seq.is_visible(f, p) {
+                out.frames[f][p] = seq.frames[f][q] - seq.frames[s][q] + seq.frames[s][p];
+            }
+        }
+        out.labels[p] = OUTLIER;
+    }
+    out
+}
+
 /// Fraction of points mislabelled under the best one-to-one matching of predicted labels to true
 /// labels (maximum matched count, by dynamic programming over subsets of true labels). Outliers are a
 /// class of their own: a point whose true label is [`OUTLIER`] is right only when predicted -1, and a
@@ -580,6 +619,35 @@ mod tests {
                 assert!((0..20)
                     .filter(|f| !seen.contains(f))
                     .all(|f| t.frames[f][p].x.is_nan()));
+            }
+        }
+    }
+
+    #[test]
+    fn switched_tracks_jump_to_another_motion_continuously() {
+        let mut seq = sequence(10, 200);
+        for (f, frame) in seq.frames.iter_mut().enumerate() {
+            for (p, x) in frame.iter_mut().enumerate() {
+                x.y = (f * p) as f64;
+            }
+        }
+        let t = switched(&seq, 0.25, 3);
+        assert_eq!(t.frames, switched(&seq, 0.25, 3).frames, "seeded");
+        let wrong: Vec<usize> = (0..200).filter(|&p| t.labels[p] == OUTLIER).collect();
+        assert_eq!(wrong.len(), 50);
+        for p in 0..200 {
+            let changed: Vec<usize> = (0..10)
+                .filter(|&f| t.frames[f][p] != seq.frames[f][p])
+                .collect();
+            if wrong.contains(&p) {
+                // Its own point up to some frame s, then another track's (other) speed.
+                let first = *changed.first().expect("the track changes");
+                assert!(
+                    first >= 1 && changed == (first..10).collect::<Vec<_>>(),
+                    "{p}"
+                );
+            } else {
+                assert!(changed.is_empty(), "{p}");
             }
         }
     }

@@ -355,3 +355,39 @@ fn pairwise_solves_tracks_with_missing_entries() {
         labels.iter().map(|&l| l as i64).collect::<Vec<_>>()
     );
 }
+
+#[test]
+fn rejected_outliers_are_labelled_minus_one_and_counted() {
+    // 30 tracks per motion, 6 frames, exact; track 3 jumps to another motion after frame 2.
+    let (mut body, labels) = request(2, 1);
+    let frames = body["frames"].as_array_mut().unwrap();
+    let other = labels.iter().position(|&l| l != labels[3]).unwrap();
+    let at = |frames: &Vec<Value>, f: usize, p: usize, c: usize| frames[f][p][c].as_f64().unwrap();
+    for f in 3..6 {
+        for c in 0..2 {
+            let moved = at(frames, f, other, c) - at(frames, 2, other, c) + at(frames, 2, 3, c);
+            frames[f][3][c] = json!(moved);
+        }
+    }
+    let plain = call(&body).expect("valid request");
+    assert!(plain.outliers.is_none() && plain.labels.iter().all(|&l| l >= 0));
+    body["options"] = json!({ "reject_outliers": true });
+    let r = call(&body).expect("valid request");
+    let outliers = r.outliers.clone().expect("asked for outlier rejection");
+    assert_eq!(outliers.count, 1);
+    assert_eq!(outliers.thresholds_px.len(), 2);
+    assert_eq!(r.labels[3], -1);
+    let points: usize = r.motions_detail.iter().map(|d| d.points).sum();
+    assert_eq!(points, 59);
+    for (j, &l) in labels.iter().enumerate().filter(|&(j, _)| j != 3) {
+        assert_eq!(r.labels[j] == r.labels[0], l == labels[0], "track {j}");
+    }
+    body["method"] = json!("pairwise");
+    assert_eq!(
+        error_at(&body),
+        (
+            ErrorCode::InvalidInput,
+            Some("options.reject_outliers".into())
+        )
+    );
+}

@@ -368,6 +368,8 @@ impl MultiFrameCase {
                 return_depths: Some(self.return_depths),
                 max_motions: self.max_motions.map(usize::from),
                 seed: Some(self.seed),
+                // Odd seeds also reject outliers (no new field: stored cases decode as before).
+                reject_outliers: Some(self.seed % 2 == 1),
             },
             image_size: None,
         }

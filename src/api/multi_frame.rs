@@ -28,16 +28,16 @@ pub enum MethodDto {
     DepthinitLsa,
     /// Perspective alternation with GPCA, started from the affine GPCA segmentation.
     SeginitGpca,
-    /// Perspective alternation with LSA, started from the affine LSA segmentation (the default).
+    /// Perspective alternation with LSA, started from the affine LSA segmentation.
     SeginitLsa,
     /// Two-view fits over frame pairs fused into one affinity: takes missing entries; n must be given.
     Pairwise,
     /// Perspective alternation with LSA, started from the shape-interaction segmentation and kept only
-    /// while it lowers the rank-4 residual (the most accurate on Hopkins155; BENCHMARKS.md).
+    /// while it lowers the rank-4 residual (1.47 % on Hopkins155 at 0.08 s per sequence; BENCHMARKS.md).
     SiminitLsa,
-    /// For tracks with missing entries: the perspective LSA affinity on neighbour-filled tracks times
-    /// the `pairwise` affinity and the F-hypothesis preference affinity (the default when some entry
-    /// is null).
+    /// The perspective LSA affinity on neighbour-filled tracks times the `pairwise` affinity and the
+    /// F-hypothesis preference affinity: takes missing entries; the default (the most accurate on
+    /// every data set measured; BENCHMARKS.md).
     FusedLsa,
 }
 
@@ -146,6 +146,14 @@ pub struct MultiFrameRequestOptions {
         skip_serializing_if = "Option::is_none"
     )]
     pub seed: Option<u64>,
+    /// Label the trajectories that no motion's reconstruction explains -1 (default false; not with
+    /// `method: pairwise`).
+    #[serde(
+        default,
+        deserialize_with = "present",
+        skip_serializing_if = "Option::is_none"
+    )]
+    pub reject_outliers: Option<bool>,
 }
 
 impl MultiFrameRequest {
@@ -182,6 +190,7 @@ impl MultiFrameRequest {
                 .max_iterations
                 .unwrap_or(multi_frame::DEFAULT_MAX_ITERATIONS),
             return_depths: self.options.return_depths.unwrap_or(false),
+            reject_outliers: self.options.reject_outliers.unwrap_or(false),
             seed: self.options.seed.unwrap_or(0),
             deadline: Deadline::none(),
         };
@@ -230,10 +239,13 @@ pub type Rows3x4 = [[f64; 4]; 3];
 pub struct MultiFrameResponse {
     /// Number of motions n.
     pub motions: usize,
-    /// Motion of each point, 0..n-1 by first appearance.
+    /// Motion of each point, 0..n-1 by first appearance; -1 for an outlier (`reject_outliers`).
     pub labels: Vec<i64>,
     /// Method used.
     pub method: MethodDto,
+    /// What outlier rejection did; only with `reject_outliers`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub outliers: Option<TrackOutliersDto>,
     /// Alternation rounds run (0 for the affine baselines).
     pub iterations: usize,
     /// True when the labels stopped changing (`siminit-lsa`: or the next round would not have lowered
@@ -250,10 +262,20 @@ pub struct MultiFrameResponse {
     pub timings_ms: Timings,
 }
 
+/// The outlier trajectories of a multi-frame solve.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct TrackOutliersDto {
+    /// Trajectories labelled -1.
+    pub count: usize,
+    /// Per motion, label order: the RMS reprojection error (px) above which a trajectory fits it
+    /// no more (4 x the median of the motion's trajectories); -1 under every motion.
+    pub thresholds_px: Vec<f64>,
+}
+
 /// One motion's reconstruction, pixels.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct MotionDetailDto {
-    /// Points labelled with this motion.
+    /// Points labelled with this motion (outliers not counted).
     pub points: usize,
     /// One 3x4 camera per frame: depth (x, y, 1)^T = P_f X, in one projective frame per motion.
     pub cameras: Vec<Rows3x4>,
@@ -306,8 +328,12 @@ impl MultiFrameResponse {
         let seg = &s.segmentation;
         Self {
             motions: seg.motions,
-            labels: seg.labels.iter().map(|&l| l as i64).collect(),
+            labels: seg.signed_labels(),
             method: s.method.into(),
+            outliers: seg.rejection.as_ref().map(|r| TrackOutliersDto {
+                count: r.outliers.iter().filter(|&&o| o).count(),
+                thresholds_px: r.thresholds_px.clone(),
+            }),
             iterations: seg.iterations,
             converged: seg.converged,
             motions_detail: s.details.iter().map(MotionDetailDto::from_detail).collect(),

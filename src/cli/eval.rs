@@ -52,6 +52,14 @@ pub struct Args {
     /// reports the fraction actually removed.
     #[arg(long, default_value_t = 0.0)]
     missing: f64,
+    /// Multi-frame: make this fraction (0..1) of the tracks wrong first (seeded per sequence): each
+    /// follows its point up to a random frame, then another track's motion (a tracker that jumped),
+    /// and must be labelled -1 (outliers count as a class in the error).
+    #[arg(long, default_value_t = 0.0)]
+    switched: f64,
+    /// Multi-frame: reject outlier trajectories (`options.reject_outliers`).
+    #[arg(long)]
+    reject_outliers: bool,
 }
 
 /// Evaluate and print the table.
@@ -59,7 +67,11 @@ pub fn run(args: Args) -> ExitCode {
     let solver: Solver = if args.two_view {
         super::eval_two_view::dataset_solver(&args.two_view_options, args.estimate_motions)
     } else {
-        multi_frame_solver(args.method.map(Into::into), args.estimate_motions)
+        multi_frame_solver(
+            args.method.map(Into::into),
+            args.estimate_motions,
+            args.reject_outliers,
+        )
     };
     let Some(dir) = &args.dir else {
         eprintln!("eval needs a data folder DIR (or `eval synth` / `eval synth-multi-frame`)");
@@ -95,6 +107,17 @@ pub fn run(args: Args) -> ExitCode {
     } else {
         selected
     };
+    let switched_seqs: Vec<eval::Sequence>;
+    let selected: Vec<&eval::Sequence> = if args.switched > 0.0 {
+        switched_seqs = selected
+            .iter()
+            .enumerate()
+            .map(|(i, s)| eval::switched(s, args.switched, i as u64))
+            .collect();
+        switched_seqs.iter().collect()
+    } else {
+        selected
+    };
     // Two views: each sequence's first and last frames, cut to the tracks seen in both, re-paired
     // when asked.
     let pairs: Vec<eval::Sequence>;
@@ -122,18 +145,24 @@ pub fn run(args: Args) -> ExitCode {
         }
     }
     let mut results = Vec::with_capacity(selected.len());
+    let mut outliers = eval::OutlierCounts::default();
     let bar = super::progress::bar(selected.len() as u64);
     for seq in &selected {
         bar.set_message(seq.name.clone());
         let start = Instant::now();
         let outcome = (solver.solve)(seq);
         let seconds = start.elapsed().as_secs_f64();
+        let truth: Vec<bool> = seq.labels.iter().map(|&l| l == eval::OUTLIER).collect();
         let (error, found_motions) = match outcome {
-            Ok(labels) => (
-                eval::misclassification(&labels, &seq.labels),
-                Some(eval::distinct_motions(&labels)),
-            ),
+            Ok(labels) => {
+                outliers.add(&labels.iter().map(|&l| l < 0).collect::<Vec<_>>(), &truth);
+                (
+                    eval::misclassification(&labels, &seq.labels),
+                    Some(eval::distinct_motions(&labels)),
+                )
+            }
             Err(e) => {
+                outliers.add_missed(&truth);
                 bar.suspend(|| eprintln!("{}: {e}", seq.name));
                 (1.0, None)
             }
@@ -152,6 +181,16 @@ pub fn run(args: Args) -> ExitCode {
     println!("method {}\n\n{}", solver.name, eval::format_table(&results));
     if args.estimate_motions {
         print!("{}", eval::format_motion_counts(&results));
+    }
+    if outliers.flagged + outliers.outliers > 0 {
+        let percent = |r: Option<f64>| r.map_or("-".into(), |r| format!("{:.1} %", 100.0 * r));
+        println!(
+            "outliers: {} flagged, {} true; precision {}, recall {}",
+            outliers.flagged,
+            outliers.outliers,
+            percent(outliers.precision()),
+            percent(outliers.recall())
+        );
     }
     let json = args.json.as_ref().map(|path| {
         (
@@ -233,7 +272,11 @@ pub struct Solver {
 
 /// The multi-frame solver with `method` (None: the default), given the true number of motions unless
 /// `estimate_motions`.
-fn multi_frame_solver(method: Option<Method>, estimate_motions: bool) -> Solver {
+fn multi_frame_solver(
+    method: Option<Method>,
+    estimate_motions: bool,
+    reject_outliers: bool,
+) -> Solver {
     let method = method.unwrap_or_default();
     Solver {
         name: MethodDto::from(method).name(),
@@ -242,6 +285,7 @@ fn multi_frame_solver(method: Option<Method>, estimate_motions: bool) -> Solver 
             let options = MultiFrameOptions {
                 motions,
                 method,
+                reject_outliers,
                 ..MultiFrameOptions::default()
             };
             // Tracks seen in fewer than 2 frames cannot be solved: they are left out and count as
@@ -257,11 +301,11 @@ fn multi_frame_solver(method: Option<Method>, estimate_motions: bool) -> Solver 
                     .map(|f| kept.iter().map(|&p| f[p]).collect())
                     .collect(),
             };
-            let labels =
+            let segmentation =
                 multi_frame::segment_tracks(&input, &options).map_err(|e| e.to_string())?;
             let mut out = vec![-1i64; seq.labels.len()];
-            for (&p, &l) in kept.iter().zip(&labels.labels) {
-                out[p] = l as i64;
+            for (&p, l) in kept.iter().zip(segmentation.signed_labels()) {
+                out[p] = l;
             }
             Ok(out)
         }),

@@ -17,13 +17,25 @@
 //! are seen) agree; a pair never seen together has affinity 0. When no frame pair has enough tracks
 //! for the two-view fits (8 per motion), step 2's segmentation is the answer.
 
-use super::{labels, lsa, neighbour_fill, pairwise, preference, run, spectral};
+use super::{labels, lsa, neighbour_fill, pairwise, preference, rejected, run, spectral};
 use super::{Factorization, MultiFrameInput, MultiFrameOptions, Normalized, Segmentation};
 use super::{SolveError, TrackInput};
 
 /// The segmentation, the per-motion factorisations of the filled trajectories, and those
 /// trajectories (normalised). The alternation's rounds and the evidence for n are those of step 2.
+/// With `reject_outliers`, outliers are judged on the observed entries only.
 pub(super) fn segment(
+    input: &TrackInput,
+    options: &MultiFrameOptions,
+) -> Result<(Segmentation, Vec<Factorization>, Normalized), SolveError> {
+    let (segmentation, facts, data) = fused(input, options)?;
+    let observed = pairwise::visibility(&input.frames);
+    let (segmentation, facts) = rejected(segmentation, facts, &data, Some(&observed), options)?;
+    Ok((segmentation, facts, data))
+}
+
+/// Steps 1-3.
+fn fused(
     input: &TrackInput,
     options: &MultiFrameOptions,
 ) -> Result<(Segmentation, Vec<Factorization>, Normalized), SolveError> {

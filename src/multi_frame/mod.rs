@@ -14,7 +14,8 @@
 //! stops before the alternation can drift away from it. `fused-lsa` (`fused.rs`), the default, runs
 //! `seginit-lsa` on the tracks (filled where entries are missing) and clusters its LSA affinity times
 //! two affinities of frame pairs: the two-view co-membership of `pairwise.rs` and the F-hypothesis
-//! preference of `preference.rs`.
+//! preference of `preference.rs`. With `reject_outliers`, tracks that no motion's reconstruction
+//! explains are then marked (`outliers.rs`) and every motion is refactorised without them.
 
 mod depths;
 mod details;
@@ -24,6 +25,7 @@ pub mod interaction;
 pub mod lsa;
 mod motions;
 mod neighbour_fill;
+pub mod outliers;
 pub mod pairwise;
 mod preference;
 pub mod project;
@@ -200,6 +202,8 @@ pub struct MultiFrameOptions {
     pub max_iterations: usize,
     /// Return the projective depths.
     pub return_depths: bool,
+    /// Mark the trajectories that no motion explains as outliers ([`outliers`]); not for `pairwise`.
+    pub reject_outliers: bool,
     /// Seed of the k-means++ restarts and the Krylov start blocks.
     pub seed: u64,
     /// Cooperative compute deadline.
@@ -214,6 +218,7 @@ impl Default for MultiFrameOptions {
             method: Method::default(),
             max_iterations: DEFAULT_MAX_ITERATIONS,
             return_depths: false,
+            reject_outliers: false,
             seed: 0,
             deadline: Deadline::none(),
         }
@@ -234,6 +239,41 @@ pub struct Segmentation {
     pub converged: bool,
     /// How n was chosen.
     pub evidence: MotionEvidence,
+    /// The outlier trajectories, when they were rejected (`reject_outliers`).
+    pub rejection: Option<outliers::Rejection>,
+}
+
+impl Segmentation {
+    /// Whether trajectory j is an outlier.
+    pub fn is_outlier(&self, j: usize) -> bool {
+        self.rejection.as_ref().is_some_and(|r| r.outliers[j])
+    }
+
+    /// The contract's labels: the motion of each trajectory, -1 for an outlier.
+    pub fn signed_labels(&self) -> Vec<i64> {
+        (0..self.labels.len())
+            .map(|j| {
+                if self.is_outlier(j) {
+                    -1
+                } else {
+                    self.labels[j] as i64
+                }
+            })
+            .collect()
+    }
+
+    /// The labels with every outlier moved past the motions (so [`labels::groups`] leaves it out).
+    fn inlier_labels(&self) -> Vec<usize> {
+        (0..self.labels.len())
+            .map(|j| {
+                if self.is_outlier(j) {
+                    usize::MAX
+                } else {
+                    self.labels[j]
+                }
+            })
+            .collect()
+    }
 }
 
 /// The full result of a multi-frame solve.
@@ -262,6 +302,8 @@ pub fn solve(
     }
     let data = Normalized::new(input)?;
     let (segmentation, factorizations) = run(&data, options, true)?;
+    let (segmentation, factorizations) =
+        rejected(segmentation, factorizations, &data, None, options)?;
     Ok(factorised(segmentation, &factorizations, &data, options))
 }
 
@@ -279,13 +321,46 @@ fn factorised(
         .collect();
     let depths = options
         .return_depths
-        .then(|| data.depths(&segmentation.labels, factorizations));
+        .then(|| data.depths(&segmentation.inlier_labels(), factorizations));
     MultiFrameSolution {
         segmentation,
         method: options.method,
         details,
         depths,
     }
+}
+
+/// With `reject_outliers`: the outlier trajectories of the segmentation (`observed`: which entries
+/// count, None for all), and every motion refactorised without them; else the input unchanged.
+fn rejected(
+    mut segmentation: Segmentation,
+    factorizations: Vec<Factorization>,
+    data: &Normalized,
+    observed: Option<&[Vec<bool>]>,
+    options: &MultiFrameOptions,
+) -> Result<(Segmentation, Vec<Factorization>), SolveError> {
+    if !options.reject_outliers {
+        return Ok((segmentation, factorizations));
+    }
+    let deadline = &options.deadline;
+    let rejection = outliers::find(
+        data,
+        observed,
+        &segmentation.labels,
+        &factorizations,
+        deadline,
+    )?;
+    let any = rejection.outliers.iter().any(|&o| o);
+    segmentation.rejection = Some(rejection);
+    if !any {
+        return Ok((segmentation, factorizations));
+    }
+    let facts = data.factorize(
+        &segmentation.inlier_labels(),
+        segmentation.motions,
+        deadline,
+    )?;
+    Ok((segmentation, facts))
 }
 
 /// Segment only (what the benchmark times): labels, without the final per-motion factorisations of the
@@ -298,7 +373,8 @@ pub fn segment(
         return segment_tracks(&TrackInput::from(input), options);
     }
     let data = Normalized::new(input)?;
-    Ok(run(&data, options, false)?.0)
+    let (segmentation, factorizations) = run(&data, options, options.reject_outliers)?;
+    Ok(rejected(segmentation, factorizations, &data, None, options)?.0)
 }
 
 /// Solve trajectories that may have missing entries: complete ones as [`solve`] does; incomplete ones
@@ -364,6 +440,12 @@ fn segment_pairwise(
             path: Some("motions".into()),
         });
     };
+    if options.reject_outliers {
+        return Err(SolveError::InvalidInput {
+            message: "method pairwise does not reject outliers: it reconstructs no motion".into(),
+            path: Some("options.reject_outliers".into()),
+        });
+    }
     let points = input.frames.first().map_or(0, Vec::len);
     let evidence = motions::given(n, points)?;
     let labels = pairwise::segment(&input.frames, n, options.seed, &options.deadline)?;
@@ -373,6 +455,7 @@ fn segment_pairwise(
         iterations: 0,
         converged: true,
         evidence,
+        rejection: None,
     })
 }
 
@@ -697,6 +780,7 @@ fn alternate(
                 iterations: 0,
                 converged: true,
                 evidence,
+                rejection: None,
             },
             facts,
         ));
@@ -728,6 +812,7 @@ fn alternate(
             iterations,
             converged,
             evidence,
+            rejection: None,
         },
         facts,
     ))

@@ -88,6 +88,7 @@ class MultiFrameResult:
         rank4_residual: (n,), each motion's relative rank-4 residual.
         depths: (F, P) projective depths when the request asked (``return_depths=True``), else ``None``.
         model_selection: how n was chosen (dict).
+        outliers: with ``reject_outliers=True``, ``{"count", "thresholds_px"}``, else ``None``.
         timings_ms: the service's timings (dict).
         raw: the whole JSON response.
     """
@@ -103,6 +104,7 @@ class MultiFrameResult:
     rank4_residual: np.ndarray
     depths: Optional[np.ndarray]
     model_selection: Dict[str, Any]
+    outliers: Optional[Dict[str, Any]]
     timings_ms: Dict[str, Any]
     raw: Dict[str, Any] = field(repr=False)
 
@@ -130,6 +132,7 @@ class MultiFrameResult:
             rank4_residual=_array([m["rank4_residual"] for m in detail]),
             depths=None if depths is None else _array(depths),
             model_selection=raw.get("model_selection", {}),
+            outliers=raw.get("outliers"),
             timings_ms=raw.get("timings_ms", {}),
             raw=raw,
         )
