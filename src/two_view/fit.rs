@@ -56,6 +56,10 @@ pub struct Fit {
 /// A start's motions, or why it has none.
 type StartResult = Result<Vec<Matrix3<f64>>, SolveError>;
 
+/// A start and its handicap: what its refined fit adds to the labelling energy when the starts are
+/// compared (see [`model_cost`]).
+type Handicapped = (f64, StartResult);
+
 /// The robust search of a problem, shared by every candidate n: the scoring subset, its background
 /// model, the local hypotheses and the sequentially found motions.
 pub struct Search {
@@ -128,13 +132,14 @@ pub enum Choices {
     /// The facility-location choice alone (how the candidates of an estimated n are compared: their
     /// unique support is measured on it).
     Single,
-    /// Both choices for two motions or more (the fit that is returned).
+    /// All three choices for two motions or more (the fit that is returned).
     Diverse,
 }
 
 /// Fit n motions as `options.init` says, and keep the start whose labelling energy (smoothed
 /// truncated Sampson cost at the smallest noise level any start reached, each outlier at the
-/// likelihood-ratio cost of [`smooth::outlier_cost`]) is lowest. The closed form
+/// likelihood-ratio cost of [`smooth::outlier_cost`]) plus its handicap ([`model_cost`] for the
+/// choice among distinct hypotheses, 0 for the others) is lowest. The closed form
 /// is a start only when `mb` is given (enough points for it). With `Auto`, a start that fails is
 /// skipped as long as another succeeds.
 pub fn fit_motions(
@@ -146,12 +151,15 @@ pub fn fit_motions(
     choices: Choices,
     options: &TwoViewOptions,
 ) -> Result<Fit, SolveError> {
-    let mut starts: Vec<(Start, StartResult)> = Vec::new();
+    let mut starts: Vec<(Start, Handicapped)> = Vec::new();
     let tau = threshold(options, search.scale_px(n));
     if let (Some(mb), true) = (mb, options.init != Init::Sampling) {
         starts.push((
             Start::Algebraic,
-            segment::segment(problem, mb, tau, options).map(|s| s.fundamentals),
+            (
+                0.0,
+                segment::segment(problem, mb, tau, options).map(|s| s.fundamentals),
+            ),
         ));
     }
     if options.init != Init::Algebraic {
@@ -159,12 +167,15 @@ pub fn fit_motions(
             starts.push((Start::Sampling, fs));
         }
     }
-    let mut fits = Vec::new();
+    let (mut fits, mut handicaps) = (Vec::new(), Vec::new());
     let mut first_error = None;
-    for (start, fs) in starts {
+    for (start, (handicap, fs)) in starts {
         options.deadline.check()?;
         match fs.and_then(|fs| refine_start(problem, graph, fs, start, search, options)) {
-            Ok(f) => fits.push(f),
+            Ok(f) => {
+                fits.push(f);
+                handicaps.push(handicap);
+            }
             Err(SolveError::DeadlineExceeded(d)) => return Err(d.into()),
             Err(e) => first_error = first_error.or(Some(e)),
         }
@@ -196,7 +207,11 @@ pub fn fit_motions(
         }
         .energy(&labels)
     };
-    let energies: Vec<f64> = fits.iter().map(energy).collect();
+    let energies: Vec<f64> = fits
+        .iter()
+        .zip(&handicaps)
+        .map(|(f, h)| energy(f) + h)
+        .collect();
     let best = (0..fits.len()).min_by(|&a, &b| energies[a].total_cmp(&energies[b]));
     match best {
         Some(i) => Ok(fits.swap_remove(i)),
@@ -214,13 +229,14 @@ fn threshold(options: &TwoViewOptions, scale_px: Option<f64>) -> Option<f64> {
 }
 
 /// The sampling starts: n motions chosen among the found motions and the polished local hypotheses
-/// in one or two ways (`choices`; distinct choices only, the labelling energy decides among them
+/// in one or three ways (`choices`; distinct choices only, the labelling energy decides among them
 /// after refinement), each polished by robust Sampson reassignment and per-group 8-point. The
 /// choices: the n that minimise the Sampson cost truncated at the inlier scale (or a noise-level
 /// estimate when nothing meaningful was found); the most meaningful hypothesis in turn on the points
-/// not yet explained ([`sampling::select_sequential`]). The truncated cost alone is fooled by
+/// not yet explained ([`sampling::select_sequential`]); the first choice among hypotheses distinct in
+/// consensus space ([`sampling::select_distinct`]). The truncated cost alone is fooled by
 /// near-duplicates of a large motion, which split its noise between them, where a small motion among
-/// many wrong matches gains less (measured on Hopkins155 with half the matches re-paired: the two
+/// many wrong matches gains less (measured on Hopkins155 with half the matches re-paired: the
 /// choices are about as good alone, but fail on different pairs).
 fn sampling_starts(
     problem: &Problem,
@@ -229,37 +245,51 @@ fn sampling_starts(
     tau: Option<f64>,
     choices: Choices,
     options: &TwoViewOptions,
-) -> Vec<StartResult> {
+) -> Vec<Handicapped> {
     let pool = sampling::pool(&search.found, &search.local);
     let dist = problem.squared_sampson(&pool, search.subset.iter().copied());
     let cap = search
         .scale_px(n)
         .or(tau)
         .unwrap_or_else(|| sampling::truncation_px(&dist));
-    let mut chosen = vec![sampling::select(&dist, n, cap)];
+    let mut chosen = vec![(0.0, sampling::select(&dist, n, cap))];
     // With one motion there is no second slot for a near-duplicate to take: one choice.
     if choices == Choices::Diverse && n > 1 {
-        chosen.push(sampling::select_sequential(
-            problem,
-            &search.background,
-            &pool,
-            &search.subset,
-            n,
+        let sequential =
+            sampling::select_sequential(problem, &search.background, &pool, &search.subset, n);
+        chosen.push((0.0, sequential));
+        chosen.push((
+            model_cost(problem.len()),
+            sampling::select_distinct(&dist, n, cap),
         ));
     }
     let (mut distinct, mut seen) = (Vec::with_capacity(chosen.len()), Vec::new());
-    for chosen in chosen {
+    for (handicap, chosen) in chosen {
         let mut key = chosen.clone();
         key.sort_unstable();
         if !seen.contains(&key) {
             seen.push(key);
-            distinct.push(chosen);
+            distinct.push((handicap, chosen));
         }
     }
     distinct
         .into_iter()
-        .map(|chosen| sampling_start(problem, &pool, &chosen, n, tau, options))
+        .map(|(handicap, chosen)| {
+            let start = sampling_start(problem, &pool, &chosen, n, tau, options);
+            (handicap, start)
+        })
         .collect()
+}
+
+/// The model cost of one fundamental matrix in GRIC (Torr 1998), in the labelling energy's units:
+/// 7 parameters at ln(4 N) each for N correspondences (4 coordinates each). The choice among
+/// distinct hypotheses ([`sampling::select_distinct`]) pays it: that choice drops hypotheses, and a
+/// true motion whose consensus overlaps another's (a short baseline, where every F explains most
+/// points) is dropped too, so its fit replaces the others only when it gains more than one more F's
+/// worth. Measured without it: the multi-frame `pairwise` method lost 6.25 % of a synthetic 3-motion
+/// scene (5.00 before), from frame pairs one frame apart, labelled worse at a lower energy.
+fn model_cost(points: usize) -> f64 {
+    7.0 * (4.0 * points as f64).ln()
 }
 
 /// One sampling start: the chosen hypotheses of `pool`, polished by robust Sampson reassignment and

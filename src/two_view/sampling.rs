@@ -8,8 +8,10 @@
 //! consensus aside, search the rest. Every hypothesis is polished by local optimisation (refits to its
 //! own a-contrario inliers). The n motions are then chosen among all hypotheses jointly ([`select`]):
 //! the n that together minimise the Sampson cost truncated at the inlier scale, a facility location
-//! over the hypotheses' consensus sets (greedy additions, then swaps), and, as a second choice, the
-//! most meaningful hypothesis in turn on the points not yet explained ([`select_sequential`]).
+//! over the hypotheses' consensus sets (greedy additions, then swaps); as a second choice, the
+//! most meaningful hypothesis in turn on the points not yet explained ([`select_sequential`]); as a
+//! third, the same facility location among distinct hypotheses only ([`select_distinct`]: a
+//! near-duplicate of a more meaningful hypothesis in consensus space is dropped first).
 
 use super::contrario::{Background, Significance, SAMPLE};
 use super::multibody::Problem;
@@ -45,6 +47,9 @@ const DEADLINE_SAMPLES: usize = 64;
 /// A found motion's consensus set aside before searching for the next is its inliers within this many
 /// times its a-contrario scale: the tail of a motion's noise is not evidence of another motion.
 const SET_ASIDE: f64 = 2.0;
+/// Most overlap (Jaccard index of the consensus sets) a hypothesis may have with a more meaningful
+/// one and still count as another motion in [`select_distinct`]: above it, the two are one motion.
+const MAX_OVERLAP: f64 = 0.5;
 
 /// A hypothesis with its significance on the correspondences it was scored on.
 #[derive(Debug, Clone, Copy)]
@@ -351,6 +356,67 @@ pub fn select(dist: &[Vec<f64>], n: usize, truncation_px: f64) -> Vec<usize> {
     chosen
 }
 
+/// Indices of n hypotheses chosen as [`select`] does, but among distinct ones only ([`distinct`],
+/// consensus sets the points within [`SET_ASIDE`] times the truncation): the truncated cost is lowered
+/// by a near-duplicate of a large motion, which splits its noise, more than by a small motion among
+/// many wrong matches; without the duplicates the small motion's hypothesis is what is left to take.
+pub fn select_distinct(dist: &[Vec<f64>], n: usize, truncation_px: f64) -> Vec<usize> {
+    let kept = distinct(dist, SET_ASIDE * truncation_px);
+    let rows: Vec<Vec<f64>> = kept.iter().map(|&h| dist[h].clone()).collect();
+    select(&rows, n, truncation_px)
+        .into_iter()
+        .map(|k| kept[k])
+        .collect()
+}
+
+/// Non-maximum suppression in consensus space: the hypotheses (rows of squared distances, most
+/// meaningful first) whose consensus set (the points within `radius_px`) overlaps that of every more
+/// meaningful one kept by at most [`MAX_OVERLAP`].
+fn distinct(dist: &[Vec<f64>], radius_px: f64) -> Vec<usize> {
+    let limit = radius_px * radius_px;
+    let sets: Vec<Consensus> = dist
+        .iter()
+        .map(|row| Consensus::within(row, limit))
+        .collect();
+    let mut kept: Vec<usize> = Vec::new();
+    for (h, set) in sets.iter().enumerate() {
+        if kept.iter().all(|&k| set.jaccard(&sets[k]) <= MAX_OVERLAP) {
+            kept.push(h);
+        }
+    }
+    kept
+}
+
+/// A hypothesis' consensus set: one bit per point.
+struct Consensus(Vec<u64>);
+
+impl Consensus {
+    /// The points whose squared distance is at most `limit` (NaN: outside).
+    fn within(row: &[f64], limit: f64) -> Self {
+        let mut bits = vec![0u64; row.len().div_ceil(64)];
+        for (j, d) in row.iter().enumerate() {
+            if *d <= limit {
+                bits[j / 64] |= 1 << (j % 64);
+            }
+        }
+        Self(bits)
+    }
+
+    /// |A ∩ B| / |A ∪ B| (0 for two empty sets).
+    fn jaccard(&self, other: &Self) -> f64 {
+        let (mut both, mut either) = (0u32, 0u32);
+        for (a, b) in self.0.iter().zip(&other.0) {
+            both += (a & b).count_ones();
+            either += (a | b).count_ones();
+        }
+        if either == 0 {
+            0.0
+        } else {
+            f64::from(both) / f64::from(either)
+        }
+    }
+}
+
 /// Indices of up to n hypotheses of `pool` chosen in turn as the most meaningful on the points of
 /// `subset` not yet explained, each one's consensus within SET_ASIDE times its scale then set aside
 /// (as [`peel`] does, but over the pool only). Stops early when no point is left.
@@ -452,8 +518,8 @@ mod tests {
         }
     }
 
-    #[test]
-    fn sequential_selection_skips_a_copy_of_a_motion_already_chosen() {
+    /// A noise-free two-motion scene (60 points each) and its problem.
+    fn two_motions() -> (Scene, Problem) {
         let s = Scene::generate(&SceneSpec {
             motions: 2,
             points_per_motion: 60,
@@ -461,6 +527,12 @@ mod tests {
             ..SceneSpec::default()
         });
         let p = Problem::of_scene(&s);
+        (s, p)
+    }
+
+    #[test]
+    fn sequential_selection_skips_a_copy_of_a_motion_already_chosen() {
+        let (s, p) = two_motions();
         let (f0, f1) = (s.fundamentals[0], s.fundamentals[1]);
         let copy = f0 + Matrix3::from_element(1e-3 * f0.norm());
         let pool = [f0, copy, f1];
@@ -468,5 +540,43 @@ mod tests {
         let mut chosen = select_sequential(&p, &Background::new(&p, p.len()), &pool, &all, 2);
         chosen.sort_unstable();
         assert_eq!(chosen, vec![0, 2]);
+    }
+
+    #[test]
+    fn consensus_suppression_drops_only_the_copy_of_a_motion() {
+        let (s, p) = two_motions();
+        let (f0, f1) = (s.fundamentals[0], s.fundamentals[1]);
+        // A copy of f0 with its own noise: F33 moved so that motion 0 is at most 0.5 px from it (the
+        // Sampson distance is about linear in a small change).
+        let mut unit = Matrix3::zeros();
+        unit[(2, 2)] = 1e-9 * f0.norm();
+        let own: Vec<usize> = (0..p.len()).filter(|&j| s.labels[j] == 0).collect();
+        let moved = p
+            .sampson_of(&(f0 + unit), &own)
+            .into_iter()
+            .fold(0.0, f64::max);
+        let copy = f0 + unit * (0.5 / moved);
+        let dist = p.squared_sampson(&[f0, copy, f1], 0..p.len());
+        assert!(dist[1]
+            .iter()
+            .zip(&s.labels)
+            .any(|(d, &l)| l == 0 && *d > 0.01));
+        assert_eq!(distinct(&dist, 1.0), vec![0, 2]);
+        // The copy first: it is kept, and the exact F becomes the duplicate.
+        let dist = p.squared_sampson(&[copy, f0, f1], 0..p.len());
+        assert_eq!(distinct(&dist, 1.0), vec![0, 2]);
+        let mut chosen = select_distinct(&dist, 2, 1.0);
+        chosen.sort_unstable();
+        assert_eq!(chosen, vec![0, 2]);
+    }
+
+    #[test]
+    fn jaccard_counts_shared_points_over_either() {
+        let a = Consensus::within(&[0.0, 0.0, 5.0, 0.0], 1.0);
+        let b = Consensus::within(&[0.0, 5.0, 0.0, f64::NAN], 1.0);
+        assert_eq!(a.jaccard(&b), 0.25);
+        assert_eq!(a.jaccard(&a), 1.0);
+        let empty = Consensus::within(&[5.0; 70], 1.0);
+        assert_eq!(empty.jaccard(&empty), 0.0);
     }
 }
