@@ -570,8 +570,8 @@ components:
         cameras,
         fundamental matrices, rank4_residual and depths are those of the filled tracks (a missing
         entry's depth is that of its filled point). fused-lsa is the most accurate method on every
-        set measured (Hopkins155 0.47 %, Hopkins12 2.05 %, KT3DMoSeg complete windows 2.52 %, KT3DMoSeg
-        with missing entries 7.22 %, n given), at 3-5 times the cost of seginit-lsa (about 0.9 s per
+        set measured (Hopkins155 0.44 %, Hopkins12 2.05 %, KT3DMoSeg complete windows 2.52 %, KT3DMoSeg
+        with missing entries 6.57 %, n given), at 3-5 times the cost of seginit-lsa (about 0.9 s per
         Hopkins155 sequence on one core); ask for seginit-lsa or lsa when speed matters more. Omitted:
         fused-lsa.
       type: string
