@@ -91,21 +91,24 @@ fn exact_complete_tracks_with_jumps_lose_only_the_jumped_tracks() {
 
 #[test]
 fn tracks_with_jumps_and_missing_entries_lose_the_jumped_tracks_that_stand_out() {
-    // The cameras are refitted to the observed entries by alternation, which converges slowly: on
-    // exact tracks with 30 % missing a few inliers stay above the 1 px floor. Measured: seed 1
-    // 8 of 13 switched tracks flagged and 3 inliers, seed 2 10 of 15 and none; at 0.5 px, seed 1
-    // 11 of 13 and none. (Many switched tracks are left as they are: a jump needs both tracks seen.)
+    // Judged on the observed entries by frame-pair F's. Measured: exact tracks, seed 1 8 of 13
+    // switched tracks flagged, seed 2 10 of 15, no inlier; at 0.5 px, seed 1 8 of 13, no inlier.
+    // A jump shows only in the frame pairs chosen for that track that see it, and many switched
+    // tracks are left as they are (a jump needs both tracks seen).
     for (noise, seed) in [(0.0, 1), (0.0, 2), (0.5, 1)] {
         let seq = scene(noise, 0.3, 0.15, seed);
         let labels = solve(&seq, Method::FusedLsa);
         let (right, outliers, false_alarms) = counts(&labels, &seq);
         let inliers = labels.len() - outliers;
+        if noise == 0.0 {
+            assert_eq!(false_alarms, 0, "seed {seed}");
+        }
         assert!(
-            false_alarms as f64 <= 0.02 * inliers as f64,
+            false_alarms as f64 <= 0.01 * inliers as f64,
             "{noise} px, seed {seed}: {false_alarms} inliers flagged"
         );
         assert!(
-            right as f64 >= 0.55 * outliers as f64,
+            right as f64 >= 0.5 * outliers as f64,
             "{noise} px, seed {seed}: {right} of {outliers}"
         );
         assert!(inlier_error(&labels, &seq) <= 0.01);

@@ -267,8 +267,9 @@ pub struct MultiFrameResponse {
 pub struct TrackOutliersDto {
     /// Trajectories labelled -1.
     pub count: usize,
-    /// Per motion, label order: the RMS reprojection error (px) above which a trajectory fits it
-    /// no more (4 x the median of the motion's trajectories); -1 under every motion.
+    /// Per motion, label order: the error (px; RMS reprojection error, or with missing entries RMS
+    /// Sampson distance over frame pairs) above which a trajectory fits it no more (4 x the median
+    /// of the motion's trajectories, at least 1 px); -1 when it fits none.
     pub thresholds_px: Vec<f64>,
 }
 

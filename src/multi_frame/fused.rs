@@ -30,7 +30,9 @@ pub(super) fn segment(
 ) -> Result<(Segmentation, Vec<Factorization>, Normalized), SolveError> {
     let (segmentation, facts, data) = fused(input, options)?;
     let observed = pairwise::visibility(&input.frames);
-    let (segmentation, facts) = rejected(segmentation, facts, &data, Some(&observed), options)?;
+    let complete = observed.iter().flatten().all(|&v| v);
+    let observed = (!complete).then_some(observed.as_slice());
+    let (segmentation, facts) = rejected(segmentation, facts, &data, observed, options)?;
     Ok((segmentation, facts, data))
 }
 
