@@ -96,12 +96,23 @@ pub fn scoring_subset<R: Rng>(points: usize, rng: &mut R) -> Vec<usize> {
 /// Local optimisation: refit F (Gram 8-point) to its a-contrario inliers among `subset` while that
 /// makes it more meaningful, at most LO_ROUNDS times.
 pub fn polish(problem: &Problem, bg: &Background, f: Matrix3<f64>, subset: &[usize]) -> Scored {
-    let mut best = Scored {
-        f,
-        significance: bg.of(problem, &f, subset),
-    };
+    let r = problem.sampson_of(&f, subset);
+    let mut sorted = r.clone();
+    let significance = bg.significance(&mut sorted);
+    optimise_locally(problem, bg, Scored { f, significance }, r, subset)
+}
+
+/// [`polish`] from a hypothesis already scored on `subset`, whose residuals there (in `subset`
+/// order) are `r`: each round's residuals are those of the refit that scored it, not computed again.
+fn optimise_locally(
+    problem: &Problem,
+    bg: &Background,
+    mut best: Scored,
+    mut r: Vec<f64>,
+    subset: &[usize],
+) -> Scored {
+    let mut sorted = Vec::with_capacity(subset.len());
     for _ in 0..LO_ROUNDS {
-        let r = problem.sampson_of(&best.f, subset);
         let limit = best.significance.scale_px;
         let (x1, x2): (Vec<Vector2<f64>>, Vec<Vector2<f64>>) = subset
             .iter()
@@ -112,7 +123,10 @@ pub fn polish(problem: &Problem, bg: &Background, f: Matrix3<f64>, subset: &[usi
         let Ok(g) = eight_point_gram(&x1, &x2) else {
             break;
         };
-        let s = bg.of(problem, &g, subset);
+        let refit = problem.sampson_of(&g, subset);
+        sorted.clear();
+        sorted.extend_from_slice(&refit);
+        let s = bg.significance(&mut sorted);
         if !(s.log10_nfa < best.significance.log10_nfa) {
             break;
         }
@@ -120,6 +134,7 @@ pub fn polish(problem: &Problem, bg: &Background, f: Matrix3<f64>, subset: &[usi
             f: g,
             significance: s,
         };
+        r = refit;
     }
     best
 }
@@ -210,7 +225,9 @@ pub fn peel<R: Rng>(
             }
             let s = bg.significance(r);
             if best.is_none_or(|b| s.log10_nfa < b.significance.log10_nfa) {
-                *best = Some(polish(problem, bg, f, &remaining));
+                let scored = Scored { f, significance: s };
+                let r = problem.sampson_of(&f, &remaining);
+                *best = Some(optimise_locally(problem, bg, scored, r, &remaining));
             }
         };
         for s in local {
