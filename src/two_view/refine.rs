@@ -187,9 +187,9 @@ impl<'a> MultibodyCost<'a> {
                 let weighted = rows[m1] * w;
                 grad[m1] += weighted * t.e;
                 for m2 in 0..m1 {
-                    blocks[m1][m2].ger(1.0, &weighted, &rows[m2], 1.0);
+                    add_outer(&mut blocks[m1][m2], &weighted, &rows[m2], false);
                 }
-                add_lower_outer(&mut blocks[m1][m1], &weighted, &rows[m1]);
+                add_outer(&mut blocks[m1][m1], &weighted, &rows[m1], true);
             }
         }
         let dim = DIM * n;
@@ -303,11 +303,12 @@ type Row = SVector<f64, DIM>;
 /// One motion pair's block of J^T W J.
 type Block = SMatrix<f64, DIM, DIM>;
 
-/// The lower triangle of block += u v^T (a diagonal block: the upper triangle is filled at the end).
+/// block += u v^T, only its lower triangle when `lower` (a diagonal block: the upper triangle is
+/// filled at the end).
 #[inline(always)]
-fn add_lower_outer(block: &mut Block, u: &Row, v: &Row) {
+fn add_outer(block: &mut Block, u: &Row, v: &Row, lower: bool) {
     for c in 0..DIM {
-        for r in c..DIM {
+        for r in if lower { c } else { 0 }..DIM {
             block[(r, c)] += u[r] * v[c];
         }
     }

@@ -162,14 +162,15 @@ fn samples_needed(inliers: usize, total: usize) -> usize {
 /// displacement, so they are near in the joint space even where bodies interleave in each image).
 /// None when too few of the seed's neighbours are left.
 fn near_sample<R: Rng>(
-    search: &JointNeighbours,
+    search: &mut NearPools,
     left: &[bool],
     seed: usize,
     rng: &mut R,
 ) -> Option<[usize; SAMPLE]> {
     let near: Vec<usize> = search
-        .nearest(seed, NEAR_POOL, false)
-        .into_iter()
+        .of(seed)
+        .iter()
+        .copied()
         .filter(|&j| left[j])
         .collect();
     if near.len() < SAMPLE - 1 {
@@ -183,6 +184,29 @@ fn near_sample<R: Rng>(
             near[pick.index(i - 1)]
         }
     }))
+}
+
+/// The NEAR_POOL nearest correspondences of each seed in the joint image space, searched once per
+/// seed (a seed is drawn again and again across the samples and motions of [`peel`]).
+struct NearPools<'a> {
+    search: &'a JointNeighbours,
+    pools: Vec<Option<Vec<usize>>>,
+}
+
+impl<'a> NearPools<'a> {
+    /// No pool searched yet, for the `points` correspondences of `search`.
+    fn new(search: &'a JointNeighbours, points: usize) -> Self {
+        Self {
+            search,
+            pools: vec![None; points],
+        }
+    }
+
+    /// The pool of `seed`, nearest first.
+    fn of(&mut self, seed: usize) -> &[usize] {
+        let search = self.search;
+        self.pools[seed].get_or_insert_with(|| search.nearest(seed, NEAR_POOL, false))
+    }
 }
 
 /// Sequential a-contrario RANSAC over `subset`: up to `motions` times, the most meaningful of the
@@ -205,6 +229,7 @@ pub fn peel<R: Rng>(
     let mut remaining: Vec<usize> = subset.to_vec();
     let mut found = Vec::new();
     let mut r = Vec::with_capacity(subset.len());
+    let mut pools = NearPools::new(search, problem.len());
     while found.len() < motions && remaining.len() > SAMPLE + 1 {
         let mut best: Option<Scored> = None;
         let consider = |f: Matrix3<f64>, best: &mut Option<Scored>, r: &mut Vec<f64>| {
@@ -244,7 +269,7 @@ pub fn peel<R: Rng>(
             drawn += 1;
             let idx = if drawn % 2 == 0 {
                 near_sample(
-                    search,
+                    &mut pools,
                     &left,
                     remaining[rng.gen_range(0..remaining.len())],
                     rng,
