@@ -96,12 +96,23 @@ pub fn scoring_subset<R: Rng>(points: usize, rng: &mut R) -> Vec<usize> {
 /// Local optimisation: refit F (Gram 8-point) to its a-contrario inliers among `subset` while that
 /// makes it more meaningful, at most LO_ROUNDS times.
 pub fn polish(problem: &Problem, bg: &Background, f: Matrix3<f64>, subset: &[usize]) -> Scored {
-    let mut best = Scored {
-        f,
-        significance: bg.of(problem, &f, subset),
-    };
+    let r = problem.sampson_of(&f, subset);
+    let mut sorted = r.clone();
+    let significance = bg.significance(&mut sorted);
+    optimise_locally(problem, bg, Scored { f, significance }, r, subset)
+}
+
+/// [`polish`] from a hypothesis already scored on `subset`, whose residuals there (in `subset`
+/// order) are `r`: each round's residuals are those of the refit that scored it, not computed again.
+fn optimise_locally(
+    problem: &Problem,
+    bg: &Background,
+    mut best: Scored,
+    mut r: Vec<f64>,
+    subset: &[usize],
+) -> Scored {
+    let mut sorted = Vec::with_capacity(subset.len());
     for _ in 0..LO_ROUNDS {
-        let r = problem.sampson_of(&best.f, subset);
         let limit = best.significance.scale_px;
         let (x1, x2): (Vec<Vector2<f64>>, Vec<Vector2<f64>>) = subset
             .iter()
@@ -112,7 +123,10 @@ pub fn polish(problem: &Problem, bg: &Background, f: Matrix3<f64>, subset: &[usi
         let Ok(g) = eight_point_gram(&x1, &x2) else {
             break;
         };
-        let s = bg.of(problem, &g, subset);
+        let refit = problem.sampson_of(&g, subset);
+        sorted.clear();
+        sorted.extend_from_slice(&refit);
+        let s = bg.significance(&mut sorted);
         if !(s.log10_nfa < best.significance.log10_nfa) {
             break;
         }
@@ -120,6 +134,7 @@ pub fn polish(problem: &Problem, bg: &Background, f: Matrix3<f64>, subset: &[usi
             f: g,
             significance: s,
         };
+        r = refit;
     }
     best
 }
@@ -147,14 +162,15 @@ fn samples_needed(inliers: usize, total: usize) -> usize {
 /// displacement, so they are near in the joint space even where bodies interleave in each image).
 /// None when too few of the seed's neighbours are left.
 fn near_sample<R: Rng>(
-    search: &JointNeighbours,
+    search: &mut NearPools,
     left: &[bool],
     seed: usize,
     rng: &mut R,
 ) -> Option<[usize; SAMPLE]> {
     let near: Vec<usize> = search
-        .nearest(seed, NEAR_POOL, false)
-        .into_iter()
+        .of(seed)
+        .iter()
+        .copied()
         .filter(|&j| left[j])
         .collect();
     if near.len() < SAMPLE - 1 {
@@ -168,6 +184,29 @@ fn near_sample<R: Rng>(
             near[pick.index(i - 1)]
         }
     }))
+}
+
+/// The NEAR_POOL nearest correspondences of each seed in the joint image space, searched once per
+/// seed (a seed is drawn again and again across the samples and motions of [`peel`]).
+struct NearPools<'a> {
+    search: &'a JointNeighbours,
+    pools: Vec<Option<Vec<usize>>>,
+}
+
+impl<'a> NearPools<'a> {
+    /// No pool searched yet, for the `points` correspondences of `search`.
+    fn new(search: &'a JointNeighbours, points: usize) -> Self {
+        Self {
+            search,
+            pools: vec![None; points],
+        }
+    }
+
+    /// The pool of `seed`, nearest first.
+    fn of(&mut self, seed: usize) -> &[usize] {
+        let search = self.search;
+        self.pools[seed].get_or_insert_with(|| search.nearest(seed, NEAR_POOL, false))
+    }
 }
 
 /// Sequential a-contrario RANSAC over `subset`: up to `motions` times, the most meaningful of the
@@ -190,6 +229,7 @@ pub fn peel<R: Rng>(
     let mut remaining: Vec<usize> = subset.to_vec();
     let mut found = Vec::new();
     let mut r = Vec::with_capacity(subset.len());
+    let mut pools = NearPools::new(search, problem.len());
     while found.len() < motions && remaining.len() > SAMPLE + 1 {
         let mut best: Option<Scored> = None;
         let consider = |f: Matrix3<f64>, best: &mut Option<Scored>, r: &mut Vec<f64>| {
@@ -210,7 +250,9 @@ pub fn peel<R: Rng>(
             }
             let s = bg.significance(r);
             if best.is_none_or(|b| s.log10_nfa < b.significance.log10_nfa) {
-                *best = Some(polish(problem, bg, f, &remaining));
+                let scored = Scored { f, significance: s };
+                let r = problem.sampson_of(&f, &remaining);
+                *best = Some(optimise_locally(problem, bg, scored, r, &remaining));
             }
         };
         for s in local {
@@ -227,7 +269,7 @@ pub fn peel<R: Rng>(
             drawn += 1;
             let idx = if drawn % 2 == 0 {
                 near_sample(
-                    search,
+                    &mut pools,
                     &left,
                     remaining[rng.gen_range(0..remaining.len())],
                     rng,
