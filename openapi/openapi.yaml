@@ -594,13 +594,14 @@ components:
             Label -1 the trajectories that no motion explains (a tracker that jumped to another
             feature). After the segmentation, a trajectory's error under a motion is its RMS reprojection
             error (pixels) over the frames where it is seen; a motion's scale is the median error of its
-            trajectories (at least 0.25 px); a trajectory is an outlier when its error exceeds 4 times the
-            scale of every motion. Each motion is refitted without its outliers (first to its better
+            trajectories (at least 0.25 px); a trajectory is an outlier when, under every motion, its error
+            exceeds 4 times the scale and the median plus 5 robust deviations (1.4826 x the median
+            absolute deviation of the motion's errors; real errors are heavy-tailed). Each motion is refitted without its outliers (first to its better
             half), alternating until they settle. With missing entries (whose factorisation saw
             filled-in entries) the error is instead the RMS Sampson distance, over the frame pairs where
             the trajectory is seen, to the motion's F of that pair (8-point fit to its trajectories seen
             in both frames, refitted to the better half): observed entries only. Off by default: it
-            flags a few per cent of Hopkins155's clean trajectories and about 8 % of KT3DMoSeg's
+            flags a few per cent of the clean trajectories of Hopkins155 and KT3DMoSeg
             (BENCHMARKS.md). Not with method pairwise (422 at options.reject_outliers).
           type: boolean
           default: false
@@ -656,7 +657,7 @@ components:
           type: integer
           minimum: 0
         thresholds_px:
-          description: Per motion, in label order, the error (pixels; RMS reprojection error, or with missing entries RMS Sampson distance over frame pairs) above which a trajectory does not fit it (4 x the motion's median, at least 1 px); an outlier fits none.
+          description: Per motion, in label order, the error (pixels; RMS reprojection error, or with missing entries RMS Sampson distance over frame pairs) above which a trajectory does not fit it (the larger of 4 x the motion's median, at least 1 px, and the median plus 5 robust deviations); an outlier fits none.
           type: array
           items: {type: number, minimum: 0}
           maxItems: 5

@@ -268,8 +268,9 @@ pub struct TrackOutliersDto {
     /// Trajectories labelled -1.
     pub count: usize,
     /// Per motion, label order: the error (px; RMS reprojection error, or with missing entries RMS
-    /// Sampson distance over frame pairs) above which a trajectory fits it no more (4 x the median
-    /// of the motion's trajectories, at least 1 px); -1 when it fits none.
+    /// Sampson distance over frame pairs) above which a trajectory fits it no more (the larger of 4 x
+    /// the median of the motion's trajectories, at least 1 px, and the median plus 5 robust
+    /// deviations); -1 when it fits none.
     pub thresholds_px: Vec<f64>,
 }
 

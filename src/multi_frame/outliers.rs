@@ -10,8 +10,9 @@
 //!   pair (the 8-point fit to the motion's tracks seen in both frames): observed entries only.
 //!
 //! Each motion's scale is the median error of the tracks labelled with it (at least
-//! [`MIN_SCALE_PX`]); a track is an outlier when its error exceeds [`THRESHOLD`] times the scale
-//! under every motion it can be judged by. Motions left with fewer than
+//! [`MIN_SCALE_PX`]); a track is an outlier when its error exceeds [`THRESHOLD`] times the scale,
+//! and the median plus [`MAD_Z`] robust deviations of the motion's errors (real errors are
+//! heavy-tailed), under every motion it can be judged by. Motions left with fewer than
 //! [`super::MIN_POINTS_PER_MOTION`] inliers keep all their tracks. Outliers pull a fit towards them,
 //! so each motion is first refitted to the better half of its tracks, then rejection and refits to
 //! the inliers alternate ([`find`]).
@@ -32,6 +33,9 @@ pub const ROUNDS: usize = 5;
 /// Smallest motion scale (px): on exact data the median error is at rounding level, and rounding
 /// must not make outliers.
 pub const MIN_SCALE_PX: f64 = 0.25;
+/// With heavy-tailed errors (real tracks), a track must also be this many robust deviations (1.4826
+/// x the median absolute deviation of the motion's errors) above the motion's median.
+pub const MAD_Z: f64 = 5.0;
 /// Correspondences of a frame pair's 8-point fit at least.
 const MIN_PAIR_POINTS: usize = 8;
 
@@ -103,7 +107,8 @@ fn inlier_labels(labels: &[usize], outliers: &[bool]) -> Vec<usize> {
 }
 
 /// Mark the tracks whose error exceeds `factor` times the scale of every motion that can judge them
-/// (its median error over the tracks `labels` gives it; a track no motion can judge is kept).
+/// (its median error over the tracks `labels` gives it), and (`factor` > 1) also the median plus
+/// [`MAD_Z`] robust deviations of those errors; a track no motion can judge is kept.
 fn reject(errors: &Errors, labels: &[usize], n: usize, factor: f64) -> Rejection {
     let thresholds_px: Vec<f64> = labels::groups(labels, n)
         .iter()
@@ -114,7 +119,13 @@ fn reject(errors: &Errors, labels: &[usize], n: usize, factor: f64) -> Rejection
                 .map(|&j| errors[j][k])
                 .filter(|e| !e.is_nan())
                 .collect();
-            factor * median(&own).max(MIN_SCALE_PX)
+            let centre = median(&own);
+            let scale = centre.max(MIN_SCALE_PX);
+            if factor > 1.0 {
+                (factor * scale).max(centre + MAD_Z * robust_sigma(&own, centre))
+            } else {
+                factor * scale
+            }
         })
         .collect();
     let mut outliers: Vec<bool> = errors
@@ -139,6 +150,13 @@ fn reject(errors: &Errors, labels: &[usize], n: usize, factor: f64) -> Rejection
         outliers,
         thresholds_px,
     }
+}
+
+/// 1.4826 x the median absolute deviation of `errors` from `centre` (the standard deviation, for
+/// normal errors).
+fn robust_sigma(errors: &[f64], centre: f64) -> f64 {
+    let deviations: Vec<f64> = errors.iter().map(|e| (e - centre).abs()).collect();
+    1.4826 * median(&deviations)
 }
 
 /// Reprojection errors (complete tracks) under each motion's `cameras`.
