@@ -92,29 +92,28 @@ pub fn run(args: Args) -> ExitCode {
                 .is_none_or(|o| s.name.contains(o.as_str()))
         })
         .collect();
-    let tracked_seqs: Vec<eval::Sequence>;
-    let selected: Vec<&eval::Sequence> = if args.missing > 0.0 {
-        tracked_seqs = selected
+    // The simulated tracker (missing entries), then tracker jumps (wrong tracks), when asked.
+    let simulated: Vec<eval::Sequence>;
+    let selected: Vec<&eval::Sequence> = if args.missing > 0.0 || args.switched > 0.0 {
+        simulated = selected
             .iter()
             .enumerate()
-            .map(|(i, s)| eval::tracked(s, args.missing, i as u64))
+            .map(|(i, &s)| {
+                let seen = if args.missing > 0.0 {
+                    eval::tracked(s, args.missing, i as u64)
+                } else {
+                    s.clone()
+                };
+                eval::switched(&seen, args.switched, i as u64)
+            })
             .collect();
-        println!(
-            "simulated tracker: {:.1}% of the entries missing",
-            100.0 * eval::missing_fraction(&tracked_seqs)
-        );
-        tracked_seqs.iter().collect()
-    } else {
-        selected
-    };
-    let switched_seqs: Vec<eval::Sequence>;
-    let selected: Vec<&eval::Sequence> = if args.switched > 0.0 {
-        switched_seqs = selected
-            .iter()
-            .enumerate()
-            .map(|(i, s)| eval::switched(s, args.switched, i as u64))
-            .collect();
-        switched_seqs.iter().collect()
+        if args.missing > 0.0 {
+            println!(
+                "simulated tracker: {:.1}% of the entries missing",
+                100.0 * eval::missing_fraction(&simulated)
+            );
+        }
+        simulated.iter().collect()
     } else {
         selected
     };

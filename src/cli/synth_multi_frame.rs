@@ -72,15 +72,11 @@ pub fn run(a: Args) -> ExitCode {
         .map(|&l| if l == OUTLIER { -1 } else { l as i64 })
         .collect();
     let request = MultiFrameRequest {
-        frames: (0..seen.frames.len())
-            .map(|f| {
-                (0..seen.labels.len())
-                    .map(|p| {
-                        seen.is_visible(f, p)
-                            .then(|| [seen.frames[f][p].x, seen.frames[f][p].y])
-                    })
-                    .collect()
-            })
+        frames: seen
+            .tracks()
+            .frames
+            .iter()
+            .map(|f| f.iter().map(|x| x.map(|p| [p.x, p.y])).collect())
             .collect(),
         motions: c.give_motions.then_some(c.motions),
         method: Some(a.method),

@@ -251,28 +251,18 @@ impl Segmentation {
 
     /// The contract's labels: the motion of each trajectory, -1 for an outlier.
     pub fn signed_labels(&self) -> Vec<i64> {
-        (0..self.labels.len())
-            .map(|j| {
-                if self.is_outlier(j) {
-                    -1
-                } else {
-                    self.labels[j] as i64
-                }
-            })
-            .collect()
+        match &self.rejection {
+            Some(r) => labels::signed(&self.labels, &r.outliers),
+            None => self.labels.iter().map(|&l| l as i64).collect(),
+        }
     }
 
     /// The labels with every outlier moved past the motions (so [`labels::groups`] leaves it out).
     fn inlier_labels(&self) -> Vec<usize> {
-        (0..self.labels.len())
-            .map(|j| {
-                if self.is_outlier(j) {
-                    usize::MAX
-                } else {
-                    self.labels[j]
-                }
-            })
-            .collect()
+        match &self.rejection {
+            Some(r) => outliers::inlier_labels(&self.labels, &r.outliers),
+            None => self.labels.clone(),
+        }
     }
 }
 

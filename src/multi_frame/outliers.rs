@@ -23,7 +23,7 @@ use crate::geometry::fundamental::{eight_point, homogeneous, sampson_distance};
 use crate::geometry::normalize;
 use crate::solve_error::SolveError;
 use crate::stats::median;
-use nalgebra::{DMatrix, Matrix3, Matrix3x4, Vector2, Vector3, Vector4};
+use nalgebra::{Matrix3, Matrix3x4, Vector2, Vector3, Vector4};
 
 /// A track is an outlier when its error exceeds this many times the scale of every motion (the
 /// median error of the motion's tracks).
@@ -98,7 +98,7 @@ pub(super) fn find(
 }
 
 /// The labels with the outliers moved past the motions (so [`labels::groups`] leaves them out).
-fn inlier_labels(labels: &[usize], outliers: &[bool]) -> Vec<usize> {
+pub(super) fn inlier_labels(labels: &[usize], outliers: &[bool]) -> Vec<usize> {
     labels
         .iter()
         .zip(outliers)
@@ -166,17 +166,12 @@ fn reprojection_errors(
     deadline: &Deadline,
 ) -> Result<Errors, SolveError> {
     let inverses: Vec<Matrix3<f64>> = data.transforms.iter().map(normalize::inverse).collect();
-    let all: Vec<usize> = (0..data.frames()).collect();
     (0..data.len())
         .map(|j| {
             deadline.check()?;
             Ok(cameras
                 .iter()
-                .map(|motion| {
-                    fit(data, motion, &all, j).map_or(f64::INFINITY, |fit| {
-                        reprojection_px(data, &inverses, &all, j, &fit, motion)
-                    })
-                })
+                .map(|motion| reprojection_px(data, &inverses, j, &fit(data, motion, j), motion))
                 .collect())
         })
         .collect()
@@ -272,52 +267,38 @@ fn epipolar_errors(
         .collect())
 }
 
-/// The point X (depth x_f = P_f X as nearly as the cameras allow) of track `j` over the frames
-/// `seen` under the cameras `motion` (normalised coordinates): [`depths::fit_track`] on the
-/// re-orthonormalised cameras of those frames, and the point in the cameras' own basis. None when
-/// those cameras have rank < 4.
-fn fit(
-    data: &Normalized,
-    motion: &[Matrix3x4<f64>],
-    seen: &[usize],
-    j: usize,
-) -> Option<Vector4<f64>> {
-    let stacked = DMatrix::from_fn(3 * seen.len(), 4, |r, c| motion[seen[r / 3]][(r % 3, c)]);
-    let qr = stacked.qr();
-    let (q, r) = (qr.q(), qr.r());
-    let basis: Vec<Matrix3x4<f64>> = (0..seen.len())
-        .map(|k| Matrix3x4::from_fn(|row, c| q[(3 * k + row, c)]))
-        .collect();
-    let track: Vec<Vector3<f64>> = seen.iter().map(|&f| data.points[f][j]).collect();
-    let (lambda, _) = depths::fit_track(&track, &basis);
-    let in_basis: Vector4<f64> = basis
+/// The point X (depth x_f = P_f X as nearly as the cameras allow) of track `j` under the cameras
+/// `motion` (normalised coordinates, stacked columns orthonormal as Sturm–Triggs returns them): its
+/// depths by [`depths::fit_track`], then the coordinates of its depth-scaled column in the cameras'
+/// basis.
+fn fit(data: &Normalized, motion: &[Matrix3x4<f64>], j: usize) -> Vector4<f64> {
+    let track: Vec<Vector3<f64>> = data.points.iter().map(|frame| frame[j]).collect();
+    let (lambda, _) = depths::fit_track(&track, motion);
+    motion
         .iter()
         .zip(&track)
         .zip(lambda.iter())
         .map(|((p, x), l)| p.transpose() * (x * *l))
-        .sum();
-    let r4 = nalgebra::Matrix4::from_fn(|a, b| r[(a, b)]);
-    Some(r4.try_inverse()? * in_basis)
+        .sum()
 }
 
-/// RMS reprojection error (px) of track `j` with point `point`, over the frames `seen`
+/// RMS reprojection error (px) of track `j` with point `point` under the cameras `motion`
 /// (infinite when a reprojection is at infinity); `inverses` map normalised points to pixels.
 fn reprojection_px(
     data: &Normalized,
     inverses: &[Matrix3<f64>],
-    seen: &[usize],
     j: usize,
     point: &Vector4<f64>,
     motion: &[Matrix3x4<f64>],
 ) -> f64 {
     let mut sum = 0.0;
-    for &f in seen {
-        let h = inverses[f] * (motion[f] * point);
+    for (f, camera) in motion.iter().enumerate() {
+        let h = inverses[f] * (camera * point);
         if h.z.abs() < f64::EPSILON * h.norm() {
             return f64::INFINITY;
         }
         let reprojected = Vector2::new(h.x / h.z, h.y / h.z);
         sum += (reprojected - data.pixels[f][j]).norm_squared();
     }
-    (sum / seen.len().max(1) as f64).sqrt()
+    (sum / motion.len().max(1) as f64).sqrt()
 }
