@@ -1,6 +1,7 @@
 //! `multibody eval synth`: the two-view synthetic sweep (n x noise x seeds x focal length), printing
 //! misclassification, F error (RMS Sampson distance, px, of the motion's noise-free correspondences
-//! under the estimated F), how often n is estimated right, and time per solve.
+//! under the estimated F), how often n is estimated right (and what it is estimated to be), and time
+//! per solve.
 
 use multibody::api::two_view::InitDto;
 use multibody::synth::{Contaminated, OutlierKind, SceneSpec};
@@ -158,8 +159,8 @@ pub fn run(args: SynthArgs) -> ExitCode {
         args.threshold,
         args.reject
     );
-    println!("| focal px | n | noise px | mean miscl. % | median miscl. % | median F error px | n right % | outlier precision | outlier recall | median ms/solve |");
-    println!("|---|---|---|---|---|---|---|---|---|---|");
+    println!("| focal px | n | noise px | mean miscl. % | median miscl. % | median F error px | n right % | n found | outlier precision | outlier recall | median ms/solve |");
+    println!("|---|---|---|---|---|---|---|---|---|---|---|");
     let bar = super::progress::bar((focals.len() * motions.len() * noises.len()) as u64);
     for &focal in &focals {
         for &n in &motions {
@@ -178,6 +179,8 @@ pub fn run(args: SynthArgs) -> ExitCode {
 fn cell(focal: f64, n: usize, noise: f64, args: &Settings) -> String {
     let (mut miscl, mut f_err, mut times) = (Vec::new(), Vec::new(), Vec::new());
     let (mut n_right, mut outliers) = (0, eval::OutlierCounts::default());
+    // How often each n was estimated (index n; 0: the solve failed).
+    let mut found = [0usize; multibody::labels::MAX_MOTIONS + 1];
     for seed in 0..args.seeds {
         let spec = SceneSpec {
             motions: n,
@@ -222,12 +225,24 @@ fn cell(focal: f64, n: usize, noise: f64, args: &Settings) -> String {
                 outliers.add_missed(&data.outlier);
             }
         }
-        let estimated = solve(&input, &base);
-        n_right += usize::from(estimated.map(|s| s.motions == n).unwrap_or(false));
+        let estimated = solve(&input, &base).map_or(0, |s| s.motions);
+        n_right += usize::from(estimated == n);
+        found[estimated.min(multibody::labels::MAX_MOTIONS)] += 1;
     }
     let ratio = |r: Option<f64>| r.map_or_else(|| "-".to_string(), |r| format!("{r:.2}"));
+    // "n x count" for every n found, "failed x count" for failed solves.
+    let found = found
+        .iter()
+        .enumerate()
+        .filter(|(_, &c)| c > 0)
+        .map(|(k, c)| match k {
+            0 => format!("failed x{c}"),
+            k => format!("{k} x{c}"),
+        })
+        .collect::<Vec<_>>()
+        .join(", ");
     format!(
-        "| {focal} | {n} | {noise} | {:.2} | {:.2} | {:.2e} | {:.0} | {} | {} | {:.3} |",
+        "| {focal} | {n} | {noise} | {:.2} | {:.2} | {:.2e} | {:.0} | {found} | {} | {} | {:.3} |",
         stats::mean(&miscl),
         stats::median(&miscl),
         stats::median(&f_err),

@@ -115,6 +115,11 @@ impl Search {
         }
     }
 
+    /// The background model of the problem (for a-contrario tests on all its correspondences).
+    pub fn background(&self) -> &Background {
+        &self.background
+    }
+
     /// The inlier scale (px) of n motions: the widest a-contrario scale among the first n found
     /// (bodies differ in noise, and a robust step must not treat a noisier body as outliers).
     pub fn scale_px(&self, n: usize) -> Option<f64> {

@@ -154,9 +154,14 @@ pub struct CandidateScore {
     pub rank_gap: Option<f64>,
     /// Rank of L_n read off its singular-value gaps (M_n^2 - 1 for a clean fit); None as `rank_gap`.
     pub rank: Option<usize>,
-    /// The smallest fraction of any motion's inliers that it alone explains, in the robust fit of n
-    /// motions (a candidate qualifies at 1/2; None when the candidate was not fitted).
+    /// The smallest fraction of any motion's inliers that it alone explains (within 3 sigma of it,
+    /// beyond 3 sigma of the others), in the robust fit of n motions (reported, no longer the
+    /// criterion; None when the candidate was not fitted).
     pub support: Option<f64>,
+    /// The largest, over the motions of the robust fit of n motions, log10 NFA of a motion on the
+    /// correspondences no other motion explains (a candidate qualifies below 0, see
+    /// [`motions::alone_log10_nfa`]; None when the candidate was not fitted).
+    pub log10_nfa_alone: Option<f64>,
 }
 
 /// Which evidence decided n.
@@ -166,7 +171,8 @@ pub enum Criterion {
     Given,
     /// A clean rank deficiency of L_n (exact data).
     Rank,
-    /// Unique support of every motion in the robust fits of the candidates.
+    /// Every motion meaningful on its own (a contrario, on the correspondences the others leave) in
+    /// the robust fits of the candidates.
     Support,
 }
 
@@ -240,6 +246,13 @@ pub fn points_sampled(n: usize) -> usize {
     8 * n
 }
 
+/// The fits on which the candidate numbers of motions are compared when n is estimated: from every
+/// start, as the chosen n is returned (measured against the single-choice fit with the a-contrario
+/// test: Hopkins155 n right on 112 against 111 pairs, adelaide_static 12 against 10 of 14, the
+/// synthetic 40 % sweep 100 % against 95 % at n = 3; the unique support, the criterion before, did
+/// worse on the full fits).
+const COMPARE: fit::Choices = fit::Choices::Diverse;
+
 /// Solve the two-view problem: estimate (or take) n, fit and refine the motions, label the points.
 pub fn solve(
     input: &TwoViewInput,
@@ -296,27 +309,38 @@ pub fn solve(
         let (mb, fit) = fit_candidate(&mut evidence[last], fit::Choices::Diverse);
         (Criterion::Rank, mb, fit?)
     } else {
-        // Candidates are compared on the single-choice fit (more starts let a spurious extra motion
-        // find more unique support: measured, n right on fewer Hopkins155 pairs), and the chosen n
-        // is then fitted from every start.
+        // Candidates are compared on their fits from every start (COMPARE), and the chosen one is
+        // returned as fitted.
         let mut fits = Vec::with_capacity(evidence.len());
         for e in evidence.iter_mut() {
-            let (mb, fit) = fit_candidate(e, fit::Choices::Single);
+            let (mb, fit) = fit_candidate(e, COMPARE);
             let fit = fit?;
             e.score.support = Some(motions::unique_support(&problem, &fit));
+            e.score.log10_nfa_alone = Some(motions::alone_log10_nfa(
+                &problem,
+                &fit,
+                search.background(),
+            ));
             fits.push((mb, fit));
         }
+        // One motion always qualifies (the fallback); more only when each is meaningful alone.
         let best = (0..fits.len())
             .rev()
-            .find(|&i| evidence[i].score.support >= Some(motions::MIN_UNIQUE_SUPPORT))
+            .find(|&i| {
+                evidence[i].score.motions == 1
+                    || evidence[i]
+                        .score
+                        .log10_nfa_alone
+                        .is_some_and(|v| v < motions::MAX_LOG10_NFA_ALONE)
+            })
             .unwrap_or(0);
-        let (mb, single) = fits.swap_remove(best);
+        let (mb, compared) = fits.swap_remove(best);
         let n = evidence[best].score.motions;
         // One motion has one choice: its single-choice fit is already the full one.
-        let fit = if n > 1 {
+        let fit = if n > 1 && COMPARE != fit::Choices::Diverse {
             fit_n(mb.as_ref(), n, fit::Choices::Diverse)?
         } else {
-            single
+            compared
         };
         (Criterion::Support, mb, fit)
     };

@@ -6,14 +6,26 @@
 //! absolute or energy thresholds mislead); a candidate whose rank is M_i^2 - 1 is a clean fit.
 //!
 //! With noise or wrong matches no such gap exists, so each candidate n is fitted (robustly, with its
-//! outliers), and n is the largest candidate in which every motion has unique support: of its
-//! inliers, at least half are within 3 sigma of it and farther than 3 sigma from every other motion.
-//! Residual-based scores (GRIC, BIC) fail here: n + 1 motions always fit better, because
-//! near-duplicate motions split a body's noise between them; a duplicate, however, owns almost no
-//! point alone. (The count of meaningful motions of the sequential a-contrario search, reported in
-//! the scores, was measured as a criterion and undercounts: on near-affine real pairs one F explains
-//! several small motions within a few pixels, so the first motion found is their union.)
+//! outliers), and n is the largest candidate in which every motion is meaningful on its own: a
+//! contrario (see [`contrario`](super::contrario)), on the correspondences that no other motion
+//! explains (farther from each other motion than its inlier threshold), with NFA < 1, and it has at
+//! least MIN_OWNED inliers. A near-duplicate of a motion, or one that only shares another body's
+//! noise, explains almost nothing the others leave; a motion fitted through stray points and the
+//! noise tails of the others explains them no better than chance; a true motion stays meaningful
+//! once the others have taken their points. Residual-based scores (GRIC, BIC) fail here: n + 1
+//! motions always fit better, because near-duplicate motions split a body's noise between them. The
+//! unique support (the smallest fraction of a motion's inliers within 3 sigma of it and beyond 3
+//! sigma of every other) was the criterion before, at 1/2, and is still reported: it both over- and
+//! undercounts on real pairs (a small motion close to a large one in epipolar geometry owns few
+//! points uniquely at the large one's noise level, yet is highly meaningful on the points the large
+//! one leaves). Measured (Hopkins155 first and last frames, n estimated): right on 112 of 155 pairs
+//! with this test, 76 with the unique support; the candidates are compared on their fits from every
+//! start (111 on the single-choice fit). (The count of meaningful motions of the sequential a-contrario
+//! search, reported in the scores, was measured as a criterion and undercounts: on near-affine real
+//! pairs one F explains several small motions within a few pixels, so the first motion found is
+//! their union.)
 
+use super::contrario::Background;
 use super::fit::{Fit, Search};
 use super::multibody::{try_for_each_embedded_row, Multibody, Problem};
 use super::{
@@ -29,8 +41,10 @@ use nalgebra::DVector;
 /// global default: exact data gives ratios near 1e-12, a motion missing from a candidate model gives
 /// ratios above 1e-2 in synthetic sweeps.
 pub const RANK_GAP: f64 = 1e-3;
-/// Smallest fraction of its inliers a motion must support uniquely (a global default).
-pub const MIN_UNIQUE_SUPPORT: f64 = 0.5;
+/// A candidate qualifies when each of its motions has log10 NFA below this on the correspondences
+/// the other motions leave: the a-contrario convention (NFA < 1: less than one expected false
+/// detection), not tuned.
+pub const MAX_LOG10_NFA_ALONE: f64 = 0.0;
 /// Fewest inliers a motion must have when n is estimated: twice the 8 an F needs, so that a spurious
 /// motion fitted through a handful of stray points (which it then fits almost exactly) does not
 /// count.
@@ -110,6 +124,7 @@ impl Evidence {
                 rank_gap: algebraic.map(|a| a.rank_gap),
                 rank: algebraic.map(|a| a.rank),
                 support: None,
+                log10_nfa_alone: None,
             },
             multibody,
             algebraic,
@@ -160,6 +175,37 @@ pub fn unique_support(problem: &Problem, fit: &Fit) -> f64 {
             }
         })
         .fold(1.0, f64::min)
+}
+
+/// The largest, over motions, log10 NFA of a motion on the correspondences that no other motion
+/// explains: those farther from every other motion than its inlier threshold (3 sigma of the fit
+/// when rejection is off). Each motion is tested on those points alone, as AC-RANSAC tests a
+/// hypothesis, so a motion that only takes the noise of another body or a few stray points is not
+/// meaningful. A motion with fewer than MIN_OWNED inliers scores infinity; a single motion scores
+/// its significance on every point.
+pub fn alone_log10_nfa(problem: &Problem, fit: &Fit, background: &Background) -> f64 {
+    let n = fit.fundamentals.len();
+    let d2 = problem.squared_sampson(&fit.fundamentals, 0..problem.len());
+    let limits: Vec<f64> = match &fit.thresholds_px {
+        Some(t) => t.iter().map(|t| t * t).collect(),
+        None => vec![(3.0 * fit.sigma_px).powi(2); n],
+    };
+    let mut owned = vec![0usize; n];
+    for j in (0..problem.len()).filter(|&j| !fit.outliers[j]) {
+        owned[fit.labels[j]] += 1;
+    }
+    let mut worst = f64::NEG_INFINITY;
+    for i in 0..n {
+        if n > 1 && owned[i] < MIN_OWNED {
+            return f64::INFINITY;
+        }
+        let mut left: Vec<f64> = (0..problem.len())
+            .filter(|&j| (0..n).all(|k| k == i || d2[k][j] > limits[k]))
+            .map(|j| d2[i][j].sqrt())
+            .collect();
+        worst = worst.max(background.significance(&mut left).log10_nfa);
+    }
+    worst
 }
 
 /// The noise level (px) implied by residuals: sqrt(median d^2 / median chi2_1), floored at 1e-9 px.
