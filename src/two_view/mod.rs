@@ -247,10 +247,11 @@ pub fn points_sampled(n: usize) -> usize {
 }
 
 /// The fits on which the candidate numbers of motions are compared when n is estimated: from every
-/// start, as the chosen n is returned (measured against the single-choice fit with the a-contrario
-/// test: Hopkins155 n right on 112 against 111 pairs, adelaide_static 12 against 10 of 14, the
-/// synthetic 40 % sweep 100 % against 95 % at n = 3; the unique support, the criterion before, did
-/// worse on the full fits).
+/// start, as the chosen n is returned. Measured against the single-choice fits with the a-contrario
+/// test of [`motions::alone_log10_nfa`]: n right on 120 against 116 of the 155 Hopkins155 pairs, 11
+/// against 10 of 22 KT3DMoSeg pairs, 12 against 10 of 14 adelaide_static pairs, 60 against 59 of 60
+/// synthetic scenes with 40 % wrong matches (with the unique-support fraction, the criterion before,
+/// the single-choice fits were the better ones).
 const COMPARE: fit::Choices = fit::Choices::Diverse;
 
 /// Solve the two-view problem: estimate (or take) n, fit and refine the motions, label the points.

@@ -8,22 +8,22 @@
 //! With noise or wrong matches no such gap exists, so each candidate n is fitted (robustly, with its
 //! outliers), and n is the largest candidate in which every motion is meaningful on its own: a
 //! contrario (see [`contrario`](super::contrario)), on the correspondences that no other motion
-//! explains (farther from each other motion than its inlier threshold), with NFA < 1, and it has at
-//! least MIN_OWNED inliers. A near-duplicate of a motion, or one that only shares another body's
-//! noise, explains almost nothing the others leave; a motion fitted through stray points and the
-//! noise tails of the others explains them no better than chance; a true motion stays meaningful
-//! once the others have taken their points. Residual-based scores (GRIC, BIC) fail here: n + 1
-//! motions always fit better, because near-duplicate motions split a body's noise between them. The
-//! unique support (the smallest fraction of a motion's inliers within 3 sigma of it and beyond 3
-//! sigma of every other) was the criterion before, at 1/2, and is still reported: it both over- and
-//! undercounts on real pairs (a small motion close to a large one in epipolar geometry owns few
-//! points uniquely at the large one's noise level, yet is highly meaningful on the points the large
-//! one leaves). Measured (Hopkins155 first and last frames, n estimated): right on 112 of 155 pairs
-//! with this test, 76 with the unique support; the candidates are compared on their fits from every
-//! start (111 on the single-choice fit). (The count of meaningful motions of the sequential a-contrario
-//! search, reported in the scores, was measured as a criterion and undercounts: on near-affine real
-//! pairs one F explains several small motions within a few pixels, so the first motion found is
-//! their union.)
+//! explains (farther from each other motion than its inlier threshold), with NFA < 1 and a
+//! consensus there of at least MIN_OWNED points, and it has at least MIN_OWNED inliers. A
+//! near-duplicate of a motion, or one that only shares another body's noise, explains almost nothing
+//! the others leave; a motion fitted through stray points and the noise tails of the others explains
+//! them no better than chance; a true motion stays meaningful once the others have taken their
+//! points. Residual-based scores (GRIC, BIC) fail here: n + 1 motions always fit better, because
+//! near-duplicate motions split a body's noise between them. The unique support (the smallest
+//! fraction of a motion's inliers within 3 sigma of it and beyond 3 sigma of every other) was the
+//! criterion before, at 1/2, and is still reported: it both over- and undercounts on real pairs (a
+//! small motion close to a large one in epipolar geometry owns few points uniquely at the large
+//! one's noise level, yet is highly meaningful on the points the large one leaves). Measured
+//! (Hopkins155 first and last frames, n estimated): right on 120 of 155 pairs with this test, 76 with
+//! the unique support (BENCHMARKS.md has the other data sets). (The count of meaningful motions of
+//! the sequential a-contrario search, reported in the scores, was measured as a criterion and
+//! undercounts: on near-affine real pairs one F explains several small motions within a few pixels,
+//! so the first motion found is their union.)
 
 use super::contrario::Background;
 use super::fit::{Fit, Search};
@@ -181,8 +181,11 @@ pub fn unique_support(problem: &Problem, fit: &Fit) -> f64 {
 /// explains: those farther from every other motion than its inlier threshold (3 sigma of the fit
 /// when rejection is off). Each motion is tested on those points alone, as AC-RANSAC tests a
 /// hypothesis, so a motion that only takes the noise of another body or a few stray points is not
-/// meaningful. A motion with fewer than MIN_OWNED inliers scores infinity; a single motion scores
-/// its significance on every point.
+/// meaningful. A motion with fewer than MIN_OWNED inliers, or whose a-contrario consensus on those
+/// points is smaller than MIN_OWNED, scores infinity (as for the inliers: a motion fitted through a
+/// handful of stray points and noise tails fits them well, and a few of them can be meaningful;
+/// measured on Hopkins155, n right on 120 of 155 pairs with that rule, 112 without); a single motion
+/// scores its significance on every point.
 pub fn alone_log10_nfa(problem: &Problem, fit: &Fit, background: &Background) -> f64 {
     let n = fit.fundamentals.len();
     let d2 = problem.squared_sampson(&fit.fundamentals, 0..problem.len());
@@ -203,7 +206,11 @@ pub fn alone_log10_nfa(problem: &Problem, fit: &Fit, background: &Background) ->
             .filter(|&j| (0..n).all(|k| k == i || d2[k][j] > limits[k]))
             .map(|j| d2[i][j].sqrt())
             .collect();
-        worst = worst.max(background.significance(&mut left).log10_nfa);
+        let s = background.significance(&mut left);
+        if n > 1 && s.inliers < MIN_OWNED {
+            return f64::INFINITY;
+        }
+        worst = worst.max(s.log10_nfa);
     }
     worst
 }
