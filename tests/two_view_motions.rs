@@ -108,3 +108,20 @@ fn true_motions_are_meaningful_alone_and_a_near_duplicate_is_not() {
     }
     assert!(alone_log10_nfa(&problem, &duplicate, &background) >= MAX_LOG10_NFA_ALONE);
 }
+
+#[test]
+fn a_rank_gap_counts_only_above_rounding_level() {
+    use multibody::two_view::motions::rank;
+    use nalgebra::DVector;
+    // Exact data: one singular value at rounding level below well-resolved ones: rank M - 1.
+    let exact = DVector::from_vec(vec![1e-14, 1e-6, 1e-3, 0.5, 1.0]);
+    assert_eq!(rank(&exact), 4);
+    // Noisy data whose smallest singular values are all rounding error (the smallest exactly 0, as
+    // on Hopkins155 `cars6` at n = 4): their ratios are no gap, so the null space is not one
+    // dimension (not a clean fit).
+    let unresolved = DVector::from_vec(vec![0.0, 5e-16, 2e-15, 1e-14, 0.5, 1.0]);
+    assert_eq!(rank(&unresolved), 2);
+    // No gap at all: full rank.
+    let noisy = DVector::from_vec(vec![0.2, 0.3, 0.5, 1.0]);
+    assert_eq!(rank(&noisy), 4);
+}

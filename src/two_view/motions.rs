@@ -41,6 +41,13 @@ use nalgebra::DVector;
 /// global default: exact data gives ratios near 1e-12, a motion missing from a candidate model gives
 /// ratios above 1e-2 in synthetic sweeps.
 pub const RANK_GAP: f64 = 1e-3;
+/// Smallest singular value of L_n, relative to the largest, that is not rounding error: the
+/// triangular factor of an N x M^2 matrix is exact to about N eps relative (4096 rows: 9e-13).
+/// Measured: exact synthetic scenes have sigma_1 / sigma_max of 6e-5 to 4e-4 at n = 2, 2e-7 to 2e-6
+/// at n = 3 and 2e-9 to 4e-8 at n = 4 (100 points per motion, focal 500 and 900 px, 3 seeds), where
+/// the real, noisy Hopkins155 pair `cars6` has 5.5e-16 at n = 4 (sigma_0 exactly 0), which was read as
+/// a clean rank deficiency (4 motions, against 2).
+pub const RESOLVABLE: f64 = 1e-12;
 /// A candidate qualifies when each of its motions has log10 NFA below this on the correspondences
 /// the other motions leave: the a-contrario convention (NFA < 1: less than one expected false
 /// detection), not tuned.
@@ -268,10 +275,14 @@ fn gap_ratio(ascending: &DVector<f64>, k: usize) -> f64 {
 }
 
 /// Rank from ascending singular values: M minus the size of the null space, which ends at the
-/// sharpest gap sigma_k / sigma_{k+1}, when that ratio is below RANK_GAP (full rank otherwise).
+/// sharpest gap sigma_k / sigma_{k+1}, when that ratio is below RANK_GAP (full rank otherwise). Only
+/// gaps whose upper value sigma_{k+1} is at least RESOLVABLE times the largest count: below that,
+/// singular values are rounding error, and so are their ratios.
 pub fn rank(ascending: &DVector<f64>) -> usize {
     let m = ascending.len();
+    let floor = RESOLVABLE * ascending.get(m.wrapping_sub(1)).copied().unwrap_or(0.0);
     let sharpest = (0..m.saturating_sub(1))
+        .filter(|&k| ascending[k + 1] >= floor && ascending[k + 1] > 0.0)
         .map(|k| (gap_ratio(ascending, k), k))
         .min_by(|a, b| a.0.total_cmp(&b.0));
     match sharpest {
