@@ -19,7 +19,7 @@
 //! criterion before, at 1/2, and is still reported: it both over- and undercounts on real pairs (a
 //! small motion close to a large one in epipolar geometry owns few points uniquely at the large
 //! one's noise level, yet is highly meaningful on the points the large one leaves). Measured
-//! (Hopkins155 first and last frames, n estimated): right on 120 of 155 pairs with this test, 76 with
+//! (Hopkins155 first and last frames, n estimated): right on 121 of 155 pairs with this test, 76 with
 //! the unique support (BENCHMARKS.md has the other data sets). (The count of meaningful motions of
 //! the sequential a-contrario search, reported in the scores, was measured as a criterion and
 //! undercounts: on near-affine real pairs one F explains several small motions within a few pixels,
@@ -191,8 +191,8 @@ pub fn unique_support(problem: &Problem, fit: &Fit) -> f64 {
 /// meaningful. A motion with fewer than MIN_OWNED inliers, or whose a-contrario consensus on those
 /// points is smaller than MIN_OWNED, scores infinity (as for the inliers: a motion fitted through a
 /// handful of stray points and noise tails fits them well, and a few of them can be meaningful;
-/// measured on Hopkins155, n right on 120 of 155 pairs with that rule, 112 without); a single motion
-/// scores its significance on every point.
+/// measured on Hopkins155 before the rank floor of [`rank`]: n right on 120 of 155 pairs with that
+/// rule, 112 without); a single motion scores its significance on every point.
 pub fn alone_log10_nfa(problem: &Problem, fit: &Fit, background: &Background) -> f64 {
     let n = fit.fundamentals.len();
     let d2 = problem.squared_sampson(&fit.fundamentals, 0..problem.len());
