@@ -66,7 +66,7 @@ paths:
                 one_motion:
                   summary: The response to the `one_motion` request (timings vary).
                   # one_motion response (examples/regenerate.sh rewrites the next line)
-                  value: {"motions":1,"labels":[0,0,0,0,0,0,0,0,0,0,0,0],"fundamental_matrices":[[[-4.802402415863457e-6,0.00010257515386467053,-0.027848399894128607],[-0.00011161112648872408,5.703413097772957e-6,-0.05335079143386872],[0.03248884648594182,0.056542408859851206,0.9960550022447341]]],"epipoles":[{"view1":[0.8811061301176955,-0.472914792320488,-0.0018938514958591367],"view2":[0.874432342540185,-0.48514504504788547,-0.0015373955802187034]}],"multibody":{"matrix":[[-0.0011212111636092052,0.02394809881811042,-0.12126721188382247],[-0.02605771656831883,0.0013315690527541996,-0.6922602429272435],[0.10200164161579546,0.7031384600158008,-0.00253856616151657]],"T1":[[0.03149324721823656,0.0,-11.718653709280142],[0.0,0.03149324721823656,-4.0350822686044125],[0.0,0.0,1.0]],"T2":[[0.030814262985698462,0.0,-12.12313194947284],[0.0,0.030814262985698462,-4.533629287375886],[0.0,0.0,1.0]]},"residuals_px":[4.980913464619079e-12,7.287048434132093e-12,2.5554797629852298e-11,6.117313509137152e-12,1.4422853465105542e-11,2.2667816582492927e-11,2.3959215503172228e-11,2.2432187815300234e-11,6.427021219540886e-12,1.9124527992231046e-11,1.0208787661864794e-11,2.5406188366838558e-11],"model_selection":{"estimated":true,"criterion":"support","scores":[{"motions":1,"log10_nfa":-46.28862472566326,"inliers":12,"rank_gap":0.0,"rank":8,"support":1.0}]},"refinement":{"iterations":1,"initial_cost_px2":1.963294652340967e-18,"final_cost_px2":6.237550134691704e-23,"labelled_cost_px2":3.1033900050194535e-22},"outliers":{"count":0,"thresholds_px":[8.681485663885244e-9],"noise_px":1e-9},"start":"algebraic","timings_ms":{"total":0.388568}}
+                  value: {"motions":1,"labels":[0,0,0,0,0,0,0,0,0,0,0,0],"fundamental_matrices":[[[-4.802402415863457e-6,0.00010257515386467053,-0.027848399894128607],[-0.00011161112648872408,5.703413097772957e-6,-0.05335079143386872],[0.03248884648594182,0.056542408859851206,0.9960550022447341]]],"epipoles":[{"view1":[0.8811061301176955,-0.472914792320488,-0.0018938514958591367],"view2":[0.874432342540185,-0.48514504504788547,-0.0015373955802187034]}],"multibody":{"matrix":[[-0.0011212111636092052,0.02394809881811042,-0.12126721188382247],[-0.02605771656831883,0.0013315690527541996,-0.6922602429272435],[0.10200164161579546,0.7031384600158008,-0.00253856616151657]],"T1":[[0.03149324721823656,0.0,-11.718653709280142],[0.0,0.03149324721823656,-4.0350822686044125],[0.0,0.0,1.0]],"T2":[[0.030814262985698462,0.0,-12.12313194947284],[0.0,0.030814262985698462,-4.533629287375886],[0.0,0.0,1.0]]},"residuals_px":[4.980913464619079e-12,7.287048434132093e-12,2.5554797629852298e-11,6.117313509137152e-12,1.4422853465105542e-11,2.2667816582492927e-11,2.3959215503172228e-11,2.2432187815300234e-11,6.427021219540886e-12,1.9124527992231046e-11,1.0208787661864794e-11,2.5406188366838558e-11],"model_selection":{"estimated":true,"criterion":"support","scores":[{"motions":1,"log10_nfa":-46.28862472566326,"inliers":12,"rank_gap":0.0,"rank":8,"support":1.0,"log10_nfa_alone":-56.208099381005354}]},"refinement":{"iterations":1,"initial_cost_px2":1.963294652340967e-18,"final_cost_px2":6.237550134691704e-23,"labelled_cost_px2":3.1033900050194535e-22},"outliers":{"count":0,"thresholds_px":[8.681485663885244e-9],"noise_px":1e-9},"start":"algebraic","timings_ms":{"total":0.727141}}
                 two_motions:
                   summary: The response to the `two_motions` request (timings vary).
                   externalValue: ../examples/two_view.response.json
@@ -443,7 +443,7 @@ components:
           description: True when the number of motions was estimated rather than given.
           type: boolean
         criterion:
-          description: What decided - given; rank (a clean rank deficiency of L_n, exact data); support (the largest candidate whose robust fit has every motion alone explaining at least half of its inliers).
+          description: What decided - given; rank (a clean rank deficiency of L_n, exact data); support (the largest candidate whose robust fit has every motion meaningful a contrario - NFA below 1, at least 16 inliers - on the correspondences no other motion explains; the name is kept from the unique-support rule it replaced).
           type: string
           enum: [given, rank, support]
         scores:
@@ -471,10 +471,13 @@ components:
           type: integer
           minimum: 0
         support:
-          description: For criterion support - the smallest fraction of any motion's inliers that it alone explains in the robust fit of n motions (qualifies at 0.5); absent when n was not fitted.
+          description: The smallest fraction of any motion's inliers that it alone explains in the robust fit of n motions (reported, no longer the criterion); absent when n was not fitted.
           type: number
           minimum: 0
           maximum: 1
+        log10_nfa_alone:
+          description: For criterion support - the largest, over the motions of the robust fit of n motions, log10 NFA of a motion on the correspondences no other motion explains (a candidate qualifies below 0); absent when n was not fitted or a motion has too few inliers there (infinite).
+          type: number
     Refinement:
       description: What the optimal refinement did; absent when options.refine is false.
       type: object
@@ -702,7 +705,12 @@ components:
           description: True when the number of motions was estimated rather than given.
           type: boolean
         scores:
-          description: "Per candidate n (when estimated): the RMS relative rank-4 residual of its segmentation."
+          description: >-
+            Per candidate n (when estimated): the RMS relative rank-4 residual of its segmentation, and for
+            fused-lsa (n >= 2) how its fused affinity splits. fused-lsa chooses the candidate of largest
+            separation among those whose unique_support is at least 0.5, else 1;
+            the other methods the candidate after the largest residual drop (at least 2x), else 1. A candidate
+            that fits exactly ends the search.
           type: array
           items:
             type: object
@@ -711,6 +719,21 @@ components:
             properties:
               motions: {type: integer, minimum: 1, maximum: 5}
               residual: {type: number, minimum: 0}
+              eigenvalues:
+                description: The n-th and (n+1)-th largest eigenvalues of the normalised fused affinity (fused-lsa, n >= 2).
+                type: array
+                minItems: 2
+                maxItems: 2
+                items: {type: number}
+              separation:
+                description: (1 - eigenvalues[1]) / (1 - eigenvalues[0]), large when the affinity has n clean groups (fused-lsa, n >= 2).
+                type: number
+                minimum: 0
+              unique_support:
+                description: The smallest, over the motions, fraction of a motion's tracks that every other motion rejects by its epipolar error (fused-lsa, n >= 2).
+                type: number
+                minimum: 0
+                maximum: 1
     Status:
       type: object
       additionalProperties: false

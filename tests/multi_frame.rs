@@ -185,9 +185,12 @@ fn noisy_scenes_are_segmented_within_tolerance() {
 
 #[test]
 fn the_number_of_motions_is_estimated_on_noise_free_scenes() {
-    for motions in [1, 2, 3] {
+    for (motions, method) in [1, 2, 3]
+        .into_iter()
+        .flat_map(|n| [(n, Method::SeginitLsa), (n, Method::FusedLsa)])
+    {
         let s = scene(motions, 0.0, 40);
-        let solution = solve(&s, Method::SeginitLsa, None);
+        let solution = solve(&s, method, None);
         assert!(solution.segmentation.evidence.estimated);
         assert_eq!(
             solution.segmentation.motions, motions,

@@ -374,3 +374,50 @@ fn fused_lsa_stays_within_a_bound_on_a_real_kitti_clip() {
     let error = multibody::eval::misclassification(&labels, &truth);
     assert!(error <= 0.02, "Seq028_Clip01: {error}");
 }
+
+/// fused-lsa (the default) with n estimated on a scene of 80 tracks per motion over 10 frames, 70% of the tracks
+/// partial: the estimated n and the misclassification.
+fn estimated(motions: usize, noise: f64, seed: u64) -> (usize, f64) {
+    let s = MultiFrameScene::generate(&MultiFrameSpec {
+        motions,
+        points_per_motion: 80,
+        frames: 10,
+        noise_px: noise,
+        seed,
+        ..MultiFrameSpec::default()
+    });
+    let (tracks, _) = tracked(&s.frames, 0.7, seed + 100);
+    let segmentation = multi_frame::segment_tracks(&tracks, &MultiFrameOptions::default())
+        .expect("fused-lsa estimates n");
+    let evidence = &segmentation.evidence;
+    assert!(evidence.estimated && evidence.scores.len() >= segmentation.motions);
+    let labels: Vec<i64> = segmentation.labels.iter().map(|&l| l as i64).collect();
+    let error = multibody::eval::misclassification(&labels, &s.labels);
+    eprintln!(
+        "{motions} motions, noise {noise} px, seed {seed}: n {} error {error:.4} {:?}",
+        segmentation.motions, evidence.scores
+    );
+    (segmentation.motions, error)
+}
+
+#[test]
+fn fused_lsa_estimates_the_number_of_motions_of_incomplete_tracks() {
+    let mut right = 0;
+    for motions in [1, 2, 3] {
+        for seed in 0..3 {
+            let (n, error) = estimated(motions, 0.0, seed);
+            right += usize::from(n == motions && error == 0.0);
+        }
+    }
+    let mut noisy = 0;
+    for motions in [1, 2, 3] {
+        for seed in 0..3 {
+            let (n, error) = estimated(motions, 0.5, seed);
+            noisy += usize::from(n == motions && error <= 0.05);
+        }
+    }
+    // Measured: 9 and 8 (at 0.5 px one 3-motion scene gets 2: its 3-motion affinity is not clean).
+    eprintln!("right {right} of 9 noise-free, {noisy} of 9 at 0.5 px");
+    assert_eq!(right, 9, "noise-free scenes: n and labels exact");
+    assert!(noisy >= 7, "0.5 px: n right and at most 5% mislabelled");
+}

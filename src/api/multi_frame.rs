@@ -295,8 +295,10 @@ pub struct MotionDetailDto {
 pub struct MultiFrameModelSelection {
     /// True when n was estimated.
     pub estimated: bool,
-    /// Per candidate n (when estimated): the RMS relative rank-4 residual of its segmentation; n is the
-    /// candidate after the largest residual drop (at least 2x), else 1.
+    /// Per candidate n (when estimated): the RMS relative rank-4 residual of its segmentation, and for
+    /// `fused-lsa` how its fused affinity splits. `fused-lsa`: n is the candidate of largest
+    /// separation among those whose motions all have unique support of at least 0.5, else 1; the
+    /// other methods: the candidate after the largest residual drop (at least 2x), else 1.
     pub scores: Vec<MotionScoreDto>,
 }
 
@@ -307,6 +309,16 @@ pub struct MotionScoreDto {
     pub motions: usize,
     /// RMS relative rank-4 residual.
     pub residual: f64,
+    /// `fused-lsa`, n >= 2: the n-th and (n+1)-th largest eigenvalues of the normalised fused affinity.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub eigenvalues: Option<[f64; 2]>,
+    /// `fused-lsa`, n >= 2: (1 - λ_{n+1}) / (1 - λ_n), how cleanly the affinity splits into n groups.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub separation: Option<f64>,
+    /// `fused-lsa`, n >= 2: the smallest, over the motions, fraction of a motion's tracks that every
+    /// other motion rejects.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub unique_support: Option<f64>,
 }
 
 fn rows3x4(m: &Matrix3x4<f64>) -> Rows3x4 {
@@ -352,6 +364,9 @@ impl MultiFrameResponse {
                     .map(|c| MotionScoreDto {
                         motions: c.motions,
                         residual: c.residual,
+                        eigenvalues: c.split.map(|s| s.eigenvalues),
+                        separation: c.split.map(|s| s.separation),
+                        unique_support: c.split.map(|s| s.unique_support),
                     })
                     .collect(),
             },

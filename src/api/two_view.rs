@@ -55,7 +55,9 @@ pub enum CriterionDto {
     Given,
     /// A clean rank deficiency of L_n (exact data).
     Rank,
-    /// Unique support of every motion in the robust fits of the candidates.
+    /// The largest candidate whose robust fit has every motion meaningful a contrario (NFA < 1, at
+    /// least 16 inliers) on the correspondences no other motion explains (the name is kept from the
+    /// unique-support rule it replaced).
     Support,
 }
 
@@ -403,8 +405,8 @@ pub struct MultibodyMatrix {
 pub struct ModelSelectionDto {
     /// True when n was estimated.
     pub estimated: bool,
-    /// What decided: `given`, `rank` (clean rank deficiency of L_n) or `support` (unique support of
-    /// every motion in the robust fits).
+    /// What decided: `given`, `rank` (clean rank deficiency of L_n) or `support` (every motion of
+    /// the robust fit meaningful on the correspondences the others leave).
     pub criterion: CriterionDto,
     /// Per candidate n.
     pub scores: Vec<ScoreDto>,
@@ -428,10 +430,15 @@ pub struct ScoreDto {
     /// Rank of L_n read off its singular-value gaps (M_n^2 - 1 at the true n on exact data).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub rank: Option<usize>,
-    /// For `support`: the smallest fraction of any motion's inliers that it alone explains in the
-    /// robust fit of n motions (a candidate qualifies at 1/2); absent when n was not fitted.
+    /// The smallest fraction of any motion's inliers that it alone explains in the robust fit of n
+    /// motions (reported; no longer the criterion); absent when n was not fitted.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub support: Option<f64>,
+    /// For `support`: the largest, over the motions of the robust fit of n motions, log10 NFA of a
+    /// motion on the correspondences no other motion explains (a candidate qualifies below 0);
+    /// absent when n was not fitted or a motion has too few inliers there (infinite).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub log10_nfa_alone: Option<f64>,
 }
 
 /// The refinement's report.
@@ -505,6 +512,7 @@ impl TwoViewResponse {
                         rank_gap: c.rank_gap,
                         rank: c.rank,
                         support: c.support,
+                        log10_nfa_alone: c.log10_nfa_alone.filter(|v| v.is_finite()),
                     })
                     .collect(),
             },

@@ -12,14 +12,19 @@
 //!    a time, as for the other methods: the preference and LSA affinities are multiplied into the
 //!    pairwise one in place.
 //!
+//! When n is not given, steps 2 and 3 run for every candidate n, and n is chosen by how the fused
+//! affinity splits and whether the motions explain each other's tracks ([`super::motions`]).
+//!
 //! A pair of tracks is thus close only when their subspaces (over all frames, filled where unseen),
 //! their two-view labels and their preferences among F hypotheses (over the frame pairs where both
 //! are seen) agree; a pair never seen together has affinity 0. When no frame pair has enough tracks
 //! for the two-view fits (8 per motion), step 2's segmentation is the answer.
 
-use super::{labels, lsa, neighbour_fill, pairwise, preference, rejected, run, spectral};
+use super::{labels, lsa, neighbour_fill, outliers, pairwise, preference, rejected, run, run_with};
+use super::{spectral, Split};
 use super::{Factorization, MultiFrameInput, MultiFrameOptions, Normalized, Segmentation};
 use super::{SolveError, TrackInput};
+use nalgebra::DMatrix;
 
 /// The segmentation, the per-motion factorisations of the filled trajectories, and those
 /// trajectories (normalised). The alternation's rounds and the evidence for n are those of step 2.
@@ -45,17 +50,51 @@ fn fused(
         frames: neighbour_fill::fill(&input.frames, &options.deadline)?,
     };
     let data = Normalized::new(&filled)?;
+    let (seed, deadline) = (options.seed, &options.deadline);
+    if options.motions.is_none() {
+        let observed = pairwise::visibility(&input.frames);
+        let (segmentation, facts) = run_with(&data, options, true, |n, facts| {
+            let Some(affinity) = affinity(input, &data, facts, n, options)? else {
+                return Ok(None);
+            };
+            let (labels, values) = spectral::cluster_with_spectrum(affinity, n, seed, deadline)?;
+            if values.len() <= n {
+                return Ok(None);
+            }
+            let labels = labels::canonical(&labels);
+            let support = outliers::unique_support(&data, &observed, &labels, n, deadline)?;
+            let least = support.iter().copied().fold(f64::INFINITY, f64::min);
+            Ok(Some((labels, Split::new(values[n - 1], values[n], least))))
+        })?;
+        return Ok((segmentation, facts, data));
+    }
     let (mut segmentation, facts) = run(&data, options, true)?;
     let n = segmentation.motions;
     if n <= 1 {
         return Ok((segmentation, facts, data));
     }
+    let Some(fused) = affinity(input, &data, &facts, n, options)? else {
+        return Ok((segmentation, facts, data));
+    };
+    segmentation.labels = labels::canonical(&spectral::cluster(fused, n, seed, deadline)?);
+    let facts = data.factorize(&segmentation.labels, n, deadline)?;
+    Ok((segmentation, facts, data))
+}
+
+/// Step 3's affinity for n motions, from step 2's factorisations `facts`; None when no frame pair had
+/// enough tracks for the two-view fits (step 2's segmentation is then the answer).
+fn affinity(
+    input: &TrackInput,
+    data: &Normalized,
+    facts: &[Factorization],
+    n: usize,
+    options: &MultiFrameOptions,
+) -> Result<Option<DMatrix<f64>>, SolveError> {
     let deadline = &options.deadline;
-    let scaled = data.scaled(&data.best_depths(&facts, deadline)?);
+    let scaled = data.scaled(&data.best_depths(facts, deadline)?);
     let mut votes = pairwise::affinity(&input.frames, n, options.seed, deadline)?;
     if votes.iter().all(|&v| v == 0.0) {
-        // No frame pair had enough tracks for the two-view fits: the answer is step 2's.
-        return Ok((segmentation, facts, data));
+        return Ok(None);
     }
     preference::weigh(
         &input.frames,
@@ -65,7 +104,5 @@ fn fused(
         &mut votes,
     )?;
     let fused = lsa::weighted_affinity(&scaled, lsa::DIMS_PER_MOTION * n, votes, deadline)?;
-    segmentation.labels = labels::canonical(&spectral::cluster(fused, n, options.seed, deadline)?);
-    let facts = data.factorize(&segmentation.labels, n, deadline)?;
-    Ok((segmentation, facts, data))
+    Ok(Some(fused))
 }

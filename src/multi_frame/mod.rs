@@ -38,7 +38,7 @@ use nalgebra::{DMatrix, Matrix3, Vector2, Vector3};
 use sturm_triggs::Factorization;
 
 pub use details::MotionDetail;
-pub use motions::{MotionEvidence, MotionScore};
+pub use motions::{MotionEvidence, MotionScore, Split};
 
 use crate::labels::{self, DEFAULT_MAX_MOTIONS, MAX_MOTIONS};
 /// Most trajectories per solve: the segmenters build one dense P x P affinity (5000 points: 200 MB).
@@ -704,13 +704,24 @@ fn run(
     options: &MultiFrameOptions,
     factorize_affine: bool,
 ) -> Result<(Segmentation, Vec<Factorization>), SolveError> {
+    run_with(data, options, factorize_affine, |_, _| Ok(None))
+}
+
+/// [`run`], where, when n is estimated, `relabel` may replace each candidate's labels and score how
+/// they split (`fused-lsa`); the chosen candidate is then factorised with its new labels.
+fn run_with(
+    data: &Normalized,
+    options: &MultiFrameOptions,
+    factorize_affine: bool,
+    mut relabel: impl FnMut(usize, &[Factorization]) -> Result<Option<(Vec<usize>, Split)>, SolveError>,
+) -> Result<(Segmentation, Vec<Factorization>), SolveError> {
     if let Some(n) = options.motions {
         let evidence = motions::given(n, data.len())?;
         return alternate(data, options, evidence, factorize_affine);
     }
     let mut results = Vec::new();
     let evidence = motions::estimate(data.len(), options.max_motions, |n| {
-        let result = alternate(
+        let mut result = alternate(
             data,
             options,
             MotionEvidence {
@@ -721,10 +732,27 @@ fn run(
             true,
         )?;
         let residual = (objective(&result.1) / data.len() as f64).sqrt();
+        let split = if n >= 2 && residual >= motions::EXACT {
+            relabel(n, &result.1)?.map(|(labels, split)| {
+                result.0.labels = labels;
+                split
+            })
+        } else {
+            None
+        };
         results.push(result);
-        Ok(residual)
+        Ok(MotionScore {
+            motions: n,
+            residual,
+            split,
+        })
     })?;
-    let (mut segmentation, facts) = results.swap_remove(evidence.motions - 1);
+    let n = evidence.motions;
+    let relabelled = evidence.scores[n - 1].split.is_some();
+    let (mut segmentation, mut facts) = results.swap_remove(n - 1);
+    if relabelled {
+        facts = data.factorize(&segmentation.labels, n, &options.deadline)?;
+    }
     segmentation.evidence = evidence;
     Ok((segmentation, facts))
 }

@@ -1,22 +1,67 @@
-//! The number of motions: checked when given; estimated when not by the drop of the per-motion rank-4
-//! residual. For each candidate n the trajectories are segmented with the requested method and every
-//! group is factorised (Sturm–Triggs); e(n) is the RMS relative rank-4 residual. n is the candidate with the
-//! largest drop e(n-1) / e(n), if that drop is at least [`MIN_DROP`]; otherwise 1.
+//! The number of motions: checked when given; estimated when not. For each candidate n the
+//! trajectories are segmented with the requested method and every group is factorised (Sturm–Triggs);
+//! e(n) is the RMS relative rank-4 residual. A candidate that fits exactly (e(n) at rounding level)
+//! ends the search and wins. Otherwise:
+//!
+//! - **`fused-lsa`** scores how its fused affinity at n splits ([`Split`]): the eigenvalues
+//!   1 = λ_1 >= λ_2 >= ... of the normalised affinity give the separation (1 - λ_{n+1}) / (1 - λ_n),
+//!   large when the affinity has n clean groups and resists an (n+1)-th cut (the relative eigengap of
+//!   the normalised Laplacian); and each motion's unique support, the fraction of its tracks that every
+//!   other motion rejects as an outlier by the epipolar rule of [`super::outliers`]. n is the
+//!   candidate n >= 2 of largest separation among those whose every motion has unique support of at
+//!   least [`MIN_UNIQUE_SUPPORT`]; when none has, motions explain each other's tracks, and n = 1.
+//! - the other methods (and `fused-lsa` when no frame pair has enough tracks for its affinity) use
+//!   the drop of the residual: n is the candidate with the largest drop e(n-1) / e(n), if that drop is
+//!   at least [`MIN_DROP`]; otherwise 1.
+//!
+//! Why not the residual for `fused-lsa`: on real sequences the rank-4 residual often does not drop at
+//! the true n (dependent motions share subspaces; Hopkins155 `1R2TCR_g23`), and it is not monotone
+//! in n. Why the unique support for n = 1: a single body split in two by the affinity (far and near
+//! points, or two image regions) can look like two clean groups, but each half's epipolar geometry
+//! explains the other half; two bodies' do not. BENCHMARKS.md has the measurements.
 
 use super::{SolveError, MAX_MOTIONS, MIN_POINTS_PER_MOTION};
 
 /// Smallest residual drop that justifies one more motion.
 pub const MIN_DROP: f64 = 2.0;
+/// Smallest fraction of its tracks that every other motion must reject, for each motion of a
+/// candidate, for the candidate to count (a global default; the same role and value as the two-view
+/// solver's unique support).
+pub const MIN_UNIQUE_SUPPORT: f64 = 0.5;
 /// Residuals below this count as exact (avoids dividing rounding noise by rounding noise).
-const EXACT: f64 = 1e-12;
+pub const EXACT: f64 = 1e-12;
 
-/// The residual of one candidate n.
+/// The scores of one candidate n.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct MotionScore {
     /// Candidate n.
     pub motions: usize,
     /// RMS relative rank-4 residual of the n-motion segmentation.
     pub residual: f64,
+    /// How the fused affinity splits into n motions (`fused-lsa`, n >= 2, when it was built).
+    pub split: Option<Split>,
+}
+
+/// How an affinity splits into n groups, and how distinct the n motions are.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Split {
+    /// λ_n and λ_{n+1}, the n-th and (n+1)-th largest eigenvalues of the normalised affinity.
+    pub eigenvalues: [f64; 2],
+    /// (1 - λ_{n+1}) / (1 - λ_n).
+    pub separation: f64,
+    /// The smallest, over the n motions, fraction of a motion's tracks that every other motion rejects.
+    pub unique_support: f64,
+}
+
+impl Split {
+    /// The split of eigenvalues λ_n, λ_{n+1} and the motions' unique support.
+    pub fn new(lambda_n: f64, lambda_next: f64, unique_support: f64) -> Self {
+        Self {
+            eigenvalues: [lambda_n, lambda_next],
+            separation: (1.0 - lambda_next).max(0.0) / (1.0 - lambda_n).max(EXACT),
+            unique_support,
+        }
+    }
 }
 
 /// How n was chosen.
@@ -41,11 +86,12 @@ pub fn given(n: usize, points: usize) -> Result<MotionEvidence, SolveError> {
     })
 }
 
-/// Estimate n in 1..=max_motions (capped by the points): `residual(n)` gives e(n).
+/// Estimate n in 1..=max_motions (capped by the points): `score(n)` segments with n motions and
+/// scores the result (see the module doc for the choice).
 pub fn estimate(
     points: usize,
     max_motions: usize,
-    mut residual: impl FnMut(usize) -> Result<f64, SolveError>,
+    mut score: impl FnMut(usize) -> Result<MotionScore, SolveError>,
 ) -> Result<MotionEvidence, SolveError> {
     check_points(1, points)?;
     let max = max_motions
@@ -53,25 +99,45 @@ pub fn estimate(
         .min(points / MIN_POINTS_PER_MOTION);
     let mut scores = Vec::with_capacity(max);
     for n in 1..=max {
-        scores.push(MotionScore {
-            motions: n,
-            residual: residual(n)?,
-        });
+        scores.push(score(n)?);
         if scores[n - 1].residual < EXACT {
-            break;
+            return Ok(MotionEvidence {
+                motions: n,
+                estimated: true,
+                scores,
+            });
         }
     }
-    let drop = |s: &[MotionScore]| s[0].residual.max(EXACT) / s[1].residual.max(EXACT);
-    let motions = scores
-        .windows(2)
-        .filter(|w| drop(w) >= MIN_DROP)
-        .max_by(|a, b| drop(a).total_cmp(&drop(b)))
-        .map_or(1, |w| w[1].motions);
+    let motions = by_split(&scores).unwrap_or_else(|| by_residual_drop(&scores));
     Ok(MotionEvidence {
         motions,
         estimated: true,
         scores,
     })
+}
+
+/// The candidate of largest separation among those whose every motion has unique support of at
+/// least [`MIN_UNIQUE_SUPPORT`]; 1 when none has. None when no candidate has a split.
+fn by_split(scores: &[MotionScore]) -> Option<usize> {
+    if scores.iter().all(|s| s.split.is_none()) {
+        return None;
+    }
+    let best = scores
+        .iter()
+        .filter_map(|s| s.split.map(|split| (s.motions, split)))
+        .filter(|(_, split)| split.unique_support >= MIN_UNIQUE_SUPPORT)
+        .max_by(|a, b| a.1.separation.total_cmp(&b.1.separation));
+    Some(best.map_or(1, |(n, _)| n))
+}
+
+/// The candidate after the largest residual drop of at least [`MIN_DROP`], else 1.
+fn by_residual_drop(scores: &[MotionScore]) -> usize {
+    let drop = |s: &[MotionScore]| s[0].residual.max(EXACT) / s[1].residual.max(EXACT);
+    scores
+        .windows(2)
+        .filter(|w| drop(w) >= MIN_DROP)
+        .max_by(|a, b| drop(a).total_cmp(&drop(b)))
+        .map_or(1, |w| w[1].motions)
 }
 
 fn check_points(n: usize, points: usize) -> Result<(), SolveError> {
@@ -91,16 +157,61 @@ fn check_points(n: usize, points: usize) -> Result<(), SolveError> {
 mod tests {
     use super::*;
 
+    fn residual(motions: usize, residual: f64) -> MotionScore {
+        MotionScore {
+            motions,
+            residual,
+            split: None,
+        }
+    }
+
     #[test]
     fn picks_the_largest_drop() {
-        let pick = |e: Vec<f64>| estimate(100, e.len(), |n| Ok(e[n - 1])).unwrap().motions;
+        let pick = |e: Vec<f64>| {
+            estimate(100, e.len(), |n| Ok(residual(n, e[n - 1])))
+                .unwrap()
+                .motions
+        };
         assert_eq!(pick(vec![0.3, 0.2, 0.19, 0.18]), 1);
         assert_eq!(pick(vec![0.3, 0.01, 0.009, 0.008]), 2);
         assert_eq!(pick(vec![0.3, 0.1, 1e-15]), 3);
         assert!(matches!(
-            estimate(3, 4, |_| Ok(1.0)),
+            estimate(3, 4, |_| Ok(residual(1, 1.0))),
             Err(SolveError::TooFewPoints { .. })
         ));
         assert!(given(6, 100).is_err() && given(0, 100).is_err() && given(3, 14).is_err());
+    }
+
+    #[test]
+    fn picks_the_largest_separation_among_distinct_motions() {
+        // (lambda_n, lambda_n+1, unique support) for n = 2, 3, 4; separations 2, 20, 1.5.
+        let pick = |splits: [(f64, f64, f64); 3]| {
+            estimate(100, 4, |n| {
+                let split = (n >= 2).then(|| {
+                    let (a, b, u) = splits[n - 2];
+                    Split::new(a, b, u)
+                });
+                Ok(MotionScore {
+                    motions: n,
+                    residual: 0.1,
+                    split,
+                })
+            })
+            .unwrap()
+            .motions
+        };
+        let clean_three = [(0.95, 0.9, 0.9), (0.99, 0.8, 0.8), (0.8, 0.7, 0.6)];
+        assert_eq!(pick(clean_three), 3);
+        // Candidate 3's motions explain each other's tracks: the best of the others.
+        let two = [(0.95, 0.9, 0.9), (0.99, 0.8, 0.3), (0.8, 0.7, 0.6)];
+        assert_eq!(pick(two), 2);
+        // No candidate's motions are distinct: one motion, whatever the separations.
+        let one = [(0.95, 0.9, 0.2), (0.99, 0.8, 0.4), (0.8, 0.7, 0.1)];
+        assert_eq!(pick(one), 1);
+        // An exact fit ends the search.
+        let exact = estimate(100, 4, |n| Ok(residual(n, if n == 2 { 0.0 } else { 0.1 })));
+        assert_eq!(exact.unwrap().motions, 2);
+        let split = Split::new(0.99, 0.8, 1.0);
+        assert!((split.separation - 20.0).abs() < 1e-9);
     }
 }

@@ -302,3 +302,37 @@ fn reprojection_px(
     }
     (sum / motion.len().max(1) as f64).sqrt()
 }
+
+/// Per motion of `labels` (0..n-1), its unique support: the fraction of its tracks that every other
+/// motion rejects by the epipolar rule above (error over the frame pairs of [`pairwise::frame_pairs`]
+/// where the track is seen, against [`THRESHOLD`] times that motion's scale and [`MAD_Z`] robust
+/// deviations), among its tracks that every motion can judge. For complete tracks too: unlike the
+/// reprojection error under rank-4 cameras, two motions whose trajectories share a subspace still
+/// have different epipolar geometries. Used to tell one body split in two from two bodies
+/// ([`super::motions`]).
+pub(super) fn unique_support(
+    data: &Normalized,
+    observed: &[Vec<bool>],
+    labels: &[usize],
+    n: usize,
+    deadline: &Deadline,
+) -> Result<Vec<f64>, SolveError> {
+    let errors = epipolar_errors(data, observed, labels, n, deadline)?;
+    let thresholds = reject(&errors, labels, n, THRESHOLD).thresholds_px;
+    Ok(labels::groups(labels, n)
+        .iter()
+        .enumerate()
+        .map(|(k, group)| {
+            let judged: Vec<bool> = group
+                .iter()
+                .filter(|&&j| (0..n).all(|m| !errors[j][m].is_nan()))
+                .map(|&j| {
+                    (0..n)
+                        .filter(|&m| m != k)
+                        .all(|m| errors[j][m] > thresholds[m])
+                })
+                .collect();
+            judged.iter().filter(|&&u| u).count() as f64 / judged.len().max(1) as f64
+        })
+        .collect())
+}

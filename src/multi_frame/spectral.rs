@@ -35,30 +35,53 @@ pub fn cluster(
     seed: u64,
     deadline: &Deadline,
 ) -> Result<Vec<usize>, DeadlineExceeded> {
+    Ok(embed_and_cluster(affinity, n, n, seed, deadline)?.0)
+}
+
+/// [`cluster`], also returning the n + 1 largest eigenvalues of the normalised affinity, descending
+/// (how cleanly the affinity splits into n groups: see `motions::choose`). The embedding is the same n
+/// eigenvectors; the eigensolver runs on one more.
+pub fn cluster_with_spectrum(
+    affinity: DMatrix<f64>,
+    n: usize,
+    seed: u64,
+    deadline: &Deadline,
+) -> Result<(Vec<usize>, Vec<f64>), DeadlineExceeded> {
+    embed_and_cluster(affinity, n, n + 1, seed, deadline)
+}
+
+/// The top `k` >= n eigenpairs of the normalised affinity, k-means of the row-normalised first n.
+fn embed_and_cluster(
+    affinity: DMatrix<f64>,
+    n: usize,
+    k: usize,
+    seed: u64,
+    deadline: &Deadline,
+) -> Result<(Vec<usize>, Vec<f64>), DeadlineExceeded> {
     let p = affinity.nrows();
     if n <= 1 || p <= n {
-        return Ok(canonical(
-            &(0..p)
-                .map(|i| if n <= 1 { 0 } else { i })
-                .collect::<Vec<_>>(),
-        ));
+        let labels = (0..p)
+            .map(|i| if n <= 1 { 0 } else { i })
+            .collect::<Vec<_>>();
+        return Ok((canonical(&labels), Vec::new()));
     }
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
-    let mut embedding = top_eigenpairs(
+    let pairs = top_eigenpairs(
         &normalized_affinity(affinity),
-        n,
+        k,
         RESIDUAL_TOLERANCE,
         &mut rng,
         deadline,
-    )?
-    .vectors;
+    )?;
+    let mut embedding = pairs.vectors.columns(0, n).into_owned();
     for mut row in embedding.row_iter_mut() {
         let norm = row.norm();
         if norm > 0.0 {
             row /= norm;
         }
     }
-    Ok(canonical(&kmeans(&embedding, n, &mut rng, deadline)?))
+    let labels = canonical(&kmeans(&embedding, n, &mut rng, deadline)?);
+    Ok((labels, pairs.values))
 }
 
 /// D^-1/2 A D^-1/2 with D = diag of row sums, in place; rows of zero degree stay zero. The affinity
