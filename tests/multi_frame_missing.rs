@@ -218,7 +218,13 @@ fn tracked(frames: &[Vec<Vector2<f64>>], partial: f64, seed: u64) -> (TrackInput
     (TrackInput { frames: out }, fraction)
 }
 
-fn error_of(method: Method, motions: usize, noise: f64, partial: f64, seed: u64) -> (f64, f64) {
+/// A scene of 80 tracks per motion over 10 frames, seen through the tracker of [`tracked`].
+fn tracked_scene(
+    motions: usize,
+    noise: f64,
+    partial: f64,
+    seed: u64,
+) -> (MultiFrameScene, TrackInput, f64) {
     let s = MultiFrameScene::generate(&MultiFrameSpec {
         motions,
         points_per_motion: 80,
@@ -228,6 +234,11 @@ fn error_of(method: Method, motions: usize, noise: f64, partial: f64, seed: u64)
         ..MultiFrameSpec::default()
     });
     let (tracks, missing) = tracked(&s.frames, partial, seed + 100);
+    (s, tracks, missing)
+}
+
+fn error_of(method: Method, motions: usize, noise: f64, partial: f64, seed: u64) -> (f64, f64) {
+    let (s, tracks, missing) = tracked_scene(motions, noise, partial, seed);
     let solution = multi_frame::solve_tracks(
         &tracks,
         &MultiFrameOptions {
@@ -375,18 +386,10 @@ fn fused_lsa_stays_within_a_bound_on_a_real_kitti_clip() {
     assert!(error <= 0.02, "Seq028_Clip01: {error}");
 }
 
-/// fused-lsa (the default) with n estimated on a scene of 80 tracks per motion over 10 frames, 70% of the tracks
-/// partial: the estimated n and the misclassification.
+/// fused-lsa (the default) with n estimated on a [`tracked_scene`], 70% of the tracks partial: the
+/// estimated n and the misclassification.
 fn estimated(motions: usize, noise: f64, seed: u64) -> (usize, f64) {
-    let s = MultiFrameScene::generate(&MultiFrameSpec {
-        motions,
-        points_per_motion: 80,
-        frames: 10,
-        noise_px: noise,
-        seed,
-        ..MultiFrameSpec::default()
-    });
-    let (tracks, _) = tracked(&s.frames, 0.7, seed + 100);
+    let (s, tracks, _) = tracked_scene(motions, noise, 0.7, seed);
     let segmentation = multi_frame::segment_tracks(&tracks, &MultiFrameOptions::default())
         .expect("fused-lsa estimates n");
     let evidence = &segmentation.evidence;
