@@ -20,7 +20,7 @@
 //! are seen) agree; a pair never seen together has affinity 0. When no frame pair has enough tracks
 //! for the two-view fits (8 per motion), step 2's segmentation is the answer.
 
-use super::{labels, lsa, neighbour_fill, outliers, pairwise, preference, rejected, run, run_with};
+use super::{lsa, neighbour_fill, outliers, pairwise, preference, rejected, run, run_with};
 use super::{spectral, Split};
 use super::{Factorization, MultiFrameInput, MultiFrameOptions, Normalized, Segmentation};
 use super::{SolveError, TrackInput};
@@ -33,17 +33,18 @@ pub(super) fn segment(
     input: &TrackInput,
     options: &MultiFrameOptions,
 ) -> Result<(Segmentation, Vec<Factorization>, Normalized), SolveError> {
-    let (segmentation, facts, data) = fused(input, options)?;
     let observed = pairwise::visibility(&input.frames);
+    let (segmentation, facts, data) = fused(input, &observed, options)?;
     let complete = observed.iter().flatten().all(|&v| v);
     let observed = (!complete).then_some(observed.as_slice());
     let (segmentation, facts) = rejected(segmentation, facts, &data, observed, options)?;
     Ok((segmentation, facts, data))
 }
 
-/// Steps 1-3.
+/// Steps 1-3 (`observed`: which entries of `input` are seen, frames x P).
 fn fused(
     input: &TrackInput,
+    observed: &[Vec<bool>],
     options: &MultiFrameOptions,
 ) -> Result<(Segmentation, Vec<Factorization>, Normalized), SolveError> {
     let filled = MultiFrameInput {
@@ -52,7 +53,6 @@ fn fused(
     let data = Normalized::new(&filled)?;
     let (seed, deadline) = (options.seed, &options.deadline);
     if options.motions.is_none() {
-        let observed = pairwise::visibility(&input.frames);
         let (segmentation, facts) = run_with(&data, options, true, |n, facts| {
             let Some(affinity) = affinity(input, &data, facts, n, options)? else {
                 return Ok(None);
@@ -61,8 +61,7 @@ fn fused(
             if values.len() <= n {
                 return Ok(None);
             }
-            let labels = labels::canonical(&labels);
-            let support = outliers::unique_support(&data, &observed, &labels, n, deadline)?;
+            let support = outliers::unique_support(&data, observed, &labels, n, deadline)?;
             let least = support.iter().copied().fold(f64::INFINITY, f64::min);
             Ok(Some((labels, Split::new(values[n - 1], values[n], least))))
         })?;
@@ -76,7 +75,7 @@ fn fused(
     let Some(fused) = affinity(input, &data, &facts, n, options)? else {
         return Ok((segmentation, facts, data));
     };
-    segmentation.labels = labels::canonical(&spectral::cluster(fused, n, seed, deadline)?);
+    segmentation.labels = spectral::cluster(fused, n, seed, deadline)?;
     let facts = data.factorize(&segmentation.labels, n, deadline)?;
     Ok((segmentation, facts, data))
 }

@@ -110,24 +110,7 @@ pub(super) fn inlier_labels(labels: &[usize], outliers: &[bool]) -> Vec<usize> {
 /// (its median error over the tracks `labels` gives it), and (`factor` > 1) also the median plus
 /// [`MAD_Z`] robust deviations of those errors; a track no motion can judge is kept.
 fn reject(errors: &Errors, labels: &[usize], n: usize, factor: f64) -> Rejection {
-    let thresholds_px: Vec<f64> = labels::groups(labels, n)
-        .iter()
-        .enumerate()
-        .map(|(k, group)| {
-            let own: Vec<f64> = group
-                .iter()
-                .map(|&j| errors[j][k])
-                .filter(|e| !e.is_nan())
-                .collect();
-            let centre = median(&own);
-            let scale = centre.max(MIN_SCALE_PX);
-            if factor > 1.0 {
-                (factor * scale).max(centre + MAD_Z * robust_sigma(&own, centre))
-            } else {
-                factor * scale
-            }
-        })
-        .collect();
+    let thresholds_px = thresholds(errors, labels, n, factor);
     let mut outliers: Vec<bool> = errors
         .iter()
         .map(|e| {
@@ -150,6 +133,30 @@ fn reject(errors: &Errors, labels: &[usize], n: usize, factor: f64) -> Rejection
         outliers,
         thresholds_px,
     }
+}
+
+/// Per motion, the error above which [`reject`] marks a track: `factor` times the motion's scale
+/// (the median error of its tracks `labels` gives it, at least [`MIN_SCALE_PX`]) and, for `factor`
+/// > 1, at least the median plus [`MAD_Z`] robust deviations.
+fn thresholds(errors: &Errors, labels: &[usize], n: usize, factor: f64) -> Vec<f64> {
+    labels::groups(labels, n)
+        .iter()
+        .enumerate()
+        .map(|(k, group)| {
+            let own: Vec<f64> = group
+                .iter()
+                .map(|&j| errors[j][k])
+                .filter(|e| !e.is_nan())
+                .collect();
+            let centre = median(&own);
+            let scale = centre.max(MIN_SCALE_PX);
+            if factor > 1.0 {
+                (factor * scale).max(centre + MAD_Z * robust_sigma(&own, centre))
+            } else {
+                factor * scale
+            }
+        })
+        .collect()
 }
 
 /// 1.4826 x the median absolute deviation of `errors` from `centre` (the standard deviation, for
@@ -318,7 +325,7 @@ pub(super) fn unique_support(
     deadline: &Deadline,
 ) -> Result<Vec<f64>, SolveError> {
     let errors = epipolar_errors(data, observed, labels, n, deadline)?;
-    let thresholds = reject(&errors, labels, n, THRESHOLD).thresholds_px;
+    let thresholds = thresholds(&errors, labels, n, THRESHOLD);
     Ok(labels::groups(labels, n)
         .iter()
         .enumerate()

@@ -7,7 +7,6 @@
 //! which both are seen (0 when never), and spectral clustering ([`super::spectral::cluster`]) of it
 //! gives the n motions. Only observed entries are used: no completion, no depths.
 
-use super::labels;
 use super::spectral;
 use crate::deadline::Deadline;
 use crate::geometry::fundamental;
@@ -69,9 +68,7 @@ pub fn segment(
     deadline: &Deadline,
 ) -> Result<Vec<usize>, SolveError> {
     let votes = affinity(frames, n, seed, deadline)?;
-    Ok(labels::canonical(&spectral::cluster(
-        votes, n, seed, deadline,
-    )?))
+    Ok(spectral::cluster(votes, n, seed, deadline)?)
 }
 
 /// The co-membership affinity (P x P, entries in [0, 1], 1 on the diagonal of a track with votes, 0
