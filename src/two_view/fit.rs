@@ -362,7 +362,7 @@ fn refine_start(
             own.iter().map(|d| model.loss(d * d)).sum::<f64>() / own.len().max(1) as f64;
         (fs, labelled, Some(r))
     } else {
-        let labelled = label(problem, graph, &start, search, beta, options);
+        let labelled = label(problem, graph, &start, search, beta, Tails::Light, options);
         (start, labelled, None)
     };
     let residuals_px = own_distances(problem, &fundamentals, &labelled.labels);
@@ -384,6 +384,59 @@ fn refine_start(
     })
 }
 
+/// Which inlier models the thresholds may use ([`inliers::fit`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Tails {
+    /// Half-normal inliers only: the robust steps of the search and the refinement, which a broad
+    /// inlier term would let wrong matches and neighbouring motions bend.
+    Light,
+    /// Half-normal or spread inliers, whichever is more likely: the final outlier decision.
+    Heavy,
+}
+
+/// The final labelling of a fit (with rejection on and no threshold given): its motions kept, each
+/// motion's threshold from the inlier model its distances favour, half-normal or with the noise
+/// scale spread ([`inliers`]), so that the heavier tail of real matches is not cut off. The fits
+/// are compared and refined with half-normal thresholds only; on Hopkins155 with half the matches
+/// re-paired, letting the spread model into those steps cost 1.7 points (BENCHMARKS.md).
+pub fn final_labels(
+    problem: &Problem,
+    graph: &Neighbourhood,
+    fit: &mut Fit,
+    search: &Search,
+    options: &TwoViewOptions,
+) {
+    if !options.reject_outliers || options.outlier_threshold_px.is_some() {
+        return;
+    }
+    let beta = if options.refine {
+        options.smoothing
+    } else {
+        0.0
+    };
+    let labelled = label(
+        problem,
+        graph,
+        &fit.fundamentals,
+        search,
+        beta,
+        Tails::Heavy,
+        options,
+    );
+    fit.residuals_px = own_distances(problem, &fit.fundamentals, &labelled.labels);
+    let inliers: Vec<f64> = fit
+        .residuals_px
+        .iter()
+        .zip(&labelled.outliers)
+        .filter(|(_, o)| !**o)
+        .map(|(d, _)| *d)
+        .collect();
+    fit.sigma_px = noise_sigma(&inliers);
+    fit.labels = labelled.labels;
+    fit.outliers = labelled.outliers;
+    fit.thresholds_px = labelled.thresholds_px;
+}
+
 /// A labelling of the points by fixed motions.
 struct Labelled {
     /// Motion of each point (for an outlier: its nearest motion).
@@ -403,6 +456,7 @@ fn label(
     fs: &[Matrix3<f64>],
     search: &Search,
     beta: f64,
+    tails: Tails,
     options: &TwoViewOptions,
 ) -> Labelled {
     let d2 = problem.squared_sampson(fs, 0..problem.len());
@@ -410,7 +464,7 @@ fn label(
         labels: nearest,
         distances_px: distance,
     } = segment::nearest_of(&d2);
-    let thresholds_px = thresholds(search, fs.len(), &nearest, &distance, options);
+    let thresholds_px = thresholds(search, fs.len(), &nearest, &distance, tails, options);
     let eligible: Option<Vec<bool>> = thresholds_px.as_ref().map(|t| {
         (0..problem.len())
             .map(|j| (0..fs.len()).all(|i| !(d2[i][j] <= t[i] * t[i])))
@@ -469,6 +523,7 @@ fn thresholds(
     motions: usize,
     nearest: &[usize],
     distance_px: &[f64],
+    tails: Tails,
     options: &TwoViewOptions,
 ) -> Option<Vec<f64>> {
     if let Some(t) = options.outlier_threshold_px {
@@ -492,7 +547,8 @@ fn thresholds(
             // `mine` is sorted: the first s.inliers are within the scale.
             let sigma0 = noise_sigma(&mine[..s.inliers]);
             let w0 = s.inliers as f64 / mine.len() as f64;
-            Some(inliers::fit(&mine, density, sigma0, w0).threshold_px)
+            let spread = (tails == Tails::Heavy).then_some(s.scale_px);
+            Some(inliers::fit(&mine, density, sigma0, w0, spread).threshold_px)
         })
         .collect();
     let fallback = own
@@ -514,8 +570,17 @@ fn relabel_and_refit(
     search: &Search,
     options: &TwoViewOptions,
 ) -> Result<(Vec<Matrix3<f64>>, Labelled), SolveError> {
-    let relabel =
-        |fs: &[Matrix3<f64>]| label(problem, graph, fs, search, options.smoothing, options);
+    let relabel = |fs: &[Matrix3<f64>]| {
+        label(
+            problem,
+            graph,
+            fs,
+            search,
+            options.smoothing,
+            Tails::Light,
+            options,
+        )
+    };
     let mut labelled = relabel(&fundamentals);
     for _ in 0..RELABEL_ROUNDS {
         for (i, f) in fundamentals.iter_mut().enumerate() {

@@ -1,11 +1,20 @@
 //! Which correspondences a motion explains. Its own points' Sampson distances r are modelled as a
-//! mixture of inliers, half-normal with scale sigma, and wrong matches, uniform with the density p of
-//! the a-contrario background (a random correspondence falls within r of the epipolar variety with
-//! probability about p r): f(r) = w N+(r; sigma) + (1 - w) p. EM from the a-contrario start fits w
-//! and sigma (as in MLESAC, Torr and Zisserman 2000), and a point is an inlier when the inlier term
-//! is the larger: r below sigma sqrt(2 ln(w sqrt(2 / pi) / ((1 - w) p sigma))). On clean data w tends
-//! to 1 and the threshold widens (about 6 sigma at w = 1 - 1e-6), so a heavy noise tail is kept; with
-//! many wrong matches it closes in to about 3 sigma.
+//! mixture of inliers and wrong matches, f(r) = w g(r) + (1 - w) p, the wrong matches uniform with
+//! the density p of the a-contrario background (a random correspondence falls within r of the
+//! epipolar variety with probability about p r). EM from the a-contrario start fits w and the
+//! inliers' scale by maximum likelihood (as in MLESAC, Torr and Zisserman 2000), and a point is an
+//! inlier when the inlier term is the larger: the Bayes threshold. Two inlier models:
+//!
+//! - half-normal, g(r) = N+(r; sigma): the threshold is sigma sqrt(2 ln(w sqrt(2 / pi) / ((1 - w)
+//!   p sigma))), about 6 sigma on clean data (w = 1 - 1e-6) and 3 sigma with many wrong matches;
+//! - spread: the half-normal's sigma uniform over (0, S], as in MAGSAC++'s sigma-marginalisation
+//!   (Barath et al., CVPR 2020): g(r) = sqrt(2 / pi) E1(r^2 / 2 S^2) / (2 S), E1 the exponential
+//!   integral. Real matches mix well-localised points with a heavier tail (on real SIFT pairs the
+//!   inliers' 90th percentile distance is 3-6 times their median; a half-normal's is 2.4 times), and
+//!   a half-normal fitted to them sets its threshold inside that tail.
+//!
+//! With the spread model allowed, the more likely model is kept (both have two parameters), if its
+//! threshold is the wider.
 
 use super::motions::noise_sigma;
 
@@ -19,63 +28,249 @@ const W_MIN: f64 = 1e-6;
 pub struct Mixture {
     /// Inlier weight w.
     pub weight: f64,
-    /// Inlier noise sigma (px).
+    /// The inliers' RMS distance (px): sigma for half-normal inliers, S / sqrt(3) for spread ones.
     pub sigma_px: f64,
     /// The Bayes threshold (px): inliers are within it.
     pub threshold_px: f64,
+    /// Whether the inliers' scale is spread over (0, S] (else one half-normal sigma).
+    pub spread: bool,
+}
+
+/// The inlier model of a mixture.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Inliers {
+    /// Half-normal with this sigma (px).
+    HalfNormal(f64),
+    /// The half-normal's sigma uniform over (0, S], S in px.
+    Spread(f64),
+}
+
+impl Inliers {
+    /// The density (per px) at distance d.
+    fn density(self, d: f64) -> f64 {
+        match self {
+            Inliers::HalfNormal(sigma) => {
+                let z = d / sigma;
+                (2.0 / std::f64::consts::PI).sqrt() / sigma * (-0.5 * z * z).exp()
+            }
+            Inliers::Spread(s) => {
+                (2.0 / std::f64::consts::PI).sqrt() * exp_integral(d * d / (2.0 * s * s))
+                    / (2.0 * s)
+            }
+        }
+    }
+
+    /// The scale parameter (sigma or S).
+    fn scale(self) -> f64 {
+        match self {
+            Inliers::HalfNormal(v) | Inliers::Spread(v) => v,
+        }
+    }
+
+    /// The same model at another scale.
+    fn with_scale(self, v: f64) -> Self {
+        match self {
+            Inliers::HalfNormal(_) => Inliers::HalfNormal(v),
+            Inliers::Spread(_) => Inliers::Spread(v),
+        }
+    }
+
+    /// The factor of one fixed-point step of the likelihood equation of the scale, sum_j q_j
+    /// (u(d_j) - 1) = 0: scale^2 <- scale^2 x the weighted mean of u. For the half-normal u = d^2 /
+    /// sigma^2 (the step is then exact: sigma^2 = the weighted mean of d^2); for spread inliers
+    /// u = 2 e^-x / E1(x), x = d^2 / 2 S^2.
+    fn step(self, d: f64) -> f64 {
+        match self {
+            Inliers::HalfNormal(sigma) => (d / sigma).powi(2),
+            Inliers::Spread(s) => 2.0 * exp_ratio(d * d / (2.0 * s * s)),
+        }
+    }
 }
 
 /// Fit the mixture to residuals `r` (px) with background density `density` (per px), from the
-/// start (`sigma0`, `w0`).
-pub fn fit(r: &[f64], density: f64, sigma0: f64, w0: f64) -> Mixture {
+/// start (`sigma0`: the inliers' RMS distance, `w0`), with half-normal inliers; with
+/// `max_spread_px`, also with spread inliers, which are kept when they are the more likely (both
+/// models have two parameters) and their threshold is the wider. S stays within `max_spread_px` (the a-contrario scale: no inlier noise is
+/// larger than the distance the inliers were found within); else a broad inlier term would take up
+/// the wrong matches near the variety, which are denser than the uniform background.
+pub fn fit(r: &[f64], density: f64, sigma0: f64, w0: f64, max_spread_px: Option<f64>) -> Mixture {
     let r: Vec<f64> = r.iter().copied().filter(|v| v.is_finite()).collect();
     let floor = noise_sigma(&[]);
-    let (mut sigma, mut w) = (sigma0.max(floor), w0.clamp(W_MIN, 1.0 - W_MIN));
+    let sigma0 = sigma0.max(floor);
+    let (model, w, loglik) = em(
+        &r,
+        density,
+        Inliers::HalfNormal(sigma0),
+        w0,
+        (floor, f64::INFINITY),
+    );
+    let mut mixture = Mixture {
+        weight: w,
+        sigma_px: model.scale(),
+        threshold_px: threshold(model, w, density),
+        spread: false,
+    };
+    if let Some(cap) = max_spread_px {
+        let bounds = (3f64.sqrt() * floor, cap.max(3f64.sqrt() * floor));
+        let start = Inliers::Spread((3f64.sqrt() * sigma0).clamp(bounds.0, bounds.1));
+        let (spread, w, spread_loglik) = em(&r, density, start, w0, bounds);
+        let t = threshold(spread, w, density);
+        if spread_loglik > loglik && t > mixture.threshold_px {
+            mixture = Mixture {
+                weight: w,
+                sigma_px: spread.scale() / 3f64.sqrt(),
+                threshold_px: t,
+                spread: true,
+            };
+        }
+    }
+    mixture
+}
+
+/// EM for the weight and the scale of `model` (started there and at `w0`; the scale kept within
+/// `bounds`): the fitted model, its weight and the log-likelihood of `r` under the mixture.
+fn em(
+    r: &[f64],
+    density: f64,
+    mut model: Inliers,
+    w0: f64,
+    bounds: (f64, f64),
+) -> (Inliers, f64, f64) {
+    let mut w = w0.clamp(W_MIN, 1.0 - W_MIN);
     for _ in 0..ITERATIONS {
-        let (mut sw, mut swr2) = (0.0, 0.0);
-        for &d in &r {
-            let q = responsibility(d, sigma, w, density);
+        let (mut sw, mut swu) = (0.0, 0.0);
+        for &d in r {
+            let q = responsibility(model, d, w, density);
             sw += q;
-            swr2 += q * d * d;
+            swu += q * model.step(d);
         }
         if !(sw > 0.0) {
             break;
         }
-        let next_sigma = (swr2 / sw).sqrt().max(floor);
+        let scale = model.scale();
+        let next = (scale * (swu / sw).sqrt()).clamp(bounds.0, bounds.1);
         let next_w = (sw / r.len() as f64).clamp(W_MIN, 1.0 - W_MIN);
-        let settled = (next_sigma - sigma).abs() <= 1e-9 * sigma && (next_w - w).abs() <= 1e-9;
-        (sigma, w) = (next_sigma, next_w);
+        let settled = (next - scale).abs() <= 1e-9 * scale && (next_w - w).abs() <= 1e-9;
+        (model, w) = (model.with_scale(next), next_w);
         if settled {
             break;
         }
     }
-    Mixture {
-        weight: w,
-        sigma_px: sigma,
-        threshold_px: threshold(sigma, w, density),
-    }
+    let outlier = (1.0 - w) * density;
+    let loglik = r
+        .iter()
+        .map(|&d| (w * model.density(d) + outlier).ln())
+        .sum();
+    (model, w, loglik)
 }
 
 /// Posterior probability that a point at distance d is an inlier.
-fn responsibility(d: f64, sigma: f64, w: f64, density: f64) -> f64 {
-    let z = d / sigma;
-    let inlier = w * (2.0 / std::f64::consts::PI).sqrt() / sigma * (-0.5 * z * z).exp();
+fn responsibility(model: Inliers, d: f64, w: f64, density: f64) -> f64 {
+    let inlier = w * model.density(d);
     let outlier = (1.0 - w) * density;
-    if inlier + outlier > 0.0 {
+    if inlier.is_infinite() {
+        1.0
+    } else if inlier + outlier > 0.0 {
         inlier / (inlier + outlier)
     } else {
         0.0
     }
 }
 
-/// Where the two terms of the mixture are equal (0 when the background wins everywhere).
-fn threshold(sigma: f64, w: f64, density: f64) -> f64 {
-    let ratio = w * (2.0 / std::f64::consts::PI).sqrt() / ((1.0 - w) * density * sigma);
-    if ratio > 1.0 {
-        sigma * (2.0 * ratio.ln()).sqrt()
-    } else {
-        0.0
+/// Where the two terms of the mixture are equal (0 when the background wins everywhere; the
+/// inlier density falls with the distance): in closed form for the half-normal, by bisection for
+/// spread inliers (whose density is infinite at 0, so there is always such a distance).
+fn threshold(model: Inliers, w: f64, density: f64) -> f64 {
+    let outlier = (1.0 - w) * density;
+    let s = match model {
+        Inliers::HalfNormal(sigma) => {
+            let ratio = w * (2.0 / std::f64::consts::PI).sqrt() / (outlier * sigma);
+            return if ratio > 1.0 {
+                sigma * (2.0 * ratio.ln()).sqrt()
+            } else {
+                0.0
+            };
+        }
+        Inliers::Spread(s) => s,
+    };
+    let inside = |d: f64| w * model.density(d) > outlier;
+    // The density is below sqrt(2 / pi) e^-x / (2 S x), x = d^2 / 2 S^2: beyond 40 S below any
+    // representable background.
+    let (mut lo, mut hi) = (0.0, 40.0 * s);
+    if inside(hi) {
+        return hi;
     }
+    for _ in 0..100 {
+        let mid = 0.5 * (lo + hi);
+        if inside(mid) {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+        if hi - lo <= 1e-12 * hi {
+            break;
+        }
+    }
+    lo
+}
+
+/// The exponential integral E1(x) = int_x^inf e^-t / t dt, x > 0 (infinite at 0).
+fn exp_integral(x: f64) -> f64 {
+    if x <= 0.0 {
+        f64::INFINITY
+    } else if x <= 1.0 {
+        small_exp_integral(x)
+    } else {
+        (-x).exp() * scaled_exp_integral(x)
+    }
+}
+
+/// e^-x / E1(x) (0 at 0, about x + 1 for large x), without under- or overflow.
+fn exp_ratio(x: f64) -> f64 {
+    if x <= 0.0 {
+        0.0
+    } else if x <= 1.0 {
+        (-x).exp() / small_exp_integral(x)
+    } else {
+        1.0 / scaled_exp_integral(x)
+    }
+}
+
+/// E1(x) for 0 < x <= 1 by its power series, -gamma - ln x - sum_k (-x)^k / (k k!).
+fn small_exp_integral(x: f64) -> f64 {
+    const EULER: f64 = 0.577_215_664_901_532_9;
+    let (mut sum, mut term) = (0.0, 1.0);
+    for k in 1..60 {
+        term *= -x / k as f64;
+        let add = term / k as f64;
+        sum += add;
+        if add.abs() <= 1e-17 * sum.abs() {
+            break;
+        }
+    }
+    -EULER - x.ln() - sum
+}
+
+/// e^x E1(x) for x > 1 by the continued fraction 1 / (x + 1 - 1 / (x + 3 - 4 / (x + 5 - ...)))
+/// (modified Lentz; relative error about 1e-15).
+fn scaled_exp_integral(x: f64) -> f64 {
+    let tiny = 1e-300;
+    let mut b = x + 1.0;
+    let mut c = 1.0 / tiny;
+    let mut d = 1.0 / b;
+    let mut h = d;
+    for i in 1..200 {
+        let a = -((i * i) as f64);
+        b += 2.0;
+        d = 1.0 / (a * d + b);
+        c = b + a / c;
+        let delta = c * d;
+        h *= delta;
+        if (delta - 1.0).abs() <= 1e-16 {
+            break;
+        }
+    }
+    h
 }
 
 #[cfg(test)]
@@ -99,7 +294,7 @@ mod tests {
     #[test]
     fn recovers_the_noise_and_weight_of_a_contaminated_sample() {
         // Uniform on [0, 200) px: density 1/200 per px.
-        let m = fit(&sample(400, 600, 1), 1.0 / 200.0, 0.3, 0.2);
+        let m = fit(&sample(400, 600, 1), 1.0 / 200.0, 0.3, 0.2, None);
         assert!((m.sigma_px - 0.5).abs() < 0.05, "{m:?}");
         assert!((m.weight - 0.4).abs() < 0.03, "{m:?}");
         // Where the inlier term falls below the background: between 3 and 4.5 sigma here.
@@ -107,16 +302,95 @@ mod tests {
     }
 
     #[test]
+    fn half_normal_inliers_keep_the_half_normal_model() {
+        let light = fit(&sample(400, 600, 1), 1.0 / 200.0, 0.3, 0.2, None);
+        let either = fit(&sample(400, 600, 1), 1.0 / 200.0, 0.3, 0.2, Some(3.0));
+        assert!(!either.spread, "{either:?}");
+        assert_eq!(either, light);
+    }
+
+    #[test]
+    fn spread_inliers_get_the_spread_model_and_a_wider_threshold() {
+        // 400 inliers, each half-normal with its own sigma uniform on (0, 1] px, and 600 wrong
+        // matches uniform on [0, 200) px.
+        let mut rng = ChaCha8Rng::seed_from_u64(3);
+        let inliers: Vec<f64> = (0..400)
+            .map(|_| {
+                let sigma: f64 = rng.gen_range(1e-9..1.0);
+                Normal::new(0.0, sigma).unwrap().sample(&mut rng).abs()
+            })
+            .collect();
+        let mut r = inliers.clone();
+        r.extend((0..600).map(|_| rng.gen_range(0.0..200.0)));
+        let light = fit(&r, 1.0 / 200.0, 0.3, 0.2, None);
+        let either = fit(&r, 1.0 / 200.0, 0.3, 0.2, Some(3.0));
+        assert!(either.spread, "{either:?}");
+        assert!((either.weight - 0.4).abs() < 0.03, "{either:?}");
+        // S = 1: the RMS distance is 1 / sqrt(3).
+        assert!(
+            (either.sigma_px - 1.0 / 3f64.sqrt()).abs() < 0.06,
+            "{either:?}"
+        );
+        assert!(
+            either.threshold_px > light.threshold_px,
+            "{either:?} {light:?}"
+        );
+        // The true model's Bayes threshold is about 2.3 px, beyond which about 0.3 % of the
+        // inliers lie; the half-normal's cuts off more of the tail.
+        let missed = |t: f64| inliers.iter().filter(|&&d| d > t).count();
+        assert!(
+            missed(either.threshold_px) <= 4,
+            "{}",
+            missed(either.threshold_px)
+        );
+        assert!(missed(light.threshold_px) > missed(either.threshold_px));
+    }
+
+    #[test]
     fn clean_data_get_a_wide_threshold() {
-        let m = fit(&sample(500, 0, 2), 1.0 / 200.0, 0.4, 0.9);
+        let m = fit(&sample(500, 0, 2), 1.0 / 200.0, 0.4, 0.9, None);
         assert!(m.weight > 0.99, "{m:?}");
         assert!(m.threshold_px > 5.0 * 0.5, "{m:?}");
     }
 
     #[test]
+    fn the_exponential_integral_matches_tabulated_values() {
+        // Abramowitz and Stegun, table 5.1.
+        for (x, e1) in [
+            (0.1, 1.822_923_958_419_39),
+            (0.5, 0.559_773_594_776_16),
+            (1.0, 0.219_383_934_395_52),
+            (2.0, 0.048_900_510_708_06),
+            (5.0, 1.148_295_591_275_33e-3),
+            (10.0, 4.156_968_929_685_32e-6),
+        ] {
+            let got = exp_integral(x);
+            assert!((got - e1).abs() <= 1e-12 * e1, "E1({x}) = {got}, not {e1}");
+        }
+    }
+
+    #[test]
+    fn the_inlier_density_integrates_to_one_with_mean_square_s2_over_3() {
+        // Midpoint rule on (0, 20 S] after the substitution d = S u^2 (the log singularity at 0).
+        let s = 0.7;
+        let (mut mass, mut second) = (0.0, 0.0);
+        let steps = 200_000;
+        let top = (20.0f64).sqrt();
+        for i in 0..steps {
+            let u = (i as f64 + 0.5) * top / steps as f64;
+            let d = s * u * u;
+            let dd = 2.0 * s * u * top / steps as f64;
+            mass += Inliers::Spread(s).density(d) * dd;
+            second += d * d * Inliers::Spread(s).density(d) * dd;
+        }
+        assert!((mass - 1.0).abs() < 1e-6, "{mass}");
+        assert!((second - s * s / 3.0).abs() < 1e-6, "{second}");
+    }
+
+    #[test]
     fn exact_data_stay_exact() {
         let r = vec![1e-12; 50];
-        let m = fit(&r, 1.0 / 200.0, 1e-12, 0.9);
+        let m = fit(&r, 1.0 / 200.0, 1e-12, 0.9, Some(1e-12));
         assert!(m.threshold_px > 1e-12 && m.threshold_px < 1e-6, "{m:?}");
     }
 }
