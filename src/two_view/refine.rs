@@ -124,14 +124,14 @@ impl<'a> MultibodyCost<'a> {
     /// The products and gradients of q at one correspondence, written to `t` (a buffer reused across
     /// points); false where grad q vanishes (e = 0 there).
     #[inline(always)]
-    fn terms(
+    fn terms<const N: usize>(
         &self,
-        t: &mut Terms,
+        t: &mut Terms<N>,
         fs: &[Matrix3<f64>],
         y1: &Vector3<f64>,
         y2: &Vector3<f64>,
     ) -> bool {
-        let n = fs.len().min(MAX_MOTIONS);
+        let n = motions::<N>(fs.len());
         (t.n, t.y1, t.y2) = (n, *y1, *y2);
         for i in 0..n {
             t.a[i] = fs[i] * y1;
@@ -163,20 +163,31 @@ impl<'a> MultibodyCost<'a> {
     /// (index within a point's 7) get zero Jacobian columns. Built one row at a time in fixed-size
     /// 7 x 7 blocks (one per pair of motions), so J is never stored.
     pub fn evaluate(&self, points: &[RankTwo], frozen: Option<usize>) -> Evaluation {
-        let n = points.len().min(MAX_MOTIONS);
+        // The same arithmetic for every n; a known n unrolls the loops over the motions.
+        match points.len() {
+            1 => self.evaluate_of::<1>(points, frozen),
+            2 => self.evaluate_of::<2>(points, frozen),
+            3 => self.evaluate_of::<3>(points, frozen),
+            _ => self.evaluate_of::<DYNAMIC>(points, frozen),
+        }
+    }
+
+    /// [`Self::evaluate`] for N motions (N = [`DYNAMIC`]: as many as `points`, at most MAX_MOTIONS).
+    fn evaluate_of<const N: usize>(&self, points: &[RankTwo], frozen: Option<usize>) -> Evaluation {
+        let n = motions::<N>(points.len());
         let fs: Vec<Matrix3<f64>> = points[..n].iter().map(RankTwo::matrix).collect();
         let frames: Vec<Frame> = points[..n].iter().map(Frame::new).collect();
         let mut blocks = [[Block::zeros(); MAX_MOTIONS]; MAX_MOTIONS];
         let mut grad = [Row::zeros(); MAX_MOTIONS];
         let mut rows = [Row::zeros(); MAX_MOTIONS];
-        let mut t = Terms::default();
+        let mut t = Terms::<N>::default();
         let mut total = 0.0;
         for (y1, y2) in self.problem.y1.iter().zip(&self.problem.y2) {
             if !self.terms(&mut t, &fs, y1, y2) {
                 continue;
             }
             total += self.loss(t.e * t.e);
-            for (m, frame) in frames.iter().enumerate() {
+            for (m, frame) in frames[..n].iter().enumerate() {
                 rows[m] = t.tangent_row(m, frame);
                 if let Some(k) = frozen {
                     rows[m][k] = 0.0;
@@ -213,7 +224,7 @@ impl<'a> MultibodyCost<'a> {
     pub fn cost(&self, points: &[RankTwo]) -> f64 {
         let fs: Vec<Matrix3<f64>> = points.iter().map(RankTwo::matrix).collect();
         let p = self.problem;
-        let mut t = Terms::default();
+        let mut t = Terms::<DYNAMIC>::default();
         let total: f64 =
             p.y1.iter()
                 .zip(&p.y2)
@@ -229,10 +240,24 @@ impl<'a> MultibodyCost<'a> {
     }
 }
 
+/// The motion count of a [`Terms`] whose count is not known at compile time.
+const DYNAMIC: usize = 0;
+
+/// The number of motions of `Terms<N>` given `len` of them: N, or for N = DYNAMIC at most MAX_MOTIONS.
+#[inline(always)]
+fn motions<const N: usize>(len: usize) -> usize {
+    if N == DYNAMIC {
+        len.min(MAX_MOTIONS)
+    } else {
+        N
+    }
+}
+
 /// The quantities of one correspondence: a_i = F_i y1, b_i = F_i^T y2, r_i = y2^T a_i, q = prod r_i,
 /// G1 = grad_y1 q, G2 = grad_y2 q, g = |grad_px q|^2, e = q / sqrt g.
+/// N is the number of motions, or DYNAMIC (then `n`).
 #[derive(Default)]
-struct Terms {
+struct Terms<const N: usize> {
     n: usize,
     y1: Vector3<f64>,
     y2: Vector3<f64>,
@@ -252,12 +277,22 @@ struct Terms {
     u2: Vector2<f64>,
 }
 
-impl Terms {
+impl<const N: usize> Terms<N> {
+    /// The number of motions (a constant when N is known).
+    #[inline(always)]
+    fn count(&self) -> usize {
+        if N == DYNAMIC {
+            self.n
+        } else {
+            N
+        }
+    }
+
     /// prod_{k != i, k != m} r_k.
     #[inline(always)]
     fn product_except(&self, i: usize, m: usize) -> f64 {
         let mut p = 1.0;
-        for k in 0..self.n {
+        for k in 0..self.count() {
             if k != i && k != m {
                 p *= self.r[k];
             }
@@ -276,7 +311,7 @@ impl Terms {
         let pi_m = self.product_except(m, m);
         // h = sum_{i != m} pi_im a_i, k = sum_{i != m} pi_im b_i: how G2, G1 move with r_m.
         let (mut h, mut k) = (Vector3::zeros(), Vector3::zeros());
-        for i in (0..self.n).filter(|&i| i != m) {
+        for i in (0..self.count()).filter(|&i| i != m) {
             let pim = self.product_except(i, m);
             h += self.a[i] * pim;
             k += self.b[i] * pim;
