@@ -200,6 +200,48 @@ pub fn sampson_distance(f: &Matrix3<f64>, x1: &Vector3<f64>, x2: &Vector3<f64>) 
     r.abs() / g.sqrt()
 }
 
+/// [`sampson_distance`] of the pixel correspondences x1[j] <-> x2[j] for each j of `idx`, written to
+/// `out` (as long as `idx`): the same values bit for bit (the same operations in the same order), in
+/// a loop without branches that the compiler vectorises.
+#[inline]
+pub fn sampson_distances(
+    f: &Matrix3<f64>,
+    x1: &[Vector2<f64>],
+    x2: &[Vector2<f64>],
+    idx: &[usize],
+    out: &mut [f64],
+) {
+    const LANES: usize = 8;
+    let m: [[f64; 3]; 3] = std::array::from_fn(|r| std::array::from_fn(|c| f[(r, c)]));
+    for (out, idx) in out.chunks_mut(LANES).zip(idx.chunks(LANES)) {
+        // Gathered into contiguous lanes first, so that the arithmetic below is vectorised.
+        let (mut px, mut py, mut qx, mut qy) =
+            ([0.0; LANES], [0.0; LANES], [0.0; LANES], [0.0; LANES]);
+        for (k, &j) in idx.iter().enumerate() {
+            (px[k], py[k], qx[k], qy[k]) = (x1[j].x, x1[j].y, x2[j].x, x2[j].y);
+        }
+        let mut d = [0.0; LANES];
+        for k in 0..LANES {
+            let (px, py, qx, qy) = (px[k], py[k], qx[k], qy[k]);
+            // F x1 and the first two entries of F^T x2, as nalgebra's products sum them.
+            let a0 = m[0][0] * px + m[0][1] * py + m[0][2];
+            let a1 = m[1][0] * px + m[1][1] * py + m[1][2];
+            let a2 = m[2][0] * px + m[2][1] * py + m[2][2];
+            let b0 = m[0][0] * qx + m[1][0] * qy + m[2][0];
+            let b1 = m[0][1] * qx + m[1][1] * qy + m[2][1];
+            let r = qx * a0 + qy * a1 + a2;
+            let g = a0 * a0 + a1 * a1 + b0 * b0 + b1 * b1;
+            let degenerate = if r == 0.0 { 0.0 } else { f64::INFINITY };
+            d[k] = if g <= 0.0 {
+                degenerate
+            } else {
+                r.abs() / g.sqrt()
+            };
+        }
+        out.copy_from_slice(&d[..out.len()]);
+    }
+}
+
 /// The epipoles of F as unit homogeneous vectors with canonical sign: (e1, e2) with F e1 = 0 (view 1)
 /// and e2^T F = 0 (view 2), the singular vectors of the smallest singular value.
 pub fn epipoles(f: &Matrix3<f64>) -> (Vector3<f64>, Vector3<f64>) {
@@ -324,6 +366,38 @@ mod tests {
         let p = vec![Vector2::new(1.0, 2.0); 10];
         assert!(eight_point(&p, &p).is_err());
         assert!(eight_point(&p[..5], &p[..5]).is_err());
+    }
+
+    #[test]
+    fn batched_sampson_distances_equal_the_single_ones_bit_for_bit() {
+        use rand::{Rng, SeedableRng};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
+        for _ in 0..2000 {
+            let f = Matrix3::from_fn(|_, _| {
+                rng.gen_range(-1.0..1.0) * 10f64.powi(rng.gen_range(-6..3))
+            });
+            let pt = |rng: &mut rand_chacha::ChaCha8Rng| {
+                Vector2::new(rng.gen_range(-800.0..800.0), rng.gen_range(-800.0..800.0))
+            };
+            let x1: Vec<Vector2<f64>> = (0..16).map(|_| pt(&mut rng)).collect();
+            let x2: Vec<Vector2<f64>> = (0..16).map(|_| pt(&mut rng)).collect();
+            let idx: Vec<usize> = (0..16).rev().collect();
+            let mut out = [0.0; 16];
+            sampson_distances(&f, &x1, &x2, &idx, &mut out);
+            for (k, &j) in idx.iter().enumerate() {
+                let d = sampson_distance(&f, &homogeneous(&x1[j]), &homogeneous(&x2[j]));
+                assert_eq!(out[k].to_bits(), d.to_bits(), "{f} {j}");
+            }
+        }
+        // Zero gradient: 0 on the variety, infinite off it.
+        let mut f = Matrix3::zeros();
+        let (p, q) = ([Vector2::new(1.0, 2.0)], [Vector2::new(3.0, 4.0)]);
+        let mut out = [1.0];
+        sampson_distances(&f, &p, &q, &[0], &mut out);
+        assert_eq!(out[0], 0.0);
+        f[(2, 2)] = 1.0;
+        sampson_distances(&f, &p, &q, &[0], &mut out);
+        assert_eq!(out[0], f64::INFINITY);
     }
 
     #[test]

@@ -3,7 +3,7 @@
 //! coordinates of the [`Problem`].
 
 use super::{SolveError, TwoViewInput};
-use crate::geometry::fundamental::{homogeneous, sampson_distance};
+use crate::geometry::fundamental::{homogeneous, sampson_distance, sampson_distances};
 use crate::geometry::{normalize, nullspace, polynomial, veronese::Veronese, GeometryError};
 use nalgebra::{DMatrix, DVector, Matrix3, Vector2, Vector3};
 use rand::Rng;
@@ -100,7 +100,9 @@ impl Problem {
 
     /// Sampson distances (px) of the correspondences `points` to `f`.
     pub fn sampson_of(&self, f: &Matrix3<f64>, points: &[usize]) -> Vec<f64> {
-        points.iter().map(|&j| self.sampson(f, j)).collect()
+        let mut out = vec![0.0; points.len()];
+        sampson_distances(f, &self.x1, &self.x2, points, &mut out);
+        out
     }
 
     /// Squared Sampson distances (px^2) of the correspondences `points` to each F: [F][point].

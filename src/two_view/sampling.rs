@@ -17,7 +17,7 @@ use super::contrario::{Background, Significance, SAMPLE};
 use super::multibody::Problem;
 use super::neighbours::JointNeighbours;
 use crate::deadline::{Deadline, DeadlineExceeded};
-use crate::geometry::fundamental::{eight_point, eight_point_gram, seven_point};
+use crate::geometry::fundamental::{eight_point, eight_point_gram, sampson_distances, seven_point};
 use nalgebra::{Matrix3, Vector2};
 use rand::seq::index::sample;
 use rand::Rng;
@@ -32,6 +32,8 @@ pub const CONFIDENCE: f64 = 0.99;
 /// guided samples find most motions there), but 13.4 and 8.4 % on interleaved 3-motion scenes at
 /// 1 px (20 seeds), at 23 and 30 ms for 300 points with 40 % wrong matches.
 pub const MAX_SAMPLES: usize = 500;
+/// Points scored at a time in [`peel`] before its early-exit test.
+const CHUNK: usize = 16;
 /// Joint-space neighbours a guided sample draws from.
 const NEAR_POOL: usize = 24;
 /// Most correspondences a hypothesis is scored on: above this, a seeded subset of this size.
@@ -239,14 +241,19 @@ pub fn peel<R: Rng>(
             let (scale, need) = best.as_ref().map_or((f64::INFINITY, 0), |b| {
                 (b.significance.scale_px, b.significance.inliers.div_ceil(2))
             });
-            let mut within = 0;
-            for (k, &j) in remaining.iter().enumerate() {
-                let d = problem.sampson(&f, j);
-                within += usize::from(d <= scale);
-                if within + (remaining.len() - k - 1) < need {
+            // In blocks of CHUNK points (the distances computed without branches); the test is
+            // the same, made less often: once true it stays true.
+            let (mut within, mut d) = (0, [0.0; CHUNK]);
+            let mut done = 0;
+            for block in remaining.chunks(CHUNK) {
+                let d = &mut d[..block.len()];
+                sampson_distances(&f, &problem.x1, &problem.x2, block, d);
+                within += d.iter().filter(|&&d| d <= scale).count();
+                done += block.len();
+                if within + (remaining.len() - done) < need {
                     return;
                 }
-                r.push(d);
+                r.extend_from_slice(d);
             }
             let s = bg.significance(r);
             if best.is_none_or(|b| s.log10_nfa < b.significance.log10_nfa) {
