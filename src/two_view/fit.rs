@@ -348,23 +348,43 @@ fn refine_start(
         outlier_threshold_px: tau,
         ..RefineOptions::default()
     };
-    let beta = if options.refine {
-        options.smoothing
-    } else {
-        0.0
-    };
     let (fundamentals, labelled, refinement) = if options.refine {
-        let mut r = refine(problem, &start, &settings, &options.deadline)?;
+        let r = refine(problem, &start, &settings, &options.deadline)?;
         let (fs, labelled) =
             relabel_and_refit(problem, graph, r.fundamentals.clone(), search, options)?;
-        let own = own_distances(problem, &fs, &labelled.labels);
-        r.labelled_cost_px2 =
-            own.iter().map(|d| model.loss(d * d)).sum::<f64>() / own.len().max(1) as f64;
         (fs, labelled, Some(r))
     } else {
+        let beta = smoothing(options);
         let labelled = label(problem, graph, &start, search, beta, Tails::Light, options);
         (start, labelled, None)
     };
+    let mut fit = labelled_fit(problem, fundamentals, labelled, refinement, kind);
+    if let Some(r) = fit.refinement.as_mut() {
+        let own = &fit.residuals_px;
+        r.labelled_cost_px2 =
+            own.iter().map(|d| model.loss(d * d)).sum::<f64>() / own.len().max(1) as f64;
+    }
+    Ok(fit)
+}
+
+/// The weight of the spatial prior in the labelling: the option's, only when refining.
+fn smoothing(options: &TwoViewOptions) -> f64 {
+    if options.refine {
+        options.smoothing
+    } else {
+        0.0
+    }
+}
+
+/// The fit of motions `fundamentals` labelled `labelled`: each point's distance to its own motion,
+/// and the noise level of the inliers' distances.
+fn labelled_fit(
+    problem: &Problem,
+    fundamentals: Vec<Matrix3<f64>>,
+    labelled: Labelled,
+    refinement: Option<Refinement>,
+    start: Start,
+) -> Fit {
     let residuals_px = own_distances(problem, &fundamentals, &labelled.labels);
     let inliers: Vec<f64> = residuals_px
         .iter()
@@ -372,7 +392,7 @@ fn refine_start(
         .filter(|(_, o)| !**o)
         .map(|(d, _)| *d)
         .collect();
-    Ok(Fit {
+    Fit {
         fundamentals,
         labels: labelled.labels,
         outliers: labelled.outliers,
@@ -380,8 +400,8 @@ fn refine_start(
         residuals_px,
         sigma_px: noise_sigma(&inliers),
         thresholds_px: labelled.thresholds_px,
-        start: kind,
-    })
+        start,
+    }
 }
 
 /// Which inlier models the thresholds may use ([`inliers::fit`]).
@@ -409,32 +429,18 @@ pub fn final_labels(
     if !options.reject_outliers || options.outlier_threshold_px.is_some() {
         return;
     }
-    let beta = if options.refine {
-        options.smoothing
-    } else {
-        0.0
-    };
     let labelled = label(
         problem,
         graph,
         &fit.fundamentals,
         search,
-        beta,
+        smoothing(options),
         Tails::Heavy,
         options,
     );
-    fit.residuals_px = own_distances(problem, &fit.fundamentals, &labelled.labels);
-    let inliers: Vec<f64> = fit
-        .residuals_px
-        .iter()
-        .zip(&labelled.outliers)
-        .filter(|(_, o)| !**o)
-        .map(|(d, _)| *d)
-        .collect();
-    fit.sigma_px = noise_sigma(&inliers);
-    fit.labels = labelled.labels;
-    fit.outliers = labelled.outliers;
-    fit.thresholds_px = labelled.thresholds_px;
+    let fundamentals = std::mem::take(&mut fit.fundamentals);
+    let refinement = fit.refinement.take();
+    *fit = labelled_fit(problem, fundamentals, labelled, refinement, fit.start);
 }
 
 /// A labelling of the points by fixed motions.

@@ -90,9 +90,10 @@ impl Inliers {
 /// Fit the mixture to residuals `r` (px) with background density `density` (per px), from the
 /// start (`sigma0`: the inliers' RMS distance, `w0`), with half-normal inliers; with
 /// `max_spread_px`, also with spread inliers, which are kept when they are the more likely (both
-/// models have two parameters) and their threshold is the wider. S stays within `max_spread_px` (the a-contrario scale: no inlier noise is
-/// larger than the distance the inliers were found within); else a broad inlier term would take up
-/// the wrong matches near the variety, which are denser than the uniform background.
+/// models have two parameters) and their threshold is the wider. S stays within `max_spread_px`
+/// (the a-contrario scale: no inlier noise is larger than the distance the inliers were found
+/// within); else a broad inlier term would take up the wrong matches near the variety, which are
+/// denser than the uniform background.
 pub fn fit(r: &[f64], density: f64, sigma0: f64, w0: f64, max_spread_px: Option<f64>) -> Mixture {
     let r: Vec<f64> = r.iter().copied().filter(|v| v.is_finite()).collect();
     let floor = noise_sigma(&[]);
@@ -111,7 +112,9 @@ pub fn fit(r: &[f64], density: f64, sigma0: f64, w0: f64, max_spread_px: Option<
         spread: false,
     };
     if let Some(cap) = max_spread_px {
-        let bounds = (3f64.sqrt() * floor, cap.max(3f64.sqrt() * floor));
+        // S of spread inliers whose RMS distance is the half-normal's floor.
+        let least = 3f64.sqrt() * floor;
+        let bounds = (least, cap.max(least));
         let start = Inliers::Spread((3f64.sqrt() * sigma0).clamp(bounds.0, bounds.1));
         let (spread, w, spread_loglik) = em(&r, density, start, w0, bounds);
         let t = threshold(spread, w, density);
