@@ -151,22 +151,19 @@ pub fn seven_point(x1: &[Vector2<f64>; 7], x2: &[Vector2<f64>; 7]) -> Vec<Matrix
     let (Ok(t1), Ok(t2)) = (normalize::hartley(x1), normalize::hartley(x2)) else {
         return Vec::new();
     };
-    let mut gram = EpipolarGram::default();
-    for (p, q) in x1.iter().zip(x2) {
-        gram.add(&normalize::apply(&t1, p), &normalize::apply(&t2, q));
-    }
-    let mut full = gram.gram;
-    full.fill_upper_triangle_with_lower_triangle();
-    let eigen = symmetric_eigen(full);
-    let mut order: Vec<usize> = (0..9).collect();
-    order.sort_by(|&a, &b| eigen.eigenvalues[a].total_cmp(&eigen.eigenvalues[b]));
-    let scale = eigen.eigenvalues[order[8]].abs();
-    if !(scale > 0.0) || eigen.eigenvalues[order[2]].abs() <= 1e-12 * scale {
+    let rows: [[f64; 9]; 7] = std::array::from_fn(|j| {
+        epipolar_row(
+            &normalize::apply(&t1, &x1[j]),
+            &normalize::apply(&t2, &x2[j]),
+        )
+    });
+    let Some([f1, f2]) = null_space_7x9(&rows) else {
         return Vec::new();
-    }
-    let basis =
-        |k: usize| Matrix3::from_column_slice(eigen.eigenvectors.column(order[k]).as_slice());
-    let (f1, f2) = (basis(0), basis(1));
+    };
+    let (f1, f2) = (
+        Matrix3::from_column_slice(&f1),
+        Matrix3::from_column_slice(&f2),
+    );
     let pencil = |l: f64| f1 * l + f2 * (1.0 - l);
     let cubic = cubic_through(|l| pencil(l).determinant());
     crate::geometry::polynomial::roots(&cubic)
@@ -174,6 +171,60 @@ pub fn seven_point(x1: &[Vector2<f64>; 7], x2: &[Vector2<f64>; 7]) -> Vec<Matrix
         .filter(|r| r.im.abs() <= 1e-9 * (1.0 + r.re.abs()))
         .map(|r| canonical_matrix(&normalize::denormalize_fundamental(&pencil(r.re), &t1, &t2)))
         .collect()
+}
+
+/// An orthonormal basis of the null space of 7 epipolar rows (a 7 x 9 matrix A), or None when A has
+/// rank below 7 (its smallest pivot at most 1e-6 of its largest: the points are degenerate). Householder
+/// QR with column pivoting of A^T (9 x 7): the last two columns of the orthogonal factor are orthogonal
+/// to every row of A. Several times cheaper than the eigenvectors of the 9 x 9 Gram matrix A^T A, and
+/// without squaring A's condition.
+fn null_space_7x9(rows: &[[f64; 9]; 7]) -> Option<[[f64; 9]; 2]> {
+    // cols[k] is column k of A^T, i.e. row k of A; reflected in place.
+    let mut cols = *rows;
+    let mut vs = [[0.0f64; 9]; 7];
+    let mut pivots = [0.0f64; 7];
+    for k in 0..7 {
+        // Pivot: the remaining column with the largest norm below row k.
+        let norm2 = |c: &[f64; 9]| c[k..].iter().map(|v| v * v).sum::<f64>();
+        let best = (k..7)
+            .max_by(|&a, &b| norm2(&cols[a]).total_cmp(&norm2(&cols[b])))
+            .unwrap_or(k);
+        cols.swap(k, best);
+        let alpha = norm2(&cols[k]).sqrt();
+        pivots[k] = alpha;
+        if !(alpha > 0.0) || !alpha.is_finite() {
+            return None;
+        }
+        // v = x + sign(x_k) |x| e_k; H = I - 2 v v^T / v^T v maps x to -sign(x_k) |x| e_k.
+        let mut v = [0.0f64; 9];
+        v[k..].copy_from_slice(&cols[k][k..]);
+        v[k] += alpha.copysign(v[k]);
+        let vv: f64 = v[k..].iter().map(|x| x * x).sum();
+        for c in cols.iter_mut().skip(k + 1) {
+            let d: f64 = (k..9).map(|i| v[i] * c[i]).sum::<f64>() * 2.0 / vv;
+            for i in k..9 {
+                c[i] -= d * v[i];
+            }
+        }
+        let inv = 1.0 / vv.sqrt();
+        v.iter_mut().for_each(|x| *x *= inv);
+        vs[k] = v;
+    }
+    if pivots[6] <= 1e-6 * pivots[0] {
+        return None;
+    }
+    // Q e_7 and Q e_8 with Q = H_0 H_1 ... H_6 (each H_k = I - 2 v_k v_k^T, v_k unit).
+    Some([7, 8].map(|j| {
+        let mut e = [0.0f64; 9];
+        e[j] = 1.0;
+        for v in vs.iter().rev() {
+            let d = 2.0 * (0..9).map(|i| v[i] * e[i]).sum::<f64>();
+            for i in 0..9 {
+                e[i] -= d * v[i];
+            }
+        }
+        e
+    }))
 }
 
 /// Coefficients c0..c3 of the cubic p(l) from its values at l = -1, 0, 1, 2 (exact for a cubic):
@@ -270,6 +321,7 @@ mod tests {
     use super::*;
     use crate::geometry::projective_distance;
     use crate::synth::{Scene, SceneSpec};
+    use rand::{Rng, SeedableRng};
 
     #[test]
     fn seven_point_has_the_true_f_among_its_solutions_on_exact_data() {
@@ -309,6 +361,27 @@ mod tests {
         let mut x1 = [p; 7];
         x1[0] = Vector2::new(30.0, 5.0);
         assert!(seven_point(&x1, &x1).is_empty());
+    }
+
+    #[test]
+    fn null_space_7x9_is_orthonormal_and_orthogonal_to_every_row() {
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
+        for _ in 0..20 {
+            let rows: [[f64; 9]; 7] =
+                std::array::from_fn(|_| std::array::from_fn(|_| rng.gen_range(-1.0..1.0)));
+            let [u, v] = null_space_7x9(&rows).expect("a random 7 x 9 matrix has rank 7");
+            let dot = |a: &[f64; 9], b: &[f64; 9]| a.iter().zip(b).map(|(x, y)| x * y).sum::<f64>();
+            assert!((dot(&u, &u) - 1.0).abs() < 1e-12 && (dot(&v, &v) - 1.0).abs() < 1e-12);
+            assert!(dot(&u, &v).abs() < 1e-12);
+            for r in &rows {
+                assert!(dot(r, &u).abs() < 1e-12 && dot(r, &v).abs() < 1e-12);
+            }
+        }
+        // Rank 6: one row a combination of two others.
+        let mut rows: [[f64; 9]; 7] =
+            std::array::from_fn(|_| std::array::from_fn(|_| rng.gen_range(-1.0..1.0)));
+        rows[6] = std::array::from_fn(|i| 2.0 * rows[0][i] - rows[3][i]);
+        assert!(null_space_7x9(&rows).is_none());
     }
 
     #[test]
