@@ -553,7 +553,7 @@ fn thresholds(
             // `mine` is sorted: the first s.inliers are within the scale.
             let sigma0 = noise_sigma(&mine[..s.inliers]);
             let w0 = s.inliers as f64 / mine.len() as f64;
-            let spread = (tails == Tails::Heavy).then_some(s.scale_px);
+            let spread = tails == Tails::Heavy;
             Some(inliers::fit(&mine, density, sigma0, w0, spread).threshold_px)
         })
         .collect();

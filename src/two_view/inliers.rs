@@ -88,13 +88,12 @@ impl Inliers {
 }
 
 /// Fit the mixture to residuals `r` (px) with background density `density` (per px), from the
-/// start (`sigma0`: the inliers' RMS distance, `w0`), with half-normal inliers; with
-/// `max_spread_px`, also with spread inliers, which are kept when they are the more likely (both
-/// models have two parameters) and their threshold is the wider. S stays within `max_spread_px`
-/// (the a-contrario scale: no inlier noise is larger than the distance the inliers were found
-/// within); else a broad inlier term would take up the wrong matches near the variety, which are
-/// denser than the uniform background.
-pub fn fit(r: &[f64], density: f64, sigma0: f64, w0: f64, max_spread_px: Option<f64>) -> Mixture {
+/// start (`sigma0`: the inliers' RMS distance, `w0`), with half-normal inliers; with `spread`, also
+/// with spread inliers, which are kept when they are the more likely (both models have two
+/// parameters) and their threshold is the wider. S is free (the maximum-likelihood S, at least the
+/// half-normal's floor): capping it at the a-contrario scale, which on real matches sits at the
+/// inliers' well-localised core, cut their tail (adelaide_static 3.73 against 3.33 %, BENCHMARKS.md).
+pub fn fit(r: &[f64], density: f64, sigma0: f64, w0: f64, spread: bool) -> Mixture {
     let r: Vec<f64> = r.iter().copied().filter(|v| v.is_finite()).collect();
     let floor = noise_sigma(&[]);
     let sigma0 = sigma0.max(floor);
@@ -111,12 +110,11 @@ pub fn fit(r: &[f64], density: f64, sigma0: f64, w0: f64, max_spread_px: Option<
         threshold_px: threshold(model, w, density),
         spread: false,
     };
-    if let Some(cap) = max_spread_px {
+    if spread {
         // S of spread inliers whose RMS distance is the half-normal's floor.
         let least = 3f64.sqrt() * floor;
-        let bounds = (least, cap.max(least));
-        let start = Inliers::Spread((3f64.sqrt() * sigma0).clamp(bounds.0, bounds.1));
-        let (spread, w, spread_loglik) = em(&r, density, start, w0, bounds);
+        let start = Inliers::Spread((3f64.sqrt() * sigma0).max(least));
+        let (spread, w, spread_loglik) = em(&r, density, start, w0, (least, f64::INFINITY));
         let t = threshold(spread, w, density);
         if spread_loglik > loglik && t > mixture.threshold_px {
             mixture = Mixture {
@@ -297,7 +295,7 @@ mod tests {
     #[test]
     fn recovers_the_noise_and_weight_of_a_contaminated_sample() {
         // Uniform on [0, 200) px: density 1/200 per px.
-        let m = fit(&sample(400, 600, 1), 1.0 / 200.0, 0.3, 0.2, None);
+        let m = fit(&sample(400, 600, 1), 1.0 / 200.0, 0.3, 0.2, false);
         assert!((m.sigma_px - 0.5).abs() < 0.05, "{m:?}");
         assert!((m.weight - 0.4).abs() < 0.03, "{m:?}");
         // Where the inlier term falls below the background: between 3 and 4.5 sigma here.
@@ -306,8 +304,8 @@ mod tests {
 
     #[test]
     fn half_normal_inliers_keep_the_half_normal_model() {
-        let light = fit(&sample(400, 600, 1), 1.0 / 200.0, 0.3, 0.2, None);
-        let either = fit(&sample(400, 600, 1), 1.0 / 200.0, 0.3, 0.2, Some(3.0));
+        let light = fit(&sample(400, 600, 1), 1.0 / 200.0, 0.3, 0.2, false);
+        let either = fit(&sample(400, 600, 1), 1.0 / 200.0, 0.3, 0.2, true);
         assert!(!either.spread, "{either:?}");
         assert_eq!(either, light);
     }
@@ -325,8 +323,8 @@ mod tests {
             .collect();
         let mut r = inliers.clone();
         r.extend((0..600).map(|_| rng.gen_range(0.0..200.0)));
-        let light = fit(&r, 1.0 / 200.0, 0.3, 0.2, None);
-        let either = fit(&r, 1.0 / 200.0, 0.3, 0.2, Some(3.0));
+        let light = fit(&r, 1.0 / 200.0, 0.3, 0.2, false);
+        let either = fit(&r, 1.0 / 200.0, 0.3, 0.2, true);
         assert!(either.spread, "{either:?}");
         assert!((either.weight - 0.4).abs() < 0.03, "{either:?}");
         // S = 1: the RMS distance is 1 / sqrt(3).
@@ -351,7 +349,7 @@ mod tests {
 
     #[test]
     fn clean_data_get_a_wide_threshold() {
-        let m = fit(&sample(500, 0, 2), 1.0 / 200.0, 0.4, 0.9, None);
+        let m = fit(&sample(500, 0, 2), 1.0 / 200.0, 0.4, 0.9, false);
         assert!(m.weight > 0.99, "{m:?}");
         assert!(m.threshold_px > 5.0 * 0.5, "{m:?}");
     }
@@ -393,7 +391,7 @@ mod tests {
     #[test]
     fn exact_data_stay_exact() {
         let r = vec![1e-12; 50];
-        let m = fit(&r, 1.0 / 200.0, 1e-12, 0.9, Some(1e-12));
+        let m = fit(&r, 1.0 / 200.0, 1e-12, 0.9, true);
         assert!(m.threshold_px > 1e-12 && m.threshold_px < 1e-6, "{m:?}");
     }
 }
