@@ -6,9 +6,11 @@
 //! correspondences drawn from anywhere, in a sequential a-contrario RANSAC ([`peel`]): find the most
 //! meaningful motion (see [`contrario`](super::contrario)) with an adaptive budget, set its
 //! consensus aside, search the rest. Every hypothesis is polished by local optimisation (refits to its
-//! own a-contrario inliers). The n motions are then chosen among all hypotheses jointly ([`select`]):
-//! the n that together minimise the Sampson cost truncated at the inlier scale, a facility location
-//! over the hypotheses' consensus sets (greedy additions, then swaps); as a second choice, the
+//! own a-contrario inliers; in a one-motion search, first fits to non-minimal samples of its
+//! consensus, as LO-RANSAC does). The n motions are then chosen among all hypotheses jointly
+//! ([`select`]): the n that together minimise the Sampson cost truncated at the inlier scale, a
+//! facility location over the hypotheses' consensus sets (greedy additions, then swaps); as a second
+//! choice, the
 //! most meaningful hypothesis in turn on the points not yet explained ([`select_sequential`]); as a
 //! third, the same facility location among distinct hypotheses only ([`select_distinct`]: a
 //! near-duplicate of a more meaningful hypothesis in consensus space is dropped first).
@@ -42,6 +44,24 @@ pub const SCORE_POINTS: usize = 1000;
 const POOL: usize = 256;
 /// Most rounds of local optimisation of a hypothesis.
 const LO_ROUNDS: usize = 3;
+/// Non-minimal samples of the inner local optimisation of a one-motion search ([`peel`] with one
+/// motion asked): 8-point fits to LO_SAMPLE_SIZE points drawn from a new best hypothesis' consensus
+/// (as LO-RANSAC does: Chum, Matas and Kittler 2003; Lebeda, Matas and Chum 2012). With most matches
+/// wrong, no 7-point sample of inliers alone is drawn within the budget; a rough F from a sample
+/// with a wrong match or two has a consensus that holds much of the motion and some wrong matches,
+/// refits to all of it are pulled by the wrong matches (the plain local optimisation stalls at a
+/// weakly meaningful F), fits to a part of it often miss them. Measured on one-motion pairs with 75 %
+/// wrong matches (`benches/synth_pairs.sh`, 400 points): 10.74 -> 2.94 % on seeds 0-19, 8.38 -> 2.92
+/// % on seeds 0-59 (motion missed on 13 of 60 -> 2); 10 samples: 6.15 / 4.45 %, 30: 2.36 % on 0-59.
+/// Not with more motions: there the wider consensus also holds part of another body and the search
+/// finds more F's spanning two (Hopkins155 two-view 7.30 -> 7.38 %, and 9.48 % when the local
+/// hypotheses are optimised so too).
+pub const LO_SAMPLES: usize = 20;
+/// Points in each non-minimal sample of the inner local optimisation (twice the minimal sample).
+pub const LO_SAMPLE_SIZE: usize = 2 * SAMPLE;
+/// The inner local optimisation draws from the points within this many times the hypothesis'
+/// a-contrario scale (as LO-RANSAC draws from the inliers at a wider threshold).
+pub const LO_WIDEN: f64 = 2.0;
 /// Rounds of swap improvement after the greedy selection.
 const SWAP_ROUNDS: usize = 5;
 /// Samples between deadline checks.
@@ -102,6 +122,53 @@ pub fn polish(problem: &Problem, bg: &Background, f: Matrix3<f64>, subset: &[usi
     let mut sorted = r.clone();
     let significance = bg.significance(&mut sorted);
     optimise_locally(problem, bg, Scored { f, significance }, r, subset)
+}
+
+/// The inner local optimisation of a one-motion search: the most meaningful of `best` and of
+/// LO_SAMPLES 8-point fits to LO_SAMPLE_SIZE points drawn from its correspondences within LO_WIDEN
+/// times its scale, with that fit's residuals on `subset` (`r`: those of `best`). `best` as it is
+/// when that consensus is too small to draw from.
+fn optimise_by_samples<R: Rng>(
+    problem: &Problem,
+    bg: &Background,
+    mut best: Scored,
+    mut r: Vec<f64>,
+    subset: &[usize],
+    rng: &mut R,
+) -> (Scored, Vec<f64>) {
+    let limit = LO_WIDEN * best.significance.scale_px;
+    let consensus: Vec<usize> = subset
+        .iter()
+        .zip(&r)
+        .filter(|(_, d)| **d <= limit)
+        .map(|(&j, _)| j)
+        .collect();
+    if consensus.len() <= LO_SAMPLE_SIZE {
+        return (best, r);
+    }
+    let mut sorted = Vec::with_capacity(subset.len());
+    for _ in 0..LO_SAMPLES {
+        let pick = sample(rng, consensus.len(), LO_SAMPLE_SIZE);
+        let (x1, x2): (Vec<Vector2<f64>>, Vec<Vector2<f64>>) = pick
+            .iter()
+            .map(|i| (problem.x1[consensus[i]], problem.x2[consensus[i]]))
+            .unzip();
+        let Ok(g) = eight_point_gram(&x1, &x2) else {
+            continue;
+        };
+        let refit = problem.sampson_of(&g, subset);
+        sorted.clear();
+        sorted.extend_from_slice(&refit);
+        let s = bg.significance(&mut sorted);
+        if s.log10_nfa < best.significance.log10_nfa {
+            best = Scored {
+                f: g,
+                significance: s,
+            };
+            r = refit;
+        }
+    }
+    (best, r)
 }
 
 /// [`polish`] from a hypothesis already scored on `subset`, whose residuals there (in `subset`
@@ -214,9 +281,11 @@ impl<'a> NearPools<'a> {
 /// Sequential a-contrario RANSAC over `subset`: up to `motions` times, the most meaningful of the
 /// (polished) local hypotheses and of 7-point samples drawn from the correspondences not yet set
 /// aside (alternately uniform and guided by the joint-space neighbourhood of a random seed), with
-/// the adaptive budget of uniform samples; its consensus is then set aside. Stops early when fewer than
-/// a sample's worth of correspondences remain or nothing meaningful is found. Returns the found
-/// motions in order, each scored on the correspondences that remained when it was found.
+/// the adaptive budget of uniform samples; its consensus is then set aside. When one motion is asked,
+/// every new best is first optimised by non-minimal samples of its consensus ([`LO_SAMPLES`]). Stops
+/// early when fewer than a sample's worth of correspondences remain or nothing meaningful is found.
+/// Returns the found motions in order, each scored on the correspondences that remained when it was
+/// found.
 #[allow(clippy::too_many_arguments)]
 pub fn peel<R: Rng>(
     problem: &Problem,
@@ -232,9 +301,10 @@ pub fn peel<R: Rng>(
     let mut found = Vec::new();
     let mut r = Vec::with_capacity(subset.len());
     let mut pools = NearPools::new(search, problem.len());
+    let one_motion = motions == 1;
     while found.len() < motions && remaining.len() > SAMPLE + 1 {
         let mut best: Option<Scored> = None;
-        let consider = |f: Matrix3<f64>, best: &mut Option<Scored>, r: &mut Vec<f64>| {
+        let consider = |f: Matrix3<f64>, best: &mut Option<Scored>, r: &mut Vec<f64>, g: &mut R| {
             r.clear();
             // A hypothesis with under half the best one's consensus at its scale cannot win: stop as
             // soon as the points left cannot bring it there.
@@ -259,11 +329,16 @@ pub fn peel<R: Rng>(
             if best.is_none_or(|b| s.log10_nfa < b.significance.log10_nfa) {
                 let scored = Scored { f, significance: s };
                 let r = problem.sampson_of(&f, &remaining);
+                let (scored, r) = if one_motion {
+                    optimise_by_samples(problem, bg, scored, r, &remaining, g)
+                } else {
+                    (scored, r)
+                };
                 *best = Some(optimise_locally(problem, bg, scored, r, &remaining));
             }
         };
         for s in local {
-            consider(s.f, &mut best, &mut r);
+            consider(s.f, &mut best, &mut r, rng);
         }
         deadline.check()?;
         let mut drawn = 0;
@@ -291,7 +366,7 @@ pub fn peel<R: Rng>(
             let x1: [Vector2<f64>; SAMPLE] = std::array::from_fn(|i| problem.x1[idx[i]]);
             let x2: [Vector2<f64>; SAMPLE] = std::array::from_fn(|i| problem.x2[idx[i]]);
             for f in seven_point(&x1, &x2) {
-                consider(f, &mut best, &mut r);
+                consider(f, &mut best, &mut r, rng);
             }
         }
         let Some(b) = best.filter(|b| b.significance.is_meaningful()) else {
@@ -617,6 +692,46 @@ mod tests {
         let mut chosen = select_distinct(&dist, 2, 1.0);
         chosen.sort_unstable();
         assert_eq!(chosen, vec![0, 2]);
+    }
+
+    #[test]
+    fn one_motion_among_three_times_as_many_wrong_matches_is_found() {
+        use crate::synth::{Contaminated, OutlierKind};
+        // Seeds on which the search missed the motion (about 25 % misclassified, every inlier lost)
+        // before the inner local optimisation.
+        for seed in [3, 5, 8] {
+            let spec = SceneSpec {
+                motions: 1,
+                points_per_motion: 100,
+                noise_px: 0.5,
+                seed,
+                ..SceneSpec::default()
+            };
+            let data = Contaminated::generate(&spec, 0.75, OutlierKind::Repaired);
+            let options = TwoViewOptions {
+                motions: Some(1),
+                ..TwoViewOptions::default()
+            };
+            let sol = solve(
+                &TwoViewInput {
+                    x1: data.x1.clone(),
+                    x2: data.x2.clone(),
+                },
+                &options,
+            )
+            .unwrap();
+            let wrong = data
+                .truth()
+                .iter()
+                .zip(sol.labels.iter().zip(&sol.outliers))
+                .filter(|&(&t, (&l, &o))| (t < 0) != o || (t >= 0 && !o && l as i64 != t))
+                .count();
+            assert!(
+                wrong * 10 < data.x1.len(),
+                "seed {seed}: {wrong} of {} misclassified",
+                data.x1.len()
+            );
+        }
     }
 
     #[test]
