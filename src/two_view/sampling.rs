@@ -34,6 +34,14 @@ pub const CONFIDENCE: f64 = 0.99;
 /// guided samples find most motions there), but 13.4 and 8.4 % on interleaved 3-motion scenes at
 /// 1 px (20 seeds), at 23 and 30 ms for 300 points with 40 % wrong matches.
 pub const MAX_SAMPLES: usize = 500;
+/// Most samples a one-motion search ([`peel`] with one motion asked) draws while its best hypothesis
+/// is not meaningful: with one motion there is no other body for more samples to merge it with, and
+/// the motion is there to be found (the guided samples, the only ones likely to be all inliers among
+/// mostly wrong matches, are so in 0.3-1.2 % of draws with 75 % wrong). Measured on 60 one-motion
+/// pairs with 80 % wrong matches (`benches/synth_pairs.sh`, 500 points): 8.59 % (motion missed on
+/// 21) -> 6.71 % (15), 7.35 % at 1000 and 5.81 % at 4000 samples; nothing else measured changes (75 %
+/// wrong matches, adelaide_static, 40-70 %).
+pub const ONE_MOTION_MAX_SAMPLES: usize = 2000;
 /// Points scored at a time in [`peel`] before its early-exit test.
 const CHUNK: usize = 16;
 /// Joint-space neighbours a guided sample draws from.
@@ -282,8 +290,9 @@ impl<'a> NearPools<'a> {
 /// (polished) local hypotheses and of 7-point samples drawn from the correspondences not yet set
 /// aside (alternately uniform and guided by the joint-space neighbourhood of a random seed), with
 /// the adaptive budget of uniform samples; its consensus is then set aside. When one motion is asked,
-/// every new best is first optimised by non-minimal samples of its consensus ([`LO_SAMPLES`]). Stops
-/// early when fewer than a sample's worth of correspondences remain or nothing meaningful is found.
+/// every new best is first optimised by non-minimal samples of its consensus ([`LO_SAMPLES`]), and
+/// the search goes on to [`ONE_MOTION_MAX_SAMPLES`] while nothing meaningful is found. Stops early
+/// when fewer than a sample's worth of correspondences remain or nothing meaningful is found.
 /// Returns the found motions in order, each scored on the correspondences that remained when it was
 /// found.
 #[allow(clippy::too_many_arguments)]
@@ -344,7 +353,14 @@ pub fn peel<R: Rng>(
         let mut drawn = 0;
         let mut left = vec![false; problem.len()];
         remaining.iter().for_each(|&j| left[j] = true);
-        while drawn < samples_needed(best.map_or(0, |b| b.significance.inliers), remaining.len()) {
+        let unmet = if one_motion {
+            ONE_MOTION_MAX_SAMPLES
+        } else {
+            0
+        };
+        while drawn < samples_needed(best.map_or(0, |b| b.significance.inliers), remaining.len())
+            || (drawn < unmet && !best.is_some_and(|b| b.significance.is_meaningful()))
+        {
             if drawn % DEADLINE_SAMPLES == 0 {
                 deadline.check()?;
             }
