@@ -153,6 +153,34 @@ fn wrong_matches_get_minus_one_by_default() {
     }
 }
 
+/// One motion among four times as many wrong matches: the starts are compared each at its own noise
+/// level, so a closed form that explains a few points very tightly does not beat a sampling start
+/// that explains the motion (measured: 1.8-3.0 % on these seeds, 20-22 % when compared at the
+/// smallest noise level of the starts).
+#[test]
+fn a_tight_closed_form_does_not_beat_the_motion_among_80_percent_wrong_matches() {
+    for seed in [0, 3, 24, 45] {
+        let spec = SceneSpec {
+            motions: 1,
+            points_per_motion: 100,
+            noise_px: 0.5,
+            seed,
+            ..SceneSpec::default()
+        };
+        let data = Contaminated::generate(&spec, 0.8, OutlierKind::Repaired);
+        let sol = solve(
+            &input(&data.x1, &data.x2),
+            &TwoViewOptions {
+                motions: Some(1),
+                ..TwoViewOptions::default()
+            },
+        )
+        .unwrap();
+        let e = error(&sol, &data);
+        assert!(e <= 8.0, "seed {seed}: {e:.2} % misclassified");
+    }
+}
+
 /// Clean data lose almost nothing to the rejection: each motion's threshold is wide there.
 #[test]
 fn clean_noisy_scenes_keep_their_points() {

@@ -142,9 +142,13 @@ pub enum Choices {
 }
 
 /// Fit n motions as `options.init` says, and keep the start whose labelling energy (smoothed
-/// truncated Sampson cost at the smallest noise level any start reached, each outlier at the
-/// likelihood-ratio cost of [`smooth::outlier_cost`]) plus its handicap ([`model_cost`] for the
-/// choice among distinct hypotheses, 0 for the others) is lowest. The closed form
+/// truncated Sampson cost at its own noise level sigma, each outlier at the likelihood-ratio cost
+/// of [`smooth::outlier_cost`], plus the half-normal's normaliser 2 N ln sigma: twice its negative
+/// log-likelihood at its own scale) plus its handicap ([`model_cost`] for the choice among distinct
+/// hypotheses, 0 for the others) is lowest. At one common scale (the smallest any start reached, the
+/// rule before) a start that explains a few points very tightly made every other start's inliers
+/// look like outliers: with 80 % wrong matches the closed form's 14 tight points beat a correct
+/// sampling start's 108 (BENCHMARKS.md). The closed form
 /// is a start only when `mb` is given (enough points for it). With `Auto`, a start that fails is
 /// skipped as long as another succeeds.
 pub fn fit_motions(
@@ -188,11 +192,8 @@ pub fn fit_motions(
     if fits.len() == 1 {
         return Ok(fits.swap_remove(0));
     }
-    let sigma = fits
-        .iter()
-        .map(|f| f.sigma_px)
-        .fold(f64::INFINITY, f64::min);
     let energy = |f: &Fit| {
+        let sigma = f.sigma_px;
         let d2 = problem.squared_sampson(&f.fundamentals, 0..problem.len());
         let n = f.fundamentals.len();
         let labels: Vec<usize> = f
@@ -211,6 +212,7 @@ pub fn fit_motions(
             limits: None,
         }
         .energy(&labels)
+            + 2.0 * problem.len() as f64 * sigma.ln()
     };
     let energies: Vec<f64> = fits
         .iter()
