@@ -96,6 +96,29 @@ fn interleaved_noisy_scenes_are_segmented() {
     }
 }
 
+/// Three interleaved bodies at 0.5 px, n given, over 20 seeds: the bound is 6 %. When the
+/// search finds fewer motions than asked, its widest motion is searched for two finer ones, one more
+/// start (`sampling::split_widest`). Measured 2026-12-17: 4.00 % mean (7.18 % without that start, a
+/// union of two bodies found first on 4 of the 20 seeds).
+#[test]
+fn three_interleaved_bodies_at_half_a_pixel_are_segmented() {
+    let mut errors = Vec::new();
+    for seed in 0..20 {
+        let data = Contaminated::generate(&interleaved(3, 0.5, seed), 0.0, OutlierKind::Repaired);
+        let sol = solve(
+            &input(&data.x1, &data.x2),
+            &TwoViewOptions {
+                motions: Some(3),
+                ..TwoViewOptions::default()
+            },
+        )
+        .unwrap();
+        errors.push(error(&sol, &data));
+    }
+    let mean = errors.iter().sum::<f64>() / errors.len() as f64;
+    assert!(mean <= 6.0, "{mean:.2} % > 6 %: {errors:.1?}");
+}
+
 /// 40 % wrong matches by default options: measured 1.20 / 1.89 / 4.97 % mean (n = 1, 2, 3, 20 seeds).
 #[test]
 fn wrong_matches_get_minus_one_by_default() {

@@ -81,6 +81,15 @@ impl Background {
         }
     }
 
+    /// The same background with scales at most `px` (for a search of structure finer than a
+    /// motion already found).
+    pub fn finer_than(&self, px: f64) -> Self {
+        Self {
+            max_scale_px: self.max_scale_px.min(px),
+            ..self.clone()
+        }
+    }
+
     /// The background's density (per px) of Sampson distances near 0: alpha(eps) / eps.
     pub fn density_per_px(&self) -> f64 {
         self.log_density.exp()

@@ -68,6 +68,9 @@ pub struct Search {
     local: Vec<Scored>,
     /// The motions found by the sequential a-contrario RANSAC, most meaningful first.
     pub found: Vec<Scored>,
+    /// With fewer motions found than searched for: the found motions with the widest split in two
+    /// ([`sampling::split_widest`]), one more sampling start.
+    split: Option<Vec<Matrix3<f64>>>,
 }
 
 impl Search {
@@ -93,11 +96,27 @@ impl Search {
             &mut rng,
             &options.deadline,
         )?;
+        // Only with n given: there must be n motions, so fewer found means a union; with n
+        // estimated, fewer found may mean the candidate is too large.
+        let split = if options.motions.is_some() && !found.is_empty() && found.len() < motions {
+            sampling::split_widest(
+                problem,
+                &neighbours,
+                &background,
+                &subset,
+                &found,
+                &mut rng,
+                &options.deadline,
+            )?
+        } else {
+            None
+        };
         Ok(Self {
             subset,
             background,
             local,
             found,
+            split,
         })
     }
 
@@ -112,6 +131,7 @@ impl Search {
             subset,
             local: Vec::new(),
             found: Vec::new(),
+            split: None,
         }
     }
 
@@ -279,13 +299,23 @@ fn sampling_starts(
             distinct.push((handicap, chosen));
         }
     }
-    distinct
+    let mut starts: Vec<Handicapped> = distinct
         .into_iter()
         .map(|(handicap, chosen)| {
             let start = sampling_start(problem, &pool, &chosen, n, tau, options);
             (handicap, start)
         })
-        .collect()
+        .collect();
+    if let Some(split) = search.split.as_ref().filter(|s| s.len() == n) {
+        if choices == Choices::Diverse {
+            let all: Vec<usize> = (0..n).collect();
+            starts.push((
+                model_cost(problem.len()),
+                sampling_start(problem, split, &all, n, tau, options),
+            ));
+        }
+    }
+    starts
 }
 
 /// The model cost of one fundamental matrix in GRIC (Torr 1998), in the labelling energy's units:

@@ -394,6 +394,58 @@ pub fn peel<R: Rng>(
     Ok(found)
 }
 
+/// When the search found fewer motions than asked, the widest found motion may be a union of
+/// bodies: one F explains two bodies within a coarse scale, and a contrario that union is more
+/// meaningful than either body (on interleaved scenes the union's scale is several times a body's).
+/// Its inliers are searched for two motions at scales no coarser than the finest motion found; the
+/// found motions with the widest replaced by the two parts, when both are found (None otherwise).
+/// The result is one more start, which the comparison of starts may keep or not.
+pub fn split_widest<R: Rng>(
+    problem: &Problem,
+    search: &JointNeighbours,
+    bg: &Background,
+    subset: &[usize],
+    found: &[Scored],
+    rng: &mut R,
+    deadline: &Deadline,
+) -> Result<Option<Vec<Matrix3<f64>>>, DeadlineExceeded> {
+    let scale = |s: &Scored| s.significance.scale_px;
+    let Some(widest) =
+        (0..found.len()).max_by(|&a, &b| scale(&found[a]).total_cmp(&scale(&found[b])))
+    else {
+        return Ok(None);
+    };
+    let finest = found.iter().map(scale).fold(f64::INFINITY, f64::min);
+    let limit = scale(&found[widest]);
+    let inliers: Vec<usize> = subset
+        .iter()
+        .copied()
+        .filter(|&j| problem.sampson(&found[widest].f, j) <= limit)
+        .collect();
+    let parts = peel(
+        problem,
+        search,
+        &bg.finer_than(finest),
+        &[],
+        &inliers,
+        2,
+        rng,
+        deadline,
+    )?;
+    if parts.len() < 2 {
+        return Ok(None);
+    }
+    Ok(Some(
+        found
+            .iter()
+            .enumerate()
+            .filter(|&(i, _)| i != widest)
+            .map(|(_, s)| s.f)
+            .chain(parts.iter().map(|s| s.f))
+            .collect(),
+    ))
+}
+
 /// The local hypotheses polished on `subset`, most meaningful first.
 pub fn polished(
     problem: &Problem,
