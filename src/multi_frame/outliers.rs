@@ -313,7 +313,11 @@ fn reprojection_px(
 /// Per motion of `labels` (0..n-1), its unique support: the fraction of its tracks that every other
 /// motion rejects by the epipolar rule above (error over the frame pairs of [`pairwise::frame_pairs`]
 /// where the track is seen, against [`THRESHOLD`] times that motion's scale and [`MAD_Z`] robust
-/// deviations), among its tracks that every motion can judge. For complete tracks too: unlike the
+/// deviations), among its judged tracks: those its own motion and at least one other can judge, each
+/// judged by the other motions that can (a motion has an F only in the pairs where 8 of its tracks
+/// are seen, so a car seen only in the first frames cannot judge one seen only in the last, and
+/// must not make it unjudged by every motion); 0 for a motion with no judged track. For complete
+/// tracks every motion of 8 tracks or more judges every track, as before. For complete tracks too: unlike the
 /// reprojection error under rank-4 cameras, two motions whose trajectories share a subspace still
 /// have different epipolar geometries. Used to tell one body split in two from two bodies
 /// ([`super::motions`]).
@@ -325,21 +329,73 @@ pub(super) fn unique_support(
     deadline: &Deadline,
 ) -> Result<Vec<f64>, SolveError> {
     let errors = epipolar_errors(data, observed, labels, n, deadline)?;
-    let thresholds = thresholds(&errors, labels, n, THRESHOLD);
-    Ok(labels::groups(labels, n)
+    Ok(supports(&errors, labels, n))
+}
+
+/// [`unique_support`] from the errors ([track][motion], NaN where a motion cannot judge a track).
+fn supports(errors: &Errors, labels: &[usize], n: usize) -> Vec<f64> {
+    let thresholds = thresholds(errors, labels, n, THRESHOLD);
+    labels::groups(labels, n)
         .iter()
         .enumerate()
         .map(|(k, group)| {
             let judged: Vec<bool> = group
                 .iter()
-                .filter(|&&j| (0..n).all(|m| !errors[j][m].is_nan()))
-                .map(|&j| {
-                    (0..n)
-                        .filter(|&m| m != k)
-                        .all(|m| errors[j][m] > thresholds[m])
+                .filter(|&&j| !errors[j][k].is_nan())
+                .filter_map(|&j| {
+                    let mut others = (0..n).filter(|&m| m != k && !errors[j][m].is_nan());
+                    let first = others.next()?;
+                    Some(
+                        std::iter::once(first)
+                            .chain(others)
+                            .all(|m| errors[j][m] > thresholds[m]),
+                    )
                 })
                 .collect();
             judged.iter().filter(|&&u| u).count() as f64 / judged.len().max(1) as f64
         })
-        .collect())
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn unique_support_counts_the_tracks_other_motions_can_judge() {
+        // Every own error is 1 px, so every motion's threshold is 4 px (4 x median; no spread).
+        let nan = f64::NAN;
+        let mut errors: Errors = Vec::new();
+        let mut labels = Vec::new();
+        // Motion 0: 6 tracks rejected by motion 1; motion 2 accepts 3 of them; a seventh that no
+        // other motion can judge does not count.
+        for j in 0..6 {
+            errors.push(vec![1.0, 10.0, if j < 3 { 2.0 } else { 10.0 }]);
+            labels.push(0);
+        }
+        errors.push(vec![1.0, nan, nan]);
+        labels.push(0);
+        // Motions 1 and 2 are never seen together (each cannot judge the other's tracks); motion 0
+        // rejects both.
+        for _ in 0..6 {
+            errors.push(vec![10.0, 1.0, nan]);
+            labels.push(1);
+        }
+        for _ in 0..6 {
+            errors.push(vec![10.0, nan, 1.0]);
+            labels.push(2);
+        }
+        assert_eq!(supports(&errors, &labels, 3), vec![0.5, 1.0, 1.0]);
+        // A motion with no judged track (no other motion can judge any of them) has support 0, as
+        // does one that cannot judge its own tracks.
+        let errors: Errors = vec![
+            vec![1.0, 10.0],
+            vec![1.0, 10.0],
+            vec![nan, 1.0],
+            vec![nan, 1.0],
+        ];
+        assert_eq!(supports(&errors, &[0, 0, 1, 1], 2), vec![1.0, 0.0]);
+        let errors: Errors = vec![vec![1.0, 10.0], vec![10.0, nan]];
+        assert_eq!(supports(&errors, &[0, 1], 2), vec![1.0, 0.0]);
+    }
 }
