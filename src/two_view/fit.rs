@@ -162,15 +162,17 @@ pub enum Choices {
 }
 
 /// Fit n motions as `options.init` says, and keep the start whose labelling energy (smoothed
-/// truncated Sampson cost at its own noise level sigma, each outlier at the likelihood-ratio cost
-/// of [`smooth::outlier_cost`], plus the half-normal's normaliser 2 N ln sigma: twice its negative
-/// log-likelihood at its own scale) plus its handicap ([`model_cost`] for the choice among distinct
-/// hypotheses, 0 for the others) is lowest. At one common scale (the smallest any start reached, the
-/// rule before) a start that explains a few points very tightly made every other start's inliers
-/// look like outliers: with 80 % wrong matches the closed form's 14 tight points beat a correct
-/// sampling start's 108 (BENCHMARKS.md). The closed form
-/// is a start only when `mb` is given (enough points for it). With `Auto`, a start that fails is
-/// skipped as long as another succeeds.
+/// truncated Sampson cost at a noise level sigma, each outlier at the likelihood-ratio cost of
+/// [`smooth::outlier_cost`], plus the half-normal's normaliser 2 N ln sigma: twice its negative
+/// log-likelihood) plus its handicap ([`model_cost`] for the choice among distinct hypotheses and
+/// for the split start, 0 for the others) is lowest. With one motion, each start is scored at its
+/// own sigma: the starts differ only in which points they call inliers, and at one common scale
+/// (the smallest any start reached) a closed form explaining a few points very tightly made a
+/// correct sampling start's inliers look like outliers (80 % wrong matches: 14 tight points beat
+/// 108, BENCHMARKS.md). With several motions the starts are compared at that common smallest
+/// scale: each at its own was measured too (Hopkins155 two-view 7.16 -> 6.98 %), but then the
+/// `pairwise` multi-frame method mislabelled 5.8 % of a synthetic incomplete 3-motion scene, above
+/// its test's 5 % bound. The closed form
 pub fn fit_motions(
     problem: &Problem,
     graph: &Neighbourhood,
@@ -212,8 +214,14 @@ pub fn fit_motions(
     if fits.len() == 1 {
         return Ok(fits.swap_remove(0));
     }
+    // Several motions: one common scale, the smallest any start reached; one motion: each its own.
+    let common = (n > 1).then(|| {
+        fits.iter()
+            .map(|f| f.sigma_px)
+            .fold(f64::INFINITY, f64::min)
+    });
     let energy = |f: &Fit| {
-        let sigma = f.sigma_px;
+        let sigma = common.unwrap_or(f.sigma_px);
         let d2 = problem.squared_sampson(&f.fundamentals, 0..problem.len());
         let n = f.fundamentals.len();
         let labels: Vec<usize> = f
