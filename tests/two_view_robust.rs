@@ -176,6 +176,39 @@ fn wrong_matches_get_minus_one_by_default() {
     }
 }
 
+/// The misclassification (%) of one motion of 100 points at 0.5 px among `fraction` wrong matches,
+/// n = 1 given.
+fn one_motion_error(fraction: f64, seed: u64) -> f64 {
+    let spec = SceneSpec {
+        motions: 1,
+        points_per_motion: 100,
+        noise_px: 0.5,
+        seed,
+        ..SceneSpec::default()
+    };
+    let data = Contaminated::generate(&spec, fraction, OutlierKind::Repaired);
+    let sol = solve(
+        &input(&data.x1, &data.x2),
+        &TwoViewOptions {
+            motions: Some(1),
+            ..TwoViewOptions::default()
+        },
+    )
+    .unwrap();
+    error(&sol, &data)
+}
+
+/// One motion among three times as many wrong matches: seeds on which the search missed the motion
+/// (about 25 % misclassified, every inlier lost) before the inner local optimisation of a one-motion
+/// search (`sampling::LO_SAMPLES`).
+#[test]
+fn one_motion_among_three_times_as_many_wrong_matches_is_found() {
+    for seed in [3, 5, 8] {
+        let e = one_motion_error(0.75, seed);
+        assert!(e < 10.0, "seed {seed}: {e:.2} % misclassified");
+    }
+}
+
 /// One motion among four times as many wrong matches: the starts are compared each at its own noise
 /// level, so a closed form that explains a few points very tightly does not beat a sampling start
 /// that explains the motion (measured: 1.8-3.0 % on these seeds, 20-22 % when compared at the
@@ -183,23 +216,7 @@ fn wrong_matches_get_minus_one_by_default() {
 #[test]
 fn a_tight_closed_form_does_not_beat_the_motion_among_80_percent_wrong_matches() {
     for seed in [0, 3, 24, 45] {
-        let spec = SceneSpec {
-            motions: 1,
-            points_per_motion: 100,
-            noise_px: 0.5,
-            seed,
-            ..SceneSpec::default()
-        };
-        let data = Contaminated::generate(&spec, 0.8, OutlierKind::Repaired);
-        let sol = solve(
-            &input(&data.x1, &data.x2),
-            &TwoViewOptions {
-                motions: Some(1),
-                ..TwoViewOptions::default()
-            },
-        )
-        .unwrap();
-        let e = error(&sol, &data);
+        let e = one_motion_error(0.8, seed);
         assert!(e <= 8.0, "seed {seed}: {e:.2} % misclassified");
     }
 }

@@ -316,11 +316,11 @@ fn reprojection_px(
 /// deviations), among its judged tracks: those its own motion and at least one other can judge, each
 /// judged by the other motions that can (a motion has an F only in the pairs where 8 of its tracks
 /// are seen, so a car seen only in the first frames cannot judge one seen only in the last, and
-/// must not make it unjudged by every motion); 0 for a motion with no judged track. For complete
-/// tracks every motion of 8 tracks or more judges every track, as before. For complete tracks too: unlike the
-/// reprojection error under rank-4 cameras, two motions whose trajectories share a subspace still
-/// have different epipolar geometries. Used to tell one body split in two from two bodies
-/// ([`super::motions`]).
+/// must not make it unjudged by every motion); 0 for a motion with no judged track. With complete
+/// tracks every motion of 8 tracks or more judges every track, as before, and the test serves there
+/// too: unlike the reprojection error under rank-4 cameras, two motions whose trajectories share a
+/// subspace still have different epipolar geometries. Used to tell one body split in two from two
+/// bodies ([`super::motions`]).
 pub(super) fn unique_support(
     data: &Normalized,
     observed: &[Vec<bool>],
@@ -343,13 +343,11 @@ fn supports(errors: &Errors, labels: &[usize], n: usize) -> Vec<f64> {
                 .iter()
                 .filter(|&&j| !errors[j][k].is_nan())
                 .filter_map(|&j| {
-                    let mut others = (0..n).filter(|&m| m != k && !errors[j][m].is_nan());
-                    let first = others.next()?;
-                    Some(
-                        std::iter::once(first)
-                            .chain(others)
-                            .all(|m| errors[j][m] > thresholds[m]),
-                    )
+                    let mut others = (0..n)
+                        .filter(|&m| m != k && !errors[j][m].is_nan())
+                        .peekable();
+                    others.peek()?;
+                    Some(others.all(|m| errors[j][m] > thresholds[m]))
                 })
                 .collect();
             judged.iter().filter(|&&u| u).count() as f64 / judged.len().max(1) as f64

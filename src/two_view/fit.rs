@@ -172,7 +172,8 @@ pub enum Choices {
 /// 108, BENCHMARKS.md). With several motions the starts are compared at that common smallest
 /// scale: each at its own was measured too (Hopkins155 two-view 7.16 -> 6.98 %), but then the
 /// `pairwise` multi-frame method mislabelled 5.8 % of a synthetic incomplete 3-motion scene, above
-/// its test's 5 % bound. The closed form
+/// its test's 5 % bound. The closed form is a start only when `mb` is given (enough points for
+/// it). With `Auto`, a start that fails is skipped as long as another succeeds.
 pub fn fit_motions(
     problem: &Problem,
     graph: &Neighbourhood,
@@ -314,14 +315,16 @@ fn sampling_starts(
             (handicap, start)
         })
         .collect();
-    if let Some(split) = search.split.as_ref().filter(|s| s.len() == n) {
-        if choices == Choices::Diverse {
-            let all: Vec<usize> = (0..n).collect();
-            starts.push((
-                model_cost(problem.len()),
-                sampling_start(problem, split, &all, n, tau, options),
-            ));
-        }
+    if let Some(split) = search
+        .split
+        .as_ref()
+        .filter(|s| s.len() == n && choices == Choices::Diverse)
+    {
+        let all: Vec<usize> = (0..n).collect();
+        starts.push((
+            model_cost(problem.len()),
+            sampling_start(problem, split, &all, n, tau, options),
+        ));
     }
     starts
 }
