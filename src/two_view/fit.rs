@@ -3,7 +3,7 @@
 //! per-motion refits); keep the start with the lowest labelling energy; then mark the points that no
 //! motion explains as outliers.
 
-use super::contrario::Background;
+use super::contrario::{self, Background};
 use super::motions::noise_sigma;
 use super::multibody::{Multibody, Problem};
 use super::refine::{refine, MultibodyCost, RefineOptions, Refinement};
@@ -161,19 +161,17 @@ pub enum Choices {
     Diverse,
 }
 
-/// Fit n motions as `options.init` says, and keep the start whose labelling energy (smoothed
-/// truncated Sampson cost at a noise level sigma, each outlier at the likelihood-ratio cost of
-/// [`smooth::outlier_cost`], plus the half-normal's normaliser 2 N ln sigma: twice its negative
-/// log-likelihood) plus its handicap ([`model_cost`] for the choice among distinct hypotheses and
-/// for the split start, 0 for the others) is lowest. With one motion, each start is scored at its
-/// own sigma: the starts differ only in which points they call inliers, and at one common scale
-/// (the smallest any start reached) a closed form explaining a few points very tightly made a
-/// correct sampling start's inliers look like outliers (80 % wrong matches: 14 tight points beat
-/// 108, BENCHMARKS.md). With several motions the starts are compared at that common smallest
-/// scale: each at its own was measured too (Hopkins155 two-view 7.16 -> 6.98 %), but then the
-/// `pairwise` multi-frame method mislabelled 5.8 % of a synthetic incomplete 3-motion scene, above
-/// its test's 5 % bound. The closed form is a start only when `mb` is given (enough points for
-/// it). With `Auto`, a start that fails is skipped as long as another succeeds.
+/// Fit n motions as `options.init` says, and keep the start whose [`energy`] (twice its negative
+/// log-likelihood, each motion at its own noise level, plus the spatial prior) plus its handicap
+/// ([`model_cost`] for the choice among distinct hypotheses and for the split start, 0 for the
+/// others) is lowest. Each motion's own noise level matters: at one scale common to the motions (the
+/// smallest any start reached), a small motion tracked less precisely than the background cost more
+/// inside than outside its threshold, and a start splitting the background in two while calling the
+/// small motion's points wrong matches won (Hopkins155 two-view 7.16 against 6.32 %, BENCHMARKS.md);
+/// at one scale per start, a closed form explaining a few points very tightly made a correct
+/// sampling start's inliers look like outliers (80 % wrong matches: 14 tight points beat 108). The
+/// closed form is a start only when `mb` is given (enough points for it). With `Auto`, a start that
+/// fails is skipped as long as another succeeds.
 pub fn fit_motions(
     problem: &Problem,
     graph: &Neighbourhood,
@@ -215,38 +213,10 @@ pub fn fit_motions(
     if fits.len() == 1 {
         return Ok(fits.swap_remove(0));
     }
-    // Several motions: one common scale, the smallest any start reached; one motion: each its own.
-    let common = (n > 1).then(|| {
-        fits.iter()
-            .map(|f| f.sigma_px)
-            .fold(f64::INFINITY, f64::min)
-    });
-    let energy = |f: &Fit| {
-        let sigma = common.unwrap_or(f.sigma_px);
-        let d2 = problem.squared_sampson(&f.fundamentals, 0..problem.len());
-        let n = f.fundamentals.len();
-        let labels: Vec<usize> = f
-            .labels
-            .iter()
-            .zip(&f.outliers)
-            .map(|(&l, &o)| if o { n } else { l })
-            .collect();
-        Labelling {
-            d2: &d2,
-            sigma,
-            beta: options.smoothing,
-            graph,
-            eligible: Some(&f.outliers),
-            outlier_cost: smooth::outlier_cost(sigma, search.background.density_per_px()),
-            limits: None,
-        }
-        .energy(&labels)
-            + 2.0 * problem.len() as f64 * sigma.ln()
-    };
     let energies: Vec<f64> = fits
         .iter()
         .zip(&handicaps)
-        .map(|(f, h)| energy(f) + h)
+        .map(|(f, h)| energy(problem, graph, f, search, options.smoothing) + h)
         .collect();
     let best = (0..fits.len()).min_by(|&a, &b| energies[a].total_cmp(&energies[b]));
     match best {
@@ -254,6 +224,44 @@ pub fn fit_motions(
         None => Err(first_error
             .unwrap_or_else(|| SolveError::Degenerate("no start could be fitted".into()))),
     }
+}
+
+/// Twice the negative log-likelihood of a fit, each motion at its own noise level, plus the spatial
+/// prior (in the units of [`Labelling::energy`]): an inlier of motion i costs min(d^2 / sigma_i^2,
+/// CAP) + 2 ln sigma_i, a wrong match 2 ln(sqrt(2 / pi) / p) (the half-normal's and the background's
+/// densities at distance 0, p per px), and each disagreeing neighbour pair `beta`. sigma_i is the
+/// robust noise level of motion i's inliers, corrected for the 7 degrees of freedom their F took
+/// from them (the factor sqrt(m / (m - 7)) for m inliers); the points of a motion with at most 7
+/// inliers, which any F through a sample explains, cost as wrong matches.
+fn energy(problem: &Problem, graph: &Neighbourhood, f: &Fit, search: &Search, beta: f64) -> f64 {
+    let n = f.fundamentals.len();
+    let wrong =
+        2.0 * ((2.0 / std::f64::consts::PI).sqrt() / search.background.density_per_px()).ln();
+    let mut energy = f.outliers.iter().filter(|&&o| o).count() as f64 * wrong;
+    for i in 0..n {
+        let mine: Vec<f64> = (0..problem.len())
+            .filter(|&j| f.labels[j] == i && !f.outliers[j])
+            .map(|j| f.residuals_px[j])
+            .collect();
+        let m = mine.len();
+        if m <= contrario::SAMPLE {
+            energy += m as f64 * wrong;
+            continue;
+        }
+        let sigma = noise_sigma(&mine) * (m as f64 / (m - contrario::SAMPLE) as f64).sqrt();
+        let (s2, log) = (sigma * sigma, 2.0 * sigma.ln());
+        energy += mine
+            .iter()
+            .map(|d| (d * d / s2).min(smooth::CAP) + log)
+            .sum::<f64>();
+    }
+    let labels: Vec<usize> = f
+        .labels
+        .iter()
+        .zip(&f.outliers)
+        .map(|(&l, &o)| if o { n } else { l })
+        .collect();
+    energy + beta * graph.disagreements(&labels) as f64
 }
 
 /// The threshold (px) of the robust steps: the given one; with rejection on, the search's scale;

@@ -14,7 +14,7 @@ use super::neighbours::JointNeighbours;
 /// Neighbours per point in the Potts prior.
 pub const NEIGHBOURS: usize = 8;
 /// Cap on a point's normalised squared distance (3 sigma), so far points do not dominate.
-const CAP: f64 = 9.0;
+pub const CAP: f64 = 9.0;
 /// A point within this many sigmas of its nearest motion, and beyond the cap of every other, keeps
 /// its label: the prior never overrules the data.
 const LOCK: f64 = 2.0;
@@ -48,6 +48,18 @@ impl Neighbourhood {
         Self {
             lists: (0..n).map(|j| search.nearest(j, k, false)).collect(),
         }
+    }
+}
+
+impl Neighbourhood {
+    /// The number of (point, neighbour) pairs with different labels, each pair counted from both
+    /// ends as in [`Labelling::energy`].
+    pub fn disagreements(&self, labels: &[usize]) -> usize {
+        self.lists
+            .iter()
+            .enumerate()
+            .map(|(j, list)| list.iter().filter(|&&k| labels[k] != labels[j]).count())
+            .sum()
     }
 }
 
