@@ -1,16 +1,19 @@
 //! The two-view solver on real SIFT matches with real wrong matches (`tests/fixtures/adelaide_static`,
 //! one rigid motion each): the correct matches' distances have a heavier tail than a half-normal, and
 //! the final outlier thresholds must not cut it off. Misclassification counts wrong matches as a
-//! class (a wrong match must get -1, a correct one its motion).
+//! class (a wrong match must get -1, a correct one its motion). Also two Hopkins155 pairs with half
+//! the matches re-paired, where the search finds one union of the two motions.
 
 use multibody::two_view::{solve, TwoViewInput, TwoViewOptions};
 use nalgebra::Vector2;
 use std::path::Path;
 
-/// The points misclassified on one fixture pair, with defaults and n = 1 given.
-fn misclassified(name: &str) -> usize {
+/// A fixture pair of `tests/fixtures/<dir>`: its correspondences and its labels (0 for a wrong
+/// match, 1..n for the motions).
+fn pair(dir: &str, name: &str) -> (TwoViewInput, Vec<i64>) {
     let path = Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("tests/fixtures/adelaide_static")
+        .join("tests/fixtures")
+        .join(dir)
         .join(format!("{name}.json"));
     let pair: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
@@ -22,16 +25,22 @@ fn misclassified(name: &str) -> usize {
             .map(|p| Vector2::new(p[0].as_f64().unwrap(), p[1].as_f64().unwrap()))
             .collect()
     };
-    let correct: Vec<bool> = pair["labels"]
+    let labels = pair["labels"]
         .as_array()
         .unwrap()
         .iter()
-        .map(|l| l.as_i64().unwrap() > 0)
+        .map(|l| l.as_i64().unwrap())
         .collect();
     let input = TwoViewInput {
         x1: points("x1"),
         x2: points("x2"),
     };
+    (input, labels)
+}
+
+/// The points misclassified on one fixture pair, with defaults and n = 1 given.
+fn misclassified(name: &str) -> usize {
+    let (input, labels) = pair("adelaide_static", name);
     let options = TwoViewOptions {
         motions: Some(1),
         ..TwoViewOptions::default()
@@ -40,8 +49,8 @@ fn misclassified(name: &str) -> usize {
     solution
         .outliers
         .iter()
-        .zip(&correct)
-        .filter(|(&outlier, &ok)| outlier == ok)
+        .zip(&labels)
+        .filter(|(&outlier, &label)| outlier == (label > 0))
         .count()
 }
 
@@ -54,4 +63,39 @@ fn heavy_tailed_real_matches_keep_their_tail() {
         .map(|name| misclassified(name))
         .sum();
     assert!(total <= 36, "{total} of 751 misclassified");
+}
+
+/// The fraction of points misclassified on a re-paired Hopkins155 pair (`tests/fixtures/
+/// hopkins155_repaired`, two motions), defaults with n = 2 given: wrong matches are a class (label 0
+/// must get the outlier flag), the motions matched to the labels by the better of the two pairings.
+fn repaired_error(name: &str) -> f64 {
+    let (input, truth) = pair("hopkins155_repaired", name);
+    let options = TwoViewOptions {
+        motions: Some(2),
+        ..TwoViewOptions::default()
+    };
+    let solution = solve(&input, &options).unwrap();
+    let wrong = |pairing: [i64; 2]| {
+        (0..truth.len())
+            .filter(|&j| {
+                let got = if solution.outliers[j] {
+                    0
+                } else {
+                    pairing[solution.labels[j]]
+                };
+                got != truth[j]
+            })
+            .count()
+    };
+    wrong([1, 2]).min(wrong([2, 1])) as f64 / truth.len() as f64
+}
+
+#[test]
+fn a_union_of_two_motions_found_alone_is_split_at_a_finer_scale() {
+    // Measured 4.86 % and 6.87 %; 16.76 % and 23.22 % when the union's inliers were searched at the
+    // union's own scale (which finds the union again).
+    for name in ["1R2RCT_B_g12", "2RT3RCT_B_g23"] {
+        let e = repaired_error(name);
+        assert!(e <= 0.10, "{name}: {:.2} % misclassified", 100.0 * e);
+    }
 }

@@ -397,9 +397,11 @@ pub fn peel<R: Rng>(
 /// When the search found fewer motions than asked, the widest found motion may be a union of
 /// bodies: one F explains two bodies within a coarse scale, and a contrario that union is more
 /// meaningful than either body (on interleaved scenes the union's scale is several times a body's).
-/// Its inliers are searched for two motions at scales no coarser than the finest motion found; the
-/// found motions with the widest replaced by the two parts, when both are found (None otherwise).
-/// The result is one more start, which the comparison of starts may keep or not.
+/// Its inliers are searched for two motions at scales no coarser than the finest motion found, or
+/// than half the widest's when it is the only one (at its own scale the search finds the union
+/// again; Hopkins155 with half the matches re-paired: 18.18 % with this rule, 19.09 without,
+/// BENCHMARKS.md). The found motions with the widest replaced by the two parts, when both are found
+/// (None otherwise), are one more start, which the comparison of starts may keep or not.
 pub fn split_widest<R: Rng>(
     problem: &Problem,
     search: &JointNeighbours,
@@ -426,7 +428,7 @@ pub fn split_widest<R: Rng>(
     let parts = peel(
         problem,
         search,
-        &bg.finer_than(finest),
+        &bg.finer_than(if finest < limit { finest } else { 0.5 * limit }),
         &[],
         &inliers,
         2,
