@@ -1,8 +1,9 @@
 //! The two-view solver on real SIFT matches with real wrong matches (`tests/fixtures/adelaide_static`,
 //! one rigid motion each): the correct matches' distances have a heavier tail than a half-normal, and
 //! the final outlier thresholds must not cut it off. Misclassification counts wrong matches as a
-//! class (a wrong match must get -1, a correct one its motion). Also two Hopkins155 pairs with half
-//! the matches re-paired, where the search finds one union of the two motions.
+//! class (a wrong match must get -1, a correct one its motion). Also three Hopkins155 pairs with half
+//! the matches re-paired: two where the search finds one union of the two motions, one where a
+//! small motion is not found.
 
 use multibody::two_view::{solve, TwoViewInput, TwoViewOptions};
 use nalgebra::Vector2;
@@ -98,4 +99,12 @@ fn a_union_of_two_motions_found_alone_is_split_at_a_finer_scale() {
         let e = repaired_error(name);
         assert!(e <= 0.10, "{name}: {:.2} % misclassified", 100.0 * e);
     }
+}
+
+#[test]
+fn a_motion_that_finds_nothing_does_not_absorb_the_wrong_matches() {
+    // Measured 15.95 %; 49.35 % when the final thresholds were not bounded by the background's
+    // largest scale (the second F took 214 of the 232 wrong matches within 59.7 px).
+    let e = repaired_error("cars6");
+    assert!(e <= 0.25, "cars6: {:.2} % misclassified", 100.0 * e);
 }

@@ -90,6 +90,11 @@ impl Background {
         }
     }
 
+    /// The largest inlier scale (px) the background describes (1 % of the image diagonal).
+    pub fn max_scale_px(&self) -> f64 {
+        self.max_scale_px
+    }
+
     /// The background's density (per px) of Sampson distances near 0: alpha(eps) / eps.
     pub fn density_per_px(&self) -> f64 {
         self.log_density.exp()

@@ -574,7 +574,11 @@ fn start_scale(search: &Search, problem: &Problem, fs: &[Matrix3<f64>]) -> Optio
 /// threshold of the inlier-outlier mixture of the distances of the points nearest to it (see
 /// [`inliers`]), started from the scale those distances choose a contrario; a motion nearest to
 /// too few points for that gets the largest threshold of the others (or the search's scale). None
-/// with rejection off.
+/// with rejection off. The final thresholds (`Tails::Heavy`) are at most the background's largest
+/// scale ([`Background::max_scale_px`], 1 % of the image diagonal): beyond it the uniform density
+/// no longer describes wrong matches (they cluster), and a wider Bayes threshold is a motion that
+/// found nothing absorbing them (Hopkins155 with half the matches re-paired: thresholds of 20-90 px,
+/// 18.18 % misclassified, 17.59 with the cap, BENCHMARKS.md).
 fn thresholds(
     search: &Search,
     motions: usize,
@@ -604,8 +608,11 @@ fn thresholds(
             // `mine` is sorted: the first s.inliers are within the scale.
             let sigma0 = noise_sigma(&mine[..s.inliers]);
             let w0 = s.inliers as f64 / mine.len() as f64;
-            let spread = tails == Tails::Heavy;
-            Some(inliers::fit(&mine, density, sigma0, w0, spread).threshold_px)
+            let t = inliers::fit(&mine, density, sigma0, w0, tails == Tails::Heavy).threshold_px;
+            Some(match tails {
+                Tails::Light => t,
+                Tails::Heavy => t.min(search.background.max_scale_px()),
+            })
         })
         .collect();
     let fallback = own
