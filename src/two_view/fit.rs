@@ -593,7 +593,10 @@ fn thresholds(
     if !options.reject_outliers {
         return None;
     }
-    let density = search.background.density_per_px();
+    let density = match tails {
+        Tails::Light => search.background.density_per_px(),
+        Tails::Heavy => wrong_match_density(distance_px, &search.background),
+    };
     let own: Vec<Option<f64>> = (0..motions)
         .map(|i| {
             let mut mine: Vec<f64> = (0..nearest.len())
@@ -622,6 +625,27 @@ fn thresholds(
         .reduce(f64::max)
         .or(search.scale_px(motions))?;
     Some(own.iter().map(|t| t.unwrap_or(fallback)).collect())
+}
+
+/// The density (per px) of wrong matches near the motions' varieties for the final thresholds: the
+/// background's uniform density, or the one the data show when it is lower. Of the m points whose
+/// nearest motion is farther than the background's largest scale S (none explains them), k are
+/// within 2 S, a density of (k + 1) / (m S). Real wrong matches often lie far from every epipolar
+/// line (adelaide_static: most beyond 20 px), and at the uniform density the Bayes threshold then
+/// falls inside the correct matches' tail (3.11 % against 2.82 % misclassified, BENCHMARKS.md). It is
+/// never raised above the uniform density: with few far points (clean data) that estimate is noise.
+fn wrong_match_density(distance_px: &[f64], background: &Background) -> f64 {
+    let uniform = background.density_per_px();
+    let s = background.max_scale_px();
+    let far = distance_px.iter().filter(|&&d| d > s).count();
+    if far == 0 {
+        return uniform;
+    }
+    let near = distance_px
+        .iter()
+        .filter(|&&d| d > s && d <= 2.0 * s)
+        .count();
+    uniform.min((near as f64 + 1.0) / (far as f64 * s))
 }
 
 /// Alternate labelling (see [`label`]) and refining each F_i alone on its labelled inliers (the n = 1
@@ -683,4 +707,28 @@ pub fn own_distances(
     (0..problem.len())
         .map(|j| problem.sampson(&fundamentals[labels[j]], j))
         .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::synth::{Scene, SceneSpec};
+
+    #[test]
+    fn wrong_matches_far_from_every_motion_lower_the_density_and_crowded_ones_do_not_raise_it() {
+        let s = Scene::generate(&SceneSpec::default());
+        let bg = Background::new(&Problem::of_scene(&s), 10);
+        let (uniform, scale) = (bg.density_per_px(), bg.max_scale_px());
+        // Nothing beyond the largest scale: the uniform density.
+        assert_eq!(wrong_match_density(&[0.1, 0.2], &bg), uniform);
+        // 50 far points, none within twice the scale: 1 / (50 S).
+        let mut far = vec![0.1; 20];
+        far.extend((0..50).map(|k| 10.0 * scale + k as f64));
+        let low = wrong_match_density(&far, &bg);
+        assert!((low - 1.0 / (50.0 * scale)).abs() <= 1e-12 * low, "{low}");
+        assert!(low < uniform);
+        // Every far point just beyond the scale: the estimate exceeds the uniform one, which is kept.
+        let crowded = vec![1.5 * scale; 50];
+        assert_eq!(wrong_match_density(&crowded, &bg), uniform);
+    }
 }
