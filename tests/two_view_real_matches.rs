@@ -5,13 +5,13 @@
 //! the matches re-paired: two where the search finds one union of the two motions, one where a
 //! small motion is not found.
 
-use multibody::two_view::{solve, TwoViewInput, TwoViewOptions};
+use multibody::two_view::{solve, TwoViewInput, TwoViewOptions, TwoViewSolution};
 use nalgebra::Vector2;
 use std::path::Path;
 
-/// A fixture pair of `tests/fixtures/<dir>`: its correspondences and its labels (0 for a wrong
-/// match, 1..n for the motions).
-fn pair(dir: &str, name: &str) -> (TwoViewInput, Vec<i64>) {
+/// A fixture pair of `tests/fixtures/<dir>` solved with defaults and `motions` given, and its labels
+/// (0 for a wrong match, 1..n for the motions).
+fn solved(dir: &str, name: &str, motions: usize) -> (TwoViewSolution, Vec<i64>) {
     let path = Path::new(env!("CARGO_MANIFEST_DIR"))
         .join("tests/fixtures")
         .join(dir)
@@ -36,17 +36,16 @@ fn pair(dir: &str, name: &str) -> (TwoViewInput, Vec<i64>) {
         x1: points("x1"),
         x2: points("x2"),
     };
-    (input, labels)
+    let options = TwoViewOptions {
+        motions: Some(motions),
+        ..TwoViewOptions::default()
+    };
+    (solve(&input, &options).unwrap(), labels)
 }
 
 /// The points misclassified on one fixture pair, with defaults and n = 1 given.
 fn misclassified(name: &str) -> usize {
-    let (input, labels) = pair("adelaide_static", name);
-    let options = TwoViewOptions {
-        motions: Some(1),
-        ..TwoViewOptions::default()
-    };
-    let solution = solve(&input, &options).unwrap();
+    let (solution, labels) = solved("adelaide_static", name, 1);
     solution
         .outliers
         .iter()
@@ -70,12 +69,7 @@ fn heavy_tailed_real_matches_keep_their_tail() {
 /// hopkins155_repaired`, two motions), defaults with n = 2 given: wrong matches are a class (label 0
 /// must get the outlier flag), the motions matched to the labels by the better of the two pairings.
 fn repaired_error(name: &str) -> f64 {
-    let (input, truth) = pair("hopkins155_repaired", name);
-    let options = TwoViewOptions {
-        motions: Some(2),
-        ..TwoViewOptions::default()
-    };
-    let solution = solve(&input, &options).unwrap();
+    let (solution, truth) = solved("hopkins155_repaired", name, 2);
     let wrong = |pairing: [i64; 2]| {
         (0..truth.len())
             .filter(|&j| {

@@ -593,9 +593,12 @@ fn thresholds(
     if !options.reject_outliers {
         return None;
     }
-    let density = match tails {
-        Tails::Light => search.background.density_per_px(),
-        Tails::Heavy => wrong_match_density(distance_px, &search.background),
+    let (density, cap) = match tails {
+        Tails::Light => (search.background.density_per_px(), None),
+        Tails::Heavy => (
+            wrong_match_density(distance_px, &search.background),
+            Some(search.background.max_scale_px()),
+        ),
     };
     let own: Vec<Option<f64>> = (0..motions)
         .map(|i| {
@@ -612,10 +615,7 @@ fn thresholds(
             let sigma0 = noise_sigma(&mine[..s.inliers]);
             let w0 = s.inliers as f64 / mine.len() as f64;
             let t = inliers::fit(&mine, density, sigma0, w0, tails == Tails::Heavy).threshold_px;
-            Some(match tails {
-                Tails::Light => t,
-                Tails::Heavy => t.min(search.background.max_scale_px()),
-            })
+            Some(cap.map_or(t, |c| t.min(c)))
         })
         .collect();
     let fallback = own

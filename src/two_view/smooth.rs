@@ -49,16 +49,20 @@ impl Neighbourhood {
             lists: (0..n).map(|j| search.nearest(j, k, false)).collect(),
         }
     }
-}
 
-impl Neighbourhood {
+    /// The neighbours of point j whose label is not `label`.
+    fn disagreeing(&self, labels: &[usize], j: usize, label: usize) -> usize {
+        self.lists[j]
+            .iter()
+            .filter(|&&k| labels[k] != label)
+            .count()
+    }
+
     /// The number of (point, neighbour) pairs with different labels, each pair counted from both
     /// ends as in [`Labelling::energy`].
     pub fn disagreements(&self, labels: &[usize]) -> usize {
-        self.lists
-            .iter()
-            .enumerate()
-            .map(|(j, list)| list.iter().filter(|&&k| labels[k] != labels[j]).count())
+        (0..self.lists.len())
+            .map(|j| self.disagreeing(labels, j, labels[j]))
             .sum()
     }
 }
@@ -118,15 +122,8 @@ impl Labelling<'_> {
         }
     }
 
-    fn disagreements(&self, labels: &[usize], j: usize, i: usize) -> f64 {
-        self.graph.lists[j]
-            .iter()
-            .filter(|&&k| labels[k] != i)
-            .count() as f64
-    }
-
     fn local(&self, labels: &[usize], j: usize, i: usize) -> f64 {
-        self.unary(i, j) + self.beta * self.disagreements(labels, j, i)
+        self.unary(i, j) + self.beta * self.graph.disagreeing(labels, j, i) as f64
     }
 
     /// Whether point j's label is settled by the data alone: within LOCK sigmas of its nearest motion
