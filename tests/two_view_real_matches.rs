@@ -97,8 +97,31 @@ fn a_union_of_two_motions_found_alone_is_split_at_a_finer_scale() {
 
 #[test]
 fn a_motion_that_finds_nothing_does_not_absorb_the_wrong_matches() {
-    // Measured 15.95 %; 49.35 % when the final thresholds were not bounded by the background's
-    // largest scale (the second F took 214 of the 232 wrong matches within 59.7 px).
+    // Measured 9.27 % (15.95 % before the search's unmeaningful hypotheses joined the pool); 49.35 %
+    // when the final thresholds were not bounded by the background's largest scale (the second F
+    // took 214 of the 232 wrong matches within 59.7 px).
     let e = repaired_error("cars6");
     assert!(e <= 0.25, "cars6: {:.2} % misclassified", 100.0 * e);
+}
+
+#[test]
+fn a_motion_too_small_to_be_meaningful_is_still_searched_for() {
+    // The first search finds nothing meaningful a contrario: its best hypothesis holds most of the
+    // noisier motion (36 correct matches among 84 wrong ones). Measured 14.37 %; 58.68 % when the
+    // search stopped there and dropped it instead of passing it to the starts' pool.
+    let e = repaired_error("1RT2RTCRT_B_g12");
+    assert!(
+        e <= 0.25,
+        "1RT2RTCRT_B_g12: {:.2} % misclassified",
+        100.0 * e
+    );
+}
+
+#[test]
+fn a_choice_by_likelihood_keeps_a_precise_motion_apart_from_a_noisier_one() {
+    // Measured 9.17 %; 31.19 % without the start chosen by likelihood (each hypothesis at its own
+    // noise level): the other starts split the larger, noisier motion (72 correct matches, 90 %
+    // within 3 px) in two and merged the precise smaller one (37) into one half.
+    let e = repaired_error("2R3RTCRT_g12");
+    assert!(e <= 0.18, "2R3RTCRT_g12: {:.2} % misclassified", 100.0 * e);
 }

@@ -68,6 +68,8 @@ pub struct Search {
     local: Vec<Scored>,
     /// The motions found by the sequential a-contrario RANSAC, most meaningful first.
     pub found: Vec<Scored>,
+    /// The best hypotheses of the searches after the last meaningful motion ([`sampling::Peeled`]).
+    unmet: Vec<Scored>,
     /// With fewer motions found than searched for: the found motions with the widest split in two
     /// ([`sampling::split_widest`]), one more sampling start.
     split: Option<Vec<Matrix3<f64>>>,
@@ -86,7 +88,7 @@ impl Search {
         let background = Background::new(problem, problem.len());
         let local = sampling::polished(problem, &background, &raw, &subset, &options.deadline)?;
         let neighbours = super::neighbours::JointNeighbours::new(problem);
-        let found = sampling::peel(
+        let sampling::Peeled { found, unmet } = sampling::peel(
             problem,
             &neighbours,
             &background,
@@ -116,6 +118,7 @@ impl Search {
             background,
             local,
             found,
+            unmet,
             split,
         })
     }
@@ -131,6 +134,7 @@ impl Search {
             subset,
             local: Vec::new(),
             found: Vec::new(),
+            unmet: Vec::new(),
             split: None,
         }
     }
@@ -235,20 +239,17 @@ pub fn fit_motions(
 /// inliers, which any F through a sample explains, cost as wrong matches.
 fn energy(problem: &Problem, graph: &Neighbourhood, f: &Fit, search: &Search, beta: f64) -> f64 {
     let n = f.fundamentals.len();
-    let wrong =
-        2.0 * ((2.0 / std::f64::consts::PI).sqrt() / search.background.density_per_px()).ln();
+    let wrong = wrong_match_cost(&search.background);
     let mut energy = f.outliers.iter().filter(|&&o| o).count() as f64 * wrong;
     for i in 0..n {
         let mine: Vec<f64> = (0..problem.len())
             .filter(|&j| f.labels[j] == i && !f.outliers[j])
             .map(|j| f.residuals_px[j])
             .collect();
-        let m = mine.len();
-        if m <= contrario::SAMPLE {
-            energy += m as f64 * wrong;
+        let Some(sigma) = motion_sigma(&mine) else {
+            energy += mine.len() as f64 * wrong;
             continue;
-        }
-        let sigma = noise_sigma(&mine) * (m as f64 / (m - contrario::SAMPLE) as f64).sqrt();
+        };
         let (s2, log) = (sigma * sigma, 2.0 * sigma.ln());
         energy += mine
             .iter()
@@ -264,6 +265,20 @@ fn energy(problem: &Problem, graph: &Neighbourhood, f: &Fit, search: &Search, be
     energy + beta * graph.disagreements(&labels) as f64
 }
 
+/// A wrong match's term in [`energy`]: 2 ln(sqrt(2 / pi) / p), p the background's density per px.
+fn wrong_match_cost(background: &Background) -> f64 {
+    2.0 * ((2.0 / std::f64::consts::PI).sqrt() / background.density_per_px()).ln()
+}
+
+/// The noise level (px) of a motion in [`energy`], from its inliers' distances: their robust sigma
+/// corrected for the 7 degrees of freedom the motion's F took from them (sqrt(m / (m - 7)) for m
+/// inliers). None with at most 7 inliers, which any F through a sample explains.
+fn motion_sigma(inliers_px: &[f64]) -> Option<f64> {
+    let m = inliers_px.len();
+    (m > contrario::SAMPLE)
+        .then(|| noise_sigma(inliers_px) * (m as f64 / (m - contrario::SAMPLE) as f64).sqrt())
+}
+
 /// The threshold (px) of the robust steps: the given one; with rejection on, the search's scale;
 /// none with rejection off.
 fn threshold(options: &TwoViewOptions, scale_px: Option<f64>) -> Option<f64> {
@@ -272,16 +287,22 @@ fn threshold(options: &TwoViewOptions, scale_px: Option<f64>) -> Option<f64> {
         .or(scale_px.filter(|_| options.reject_outliers))
 }
 
-/// The sampling starts: n motions chosen among the found motions and the polished local hypotheses
-/// in one or three ways (`choices`; distinct choices only, the labelling energy decides among them
-/// after refinement), each polished by robust Sampson reassignment and per-group 8-point. The
-/// choices: the n that minimise the Sampson cost truncated at the inlier scale (or a noise-level
-/// estimate when nothing meaningful was found); the most meaningful hypothesis in turn on the points
-/// not yet explained ([`sampling::select_sequential`]); the first choice among hypotheses distinct in
-/// consensus space ([`sampling::select_distinct`]). The truncated cost alone is fooled by
-/// near-duplicates of a large motion, which split its noise between them, where a small motion among
-/// many wrong matches gains less (measured on Hopkins155 with half the matches re-paired: the
-/// choices are about as good alone, but fail on different pairs).
+/// The sampling starts: n motions chosen from the pool ([`sampling::pool`]) in one or four ways
+/// (`choices`; distinct choices only, the labelling energy decides among them after refinement),
+/// each polished by robust Sampson reassignment and per-group 8-point. The choices: the n that
+/// minimise the Sampson cost truncated at the inlier scale (or a noise-level estimate when nothing
+/// meaningful was found); the most meaningful hypothesis in turn on the points not yet explained
+/// ([`sampling::select_sequential`]); the first choice among hypotheses distinct in consensus space
+/// ([`sampling::select_distinct`]); the n that minimise the energy's likelihood terms, each
+/// meaningful hypothesis at the noise level of its a-contrario inliers ([`sampling::select_likely`]).
+/// The truncated cost alone is fooled by near-duplicates of a large motion, which split its noise
+/// between them, where a small motion among many wrong matches gains less (measured on Hopkins155
+/// with half the matches re-paired: the choices are about as good alone, but fail on different
+/// pairs; dropping any one of the four costs 0.1-1.0 points there or on the clean pairs). The last
+/// two pay [`model_cost`]: each drops hypotheses (the last, those not meaningful, and it may take a
+/// tight part of a motion for the whole), so each replaces the others' fit only when it gains more
+/// than one more F's worth (Hopkins155 two-view 6.41 -> 6.00 % with the handicap on the last,
+/// BENCHMARKS.md).
 fn sampling_starts(
     problem: &Problem,
     search: &Search,
@@ -290,7 +311,7 @@ fn sampling_starts(
     choices: Choices,
     options: &TwoViewOptions,
 ) -> Vec<Handicapped> {
-    let pool = sampling::pool(&search.found, &search.local);
+    let pool = sampling::pool(&search.found, &search.unmet, &search.local);
     let dist = problem.squared_sampson(&pool, search.subset.iter().copied());
     let cap = search
         .scale_px(n)
@@ -305,6 +326,22 @@ fn sampling_starts(
         chosen.push((
             model_cost(problem.len()),
             sampling::select_distinct(&dist, n, cap),
+        ));
+        let sigmas: Vec<Option<f64>> = dist
+            .iter()
+            .map(|row| {
+                let mut r: Vec<f64> = row.iter().map(|d| d.sqrt()).collect();
+                let s = search.background.significance(&mut r);
+                // `r` now starts with the distances within the largest scale, sorted.
+                if !s.is_meaningful() {
+                    return None;
+                }
+                motion_sigma(&r[..s.inliers])
+            })
+            .collect();
+        chosen.push((
+            model_cost(problem.len()),
+            sampling::select_likely(&dist, &sigmas, wrong_match_cost(&search.background), n),
         ));
     }
     let (mut distinct, mut seen) = (Vec::with_capacity(chosen.len()), Vec::new());
@@ -339,7 +376,8 @@ fn sampling_starts(
 
 /// The model cost of one fundamental matrix in GRIC (Torr 1998), in the labelling energy's units:
 /// 7 parameters at ln(4 N) each for N correspondences (4 coordinates each). The choice among
-/// distinct hypotheses ([`sampling::select_distinct`]) pays it: that choice drops hypotheses, and a
+/// distinct hypotheses ([`sampling::select_distinct`]) pays it, as the choice by likelihood does
+/// ([`sampling_starts`]): that choice drops hypotheses, and a
 /// true motion whose consensus overlaps another's (a short baseline, where every F explains most
 /// points) is dropped too, so its fit replaces the others only when it gains more than one more F's
 /// worth. Measured without it: the multi-frame `pairwise` method lost 6.25 % of a synthetic 3-motion

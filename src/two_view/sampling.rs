@@ -18,6 +18,7 @@
 use super::contrario::{Background, Significance, SAMPLE};
 use super::multibody::Problem;
 use super::neighbours::JointNeighbours;
+use super::smooth::CAP;
 use crate::deadline::{Deadline, DeadlineExceeded};
 use crate::geometry::fundamental::{eight_point, eight_point_gram, sampson_distances, seven_point};
 use nalgebra::{Matrix3, Vector2};
@@ -291,10 +292,10 @@ impl<'a> NearPools<'a> {
 /// aside (alternately uniform and guided by the joint-space neighbourhood of a random seed), with
 /// the adaptive budget of uniform samples; its consensus is then set aside. When one motion is asked,
 /// every new best is first optimised by non-minimal samples of its consensus ([`LO_SAMPLES`]), and
-/// the search goes on to [`ONE_MOTION_MAX_SAMPLES`] while nothing meaningful is found. Stops early
-/// when fewer than a sample's worth of correspondences remain or nothing meaningful is found.
-/// Returns the found motions in order, each scored on the correspondences that remained when it was
-/// found.
+/// the search goes on to [`ONE_MOTION_MAX_SAMPLES`] while nothing meaningful is found. Once a search
+/// finds nothing meaningful, its best hypothesis and those of the searches after it (each one's
+/// consensus set aside in turn) are [`Peeled::unmet`]. Stops early when fewer than a sample's worth
+/// of correspondences remain.
 #[allow(clippy::too_many_arguments)]
 pub fn peel<R: Rng>(
     problem: &Problem,
@@ -305,13 +306,14 @@ pub fn peel<R: Rng>(
     motions: usize,
     rng: &mut R,
     deadline: &Deadline,
-) -> Result<Vec<Scored>, DeadlineExceeded> {
+) -> Result<Peeled, DeadlineExceeded> {
     let mut remaining: Vec<usize> = subset.to_vec();
     let mut found = Vec::new();
+    let mut unmet = Vec::new();
     let mut r = Vec::with_capacity(subset.len());
     let mut pools = NearPools::new(search, problem.len());
     let one_motion = motions == 1;
-    while found.len() < motions && remaining.len() > SAMPLE + 1 {
+    while found.len() + unmet.len() < motions && remaining.len() > SAMPLE + 1 {
         let mut best: Option<Scored> = None;
         let consider = |f: Matrix3<f64>, best: &mut Option<Scored>, r: &mut Vec<f64>, g: &mut R| {
             r.clear();
@@ -353,13 +355,13 @@ pub fn peel<R: Rng>(
         let mut drawn = 0;
         let mut left = vec![false; problem.len()];
         remaining.iter().for_each(|&j| left[j] = true);
-        let unmet = if one_motion {
+        let budget = if one_motion {
             ONE_MOTION_MAX_SAMPLES
         } else {
             0
         };
         while drawn < samples_needed(best.map_or(0, |b| b.significance.inliers), remaining.len())
-            || (drawn < unmet && !best.is_some_and(|b| b.significance.is_meaningful()))
+            || (drawn < budget && !best.is_some_and(|b| b.significance.is_meaningful()))
         {
             if drawn % DEADLINE_SAMPLES == 0 {
                 deadline.check()?;
@@ -385,13 +387,29 @@ pub fn peel<R: Rng>(
                 consider(f, &mut best, &mut r, rng);
             }
         }
-        let Some(b) = best.filter(|b| b.significance.is_meaningful()) else {
-            break;
-        };
+        let Some(b) = best else { break };
         set_aside(problem, &b.f, b.significance.scale_px, &mut remaining);
-        found.push(b);
+        if b.significance.is_meaningful() && unmet.is_empty() {
+            found.push(b);
+        } else {
+            unmet.push(b);
+        }
     }
-    Ok(found)
+    Ok(Peeled { found, unmet })
+}
+
+/// What [`peel`] found: `found.len() + unmet.len()` hypotheses at most, the number of motions asked.
+pub struct Peeled {
+    /// The meaningful motions, in the order found (each scored on the correspondences that remained
+    /// when it was found).
+    pub found: Vec<Scored>,
+    /// The best hypotheses of the searches from the first that found nothing meaningful on. A
+    /// motion of 20-30 matches among hundreds of wrong ones is not meaningful a contrario (the
+    /// choice of its k inliers among N costs C(N, k)), but with n given it is there, and the best
+    /// hypothesis on what is left is the likeliest part of it: these join the hypotheses the
+    /// starts are chosen from ([`pool`]), never the found motions (Hopkins155 with half the matches
+    /// re-paired: 17.59 -> 16.63 %, BENCHMARKS.md).
+    pub unmet: Vec<Scored>,
 }
 
 /// When the search found fewer motions than asked, the widest found motion may be a union of
@@ -434,7 +452,8 @@ pub fn split_widest<R: Rng>(
         2,
         rng,
         deadline,
-    )?;
+    )?
+    .found;
     if parts.len() < 2 {
         return Ok(None);
     }
@@ -472,10 +491,17 @@ pub fn polished(
     Ok(scored)
 }
 
-/// The hypotheses the joint selection chooses from: the found motions, then the polished local
-/// hypotheses (most meaningful first), at most POOL in all.
-pub fn pool(found: &[Scored], local: &[Scored]) -> Vec<Matrix3<f64>> {
-    found.iter().chain(local).take(POOL).map(|s| s.f).collect()
+/// The hypotheses the joint selection chooses from: the found motions, the best unmeaningful
+/// hypothesis of the search (`unmet`), then the polished local hypotheses (most meaningful first),
+/// at most POOL in all.
+pub fn pool(found: &[Scored], unmet: &[Scored], local: &[Scored]) -> Vec<Matrix3<f64>> {
+    found
+        .iter()
+        .chain(unmet)
+        .chain(local)
+        .take(POOL)
+        .map(|s| s.f)
+        .collect()
 }
 
 /// A truncation scale (px) for the selection when nothing meaningful was found: three times the
@@ -507,15 +533,57 @@ pub fn select(dist: &[Vec<f64>], n: usize, truncation_px: f64) -> Vec<usize> {
                 .collect()
         })
         .collect();
+    choose(&capped, cap, n)
+}
+
+/// Indices of n hypotheses minimising the labelling energy's likelihood terms (see
+/// `fit::energy`) at fixed noise levels: each point costs the least of a wrong match's `wrong` and,
+/// for each chosen hypothesis h, min(d_hj / sigma_h^2, CAP) + 2 ln sigma_h (`dist` holds squared
+/// distances; a hypothesis with no noise level, None, explains nothing). Unlike the truncated cost
+/// of [`select`], each motion is at its own noise level, so a small motion tracked less precisely
+/// than the background gains what its points gain over being wrong matches, not less than a
+/// near-duplicate of the background does by splitting its noise.
+pub fn select_likely(
+    dist: &[Vec<f64>],
+    sigma_px: &[Option<f64>],
+    wrong: f64,
+    n: usize,
+) -> Vec<usize> {
+    let costs: Vec<Vec<f64>> = dist
+        .iter()
+        .zip(sigma_px)
+        .map(|(row, sigma)| {
+            let Some(s) = sigma else {
+                return vec![wrong; row.len()];
+            };
+            let (s2, log) = (s * s, 2.0 * s.ln());
+            row.iter()
+                .map(|d| {
+                    if d.is_nan() {
+                        wrong
+                    } else {
+                        (d / s2).min(CAP) + log
+                    }
+                })
+                .collect()
+        })
+        .collect();
+    choose(&costs, wrong, n)
+}
+
+/// Indices of n rows of `costs` (a cost per hypothesis and point) minimising sum_j min(baseline,
+/// min over the chosen h of costs[h][j]): greedy additions, then swaps while they lower the sum.
+/// Fewer than n when there are fewer hypotheses.
+fn choose(costs: &[Vec<f64>], baseline: f64, n: usize) -> Vec<usize> {
     let cost = |chosen: &[usize]| -> f64 {
-        let points = capped.first().map_or(0, Vec::len);
+        let points = costs.first().map_or(0, Vec::len);
         (0..points)
-            .map(|j| chosen.iter().map(|&h| capped[h][j]).fold(cap, f64::min))
+            .map(|j| chosen.iter().map(|&h| costs[h][j]).fold(baseline, f64::min))
             .sum()
     };
     let mut chosen: Vec<usize> = Vec::with_capacity(n);
-    while chosen.len() < n.min(capped.len()) {
-        let next = (0..capped.len())
+    while chosen.len() < n.min(costs.len()) {
+        let next = (0..costs.len())
             .filter(|h| !chosen.contains(h))
             .map(|h| {
                 let mut trial = chosen.clone();
@@ -530,7 +598,7 @@ pub fn select(dist: &[Vec<f64>], n: usize, truncation_px: f64) -> Vec<usize> {
     for _ in 0..SWAP_ROUNDS {
         let mut improved = false;
         for slot in 0..chosen.len() {
-            for h in 0..capped.len() {
+            for h in 0..costs.len() {
                 if chosen.contains(&h) {
                     continue;
                 }
@@ -763,6 +831,39 @@ mod tests {
         let mut chosen = select_distinct(&dist, 2, 1.0);
         chosen.sort_unstable();
         assert_eq!(chosen, vec![0, 2]);
+    }
+
+    #[test]
+    fn the_choice_by_likelihood_keeps_a_noisier_motion_the_truncated_cost_splits_away() {
+        // 100 points of a precise motion (0.1 px), 20 of a noisier one (1 px); hypothesis 0 fits
+        // the first, 1 is a near-duplicate of it splitting its noise (half at 0.05, half at 0.15
+        // px), 2 fits the second; every other distance 30 px. Squared distances, as in a pool.
+        let row = |a: f64, b: f64, c: f64| -> Vec<f64> {
+            (0..120)
+                .map(|j| match j {
+                    0..=49 => a,
+                    50..=99 => b,
+                    _ => c,
+                })
+                .map(|d: f64| d * d)
+                .collect()
+        };
+        let dist = vec![
+            row(0.1, 0.1, 30.0),
+            row(0.05, 0.15, 30.0),
+            row(30.0, 30.0, 1.0),
+        ];
+        // At the precise motion's scale the noisier motion's points cost the cap either way.
+        let mut truncated = select(&dist, 2, 0.3);
+        truncated.sort_unstable();
+        assert_eq!(truncated, vec![0, 1]);
+        let mut likely = select_likely(&dist, &[Some(0.1), Some(0.1), Some(1.0)], 9.36, 2);
+        likely.sort_unstable();
+        assert_eq!(likely, vec![0, 2]);
+        // A hypothesis with no noise level explains nothing: the next best takes its place.
+        let mut without = select_likely(&dist, &[Some(0.1), Some(0.1), None], 9.36, 2);
+        without.sort_unstable();
+        assert_eq!(without, vec![0, 1]);
     }
 
     #[test]
