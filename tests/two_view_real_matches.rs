@@ -87,8 +87,9 @@ fn repaired_error(name: &str) -> f64 {
 
 #[test]
 fn a_union_of_two_motions_found_alone_is_split_at_a_finer_scale() {
-    // Measured 4.86 % and 6.87 %; 16.76 % and 23.22 % when the union's inliers were searched at the
-    // union's own scale (which finds the union again).
+    // Measured 3.24 % and 3.79 % (4.86 and 6.87 before the truncated refinement loss); 16.76 % and
+    // 23.22 % when the union's inliers were searched at the union's own scale (which finds the union
+    // again).
     for name in ["1R2RCT_B_g12", "2RT3RCT_B_g23"] {
         let e = repaired_error(name);
         assert!(e <= 0.10, "{name}: {:.2} % misclassified", 100.0 * e);
@@ -97,7 +98,7 @@ fn a_union_of_two_motions_found_alone_is_split_at_a_finer_scale() {
 
 #[test]
 fn a_motion_that_finds_nothing_does_not_absorb_the_wrong_matches() {
-    // Measured 9.27 % (15.95 % before the search's unmeaningful hypotheses joined the pool); 49.35 %
+    // Measured 9.05 % (15.95 % before the search's unmeaningful hypotheses joined the pool); 49.35 %
     // when the final thresholds were not bounded by the background's largest scale (the second F
     // took 214 of the 232 wrong matches within 59.7 px).
     let e = repaired_error("cars6");
@@ -107,8 +108,9 @@ fn a_motion_that_finds_nothing_does_not_absorb_the_wrong_matches() {
 #[test]
 fn a_motion_too_small_to_be_meaningful_is_still_searched_for() {
     // The first search finds nothing meaningful a contrario: its best hypothesis holds most of the
-    // noisier motion (36 correct matches among 84 wrong ones). Measured 14.37 %; 58.68 % when the
-    // search stopped there and dropped it instead of passing it to the starts' pool.
+    // noisier motion (36 correct matches among 84 wrong ones). Measured 23.95 % (14.37 before the
+    // truncated refinement loss); 58.68 % when the search stopped there and dropped it instead of
+    // passing it to the starts' pool.
     let e = repaired_error("1RT2RTCRT_B_g12");
     assert!(
         e <= 0.25,
@@ -119,9 +121,10 @@ fn a_motion_too_small_to_be_meaningful_is_still_searched_for() {
 
 #[test]
 fn a_choice_by_likelihood_keeps_a_precise_motion_apart_from_a_noisier_one() {
-    // Measured 9.17 %; 31.19 % without the start chosen by likelihood (each hypothesis at its own
-    // noise level): the other starts split the larger, noisier motion (72 correct matches, 90 %
-    // within 3 px) in two and merged the precise smaller one (37) into one half.
+    // Measured 5.50 % (9.17 before the truncated refinement loss); 31.19 % without the start chosen
+    // by likelihood (each hypothesis at its own noise level): the other starts split the larger,
+    // noisier motion (72 correct matches, 90 % within 3 px) in two and merged the precise smaller
+    // one (37) into one half.
     let e = repaired_error("2R3RTCRT_g12");
     assert!(e <= 0.18, "2R3RTCRT_g12: {:.2} % misclassified", 100.0 * e);
 }

@@ -416,7 +416,7 @@ fn sampling_start(
     .fundamentals)
 }
 
-/// Refine a start (when asked): the multibody refinement (Cauchy loss at the threshold), then
+/// Refine a start (when asked): the multibody refinement (truncated Cauchy loss at the threshold), then
 /// relabelling (with the outlier label when rejecting) and per-motion refits.
 fn refine_start(
     problem: &Problem,

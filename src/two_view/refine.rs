@@ -3,7 +3,7 @@
 //! the first-order pixel distance of correspondence j to the union of the n epipolar varieties, over
 //! (F_1..F_n) on the manifold of rank-2 unit-norm matrices, by Riemannian Levenberg–Marquardt. A step is
 //! kept only when it lowers C, so the cost never increases. rho is the identity, or the Cauchy loss
-//! tau^2 log(1 + s / tau^2) when an outlier threshold tau is given.
+//! tau^2 log(1 + s / tau^2) truncated at s = (TRUNCATION tau)^2 when an outlier threshold tau is given.
 //!
 //! The F_i are held in the problem's normalised coordinates (Hartley, or K^-1 in calibrated mode: well
 //! conditioned); the gradient of q is taken with respect to pixel coordinates (through the
@@ -19,6 +19,15 @@ use nalgebra::{DMatrix, DVector, Matrix2, Matrix3, SMatrix, SVector, Vector2, Ve
 
 /// A cost (mean px^2) below which there is nothing left to refine: rounding error of exact data.
 const COST_FLOOR_PX2: f64 = 1e-20;
+/// Beyond this many Cauchy scales a squared distance costs a constant and pulls no more (a
+/// redescending loss, as MAGSAC++'s weights vanish beyond its largest threshold). The Cauchy weight
+/// tau^2 / e^2 of a far point decays slowly, and hundreds of wrong matches a few scales from the
+/// epipolar lines bent each F towards them: refined from the true inliers' F, one real pair with 69 %
+/// wrong matches came out at 0.9 px median inlier distance against the start's 0.39. Measured
+/// (BENCHMARKS.md, twelfth session): adelaide_static 2.82 -> 2.51 %, Hopkins155 two-view 6.00 ->
+/// 5.83, half re-paired 16.10 -> 15.12; at 2 scales 2.37, 6.17 and 15.68, at 5 scales 2.73 on
+/// adelaide_static.
+pub const TRUNCATION: f64 = 3.0;
 
 /// Settings of the refinement.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -27,7 +36,8 @@ pub struct RefineOptions {
     pub max_iterations: usize,
     /// Stop when an accepted step lowers the cost by less than this fraction.
     pub relative_tolerance: f64,
-    /// Cauchy scale tau (px) of the robust loss; None: plain least squares.
+    /// Cauchy scale tau (px) of the robust loss (truncated at [`TRUNCATION`] tau); None: plain
+    /// least squares.
     pub outlier_threshold_px: Option<f64>,
     /// Refine essential matrices (equal singular values, t = pi/4 fixed) instead of fundamental ones;
     /// the problem's normalisations must then be K^-1.
@@ -85,7 +95,8 @@ pub struct MultibodyCost<'a> {
 }
 
 impl<'a> MultibodyCost<'a> {
-    /// The cost of `problem`, robust with Cauchy scale `tau` px when given.
+    /// The cost of `problem`, robust with Cauchy scale `tau` px (truncated at [`TRUNCATION`] tau)
+    /// when given.
     pub fn new(problem: &'a Problem, tau: Option<f64>) -> Self {
         let weight = |t: &Matrix3<f64>| {
             let a = t.fixed_view::<2, 2>(0, 0).into_owned();
@@ -108,14 +119,15 @@ impl<'a> MultibodyCost<'a> {
     /// The robust loss of a squared distance.
     pub fn loss(&self, e2: f64) -> f64 {
         match self.tau {
-            Some(t) => t * t * (e2 / (t * t)).ln_1p(),
+            Some(t) => t * t * (e2.min(TRUNCATION * TRUNCATION * t * t) / (t * t)).ln_1p(),
             None => e2,
         }
     }
 
-    /// IRLS weight rho'(e^2).
+    /// IRLS weight rho'(e^2): 0 beyond the truncation.
     fn weight(&self, e2: f64) -> f64 {
         match self.tau {
+            Some(t) if e2 > TRUNCATION * TRUNCATION * t * t => 0.0,
             Some(t) => 1.0 / (1.0 + e2 / (t * t)),
             None => 1.0,
         }
@@ -547,6 +559,39 @@ mod tests {
                 }
             }
         }
+    }
+
+    #[test]
+    fn wrong_matches_beyond_the_truncation_do_not_move_the_refinement() {
+        // One motion at 0.5 px refined with tau = 1 px from the truth: alone, and with as many wrong
+        // matches again, each a correct match with its second point moved 12-30 px off its
+        // epipolar line along F x1's normal (Sampson distances beyond three scales, where the Cauchy
+        // weight tau^2 / e^2 alone still pulls F towards them).
+        let (s, p) = problem(1, 0.5, 41);
+        let settings = RefineOptions {
+            outlier_threshold_px: Some(1.0),
+            ..RefineOptions::default()
+        };
+        let alone = refine(&p, &s.fundamentals, &settings, &Deadline::none()).unwrap();
+        let f = s.fundamentals[0];
+        let (mut x1, mut x2) = (p.x1.clone(), p.x2.clone());
+        for j in 0..p.len() {
+            let line = f * Vector3::new(p.x1[j].x, p.x1[j].y, 1.0);
+            let normal = Vector2::new(line.x, line.y).normalize();
+            let shift = 12.0 + 18.0 * (j as f64 * 0.618).fract();
+            x1.push(p.x1[j]);
+            x2.push(p.x2[j] + normal * shift);
+        }
+        let both = Problem::new(&crate::two_view::TwoViewInput { x1, x2 }).unwrap();
+        let with = refine(&both, &s.fundamentals, &settings, &Deadline::none()).unwrap();
+        let (e_alone, e_with) = (
+            s.f_error_px(0, &alone.fundamentals[0]),
+            s.f_error_px(0, &with.fundamentals[0]),
+        );
+        assert!(
+            (e_with - e_alone).abs() <= 1e-3,
+            "F error {e_with} px with the wrong matches, {e_alone} px without"
+        );
     }
 
     #[test]
