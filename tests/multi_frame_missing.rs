@@ -344,8 +344,8 @@ fn without_a_method_incomplete_tracks_get_fused_lsa_and_complete_ones_the_defaul
 #[test]
 fn fused_lsa_stays_within_a_bound_on_a_real_kitti_clip() {
     // KT3DMoSeg Seq028_Clip01 (examples/, from ../shared/data/kt3dmoseg): 2 motions, 15 frames, 242
-    // tracks, 41% of the entries missing. Measured: 0.83% mislabelled (2.89% before the preference
-    // affinity); the bound is 2%.
+    // tracks, 41% of the entries missing. Measured: 0.41% mislabelled (0.83% before the truncated
+    // two-view refinement loss, 2.89% before the preference affinity); the bound is 2%.
     let root = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("examples");
     let read = |name: &str| -> serde_json::Value {
         serde_json::from_str(&std::fs::read_to_string(root.join(name)).unwrap()).unwrap()
