@@ -1,9 +1,10 @@
 //! The two-view solver on real SIFT matches with real wrong matches (`tests/fixtures/adelaide_static`,
 //! one rigid motion each): the correct matches' distances have a heavier tail than a half-normal, and
 //! the final outlier thresholds must not cut it off. Misclassification counts wrong matches as a
-//! class (a wrong match must get -1, a correct one its motion). Also three Hopkins155 pairs with half
+//! class (a wrong match must get -1, a correct one its motion). Also five Hopkins155 pairs with half
 //! the matches re-paired: two where the search finds one union of the two motions, one where a
-//! small motion is not found.
+//! small motion is not found, one where no motion is meaningful when first searched, and one that
+//! only the choice by likelihood keeps apart.
 
 use multibody::two_view::{solve, TwoViewInput, TwoViewOptions, TwoViewSolution};
 use nalgebra::Vector2;

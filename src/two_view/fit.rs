@@ -267,7 +267,7 @@ fn energy(problem: &Problem, graph: &Neighbourhood, f: &Fit, search: &Search, be
 
 /// A wrong match's term in [`energy`]: 2 ln(sqrt(2 / pi) / p), p the background's density per px.
 fn wrong_match_cost(background: &Background) -> f64 {
-    2.0 * ((2.0 / std::f64::consts::PI).sqrt() / background.density_per_px()).ln()
+    smooth::half_normal_log_ratio(background.density_per_px())
 }
 
 /// The noise level (px) of a motion in [`energy`], from its inliers' distances: their robust sigma
@@ -377,10 +377,9 @@ fn sampling_starts(
 /// The model cost of one fundamental matrix in GRIC (Torr 1998), in the labelling energy's units:
 /// 7 parameters at ln(4 N) each for N correspondences (4 coordinates each). The choice among
 /// distinct hypotheses ([`sampling::select_distinct`]) pays it, as the choice by likelihood does
-/// ([`sampling_starts`]): that choice drops hypotheses, and a
-/// true motion whose consensus overlaps another's (a short baseline, where every F explains most
-/// points) is dropped too, so its fit replaces the others only when it gains more than one more F's
-/// worth. Measured without it: the multi-frame `pairwise` method lost 6.25 % of a synthetic 3-motion
+/// ([`sampling_starts`]): that choice drops hypotheses, and a true motion whose consensus overlaps
+/// another's (a short baseline, where every F explains most points) is dropped too, so its fit
+/// replaces the others only when it gains more than one more F's worth. Measured without it: the multi-frame `pairwise` method lost 6.25 % of a synthetic 3-motion
 /// scene (5.00 before), from frame pairs one frame apart, labelled worse at a lower energy.
 fn model_cost(points: usize) -> f64 {
     7.0 * (4.0 * points as f64).ln()
@@ -416,8 +415,8 @@ fn sampling_start(
     .fundamentals)
 }
 
-/// Refine a start (when asked): the multibody refinement (truncated Cauchy loss at the threshold), then
-/// relabelling (with the outlier label when rejecting) and per-motion refits.
+/// Refine a start (when asked): the multibody refinement (truncated Cauchy loss at the threshold),
+/// then relabelling (with the outlier label when rejecting) and per-motion refits.
 fn refine_start(
     problem: &Problem,
     graph: &Neighbourhood,

@@ -398,7 +398,7 @@ pub fn peel<R: Rng>(
     Ok(Peeled { found, unmet })
 }
 
-/// What [`peel`] found: `found.len() + unmet.len()` hypotheses at most, the number of motions asked.
+/// What [`peel`] found: at most the number of motions asked, `found` and `unmet` together.
 pub struct Peeled {
     /// The meaningful motions, in the order found (each scored on the correspondences that remained
     /// when it was found).
@@ -491,8 +491,8 @@ pub fn polished(
     Ok(scored)
 }
 
-/// The hypotheses the joint selection chooses from: the found motions, the best unmeaningful
-/// hypothesis of the search (`unmet`), then the polished local hypotheses (most meaningful first),
+/// The hypotheses the joint selection chooses from: the found motions, the search's unmeaningful
+/// bests (`unmet`, [`Peeled::unmet`]), then the polished local hypotheses (most meaningful first),
 /// at most POOL in all.
 pub fn pool(found: &[Scored], unmet: &[Scored], local: &[Scored]) -> Vec<Matrix3<f64>> {
     found

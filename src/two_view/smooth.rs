@@ -72,7 +72,13 @@ impl Neighbourhood {
 /// distance 0 (half-normal, scale sigma) and a wrong match (background density p per px), at least
 /// 0. A labelling that explains a few points very tightly and calls the rest outliers pays for it.
 pub fn outlier_cost(sigma: f64, density: f64) -> f64 {
-    (2.0 * ((2.0 / std::f64::consts::PI).sqrt() / (sigma * density)).ln()).max(0.0)
+    half_normal_log_ratio(sigma * density).max(0.0)
+}
+
+/// 2 ln(sqrt(2 / pi) / q): twice the log-likelihood ratio of a unit half-normal at 0 and a uniform
+/// density q (per unit of the half-normal's scale).
+pub fn half_normal_log_ratio(q: f64) -> f64 {
+    2.0 * ((2.0 / std::f64::consts::PI).sqrt() / q).ln()
 }
 
 /// The labelling problem for fixed F's: distances, noise level, prior weight and which points may be
