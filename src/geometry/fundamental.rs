@@ -166,10 +166,9 @@ pub fn seven_point(x1: &[Vector2<f64>; 7], x2: &[Vector2<f64>; 7]) -> Vec<Matrix
     );
     let pencil = |l: f64| f1 * l + f2 * (1.0 - l);
     let cubic = cubic_through(|l| pencil(l).determinant());
-    crate::geometry::polynomial::roots(&cubic)
+    crate::geometry::polynomial::real_cubic_roots(&cubic)
         .into_iter()
-        .filter(|r| r.im.abs() <= 1e-9 * (1.0 + r.re.abs()))
-        .map(|r| canonical_matrix(&normalize::denormalize_fundamental(&pencil(r.re), &t1, &t2)))
+        .map(|l| canonical_matrix(&normalize::denormalize_fundamental(&pencil(l), &t1, &t2)))
         .collect()
 }
 

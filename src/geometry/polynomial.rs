@@ -40,6 +40,78 @@ pub fn roots(coeffs: &[f64]) -> Vec<Complex<f64>> {
     companion.complex_eigenvalues().iter().copied().collect()
 }
 
+/// Newton steps that polish each closed-form real root of a cubic.
+const CUBIC_POLISH: usize = 2;
+
+/// The real roots of c[0] + c[1] t + c[2] t^2 + c[3] t^3, in closed form (Cardano with the
+/// trigonometric form for three real roots), each polished by Newton steps on the cubic; without
+/// allocation, for the 7-point solver's inner loop, where the companion matrix's eigenvalues
+/// ([`roots`]) cost more than the rest of the solver. A leading coefficient that is zero (or
+/// negligible against the largest) lowers the degree, as in [`roots`]. Double roots may come out
+/// once or twice.
+pub fn real_cubic_roots(c: &[f64; 4]) -> Vec<f64> {
+    let scale = c.iter().fold(0.0f64, |a, v| a.max(v.abs()));
+    if !(scale > 0.0) || !scale.is_finite() {
+        return Vec::new();
+    }
+    let negligible = |v: f64| v.abs() <= 1e-14 * scale;
+    if negligible(c[3]) {
+        return real_quadratic_roots(c[0], c[1], c[2], &negligible);
+    }
+    // t^3 + a t^2 + b t + d; t = x - a / 3 gives x^3 + p x + q.
+    let (a, b, d) = (c[2] / c[3], c[1] / c[3], c[0] / c[3]);
+    let p = b - a * a / 3.0;
+    let q = 2.0 * a * a * a / 27.0 - a * b / 3.0 + d;
+    let shift = -a / 3.0;
+    let disc = 0.25 * q * q + p * p * p / 27.0;
+    let mut out = if disc > 0.0 {
+        // One real root; the two cube roots' terms without cancellation.
+        let u = (-0.5 * q - (0.5 * q).signum() * disc.sqrt()).cbrt();
+        let x = if u == 0.0 { 0.0 } else { u - p / (3.0 * u) };
+        vec![x + shift]
+    } else if p == 0.0 {
+        vec![shift]
+    } else {
+        let m = 2.0 * (-p / 3.0).sqrt();
+        let theta = (3.0 * q / (p * m)).clamp(-1.0, 1.0).acos() / 3.0;
+        (0..3)
+            .map(|k| m * (theta - 2.0 * std::f64::consts::PI * k as f64 / 3.0).cos() + shift)
+            .collect()
+    };
+    for t in out.iter_mut() {
+        for _ in 0..CUBIC_POLISH {
+            let value = ((c[3] * *t + c[2]) * *t + c[1]) * *t + c[0];
+            let slope = (3.0 * c[3] * *t + 2.0 * c[2]) * *t + c[1];
+            let step = value / slope;
+            if step.is_finite() {
+                *t -= step;
+            }
+        }
+    }
+    out
+}
+
+/// The real roots of c0 + c1 t + c2 t^2 (lower degree when the leading coefficients are negligible).
+fn real_quadratic_roots(c0: f64, c1: f64, c2: f64, negligible: &dyn Fn(f64) -> bool) -> Vec<f64> {
+    if negligible(c2) {
+        return if negligible(c1) {
+            Vec::new()
+        } else {
+            vec![-c0 / c1]
+        };
+    }
+    let disc = c1 * c1 - 4.0 * c2 * c0;
+    if disc < 0.0 {
+        return Vec::new();
+    }
+    // The root of larger magnitude without cancellation, the other from the product c0 / c2.
+    let big = -0.5 * (c1 + c1.signum() * disc.sqrt());
+    if big == 0.0 {
+        return vec![0.0, 0.0];
+    }
+    vec![big / c2, c0 / big]
+}
+
 /// Factor p(x) = c^T nu_n(x) into n linear forms b_i^T x. Returns unit b_i (largest entry positive)
 /// sorted by the pinned order of their entries, and the relative residual |c - c(prod b_i)| / |c| of
 /// the best scaled product. Uses seeded random rotations of the variables so that no coefficient the
@@ -222,6 +294,40 @@ mod tests {
             .all(|z| z.re.abs() < 1e-12 && (z.im.abs() - 1.0).abs() < 1e-12));
         // leading zero lowers the degree: 2 + t (+ 0 t^2)
         assert_eq!(roots(&[2.0, 1.0, 0.0]).len(), 1);
+    }
+
+    #[test]
+    fn real_cubic_roots_agree_with_the_companion_matrix() {
+        let mut rng = ChaCha8Rng::seed_from_u64(3);
+        for _ in 0..2000 {
+            let c: [f64; 4] = std::array::from_fn(|_| rng.gen_range(-1.0..1.0));
+            let mut want: Vec<f64> = roots(&c)
+                .iter()
+                .filter(|z| z.im.abs() <= 1e-9 * (1.0 + z.re.abs()))
+                .map(|z| z.re)
+                .collect();
+            let mut got = real_cubic_roots(&c);
+            want.sort_by(f64::total_cmp);
+            got.sort_by(f64::total_cmp);
+            assert_eq!(got.len(), want.len(), "{c:?}: {got:?} against {want:?}");
+            for (g, w) in got.iter().zip(&want) {
+                assert!(
+                    (g - w).abs() <= 1e-9 * (1.0 + w.abs()),
+                    "{c:?}: {got:?} against {want:?}"
+                );
+            }
+        }
+        // Known roots, a lowered degree and a triple root.
+        let mut r = real_cubic_roots(&[6.0, -5.0, -2.0, 1.0]);
+        r.sort_by(f64::total_cmp);
+        for (got, want) in r.iter().zip([-2.0, 1.0, 3.0]) {
+            assert!((got - want).abs() < 1e-12);
+        }
+        assert_eq!(real_cubic_roots(&[2.0, 1.0, 0.0, 0.0]), vec![-2.0]);
+        assert!(real_cubic_roots(&[1.0, 0.0, 1.0, 0.0]).is_empty());
+        assert!(real_cubic_roots(&[-1.0, 3.0, -3.0, 1.0])
+            .iter()
+            .all(|t| (t - 1.0).abs() < 1e-5));
     }
 
     fn matches_up_to_sign(a: &Vector3<f64>, b: &Vector3<f64>) -> f64 {

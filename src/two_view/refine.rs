@@ -92,6 +92,8 @@ pub struct MultibodyCost<'a> {
     w1: Matrix2<f64>,
     w2: Matrix2<f64>,
     tau: Option<f64>,
+    /// The loss beyond the truncation (with tau).
+    flat_loss: f64,
 }
 
 impl<'a> MultibodyCost<'a> {
@@ -102,11 +104,16 @@ impl<'a> MultibodyCost<'a> {
             let a = t.fixed_view::<2, 2>(0, 0).into_owned();
             a * a.transpose()
         };
+        let tau = tau.filter(|t| *t > 0.0);
+        let flat_loss = tau.map_or(f64::INFINITY, |t| {
+            t * t * (TRUNCATION * TRUNCATION * t * t / (t * t)).ln_1p()
+        });
         Self {
             problem,
             w1: weight(&problem.t1),
             w2: weight(&problem.t2),
-            tau: tau.filter(|t| *t > 0.0),
+            tau,
+            flat_loss,
         }
     }
 
@@ -119,7 +126,9 @@ impl<'a> MultibodyCost<'a> {
     /// The robust loss of a squared distance.
     pub fn loss(&self, e2: f64) -> f64 {
         match self.tau {
-            Some(t) => t * t * (e2.min(TRUNCATION * TRUNCATION * t * t) / (t * t)).ln_1p(),
+            // Beyond the truncation the loss is its value there (flat_loss), without the logarithm.
+            Some(t) if e2 >= TRUNCATION * TRUNCATION * t * t => self.flat_loss,
+            Some(t) => t * t * (e2 / (t * t)).ln_1p(),
             None => e2,
         }
     }
@@ -199,13 +208,17 @@ impl<'a> MultibodyCost<'a> {
                 continue;
             }
             total += self.loss(t.e * t.e);
+            let w = self.weight(t.e * t.e);
+            if w == 0.0 {
+                // Beyond the truncation: the loss is flat, so no gradient and no curvature.
+                continue;
+            }
             for (m, frame) in frames[..n].iter().enumerate() {
                 rows[m] = t.tangent_row(m, frame);
                 if let Some(k) = frozen {
                     rows[m][k] = 0.0;
                 }
             }
-            let w = self.weight(t.e * t.e);
             for m1 in 0..n {
                 let weighted = rows[m1] * w;
                 grad[m1] += weighted * t.e;
