@@ -43,15 +43,15 @@ pub fn roots(coeffs: &[f64]) -> Vec<Complex<f64>> {
 /// Newton steps that polish each closed-form real root of a cubic.
 const CUBIC_POLISH: usize = 2;
 
-/// The real roots of c[0] + c[1] t + c[2] t^2 + c[3] t^3, in closed form (Cardano with the
-/// trigonometric form for three real roots), each polished by Newton steps on the cubic; without
-/// allocation, for the 7-point solver's inner loop, where the companion matrix's eigenvalues
-/// ([`roots`]) cost more than the rest of the solver. A leading coefficient that is zero (or
-/// negligible against the largest) lowers the degree, as in [`roots`]. Double roots may come out
-/// once or twice.
+/// The real roots of c[0] + c[1] t + c[2] t^2 + c[3] t^3, in closed form (Cardano, with the
+/// trigonometric form for three real roots), each polished by Newton steps on the cubic: for the
+/// 7-point solver's inner loop, where the eigenvalues of a heap-allocated companion matrix
+/// ([`roots`]) cost about as much as the rest of the solver. A leading coefficient that is zero (or
+/// negligible against the largest) lowers the degree, as in [`roots`]; no roots when a coefficient
+/// is not finite. A double root may come out once or twice.
 pub fn real_cubic_roots(c: &[f64; 4]) -> Vec<f64> {
     let scale = c.iter().fold(0.0f64, |a, v| a.max(v.abs()));
-    if !(scale > 0.0) || !scale.is_finite() {
+    if !(scale > 0.0) || !c.iter().all(|v| v.is_finite()) {
         return Vec::new();
     }
     let negligible = |v: f64| v.abs() <= 1e-14 * scale;
@@ -78,6 +78,7 @@ pub fn real_cubic_roots(c: &[f64; 4]) -> Vec<f64> {
             .map(|k| m * (theta - 2.0 * std::f64::consts::PI * k as f64 / 3.0).cos() + shift)
             .collect()
     };
+    out.retain(|t| t.is_finite());
     for t in out.iter_mut() {
         for _ in 0..CUBIC_POLISH {
             let value = ((c[3] * *t + c[2]) * *t + c[1]) * *t + c[0];
@@ -328,6 +329,9 @@ mod tests {
         assert!(real_cubic_roots(&[-1.0, 3.0, -3.0, 1.0])
             .iter()
             .all(|t| (t - 1.0).abs() < 1e-5));
+        // Coefficients that are not finite have no roots.
+        assert!(real_cubic_roots(&[1.0, f64::NAN, 0.0, 1.0]).is_empty());
+        assert!(real_cubic_roots(&[1.0, 0.0, f64::INFINITY, 1.0]).is_empty());
     }
 
     fn matches_up_to_sign(a: &Vector3<f64>, b: &Vector3<f64>) -> f64 {
