@@ -165,10 +165,15 @@ pub enum Choices {
     Diverse,
 }
 
-/// Fit n motions as `options.init` says, and keep the start whose [`energy`] (twice its negative
-/// log-likelihood, each motion at its own noise level, plus the spatial prior) plus its handicap
-/// ([`model_cost`] for the choice among distinct hypotheses and for the split start, 0 for the
-/// others) is lowest. Each motion's own noise level matters: at one scale common to the motions (the
+/// Fit n motions as `options.init` says, label each start as it would be answered
+/// ([`final_labels`]), and return the answer whose [`energy`] (twice its negative log-likelihood,
+/// each motion at its own noise level, plus the spatial prior) plus its handicap ([`model_cost`]
+/// for the choice among distinct hypotheses and for the split start, 0 for the others) is lowest.
+/// The starts are judged by the labels they would be answered with, not by the half-normal labels
+/// of their refinement: those keep motions that the final thresholds cut down (an F through
+/// clustered wrong matches with a 20 px noise level), and on Hopkins155 with half the matches
+/// re-paired the comparison on the final labels gives 14.56 % against 15.18 (BENCHMARKS.md).
+/// Each motion's own noise level matters: at one scale common to the motions (the
 /// smallest any start reached), a small motion tracked less precisely than the background cost more
 /// inside than outside its threshold, and a start splitting the background in two while calling the
 /// small motion's points wrong matches won (Hopkins155 two-view 7.16 against 6.32 %, BENCHMARKS.md);
@@ -214,17 +219,29 @@ pub fn fit_motions(
             Err(e) => first_error = first_error.or(Some(e)),
         }
     }
-    if fits.len() == 1 {
-        return Ok(fits.swap_remove(0));
+    // Each start is answered with its final labels (`final_labels`) and judged by them, computed
+    // once per distinct set of motions (several starts often refine to the same F's).
+    let mut answers: Vec<Fit> = Vec::with_capacity(fits.len());
+    let mut energies: Vec<f64> = Vec::with_capacity(fits.len());
+    for (fit, handicap) in fits.into_iter().zip(&handicaps) {
+        let same = answers
+            .iter()
+            .position(|a| a.fundamentals == fit.fundamentals);
+        let (answer, e) = match same {
+            Some(k) => (answers[k].clone(), energies[k] - handicaps[k]),
+            None => {
+                let mut answer = fit;
+                final_labels(problem, graph, &mut answer, search, options);
+                let e = energy(problem, graph, &answer, search, options.smoothing);
+                (answer, e)
+            }
+        };
+        answers.push(answer);
+        energies.push(e + handicap);
     }
-    let energies: Vec<f64> = fits
-        .iter()
-        .zip(&handicaps)
-        .map(|(f, h)| energy(problem, graph, f, search, options.smoothing) + h)
-        .collect();
-    let best = (0..fits.len()).min_by(|&a, &b| energies[a].total_cmp(&energies[b]));
+    let best = (0..answers.len()).min_by(|&a, &b| energies[a].total_cmp(&energies[b]));
     match best {
-        Some(i) => Ok(fits.swap_remove(i)),
+        Some(i) => Ok(answers.swap_remove(i)),
         None => Err(first_error
             .unwrap_or_else(|| SolveError::Degenerate("no start could be fitted".into()))),
     }
@@ -505,9 +522,10 @@ enum Tails {
 /// The final labelling of a fit (with rejection on and no threshold given): its motions kept, each
 /// motion's threshold from the inlier model its distances favour, half-normal or with the noise
 /// scale spread ([`inliers`]), so that the heavier tail of real matches is not cut off. The fits
-/// are compared and refined with half-normal thresholds only; on Hopkins155 with half the matches
-/// re-paired, letting the spread model into those steps cost 1.7 points (BENCHMARKS.md).
-pub fn final_labels(
+/// are refined with half-normal thresholds only (on Hopkins155 with half the matches re-paired,
+/// letting the spread model into the refinement's labels cost 1.7 points, BENCHMARKS.md), and
+/// compared on these labels ([`fit_motions`]).
+fn final_labels(
     problem: &Problem,
     graph: &Neighbourhood,
     fit: &mut Fit,
@@ -651,7 +669,8 @@ fn thresholds(
             // `mine` is sorted: the first s.inliers are within the scale.
             let sigma0 = noise_sigma(&mine[..s.inliers]);
             let w0 = s.inliers as f64 / mine.len() as f64;
-            let t = inliers::fit(&mine, density, sigma0, w0, tails == Tails::Heavy).threshold_px;
+            let spread = (tails == Tails::Heavy).then(|| cap.unwrap_or(f64::INFINITY));
+            let t = inliers::fit(&mine, density, sigma0, w0, spread).threshold_px;
             Some(cap.map_or(t, |c| t.min(c)))
         })
         .collect();

@@ -20,6 +20,8 @@ use super::motions::noise_sigma;
 
 /// EM iterations (each O(points)); the fit settles in a few.
 const ITERATIONS: usize = 30;
+/// Beyond this x, e^-x is 0 in f64.
+const EXP_UNDERFLOW: f64 = 745.2;
 /// The inlier weight is kept within [W_MIN, 1 - W_MIN].
 const W_MIN: f64 = 1e-6;
 
@@ -60,6 +62,33 @@ impl Inliers {
         }
     }
 
+    /// [`Self::density`] and [`Self::step`] at distance d, with the same arithmetic, the
+    /// exponential integral of spread inliers evaluated once (the EM's inner loop needs both).
+    fn density_and_step(self, d: f64) -> (f64, f64) {
+        match self {
+            Inliers::HalfNormal(_) => (self.density(d), self.step(d)),
+            Inliers::Spread(s) => {
+                let x = d * d / (2.0 * s * s);
+                let (e1, ratio) = if x <= 0.0 {
+                    (f64::INFINITY, 0.0)
+                } else if x > EXP_UNDERFLOW {
+                    // e^-x is 0 here, so is the density: the step is never weighted.
+                    (0.0, 0.0)
+                } else if x <= 1.0 {
+                    let e1 = small_exp_integral(x);
+                    (e1, (-x).exp() / e1)
+                } else {
+                    let scaled = scaled_exp_integral(x);
+                    ((-x).exp() * scaled, 1.0 / scaled)
+                };
+                (
+                    (2.0 / std::f64::consts::PI).sqrt() * e1 / (2.0 * s),
+                    2.0 * ratio,
+                )
+            }
+        }
+    }
+
     /// The scale parameter (sigma or S).
     fn scale(self) -> f64 {
         match self {
@@ -88,12 +117,15 @@ impl Inliers {
 }
 
 /// Fit the mixture to residuals `r` (px) with background density `density` (per px), from the
-/// start (`sigma0`: the inliers' RMS distance, `w0`), with half-normal inliers; with `spread`, also
-/// with spread inliers, which are kept when they are the more likely (both models have two
-/// parameters) and their threshold is the wider. S is free (the maximum-likelihood S, at least the
-/// half-normal's floor): capping it at the a-contrario scale, which on real matches sits at the
-/// inliers' well-localised core, cut their tail (adelaide_static 3.73 against 3.33 %, BENCHMARKS.md).
-pub fn fit(r: &[f64], density: f64, sigma0: f64, w0: f64, spread: bool) -> Mixture {
+/// start (`sigma0`: the inliers' RMS distance, `w0`), with half-normal inliers; with `spread =
+/// Some(cap)`, also with spread inliers, which are kept when they are the more likely (both models
+/// have two parameters) and their threshold is the wider. S is free (the maximum-likelihood S, at
+/// least the half-normal's floor): capping it at the a-contrario scale, which on real matches sits
+/// at the inliers' well-localised core, cut their tail (adelaide_static 3.73 against 3.33 %,
+/// BENCHMARKS.md). `cap` (px) bounds the threshold the caller uses: where the half-normal's
+/// threshold already reaches it, the spread model, kept only if wider, could not change that
+/// threshold and is not fitted.
+pub fn fit(r: &[f64], density: f64, sigma0: f64, w0: f64, spread: Option<f64>) -> Mixture {
     let r: Vec<f64> = r.iter().copied().filter(|v| v.is_finite()).collect();
     let floor = noise_sigma(&[]);
     let sigma0 = sigma0.max(floor);
@@ -110,7 +142,7 @@ pub fn fit(r: &[f64], density: f64, sigma0: f64, w0: f64, spread: bool) -> Mixtu
         threshold_px: threshold(model, w, density),
         spread: false,
     };
-    if spread {
+    if spread.is_some_and(|cap| mixture.threshold_px < cap) {
         // S of spread inliers whose RMS distance is the half-normal's floor.
         let least = 3f64.sqrt() * floor;
         let start = Inliers::Spread((3f64.sqrt() * sigma0).max(least));
@@ -141,9 +173,10 @@ fn em(
     for _ in 0..ITERATIONS {
         let (mut sw, mut swu) = (0.0, 0.0);
         for &d in r {
-            let q = responsibility(model, d, w, density);
+            let (g, u) = model.density_and_step(d);
+            let q = responsibility(w * g, (1.0 - w) * density);
             sw += q;
-            swu += q * model.step(d);
+            swu += q * u;
         }
         if !(sw > 0.0) {
             break;
@@ -165,10 +198,8 @@ fn em(
     (model, w, loglik)
 }
 
-/// Posterior probability that a point at distance d is an inlier.
-fn responsibility(model: Inliers, d: f64, w: f64, density: f64) -> f64 {
-    let inlier = w * model.density(d);
-    let outlier = (1.0 - w) * density;
+/// Posterior probability that a point is an inlier, from the two weighted densities there.
+fn responsibility(inlier: f64, outlier: f64) -> f64 {
     if inlier.is_infinite() {
         1.0
     } else if inlier + outlier > 0.0 {
@@ -295,7 +326,7 @@ mod tests {
     #[test]
     fn recovers_the_noise_and_weight_of_a_contaminated_sample() {
         // Uniform on [0, 200) px: density 1/200 per px.
-        let m = fit(&sample(400, 600, 1), 1.0 / 200.0, 0.3, 0.2, false);
+        let m = fit(&sample(400, 600, 1), 1.0 / 200.0, 0.3, 0.2, None);
         assert!((m.sigma_px - 0.5).abs() < 0.05, "{m:?}");
         assert!((m.weight - 0.4).abs() < 0.03, "{m:?}");
         // Where the inlier term falls below the background: between 3 and 4.5 sigma here.
@@ -304,8 +335,14 @@ mod tests {
 
     #[test]
     fn half_normal_inliers_keep_the_half_normal_model() {
-        let light = fit(&sample(400, 600, 1), 1.0 / 200.0, 0.3, 0.2, false);
-        let either = fit(&sample(400, 600, 1), 1.0 / 200.0, 0.3, 0.2, true);
+        let light = fit(&sample(400, 600, 1), 1.0 / 200.0, 0.3, 0.2, None);
+        let either = fit(
+            &sample(400, 600, 1),
+            1.0 / 200.0,
+            0.3,
+            0.2,
+            Some(f64::INFINITY),
+        );
         assert!(!either.spread, "{either:?}");
         assert_eq!(either, light);
     }
@@ -323,8 +360,8 @@ mod tests {
             .collect();
         let mut r = inliers.clone();
         r.extend((0..600).map(|_| rng.gen_range(0.0..200.0)));
-        let light = fit(&r, 1.0 / 200.0, 0.3, 0.2, false);
-        let either = fit(&r, 1.0 / 200.0, 0.3, 0.2, true);
+        let light = fit(&r, 1.0 / 200.0, 0.3, 0.2, None);
+        let either = fit(&r, 1.0 / 200.0, 0.3, 0.2, Some(f64::INFINITY));
         assert!(either.spread, "{either:?}");
         assert!((either.weight - 0.4).abs() < 0.03, "{either:?}");
         // S = 1: the RMS distance is 1 / sqrt(3).
@@ -349,7 +386,7 @@ mod tests {
 
     #[test]
     fn clean_data_get_a_wide_threshold() {
-        let m = fit(&sample(500, 0, 2), 1.0 / 200.0, 0.4, 0.9, false);
+        let m = fit(&sample(500, 0, 2), 1.0 / 200.0, 0.4, 0.9, None);
         assert!(m.weight > 0.99, "{m:?}");
         assert!(m.threshold_px > 5.0 * 0.5, "{m:?}");
     }
@@ -391,7 +428,7 @@ mod tests {
     #[test]
     fn exact_data_stay_exact() {
         let r = vec![1e-12; 50];
-        let m = fit(&r, 1.0 / 200.0, 1e-12, 0.9, true);
+        let m = fit(&r, 1.0 / 200.0, 1e-12, 0.9, Some(f64::INFINITY));
         assert!(m.threshold_px > 1e-12 && m.threshold_px < 1e-6, "{m:?}");
     }
 }

@@ -345,7 +345,6 @@ pub fn solve(
         };
         (Criterion::Support, mb, fit)
     };
-    fit::final_labels(&problem, &graph, &mut fitted, &search, options);
     let essentials = match &options.intrinsics {
         Some((k1, k2)) => Some(calibrated::refine_essentials(
             &problem,
