@@ -109,8 +109,8 @@ fn a_motion_that_finds_nothing_does_not_absorb_the_wrong_matches() {
 #[test]
 fn a_motion_too_small_to_be_meaningful_is_still_searched_for() {
     // The first search finds nothing meaningful a contrario: its best hypothesis holds most of the
-    // noisier motion (36 correct matches among 84 wrong ones). Measured 23.95 % (14.37 before the
-    // truncated refinement loss); 58.68 % when the search stopped there and dropped it instead of
+    // noisier motion (36 correct matches among 84 wrong ones). Measured 22.75 % (23.95 before the
+    // starts were compared on their final labels, 14.37 before the truncated refinement loss); 58.68 % when the search stopped there and dropped it instead of
     // passing it to the starts' pool.
     let e = repaired_error("1RT2RTCRT_B_g12");
     assert!(
@@ -122,10 +122,19 @@ fn a_motion_too_small_to_be_meaningful_is_still_searched_for() {
 
 #[test]
 fn a_choice_by_likelihood_keeps_a_precise_motion_apart_from_a_noisier_one() {
-    // Measured 5.50 % (9.17 before the truncated refinement loss); 31.19 % without the start chosen
+    // Measured 6.88 % (5.50 before the 7-point cubic in closed form moved the search's samples at
+    // rounding level, 9.17 before the truncated refinement loss); 31.19 % without the start chosen
     // by likelihood (each hypothesis at its own noise level): the other starts split the larger,
     // noisier motion (72 correct matches, 90 % within 3 px) in two and merged the precise smaller
     // one (37) into one half.
     let e = repaired_error("2R3RTCRT_g12");
     assert!(e <= 0.18, "2R3RTCRT_g12: {:.2} % misclassified", 100.0 * e);
+}
+
+#[test]
+fn starts_are_compared_on_the_labels_they_are_answered_with() {
+    // Measured 14.48 %; 38.01 % when the starts were compared on their refinement's half-normal
+    // labels (the winner merged the two motions into one F and gave the other to 30 wrong matches).
+    let e = repaired_error("cars10_g13");
+    assert!(e <= 0.25, "cars10_g13: {:.2} % misclassified", 100.0 * e);
 }

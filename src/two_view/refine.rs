@@ -19,6 +19,10 @@ use nalgebra::{DMatrix, DVector, Matrix2, Matrix3, SMatrix, SVector, Vector2, Ve
 
 /// A cost (mean px^2) below which there is nothing left to refine: rounding error of exact data.
 const COST_FLOOR_PX2: f64 = 1e-20;
+/// The default relative decrease below which the refinement stops: 1e-8 of the cost. 1e-10 ran up
+/// to 65 steps of ever smaller gains on 300-point pairs, about 4 % of a solve, and the mean errors
+/// moved by at most 0.22 points on every set measured (BENCHMARKS.md).
+const RELATIVE_TOLERANCE: f64 = 1e-8;
 /// Beyond this many Cauchy scales a squared distance costs a constant and pulls no more (a
 /// redescending loss, as MAGSAC++'s weights vanish beyond its largest threshold). The Cauchy weight
 /// tau^2 / e^2 of a far point decays slowly, and hundreds of wrong matches a few scales from the
@@ -48,7 +52,7 @@ impl Default for RefineOptions {
     fn default() -> Self {
         Self {
             max_iterations: 100,
-            relative_tolerance: 1e-10,
+            relative_tolerance: RELATIVE_TOLERANCE,
             outlier_threshold_px: None,
             essential: false,
         }
