@@ -223,12 +223,21 @@ pub fn fit_motions(
     // once per distinct set of motions (several starts often refine to the same F's).
     let mut answers: Vec<Fit> = Vec::with_capacity(fits.len());
     let mut energies: Vec<f64> = Vec::with_capacity(fits.len());
+    let mut unhandicapped: Vec<f64> = Vec::with_capacity(fits.len());
     for (fit, handicap) in fits.into_iter().zip(&handicaps) {
         let same = answers
             .iter()
             .position(|a| a.fundamentals == fit.fundamentals);
         let (answer, e) = match same {
-            Some(k) => (answers[k].clone(), energies[k] - handicaps[k]),
+            Some(k) => (
+                // The same labels; its own start and refinement record.
+                Fit {
+                    start: fit.start,
+                    refinement: fit.refinement,
+                    ..answers[k].clone()
+                },
+                unhandicapped[k],
+            ),
             None => {
                 let mut answer = fit;
                 final_labels(problem, graph, &mut answer, search, options);
@@ -237,6 +246,7 @@ pub fn fit_motions(
             }
         };
         answers.push(answer);
+        unhandicapped.push(e);
         energies.push(e + handicap);
     }
     let best = (0..answers.len()).min_by(|&a, &b| energies[a].total_cmp(&energies[b]));
