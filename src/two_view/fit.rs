@@ -223,8 +223,7 @@ pub fn fit_motions(
     // once per distinct set of motions (several starts often refine to the same F's).
     let mut answers: Vec<Fit> = Vec::with_capacity(fits.len());
     let mut energies: Vec<f64> = Vec::with_capacity(fits.len());
-    let mut unhandicapped: Vec<f64> = Vec::with_capacity(fits.len());
-    for (fit, handicap) in fits.into_iter().zip(&handicaps) {
+    for fit in fits {
         let same = answers
             .iter()
             .position(|a| a.fundamentals == fit.fundamentals);
@@ -236,7 +235,7 @@ pub fn fit_motions(
                     refinement: fit.refinement,
                     ..answers[k].clone()
                 },
-                unhandicapped[k],
+                energies[k],
             ),
             None => {
                 let mut answer = fit;
@@ -246,10 +245,10 @@ pub fn fit_motions(
             }
         };
         answers.push(answer);
-        unhandicapped.push(e);
-        energies.push(e + handicap);
+        energies.push(e);
     }
-    let best = (0..answers.len()).min_by(|&a, &b| energies[a].total_cmp(&energies[b]));
+    let handicapped = |i: usize| energies[i] + handicaps[i];
+    let best = (0..answers.len()).min_by(|&a, &b| handicapped(a).total_cmp(&handicapped(b)));
     match best {
         Some(i) => Ok(answers.swap_remove(i)),
         None => Err(first_error

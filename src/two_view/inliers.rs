@@ -62,25 +62,21 @@ impl Inliers {
         }
     }
 
-    /// [`Self::density`] and [`Self::step`] at distance d, with the same arithmetic, the
-    /// exponential integral of spread inliers evaluated once (the EM's inner loop needs both).
+    /// [`Self::density`] at distance d, and the factor u(d) of one fixed-point step of the likelihood
+    /// equation of the scale, sum_j q_j (u(d_j) - 1) = 0: scale^2 <- scale^2 x the weighted mean of
+    /// u. For the half-normal u = d^2 / sigma^2 (the step is then exact: sigma^2 = the weighted mean
+    /// of d^2); for spread inliers u = 2 e^-x / E1(x), x = d^2 / 2 S^2, from the same E1 as the
+    /// density (the EM's inner loop needs both).
     fn density_and_step(self, d: f64) -> (f64, f64) {
         match self {
-            Inliers::HalfNormal(_) => (self.density(d), self.step(d)),
+            Inliers::HalfNormal(sigma) => (self.density(d), (d / sigma).powi(2)),
             Inliers::Spread(s) => {
                 let x = d * d / (2.0 * s * s);
-                let (e1, ratio) = if x <= 0.0 {
-                    (f64::INFINITY, 0.0)
-                } else if x > EXP_UNDERFLOW {
+                if x > EXP_UNDERFLOW {
                     // e^-x is 0 here, so is the density: the step is never weighted.
-                    (0.0, 0.0)
-                } else if x <= 1.0 {
-                    let e1 = small_exp_integral(x);
-                    (e1, (-x).exp() / e1)
-                } else {
-                    let scaled = scaled_exp_integral(x);
-                    ((-x).exp() * scaled, 1.0 / scaled)
-                };
+                    return (0.0, 0.0);
+                }
+                let (e1, ratio) = exp_integral_and_ratio(x);
                 (
                     (2.0 / std::f64::consts::PI).sqrt() * e1 / (2.0 * s),
                     2.0 * ratio,
@@ -101,17 +97,6 @@ impl Inliers {
         match self {
             Inliers::HalfNormal(_) => Inliers::HalfNormal(v),
             Inliers::Spread(_) => Inliers::Spread(v),
-        }
-    }
-
-    /// The factor of one fixed-point step of the likelihood equation of the scale, sum_j q_j
-    /// (u(d_j) - 1) = 0: scale^2 <- scale^2 x the weighted mean of u. For the half-normal u = d^2 /
-    /// sigma^2 (the step is then exact: sigma^2 = the weighted mean of d^2); for spread inliers
-    /// u = 2 e^-x / E1(x), x = d^2 / 2 S^2.
-    fn step(self, d: f64) -> f64 {
-        match self {
-            Inliers::HalfNormal(sigma) => (d / sigma).powi(2),
-            Inliers::Spread(s) => 2.0 * exp_ratio(d * d / (2.0 * s * s)),
         }
     }
 }
@@ -248,23 +233,20 @@ fn threshold(model: Inliers, w: f64, density: f64) -> f64 {
 
 /// The exponential integral E1(x) = int_x^inf e^-t / t dt, x > 0 (infinite at 0).
 fn exp_integral(x: f64) -> f64 {
-    if x <= 0.0 {
-        f64::INFINITY
-    } else if x <= 1.0 {
-        small_exp_integral(x)
-    } else {
-        (-x).exp() * scaled_exp_integral(x)
-    }
+    exp_integral_and_ratio(x).0
 }
 
-/// e^-x / E1(x) (0 at 0, about x + 1 for large x), without under- or overflow.
-fn exp_ratio(x: f64) -> f64 {
+/// E1(x) and e^-x / E1(x) (infinite and 0 at 0; the ratio about x + 1 for large x), from one power
+/// series or continued fraction, without under- or overflow of the ratio.
+fn exp_integral_and_ratio(x: f64) -> (f64, f64) {
     if x <= 0.0 {
-        0.0
+        (f64::INFINITY, 0.0)
     } else if x <= 1.0 {
-        (-x).exp() / small_exp_integral(x)
+        let e1 = small_exp_integral(x);
+        (e1, (-x).exp() / e1)
     } else {
-        1.0 / scaled_exp_integral(x)
+        let scaled = scaled_exp_integral(x);
+        ((-x).exp() * scaled, 1.0 / scaled)
     }
 }
 

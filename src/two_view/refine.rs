@@ -96,7 +96,9 @@ pub struct MultibodyCost<'a> {
     w1: Matrix2<f64>,
     w2: Matrix2<f64>,
     tau: Option<f64>,
-    /// The loss beyond the truncation (with tau).
+    /// (TRUNCATION tau)^2: the squared distance beyond which the loss is flat (with tau).
+    truncated_e2: f64,
+    /// The loss there.
     flat_loss: f64,
 }
 
@@ -109,14 +111,14 @@ impl<'a> MultibodyCost<'a> {
             a * a.transpose()
         };
         let tau = tau.filter(|t| *t > 0.0);
-        let flat_loss = tau.map_or(f64::INFINITY, |t| {
-            t * t * (TRUNCATION * TRUNCATION * t * t / (t * t)).ln_1p()
-        });
+        let truncated_e2 = tau.map_or(f64::INFINITY, |t| TRUNCATION * TRUNCATION * t * t);
+        let flat_loss = tau.map_or(f64::INFINITY, |t| t * t * (truncated_e2 / (t * t)).ln_1p());
         Self {
             problem,
             w1: weight(&problem.t1),
             w2: weight(&problem.t2),
             tau,
+            truncated_e2,
             flat_loss,
         }
     }
@@ -131,7 +133,7 @@ impl<'a> MultibodyCost<'a> {
     pub fn loss(&self, e2: f64) -> f64 {
         match self.tau {
             // Beyond the truncation the loss is its value there (flat_loss), without the logarithm.
-            Some(t) if e2 >= TRUNCATION * TRUNCATION * t * t => self.flat_loss,
+            Some(_) if e2 >= self.truncated_e2 => self.flat_loss,
             Some(t) => t * t * (e2 / (t * t)).ln_1p(),
             None => e2,
         }
@@ -140,7 +142,7 @@ impl<'a> MultibodyCost<'a> {
     /// IRLS weight rho'(e^2): 0 beyond the truncation.
     fn weight(&self, e2: f64) -> f64 {
         match self.tau {
-            Some(t) if e2 > TRUNCATION * TRUNCATION * t * t => 0.0,
+            Some(_) if e2 > self.truncated_e2 => 0.0,
             Some(t) => 1.0 / (1.0 + e2 / (t * t)),
             None => 1.0,
         }
