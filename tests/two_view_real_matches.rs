@@ -3,8 +3,9 @@
 //! the final outlier thresholds must not cut it off. Misclassification counts wrong matches as a
 //! class (a wrong match must get -1, a correct one its motion). Also five Hopkins155 pairs with half
 //! the matches re-paired: two where the search finds one union of the two motions, one where a
-//! small motion is not found, one where no motion is meaningful when first searched, and one that
-//! only the choice by likelihood keeps apart.
+//! small motion is not found, one where no motion is meaningful when first searched, one that
+//! only the choice by likelihood keeps apart, one whose starts must be compared on their final
+//! labels, and one where wrong matches that fit an F must be told apart by their neighbourhoods.
 
 use multibody::two_view::{solve, TwoViewInput, TwoViewOptions, TwoViewSolution};
 use nalgebra::Vector2;
@@ -57,8 +58,8 @@ fn misclassified(name: &str) -> usize {
 
 #[test]
 fn heavy_tailed_real_matches_keep_their_tail() {
-    // Measured 9 + 14 + 5 = 28 of 751 (3.7 %); with the spread scale capped at the a-contrario scale
-    // (the rule before) 13 + 22 + 8 = 43.
+    // Measured 3 + 11 + 3 = 17 of 751 (2.3 %); 9 + 14 + 5 = 28 before the neighbourhood consensus;
+    // with the spread scale capped at the a-contrario scale (the rule before that) 13 + 22 + 8 = 43.
     let total: usize = ["ladysymon", "napierb", "elderhallb"]
         .iter()
         .map(|name| misclassified(name))
@@ -88,7 +89,8 @@ fn repaired_error(name: &str) -> f64 {
 
 #[test]
 fn a_union_of_two_motions_found_alone_is_split_at_a_finer_scale() {
-    // Measured 3.24 % and 3.79 % (4.86 and 6.87 before the truncated refinement loss); 16.76 % and
+    // Measured 3.78 % and 2.13 % (3.24 and 3.79 before the neighbourhood consensus, 4.86 and 6.87
+    // before the truncated refinement loss); 16.76 % and
     // 23.22 % when the union's inliers were searched at the union's own scale (which finds the union
     // again).
     for name in ["1R2RCT_B_g12", "2RT3RCT_B_g23"] {
@@ -99,7 +101,8 @@ fn a_union_of_two_motions_found_alone_is_split_at_a_finer_scale() {
 
 #[test]
 fn a_motion_that_finds_nothing_does_not_absorb_the_wrong_matches() {
-    // Measured 9.05 % (15.95 % before the search's unmeaningful hypotheses joined the pool); 49.35 %
+    // Measured 3.66 % (9.05 before the neighbourhood consensus, 15.95 before the search's
+    // unmeaningful hypotheses joined the pool); 49.35 %
     // when the final thresholds were not bounded by the background's largest scale (the second F
     // took 214 of the 232 wrong matches within 59.7 px).
     let e = repaired_error("cars6");
@@ -109,8 +112,10 @@ fn a_motion_that_finds_nothing_does_not_absorb_the_wrong_matches() {
 #[test]
 fn a_motion_too_small_to_be_meaningful_is_still_searched_for() {
     // The first search finds nothing meaningful a contrario: its best hypothesis holds most of the
-    // noisier motion (36 correct matches among 84 wrong ones). Measured 22.75 % (23.95 before the
-    // starts were compared on their final labels, 14.37 before the truncated refinement loss); 58.68 % when the search stopped there and dropped it instead of
+    // noisier motion (36 correct matches among 84 wrong ones). Measured 8.98 % (22.75 before the
+    // neighbourhood consensus, 23.95 before the starts were compared on their final labels, 14.37
+    // before the truncated refinement loss); 58.68 % when the search stopped there and dropped it
+    // instead of
     // passing it to the starts' pool.
     let e = repaired_error("1RT2RTCRT_B_g12");
     assert!(
@@ -122,7 +127,8 @@ fn a_motion_too_small_to_be_meaningful_is_still_searched_for() {
 
 #[test]
 fn a_choice_by_likelihood_keeps_a_precise_motion_apart_from_a_noisier_one() {
-    // Measured 6.88 % (5.50 before the 7-point cubic in closed form moved the search's samples at
+    // Measured 2.29 % (6.88 before the neighbourhood consensus, 5.50 before the 7-point cubic in
+    // closed form moved the search's samples at
     // rounding level, 9.17 before the truncated refinement loss); 31.19 % without the start chosen
     // by likelihood (each hypothesis at its own noise level): the other starts split the larger,
     // noisier motion (72 correct matches, 90 % within 3 px) in two and merged the precise smaller
@@ -133,8 +139,19 @@ fn a_choice_by_likelihood_keeps_a_precise_motion_apart_from_a_noisier_one() {
 
 #[test]
 fn starts_are_compared_on_the_labels_they_are_answered_with() {
-    // Measured 14.48 %; 38.01 % when the starts were compared on their refinement's half-normal
+    // Measured 6.33 % (14.48 before the neighbourhood consensus); 38.01 % when the starts were
+    // compared on their refinement's half-normal
     // labels (the winner merged the two motions into one F and gave the other to 30 wrong matches).
     let e = repaired_error("cars10_g13");
     assert!(e <= 0.25, "cars10_g13: {:.2} % misclassified", 100.0 * e);
+}
+
+#[test]
+fn wrong_matches_that_fit_an_f_are_disowned_by_their_neighbourhoods() {
+    // The two motions' F's are close. Measured 1.16 %; 19.77 % without the neighbourhood consensus
+    // in the inlier thresholds: one F took both motions (215 correct matches) and the other F 15
+    // wrong matches that fit it within 1 px, though none of them has its image neighbours in common
+    // across the two views.
+    let e = repaired_error("1R2TCRT_g23");
+    assert!(e <= 0.06, "1R2TCRT_g23: {:.2} % misclassified", 100.0 * e);
 }

@@ -3,6 +3,7 @@
 //! per-motion refits); keep the start with the lowest labelling energy; then mark the points that no
 //! motion explains as outliers.
 
+use super::coherence::Coherence;
 use super::contrario::{self, Background};
 use super::motions::noise_sigma;
 use super::multibody::{Multibody, Problem};
@@ -65,6 +66,8 @@ type Handicapped = (f64, StartResult);
 pub struct Search {
     subset: Vec<usize>,
     background: Background,
+    /// Each point's neighbourhood consensus, which moves its inlier thresholds.
+    coherence: Coherence,
     local: Vec<Scored>,
     /// The motions found by the sequential a-contrario RANSAC, most meaningful first.
     pub found: Vec<Scored>,
@@ -116,6 +119,7 @@ impl Search {
         Ok(Self {
             subset,
             background,
+            coherence: Coherence::new(problem),
             local,
             found,
             unmet,
@@ -131,6 +135,7 @@ impl Search {
         );
         Self {
             background: Background::new(problem, problem.len()),
+            coherence: Coherence::new(problem),
             subset,
             local: Vec::new(),
             found: Vec::new(),
@@ -585,10 +590,21 @@ fn label(
         labels: nearest,
         distances_px: distance,
     } = segment::nearest_of(&d2);
-    let thresholds_px = thresholds(search, fs.len(), &nearest, &distance, tails, options);
-    let eligible: Option<Vec<bool>> = thresholds_px.as_ref().map(|t| {
+    let thresholds = thresholds(search, fs.len(), &nearest, &distance, tails, options);
+    // [motion][point] squared thresholds: each point's at its support level.
+    let limits: Option<Vec<Vec<f64>>> = thresholds.as_ref().map(|t| {
+        t.by_level
+            .iter()
+            .map(|levels| {
+                (0..problem.len())
+                    .map(|j| levels[search.coherence.support(j)].powi(2))
+                    .collect()
+            })
+            .collect()
+    });
+    let eligible: Option<Vec<bool>> = limits.as_ref().map(|t| {
         (0..problem.len())
-            .map(|j| (0..fs.len()).all(|i| !(d2[i][j] <= t[i] * t[i])))
+            .map(|j| (0..fs.len()).all(|i| !(d2[i][j] <= t[i][j])))
             .collect()
     });
     let inlier_distances: Vec<f64> = distance
@@ -597,9 +613,6 @@ fn label(
         .filter(|(j, _)| !eligible.as_ref().is_some_and(|e| e[*j]))
         .map(|(_, d)| *d)
         .collect();
-    let limits: Option<Vec<f64>> = thresholds_px
-        .as_ref()
-        .map(|t| t.iter().map(|v| v * v).collect());
     let sigma = noise_sigma(&inlier_distances);
     let labels = Labelling {
         d2: &d2,
@@ -620,7 +633,7 @@ fn label(
     Labelled {
         labels,
         outliers,
-        thresholds_px,
+        thresholds_px: thresholds.map(|t| t.reference),
     }
 }
 
@@ -634,15 +647,27 @@ fn start_scale(search: &Search, problem: &Problem, fs: &[Matrix3<f64>]) -> Optio
         .reduce(f64::max)
 }
 
+/// The motions' inlier thresholds (px).
+struct Thresholds {
+    /// Each motion's, for a point whose neighbourhood tells nothing (odds 1): the one reported, and
+    /// the truncation of the per-motion refits.
+    reference: Vec<f64>,
+    /// [motion][s]: each motion's for a point of support level s (0..=K, [`super::coherence`]).
+    by_level: Vec<Vec<f64>>,
+}
+
 /// Each motion's inlier threshold (px): the given threshold for all; with rejection on, the Bayes
 /// threshold of the inlier-outlier mixture of the distances of the points nearest to it (see
-/// [`inliers`]), started from the scale those distances choose a contrario; a motion nearest to
-/// too few points for that gets the largest threshold of the others (or the search's scale). None
-/// with rejection off. The final thresholds (`Tails::Heavy`) are at most the background's largest
-/// scale ([`Background::max_scale_px`], 1 % of the image diagonal): beyond it the uniform density
-/// no longer describes wrong matches (they cluster), and a wider Bayes threshold is a motion that
-/// found nothing absorbing them (Hopkins155 with half the matches re-paired: thresholds of 20-90 px,
-/// 18.18 % misclassified, 17.59 with the cap, BENCHMARKS.md).
+/// [`inliers`]), started from the scale those distances choose a contrario, with each point's
+/// odds from its neighbourhood consensus ([`super::coherence`]): where the motion's outliers are
+/// wrong matches, a point whose neighbours agree with it gets a wider threshold and an isolated one
+/// a narrower (Hopkins155 with half the matches re-paired 14.54 -> 9.98 %, adelaide_static 2.51 ->
+/// 1.82 %, BENCHMARKS.md); a motion nearest to too few points for that gets the largest thresholds of the others (or the
+/// search's scale). None with rejection off. The final thresholds (`Tails::Heavy`) are at most the
+/// background's largest scale ([`Background::max_scale_px`], 1 % of the image diagonal): beyond it
+/// the uniform density no longer describes wrong matches (they cluster), and a wider Bayes
+/// threshold is a motion that found nothing absorbing them (Hopkins155 with half the matches
+/// re-paired: thresholds of 20-90 px, 18.18 % misclassified, 17.59 with the cap, BENCHMARKS.md).
 fn thresholds(
     search: &Search,
     motions: usize,
@@ -650,9 +675,13 @@ fn thresholds(
     distance_px: &[f64],
     tails: Tails,
     options: &TwoViewOptions,
-) -> Option<Vec<f64>> {
+) -> Option<Thresholds> {
+    let levels = search.coherence.levels();
     if let Some(t) = options.outlier_threshold_px {
-        return Some(vec![t; motions]);
+        return Some(Thresholds {
+            reference: vec![t; motions],
+            by_level: vec![vec![t; levels.len()]; motions],
+        });
     }
     if !options.reject_outliers {
         return None;
@@ -664,32 +693,52 @@ fn thresholds(
             Some(search.background.max_scale_px()),
         ),
     };
-    let own: Vec<Option<f64>> = (0..motions)
+    let capped = |t: f64| cap.map_or(t, |c| t.min(c));
+    let own: Vec<Option<(f64, Vec<f64>)>> = (0..motions)
         .map(|i| {
-            let mut mine: Vec<f64> = (0..nearest.len())
+            let mut mine: Vec<(f64, usize)> = (0..nearest.len())
                 .filter(|&j| nearest[j] == i)
-                .map(|j| distance_px[j])
+                .map(|j| (distance_px[j], j))
                 .collect();
-            mine.sort_unstable_by(f64::total_cmp);
-            let s = search.background.significance(&mut mine);
+            mine.sort_unstable_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+            let mut r: Vec<f64> = mine.iter().map(|m| m.0).collect();
+            let odds: Vec<f64> = mine.iter().map(|m| search.coherence.odds(m.1)).collect();
+            let s = search.background.significance(&mut r);
             if s.inliers == 0 {
                 return None;
             }
-            // `mine` is sorted: the first s.inliers are within the scale.
-            let sigma0 = noise_sigma(&mine[..s.inliers]);
-            let w0 = s.inliers as f64 / mine.len() as f64;
+            // `r` is sorted: the first s.inliers are within the scale.
+            let sigma0 = noise_sigma(&r[..s.inliers]);
+            let w0 = s.inliers as f64 / r.len() as f64;
             let spread = (tails == Tails::Heavy).then(|| cap.unwrap_or(f64::INFINITY));
-            let t = inliers::fit(&mine, density, sigma0, w0, spread).threshold_px;
-            Some(cap.map_or(t, |c| t.min(c)))
+            let m = inliers::fit(&r, Some(&odds), density, sigma0, w0, spread);
+            let by_level = levels
+                .iter()
+                .map(|l| capped(m.threshold_px_at(l.exp())))
+                .collect();
+            Some((capped(m.threshold_px), by_level))
         })
         .collect();
-    let fallback = own
-        .iter()
-        .flatten()
-        .copied()
-        .reduce(f64::max)
-        .or(search.scale_px(motions))?;
-    Some(own.iter().map(|t| t.unwrap_or(fallback)).collect())
+    let widest = |level: Option<usize>| {
+        own.iter()
+            .flatten()
+            .map(|(t, by)| level.map_or(*t, |s| by[s]))
+            .reduce(f64::max)
+    };
+    let fallback = widest(None).or(search.scale_px(motions))?;
+    let fallback_by_level: Vec<f64> = (0..levels.len())
+        .map(|s| widest(Some(s)).unwrap_or(fallback))
+        .collect();
+    Some(Thresholds {
+        reference: own
+            .iter()
+            .map(|o| o.as_ref().map_or(fallback, |o| o.0))
+            .collect(),
+        by_level: own
+            .into_iter()
+            .map(|o| o.map_or_else(|| fallback_by_level.clone(), |o| o.1))
+            .collect(),
+    })
 }
 
 /// The density (per px) of wrong matches near the motions' varieties for the final thresholds: the

@@ -15,6 +15,15 @@
 //!
 //! With the spread model allowed, the more likely model is kept (both have two parameters), if its
 //! threshold is the wider.
+//!
+//! Each point may bring its odds o_j of being a correct match rather than a wrong one from other
+//! evidence (its neighbours' agreement, [`super::coherence`]). The points a motion does not explain
+//! are then of two kinds: wrong matches (a fraction phi of them), whose density there is p / o_j,
+//! and correct matches of other motions, p. So the outlier term at point j is (1 - w) p (phi / o_j +
+//! 1 - phi), and EM fits phi with w and the scale: where every unexplained point is another
+//! motion's (clean data) phi is 0 and the odds change nothing; where they are all wrong matches, a
+//! well-supported point gets a wider threshold and an isolated one a narrower
+//! ([`Mixture::threshold_px_at`]).
 
 use super::motions::noise_sigma;
 
@@ -36,6 +45,31 @@ pub struct Mixture {
     pub threshold_px: f64,
     /// Whether the inliers' scale is spread over (0, S] (else one half-normal sigma).
     pub spread: bool,
+    /// Of the points the motion does not explain, the fraction of wrong matches phi (the rest are
+    /// other motions' points); 1 when no odds were given.
+    pub wrong: f64,
+    /// The fitted inlier model.
+    model: Inliers,
+    /// The outliers' density (per px) at odds 1.
+    density: f64,
+}
+
+impl Mixture {
+    /// The Bayes threshold (px) of a point whose odds of being a correct match rather than a wrong
+    /// one, from evidence other than its distance, are `odds` (1: `threshold_px`).
+    pub fn threshold_px_at(&self, odds: f64) -> f64 {
+        threshold(
+            self.model,
+            self.weight,
+            self.density * outlier_factor(self.wrong, odds),
+        )
+    }
+}
+
+/// The outlier density's factor at a point of odds `odds` when a fraction `wrong` of the outliers
+/// are wrong matches: phi / o + 1 - phi.
+fn outlier_factor(wrong: f64, odds: f64) -> f64 {
+    wrong / odds + (1.0 - wrong)
 }
 
 /// The inlier model of a mixture.
@@ -101,7 +135,8 @@ impl Inliers {
     }
 }
 
-/// Fit the mixture to residuals `r` (px) with background density `density` (per px), from the
+/// Fit the mixture to residuals `r` (px) with background density `density` (per px), point j's
+/// divided by `odds[j]` when given (its odds of being a correct match from other evidence), from the
 /// start (`sigma0`: the inliers' RMS distance, `w0`), with half-normal inliers; with `spread =
 /// Some(cap)`, also with spread inliers, which are kept when they are the more likely (both models
 /// have two parameters) and their threshold is the wider. S is free (the maximum-likelihood S, at
@@ -110,77 +145,136 @@ impl Inliers {
 /// BENCHMARKS.md). `cap` (px) bounds the threshold the caller uses: where the half-normal's
 /// threshold already reaches it, the spread model, kept only if wider, could not change that
 /// threshold and is not fitted.
-pub fn fit(r: &[f64], density: f64, sigma0: f64, w0: f64, spread: Option<f64>) -> Mixture {
-    let r: Vec<f64> = r.iter().copied().filter(|v| v.is_finite()).collect();
+pub fn fit(
+    r: &[f64],
+    odds: Option<&[f64]>,
+    density: f64,
+    sigma0: f64,
+    w0: f64,
+    spread: Option<f64>,
+) -> Mixture {
+    // Each point's distance and odds.
+    let points: Vec<(f64, f64)> = r
+        .iter()
+        .enumerate()
+        .filter(|(_, v)| v.is_finite())
+        .map(|(j, &v)| (v, odds.map_or(1.0, |o| o[j])))
+        .collect();
     let floor = noise_sigma(&[]);
     let sigma0 = sigma0.max(floor);
-    let (model, w, loglik) = em(
-        &r,
+    let fitted = em(
+        &points,
         density,
+        odds.is_some(),
         Inliers::HalfNormal(sigma0),
         w0,
         (floor, f64::INFINITY),
     );
     let mut mixture = Mixture {
-        weight: w,
-        sigma_px: model.scale(),
-        threshold_px: threshold(model, w, density),
+        weight: fitted.weight,
+        sigma_px: fitted.model.scale(),
+        threshold_px: threshold(fitted.model, fitted.weight, density),
         spread: false,
+        wrong: fitted.wrong,
+        model: fitted.model,
+        density,
     };
     if spread.is_some_and(|cap| mixture.threshold_px < cap) {
         // S of spread inliers whose RMS distance is the half-normal's floor.
         let least = 3f64.sqrt() * floor;
         let start = Inliers::Spread((3f64.sqrt() * sigma0).max(least));
-        let (spread, w, spread_loglik) = em(&r, density, start, w0, (least, f64::INFINITY));
-        let t = threshold(spread, w, density);
-        if spread_loglik > loglik && t > mixture.threshold_px {
+        let spread = em(
+            &points,
+            density,
+            odds.is_some(),
+            start,
+            w0,
+            (least, f64::INFINITY),
+        );
+        let t = threshold(spread.model, spread.weight, density);
+        if spread.loglik > fitted.loglik && t > mixture.threshold_px {
             mixture = Mixture {
-                weight: w,
-                sigma_px: spread.scale() / 3f64.sqrt(),
+                weight: spread.weight,
+                sigma_px: spread.model.scale() / 3f64.sqrt(),
                 threshold_px: t,
                 spread: true,
+                wrong: spread.wrong,
+                model: spread.model,
+                density,
             };
         }
     }
     mixture
 }
 
+/// What [`em`] fits.
+struct Fitted {
+    model: Inliers,
+    weight: f64,
+    /// phi (1 when not fitted).
+    wrong: f64,
+    /// The log-likelihood of the distances under the mixture.
+    loglik: f64,
+}
+
 /// EM for the weight and the scale of `model` (started there and at `w0`; the scale kept within
-/// `bounds`): the fitted model, its weight and the log-likelihood of `r` under the mixture.
+/// `bounds`), and with `split` the wrong matches' fraction phi of the outliers (from 1/2), on
+/// `points` (distance, odds) with outlier density `density` at odds 1.
 fn em(
-    r: &[f64],
+    points: &[(f64, f64)],
     density: f64,
+    split: bool,
     mut model: Inliers,
     w0: f64,
     bounds: (f64, f64),
-) -> (Inliers, f64, f64) {
+) -> Fitted {
     let mut w = w0.clamp(W_MIN, 1.0 - W_MIN);
+    let mut wrong = if split { 0.5 } else { 1.0 };
+    let outlier = |wrong: f64, odds: f64| density * outlier_factor(wrong, odds);
     for _ in 0..ITERATIONS {
-        let (mut sw, mut swu) = (0.0, 0.0);
-        for &d in r {
+        let (mut sw, mut swu, mut s_wrong, mut s_rest) = (0.0, 0.0, 0.0, 0.0);
+        for &(d, odds) in points {
             let (g, u) = model.density_and_step(d);
-            let q = responsibility(w * g, (1.0 - w) * density);
+            let q = responsibility(w * g, (1.0 - w) * outlier(wrong, odds));
             sw += q;
             swu += q * u;
+            if split {
+                // The outlier's share that is a wrong match.
+                let bad = wrong / odds;
+                let share = bad / (bad + 1.0 - wrong);
+                s_wrong += (1.0 - q) * share;
+                s_rest += (1.0 - q) * (1.0 - share);
+            }
         }
         if !(sw > 0.0) {
             break;
         }
         let scale = model.scale();
         let next = (scale * (swu / sw).sqrt()).clamp(bounds.0, bounds.1);
-        let next_w = (sw / r.len() as f64).clamp(W_MIN, 1.0 - W_MIN);
-        let settled = (next - scale).abs() <= 1e-9 * scale && (next_w - w).abs() <= 1e-9;
-        (model, w) = (model.with_scale(next), next_w);
+        let next_w = (sw / points.len() as f64).clamp(W_MIN, 1.0 - W_MIN);
+        let next_wrong = if split && s_wrong + s_rest > 0.0 {
+            s_wrong / (s_wrong + s_rest)
+        } else {
+            wrong
+        };
+        let settled = (next - scale).abs() <= 1e-9 * scale
+            && (next_w - w).abs() <= 1e-9
+            && (next_wrong - wrong).abs() <= 1e-9;
+        (model, w, wrong) = (model.with_scale(next), next_w, next_wrong);
         if settled {
             break;
         }
     }
-    let outlier = (1.0 - w) * density;
-    let loglik = r
+    let loglik = points
         .iter()
-        .map(|&d| (w * model.density(d) + outlier).ln())
+        .map(|&(d, odds)| (w * model.density(d) + (1.0 - w) * outlier(wrong, odds)).ln())
         .sum();
-    (model, w, loglik)
+    Fitted {
+        model,
+        weight: w,
+        wrong,
+        loglik,
+    }
 }
 
 /// Posterior probability that a point is an inlier, from the two weighted densities there.
@@ -308,7 +402,7 @@ mod tests {
     #[test]
     fn recovers_the_noise_and_weight_of_a_contaminated_sample() {
         // Uniform on [0, 200) px: density 1/200 per px.
-        let m = fit(&sample(400, 600, 1), 1.0 / 200.0, 0.3, 0.2, None);
+        let m = fit(&sample(400, 600, 1), None, 1.0 / 200.0, 0.3, 0.2, None);
         assert!((m.sigma_px - 0.5).abs() < 0.05, "{m:?}");
         assert!((m.weight - 0.4).abs() < 0.03, "{m:?}");
         // Where the inlier term falls below the background: between 3 and 4.5 sigma here.
@@ -317,9 +411,10 @@ mod tests {
 
     #[test]
     fn half_normal_inliers_keep_the_half_normal_model() {
-        let light = fit(&sample(400, 600, 1), 1.0 / 200.0, 0.3, 0.2, None);
+        let light = fit(&sample(400, 600, 1), None, 1.0 / 200.0, 0.3, 0.2, None);
         let either = fit(
             &sample(400, 600, 1),
+            None,
             1.0 / 200.0,
             0.3,
             0.2,
@@ -342,8 +437,8 @@ mod tests {
             .collect();
         let mut r = inliers.clone();
         r.extend((0..600).map(|_| rng.gen_range(0.0..200.0)));
-        let light = fit(&r, 1.0 / 200.0, 0.3, 0.2, None);
-        let either = fit(&r, 1.0 / 200.0, 0.3, 0.2, Some(f64::INFINITY));
+        let light = fit(&r, None, 1.0 / 200.0, 0.3, 0.2, None);
+        let either = fit(&r, None, 1.0 / 200.0, 0.3, 0.2, Some(f64::INFINITY));
         assert!(either.spread, "{either:?}");
         assert!((either.weight - 0.4).abs() < 0.03, "{either:?}");
         // S = 1: the RMS distance is 1 / sqrt(3).
@@ -367,8 +462,55 @@ mod tests {
     }
 
     #[test]
+    fn odds_move_the_thresholds_where_the_outliers_are_wrong_matches() {
+        // 400 inliers at 0.5 px, 600 wrong matches on [0, 200) px; the wrong matches' odds 1/20 and
+        // the inliers' 20 (the evidence of their neighbourhoods), in the same order as the sample.
+        let r = sample(400, 600, 1);
+        let odds: Vec<f64> = (0..r.len())
+            .map(|j| if j < 400 { 20.0 } else { 0.05 })
+            .collect();
+        let plain = fit(&r, None, 1.0 / 200.0, 0.3, 0.2, None);
+        assert_eq!(plain.wrong, 1.0);
+        let m = fit(&r, Some(&odds), 1.0 / 200.0, 0.3, 0.2, None);
+        assert!((m.sigma_px - 0.5).abs() < 0.05, "{m:?}");
+        assert!((m.weight - 0.4).abs() < 0.03, "{m:?}");
+        // Every outlier is a wrong match.
+        assert!(m.wrong > 0.99, "{m:?}");
+        assert_eq!(m.threshold_px_at(1.0), m.threshold_px);
+        // Half-normal inliers: t(o)^2 = t(1)^2 - 2 sigma^2 ln(phi / o + 1 - phi).
+        for o in [0.05, 0.5, 2.0, 20.0] {
+            let factor = m.wrong / o + 1.0 - m.wrong;
+            let want = (m.threshold_px.powi(2) - 2.0 * m.sigma_px.powi(2) * factor.ln()).sqrt();
+            let got = m.threshold_px_at(o);
+            assert!(
+                (got - want).abs() <= 1e-9 * want,
+                "odds {o}: {got} against {want}"
+            );
+        }
+        assert!(m.threshold_px_at(20.0) > 1.2 * m.threshold_px);
+        assert!(m.threshold_px_at(0.05) < 0.8 * m.threshold_px);
+    }
+
+    #[test]
+    fn odds_change_nothing_where_the_outliers_are_other_motions_points() {
+        // The 600 outliers are well supported too (correct matches of other motions): phi goes to 0
+        // and every point keeps about the threshold it has without odds.
+        let r = sample(400, 600, 1);
+        let odds = vec![20.0; r.len()];
+        let plain = fit(&r, None, 1.0 / 200.0, 0.3, 0.2, None);
+        let m = fit(&r, Some(&odds), 1.0 / 200.0, 0.3, 0.2, None);
+        assert!(m.wrong < 0.01, "{m:?}");
+        assert!((m.threshold_px - plain.threshold_px).abs() < 0.01 * plain.threshold_px);
+        let wide = m.threshold_px_at(20.0);
+        assert!(
+            (wide - plain.threshold_px).abs() < 0.02 * plain.threshold_px,
+            "{wide}"
+        );
+    }
+
+    #[test]
     fn clean_data_get_a_wide_threshold() {
-        let m = fit(&sample(500, 0, 2), 1.0 / 200.0, 0.4, 0.9, None);
+        let m = fit(&sample(500, 0, 2), None, 1.0 / 200.0, 0.4, 0.9, None);
         assert!(m.weight > 0.99, "{m:?}");
         assert!(m.threshold_px > 5.0 * 0.5, "{m:?}");
     }
@@ -410,7 +552,7 @@ mod tests {
     #[test]
     fn exact_data_stay_exact() {
         let r = vec![1e-12; 50];
-        let m = fit(&r, 1.0 / 200.0, 1e-12, 0.9, Some(f64::INFINITY));
+        let m = fit(&r, None, 1.0 / 200.0, 1e-12, 0.9, Some(f64::INFINITY));
         assert!(m.threshold_px > 1e-12 && m.threshold_px < 1e-6, "{m:?}");
     }
 }

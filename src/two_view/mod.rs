@@ -2,6 +2,7 @@
 //! per point and one fundamental matrix per motion (DESIGN.md §3).
 
 pub mod calibrated;
+pub mod coherence;
 pub mod contrario;
 pub mod fit;
 pub mod inliers;

@@ -1,6 +1,7 @@
 //! The k nearest correspondences of a correspondence in the joint (x1, x2) image space, by (squared
 //! distance, index): points of one rigid body cluster in both images. Used by the spatial prior and by
-//! the local samples of the sampling start.
+//! the local samples of the sampling start; the same tree over one view's points gives the
+//! neighbourhoods of the neighbourhood consensus ([`super::coherence`]).
 //!
 //! A k-d tree over the 4-D joint points: built in O(N log N), a search visits O(log N + k) points on
 //! spread-out data. Pruning is exact, also on ties: a subtree is skipped only when its lower bound
@@ -45,16 +46,29 @@ struct Split {
 impl JointNeighbours {
     /// Build the tree over the points of `problem` once.
     pub fn new(problem: &Problem) -> Self {
-        let points: Vec<[f64; 4]> = (0..problem.len())
-            .map(|j| {
-                [
-                    problem.x1[j].x,
-                    problem.x1[j].y,
-                    problem.x2[j].x,
-                    problem.x2[j].y,
-                ]
-            })
-            .collect();
+        Self::over(
+            (0..problem.len())
+                .map(|j| {
+                    [
+                        problem.x1[j].x,
+                        problem.x1[j].y,
+                        problem.x2[j].x,
+                        problem.x2[j].y,
+                    ]
+                })
+                .collect(),
+        )
+    }
+
+    /// The same search over the points of one view only (view 2 when `second`, else view 1): the
+    /// neighbourhoods of [`super::coherence`].
+    pub fn in_one_view(problem: &Problem, second: bool) -> Self {
+        let view = if second { &problem.x2 } else { &problem.x1 };
+        Self::over(view.iter().map(|p| [p.x, p.y, 0.0, 0.0]).collect())
+    }
+
+    /// The tree over these 4-D points.
+    fn over(points: Vec<[f64; 4]>) -> Self {
         let mut tree = Self {
             order: (0..points.len()).collect(),
             points,

@@ -97,10 +97,11 @@ pub struct Labelling<'a> {
     pub eligible: Option<&'a [bool]>,
     /// Cost of the outlier label, in the unary's units (see [`outlier_cost`]).
     pub outlier_cost: f64,
-    /// Squared inlier threshold (px^2) of each motion: a point may only take a motion it is within
-    /// (None: any motion). The prior chooses among the motions that explain a point, never against
-    /// the data.
-    pub limits: Option<&'a [f64]>,
+    /// Squared inlier threshold (px^2) of each motion for each point, [motion][point] (each point's
+    /// own: its neighbours' agreement moves it, [`super::coherence`]): a point may only take a
+    /// motion it is within (None: any motion). The prior chooses among the motions that explain a
+    /// point, never against the data.
+    pub limits: Option<&'a [Vec<f64>]>,
 }
 
 impl Labelling<'_> {
@@ -117,7 +118,7 @@ impl Labelling<'_> {
                 f64::INFINITY
             };
         }
-        if self.limits.is_some_and(|t| !(self.d2[i][j] <= t[i])) {
+        if self.limits.is_some_and(|t| !(self.d2[i][j] <= t[i][j])) {
             return f64::INFINITY;
         }
         let v = self.d2[i][j] / (self.sigma * self.sigma);
@@ -283,9 +284,9 @@ mod tests {
         .unwrap();
         let graph = Neighbourhood::new(&p);
         let d2 = p.squared_sampson(&s.fundamentals, 0..p.len());
-        let limits = [4.0, 4.0];
+        let limits = vec![vec![4.0; p.len()]; 2];
         let eligible: Vec<bool> = (0..p.len())
-            .map(|j| (0..2).all(|i| d2[i][j] > limits[i]))
+            .map(|j| (0..2).all(|i| d2[i][j] > limits[i][j]))
             .collect();
         assert!(eligible[0]);
         let labels = Labelling {
@@ -303,7 +304,7 @@ mod tests {
                 assert_eq!(labels[j], 2, "point {j} is beyond every threshold");
             } else {
                 assert!(
-                    d2[labels[j]][j] <= limits[labels[j]],
+                    d2[labels[j]][j] <= limits[labels[j]][j],
                     "point {j} took a motion it is beyond"
                 );
             }
