@@ -21,7 +21,7 @@ import time
 import cv2
 import numpy as np
 
-from two_view_ransac_baseline import segment
+from two_view_ransac_baseline import fit_opencv, segment
 
 
 def main():
@@ -46,7 +46,7 @@ def main():
             x1, x2 = np.asarray(body["x1"], dtype=np.float64), np.asarray(body["x2"], dtype=np.float64)
             cv2.setRNGSeed(seed)
             start = time.perf_counter()
-            segment(x1, x2, 2, 2.0, cv2.USAC_MAGSAC, True)
+            segment(x1, x2, 2, lambda a, b: fit_opencv(a, b, 2.0, cv2.USAC_MAGSAC), True)
             theirs.append(1e3 * (time.perf_counter() - start))
         rows.append((len(x1), statistics.median(ours), statistics.median(theirs)))
     print("| points | ours ms (median) | OpenCV USAC_MAGSAC sequential ms (median) | ratio |")

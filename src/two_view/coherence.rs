@@ -30,6 +30,8 @@ pub struct Coherence {
     support: Vec<usize>,
     /// L(s) for s = 0..=K (all 0: no evidence).
     log_odds: Vec<f64>,
+    /// e^L(s).
+    odds: Vec<f64>,
 }
 
 impl Coherence {
@@ -55,15 +57,21 @@ impl Coherence {
             })
             .collect();
         let log_odds = log_odds(&support, n);
-        Self { support, log_odds }
+        Self::with(support, log_odds)
+    }
+
+    fn with(support: Vec<usize>, log_odds: Vec<f64>) -> Self {
+        let odds = log_odds.iter().map(|l| l.exp()).collect();
+        Self {
+            support,
+            log_odds,
+            odds,
+        }
     }
 
     /// No evidence for any of `points` points.
     pub fn neutral(points: usize) -> Self {
-        Self {
-            support: vec![0; points],
-            log_odds: vec![0.0; NEIGHBOURS + 1],
-        }
+        Self::with(vec![0; points], vec![0.0; NEIGHBOURS + 1])
     }
 
     /// The support S_j of point j.
@@ -76,14 +84,14 @@ impl Coherence {
         self.log_odds[self.support[j]]
     }
 
-    /// L(s) of each support level s = 0..=K.
+    /// e^L(s) of each support level s = 0..=K.
     pub fn levels(&self) -> &[f64] {
-        &self.log_odds
+        &self.odds
     }
 
     /// e^L(S_j): point j's odds of being a correct match rather than a wrong one, from its support.
     pub fn odds(&self, j: usize) -> f64 {
-        self.log_odds(j).exp()
+        self.odds[self.support[j]]
     }
 }
 
@@ -170,11 +178,11 @@ mod tests {
                 bad < -1.0 && good > 1.0,
                 "seed {seed}: wrong {bad}, correct {good}"
             );
-            // L rises with the support and is bounded by ln N.
+            // The odds rise with the support and L is bounded by ln N.
             let levels = c.levels();
             assert!(levels.windows(2).all(|w| w[0] <= w[1]), "{levels:?}");
             let bound = (p.len() as f64).ln();
-            assert!(levels.iter().all(|l| l.abs() <= bound + 1e-12));
+            assert!(levels.iter().all(|o| o.ln().abs() <= bound + 1e-12));
         }
     }
 

@@ -714,7 +714,7 @@ fn thresholds(
             let m = inliers::fit(&r, Some(&odds), density, sigma0, w0, spread);
             let by_level = levels
                 .iter()
-                .map(|l| capped(m.threshold_px_at(l.exp())))
+                .map(|&odds| capped(m.threshold_px_at(odds)))
                 .collect();
             Some((capped(m.threshold_px), by_level))
         })
