@@ -139,8 +139,16 @@ impl JointNeighbours {
         best.entries[..best.found].iter().map(|&(_, i)| i).collect()
     }
 
-    /// Offer every point of node `at` other than j that can still be among the k best.
-    fn search(&self, at: usize, j: usize, a: &[f64; 4], best: &mut Best) {
+    /// How many points the search for the k nearest to point j examines (a measure of its cost).
+    #[cfg(test)]
+    fn examined(&self, j: usize, k: usize) -> usize {
+        let mut best = Best::new(k);
+        self.search(0, j, &self.points[j], &mut best)
+    }
+
+    /// Offer every point of node `at` other than j that can still be among the k best; returns how
+    /// many points it examined.
+    fn search(&self, at: usize, j: usize, a: &[f64; 4], best: &mut Best) -> usize {
         let node = &self.nodes[at];
         let Some(split) = &node.split else {
             let sq = |c: usize, b: &[f64; 4]| (b[c] - a[c]) * (b[c] - a[c]);
@@ -150,22 +158,27 @@ impl JointNeighbours {
                     best.offer(((sq(0, b) + sq(1, b)) + (sq(2, b) + sq(3, b)), i));
                 }
             }
-            return;
+            return node.end - node.start;
         };
         let gap = a[split.dim] - split.value;
-        let (near, far) = if gap < 0.0 {
+        // On the splitting plane the left side first: among points tied there it holds the smaller
+        // indices, which win ties, so a point repeated many times prunes the right side at once
+        // (right first, each search visited every copy: 100 000 points with 99 900 at one place in
+        // view 1 took 136 s in the neighbourhood consensus).
+        let (near, far) = if gap <= 0.0 {
             (split.left, split.right)
         } else {
             (split.right, split.left)
         };
-        self.search(near, j, a, best);
+        let mut examined = self.search(near, j, a, best);
         // Every point of the far side is at least |gap| away along the split coordinate (rounding
         // is monotone, so this holds for the computed distances too) and has an index at least the
         // far side's smallest.
         let far_bound = (gap * gap, self.nodes[far].min_index);
         if far_bound < best.worst() {
-            self.search(far, j, a, best);
+            examined += self.search(far, j, a, best);
         }
+        examined
     }
 }
 
@@ -258,6 +271,28 @@ mod tests {
         let mut pt = || Vector2::new(rng.gen_range(0..12) as f64, rng.gen_range(0..12) as f64);
         let (x1, x2): (Vec<_>, Vec<_>) = (0..150).map(|_| (pt(), pt())).unzip();
         check(x1, x2, &[1, 8, 12]);
+    }
+
+    #[test]
+    fn a_point_repeated_many_times_is_searched_in_logarithmic_time() {
+        // 20 000 copies of one point in view 1 (the one-view tree of the neighbourhood consensus)
+        // and 100 spread-out ones: the k smallest indices win the ties and every search examines a
+        // few leaves (each search examined every copy when the right side came first).
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(5);
+        let mut x1 = vec![Vector2::new(5.0, 5.0); 20_000];
+        x1.extend((0..100).map(|_| Vector2::new(rng.gen::<f64>() * 640.0, 7.0)));
+        let x2 = (0..x1.len())
+            .map(|_| Vector2::new(rng.gen::<f64>() * 640.0, rng.gen::<f64>() * 480.0))
+            .collect();
+        let p = Problem::new(&TwoViewInput { x1, x2 }).unwrap();
+        let search = JointNeighbours::in_one_view(&p, false);
+        for j in [0, 1, 9_999, 19_999] {
+            let near = search.nearest(j, 8, false);
+            let want: Vec<usize> = (0..9).filter(|&i| i != j).take(8).collect();
+            assert_eq!(near, want, "point {j}");
+            let examined = search.examined(j, 8);
+            assert!(examined <= 20 * LEAF, "point {j}: {examined} examined");
+        }
     }
 
     #[test]
