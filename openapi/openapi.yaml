@@ -397,7 +397,7 @@ components:
           type: integer
           minimum: 0
         thresholds_px:
-          description: Inlier threshold (pixels) of each motion, in label order - the given outlier_threshold_px, or the one chosen from the data; absent with reject_outliers false.
+          description: Inlier threshold (pixels) of each motion, in label order - the given outlier_threshold_px, or the one chosen from the data for a point whose neighbourhood tells nothing (a point whose image neighbours agree with it gets a wider one, an isolated point a narrower); absent with reject_outliers false.
           type: array
           items: {type: number, minimum: 0}
           minItems: 1

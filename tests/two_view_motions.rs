@@ -6,7 +6,7 @@
 
 use multibody::synth::{Contaminated, OutlierKind, SceneSpec};
 use multibody::two_view::contrario::Background;
-use multibody::two_view::fit::{Fit, Start};
+use multibody::two_view::fit::{Fit, Start, Thresholds};
 use multibody::two_view::motions::{alone_log10_nfa, MAX_LOG10_NFA_ALONE};
 use multibody::two_view::multibody::Problem;
 use multibody::two_view::{solve, Criterion, TwoViewInput, TwoViewOptions};
@@ -76,7 +76,7 @@ fn fit_of(problem: &Problem, fundamentals: Vec<Matrix3<f64>>) -> Fit {
         .map(|j| d2[labels[j]][j].sqrt())
         .collect();
     Fit {
-        thresholds_px: Some(vec![3.0; fundamentals.len()]),
+        thresholds: Some(Thresholds::uniform(3.0, fundamentals.len())),
         fundamentals,
         labels,
         outliers: vec![false; problem.len()],

@@ -1,7 +1,7 @@
 //! The two-view solver on real SIFT matches with real wrong matches (`tests/fixtures/adelaide_static`,
 //! one rigid motion each): the correct matches' distances have a heavier tail than a half-normal, and
 //! the final outlier thresholds must not cut it off. Misclassification counts wrong matches as a
-//! class (a wrong match must get -1, a correct one its motion). Also five Hopkins155 pairs with half
+//! class (a wrong match must get -1, a correct one its motion). Also seven Hopkins155 pairs with half
 //! the matches re-paired: two where the search finds one union of the two motions, one where a
 //! small motion is not found, one where no motion is meaningful when first searched, one that
 //! only the choice by likelihood keeps apart, one whose starts must be compared on their final
@@ -90,9 +90,8 @@ fn repaired_error(name: &str) -> f64 {
 #[test]
 fn a_union_of_two_motions_found_alone_is_split_at_a_finer_scale() {
     // Measured 3.78 % and 2.13 % (3.24 and 3.79 before the neighbourhood consensus, 4.86 and 6.87
-    // before the truncated refinement loss); 16.76 % and
-    // 23.22 % when the union's inliers were searched at the union's own scale (which finds the union
-    // again).
+    // before the truncated refinement loss); 16.76 % and 23.22 % when the union's inliers were
+    // searched at the union's own scale (which finds the union again).
     for name in ["1R2RCT_B_g12", "2RT3RCT_B_g23"] {
         let e = repaired_error(name);
         assert!(e <= 0.10, "{name}: {:.2} % misclassified", 100.0 * e);
@@ -102,9 +101,9 @@ fn a_union_of_two_motions_found_alone_is_split_at_a_finer_scale() {
 #[test]
 fn a_motion_that_finds_nothing_does_not_absorb_the_wrong_matches() {
     // Measured 3.66 % (9.05 before the neighbourhood consensus, 15.95 before the search's
-    // unmeaningful hypotheses joined the pool); 49.35 %
-    // when the final thresholds were not bounded by the background's largest scale (the second F
-    // took 214 of the 232 wrong matches within 59.7 px).
+    // unmeaningful hypotheses joined the pool); 49.35 % when the final thresholds were not bounded
+    // by the background's largest scale (the second F took 214 of the 232 wrong matches within
+    // 59.7 px).
     let e = repaired_error("cars6");
     assert!(e <= 0.25, "cars6: {:.2} % misclassified", 100.0 * e);
 }
@@ -115,8 +114,7 @@ fn a_motion_too_small_to_be_meaningful_is_still_searched_for() {
     // noisier motion (36 correct matches among 84 wrong ones). Measured 8.98 % (22.75 before the
     // neighbourhood consensus, 23.95 before the starts were compared on their final labels, 14.37
     // before the truncated refinement loss); 58.68 % when the search stopped there and dropped it
-    // instead of
-    // passing it to the starts' pool.
+    // instead of passing it to the starts' pool.
     let e = repaired_error("1RT2RTCRT_B_g12");
     assert!(
         e <= 0.25,
@@ -128,8 +126,8 @@ fn a_motion_too_small_to_be_meaningful_is_still_searched_for() {
 #[test]
 fn a_choice_by_likelihood_keeps_a_precise_motion_apart_from_a_noisier_one() {
     // Measured 2.29 % (6.88 before the neighbourhood consensus, 5.50 before the 7-point cubic in
-    // closed form moved the search's samples at
-    // rounding level, 9.17 before the truncated refinement loss); 31.19 % without the start chosen
+    // closed form moved the search's samples at rounding level, 9.17 before the truncated
+    // refinement loss); 31.19 % without the start chosen
     // by likelihood (each hypothesis at its own noise level): the other starts split the larger,
     // noisier motion (72 correct matches, 90 % within 3 px) in two and merged the precise smaller
     // one (37) into one half.

@@ -352,7 +352,9 @@ pub struct OutliersDto {
     /// Points labelled -1.
     pub count: usize,
     /// Inlier threshold (px) of each motion, label order: the given `outlier_threshold_px`, or the
-    /// scale its residuals chose a contrario; absent with `reject_outliers: false`.
+    /// one chosen from its residuals, for a point whose neighbourhood tells nothing (a point whose
+    /// neighbours agree with it gets a wider one, an isolated point a narrower); absent with
+    /// `reject_outliers: false`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub thresholds_px: Option<Vec<f64>>,
     /// Robust noise level (px) of the inliers' Sampson distances to their motion.

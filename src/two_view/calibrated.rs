@@ -27,9 +27,9 @@ pub fn refine_essentials(
     let (k1_inv, k2_inv) = (inverse(k1)?, inverse(k2)?);
     let settings = RefineOptions {
         outlier_threshold_px: fit
-            .thresholds_px
+            .thresholds
             .as_ref()
-            .map(|t| t.iter().copied().fold(0.0, f64::max)),
+            .map(|t| t.reference.iter().copied().fold(0.0, f64::max)),
         essential: true,
         ..RefineOptions::default()
     };

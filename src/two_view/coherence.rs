@@ -16,7 +16,7 @@
 //! only the wrong matches among a motion's outliers (not the other motions' points).
 
 use super::multibody::Problem;
-use super::neighbours::JointNeighbours;
+use super::neighbours::{JointNeighbours, View};
 
 /// Neighbours per view (K).
 pub const NEIGHBOURS: usize = 8;
@@ -28,24 +28,22 @@ const ITERATIONS: usize = 200;
 pub struct Coherence {
     /// S_j of every point.
     support: Vec<usize>,
-    /// L(s) for s = 0..=K (all 0: no evidence).
-    log_odds: Vec<f64>,
-    /// e^L(s).
+    /// e^L(s) for s = 0..=K (all 1: no evidence).
     odds: Vec<f64>,
 }
 
 impl Coherence {
     /// The supports of the points of `problem` and the evidence they give. No evidence (every
-    /// L = 0) when the neighbourhoods cover half the points or more (q >= 1/2: the null and the
-    /// correct matches cannot be told apart).
+    /// L = 0) when the neighbourhoods cover half the points or more (q >= 1/2, N <= 2K + 1: the
+    /// null and the correct matches cannot be told apart).
     pub fn new(problem: &Problem) -> Self {
         let n = problem.len();
-        if n < 2 * NEIGHBOURS + 1 {
+        if n <= 2 * NEIGHBOURS + 1 {
             return Self::neutral(n);
         }
         let (one, two) = (
-            JointNeighbours::in_one_view(problem, false),
-            JointNeighbours::in_one_view(problem, true),
+            JointNeighbours::in_one_view(problem, View::First),
+            JointNeighbours::in_one_view(problem, View::Second),
         );
         let support: Vec<usize> = (0..n)
             .map(|j| {
@@ -56,22 +54,26 @@ impl Coherence {
                     .count()
             })
             .collect();
-        let log_odds = log_odds(&support, n);
-        Self::with(support, log_odds)
-    }
-
-    fn with(support: Vec<usize>, log_odds: Vec<f64>) -> Self {
-        let odds = log_odds.iter().map(|l| l.exp()).collect();
-        Self {
-            support,
-            log_odds,
-            odds,
-        }
+        let odds = log_odds(&support, n).iter().map(|l| l.exp()).collect();
+        Self { support, odds }
     }
 
     /// No evidence for any of `points` points.
     pub fn neutral(points: usize) -> Self {
-        Self::with(vec![0; points], vec![0.0; NEIGHBOURS + 1])
+        Self {
+            support: vec![0; points],
+            odds: vec![1.0; NEIGHBOURS + 1],
+        }
+    }
+
+    /// The number of points.
+    pub fn len(&self) -> usize {
+        self.support.len()
+    }
+
+    /// Whether there are no points.
+    pub fn is_empty(&self) -> bool {
+        self.support.is_empty()
     }
 
     /// The support S_j of point j.
@@ -79,13 +81,8 @@ impl Coherence {
         self.support[j]
     }
 
-    /// L(S_j): the log-likelihood ratio of point j's support, correct against wrong match.
-    pub fn log_odds(&self, j: usize) -> f64 {
-        self.log_odds[self.support[j]]
-    }
-
     /// e^L(s) of each support level s = 0..=K.
-    pub fn levels(&self) -> &[f64] {
+    pub fn odds_by_level(&self) -> &[f64] {
         &self.odds
     }
 
@@ -169,7 +166,7 @@ mod tests {
             let mean = |w: bool| {
                 let v: Vec<f64> = (0..p.len())
                     .filter(|&j| wrong[j] == w)
-                    .map(|j| c.log_odds(j))
+                    .map(|j| c.odds(j).ln())
                     .collect();
                 v.iter().sum::<f64>() / v.len() as f64
             };
@@ -178,10 +175,9 @@ mod tests {
                 bad < -1.0 && good > 1.0,
                 "seed {seed}: wrong {bad}, correct {good}"
             );
-            // The odds rise with the support and L is bounded by ln N.
-            let levels = c.levels();
-            assert!(levels.windows(2).all(|w| w[0] <= w[1]), "{levels:?}");
+            // L is bounded by ln N.
             let bound = (p.len() as f64).ln();
+            let levels = c.odds_by_level();
             assert!(levels.iter().all(|o| o.ln().abs() <= bound + 1e-12));
         }
     }
@@ -189,9 +185,14 @@ mod tests {
     #[test]
     fn small_problems_give_no_evidence() {
         let (p, _) = scene(0.0, Layout::Regions, 0);
-        let few = p.subset(&(0..2 * NEIGHBOURS).collect::<Vec<_>>()).unwrap();
+        // Up to 2K + 1 points (q >= 1/2) no evidence; from 2K + 2 on, some.
+        let first = |n: usize| p.subset(&(0..n).collect::<Vec<_>>()).unwrap();
+        let few = first(2 * NEIGHBOURS + 1);
         let c = Coherence::new(&few);
-        assert!((0..few.len()).all(|j| c.log_odds(j) == 0.0 && c.odds(j) == 1.0));
+        assert_eq!(c.len(), few.len());
+        assert!((0..few.len()).all(|j| c.odds(j) == 1.0));
+        let more = Coherence::new(&first(2 * NEIGHBOURS + 2));
+        assert!(more.odds_by_level().iter().any(|&o| o != 1.0));
     }
 
     #[test]

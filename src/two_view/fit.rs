@@ -3,7 +3,7 @@
 //! per-motion refits); keep the start with the lowest labelling energy; then mark the points that no
 //! motion explains as outliers.
 
-use super::coherence::Coherence;
+use super::coherence::{self, Coherence};
 use super::contrario::{self, Background};
 use super::motions::noise_sigma;
 use super::multibody::{Multibody, Problem};
@@ -48,8 +48,8 @@ pub struct Fit {
     pub residuals_px: Vec<f64>,
     /// Robust noise level (px) of the inliers' distances to their own motion.
     pub sigma_px: f64,
-    /// Inlier threshold (px) of each motion: given, or chosen a contrario (None: no rejection).
-    pub thresholds_px: Option<Vec<f64>>,
+    /// The motions' inlier thresholds: given, or chosen from the data (None: no rejection).
+    pub thresholds: Option<Thresholds>,
     /// The start the fit came from.
     pub start: Start,
 }
@@ -62,7 +62,8 @@ type StartResult = Result<Vec<Matrix3<f64>>, SolveError>;
 type Handicapped = (f64, StartResult);
 
 /// The robust search of a problem, shared by every candidate n: the scoring subset, its background
-/// model, the local hypotheses and the sequentially found motions.
+/// model, each point's neighbourhood consensus, the local hypotheses and the sequentially found
+/// motions.
 pub struct Search {
     subset: Vec<usize>,
     background: Background,
@@ -119,7 +120,7 @@ impl Search {
         Ok(Self {
             subset,
             background,
-            coherence: Coherence::new(problem),
+            coherence: consensus(problem, options),
             local,
             found,
             unmet,
@@ -127,15 +128,15 @@ impl Search {
         })
     }
 
-    /// No search (the closed form alone, n given): the background model only.
-    pub fn none(problem: &Problem) -> Self {
+    /// No search (the closed form alone, n given): the background model and the consensus only.
+    pub fn none(problem: &Problem, options: &TwoViewOptions) -> Self {
         let subset = sampling::scoring_subset(
             problem.len(),
             &mut ChaCha8Rng::seed_from_u64(SAMPLING_STREAM),
         );
         Self {
             background: Background::new(problem, problem.len()),
-            coherence: Coherence::new(problem),
+            coherence: consensus(problem, options),
             subset,
             local: Vec::new(),
             found: Vec::new(),
@@ -157,6 +158,16 @@ impl Search {
             .take(n)
             .map(|s| s.significance.scale_px)
             .reduce(f64::max)
+    }
+}
+
+/// The neighbourhood consensus of `problem` when the thresholds are chosen from the data (it moves
+/// only those); no evidence with a given threshold or with rejection off.
+fn consensus(problem: &Problem, options: &TwoViewOptions) -> Coherence {
+    if options.reject_outliers && options.outlier_threshold_px.is_none() {
+        Coherence::new(problem)
+    } else {
+        Coherence::neutral(problem.len())
     }
 }
 
@@ -518,7 +529,7 @@ fn labelled_fit(
         refinement,
         residuals_px,
         sigma_px: noise_sigma(&inliers),
-        thresholds_px: labelled.thresholds_px,
+        thresholds: labelled.thresholds,
         start,
     }
 }
@@ -570,12 +581,13 @@ struct Labelled {
     /// Points with the outlier label.
     outliers: Vec<bool>,
     /// The motions' inlier thresholds (None with rejection off).
-    thresholds_px: Option<Vec<f64>>,
+    thresholds: Option<Thresholds>,
 }
 
-/// Label the points by `fs`: each motion's inlier threshold from the points nearest to it; points
-/// beyond every threshold may be outliers; the spatial prior (weight `beta`) decides among the
-/// labels, never against a point that fits one motion alone.
+/// Label the points by `fs`: each motion's inlier thresholds from the points nearest to it, each
+/// point judged at its own support level ([`Thresholds`]); points beyond every threshold may be
+/// outliers; the spatial prior (weight `beta`) decides among the labels, never against a point that
+/// fits one motion alone.
 fn label(
     problem: &Problem,
     graph: &Neighbourhood,
@@ -592,16 +604,9 @@ fn label(
     } = segment::nearest_of(&d2);
     let thresholds = thresholds(search, fs.len(), &nearest, &distance, tails, options);
     // [motion][point] squared thresholds: each point's at its support level.
-    let limits: Option<Vec<Vec<f64>>> = thresholds.as_ref().map(|t| {
-        t.by_level
-            .iter()
-            .map(|levels| {
-                (0..problem.len())
-                    .map(|j| levels[search.coherence.support(j)].powi(2))
-                    .collect()
-            })
-            .collect()
-    });
+    let limits: Option<Vec<Vec<f64>>> = thresholds
+        .as_ref()
+        .map(|t| t.squared_limits(&search.coherence));
     let eligible: Option<Vec<bool>> = limits.as_ref().map(|t| {
         (0..problem.len())
             .map(|j| (0..fs.len()).all(|i| !(d2[i][j] <= t[i][j])))
@@ -633,7 +638,7 @@ fn label(
     Labelled {
         labels,
         outliers,
-        thresholds_px: thresholds.map(|t| t.reference),
+        thresholds,
     }
 }
 
@@ -647,13 +652,39 @@ fn start_scale(search: &Search, problem: &Problem, fs: &[Matrix3<f64>]) -> Optio
         .reduce(f64::max)
 }
 
-/// The motions' inlier thresholds (px).
-struct Thresholds {
-    /// Each motion's, for a point whose neighbourhood tells nothing (odds 1): the one reported, and
-    /// the truncation of the per-motion refits.
-    reference: Vec<f64>,
-    /// [motion][s]: each motion's for a point of support level s (0..=K, [`super::coherence`]).
+/// The motions' inlier thresholds (px): each motion's for a point of each support level of the
+/// neighbourhood consensus ([`super::coherence`]), and at odds 1.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Thresholds {
+    /// Each motion's for a point whose neighbourhood tells nothing (odds 1): the one reported, and
+    /// the truncation of the per-motion refits. A point whose neighbours agree with it may be an
+    /// inlier beyond it, an isolated one an outlier within it.
+    pub reference: Vec<f64>,
+    /// [motion][s]: each motion's for a point of support level s (0..=K).
     by_level: Vec<Vec<f64>>,
+}
+
+impl Thresholds {
+    /// The same threshold for every motion and point (a given one).
+    pub fn uniform(t: f64, motions: usize) -> Self {
+        Self {
+            reference: vec![t; motions],
+            by_level: vec![vec![t; coherence::NEIGHBOURS + 1]; motions],
+        }
+    }
+
+    /// [motion][point] the squared threshold (px^2) of each point at its support level: whether
+    /// point j is within motion i is d2[i][j] <= this[i][j], wherever that is asked.
+    pub fn squared_limits(&self, coherence: &Coherence) -> Vec<Vec<f64>> {
+        self.by_level
+            .iter()
+            .map(|levels| {
+                (0..coherence.len())
+                    .map(|j| levels[coherence.support(j)].powi(2))
+                    .collect()
+            })
+            .collect()
+    }
 }
 
 /// Each motion's inlier threshold (px): the given threshold for all; with rejection on, the Bayes
@@ -662,8 +693,8 @@ struct Thresholds {
 /// odds from its neighbourhood consensus ([`super::coherence`]): where the motion's outliers are
 /// wrong matches, a point whose neighbours agree with it gets a wider threshold and an isolated one
 /// a narrower (Hopkins155 with half the matches re-paired 14.54 -> 9.98 %, adelaide_static 2.51 ->
-/// 1.82 %, BENCHMARKS.md); a motion nearest to too few points for that gets the largest thresholds of the others (or the
-/// search's scale). None with rejection off. The final thresholds (`Tails::Heavy`) are at most the
+/// 1.82 %, BENCHMARKS.md); a motion nearest to too few points for that gets the largest
+/// thresholds of the others (or the search's scale). None with rejection off. The final thresholds (`Tails::Heavy`) are at most the
 /// background's largest scale ([`Background::max_scale_px`], 1 % of the image diagonal): beyond it
 /// the uniform density no longer describes wrong matches (they cluster), and a wider Bayes
 /// threshold is a motion that found nothing absorbing them (Hopkins155 with half the matches
@@ -676,12 +707,8 @@ fn thresholds(
     tails: Tails,
     options: &TwoViewOptions,
 ) -> Option<Thresholds> {
-    let levels = search.coherence.levels();
     if let Some(t) = options.outlier_threshold_px {
-        return Some(Thresholds {
-            reference: vec![t; motions],
-            by_level: vec![vec![t; levels.len()]; motions],
-        });
+        return Some(Thresholds::uniform(t, motions));
     }
     if !options.reject_outliers {
         return None;
@@ -696,8 +723,9 @@ fn thresholds(
     let capped = |t: f64| cap.map_or(t, |c| t.min(c));
     let own: Vec<Option<(f64, Vec<f64>)>> = (0..motions)
         .map(|i| {
+            // (A NaN distance says nothing, and would move in the sort below.)
             let mut mine: Vec<(f64, usize)> = (0..nearest.len())
-                .filter(|&j| nearest[j] == i)
+                .filter(|&j| nearest[j] == i && !distance_px[j].is_nan())
                 .map(|j| (distance_px[j], j))
                 .collect();
             mine.sort_unstable_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
@@ -712,7 +740,9 @@ fn thresholds(
             let w0 = s.inliers as f64 / r.len() as f64;
             let spread = (tails == Tails::Heavy).then(|| cap.unwrap_or(f64::INFINITY));
             let m = inliers::fit(&r, Some(&odds), density, sigma0, w0, spread);
-            let by_level = levels
+            let by_level = search
+                .coherence
+                .odds_by_level()
                 .iter()
                 .map(|&odds| capped(m.threshold_px_at(odds)))
                 .collect();
@@ -726,7 +756,7 @@ fn thresholds(
             .reduce(f64::max)
     };
     let fallback = widest(None).or(search.scale_px(motions))?;
-    let fallback_by_level: Vec<f64> = (0..levels.len())
+    let fallback_by_level: Vec<f64> = (0..=coherence::NEIGHBOURS)
         .map(|s| widest(Some(s)).unwrap_or(fallback))
         .collect();
     Some(Thresholds {
@@ -796,7 +826,7 @@ fn relabel_and_refit(
                 continue;
             };
             let settings = RefineOptions {
-                outlier_threshold_px: labelled.thresholds_px.as_ref().map(|t| t[i]),
+                outlier_threshold_px: labelled.thresholds.as_ref().map(|t| t.reference[i]),
                 max_iterations: REFIT_ITERATIONS,
                 ..RefineOptions::default()
             };

@@ -41,12 +41,14 @@ pub struct Mixture {
     pub weight: f64,
     /// The inliers' RMS distance (px): sigma for half-normal inliers, S / sqrt(3) for spread ones.
     pub sigma_px: f64,
-    /// The Bayes threshold (px): inliers are within it.
+    /// The Bayes threshold (px) at odds 1: the inliers of a point whose other evidence says nothing
+    /// are within it ([`Mixture::threshold_px_at`] for other odds).
     pub threshold_px: f64,
     /// Whether the inliers' scale is spread over (0, S] (else one half-normal sigma).
     pub spread: bool,
     /// Of the points the motion does not explain, the fraction of wrong matches phi (the rest are
-    /// other motions' points); 1 when no odds were given.
+    /// other motions' points); 1 when no odds were given. With every odds 1 the two kinds cannot be
+    /// told apart and phi keeps its start, 1/2, without effect (the outlier density is p either way).
     pub wrong: f64,
     /// The fitted inlier model.
     model: Inliers,
@@ -135,8 +137,9 @@ impl Inliers {
     }
 }
 
-/// Fit the mixture to residuals `r` (px) with background density `density` (per px), point j's
-/// divided by `odds[j]` when given (its odds of being a correct match from other evidence), from the
+/// Fit the mixture to residuals `r` (px) with background density `density` (per px); with `odds`
+/// (indexed like `r`: point j's odds of being a correct match rather than a wrong one, from other
+/// evidence) the outlier density at point j is p (phi / odds[j] + 1 - phi), phi fitted too; from the
 /// start (`sigma0`: the inliers' RMS distance, `w0`), with half-normal inliers; with `spread =
 /// Some(cap)`, also with spread inliers, which are kept when they are the more likely (both models
 /// have two parameters) and their threshold is the wider. S is free (the maximum-likelihood S, at
@@ -153,6 +156,7 @@ pub fn fit(
     w0: f64,
     spread: Option<f64>,
 ) -> Mixture {
+    debug_assert!(odds.is_none_or(|o| o.len() == r.len()));
     // Each point's distance and odds.
     let points: Vec<(f64, f64)> = r
         .iter()
@@ -489,6 +493,51 @@ mod tests {
         }
         assert!(m.threshold_px_at(20.0) > 1.2 * m.threshold_px);
         assert!(m.threshold_px_at(0.05) < 0.8 * m.threshold_px);
+    }
+
+    #[test]
+    fn phi_is_the_wrong_matches_share_of_the_outliers() {
+        // 400 inliers (odds 20); of the 600 outliers 480 wrong matches (odds 1/20) and 120 other
+        // motions' points (odds 20): phi about 0.8, and the fitted phi weighs each kind so.
+        let r = sample(400, 600, 1);
+        let odds: Vec<f64> = (0..r.len())
+            .map(|j| if (400..880).contains(&j) { 0.05 } else { 20.0 })
+            .collect();
+        let m = fit(&r, Some(&odds), 1.0 / 200.0, 0.3, 0.2, None);
+        assert!((m.wrong - 0.8).abs() < 0.05, "{m:?}");
+        assert!((m.weight - 0.4).abs() < 0.03, "{m:?}");
+    }
+
+    #[test]
+    fn spread_inliers_thresholds_follow_the_odds() {
+        // The spread model's thresholds (by bisection): where the two weighted densities are equal
+        // at the odds' outlier density, and rising with the odds.
+        let mut rng = ChaCha8Rng::seed_from_u64(3);
+        let mut r: Vec<f64> = (0..400)
+            .map(|_| {
+                let sigma: f64 = rng.gen_range(1e-9..1.0);
+                Normal::new(0.0, sigma).unwrap().sample(&mut rng).abs()
+            })
+            .collect();
+        r.extend((0..600).map(|_| rng.gen_range(0.0..200.0)));
+        let odds: Vec<f64> = (0..r.len())
+            .map(|j| if j < 400 { 20.0 } else { 0.05 })
+            .collect();
+        let m = fit(&r, Some(&odds), 1.0 / 200.0, 0.3, 0.2, Some(f64::INFINITY));
+        assert!(m.spread, "{m:?}");
+        let t: Vec<f64> = [0.05, 1.0, 20.0]
+            .iter()
+            .map(|&o| m.threshold_px_at(o))
+            .collect();
+        assert!(t[0] < t[1] && t[1] < t[2], "{t:?}");
+        for (&o, &t) in [0.05, 1.0, 20.0].iter().zip(&t) {
+            let inlier = m.weight * m.model.density(t);
+            let outlier = (1.0 - m.weight) * m.density * outlier_factor(m.wrong, o);
+            assert!(
+                (inlier - outlier).abs() <= 1e-6 * outlier,
+                "odds {o}: {inlier} {outlier}"
+            );
+        }
     }
 
     #[test]

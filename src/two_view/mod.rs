@@ -218,7 +218,8 @@ pub struct TwoViewSolution {
     /// Essential matrices E_i = K2^T F_i K1 (unit norm, largest entry positive, label order) in
     /// calibrated mode.
     pub essentials: Option<Vec<Matrix3<f64>>>,
-    /// Inlier threshold (px) of each motion, label order (None with rejection off).
+    /// Inlier threshold (px) of each motion, label order, for a point whose neighbourhood tells
+    /// nothing (each point's own moves with its neighbours' agreement; None with rejection off).
     pub inlier_thresholds_px: Option<Vec<f64>>,
     /// Robust noise level (px) of the inliers' distances to their own motion.
     pub noise_px: f64,
@@ -264,7 +265,7 @@ pub fn solve(
     let candidates = motions::candidates(&problem, options)?;
     let most = candidates.iter().copied().max().unwrap_or(1);
     let search = if options.motions.is_some() && options.init == Init::Algebraic {
-        fit::Search::none(&problem)
+        fit::Search::none(&problem, options)
     } else {
         fit::Search::run(&problem, most, options)?
     };

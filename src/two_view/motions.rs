@@ -185,8 +185,11 @@ pub fn unique_support(problem: &Problem, fit: &Fit) -> f64 {
 }
 
 /// The largest, over motions, log10 NFA of a motion on the correspondences that no other motion
-/// explains: those farther from every other motion than its inlier threshold (3 sigma of the fit
-/// when rejection is off). Each motion is tested on those points alone, as AC-RANSAC tests a
+/// explains: those farther from every other motion than its inlier threshold at odds 1
+/// ([`Thresholds::reference`](super::fit::Thresholds); 3 sigma of the fit when rejection is off).
+/// Not each point's own threshold, as the labels have it: with those, n right on 90 and 57 of the
+/// 30 % and 50 % re-paired Hopkins155 pairs against 94 and 64 (the same on the clean pairs and
+/// adelaide_static, BENCHMARKS.md). Each motion is tested on those points alone, as AC-RANSAC tests a
 /// hypothesis, so a motion that only takes the noise of another body or a few stray points is not
 /// meaningful. A motion with fewer than MIN_OWNED inliers, or whose a-contrario consensus on those
 /// points is smaller than MIN_OWNED, scores infinity (as for the inliers: a motion fitted through a
@@ -196,8 +199,8 @@ pub fn unique_support(problem: &Problem, fit: &Fit) -> f64 {
 pub fn alone_log10_nfa(problem: &Problem, fit: &Fit, background: &Background) -> f64 {
     let n = fit.fundamentals.len();
     let d2 = problem.squared_sampson(&fit.fundamentals, 0..problem.len());
-    let limits: Vec<f64> = match &fit.thresholds_px {
-        Some(t) => t.iter().map(|t| t * t).collect(),
+    let limits: Vec<f64> = match &fit.thresholds {
+        Some(t) => t.reference.iter().map(|t| t * t).collect(),
         None => vec![(3.0 * fit.sigma_px).powi(2); n],
     };
     let mut owned = vec![0usize; n];

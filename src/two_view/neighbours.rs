@@ -10,10 +10,20 @@
 
 use super::multibody::Problem;
 
+/// One of the two views.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum View {
+    /// x1.
+    First,
+    /// x2.
+    Second,
+}
+
 /// Points per leaf.
 const LEAF: usize = 8;
 
-/// A k-d tree of the points of a problem in the joint (x1, y1, x2, y2) space.
+/// A k-d tree of the points of a problem in the joint (x1, y1, x2, y2) space, or of one view's
+/// points as (x, y, 0, 0) ([`JointNeighbours::in_one_view`]).
 #[derive(Debug, Clone)]
 pub struct JointNeighbours {
     /// Joint coordinates of every point, by point index.
@@ -60,10 +70,13 @@ impl JointNeighbours {
         )
     }
 
-    /// The same search over the points of one view only (view 2 when `second`, else view 1): the
-    /// neighbourhoods of [`super::coherence`].
-    pub fn in_one_view(problem: &Problem, second: bool) -> Self {
-        let view = if second { &problem.x2 } else { &problem.x1 };
+    /// The same search over the points of one view only: the neighbourhoods of
+    /// [`super::coherence`].
+    pub fn in_one_view(problem: &Problem, view: View) -> Self {
+        let view = match view {
+            View::First => &problem.x1,
+            View::Second => &problem.x2,
+        };
         Self::over(view.iter().map(|p| [p.x, p.y, 0.0, 0.0]).collect())
     }
 
@@ -247,8 +260,28 @@ mod tests {
         d[..k.min(d.len())].iter().map(|e| e.1).collect()
     }
 
+    /// The k nearest in one view by sorting all distances.
+    fn brute_force_in(view: &[Vector2<f64>], j: usize, k: usize) -> Vec<usize> {
+        let mut d: Vec<(f64, usize)> = (0..view.len())
+            .filter(|&i| i != j)
+            .map(|i| ((view[i] - view[j]).norm_squared(), i))
+            .collect();
+        d.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+        d[..k.min(d.len())].iter().map(|e| e.1).collect()
+    }
+
     fn check(x1: Vec<Vector2<f64>>, x2: Vec<Vector2<f64>>, ks: &[usize]) {
         let p = Problem::new(&TwoViewInput { x1, x2 }).unwrap();
+        for (view, points) in [(View::First, &p.x1), (View::Second, &p.x2)] {
+            let one = JointNeighbours::in_one_view(&p, view);
+            for j in 0..p.len() {
+                assert_eq!(
+                    one.nearest(j, 8, false),
+                    brute_force_in(points, j, 8),
+                    "{view:?} {j}"
+                );
+            }
+        }
         let search = JointNeighbours::new(&p);
         assert!(search.nearest(0, 0, true).is_empty());
         for &k in ks {
@@ -285,7 +318,7 @@ mod tests {
             .map(|_| Vector2::new(rng.gen::<f64>() * 640.0, rng.gen::<f64>() * 480.0))
             .collect();
         let p = Problem::new(&TwoViewInput { x1, x2 }).unwrap();
-        let search = JointNeighbours::in_one_view(&p, false);
+        let search = JointNeighbours::in_one_view(&p, View::First);
         for j in [0, 1, 9_999, 19_999] {
             let near = search.nearest(j, 8, false);
             let want: Vec<usize> = (0..9).filter(|&i| i != j).take(8).collect();

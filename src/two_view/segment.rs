@@ -249,8 +249,8 @@ pub fn finish(
         refinement: fit.refinement,
         essentials: essentials.map(|es| order.iter().map(|&i| es[i]).collect()),
         inlier_thresholds_px: fit
-            .thresholds_px
-            .map(|t| order.iter().map(|&i| t[i]).collect()),
+            .thresholds
+            .map(|t| order.iter().map(|&i| t.reference[i]).collect()),
         noise_px: fit.sigma_px,
         start: fit.start,
     }
