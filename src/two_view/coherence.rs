@@ -66,19 +66,9 @@ impl Coherence {
         }
     }
 
-    /// The number of points.
-    pub fn len(&self) -> usize {
-        self.support.len()
-    }
-
-    /// Whether there are no points.
-    pub fn is_empty(&self) -> bool {
-        self.support.is_empty()
-    }
-
-    /// The support S_j of point j.
-    pub fn support(&self, j: usize) -> usize {
-        self.support[j]
+    /// The support S_j of every point j.
+    pub fn supports(&self) -> &[usize] {
+        &self.support
     }
 
     /// e^L(s) of each support level s = 0..=K.
@@ -189,7 +179,7 @@ mod tests {
         let first = |n: usize| p.subset(&(0..n).collect::<Vec<_>>()).unwrap();
         let few = first(2 * NEIGHBOURS + 1);
         let c = Coherence::new(&few);
-        assert_eq!(c.len(), few.len());
+        assert_eq!(c.supports().len(), few.len());
         assert!((0..few.len()).all(|j| c.odds(j) == 1.0));
         let more = Coherence::new(&first(2 * NEIGHBOURS + 2));
         assert!(more.odds_by_level().iter().any(|&o| o != 1.0));

@@ -679,8 +679,10 @@ impl Thresholds {
         self.by_level
             .iter()
             .map(|levels| {
-                (0..coherence.len())
-                    .map(|j| levels[coherence.support(j)].powi(2))
+                coherence
+                    .supports()
+                    .iter()
+                    .map(|&s| levels[s].powi(2))
                     .collect()
             })
             .collect()
@@ -694,11 +696,12 @@ impl Thresholds {
 /// wrong matches, a point whose neighbours agree with it gets a wider threshold and an isolated one
 /// a narrower (Hopkins155 with half the matches re-paired 14.54 -> 9.98 %, adelaide_static 2.51 ->
 /// 1.82 %, BENCHMARKS.md); a motion nearest to too few points for that gets the largest
-/// thresholds of the others (or the search's scale). None with rejection off. The final thresholds (`Tails::Heavy`) are at most the
-/// background's largest scale ([`Background::max_scale_px`], 1 % of the image diagonal): beyond it
-/// the uniform density no longer describes wrong matches (they cluster), and a wider Bayes
-/// threshold is a motion that found nothing absorbing them (Hopkins155 with half the matches
-/// re-paired: thresholds of 20-90 px, 18.18 % misclassified, 17.59 with the cap, BENCHMARKS.md).
+/// thresholds of the others (or the search's scale). None with rejection off. The final thresholds
+/// (`Tails::Heavy`) are at most the background's largest scale ([`Background::max_scale_px`], 1 %
+/// of the image diagonal): beyond it the uniform density no longer describes wrong matches (they
+/// cluster), and a wider Bayes threshold is a motion that found nothing absorbing them (Hopkins155
+/// with half the matches re-paired: thresholds of 20-90 px, 18.18 % misclassified, 17.59 with the
+/// cap, BENCHMARKS.md).
 fn thresholds(
     search: &Search,
     motions: usize,

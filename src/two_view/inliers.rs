@@ -239,12 +239,13 @@ fn em(
         let (mut sw, mut swu, mut s_wrong, mut s_rest) = (0.0, 0.0, 0.0, 0.0);
         for &(d, odds) in points {
             let (g, u) = model.density_and_step(d);
-            let q = responsibility(w * g, (1.0 - w) * outlier(wrong, odds));
+            // phi / o, the wrong-match term of `outlier_factor` (computed once for both uses).
+            let bad = wrong / odds;
+            let q = responsibility(w * g, (1.0 - w) * (density * (bad + (1.0 - wrong))));
             sw += q;
             swu += q * u;
             if split {
                 // The outlier's share that is a wrong match.
-                let bad = wrong / odds;
                 let share = bad / (bad + 1.0 - wrong);
                 s_wrong += (1.0 - q) * share;
                 s_rest += (1.0 - q) * (1.0 - share);

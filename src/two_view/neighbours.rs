@@ -245,26 +245,18 @@ mod tests {
     use nalgebra::Vector2;
     use rand::{Rng, SeedableRng};
 
-    /// The k nearest by sorting all distances.
-    fn brute_force(p: &Problem, j: usize, k: usize, include_self: bool) -> Vec<usize> {
-        let mut d: Vec<(f64, usize)> = (0..p.len())
+    /// The k nearest to j among `n` points by sorting all squared distances `d(i, j)` (ties by
+    /// index), j itself among them when `include_self`.
+    fn brute_force(
+        n: usize,
+        j: usize,
+        k: usize,
+        include_self: bool,
+        d: impl Fn(usize) -> f64,
+    ) -> Vec<usize> {
+        let mut d: Vec<(f64, usize)> = (0..n)
             .filter(|&i| include_self || i != j)
-            .map(|i| {
-                (
-                    (p.x1[i] - p.x1[j]).norm_squared() + (p.x2[i] - p.x2[j]).norm_squared(),
-                    i,
-                )
-            })
-            .collect();
-        d.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
-        d[..k.min(d.len())].iter().map(|e| e.1).collect()
-    }
-
-    /// The k nearest in one view by sorting all distances.
-    fn brute_force_in(view: &[Vector2<f64>], j: usize, k: usize) -> Vec<usize> {
-        let mut d: Vec<(f64, usize)> = (0..view.len())
-            .filter(|&i| i != j)
-            .map(|i| ((view[i] - view[j]).norm_squared(), i))
+            .map(|i| (d(i), i))
             .collect();
         d.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
         d[..k.min(d.len())].iter().map(|e| e.1).collect()
@@ -275,11 +267,9 @@ mod tests {
         for (view, points) in [(View::First, &p.x1), (View::Second, &p.x2)] {
             let one = JointNeighbours::in_one_view(&p, view);
             for j in 0..p.len() {
-                assert_eq!(
-                    one.nearest(j, 8, false),
-                    brute_force_in(points, j, 8),
-                    "{view:?} {j}"
-                );
+                let d = |i: usize| (points[i] - points[j]).norm_squared();
+                let want = brute_force(p.len(), j, 8, false, d);
+                assert_eq!(one.nearest(j, 8, false), want, "{view:?} {j}");
             }
         }
         let search = JointNeighbours::new(&p);
@@ -287,9 +277,12 @@ mod tests {
         for &k in ks {
             for include_self in [false, true] {
                 for j in 0..p.len() {
+                    let d = |i: usize| {
+                        (p.x1[i] - p.x1[j]).norm_squared() + (p.x2[i] - p.x2[j]).norm_squared()
+                    };
                     assert_eq!(
                         search.nearest(j, k, include_self),
-                        brute_force(&p, j, k, include_self),
+                        brute_force(p.len(), j, k, include_self, d),
                         "point {j}, k {k}, self {include_self}"
                     );
                 }
