@@ -6,9 +6,10 @@
 
 use multibody::synth::{Contaminated, OutlierKind, SceneSpec};
 use multibody::two_view::contrario::Background;
-use multibody::two_view::fit::{Fit, Start, Thresholds};
+use multibody::two_view::fit::{Fit, Start};
+use multibody::two_view::labelling::thresholds::Thresholds;
 use multibody::two_view::motions::{alone_log10_nfa, MAX_LOG10_NFA_ALONE};
-use multibody::two_view::multibody::Problem;
+use multibody::two_view::problem::Problem;
 use multibody::two_view::{solve, Criterion, TwoViewInput, TwoViewOptions};
 use nalgebra::Matrix3;
 

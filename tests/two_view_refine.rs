@@ -5,7 +5,7 @@ use multibody::api::{self, Limits};
 use multibody::deadline::Deadline;
 use multibody::geometry::fundamental::eight_point;
 use multibody::synth::{Contaminated, Scene, SceneSpec};
-use multibody::two_view::multibody::Problem;
+use multibody::two_view::problem::Problem;
 use multibody::two_view::refine::{refine, RefineOptions};
 use multibody::two_view::{solve, Init, TwoViewInput, TwoViewOptions, TwoViewSolution};
 use nalgebra::Matrix3;

@@ -6,7 +6,7 @@
 use multibody::eval::{misclassification, OUTLIER};
 use multibody::geometry::projective_distance;
 use multibody::synth::{Contaminated, Layout, OutlierKind, Scene, SceneSpec};
-use multibody::two_view::fit::Start;
+use multibody::two_view::Start;
 use multibody::two_view::{solve, Init, TwoViewInput, TwoViewOptions, TwoViewSolution};
 
 fn input(x1: &[nalgebra::Vector2<f64>], x2: &[nalgebra::Vector2<f64>]) -> TwoViewInput {

@@ -371,11 +371,11 @@ pub enum StartDto {
     Sampling,
 }
 
-impl From<two_view::fit::Start> for StartDto {
-    fn from(start: two_view::fit::Start) -> Self {
+impl From<two_view::Start> for StartDto {
+    fn from(start: two_view::Start) -> Self {
         match start {
-            two_view::fit::Start::Algebraic => Self::Algebraic,
-            two_view::fit::Start::Sampling => Self::Sampling,
+            two_view::Start::Algebraic => Self::Algebraic,
+            two_view::Start::Sampling => Self::Sampling,
         }
     }
 }

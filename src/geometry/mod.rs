@@ -2,6 +2,7 @@
 //! it works in normalised coordinates.
 
 pub mod eigen;
+pub mod estimator;
 pub mod fundamental;
 pub mod manifold;
 pub mod normalize;

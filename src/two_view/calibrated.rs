@@ -2,11 +2,14 @@
 //! on the essential manifold (E = U diag(1, 1, 0) V^T, i.e. [T]x R up to scale) against the pixel
 //! Sampson distance of its own points, and F_i = K2^-T E_i K1^-1 is kept consistent with it.
 
-use super::fit::{own_distances, Fit};
-use super::multibody::Problem;
-use super::refine::{refine, RefineOptions};
-use super::{SolveError, TwoViewOptions};
 use crate::geometry::canonical_matrix;
+use crate::solve_error::SolveError;
+use crate::two_view::assign::own_distances;
+use crate::two_view::fit::Fit;
+use crate::two_view::problem::Problem;
+use crate::two_view::refine::refine;
+use crate::two_view::refine::RefineOptions;
+use crate::two_view::TwoViewOptions;
 use nalgebra::Matrix3;
 
 /// Refine every motion of `fit` as an essential matrix; update its F_i and residuals in place and

@@ -15,11 +15,13 @@
 //! odds e^L_j enter each motion's inlier-outlier mixture ([`super::inliers`]), where they weigh
 //! only the wrong matches among a motion's outliers (not the other motions' points).
 
-use super::multibody::Problem;
-use super::neighbours::{JointNeighbours, View};
+use crate::two_view::neighbours::JointNeighbours;
+use crate::two_view::neighbours::View;
+use crate::two_view::problem::Problem;
 
 /// Neighbours per view (K).
 pub const NEIGHBOURS: usize = 8;
+
 /// EM iterations at most (each O(K)); the fit settles in a few dozen.
 const ITERATIONS: usize = 200;
 

@@ -10,18 +10,21 @@
 //! of the points; the geometric mean over the two views). The best k gives both the inlier set and its scale r_(k); a hypothesis with
 //! NFA < 1 is meaningful, and the smaller the better. Scales are bounded by 1 % of the diagonal.
 
-use super::multibody::Problem;
+use crate::two_view::problem::Problem;
 use nalgebra::{Matrix3, Vector2};
 
 /// Correspondences in a minimal sample (the 7-point algorithm).
 pub const SAMPLE: usize = 7;
+
 /// Most models one sample yields (the 7-point cubic's real roots).
 const MODELS_PER_SAMPLE: f64 = 3.0;
+
 /// Largest inlier scale considered, as a fraction of the image diagonal (as AC-RANSAC bounds its
 /// precision): beyond about 1 % of the image the uniform background no longer describes real
 /// correspondences (they cluster, so a wide band around a line holds more than its share of them),
 /// and a coarse model of everything would look meaningful.
 const MAX_SCALE: f64 = 0.01;
+
 /// Smallest residual (px) the background model distinguishes: exact data have residuals at rounding
 /// level, and log alpha must stay finite.
 const MIN_EPS_PX: f64 = 1e-12;
@@ -179,6 +182,11 @@ fn extent(points: &[Vector2<f64>]) -> (f64, f64) {
     };
     let (w, h) = (side(0.5 * tr + disc), side(0.5 * tr - disc));
     ((w * w + h * h).sqrt(), w * h)
+}
+
+/// A wrong match's term in [`energy`]: 2 ln(sqrt(2 / pi) / p), p the background's density per px.
+pub(crate) fn wrong_match_cost(background: &Background) -> f64 {
+    crate::two_view::noise::half_normal_log_ratio(background.density_per_px())
 }
 
 #[cfg(test)]

@@ -25,22 +25,30 @@
 //! undercounts: on near-affine real pairs one F explains several small motions within a few pixels,
 //! so the first motion found is their union.)
 
-use super::contrario::Background;
-use super::fit::{Fit, Search};
-use super::multibody::{try_for_each_embedded_row, Multibody, Problem};
-use super::{
-    points_needed, points_sampled, CandidateScore, Init, SolveError, TwoViewOptions,
-    DEFAULT_MAX_MOTIONS, MAX_MOTIONS,
-};
 use crate::deadline::{Deadline, DeadlineExceeded};
 use crate::geometry::nullspace::RowSpectrum;
 use crate::geometry::veronese::Veronese;
+use crate::labels::DEFAULT_MAX_MOTIONS;
+use crate::labels::MAX_MOTIONS;
+use crate::solve_error::SolveError;
+use crate::two_view::closed_form::multibody::Multibody;
+use crate::two_view::contrario::Background;
+use crate::two_view::fit::Fit;
+use crate::two_view::hypotheses::search::Search;
+use crate::two_view::points_needed;
+use crate::two_view::points_sampled;
+use crate::two_view::problem::try_for_each_embedded_row;
+use crate::two_view::problem::Problem;
+use crate::two_view::solution::CandidateScore;
+use crate::two_view::Init;
+use crate::two_view::TwoViewOptions;
 use nalgebra::DVector;
 
 /// A ratio sigma_k / sigma_{k+1} of consecutive singular values below this marks a null space. A
 /// global default: exact data gives ratios near 1e-12, a motion missing from a candidate model gives
 /// ratios above 1e-2 in synthetic sweeps.
 pub const RANK_GAP: f64 = 1e-3;
+
 /// Smallest singular value of L_n, relative to the largest, that is not rounding error: the
 /// triangular factor of an N x M^2 matrix is exact to about N eps relative (4096 rows: 9e-13).
 /// Measured: exact synthetic scenes have sigma_1 / sigma_max of 6e-5 to 4e-4 at n = 2, 2e-7 to 2e-6
@@ -48,18 +56,19 @@ pub const RANK_GAP: f64 = 1e-3;
 /// the real, noisy Hopkins155 pair `cars6` has 5.5e-16 at n = 4 (sigma_0 exactly 0), which was read as
 /// a clean rank deficiency (4 motions, against 2).
 pub const RESOLVABLE: f64 = 1e-12;
+
 /// A candidate qualifies when each of its motions has log10 NFA below this on the correspondences
 /// the other motions leave: the a-contrario convention (NFA < 1: less than one expected false
 /// detection), not tuned.
 pub const MAX_LOG10_NFA_ALONE: f64 = 0.0;
+
 /// Fewest inliers a motion must have when n is estimated: twice the 8 an F needs, so that a spurious
 /// motion fitted through a handful of stray points (which it then fits almost exactly) does not
 /// count.
 const MIN_OWNED: usize = 16;
+
 /// Rows of L_n between deadline checks.
 const DEADLINE_ROWS: usize = 4096;
-/// Median of the chi-square distribution with 1 degree of freedom (E d^2 = sigma^2 for Sampson).
-const CHI2_1_MEDIAN: f64 = 0.454_936;
 
 /// The candidate numbers of motions: `[motions]` when given, else 1..=max. Checks the range and that
 /// there are enough points for every candidate: 8 per motion for the sampling start, M_n^2 - 1 for
@@ -223,12 +232,6 @@ pub fn alone_log10_nfa(problem: &Problem, fit: &Fit, background: &Background) ->
         worst = worst.max(s.log10_nfa);
     }
     worst
-}
-
-/// The noise level (px) implied by residuals: sqrt(median d^2 / median chi2_1), floored at 1e-9 px.
-pub fn noise_sigma(residuals_px: &[f64]) -> f64 {
-    let mut sq: Vec<f64> = residuals_px.iter().map(|d| d * d).collect();
-    crate::stats::upper_median(&mut sq).map_or(1e-9, |m| (m / CHI2_1_MEDIAN).sqrt().max(1e-9))
 }
 
 fn require_points(n: usize, needed: usize, got: usize) -> Result<(), SolveError> {

@@ -8,7 +8,7 @@
 //! (squared gap to the splitting plane, smallest index in it) is not below the k-th best
 //! (distance, index) held, so the result is the brute-force one, many identical points included.
 
-use super::multibody::Problem;
+use crate::two_view::problem::Problem;
 
 /// One of the two views.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

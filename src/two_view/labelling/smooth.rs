@@ -8,18 +8,20 @@
 //! every motion's inlier threshold may take an extra outlier label at a fixed cost; points within the
 //! noise of one motion and far from the others are never moved by the prior.
 
-use super::multibody::Problem;
-use super::neighbours::JointNeighbours;
+use crate::two_view::neighbours::JointNeighbours;
+use crate::two_view::noise::{half_normal_log_ratio, CAP};
+use crate::two_view::problem::Problem;
 
 /// Neighbours per point in the Potts prior.
 pub const NEIGHBOURS: usize = 8;
-/// Cap on a point's normalised squared distance (3 sigma), so far points do not dominate.
-pub const CAP: f64 = 9.0;
+
 /// A point within this many sigmas of its nearest motion, and beyond the cap of every other, keeps
 /// its label: the prior never overrules the data.
 const LOCK: f64 = 2.0;
+
 /// Most ICM sweeps.
 const MAX_SWEEPS: usize = 20;
+
 /// Above this many points the neighbour search (O(N^2) at worst) is skipped and labels are nearest-motion.
 pub const MAX_POINTS: usize = 20_000;
 
@@ -73,12 +75,6 @@ impl Neighbourhood {
 /// 0. A labelling that explains a few points very tightly and calls the rest outliers pays for it.
 pub fn outlier_cost(sigma: f64, density: f64) -> f64 {
     half_normal_log_ratio(sigma * density).max(0.0)
-}
-
-/// 2 ln(sqrt(2 / pi) / q): twice the log-likelihood ratio of a unit half-normal at 0 and a uniform
-/// density q (per unit of the half-normal's scale).
-pub fn half_normal_log_ratio(q: f64) -> f64 {
-    2.0 * ((2.0 / std::f64::consts::PI).sqrt() / q).ln()
 }
 
 /// The labelling problem for fixed F's: distances, noise level, prior weight and which points may be

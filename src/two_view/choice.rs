@@ -1,0 +1,300 @@
+//! Stage 6 of the two-view pipeline, the choice between starts: each start (the closed form, the
+//! sampling starts) refined, relabelled and refitted per motion, labelled as it would be answered, and
+//! the one with the lowest labelling energy kept.
+
+use crate::solve_error::SolveError;
+use crate::two_view::closed_form::multibody::Multibody;
+use crate::two_view::closed_form::segment;
+use crate::two_view::contrario::wrong_match_cost;
+use crate::two_view::fit::{labelled_fit, Fit, Start};
+use crate::two_view::hypotheses::search::Search;
+use crate::two_view::labelling::label::{label, Labelled};
+use crate::two_view::labelling::smooth::Neighbourhood;
+use crate::two_view::labelling::thresholds::Tails;
+use crate::two_view::noise::{motion_sigma, CAP};
+use crate::two_view::problem::Problem;
+use crate::two_view::refine::cost::MultibodyCost;
+use crate::two_view::refine::{refine, RefineOptions};
+use crate::two_view::selection::starts::{self, Choices, Handicapped};
+use crate::two_view::{Init, TwoViewOptions};
+use nalgebra::Matrix3;
+
+/// Most rounds of relabelling and per-motion refits after the multibody refinement.
+const RELABEL_ROUNDS: usize = 5;
+
+/// Most LM steps of one per-motion refit: the labels change between rounds, so each refit only needs
+/// to follow them (the multibody refinement before it runs to convergence).
+const REFIT_ITERATIONS: usize = 10;
+
+/// Fit n motions as `options.init` says, label each start as it would be answered
+/// ([`final_labels`]), and return the answer whose [`energy`] (twice its negative log-likelihood,
+/// each motion at its own noise level, plus the spatial prior) plus its handicap ([`model_cost`]
+/// for the choice among distinct hypotheses and for the split start, 0 for the others) is lowest.
+/// The starts are judged by the labels they would be answered with, not by the half-normal labels
+/// of their refinement: those keep motions that the final thresholds cut down (an F through
+/// clustered wrong matches with a 20 px noise level), and on Hopkins155 with half the matches
+/// re-paired the comparison on the final labels gives 14.56 % against 15.18 (BENCHMARKS.md).
+/// Each motion's own noise level matters: at one scale common to the motions (the
+/// smallest any start reached), a small motion tracked less precisely than the background cost more
+/// inside than outside its threshold, and a start splitting the background in two while calling the
+/// small motion's points wrong matches won (Hopkins155 two-view 7.16 against 6.32 %, BENCHMARKS.md);
+/// at one scale per start, a closed form explaining a few points very tightly made a correct
+/// sampling start's inliers look like outliers (80 % wrong matches: 14 tight points beat 108). The
+/// closed form is a start only when `mb` is given (enough points for it). With `Auto`, a start that
+/// fails is skipped as long as another succeeds.
+pub fn fit_motions(
+    problem: &Problem,
+    graph: &Neighbourhood,
+    mb: Option<&Multibody>,
+    search: &Search,
+    n: usize,
+    choices: Choices,
+    options: &TwoViewOptions,
+) -> Result<Fit, SolveError> {
+    let mut starts: Vec<(Start, Handicapped)> = Vec::new();
+    let tau = threshold(options, search.scale_px(n));
+    if let (Some(mb), true) = (mb, options.init != Init::Sampling) {
+        starts.push((
+            Start::Algebraic,
+            (
+                0.0,
+                segment::segment(problem, mb, tau, options).map(|s| s.fundamentals),
+            ),
+        ));
+    }
+    if options.init != Init::Algebraic {
+        for fs in starts::sampling_starts(problem, search, n, tau, choices, options) {
+            starts.push((Start::Sampling, fs));
+        }
+    }
+    let (mut fits, mut handicaps) = (Vec::new(), Vec::new());
+    let mut first_error = None;
+    for (start, (handicap, fs)) in starts {
+        options.deadline.check()?;
+        match fs.and_then(|fs| refine_start(problem, graph, fs, start, search, options)) {
+            Ok(f) => {
+                fits.push(f);
+                handicaps.push(handicap);
+            }
+            Err(SolveError::DeadlineExceeded(d)) => return Err(d.into()),
+            Err(e) => first_error = first_error.or(Some(e)),
+        }
+    }
+    // Each start is answered with its final labels (`final_labels`) and judged by them, computed
+    // once per distinct set of motions (several starts often refine to the same F's).
+    let mut answers: Vec<Fit> = Vec::with_capacity(fits.len());
+    let mut energies: Vec<f64> = Vec::with_capacity(fits.len());
+    for fit in fits {
+        let same = answers
+            .iter()
+            .position(|a| a.fundamentals == fit.fundamentals);
+        let (answer, e) = match same {
+            Some(k) => (
+                // The same labels; its own start and refinement record.
+                Fit {
+                    start: fit.start,
+                    refinement: fit.refinement,
+                    ..answers[k].clone()
+                },
+                energies[k],
+            ),
+            None => {
+                let mut answer = fit;
+                final_labels(problem, graph, &mut answer, search, options);
+                let e = energy(problem, graph, &answer, search, options.smoothing);
+                (answer, e)
+            }
+        };
+        answers.push(answer);
+        energies.push(e);
+    }
+    let handicapped = |i: usize| energies[i] + handicaps[i];
+    let best = (0..answers.len()).min_by(|&a, &b| handicapped(a).total_cmp(&handicapped(b)));
+    match best {
+        Some(i) => Ok(answers.swap_remove(i)),
+        None => Err(first_error
+            .unwrap_or_else(|| SolveError::Degenerate("no start could be fitted".into()))),
+    }
+}
+
+/// Twice the negative log-likelihood of a fit, each motion at its own noise level, plus the spatial
+/// prior (in the units of [`Labelling::energy`]): an inlier of motion i costs min(d^2 / sigma_i^2,
+/// CAP) + 2 ln sigma_i, a wrong match 2 ln(sqrt(2 / pi) / p) (the half-normal's and the background's
+/// densities at distance 0, p per px), and each disagreeing neighbour pair `beta`. sigma_i is the
+/// robust noise level of motion i's inliers, corrected for the 7 degrees of freedom their F took
+/// from them (the factor sqrt(m / (m - 7)) for m inliers); the points of a motion with at most 7
+/// inliers, which any F through a sample explains, cost as wrong matches.
+fn energy(problem: &Problem, graph: &Neighbourhood, f: &Fit, search: &Search, beta: f64) -> f64 {
+    let n = f.fundamentals.len();
+    let wrong = wrong_match_cost(&search.background);
+    let mut energy = f.outliers.iter().filter(|&&o| o).count() as f64 * wrong;
+    for i in 0..n {
+        let mine: Vec<f64> = (0..problem.len())
+            .filter(|&j| f.labels[j] == i && !f.outliers[j])
+            .map(|j| f.residuals_px[j])
+            .collect();
+        let Some(sigma) = motion_sigma(&mine) else {
+            energy += mine.len() as f64 * wrong;
+            continue;
+        };
+        let (s2, log) = (sigma * sigma, 2.0 * sigma.ln());
+        energy += mine
+            .iter()
+            .map(|d| (d * d / s2).min(CAP) + log)
+            .sum::<f64>();
+    }
+    let labels: Vec<usize> = f
+        .labels
+        .iter()
+        .zip(&f.outliers)
+        .map(|(&l, &o)| if o { n } else { l })
+        .collect();
+    energy + beta * graph.disagreements(&labels) as f64
+}
+
+/// The threshold (px) of the robust steps: the given one; with rejection on, the search's scale;
+/// none with rejection off.
+fn threshold(options: &TwoViewOptions, scale_px: Option<f64>) -> Option<f64> {
+    options
+        .outlier_threshold_px
+        .or(scale_px.filter(|_| options.reject_outliers))
+}
+
+/// Refine a start (when asked): the multibody refinement (truncated Cauchy loss at the threshold),
+/// then relabelling (with the outlier label when rejecting) and per-motion refits.
+fn refine_start(
+    problem: &Problem,
+    graph: &Neighbourhood,
+    start: Vec<Matrix3<f64>>,
+    kind: Start,
+    search: &Search,
+    options: &TwoViewOptions,
+) -> Result<Fit, SolveError> {
+    let tau = threshold(
+        options,
+        search
+            .scale_px(start.len())
+            .or_else(|| start_scale(search, problem, &start)),
+    );
+    let model = MultibodyCost::new(problem, tau);
+    let settings = RefineOptions {
+        outlier_threshold_px: tau,
+        ..RefineOptions::default()
+    };
+    let (fundamentals, labelled, refinement) = if options.refine {
+        let r = refine(problem, &start, &settings, &options.deadline)?;
+        let (fs, labelled) =
+            relabel_and_refit(problem, graph, r.fundamentals.clone(), search, options)?;
+        (fs, labelled, Some(r))
+    } else {
+        let beta = smoothing(options);
+        let labelled = label(problem, graph, &start, search, beta, Tails::Light, options);
+        (start, labelled, None)
+    };
+    let mut fit = labelled_fit(problem, fundamentals, labelled, refinement, kind);
+    if let Some(r) = fit.refinement.as_mut() {
+        let own = &fit.residuals_px;
+        r.labelled_cost_px2 =
+            own.iter().map(|d| model.loss(d * d)).sum::<f64>() / own.len().max(1) as f64;
+    }
+    Ok(fit)
+}
+
+/// The weight of the spatial prior in the labelling: the option's, only when refining.
+fn smoothing(options: &TwoViewOptions) -> f64 {
+    if options.refine {
+        options.smoothing
+    } else {
+        0.0
+    }
+}
+
+/// The final labelling of a fit (with rejection on and no threshold given): its motions kept, each
+/// motion's threshold from the inlier model its distances favour, half-normal or with the noise
+/// scale spread ([`inliers`]), so that the heavier tail of real matches is not cut off. The fits
+/// are refined with half-normal thresholds only (on Hopkins155 with half the matches re-paired,
+/// letting the spread model into the refinement's labels cost 1.7 points, BENCHMARKS.md), and
+/// compared on these labels ([`fit_motions`]).
+fn final_labels(
+    problem: &Problem,
+    graph: &Neighbourhood,
+    fit: &mut Fit,
+    search: &Search,
+    options: &TwoViewOptions,
+) {
+    if !options.reject_outliers || options.outlier_threshold_px.is_some() {
+        return;
+    }
+    let labelled = label(
+        problem,
+        graph,
+        &fit.fundamentals,
+        search,
+        smoothing(options),
+        Tails::Heavy,
+        options,
+    );
+    let fundamentals = std::mem::take(&mut fit.fundamentals);
+    let refinement = fit.refinement.take();
+    *fit = labelled_fit(problem, fundamentals, labelled, refinement, fit.start);
+}
+
+/// The inlier scale of a start when the search found nothing meaningful: the largest a-contrario
+/// scale of its meaningful motions.
+fn start_scale(search: &Search, problem: &Problem, fs: &[Matrix3<f64>]) -> Option<f64> {
+    fs.iter()
+        .map(|f| search.background.of(problem, f, &search.subset))
+        .filter(|s| s.is_meaningful())
+        .map(|s| s.scale_px)
+        .reduce(f64::max)
+}
+
+/// Alternate labelling (see [`label`]) and refining each F_i alone on its labelled inliers (the n = 1
+/// case of the same cost and LM), until the labels stop changing. The multibody cost blurs motions
+/// whose varieties pass near a point; given labels, each F_i is fitted to its own points only.
+fn relabel_and_refit(
+    problem: &Problem,
+    graph: &Neighbourhood,
+    mut fundamentals: Vec<Matrix3<f64>>,
+    search: &Search,
+    options: &TwoViewOptions,
+) -> Result<(Vec<Matrix3<f64>>, Labelled), SolveError> {
+    let relabel = |fs: &[Matrix3<f64>]| {
+        label(
+            problem,
+            graph,
+            fs,
+            search,
+            options.smoothing,
+            Tails::Light,
+            options,
+        )
+    };
+    let mut labelled = relabel(&fundamentals);
+    for _ in 0..RELABEL_ROUNDS {
+        for (i, f) in fundamentals.iter_mut().enumerate() {
+            let idx: Vec<usize> = (0..problem.len())
+                .filter(|&j| labelled.labels[j] == i && !labelled.outliers[j])
+                .collect();
+            if idx.len() < 8 {
+                continue;
+            }
+            let Ok(group) = problem.subset(&idx) else {
+                continue;
+            };
+            let settings = RefineOptions {
+                outlier_threshold_px: labelled.thresholds.as_ref().map(|t| t.reference[i]),
+                max_iterations: REFIT_ITERATIONS,
+                ..RefineOptions::default()
+            };
+            *f = refine(&group, &[*f], &settings, &options.deadline)?.fundamentals[0];
+        }
+        let next = relabel(&fundamentals);
+        let done = next.labels == labelled.labels && next.outliers == labelled.outliers;
+        labelled = next;
+        if done {
+            break;
+        }
+    }
+    Ok((fundamentals, labelled))
+}

@@ -1,0 +1,334 @@
+//! Stage 2 of the two-view pipeline, hypotheses from global minimal samples: a sequential a-contrario
+//! RANSAC ([`peel`]) finds the most meaningful motion with an adaptive budget, sets its consensus
+//! aside and searches the rest; [`split_widest`] searches a found motion that may be a union of two.
+
+use crate::deadline::{Deadline, DeadlineExceeded};
+use crate::geometry::estimator::{residuals_of, Estimator};
+use crate::two_view::contrario::Background;
+use crate::two_view::hypotheses::local::{
+    optimise_by_samples, optimise_locally, Scored, DEADLINE_SAMPLES,
+};
+use crate::two_view::neighbours::JointNeighbours;
+use crate::two_view::problem::Problem;
+use nalgebra::Matrix3;
+use rand::seq::index::sample;
+use rand::Rng;
+
+/// Confidence of the adaptive budget: a motion's search stops once a sample of 7 of its best
+/// hypothesis' inliers would have been drawn with this probability.
+pub const CONFIDENCE: f64 = 0.99;
+
+/// Most samples drawn per motion: the budget when the adaptive rule asks for more. Measured: 300
+/// and 500 give the same Hopkins155 errors (21.3 % with half the matches re-paired: the local and
+/// guided samples find most motions there), but 13.4 and 8.4 % on interleaved 3-motion scenes at
+/// 1 px (20 seeds), at 23 and 30 ms for 300 points with 40 % wrong matches.
+pub const MAX_SAMPLES: usize = 500;
+
+/// Most samples a one-motion search ([`peel`] with one motion asked) draws while its best hypothesis
+/// is not meaningful: with one motion there is no other body for more samples to merge it with, and
+/// the motion is there to be found (the guided samples, the only ones likely to be all inliers among
+/// mostly wrong matches, are so in 0.3-1.2 % of draws with 75 % wrong). Measured on 60 one-motion
+/// pairs with 80 % wrong matches (`benches/synth_pairs.sh`, 500 points): 8.59 % (motion missed on
+/// 21) -> 6.71 % (15), 7.35 % at 1000 and 5.81 % at 4000 samples; nothing else measured changes (75 %
+/// wrong matches, adelaide_static, 40-70 %).
+pub const ONE_MOTION_MAX_SAMPLES: usize = 2000;
+
+/// Points scored at a time in [`peel`] before its early-exit test.
+const CHUNK: usize = 16;
+
+/// Joint-space neighbours a guided sample draws from.
+const NEAR_POOL: usize = 24;
+
+/// A found motion's consensus set aside before searching for the next is its inliers within this many
+/// times its a-contrario scale: the tail of a motion's noise is not evidence of another motion.
+pub(crate) const SET_ASIDE: f64 = 2.0;
+
+/// Samples needed to draw, with probability CONFIDENCE, one all-inlier 7-point sample from a set of
+/// `total` correspondences of which `inliers` fit (capped at MAX_SAMPLES).
+fn samples_needed(sample: usize, inliers: usize, total: usize) -> usize {
+    if total == 0 || inliers < sample {
+        return MAX_SAMPLES;
+    }
+    let w = (inliers as f64 / total as f64).powi(sample as i32);
+    if w >= 1.0 {
+        return 1;
+    }
+    let k = (1.0 - CONFIDENCE).ln() / (1.0 - w).ln();
+    if k.is_finite() {
+        (k.ceil() as usize).clamp(1, MAX_SAMPLES)
+    } else {
+        MAX_SAMPLES
+    }
+}
+
+/// A sample of `size` correspondences: a seed and `size - 1` of its NEAR_POOL nearest
+/// correspondences in the joint image space among those `left` (a NAPSAC-style guided sample: a body's correspondences share its
+/// displacement, so they are near in the joint space even where bodies interleave in each image).
+/// None when too few of the seed's neighbours are left.
+fn near_sample<R: Rng>(
+    search: &mut NearPools,
+    left: &[bool],
+    seed: usize,
+    size: usize,
+    rng: &mut R,
+) -> Option<Vec<usize>> {
+    let near: Vec<usize> = search
+        .of(seed)
+        .iter()
+        .copied()
+        .filter(|&j| left[j])
+        .collect();
+    if near.len() < size - 1 {
+        return None;
+    }
+    let pick = sample(rng, near.len(), size - 1);
+    Some(
+        std::iter::once(seed)
+            .chain(pick.iter().map(|k| near[k]))
+            .collect(),
+    )
+}
+
+/// The NEAR_POOL nearest correspondences of each seed in the joint image space, searched once per
+/// seed (a seed is drawn again and again across the samples and motions of [`peel`]).
+struct NearPools<'a> {
+    search: &'a JointNeighbours,
+    pools: Vec<Option<Vec<usize>>>,
+}
+
+impl<'a> NearPools<'a> {
+    /// No pool searched yet, for the `points` correspondences of `search`.
+    fn new(search: &'a JointNeighbours, points: usize) -> Self {
+        Self {
+            search,
+            pools: vec![None; points],
+        }
+    }
+
+    /// The pool of `seed`, nearest first.
+    fn of(&mut self, seed: usize) -> &[usize] {
+        let search = self.search;
+        self.pools[seed].get_or_insert_with(|| search.nearest(seed, NEAR_POOL, false))
+    }
+}
+
+/// Sequential a-contrario RANSAC over `subset`: up to `motions` times, the most meaningful of the
+/// (polished) local hypotheses and of 7-point samples drawn from the correspondences not yet set
+/// aside (alternately uniform and guided by the joint-space neighbourhood of a random seed), with
+/// the adaptive budget of uniform samples; its consensus is then set aside. When one motion is asked,
+/// every new best is first optimised by non-minimal samples of its consensus ([`LO_SAMPLES`]), and
+/// the search goes on to [`ONE_MOTION_MAX_SAMPLES`] while nothing meaningful is found. Once a search
+/// finds nothing meaningful, its best hypothesis and those of the searches after it (each one's
+/// consensus set aside in turn) are [`Peeled::unmet`]. Stops early when fewer than a sample's worth
+/// of correspondences remain.
+#[allow(clippy::too_many_arguments)]
+pub fn peel<M: Estimator, E: Estimator, R: Rng>(
+    problem: &Problem,
+    search: &JointNeighbours,
+    bg: &Background,
+    solvers: &Solvers<M, E>,
+    local: &[Scored],
+    subset: &[usize],
+    motions: usize,
+    rng: &mut R,
+    deadline: &Deadline,
+) -> Result<Peeled, DeadlineExceeded> {
+    let mut remaining: Vec<usize> = subset.to_vec();
+    let mut found = Vec::new();
+    let mut unmet = Vec::new();
+    let mut r = Vec::with_capacity(subset.len());
+    let mut pools = NearPools::new(search, problem.len());
+    let one_motion = motions == 1;
+    let Solvers { minimal, refit } = solvers;
+    let (mut x1, mut x2) = (Vec::new(), Vec::new());
+    while found.len() + unmet.len() < motions && remaining.len() > M::SAMPLE_SIZE + 1 {
+        let mut best: Option<Scored> = None;
+        let consider = |f: Matrix3<f64>, best: &mut Option<Scored>, r: &mut Vec<f64>, g: &mut R| {
+            r.clear();
+            // A hypothesis with under half the best one's consensus at its scale cannot win: stop as
+            // soon as the points left cannot bring it there.
+            let (scale, need) = best.as_ref().map_or((f64::INFINITY, 0), |b| {
+                (b.significance.scale_px, b.significance.inliers.div_ceil(2))
+            });
+            // In blocks of CHUNK points (the distances computed without branches); the test is
+            // the same, made less often: once true it stays true.
+            let (mut within, mut d) = (0, [0.0; CHUNK]);
+            let mut done = 0;
+            for block in remaining.chunks(CHUNK) {
+                let d = &mut d[..block.len()];
+                minimal.residuals(&f, &problem.x1, &problem.x2, block, d);
+                within += d.iter().filter(|&&d| d <= scale).count();
+                done += block.len();
+                if within + (remaining.len() - done) < need {
+                    return;
+                }
+                r.extend_from_slice(d);
+            }
+            let s = bg.significance(r);
+            if best.is_none_or(|b| s.log10_nfa < b.significance.log10_nfa) {
+                let scored = Scored { f, significance: s };
+                let r = residuals_of(minimal, &f, &problem.x1, &problem.x2, &remaining);
+                let (scored, r) = if one_motion {
+                    optimise_by_samples(problem, bg, refit, scored, r, &remaining, g)
+                } else {
+                    (scored, r)
+                };
+                *best = Some(optimise_locally(problem, bg, refit, scored, r, &remaining));
+            }
+        };
+        for s in local {
+            consider(s.f, &mut best, &mut r, rng);
+        }
+        deadline.check()?;
+        let mut drawn = 0;
+        let mut left = vec![false; problem.len()];
+        remaining.iter().for_each(|&j| left[j] = true);
+        let budget = if one_motion {
+            ONE_MOTION_MAX_SAMPLES
+        } else {
+            0
+        };
+        let needed = |best: &Option<Scored>| {
+            let inliers = best.map_or(0, |b| b.significance.inliers);
+            samples_needed(M::SAMPLE_SIZE, inliers, remaining.len())
+        };
+        while drawn < needed(&best)
+            || (drawn < budget && !best.is_some_and(|b| b.significance.is_meaningful()))
+        {
+            if drawn % DEADLINE_SAMPLES == 0 {
+                deadline.check()?;
+            }
+            drawn += 1;
+            let idx = if drawn % 2 == 0 {
+                near_sample(
+                    &mut pools,
+                    &left,
+                    remaining[rng.gen_range(0..remaining.len())],
+                    M::SAMPLE_SIZE,
+                    rng,
+                )
+            } else {
+                None
+            }
+            .unwrap_or_else(|| {
+                let pick = sample(rng, remaining.len(), M::SAMPLE_SIZE);
+                pick.iter().map(|k| remaining[k]).collect()
+            });
+            x1.clear();
+            x2.clear();
+            x1.extend(idx.iter().map(|&j| problem.x1[j]));
+            x2.extend(idx.iter().map(|&j| problem.x2[j]));
+            for f in minimal.estimate(&x1, &x2) {
+                consider(f, &mut best, &mut r, rng);
+            }
+        }
+        let Some(b) = best else { break };
+        set_aside(problem, &b.f, b.significance.scale_px, &mut remaining);
+        if b.significance.is_meaningful() && unmet.is_empty() {
+            found.push(b);
+        } else {
+            unmet.push(b);
+        }
+    }
+    Ok(Peeled { found, unmet })
+}
+
+/// The solvers a search draws and refits with: `minimal` for the global samples and the scoring of
+/// their hypotheses, `refit` for the local optimisation of every new best (non-minimal fits).
+#[derive(Debug, Clone, Copy)]
+pub struct Solvers<M, E> {
+    /// The minimal solver of the global samples.
+    pub minimal: M,
+    /// The non-minimal solver of the local optimisation.
+    pub refit: E,
+}
+
+/// What [`peel`] found: at most the number of motions asked, `found` and `unmet` together.
+pub struct Peeled {
+    /// The meaningful motions, in the order found (each scored on the correspondences that remained
+    /// when it was found).
+    pub found: Vec<Scored>,
+    /// The best hypotheses of the searches from the first that found nothing meaningful on. A
+    /// motion of 20-30 matches among hundreds of wrong ones is not meaningful a contrario (the
+    /// choice of its k inliers among N costs C(N, k)), but with n given it is there, and the best
+    /// hypothesis on what is left is the likeliest part of it: these join the hypotheses the
+    /// starts are chosen from ([`pool`]), never the found motions (Hopkins155 with half the matches
+    /// re-paired: 17.59 -> 16.63 %, BENCHMARKS.md).
+    pub unmet: Vec<Scored>,
+}
+
+/// When the search found fewer motions than asked, the widest found motion may be a union of
+/// bodies: one F explains two bodies within a coarse scale, and a contrario that union is more
+/// meaningful than either body (on interleaved scenes the union's scale is several times a body's).
+/// Its inliers are searched for two motions at scales no coarser than the finest motion found, or
+/// than half the widest's when it is the only one (at its own scale the search finds the union
+/// again; Hopkins155 with half the matches re-paired: 18.18 % with this rule, 19.09 without,
+/// BENCHMARKS.md). The found motions with the widest replaced by the two parts, when both are found
+/// (None otherwise), are one more start, which the comparison of starts may keep or not.
+pub fn split_widest<M: Estimator, E: Estimator, R: Rng>(
+    problem: &Problem,
+    search: &JointNeighbours,
+    bg: &Background,
+    solvers: &Solvers<M, E>,
+    subset: &[usize],
+    found: &[Scored],
+    rng: &mut R,
+    deadline: &Deadline,
+) -> Result<Option<Vec<Matrix3<f64>>>, DeadlineExceeded> {
+    let scale = |s: &Scored| s.significance.scale_px;
+    let Some(widest) =
+        (0..found.len()).max_by(|&a, &b| scale(&found[a]).total_cmp(&scale(&found[b])))
+    else {
+        return Ok(None);
+    };
+    let finest = found.iter().map(scale).fold(f64::INFINITY, f64::min);
+    let limit = scale(&found[widest]);
+    let inliers: Vec<usize> = subset
+        .iter()
+        .zip(residuals_of(
+            &solvers.minimal,
+            &found[widest].f,
+            &problem.x1,
+            &problem.x2,
+            subset,
+        ))
+        .filter(|(_, d)| *d <= limit)
+        .map(|(&j, _)| j)
+        .collect();
+    let parts = peel(
+        problem,
+        search,
+        &bg.finer_than(if finest < limit { finest } else { 0.5 * limit }),
+        solvers,
+        &[],
+        &inliers,
+        2,
+        rng,
+        deadline,
+    )?
+    .found;
+    if parts.len() < 2 {
+        return Ok(None);
+    }
+    Ok(Some(
+        found
+            .iter()
+            .enumerate()
+            .filter(|&(i, _)| i != widest)
+            .map(|(_, s)| s.f)
+            .chain(parts.iter().map(|s| s.f))
+            .collect(),
+    ))
+}
+
+/// Remove from `remaining` the consensus of a found motion `f`: its correspondences within
+/// [`SET_ASIDE`] times its a-contrario scale.
+pub(crate) fn set_aside(
+    problem: &Problem,
+    f: &Matrix3<f64>,
+    scale_px: f64,
+    remaining: &mut Vec<usize>,
+) {
+    let limit = SET_ASIDE * scale_px;
+    remaining.retain(|&j| !(problem.sampson(f, j) <= limit));
+}

@@ -1,0 +1,156 @@
+//! The two-view pipeline's result: the solution and how n was chosen, assembled from the kept fit
+//! ([`finish`]): motions renumbered by first appearance, epipoles, the multibody F.
+
+use crate::geometry::fundamental::epipoles;
+use crate::two_view::closed_form::multibody::{from_fundamentals, Multibody};
+use crate::two_view::fit::{Fit, Start};
+use crate::two_view::problem::Problem;
+use crate::two_view::refine::{cost::MultibodyCost, Refinement};
+use nalgebra::{DMatrix, Matrix3, Vector3};
+
+/// Evidence for one candidate number of motions.
+#[derive(Debug, Clone, PartialEq)]
+pub struct CandidateScore {
+    /// Candidate n.
+    pub motions: usize,
+    /// log10 of the number of false alarms of the n-th motion the robust search found (below 0: it
+    /// is meaningful; the largest n whose motions are all meaningful wins); None when the search did
+    /// not reach n (the (n-1)-th was the last meaningful one, or the search did not run).
+    pub log10_nfa: Option<f64>,
+    /// Its consensus: correspondences within its a-contrario scale (0 when not reached).
+    pub inliers: usize,
+    /// sigma_min / sigma_next of the embedded data L_n (near 0: a clean fit); None when there are too
+    /// few points for the closed form.
+    pub rank_gap: Option<f64>,
+    /// Rank of L_n read off its singular-value gaps (M_n^2 - 1 for a clean fit); None as `rank_gap`.
+    pub rank: Option<usize>,
+    /// The smallest fraction of any motion's inliers that it alone explains (within 3 sigma of it,
+    /// beyond 3 sigma of the others), in the robust fit of n motions (reported, no longer the
+    /// criterion; None when the candidate was not fitted).
+    pub support: Option<f64>,
+    /// The largest, over the motions of the robust fit of n motions, log10 NFA of a motion on the
+    /// correspondences no other motion explains (a candidate qualifies below 0, see
+    /// [`motions::alone_log10_nfa`]; None when the candidate was not fitted).
+    pub log10_nfa_alone: Option<f64>,
+}
+
+/// Which evidence decided n.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Criterion {
+    /// n was given.
+    Given,
+    /// A clean rank deficiency of L_n (exact data).
+    Rank,
+    /// Every motion meaningful on its own (a contrario, on the correspondences the others leave) in
+    /// the robust fits of the candidates.
+    Support,
+}
+
+/// How n was chosen.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ModelSelection {
+    /// True when n was estimated (not given).
+    pub estimated: bool,
+    /// The evidence that decided.
+    pub criterion: Criterion,
+    /// One entry per candidate examined.
+    pub scores: Vec<CandidateScore>,
+}
+
+/// The result of a two-view solve. Motions are numbered by first appearance (point 0 has label 0).
+#[derive(Debug, Clone, PartialEq)]
+pub struct TwoViewSolution {
+    /// Number of motions n.
+    pub motions: usize,
+    /// Motion of each point, 0..n-1 (nearest by Sampson distance; smoothed by the spatial prior when
+    /// refining).
+    pub labels: Vec<usize>,
+    /// Points no motion explains: farther from their own motion than its inlier threshold (all false
+    /// with rejection off).
+    pub outliers: Vec<bool>,
+    /// Pixel F_i, unit norm, largest entry positive, x2^T F_i x1 = 0.
+    pub fundamentals: Vec<Matrix3<f64>>,
+    /// (view-1, view-2) epipoles of each F_i in pixels, unit norm: F e1 = 0, e2^T F = 0.
+    pub epipoles: Vec<(Vector3<f64>, Vector3<f64>)>,
+    /// The multibody F in Hartley-normalised coordinates: nu_n(T2 x2)^T M nu_n(T1 x1) = 0.
+    pub multibody: DMatrix<f64>,
+    /// Hartley normalisation of view 1.
+    pub t1: Matrix3<f64>,
+    /// Hartley normalisation of view 2.
+    pub t2: Matrix3<f64>,
+    /// Sampson distance (px) of each point to its own motion's F.
+    pub residuals_px: Vec<f64>,
+    /// How n was chosen.
+    pub model_selection: ModelSelection,
+    /// What the optimal refinement did (None when it was off).
+    pub refinement: Option<Refinement>,
+    /// Essential matrices E_i = K2^T F_i K1 (unit norm, largest entry positive, label order) in
+    /// calibrated mode.
+    pub essentials: Option<Vec<Matrix3<f64>>>,
+    /// Inlier threshold (px) of each motion, label order, for a point whose neighbourhood tells
+    /// nothing (each point's own moves with its neighbours' agreement; None with rejection off).
+    pub inlier_thresholds_px: Option<Vec<f64>>,
+    /// Robust noise level (px) of the inliers' distances to their own motion.
+    pub noise_px: f64,
+    /// The start the kept fit came from.
+    pub start: Start,
+}
+
+impl TwoViewSolution {
+    /// The contract's labels: each point's motion, -1 for an outlier.
+    pub fn signed_labels(&self) -> Vec<i64> {
+        crate::labels::signed(&self.labels, &self.outliers)
+    }
+}
+
+/// Assemble the solution from a fit: motions renumbered by first appearance among the inliers;
+/// epipoles in pixels; the multibody F the closed form found, or (when it was skipped) the one of the
+/// fitted motions.
+pub fn finish(
+    problem: &Problem,
+    mb: Option<Multibody>,
+    fit: Fit,
+    essentials: Option<Vec<Matrix3<f64>>>,
+    model_selection: ModelSelection,
+) -> TwoViewSolution {
+    let n = fit.fundamentals.len();
+    let outliers = fit.outliers;
+    // Motions no inlier kept go last, in their original order.
+    let inlier_labels = fit.labels.iter().zip(&outliers).filter(|(_, out)| !**out);
+    let order = crate::labels::first_appearance(inlier_labels.map(|(&l, _)| l), n);
+    let mut rank = vec![0; n];
+    for (new, &old) in order.iter().enumerate() {
+        rank[old] = new;
+    }
+    let fundamentals: Vec<Matrix3<f64>> = order
+        .iter()
+        .map(|&i| crate::geometry::canonical_matrix(&fit.fundamentals[i]))
+        .collect();
+    TwoViewSolution {
+        motions: n,
+        labels: fit.labels.iter().map(|&l| rank[l]).collect(),
+        outliers,
+        epipoles: fundamentals.iter().map(epipoles).collect(),
+        multibody: match mb {
+            Some(mb) => mb.matrix,
+            None => {
+                let cost = MultibodyCost::new(problem, None);
+                let normalised: Vec<Matrix3<f64>> =
+                    fundamentals.iter().map(|f| cost.to_normalised(f)).collect();
+                Multibody::from_matrix(from_fundamentals(&normalised), n).matrix
+            }
+        },
+        fundamentals,
+        t1: problem.t1,
+        t2: problem.t2,
+        residuals_px: fit.residuals_px,
+        model_selection,
+        refinement: fit.refinement,
+        essentials: essentials.map(|es| order.iter().map(|&i| es[i]).collect()),
+        inlier_thresholds_px: fit
+            .thresholds
+            .map(|t| order.iter().map(|&i| t.reference[i]).collect()),
+        noise_px: fit.sigma_px,
+        start: fit.start,
+    }
+}

@@ -1,0 +1,133 @@
+//! The two-view pipeline from end to end (DESIGN.md §3): the stages in order, from the checked input to
+//! the solution.
+
+use crate::solve_error::SolveError;
+use crate::two_view::closed_form::multibody::Multibody;
+use crate::two_view::hypotheses::search::Search;
+use crate::two_view::labelling::smooth::Neighbourhood;
+use crate::two_view::problem::Problem;
+use crate::two_view::selection::starts::Choices;
+use crate::two_view::solution::{Criterion, ModelSelection, TwoViewSolution};
+use crate::two_view::{
+    calibrated, choice, motions, points_needed, solution, Init, TwoViewInput, TwoViewOptions,
+};
+
+/// The fits on which the candidate numbers of motions are compared when n is estimated: from every
+/// start, as the chosen n is returned. Measured against the single-choice fits with the a-contrario
+/// test of [`motions::alone_log10_nfa`]: n right on 120 against 116 of the 155 Hopkins155 pairs, 11
+/// against 10 of 22 KT3DMoSeg pairs, 12 against 10 of 14 adelaide_static pairs, 60 against 59 of 60
+/// synthetic scenes with 40 % wrong matches (with the unique-support fraction, the criterion before,
+/// the single-choice fits were the better ones).
+const COMPARE: Choices = Choices::Diverse;
+
+/// Solve the two-view problem: estimate (or take) n, fit and refine the motions, label the points.
+pub fn solve(
+    input: &TwoViewInput,
+    options: &TwoViewOptions,
+) -> Result<TwoViewSolution, SolveError> {
+    let problem = Problem::new(input)?;
+    let candidates = motions::candidates(&problem, options)?;
+    let most = candidates.iter().copied().max().unwrap_or(1);
+    let search = if options.motions.is_some() && options.init == Init::Algebraic {
+        Search::none(&problem, options)
+    } else {
+        Search::run(&problem, most, options)?
+    };
+    let mut evidence = Vec::with_capacity(candidates.len());
+    for &n in &candidates {
+        options.deadline.check()?;
+        // The closed form is a start, and (n estimated) the rank evidence.
+        let closed_form = problem.len() >= points_needed(n)
+            && (options.init != Init::Sampling || options.motions.is_none());
+        let algebraic = if closed_form {
+            Some(motions::algebraic(&problem, n, &options.deadline)?)
+        } else {
+            None
+        };
+        let clean = algebraic
+            .as_ref()
+            .is_some_and(|(gap, _)| motions::is_clean(n, gap, problem.len()));
+        evidence.push(motions::Evidence::new(n, algebraic, &search));
+        if clean && options.motions.is_none() {
+            break;
+        }
+    }
+    let graph = if options.refine && options.smoothing > 0.0 {
+        Neighbourhood::new(&problem)
+    } else {
+        Neighbourhood::none(problem.len())
+    };
+    let fit_n = |mb: Option<&Multibody>, n: usize, choices: Choices| {
+        choice::fit_motions(&problem, &graph, mb, &search, n, choices, options)
+    };
+    let fit_candidate = |e: &mut motions::Evidence, choices: Choices| {
+        let mb = e
+            .multibody
+            .take()
+            .filter(|_| options.init != Init::Sampling);
+        let fit = fit_n(mb.as_ref(), e.score.motions, choices);
+        (mb, fit)
+    };
+    let last = evidence.len() - 1;
+    let (criterion, mb, mut fitted) = if options.motions.is_some() {
+        let (mb, fit) = fit_candidate(&mut evidence[0], Choices::Diverse);
+        (Criterion::Given, mb, fit?)
+    } else if evidence[last].is_clean(problem.len()) {
+        let (mb, fit) = fit_candidate(&mut evidence[last], Choices::Diverse);
+        (Criterion::Rank, mb, fit?)
+    } else {
+        // Candidates are compared on their fits from every start (COMPARE), and the chosen one is
+        // returned as fitted.
+        let mut fits = Vec::with_capacity(evidence.len());
+        for e in evidence.iter_mut() {
+            let (mb, fit) = fit_candidate(e, COMPARE);
+            let fit = fit?;
+            e.score.support = Some(motions::unique_support(&problem, &fit));
+            e.score.log10_nfa_alone =
+                Some(motions::alone_log10_nfa(&problem, &fit, &search.background));
+            fits.push((mb, fit));
+        }
+        // One motion always qualifies (the fallback); more only when each is meaningful alone.
+        let best = (0..fits.len())
+            .rev()
+            .find(|&i| {
+                evidence[i].score.motions == 1
+                    || evidence[i]
+                        .score
+                        .log10_nfa_alone
+                        .is_some_and(|v| v < motions::MAX_LOG10_NFA_ALONE)
+            })
+            .unwrap_or(0);
+        let (mb, compared) = fits.swap_remove(best);
+        let n = evidence[best].score.motions;
+        // One motion has one choice: its single-choice fit is already the full one.
+        let fit = if n > 1 && COMPARE != Choices::Diverse {
+            fit_n(mb.as_ref(), n, Choices::Diverse)?
+        } else {
+            compared
+        };
+        (Criterion::Support, mb, fit)
+    };
+    let essentials = match &options.intrinsics {
+        Some((k1, k2)) => Some(calibrated::refine_essentials(
+            &problem,
+            &mut fitted,
+            k1,
+            k2,
+            options,
+        )?),
+        None => None,
+    };
+    let model_selection = ModelSelection {
+        estimated: options.motions.is_none(),
+        criterion,
+        scores: evidence.into_iter().map(|e| e.score).collect(),
+    };
+    Ok(solution::finish(
+        &problem,
+        mb,
+        fitted,
+        essentials,
+        model_selection,
+    ))
+}
