@@ -42,7 +42,7 @@ def multi_frame_sets(data, out):
                 base["image_size"] = seq["image_size"]
             cases = [("mf-given", dict(base, motions=seq["motions"])), ("mf-estimated", base)]
             if dataset == "hopkins155" and k % 5 == 0:
-                cases += [(f"mf-{m}", dict(base, motions=seq["motions"], options={"method": m}))
+                cases += [(f"mf-{m}", dict(base, motions=seq["motions"], method=m))
                           for m in METHODS if m != "fused-lsa"]
             for case, request in cases:
                 name = f"{dataset}-{case}"
@@ -86,7 +86,8 @@ def answer(bin_, kind, path):
     try:
         body = json.loads(run.stdout)
     except ValueError:
-        body = {"unparsed_stdout": run.stdout.decode(errors="replace"), "status": run.returncode}
+        body = {"stdout": run.stdout.decode(errors="replace"), "status": run.returncode,
+                "stderr": run.stderr.decode(errors="replace")}
     if isinstance(body, dict):
         body.pop("timings_ms", None)
     return json.dumps(body, sort_keys=True, separators=(",", ":")).encode()

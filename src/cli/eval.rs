@@ -1,6 +1,7 @@
 //! `multibody eval DIR --method M [--json OUT] [--plot OUT.svg]`: run a method over every sequence of a
 //! data folder and print the benchmark table (progress on stderr), optionally its histogram as SVG.
 
+use super::eval_solver::Solver;
 use multibody::api::multi_frame::MethodDto;
 use multibody::eval::{self, SequenceResult};
 use multibody::multi_frame::{self, Method, MultiFrameInput, MultiFrameOptions};
@@ -256,17 +257,6 @@ fn write_outputs<'a>(
         }
     }
     status
-}
-
-/// Labels (-1: outlier) of every trajectory of a sequence, or why there are none.
-pub type SolveSequence = dyn Fn(&eval::Sequence) -> Result<Vec<i64>, String>;
-
-/// A named way to label one sequence.
-pub struct Solver {
-    /// What the table header says.
-    pub name: String,
-    /// Labels (-1: outlier) of every trajectory, or why there are none.
-    pub solve: Box<SolveSequence>,
 }
 
 /// The multi-frame solver with `method` (None: the default), given the true number of motions unless

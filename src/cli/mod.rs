@@ -2,9 +2,11 @@
 //! `plot`, SVG).
 
 mod eval;
+mod eval_solver;
 mod eval_two_view;
 mod plot;
 mod progress;
+mod scene_args;
 mod serve;
 mod synth;
 mod synth_multi_frame;

@@ -1,5 +1,6 @@
 //! `multibody synth ...`: synthetic requests with ground truth.
 
+use super::scene_args::SceneArgs;
 use multibody::api::two_view::{rows3, Intrinsics, TwoViewRequest};
 use multibody::synth::{Contaminated, Layout, OutlierKind, SceneSpec, IMAGE_SIZE};
 use std::process::ExitCode;
@@ -11,36 +12,6 @@ pub enum Command {
     TwoView(TwoViewArgs),
     /// F frames of n rigid bodies in front of a static camera (640 x 480 image, strong perspective).
     MultiFrame(super::synth_multi_frame::Args),
-}
-
-/// The flags of every synthetic scene.
-#[derive(Debug, clap::Args)]
-pub struct SceneArgs {
-    /// Number of motions.
-    #[arg(long, default_value_t = 2)]
-    pub motions: usize,
-    /// Gaussian pixel noise (standard deviation).
-    #[arg(long, default_value_t = 0.0)]
-    pub noise: f64,
-    /// Seed.
-    #[arg(long, default_value_t = 0)]
-    pub seed: u64,
-    /// Focal length in pixels.
-    #[arg(long, default_value_t = 500.0)]
-    pub focal: f64,
-    /// Include `motions` in the request (otherwise the solver estimates it).
-    #[arg(long)]
-    pub give_motions: bool,
-}
-
-impl SceneArgs {
-    /// Why the flags describe no scene, if they do not.
-    pub fn check(&self) -> Result<(), String> {
-        if self.motions == 0 || !self.noise.is_finite() || self.noise < 0.0 || !(self.focal > 0.0) {
-            return Err("need motions >= 1, noise >= 0 and focal > 0".into());
-        }
-        Ok(())
-    }
 }
 
 /// Arguments of `synth two-view`.

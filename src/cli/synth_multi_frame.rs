@@ -10,7 +10,7 @@ use std::process::ExitCode;
 pub struct Args {
     /// Motions, noise, seed, focal length.
     #[command(flatten)]
-    scene: super::synth::SceneArgs,
+    scene: super::scene_args::SceneArgs,
     /// Points per motion.
     #[arg(long, default_value_t = 60)]
     points: usize,

@@ -20,10 +20,12 @@
 //! are seen) agree; a pair never seen together has affinity 0. When no frame pair has enough tracks
 //! for the two-view fits (8 per motion), step 2's segmentation is the answer.
 
-use super::{lsa, neighbour_fill, outliers, pairwise, preference, rejected, run, run_with};
-use super::{spectral, Split};
-use super::{Factorization, MultiFrameInput, MultiFrameOptions, Normalized, Segmentation};
-use super::{SolveError, TrackInput};
+use super::alternation::{run, run_with};
+use super::normalized::Normalized;
+use super::solution::rejected;
+use super::sturm_triggs::Factorization;
+use super::{lsa, neighbour_fill, outliers, pairwise, preference, spectral, Split};
+use super::{MultiFrameInput, MultiFrameOptions, Segmentation, SolveError, TrackInput};
 use nalgebra::DMatrix;
 
 /// The segmentation, the per-motion factorisations of the filled trajectories, and those

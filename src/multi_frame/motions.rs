@@ -20,7 +20,8 @@
 //! points, or two image regions) can look like two clean groups, but each half's epipolar geometry
 //! explains the other half; two bodies' do not. BENCHMARKS.md has the measurements.
 
-use super::{SolveError, MAX_MOTIONS, MIN_POINTS_PER_MOTION};
+use super::{SolveError, MIN_POINTS_PER_MOTION};
+use crate::labels::MAX_MOTIONS;
 
 /// Smallest residual drop that justifies one more motion.
 pub const MIN_DROP: f64 = 2.0;

@@ -17,10 +17,13 @@
 //! so each motion is first refitted to the better half of its tracks, then rejection and refits to
 //! the inliers alternate ([`find`]).
 
-use super::{depths, labels, pairwise, Factorization, Normalized, MIN_POINTS_PER_MOTION};
+use super::normalized::Normalized;
+use super::sturm_triggs::Factorization;
+use super::{depths, pairwise, MIN_POINTS_PER_MOTION};
 use crate::deadline::Deadline;
 use crate::geometry::fundamental::{eight_point, homogeneous, sampson_distance};
 use crate::geometry::normalize;
+use crate::labels;
 use crate::solve_error::SolveError;
 use crate::stats::median;
 use nalgebra::{Matrix3, Matrix3x4, Vector2, Vector3, Vector4};

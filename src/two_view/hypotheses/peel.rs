@@ -121,25 +121,26 @@ impl<'a> NearPools<'a> {
 /// finds nothing meaningful, its best hypothesis and those of the searches after it (each one's
 /// consensus set aside in turn) are [`Peeled::unmet`]. Stops early when fewer than a sample's worth
 /// of correspondences remain.
-#[allow(clippy::too_many_arguments)]
 pub fn peel<M: Estimator, E: Estimator, R: Rng>(
-    problem: &Problem,
-    search: &JointNeighbours,
-    bg: &Background,
-    solvers: &Solvers<M, E>,
+    sampler: &Sampler<M, E>,
     local: &[Scored],
     subset: &[usize],
     motions: usize,
     rng: &mut R,
     deadline: &Deadline,
 ) -> Result<Peeled, DeadlineExceeded> {
+    let &Sampler {
+        problem,
+        neighbours: search,
+        background: bg,
+        solvers: Solvers { minimal, refit },
+    } = sampler;
     let mut remaining: Vec<usize> = subset.to_vec();
     let mut found = Vec::new();
     let mut unmet = Vec::new();
     let mut r = Vec::with_capacity(subset.len());
     let mut pools = NearPools::new(search, problem.len());
     let one_motion = motions == 1;
-    let Solvers { minimal, refit } = solvers;
     let (mut x1, mut x2) = (Vec::new(), Vec::new());
     while found.len() + unmet.len() < motions && remaining.len() > M::SAMPLE_SIZE + 1 {
         let mut best: Option<Scored> = None;
@@ -243,6 +244,27 @@ pub struct Solvers<M, E> {
     pub refit: E,
 }
 
+/// What a search samples from: the correspondences, their joint-space neighbours (for the guided
+/// samples), the background model that scores hypotheses, and the solvers.
+pub struct Sampler<'a, M, E> {
+    /// The correspondences.
+    pub problem: &'a Problem,
+    /// Their joint-space neighbours.
+    pub neighbours: &'a JointNeighbours,
+    /// The a-contrario background model.
+    pub background: &'a Background,
+    /// The minimal and refit solvers.
+    pub solvers: &'a Solvers<M, E>,
+}
+
+impl<M, E> Clone for Sampler<'_, M, E> {
+    fn clone(&self) -> Self {
+        *self
+    }
+}
+
+impl<M, E> Copy for Sampler<'_, M, E> {}
+
 /// What [`peel`] found: at most the number of motions asked, `found` and `unmet` together.
 pub struct Peeled {
     /// The meaningful motions, in the order found (each scored on the correspondences that remained
@@ -266,15 +288,13 @@ pub struct Peeled {
 /// BENCHMARKS.md). The found motions with the widest replaced by the two parts, when both are found
 /// (None otherwise), are one more start, which the comparison of starts may keep or not.
 pub fn split_widest<M: Estimator, E: Estimator, R: Rng>(
-    problem: &Problem,
-    search: &JointNeighbours,
-    bg: &Background,
-    solvers: &Solvers<M, E>,
+    sampler: &Sampler<M, E>,
     subset: &[usize],
     found: &[Scored],
     rng: &mut R,
     deadline: &Deadline,
 ) -> Result<Option<Vec<Matrix3<f64>>>, DeadlineExceeded> {
+    let problem = sampler.problem;
     let scale = |s: &Scored| s.significance.scale_px;
     let Some(widest) =
         (0..found.len()).max_by(|&a, &b| scale(&found[a]).total_cmp(&scale(&found[b])))
@@ -286,7 +306,7 @@ pub fn split_widest<M: Estimator, E: Estimator, R: Rng>(
     let inliers: Vec<usize> = subset
         .iter()
         .zip(residuals_of(
-            &solvers.minimal,
+            &sampler.solvers.minimal,
             &found[widest].f,
             &problem.x1,
             &problem.x2,
@@ -295,11 +315,14 @@ pub fn split_widest<M: Estimator, E: Estimator, R: Rng>(
         .filter(|(_, d)| *d <= limit)
         .map(|(&j, _)| j)
         .collect();
+    let finer = sampler
+        .background
+        .finer_than(if finest < limit { finest } else { 0.5 * limit });
     let parts = peel(
-        problem,
-        search,
-        &bg.finer_than(if finest < limit { finest } else { 0.5 * limit }),
-        solvers,
+        &Sampler {
+            background: &finer,
+            ..*sampler
+        },
         &[],
         &inliers,
         2,

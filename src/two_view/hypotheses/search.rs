@@ -7,7 +7,7 @@ use crate::solve_error::SolveError;
 use crate::two_view::coherence::Coherence;
 use crate::two_view::contrario::Background;
 use crate::two_view::hypotheses::local::{self, Scored};
-use crate::two_view::hypotheses::peel::{self, Peeled, Solvers};
+use crate::two_view::hypotheses::peel::{self, Peeled, Sampler, Solvers};
 use crate::two_view::neighbours::JointNeighbours;
 use crate::two_view::problem::Problem;
 use crate::two_view::TwoViewOptions;
@@ -71,11 +71,14 @@ impl Search {
             &options.deadline,
         )?;
         let neighbours = JointNeighbours::new(problem);
-        let Peeled { found, unmet } = peel::peel(
+        let sampler = Sampler {
             problem,
-            &neighbours,
-            &background,
-            &SOLVERS,
+            neighbours: &neighbours,
+            background: &background,
+            solvers: &SOLVERS,
+        };
+        let Peeled { found, unmet } = peel::peel(
+            &sampler,
             &local,
             &subset,
             motions,
@@ -85,16 +88,7 @@ impl Search {
         // Only with n given: there must be n motions, so fewer found means a union; with n
         // estimated, fewer found may mean the candidate is too large.
         let split = if options.motions.is_some() && !found.is_empty() && found.len() < motions {
-            peel::split_widest(
-                problem,
-                &neighbours,
-                &background,
-                &SOLVERS,
-                &subset,
-                &found,
-                &mut rng,
-                &options.deadline,
-            )?
+            peel::split_widest(&sampler, &subset, &found, &mut rng, &options.deadline)?
         } else {
             None
         };

@@ -1,0 +1,154 @@
+//! The perspective alternation (DESIGN.md §4): initialise a segmentation, then alternate per-motion
+//! Sturm–Triggs factorisation and subspace segmentation (GPCA or LSA) of the depth-scaled trajectories
+//! until the labels stop changing; the GPCA variants end with rounds of reassignment to the best
+//! fitting motion, `siminit-lsa` keeps a round only while it lowers the rank-4 residual.
+
+use crate::labels;
+use crate::multi_frame::motions::{self, MotionEvidence, MotionScore, Split};
+use crate::multi_frame::normalized::{objective, Normalized};
+use crate::multi_frame::options::Segmenter;
+use crate::multi_frame::solution::Segmentation;
+use crate::multi_frame::sturm_triggs::Factorization;
+use crate::multi_frame::{gpca, interaction, lsa};
+use crate::multi_frame::{Method, MultiFrameOptions};
+use crate::solve_error::SolveError;
+use nalgebra::DMatrix;
+
+/// Choose n (given, or the best of the candidates by the residual drop), then segment. With
+/// `factorize_affine`, the affine baselines also return the per-motion factorisations of their labels.
+pub(crate) fn run(
+    data: &Normalized,
+    options: &MultiFrameOptions,
+    factorize_affine: bool,
+) -> Result<(Segmentation, Vec<Factorization>), SolveError> {
+    run_with(data, options, factorize_affine, |_, _| Ok(None))
+}
+
+/// [`run`], where, when n is estimated, `relabel` may replace each candidate's labels and score how
+/// they split (`fused-lsa`); the chosen candidate is then factorised with its new labels.
+pub(crate) fn run_with(
+    data: &Normalized,
+    options: &MultiFrameOptions,
+    factorize_affine: bool,
+    mut relabel: impl FnMut(usize, &[Factorization]) -> Result<Option<(Vec<usize>, Split)>, SolveError>,
+) -> Result<(Segmentation, Vec<Factorization>), SolveError> {
+    if let Some(n) = options.motions {
+        let evidence = motions::given(n, data.len())?;
+        return alternate(data, options, evidence, factorize_affine);
+    }
+    let mut results = Vec::new();
+    let evidence = motions::estimate(data.len(), options.max_motions, |n| {
+        let mut result = alternate(
+            data,
+            options,
+            MotionEvidence {
+                motions: n,
+                estimated: true,
+                scores: Vec::new(),
+            },
+            true,
+        )?;
+        let residual = (objective(&result.1) / data.len() as f64).sqrt();
+        let split = if n >= 2 && residual >= motions::EXACT {
+            relabel(n, &result.1)?.map(|(labels, split)| {
+                result.0.labels = labels;
+                split
+            })
+        } else {
+            None
+        };
+        results.push(result);
+        Ok(MotionScore {
+            motions: n,
+            residual,
+            split,
+        })
+    })?;
+    let n = evidence.motions;
+    let relabelled = evidence.scores[n - 1].split.is_some();
+    let (mut segmentation, mut facts) = results.swap_remove(n - 1);
+    if relabelled {
+        facts = data.factorize(&segmentation.labels, n, &options.deadline)?;
+    }
+    segmentation.evidence = evidence;
+    Ok((segmentation, facts))
+}
+
+/// Initialise and alternate for the n of `evidence`.
+fn alternate(
+    data: &Normalized,
+    options: &MultiFrameOptions,
+    evidence: MotionEvidence,
+    factorize_affine: bool,
+) -> Result<(Segmentation, Vec<Factorization>), SolveError> {
+    let n = evidence.motions;
+    let deadline = &options.deadline;
+    let segment_with = |m: &DMatrix<f64>| -> Result<Vec<usize>, SolveError> {
+        Ok(labels::canonical(&match options.method.segmenter() {
+            Segmenter::Gpca => gpca::segment(m, n, options.seed, deadline)?,
+            Segmenter::Lsa => lsa::segment(m, n, options.seed, deadline)?,
+        }))
+    };
+    let mut labels = match options.method {
+        Method::DepthinitGpca | Method::DepthinitLsa => {
+            segment_with(&data.scaled(&DMatrix::from_element(data.frames(), data.len(), 1.0)))?
+        }
+        Method::SiminitLsa => labels::canonical(&interaction::segment(
+            &data.affine(),
+            n,
+            options.seed,
+            deadline,
+        )?),
+        _ => segment_with(&data.affine())?,
+    };
+    options.deadline.check()?;
+    if options.method.is_affine() {
+        let facts = if factorize_affine {
+            data.factorize(&labels, n, &options.deadline)?
+        } else {
+            Vec::new()
+        };
+        return Ok((
+            Segmentation {
+                motions: n,
+                labels,
+                iterations: 0,
+                converged: true,
+                evidence,
+                rejection: None,
+            },
+            facts,
+        ));
+    }
+    let (mut iterations, mut converged) = (0, false);
+    let mut facts = data.factorize(&labels, n, &options.deadline)?;
+    while iterations < options.max_iterations {
+        options.deadline.check()?;
+        iterations += 1;
+        let next = segment_with(&data.scaled(&data.best_depths(&facts, deadline)?))?;
+        if next == labels {
+            converged = true;
+            break;
+        }
+        let next_facts = data.factorize(&next, n, &options.deadline)?;
+        if options.method.descends() && objective(&next_facts) >= objective(&facts) {
+            converged = true;
+            break;
+        }
+        (labels, facts) = (next, next_facts);
+    }
+    if options.method.segmenter() == Segmenter::Gpca {
+        (labels, facts) = data.polish(labels, facts, n, &options.deadline)?;
+    }
+    Ok((
+        Segmentation {
+            motions: n,
+            labels,
+            iterations,
+            converged,
+            evidence,
+            rejection: None,
+        },
+        facts,
+    ))
+}

@@ -1,0 +1,153 @@
+//! Multi-frame input: trajectories with every entry (`MultiFrameInput`) or with missing entries
+//! (`TrackInput`), and the shape and value rules every request passes (the one place they are written).
+
+use crate::solve_error::SolveError;
+use nalgebra::Vector2;
+
+/// Most trajectories per solve: the segmenters build one dense P x P affinity (5000 points: 200 MB).
+pub const MAX_POINTS: usize = 5000;
+
+/// Points every motion needs at least.
+pub const MIN_POINTS_PER_MOTION: usize = 5;
+
+/// Trajectories: `frames[f][p]` is point p in frame f, pixels.
+#[derive(Debug, Clone, PartialEq)]
+pub struct MultiFrameInput {
+    /// F frames of P points each.
+    pub frames: Vec<Vec<Vector2<f64>>>,
+}
+
+/// Trajectories that may have missing entries: `frames[f][p]` is point p in frame f (pixels), or `None`
+/// where track p is not seen in frame f. Every track needs at least 2 observed frames.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TrackInput {
+    /// F frames of P entries each.
+    pub frames: Vec<Vec<Option<Vector2<f64>>>>,
+}
+
+impl TrackInput {
+    /// The number of tracks with at least one missing entry (tracks: the length of frame 0).
+    pub fn incomplete_tracks(&self) -> usize {
+        let points = self.frames.first().map_or(0, Vec::len);
+        (0..points)
+            .filter(|&p| {
+                self.frames
+                    .iter()
+                    .any(|frame| frame.get(p).is_none_or(Option::is_none))
+            })
+            .count()
+    }
+
+    /// The complete trajectories, when no entry is missing (None otherwise).
+    pub fn complete(&self) -> Option<MultiFrameInput> {
+        let frames: Option<Vec<Vec<Vector2<f64>>>> = self
+            .frames
+            .iter()
+            .map(|frame| frame.iter().copied().collect())
+            .collect();
+        frames.map(|frames| MultiFrameInput { frames })
+    }
+}
+
+impl From<&MultiFrameInput> for TrackInput {
+    fn from(input: &MultiFrameInput) -> Self {
+        Self {
+            frames: input
+                .frames
+                .iter()
+                .map(|frame| frame.iter().copied().map(Some).collect())
+                .collect(),
+        }
+    }
+}
+
+/// The complete input of a method that needs it, after the shape checks of [`TrackInput::check`].
+pub(crate) fn complete_for(input: &TrackInput) -> Result<MultiFrameInput, SolveError> {
+    input.check()?;
+    match input.complete() {
+        Some(complete) => Ok(complete),
+        None => {
+            let incomplete = input.incomplete_tracks();
+            let points = input.frames.first().map_or(0, Vec::len);
+            let first = input.frames.iter().enumerate().find_map(|(f, frame)| {
+                frame
+                    .iter()
+                    .position(Option::is_none)
+                    .map(|p| format!("frames[{f}][{p}]"))
+            });
+            Err(SolveError::IncompleteTracks {
+                incomplete,
+                points,
+                path: first.unwrap_or_else(|| "frames".into()),
+            })
+        }
+    }
+}
+
+/// The shape and value rules of trajectories (the one place they are written): at least 2 frames of
+/// equally many entries (at most [`MAX_POINTS`]), finite where present, every track seen in at least
+/// 2 frames. `entry` reads an entry as a point (None: missing).
+fn check_frames<T>(
+    frames: &[Vec<T>],
+    entry: impl Fn(&T) -> Option<&Vector2<f64>>,
+) -> Result<(), SolveError> {
+    let invalid = |message: String, path: String| SolveError::InvalidInput {
+        message,
+        path: Some(path),
+    };
+    if frames.len() < 2 {
+        return Err(invalid(
+            format!("need at least 2 frames, got {}", frames.len()),
+            "frames".into(),
+        ));
+    }
+    let p = frames[0].len();
+    if p > MAX_POINTS {
+        return Err(invalid(
+            format!("{p} trajectories exceed the solver's limit of {MAX_POINTS}"),
+            "frames[0]".into(),
+        ));
+    }
+    let mut seen = vec![0usize; p];
+    for (f, frame) in frames.iter().enumerate() {
+        if frame.len() != p {
+            return Err(invalid(
+                format!("frame {f} has {} points, frame 0 has {p}", frame.len()),
+                format!("frames[{f}]"),
+            ));
+        }
+        for (j, x) in frame.iter().enumerate() {
+            if let Some(x) = entry(x) {
+                if let Some(k) = x.iter().position(|v| !v.is_finite()) {
+                    return Err(SolveError::not_finite(format!("frames[{f}][{j}][{k}]")));
+                }
+                seen[j] += 1;
+            }
+        }
+    }
+    match seen.iter().position(|&k| k < 2) {
+        Some(j) => Err(invalid(
+            format!(
+                "trajectory {j} is seen in {} frame(s) (frames[f][{j}] is null elsewhere): a \
+                 trajectory needs at least 2 observed frames",
+                seen[j]
+            ),
+            "frames".into(),
+        )),
+        None => Ok(()),
+    }
+}
+
+impl TrackInput {
+    /// The shape and value rules (see [`check_frames`]).
+    pub fn check(&self) -> Result<(), SolveError> {
+        check_frames(&self.frames, |x| x.as_ref())
+    }
+}
+
+impl MultiFrameInput {
+    /// The shape and value rules (see [`check_frames`]).
+    pub fn check(&self) -> Result<(), SolveError> {
+        check_frames(&self.frames, |x| Some(x))
+    }
+}
