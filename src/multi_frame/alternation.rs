@@ -7,10 +7,10 @@ use crate::labels;
 use crate::multi_frame::motions::{self, MotionEvidence, MotionScore, Split};
 use crate::multi_frame::normalized::{objective, Normalized};
 use crate::multi_frame::options::Segmenter;
+use crate::multi_frame::options::{Method, MultiFrameOptions};
 use crate::multi_frame::solution::Segmentation;
 use crate::multi_frame::sturm_triggs::Factorization;
 use crate::multi_frame::{gpca, interaction, lsa};
-use crate::multi_frame::{Method, MultiFrameOptions};
 use crate::solve_error::SolveError;
 use nalgebra::DMatrix;
 

@@ -21,11 +21,15 @@
 //! for the two-view fits (8 per motion), step 2's segmentation is the answer.
 
 use super::alternation::{run, run_with};
+use super::input::{MultiFrameInput, TrackInput};
+use super::motions::Split;
 use super::normalized::Normalized;
+use super::options::MultiFrameOptions;
 use super::solution::rejected;
+use super::solution::Segmentation;
 use super::sturm_triggs::Factorization;
-use super::{lsa, neighbour_fill, outliers, pairwise, preference, spectral, Split};
-use super::{MultiFrameInput, MultiFrameOptions, Segmentation, SolveError, TrackInput};
+use super::{lsa, neighbour_fill, outliers, pairwise, preference, spectral};
+use crate::solve_error::SolveError;
 use nalgebra::DMatrix;
 
 /// The segmentation, the per-motion factorisations of the filled trajectories, and those

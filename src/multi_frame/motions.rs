@@ -20,8 +20,9 @@
 //! points, or two image regions) can look like two clean groups, but each half's epipolar geometry
 //! explains the other half; two bodies' do not. BENCHMARKS.md has the measurements.
 
-use super::{SolveError, MIN_POINTS_PER_MOTION};
+use super::input::MIN_POINTS_PER_MOTION;
 use crate::labels::MAX_MOTIONS;
+use crate::solve_error::SolveError;
 
 /// Smallest residual drop that justifies one more motion.
 pub const MIN_DROP: f64 = 2.0;

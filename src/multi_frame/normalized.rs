@@ -5,8 +5,9 @@
 use crate::deadline::Deadline;
 use crate::geometry::normalize;
 use crate::labels;
+use crate::multi_frame::input::{MultiFrameInput, MIN_POINTS_PER_MOTION};
 use crate::multi_frame::sturm_triggs::{self, Factorization};
-use crate::multi_frame::{depths, project, MultiFrameInput, MIN_POINTS_PER_MOTION};
+use crate::multi_frame::{depths, project};
 use crate::solve_error::SolveError;
 use nalgebra::{DMatrix, Matrix3, Vector2, Vector3};
 

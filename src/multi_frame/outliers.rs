@@ -17,9 +17,10 @@
 //! so each motion is first refitted to the better half of its tracks, then rejection and refits to
 //! the inliers alternate ([`find`]).
 
+use super::input::MIN_POINTS_PER_MOTION;
 use super::normalized::Normalized;
 use super::sturm_triggs::Factorization;
-use super::{depths, pairwise, MIN_POINTS_PER_MOTION};
+use super::{depths, pairwise};
 use crate::deadline::Deadline;
 use crate::geometry::fundamental::{eight_point, homogeneous, sampson_distance};
 use crate::geometry::normalize;

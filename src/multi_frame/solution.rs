@@ -4,10 +4,11 @@
 
 use crate::labels;
 use crate::multi_frame::details::{self, MotionDetail};
+use crate::multi_frame::motions::MotionEvidence;
 use crate::multi_frame::normalized::Normalized;
+use crate::multi_frame::options::{Method, MultiFrameOptions};
 use crate::multi_frame::outliers;
 use crate::multi_frame::sturm_triggs::Factorization;
-use crate::multi_frame::{Method, MotionEvidence, MultiFrameOptions};
 use crate::solve_error::SolveError;
 use nalgebra::DMatrix;
 

@@ -3,8 +3,8 @@
 
 use crate::geometry::fundamental::eight_point;
 use crate::solve_error::SolveError;
+use crate::two_view::input::TwoViewOptions;
 use crate::two_view::problem::Problem;
-use crate::two_view::TwoViewOptions;
 use nalgebra::Matrix3;
 
 /// Most rounds of Sampson reassignment.

@@ -6,10 +6,10 @@ use crate::geometry::canonical_matrix;
 use crate::solve_error::SolveError;
 use crate::two_view::assign::own_distances;
 use crate::two_view::fit::Fit;
+use crate::two_view::input::TwoViewOptions;
 use crate::two_view::problem::Problem;
 use crate::two_view::refine::refine;
 use crate::two_view::refine::RefineOptions;
-use crate::two_view::TwoViewOptions;
 use nalgebra::Matrix3;
 
 /// Refine every motion of `fit` as an essential matrix; update its F_i and residuals in place and

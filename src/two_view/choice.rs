@@ -8,6 +8,7 @@ use crate::two_view::closed_form::segment;
 use crate::two_view::contrario::wrong_match_cost;
 use crate::two_view::fit::{labelled_fit, Fit, Start};
 use crate::two_view::hypotheses::search::Search;
+use crate::two_view::input::{Init, TwoViewOptions};
 use crate::two_view::labelling::label::{label, Labelled};
 use crate::two_view::labelling::smooth::Neighbourhood;
 use crate::two_view::labelling::thresholds::Tails;
@@ -16,7 +17,6 @@ use crate::two_view::problem::Problem;
 use crate::two_view::refine::cost::MultibodyCost;
 use crate::two_view::refine::{refine, RefineOptions};
 use crate::two_view::selection::starts::{self, Choices, Handicapped};
-use crate::two_view::{Init, TwoViewOptions};
 use nalgebra::Matrix3;
 
 /// Most rounds of relabelling and per-motion refits after the multibody refinement.

@@ -128,7 +128,7 @@ fn log_odds(support: &[usize], n: usize) -> Vec<f64> {
 mod tests {
     use super::*;
     use crate::synth::{Contaminated, Layout, OutlierKind, SceneSpec};
-    use crate::two_view::TwoViewInput;
+    use crate::two_view::input::TwoViewInput;
 
     /// A synthetic scene with a fraction of its matches re-paired, and which are wrong.
     fn scene(outliers: f64, layout: Layout, seed: u64) -> (Problem, Vec<bool>) {

@@ -10,11 +10,12 @@
 //! of the points; the geometric mean over the two views). The best k gives both the inlier set and its scale r_(k); a hypothesis with
 //! NFA < 1 is meaningful, and the smaller the better. Scales are bounded by 1 % of the diagonal.
 
+use crate::geometry::estimator::{Estimator, SevenPoint};
 use crate::two_view::problem::Problem;
 use nalgebra::{Matrix3, Vector2};
 
-/// Correspondences in a minimal sample (the 7-point algorithm).
-pub const SAMPLE: usize = 7;
+/// Correspondences in a minimal sample (the 7-point algorithm, whose hypotheses the search scores).
+pub const SAMPLE: usize = SevenPoint::SAMPLE_SIZE;
 
 /// Most models one sample yields (the 7-point cubic's real roots).
 const MODELS_PER_SAMPLE: f64 = 3.0;
@@ -193,7 +194,7 @@ pub(crate) fn wrong_match_cost(background: &Background) -> f64 {
 mod tests {
     use super::*;
     use crate::synth::{Contaminated, Layout, OutlierKind, SceneSpec};
-    use crate::two_view::TwoViewInput;
+    use crate::two_view::input::TwoViewInput;
 
     fn problem(x1: &[Vector2<f64>], x2: &[Vector2<f64>]) -> Problem {
         Problem::new(&TwoViewInput {

@@ -35,13 +35,13 @@ use crate::two_view::closed_form::multibody::Multibody;
 use crate::two_view::contrario::Background;
 use crate::two_view::fit::Fit;
 use crate::two_view::hypotheses::search::Search;
-use crate::two_view::points_needed;
-use crate::two_view::points_sampled;
+use crate::two_view::input::points_needed;
+use crate::two_view::input::points_sampled;
+use crate::two_view::input::Init;
+use crate::two_view::input::TwoViewOptions;
 use crate::two_view::problem::try_for_each_embedded_row;
 use crate::two_view::problem::Problem;
 use crate::two_view::solution::CandidateScore;
-use crate::two_view::Init;
-use crate::two_view::TwoViewOptions;
 use nalgebra::DVector;
 
 /// A ratio sigma_k / sigma_{k+1} of consecutive singular values below this marks a null space. A

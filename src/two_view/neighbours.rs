@@ -241,7 +241,7 @@ impl Best {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::two_view::TwoViewInput;
+    use crate::two_view::input::TwoViewInput;
     use nalgebra::Vector2;
     use rand::{Rng, SeedableRng};
 

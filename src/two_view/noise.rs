@@ -1,7 +1,7 @@
 //! Shared by the stages: the half-normal model of a motion's Sampson distances, its robust noise
 //! level and the likelihood terms that compare inliers with wrong matches.
 
-use crate::two_view::contrario;
+use crate::geometry::estimator::{Estimator, SevenPoint};
 
 /// Median of the chi-square distribution with 1 degree of freedom (E d^2 = sigma^2 for Sampson).
 const CHI2_1_MEDIAN: f64 = 0.454_936;
@@ -17,8 +17,8 @@ pub fn noise_sigma(residuals_px: &[f64]) -> f64 {
 /// inliers). None with at most 7 inliers, which any F through a sample explains.
 pub(crate) fn motion_sigma(inliers_px: &[f64]) -> Option<f64> {
     let m = inliers_px.len();
-    (m > contrario::SAMPLE)
-        .then(|| noise_sigma(inliers_px) * (m as f64 / (m - contrario::SAMPLE) as f64).sqrt())
+    let dof = SevenPoint::SAMPLE_SIZE;
+    (m > dof).then(|| noise_sigma(inliers_px) * (m as f64 / (m - dof) as f64).sqrt())
 }
 
 /// Cap on a point's normalised squared distance (3 sigma), so far points do not dominate.

@@ -5,7 +5,7 @@
 use crate::geometry::fundamental::{homogeneous, sampson_distance, sampson_distances};
 use crate::geometry::{normalize, veronese::Veronese, GeometryError};
 use crate::solve_error::SolveError;
-use crate::two_view::TwoViewInput;
+use crate::two_view::input::TwoViewInput;
 use nalgebra::{Matrix3, Vector2, Vector3};
 
 /// Validated correspondences with their Hartley normalisations.

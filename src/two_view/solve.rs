@@ -8,9 +8,8 @@ use crate::two_view::labelling::smooth::Neighbourhood;
 use crate::two_view::problem::Problem;
 use crate::two_view::selection::starts::Choices;
 use crate::two_view::solution::{Criterion, ModelSelection, TwoViewSolution};
-use crate::two_view::{
-    calibrated, choice, motions, points_needed, solution, Init, TwoViewInput, TwoViewOptions,
-};
+use crate::two_view::input::{points_needed, Init, TwoViewInput, TwoViewOptions};
+use crate::two_view::{calibrated, choice, motions, solution};
 
 /// The fits on which the candidate numbers of motions are compared when n is estimated: from every
 /// start, as the chosen n is returned. Measured against the single-choice fits with the a-contrario

@@ -4,11 +4,11 @@
 
 use crate::two_view::assign::{self, Nearest};
 use crate::two_view::hypotheses::search::Search;
+use crate::two_view::input::TwoViewOptions;
 use crate::two_view::labelling::smooth::{self, Labelling, Neighbourhood};
 use crate::two_view::labelling::thresholds::{thresholds, Tails, Thresholds};
 use crate::two_view::noise::noise_sigma;
 use crate::two_view::problem::Problem;
-use crate::two_view::TwoViewOptions;
 use nalgebra::Matrix3;
 
 /// A labelling of the points by fixed motions.

@@ -191,7 +191,7 @@ impl Labelling<'_> {
 mod tests {
     use super::*;
     use crate::synth::{Scene, SceneSpec};
-    use crate::two_view::TwoViewInput;
+    use crate::two_view::input::TwoViewInput;
 
     #[test]
     fn icm_never_raises_the_energy_and_fixes_isolated_flips() {

@@ -5,9 +5,9 @@
 use crate::two_view::coherence::{self, Coherence};
 use crate::two_view::contrario::Background;
 use crate::two_view::hypotheses::search::Search;
+use crate::two_view::input::TwoViewOptions;
 use crate::two_view::labelling::inliers;
 use crate::two_view::noise::noise_sigma;
-use crate::two_view::TwoViewOptions;
 
 /// Which inlier models the thresholds may use ([`inliers::fit`]).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

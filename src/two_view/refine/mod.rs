@@ -270,7 +270,7 @@ mod tests {
             x1.push(p.x1[j]);
             x2.push(p.x2[j] + normal * shift);
         }
-        let both = Problem::new(&crate::two_view::TwoViewInput { x1, x2 }).unwrap();
+        let both = Problem::new(&crate::two_view::input::TwoViewInput { x1, x2 }).unwrap();
         let with = refine(&both, &s.fundamentals, &settings, &Deadline::none()).unwrap();
         let (e_alone, e_with) = (
             s.f_error_px(0, &alone.fundamentals[0]),

@@ -6,10 +6,10 @@ use crate::solve_error::SolveError;
 use crate::two_view::assign::{self, Assignment};
 use crate::two_view::contrario::wrong_match_cost;
 use crate::two_view::hypotheses::search::Search;
+use crate::two_view::input::TwoViewOptions;
 use crate::two_view::noise::motion_sigma;
 use crate::two_view::problem::Problem;
 use crate::two_view::selection::choose;
-use crate::two_view::TwoViewOptions;
 use nalgebra::Matrix3;
 
 /// Which sampling starts a fit refines (see [`sampling_starts`]).
