@@ -4,11 +4,11 @@
 use crate::solve_error::SolveError;
 use crate::two_view::closed_form::multibody::Multibody;
 use crate::two_view::hypotheses::search::Search;
+use crate::two_view::input::{points_needed, Init, TwoViewInput, TwoViewOptions};
 use crate::two_view::labelling::smooth::Neighbourhood;
 use crate::two_view::problem::Problem;
 use crate::two_view::selection::starts::Choices;
 use crate::two_view::solution::{Criterion, ModelSelection, TwoViewSolution};
-use crate::two_view::input::{points_needed, Init, TwoViewInput, TwoViewOptions};
 use crate::two_view::{calibrated, choice, motions, solution};
 
 /// The fits on which the candidate numbers of motions are compared when n is estimated: from every
