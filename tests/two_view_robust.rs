@@ -1,13 +1,19 @@
 //! The two-view solver on scenes its v1 assumptions did not cover: bodies interleaved across the whole
 //! image, wrong matches (re-paired real image points), and fewer points than the closed form needs.
-//! Bounds are generous margins over what was measured (BENCHMARKS.md, "Two-view on real matches"),
-//! on fixed seeds; misclassification counts wrong matches as a class (a wrong match must get -1).
+//! On fixed seeds every bound sits just above the value measured today (2026-12-23, c691dc9, release
+//! build; each test prints what it measures): [`NOISE`] percentage points over a mean or a single
+//! scene's error, about one point of a scene, for floating-point differences between machines, not
+//! for regressions. Misclassification counts wrong matches as a class (a wrong match must get -1).
 
 use multibody::eval::{misclassification, OUTLIER};
 use multibody::geometry::projective_distance;
 use multibody::synth::{Contaminated, Layout, OutlierKind, Scene, SceneSpec};
 use multibody::two_view::fit::Start;
 use multibody::two_view::{solve, Init, TwoViewInput, TwoViewOptions, TwoViewSolution};
+
+/// The margin over a measured misclassification, percentage points: one or two points of a scene
+/// of 200-500 points, 1.5-3 points over the 5 x 200-300 points of a 5-seed mean.
+const NOISE: f64 = 0.3;
 
 fn input(x1: &[nalgebra::Vector2<f64>], x2: &[nalgebra::Vector2<f64>]) -> TwoViewInput {
     TwoViewInput {
@@ -70,10 +76,12 @@ fn interleaved_noise_free_scenes_are_solved_exactly() {
     }
 }
 
-/// Measured 2026-12-16 over 20 seeds: 0.57 % (n = 2) and 6.87 % (n = 3) mean at 0.5 px.
+/// Interleaved bodies at 0.5 px, 5 seeds. Measured 2026-12-23 (c691dc9): 0.20 % (n = 2) and 1.87 %
+/// (n = 3) mean (2026-12-16 over 20 seeds: 0.57 and 6.87 %; the bounds were 3 and 15 %).
 #[test]
 fn interleaved_noisy_scenes_are_segmented() {
-    for (motions, bound) in [(2, 3.0), (3, 15.0)] {
+    for (motions, measured) in [(2, 0.20), (3, 1.87)] {
+        let bound = measured + NOISE;
         let mut total = 0.0;
         for seed in 0..5 {
             let data = Contaminated::generate(
@@ -92,14 +100,16 @@ fn interleaved_noisy_scenes_are_segmented() {
             total += error(&sol, &data);
         }
         let mean = total / 5.0;
-        assert!(mean <= bound, "n={motions}: {mean:.2} % > {bound} %");
+        println!("n={motions}: {mean:.2} % mean misclassified");
+        assert!(mean <= bound, "n={motions}: {mean:.2} % > {bound:.2} %");
     }
 }
 
 /// Three interleaved bodies at 0.5 px, n given, over 20 seeds: the bound is 6 %. When the
 /// search finds fewer motions than asked, its widest motion is searched for two finer ones, one more
 /// start (`sampling::split_widest`). Measured 2026-12-17: 4.00 % mean (7.18 % without that start, a
-/// union of two bodies found first on 4 of the 20 seeds).
+/// union of two bodies found first on 4 of the 20 seeds); 2026-12-23 (c691dc9): 3.88 %, held to that
+/// + NOISE (the bound was the 6 %).
 #[test]
 fn three_interleaved_bodies_at_half_a_pixel_are_segmented() {
     let mut errors = Vec::new();
@@ -116,13 +126,19 @@ fn three_interleaved_bodies_at_half_a_pixel_are_segmented() {
         errors.push(error(&sol, &data));
     }
     let mean = errors.iter().sum::<f64>() / errors.len() as f64;
-    assert!(mean <= 6.0, "{mean:.2} % > 6 %: {errors:.1?}");
+    println!("{mean:.2} % mean misclassified: {errors:.2?}");
+    let bound = 3.88 + NOISE;
+    assert!(mean <= bound, "{mean:.2} % > {bound:.2} %: {errors:.1?}");
 }
 
-/// 40 % wrong matches by default options: measured 1.20 / 1.89 / 4.97 % mean (n = 1, 2, 3, 20 seeds).
+/// 40 % wrong matches by default options, 5 seeds: measured 2026-12-23 (c691dc9) 1.08 / 1.62 / 2.12 %
+/// mean (n = 1, 2, 3; the bounds were 3 and 5 %, n = 3 untested; 2026-12-16 over 20 seeds 1.20 /
+/// 1.89 / 4.97 %), at least 94.0 / 96.3 / 93.5 % of the wrong matches flagged on every seed (63 of 67,
+/// 129 of 134, 187 of 200), and n estimated right on 5 of 5 seeds for each n.
 #[test]
 fn wrong_matches_get_minus_one_by_default() {
-    for (motions, bound) in [(1, 3.0), (2, 5.0)] {
+    for (motions, measured) in [(1, 1.08), (2, 1.62), (3, 2.12)] {
+        let bound = measured + NOISE;
         let mut total = 0.0;
         let mut right_n = 0;
         for seed in 0..5 {
@@ -144,8 +160,9 @@ fn wrong_matches_get_minus_one_by_default() {
             .unwrap();
             let flagged = given.outliers.iter().filter(|o| **o).count();
             let truth = data.outlier.iter().filter(|o| **o).count();
+            // 92 %: one point below the lowest share measured on 67 wrong matches (63 = 94.0 %).
             assert!(
-                flagged * 10 >= truth * 8,
+                flagged * 100 >= truth * 92,
                 "n={motions} seed={seed}: {flagged} flagged of {truth}"
             );
             total += error(&given, &data);
@@ -153,8 +170,9 @@ fn wrong_matches_get_minus_one_by_default() {
             right_n += usize::from(estimated.motions == motions);
         }
         let mean = total / 5.0;
-        assert!(mean <= bound, "n={motions}: {mean:.2} % > {bound} %");
-        assert!(right_n >= 4, "n={motions}: n right on {right_n} of 5");
+        println!("n={motions}: {mean:.2} % mean misclassified, n right on {right_n} of 5");
+        assert!(mean <= bound, "n={motions}: {mean:.2} % > {bound:.2} %");
+        assert_eq!(right_n, 5, "n={motions}: n right on {right_n} of 5");
         // Off, every point gets a motion.
         let spec = SceneSpec {
             motions,
@@ -200,28 +218,40 @@ fn one_motion_error(fraction: f64, seed: u64) -> f64 {
 
 /// One motion among three times as many wrong matches: seeds on which the search missed the motion
 /// (about 25 % misclassified, every inlier lost) before the inner local optimisation of a one-motion
-/// search (`sampling::LO_SAMPLES`).
+/// search (`sampling::LO_SAMPLES`). Measured 2026-12-23 (c691dc9): 2.50 / 1.25 / 1.00 % of 400 points
+/// (the bound was 10 %).
 #[test]
 fn one_motion_among_three_times_as_many_wrong_matches_is_found() {
-    for seed in [3, 5, 8] {
+    for (seed, measured) in [(3, 2.50), (5, 1.25), (8, 1.00)] {
         let e = one_motion_error(0.75, seed);
-        assert!(e < 10.0, "seed {seed}: {e:.2} % misclassified");
+        println!("seed {seed}: {e:.2} % misclassified");
+        assert!(
+            e <= measured + NOISE,
+            "seed {seed}: {e:.2} % misclassified > {measured} + {NOISE}"
+        );
     }
 }
 
 /// One motion among four times as many wrong matches: the starts are compared each at its own noise
 /// level, so a closed form that explains a few points very tightly does not beat a sampling start
 /// that explains the motion (measured: 1.8-3.0 % on these seeds, 20-22 % when compared at the
-/// smallest noise level of the starts).
+/// smallest noise level of the starts; 2026-12-23, c691dc9: 1.40 / 1.80 / 1.00 / 2.00 % of 500
+/// points, the bound was 8 %).
 #[test]
 fn a_tight_closed_form_does_not_beat_the_motion_among_80_percent_wrong_matches() {
-    for seed in [0, 3, 24, 45] {
+    for (seed, measured) in [(0, 1.40), (3, 1.80), (24, 1.00), (45, 2.00)] {
         let e = one_motion_error(0.8, seed);
-        assert!(e <= 8.0, "seed {seed}: {e:.2} % misclassified");
+        println!("seed {seed}: {e:.2} % misclassified");
+        assert!(
+            e <= measured + NOISE,
+            "seed {seed}: {e:.2} % misclassified > {measured} + {NOISE}"
+        );
     }
 }
 
-/// Clean data lose almost nothing to the rejection: each motion's threshold is wide there.
+/// Clean data lose almost nothing to the rejection: each motion's threshold is wide there. Measured
+/// 2026-12-23 (c691dc9): no point flagged on any seed (the bound was 2), thresholds 5.00-6.35 px at
+/// 1 px noise (the bound was 3 px): at most one point flagged, thresholds above 4.9 px.
 #[test]
 fn clean_noisy_scenes_keep_their_points() {
     for seed in 0..3 {
@@ -240,9 +270,10 @@ fn clean_noisy_scenes_keep_their_points() {
         )
         .unwrap();
         let flagged = sol.outliers.iter().filter(|o| **o).count();
-        assert!(flagged <= 2, "seed {seed}: {flagged} of 200 flagged");
         let t = sol.inlier_thresholds_px.as_ref().unwrap();
-        assert!(t.iter().all(|&t| t > 3.0), "seed {seed}: thresholds {t:?}");
+        println!("seed {seed}: {flagged} flagged, thresholds {t:?} px");
+        assert!(flagged <= 1, "seed {seed}: {flagged} of 200 flagged");
+        assert!(t.iter().all(|&t| t > 4.9), "seed {seed}: thresholds {t:?}");
     }
 }
 
