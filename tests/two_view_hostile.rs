@@ -1,5 +1,7 @@
 //! Hostile but well-formed two-view inputs: the solver answers or refuses with a typed error, never
-//! panics, and never returns non-finite numbers.
+//! panics, and never returns non-finite numbers. Each input's outcome (an answer, or a refusal with
+//! one code) is asserted exactly: a refusal where an answer was given, an answer where the input is
+//! refused, or another code (e.g. `internal`) fails. The outcomes are those of 2026-12-23 (c691dc9).
 
 use multibody::api::{self, ErrorCode, Limits};
 use multibody::deadline::Deadline;
@@ -29,6 +31,27 @@ fn scene(n: usize) -> (Vec<[f64; 2]>, Vec<[f64; 2]>) {
     )
 }
 
+/// What a request gets: an answer (checked finite) or a refusal with its code.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Outcome {
+    Answer,
+    Refused(ErrorCode),
+}
+
+/// The outcome of `result`, an answer checked with [`assert_finite`].
+fn outcome(result: Result<api::two_view::TwoViewResponse, api::ApiError>) -> Outcome {
+    match result {
+        Ok(r) => {
+            assert_finite(&r);
+            Outcome::Answer
+        }
+        Err(e) => {
+            println!("refused: {e:?}");
+            Outcome::Refused(e.code)
+        }
+    }
+}
+
 fn assert_finite(r: &api::two_view::TwoViewResponse) {
     let json = serde_json::to_value(r).unwrap();
     fn walk(v: &serde_json::Value) {
@@ -50,14 +73,35 @@ fn assert_finite(r: &api::two_view::TwoViewResponse) {
 fn scaled_shifted_duplicated_and_degenerate_inputs_never_panic() {
     let (x1, x2) = scene(2);
     type Transform = Box<dyn Fn([f64; 2]) -> [f64; 2]>;
-    let transforms: Vec<Transform> = vec![
-        Box::new(|p| [p[0] * 1e-150, p[1] * 1e-150]),
-        Box::new(|p| [p[0] * 1e150, p[1] * 1e150]),
-        Box::new(|p| [p[0] + 1e12, p[1] - 1e12]),
-        Box::new(|p| [p[0], 0.0]),
-        Box::new(|p| [p[0].round(), p[1].round()]),
+    let degenerate = Outcome::Refused(ErrorCode::DegenerateInput);
+    let transforms: Vec<(&str, Transform, Outcome)> = vec![
+        // The points' spread is below the identity check's tolerance: "all points are identical".
+        (
+            "scaled by 1e-150",
+            Box::new(|p| [p[0] * 1e-150, p[1] * 1e-150]),
+            degenerate,
+        ),
+        // Answered (today with 1 motion where the scene has 2, n estimated; not asserted).
+        (
+            "scaled by 1e150",
+            Box::new(|p| [p[0] * 1e150, p[1] * 1e150]),
+            Outcome::Answer,
+        ),
+        (
+            "shifted by 1e12",
+            Box::new(|p| [p[0] + 1e12, p[1] - 1e12]),
+            Outcome::Answer,
+        ),
+        // "all points are collinear".
+        ("on the line y = 0", Box::new(|p| [p[0], 0.0]), degenerate),
+        // Answered with the scene's 2 motions today (not asserted).
+        (
+            "rounded to whole pixels",
+            Box::new(|p| [p[0].round(), p[1].round()]),
+            Outcome::Answer,
+        ),
     ];
-    for (k, t) in transforms.iter().enumerate() {
+    for (name, t, expected) in &transforms {
         let a: Vec<[f64; 2]> = x1.iter().map(|p| t(*p)).collect();
         let b: Vec<[f64; 2]> = x2.iter().map(|p| t(*p)).collect();
         for options in [
@@ -65,18 +109,11 @@ fn scaled_shifted_duplicated_and_degenerate_inputs_never_panic() {
             json!({"init": "algebraic", "transfer": "factorization"}),
             json!({"outlier_threshold_px": 2.0}),
         ] {
-            match run(&a, &b, options.clone()) {
-                Ok(r) => assert_finite(&r),
-                Err(e) => assert!(
-                    matches!(
-                        e.code,
-                        ErrorCode::DegenerateInput
-                            | ErrorCode::InvalidInput
-                            | ErrorCode::TooFewPoints
-                    ),
-                    "transform {k} {options}: {e:?}"
-                ),
-            }
+            assert_eq!(
+                &outcome(run(&a, &b, options.clone())),
+                expected,
+                "{name} {options}"
+            );
         }
     }
     // Every point duplicated; half the points identical; one view constant.
@@ -87,9 +124,7 @@ fn scaled_shifted_duplicated_and_degenerate_inputs_never_panic() {
     for p in half.iter_mut().step_by(2) {
         *p = [10.0, 10.0];
     }
-    if let Ok(r) = run(&half, &x2, json!({})) {
-        assert_finite(&r);
-    }
+    assert_eq!(outcome(run(&half, &x2, json!({}))), Outcome::Answer);
     let constant = vec![[3.0, 4.0]; x1.len()];
     assert_eq!(
         run(&constant, &x2, json!({})).unwrap_err().code,
@@ -99,7 +134,7 @@ fn scaled_shifted_duplicated_and_degenerate_inputs_never_panic() {
 
 #[test]
 fn pure_noise_and_exactly_minimal_inputs_are_answered() {
-    // Random points with no motion structure at all.
+    // Random points with no motion structure at all: answered (today with 4 motions, not asserted).
     let noise: Vec<[f64; 2]> = (0..120)
         .map(|i| [((i * 7919) % 640) as f64, ((i * 104_729) % 480) as f64])
         .collect();
@@ -111,18 +146,20 @@ fn pure_noise_and_exactly_minimal_inputs_are_answered() {
         json!({"init": "sampling"}),
         json!({"refine": false}),
     ] {
-        if let Ok(r) = run(&noise, &other, options) {
-            assert_finite(&r);
-        }
+        assert_eq!(
+            outcome(run(&noise, &other, options.clone())),
+            Outcome::Answer,
+            "{options}"
+        );
     }
     // Exactly the minimum for 2 motions (35 points) and for 1 (8).
     let (x1, x2) = scene(2);
     for k in [35usize, 8] {
         let motions = if k == 35 { 2 } else { 1 };
         let body = json!({"x1": &x1[..k], "x2": &x2[..k], "motions": motions}).to_string();
-        match api::two_view::run(body.as_bytes(), &Limits::default(), Deadline::none()) {
-            Ok(r) => assert_finite(&r),
-            Err(e) => assert_eq!(e.code, ErrorCode::DegenerateInput, "{k}: {e:?}"),
-        }
+        let r = api::two_view::run(body.as_bytes(), &Limits::default(), Deadline::none())
+            .unwrap_or_else(|e| panic!("{k} points: {e:?}"));
+        assert_finite(&r);
+        assert_eq!(r.motions, motions, "{k} points");
     }
 }
