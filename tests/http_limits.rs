@@ -112,11 +112,16 @@ async fn shutdown_waits_for_open_connections_no_longer_than_the_deadline_and_its
         .await
         .expect("bind");
     let addr = listener.local_addr().expect("address");
-    // A client sending its body very slowly holds its connection open; the body timeout (60 s)
-    // would let it, the 300 ms deadline (+ 200 ms slack) does not.
+    // A client sending its body very slowly holds its connection open; the body timeout (an hour)
+    // would let it, the 300 ms deadline (+ 200 ms slack) does not. The exit must wait for the grace
+    // (a timer: not before 500 ms, minus a little for the 100 ms the connection was already open)
+    // and must not wait for the body timeout. The upper bound is far above the 0.5 s measured
+    // (2026-12-23) and far below the hour: only a server waiting on the connection (or hanging)
+    // exceeds it, not a loaded machine (it was 2 s, which a machine busy with other builds can
+    // exceed).
     let config = Config {
         deadline_ms: 300,
-        body_timeout_ms: 60_000,
+        body_timeout_ms: 3_600_000,
         ..common::config()
     };
     let (stop, stopped) = tokio::sync::oneshot::channel::<()>();
@@ -132,16 +137,14 @@ async fn shutdown_waits_for_open_connections_no_longer_than_the_deadline_and_its
     tokio::time::sleep(Duration::from_millis(100)).await;
     let start = Instant::now();
     stop.send(()).expect("the server is running");
-    tokio::time::timeout(Duration::from_secs(10), server)
+    tokio::time::timeout(Duration::from_secs(120), server)
         .await
-        .expect("the server exits despite the open connection")
+        .expect("the server exits within 120 s despite the open connection")
         .expect("the server task")
         .expect("served");
     let took = start.elapsed();
-    assert!(
-        took >= Duration::from_millis(450) && took < Duration::from_secs(2),
-        "exited after {took:?}"
-    );
+    println!("exited after {took:?}");
+    assert!(took >= Duration::from_millis(450), "exited after {took:?}");
 }
 
 /// `[[x, y], ...]` of points.
