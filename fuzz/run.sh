@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Run the fuzz targets one after another, one core each (the machine is shared), seeded from the
 # examples; new interesting inputs land in fuzz/corpus/<target>/, crashes in fuzz/artifacts/<target>/.
-# A per-input -timeout above the targets' own deadline check (1 s budget + 4 s grace) catches hangs.
+# A per-input -timeout catches hangs early (the targets' own checks: 1 s budget + 4 s grace of the
+# thread's CPU time, 120 s wall-clock).
 # Usage: bash fuzz/run.sh [seconds per target, default 600] [targets..., default: body solve]
 set -euo pipefail
 cd "$(dirname "$0")"

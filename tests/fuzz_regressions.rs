@@ -50,5 +50,10 @@ fn body_inputs_keep_the_invariants() {
 
 #[test]
 fn solve_inputs_keep_the_invariants() {
+    // `cases::solve` returns at once on data that does not decode to a case: a saved input must
+    // decode, or it would replay as a silent no-op.
+    for (name, data) in inputs("solve") {
+        assert!(cases::decodes(&data), "{name} no longer decodes to a case");
+    }
     replay("solve", cases::solve, cases::describe);
 }

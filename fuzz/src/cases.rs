@@ -5,7 +5,7 @@
 use crate::invariants::{check_error, check_multi_frame, check_two_view};
 use arbitrary::{Arbitrary, Unstructured};
 use multibody::api::multi_frame::{
-    MultiFrameRequest, MultiFrameRequestOptions, MultiFrameResponse,
+    MethodDto, MultiFrameRequest, MultiFrameRequestOptions, MultiFrameResponse,
 };
 use multibody::api::two_view::{
     InitDto, Intrinsics, TransferDto, TwoViewRequest, TwoViewRequestOptions, TwoViewResponse,
@@ -18,13 +18,19 @@ use std::time::{Duration, Instant};
 
 /// The compute budget of every fuzzed solve.
 const BUDGET: Duration = Duration::from_millis(1000);
-/// How far past its budget a solve may run before that counts as a deadline the solver does not check
-/// often enough (generous: the machine is shared).
+/// How far past its budget a solve may run, in CPU time of its thread, before that counts as a
+/// deadline the solver does not check often enough. CPU time, not wall-clock: a loaded machine
+/// stretches a solve's wall-clock time, not its work (the solver runs on the calling thread), so a
+/// shared CI machine cannot break the bound; on a loaded machine the deadline (wall-clock) simply
+/// stops the solve after less work.
 const GRACE: Duration = Duration::from_millis(4000);
+/// Wall-clock time only a hang exceeds (e.g. a solve blocked without using the CPU): the bound
+/// where the thread's CPU time cannot be read, and the fallback against a blocked solve.
+const HANG: Duration = Duration::from_secs(120);
 
 /// Arbitrary bytes as the body of `/v1/two-view` and of `/v1/multi-frame` (through the api's `run`).
 pub fn body(data: &[u8]) {
-    let start = Instant::now();
+    let start = Clock::start();
     let result = multibody::api::two_view::run(data, &Limits::default(), Deadline::after(BUDGET));
     check_time(start, "two-view body");
     match result {
@@ -35,7 +41,7 @@ pub fn body(data: &[u8]) {
         }
         Err(e) => check_error(&e),
     }
-    let start = Instant::now();
+    let start = Clock::start();
     let result =
         multibody::api::multi_frame::run(data, &Limits::default(), Deadline::after(BUDGET));
     check_time(start, "multi-frame body");
@@ -49,7 +55,8 @@ pub fn body(data: &[u8]) {
     }
 }
 
-/// A structured request built from `data`, validated and solved.
+/// A structured request built from `data`, validated and solved (data that does not decode to a
+/// case is skipped: the fuzzer's business; a saved input must decode, see [`decodes`]).
 pub fn solve(data: &[u8]) {
     let mut u = Unstructured::new(data);
     let Ok(case) = Case::arbitrary(&mut u) else {
@@ -67,7 +74,7 @@ fn solve_two_view(request: &TwoViewRequest) {
         Err(e) => return check_error(&e),
     };
     options.deadline = Deadline::after(BUDGET);
-    let start = Instant::now();
+    let start = Clock::start();
     let result = two_view::solve(&input, &options);
     check_time(start, "two-view solve");
     match result {
@@ -82,7 +89,7 @@ fn solve_multi_frame(request: &MultiFrameRequest) {
         Err(e) => return check_error(&e),
     };
     options.deadline = Deadline::after(BUDGET);
-    let start = Instant::now();
+    let start = Clock::start();
     let result = multi_frame::solve_tracks(&input, &options);
     check_time(start, "multi-frame solve");
     match result {
@@ -94,12 +101,52 @@ fn solve_multi_frame(request: &MultiFrameRequest) {
     }
 }
 
-fn check_time(start: Instant, what: &str) {
-    let took = start.elapsed();
+/// When a solve started: the wall clock and its thread's CPU time.
+struct Clock {
+    wall: Instant,
+    cpu: Option<Duration>,
+}
+
+impl Clock {
+    fn start() -> Clock {
+        Clock {
+            wall: Instant::now(),
+            cpu: thread_cpu(),
+        }
+    }
+}
+
+/// The CPU time the calling thread has used: on Linux the first field of
+/// `/proc/thread-self/schedstat` (nanoseconds on the CPU; unreadable there is a failure, not a
+/// skipped check), elsewhere none.
+fn thread_cpu() -> Option<Duration> {
+    if !cfg!(target_os = "linux") {
+        return None;
+    }
+    let stat = std::fs::read_to_string("/proc/thread-self/schedstat")
+        .expect("/proc/thread-self/schedstat (the thread's CPU time)");
+    let nanos = stat
+        .split_whitespace()
+        .next()
+        .and_then(|n| n.parse().ok())
+        .expect("nanoseconds on the CPU");
+    Some(Duration::from_nanos(nanos))
+}
+
+/// The solve since `start` used less than its budget and grace of CPU, and did not hang.
+fn check_time(start: Clock, what: &str) {
+    let wall = start.wall.elapsed();
     assert!(
-        took < BUDGET + GRACE,
-        "{what} took {took:?} with a deadline of {BUDGET:?}"
+        wall < HANG,
+        "{what} took {wall:?} (wall-clock) with a deadline of {BUDGET:?}"
     );
+    if let (Some(before), Some(now)) = (start.cpu, thread_cpu()) {
+        let cpu = now - before;
+        assert!(
+            cpu < BUDGET + GRACE,
+            "{what} used {cpu:?} of CPU ({wall:?} wall-clock) with a deadline of {BUDGET:?}"
+        );
+    }
 }
 
 /// One fuzzed request.
@@ -362,7 +409,7 @@ impl MultiFrameCase {
                 .map(|f| f.into_iter().map(Some).collect())
                 .collect(),
             motions: self.motions.map(usize::from),
-            method: Some(multi_frame::Method::ALL[usize::from(self.method % 6)].into()),
+            method: Some(METHODS[usize::from(self.method) % METHODS.len()]),
             options: MultiFrameRequestOptions {
                 max_iterations: self.max_iterations.map(usize::from),
                 return_depths: Some(self.return_depths),
@@ -374,6 +421,48 @@ impl MultiFrameCase {
             image_size: None,
         }
     }
+}
+
+/// Every multi-frame method of the contract, each drawn by the fuzzer (`method % 9`; it was
+/// `Method::ALL[method % 6]`, which never drew `siminit-lsa`, `pairwise` or `fused-lsa`). The
+/// match in [`method_index`] fails to compile when a method is added and not listed here.
+const METHODS: [MethodDto; 9] = [
+    MethodDto::Gpca,
+    MethodDto::Lsa,
+    MethodDto::DepthinitGpca,
+    MethodDto::DepthinitLsa,
+    MethodDto::SeginitGpca,
+    MethodDto::SeginitLsa,
+    MethodDto::Pairwise,
+    MethodDto::SiminitLsa,
+    MethodDto::FusedLsa,
+];
+
+/// A method's place in [`METHODS`] (exhaustive: a new method must be added there).
+fn method_index(method: MethodDto) -> usize {
+    match method {
+        MethodDto::Gpca => 0,
+        MethodDto::Lsa => 1,
+        MethodDto::DepthinitGpca => 2,
+        MethodDto::DepthinitLsa => 3,
+        MethodDto::SeginitGpca => 4,
+        MethodDto::SeginitLsa => 5,
+        MethodDto::Pairwise => 6,
+        MethodDto::SiminitLsa => 7,
+        MethodDto::FusedLsa => 8,
+    }
+}
+
+/// Whether `data` decodes to a structured case: [`solve`] skips data that does not, so a saved input
+/// that no longer decoded would replay as a silent no-op (the derived decoding of today's `Case`
+/// cannot fail, a field with a fallible `Arbitrary` could). Also checks that [`METHODS`] and
+/// [`method_index`] agree.
+pub fn decodes(data: &[u8]) -> bool {
+    assert!(METHODS
+        .iter()
+        .enumerate()
+        .all(|(i, &m)| method_index(m) == i));
+    Case::arbitrary(&mut Unstructured::new(data)).is_ok()
 }
 
 /// The structured case `data` decodes to, for reading a failing input.

@@ -5,4 +5,4 @@
 mod cases;
 mod invariants;
 
-pub use cases::{body, describe, solve};
+pub use cases::{body, decodes, describe, solve};
