@@ -159,7 +159,7 @@ impl Default for Config {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use clap::Parser;
+    use clap::{CommandFactory, FromArgMatches, Parser};
 
     #[derive(Parser)]
     struct Cli {
@@ -167,36 +167,38 @@ mod tests {
         config: Config,
     }
 
+    /// `args` parsed as flags alone: every argument's environment variable is detached, so no
+    /// `MULTIBODY_*` variable of the environment the tests run in can change the result.
     fn parse(args: &[&str]) -> Result<Config, clap::Error> {
-        Cli::try_parse_from(std::iter::once("serve").chain(args.iter().copied())).map(|c| c.config)
+        let matches = Cli::command()
+            .mut_args(|arg| arg.env(None))
+            .try_get_matches_from(std::iter::once("serve").chain(args.iter().copied()))?;
+        Cli::from_arg_matches(&matches).map(|c| c.config)
     }
 
     #[test]
     fn defaults_match_the_flags_defaults() {
-        let vars = [
-            "ADDR",
-            "MAX_BODY_BYTES",
-            "MAX_POINTS",
-            "MAX_FRAME_POINTS",
-            "MAX_MOTIONS",
-            "MAX_REQUEST_MEMORY_MB",
-            "DEADLINE_MS",
-            "HEADER_TIMEOUT_MS",
-            "BODY_TIMEOUT_MS",
-            "WORKERS",
-            "QUEUE",
-            "MAX_HELD_BODY_MB",
-            "LOG_FORMAT",
-            "CORS_ORIGINS",
-            "API_TOKEN",
-        ];
-        if vars
-            .iter()
-            .any(|v| std::env::var_os(format!("MULTIBODY_{v}")).is_some())
-        {
-            return; // the environment overrides the defaults; nothing to compare
-        }
+        // Whatever MULTIBODY_* variables are set where the test runs (`parse` ignores them).
         assert_eq!(parse(&[]).expect("no flags parse"), Config::default());
+    }
+
+    #[test]
+    fn every_flag_has_its_environment_variable() {
+        let mut flags = 0;
+        for arg in Cli::command().get_arguments() {
+            let Some(long) = arg.get_long() else { continue };
+            if long == "help" {
+                continue;
+            }
+            flags += 1;
+            let expected = format!("MULTIBODY_{}", long.to_uppercase().replace('-', "_"));
+            assert_eq!(
+                arg.get_env().and_then(|v| v.to_str()),
+                Some(expected.as_str()),
+                "--{long}"
+            );
+        }
+        assert_eq!(flags, 15);
     }
 
     #[test]
