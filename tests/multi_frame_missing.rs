@@ -345,7 +345,9 @@ fn without_a_method_incomplete_tracks_get_fused_lsa_and_complete_ones_the_defaul
 fn fused_lsa_stays_within_a_bound_on_a_real_kitti_clip() {
     // KT3DMoSeg Seq028_Clip01 (examples/, from ../shared/data/kt3dmoseg): 2 motions, 15 frames, 242
     // tracks, 41% of the entries missing. Measured: 0.41% mislabelled (0.83% before the truncated
-    // two-view refinement loss, 2.89% before the preference affinity); the bound is 2%.
+    // two-view refinement loss, 2.89% before the preference affinity); 2026-12-23 (c691dc9): 2 of
+    // 242 (0.83 %), held to that + 1 point for floating-point differences between machines (the
+    // bound was 2 %, 4 points).
     let root = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("examples");
     let read = |name: &str| -> serde_json::Value {
         serde_json::from_str(&std::fs::read_to_string(root.join(name)).unwrap()).unwrap()
@@ -383,7 +385,13 @@ fn fused_lsa_stays_within_a_bound_on_a_real_kitti_clip() {
         .map(|&l| l as i64)
         .collect();
     let error = multibody::eval::misclassification(&labels, &truth);
-    assert!(error <= 0.02, "Seq028_Clip01: {error}");
+    let count = (error * truth.len() as f64).round() as usize;
+    println!("Seq028_Clip01: {count} of {} mislabelled", truth.len());
+    assert!(
+        count <= 2 + 1,
+        "Seq028_Clip01: {count} of {} mislabelled",
+        truth.len()
+    );
 }
 
 /// fused-lsa (the default) with n estimated on a [`tracked_scene`], 70% of the tracks partial: the
