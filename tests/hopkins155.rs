@@ -1,17 +1,35 @@
 //! Hopkins155 regression test on the fixture subset (tests/fixtures/hopkins155): every method's
-//! misclassification on every sequence must not exceed the error measured when the test was written
-//! (release build, `multibody eval tests/fixtures/hopkins155 --method M`) by more than MARGIN_POINTS.
-//! The margin (1 percentage point) absorbs floating-point differences between machines (SIMD kernels);
-//! it is not a tolerance for regressions of the method.
+//! misclassification on every sequence must not exceed the error measured today (release build,
+//! `multibody eval tests/fixtures/hopkins155 --method M`; the test prints what it measures) by more
+//! than MARGIN_POINTS points of that sequence. The margin (one point, 0.18-1.30 % of these
+//! sequences; it was one percentage point, up to 5 points) absorbs floating-point differences between
+//! machines; it is not a tolerance for regressions of the method. A change that moves a number
+//! re-measures it here and says why in its commit.
 
 use multibody::api::multi_frame::MethodDto;
 use multibody::eval::{load_dir, misclassification};
 use multibody::multi_frame::{segment, Method, MultiFrameInput, MultiFrameOptions};
 use std::path::Path;
 
-const MARGIN_POINTS: f64 = 1.0;
+const MARGIN_POINTS: usize = 1;
 
-/// Measured errors in percent, columns in METHODS order.
+/// Measured errors in percent, columns in METHODS order; last checked 2026-12-23 (c691dc9).
+///
+/// depthinit-gpca and seginit-gpca (columns 3 and 5) stand at numbers made worse by 78b9c78
+/// (2026-12-14, "return the last round at max_iterations (as designed)"): when the alternation does
+/// not settle, it returns the last round instead of the round with the smallest total rank-4
+/// residual, and it rewrote this table to the worse numbers (1R2TCR_g12 0.91 -> 21.00 and 4.57 ->
+/// 20.55, 1R2TCR 21.94 -> 39.03, cars10 seginit-gpca 12.46 -> 43.77; better on cars2_06, three-cars
+/// and two_cranes). No design document asks for the last round. Measured 2026-12-23 on all 155
+/// sequences (`multibody eval ../shared/data/hopkins155 --method M`): the change alone moved
+/// depthinit-gpca 7.20 -> 7.68 % (3 motions 19.51 -> 21.28) and seginit-gpca 6.77 -> 7.83 % (16.74
+/// -> 18.21), 78b9c78's parent against 78b9c78, and today's code gives 78b9c78's error on every
+/// sequence. Best-of-rounds again for the GPCA variants only (LSA variants and fused-lsa unchanged)
+/// gives back the parent's error on all 155 sequences of both; Hopkins12 depthinit-gpca 16.36 ->
+/// 18.04 % and seginit-gpca 17.19 -> 13.09, KT3DMoSeg windows 18.66 -> 18.05 and 20.60 -> 20.77.
+/// That change is proposed to the lead (issue 31, item 6); when it lands, these two columns return
+/// to the numbers before 78b9c78 (depthinit-gpca 21.94, 0.91, 5.19, 0.67, 11.11, 0.00, 7.32, 3.03,
+/// 47.40, 24.47; seginit-gpca 20.50, 4.57, 3.90, 1.33, 12.46, 0.00, 11.38, 12.12, 35.26, 21.28).
 const MEASURED: [(&str, [f64; 8]); 10] = [
     (
         "1R2TCR",
@@ -28,7 +46,7 @@ const MEASURED: [(&str, [f64; 8]); 10] = [
     ),
     (
         "cars10",
-        [12.79, 6.73, 11.11, 15.49, 43.77, 4.38, 7.07, 0.67],
+        [12.79, 6.73, 11.11, 15.49, 43.77, 4.38, 7.07, 0.34],
     ),
     (
         "cars10_g12",
@@ -75,12 +93,17 @@ fn fixture_errors_stay_within_the_measured_bounds() {
                 .iter()
                 .map(|&l| l as i64)
                 .collect();
+            let points = seq.labels.len();
             let error = 100.0 * misclassification(&labels, &seq.labels);
-            if error > bound + MARGIN_POINTS {
+            let count = (error * points as f64 / 100.0).round() as usize;
+            let measured = (bound * points as f64 / 100.0).round() as usize;
+            let name = MethodDto::from(*method).name();
+            println!("{} {name}: {error:.2} % ({count} of {points})", seq.name);
+            if count > measured + MARGIN_POINTS {
                 failures.push(format!(
-                    "{} {}: {error:.2}% > {bound:.2}% + {MARGIN_POINTS}",
+                    "{} {name}: {error:.2} % ({count} of {points}) > {bound:.2} % ({measured}) + \
+                     {MARGIN_POINTS} point",
                     seq.name,
-                    MethodDto::from(*method).name()
                 ));
             }
         }
