@@ -2,9 +2,9 @@
 //! misclassification on every sequence must not exceed the error measured today (release build,
 //! `multibody eval tests/fixtures/hopkins155 --method M`; the test prints what it measures) by more
 //! than MARGIN_POINTS points of that sequence. The margin (one point, 0.18-1.30 % of these
-//! sequences; it was one percentage point, up to 5 points) absorbs floating-point differences between
-//! machines; it is not a tolerance for regressions of the method. A change that moves a number
-//! re-measures it here and says why in its commit.
+//! sequences; it was one percentage point, up to 5 points) absorbs floating-point differences
+//! between machines; it is not a tolerance for regressions of the method. A change that moves a
+//! number re-measures it here and says why in its commit.
 
 use multibody::api::multi_frame::MethodDto;
 use multibody::eval::{load_dir, misclassification};
@@ -20,16 +20,18 @@ const MARGIN_POINTS: usize = 1;
 /// not settle, it returns the last round instead of the round with the smallest total rank-4
 /// residual, and it rewrote this table to the worse numbers (1R2TCR_g12 0.91 -> 21.00 and 4.57 ->
 /// 20.55, 1R2TCR 21.94 -> 39.03, cars10 seginit-gpca 12.46 -> 43.77; better on cars2_06, three-cars
-/// and two_cranes). No design document asks for the last round. Measured 2026-12-23 on all 155
-/// sequences (`multibody eval ../shared/data/hopkins155 --method M`): the change alone moved
-/// depthinit-gpca 7.20 -> 7.68 % (3 motions 19.51 -> 21.28) and seginit-gpca 6.77 -> 7.83 % (16.74
-/// -> 18.21), 78b9c78's parent against 78b9c78, and today's code gives 78b9c78's error on every
-/// sequence. Best-of-rounds again for the GPCA variants only (LSA variants and fused-lsa unchanged)
-/// gives back the parent's error on all 155 sequences of both; Hopkins12 depthinit-gpca 16.36 ->
-/// 18.04 % and seginit-gpca 17.19 -> 13.09, KT3DMoSeg windows 18.66 -> 18.05 and 20.60 -> 20.77.
-/// That change is proposed to the lead (issue 31, item 6); when it lands, these two columns return
-/// to the numbers before 78b9c78 (depthinit-gpca 21.94, 0.91, 5.19, 0.67, 11.11, 0.00, 7.32, 3.03,
-/// 47.40, 24.47; seginit-gpca 20.50, 4.57, 3.90, 1.33, 12.46, 0.00, 11.38, 12.12, 35.26, 21.28).
+/// and two_cranes). DESIGN.md §4 says "repeat 3-4 until labels stop changing (or max iterations)",
+/// not which round is returned. Measured 2026-12-23 on all 155 sequences (`multibody eval
+/// ../shared/data/hopkins155 --method M`): the change alone moved depthinit-gpca 7.20 -> 7.68 % (3
+/// motions 19.51 -> 21.28) and seginit-gpca 6.77 -> 7.83 % (16.74 -> 18.21), 78b9c78's parent
+/// against 78b9c78, and today's code gives 78b9c78's error on every sequence. Best-of-rounds again
+/// for the GPCA variants only (LSA variants and fused-lsa unchanged; for all variants depthinit-lsa
+/// is worse, 2.39 -> 2.61 %, seginit-lsa 2.89 -> 2.86) gives back the parent's error on all 155
+/// sequences of both; Hopkins12 depthinit-gpca 16.36 -> 18.04 % and seginit-gpca 17.19 -> 13.09,
+/// KT3DMoSeg windows 18.66 -> 18.05 and 20.60 -> 20.77. That change is proposed to the lead (issue
+/// 31, item 6); when it lands, these two columns return to the numbers before 78b9c78
+/// (depthinit-gpca 21.94, 0.91, 5.19, 0.67, 11.11, 0.00, 7.32, 3.03, 47.40, 24.47; seginit-gpca
+/// 20.50, 4.57, 3.90, 1.33, 12.46, 0.00, 11.38, 12.12, 35.26, 21.28).
 const MEASURED: [(&str, [f64; 8]); 10] = [
     (
         "1R2TCR",
