@@ -99,7 +99,7 @@ def main():
     ap.add_argument("--data", default="../shared/data")
     ap.add_argument("--out", default="/tmp/multibody-answers")
     ap.add_argument("--jobs", type=int, default=2)
-    ap.add_argument("--only", default="", help="only sets whose name contains this")
+    ap.add_argument("--only", default="", help="only sets whose name contains one of these (comma separated)")
     args = ap.parse_args()
     bin_ = os.path.abspath(args.bin)
     requests = os.path.join(args.out, "requests")
@@ -113,7 +113,7 @@ def main():
     total = hashlib.sha256()
     with cf.ThreadPoolExecutor(args.jobs) as pool:
         for name in sorted(sets):
-            if args.only not in name:
+            if not any(o in name for o in args.only.split(",")):
                 continue
             kind, items = sets[name]
             answers = list(pool.map(lambda item: answer(bin_, kind, item[1]), items))
