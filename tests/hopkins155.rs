@@ -13,56 +13,53 @@ use std::path::Path;
 
 const MARGIN_POINTS: usize = 1;
 
-/// Measured errors in percent, columns in METHODS order; last checked 2026-12-23 (c691dc9).
+/// Measured errors in percent, columns in METHODS order; last checked 2026-12-23.
 ///
-/// depthinit-gpca and seginit-gpca (columns 3 and 5) stand at numbers made worse by 78b9c78
-/// (2026-12-14, "return the last round at max_iterations (as designed)"): when the alternation does
-/// not settle, it returns the last round instead of the round with the smallest total rank-4
-/// residual, and it rewrote this table to the worse numbers (1R2TCR_g12 0.91 -> 21.00 and 4.57 ->
-/// 20.55, 1R2TCR 21.94 -> 39.03, cars10 seginit-gpca 12.46 -> 43.77; better on cars2_06, three-cars
-/// and two_cranes). DESIGN.md §4 says "repeat 3-4 until labels stop changing (or max iterations)",
-/// not which round is returned. Measured 2026-12-23 on all 155 sequences (`multibody eval
-/// ../shared/data/hopkins155 --method M`): the change alone moved depthinit-gpca 7.20 -> 7.68 % (3
-/// motions 19.51 -> 21.28) and seginit-gpca 6.77 -> 7.83 % (16.74 -> 18.21), 78b9c78's parent
-/// against 78b9c78, and today's code gives 78b9c78's error on every sequence. Best-of-rounds again
-/// for the GPCA variants only (LSA variants and fused-lsa unchanged; for all variants depthinit-lsa
-/// is worse, 2.39 -> 2.61 %, seginit-lsa 2.89 -> 2.86) gives back the parent's error on all 155
-/// sequences of both; Hopkins12 depthinit-gpca 16.36 -> 18.04 % and seginit-gpca 17.19 -> 13.09,
-/// KT3DMoSeg windows 18.66 -> 18.05 and 20.60 -> 20.77. That change is proposed to the lead (issue
-/// 31, item 6); when it lands, these two columns return to the numbers before 78b9c78
-/// (depthinit-gpca 21.94, 0.91, 5.19, 0.67, 11.11, 0.00, 7.32, 3.03, 47.40, 24.47; seginit-gpca
-/// 20.50, 4.57, 3.90, 1.33, 12.46, 0.00, 11.38, 12.12, 35.26, 21.28).
+/// depthinit-gpca and seginit-gpca (columns 3 and 5): 78b9c78 (2026-12-14, "return the last round at
+/// max_iterations (as designed)") made the alternation return its last round when it does not settle,
+/// instead of the round with the smallest total rank-4 residual, and rewrote these columns to the
+/// worse numbers (1R2TCR_g12 0.91 -> 21.00 and 4.57 -> 20.55, 1R2TCR 21.94 -> 39.03, cars10
+/// seginit-gpca 12.46 -> 43.77). DESIGN.md §4 says "repeat 3-4 until labels stop changing (or max
+/// iterations)", not which round is returned. Measured on all 155 sequences (`multibody eval
+/// ../shared/data/hopkins155 --method M`): the last round costs depthinit-gpca 7.20 -> 7.68 % and
+/// seginit-gpca 6.77 -> 7.83 %, while for the LSA variants it is the better choice (best round:
+/// depthinit-lsa 2.39 -> 2.61 %). The GPCA variants keep the best round again (issue 31), which gives
+/// back the numbers before 78b9c78 on every sequence; Hopkins12 moves depthinit-gpca 16.36 -> 18.04 %
+/// and seginit-gpca 17.19 -> 13.09.
 const MEASURED: [(&str, [f64; 8]); 10] = [
     (
         "1R2TCR",
-        [16.19, 0.54, 39.03, 11.33, 21.58, 0.00, 0.18, 0.00],
+        [16.19, 0.54, 21.94, 11.33, 20.50, 0.00, 0.18, 0.00],
     ),
     (
         "1R2TCR_g12",
-        [0.91, 0.00, 21.00, 0.00, 20.55, 0.00, 0.00, 0.00],
+        [0.91, 0.00, 0.91, 0.00, 4.57, 0.00, 0.00, 0.00],
     ),
-    ("arm", [1.30, 0.00, 6.49, 0.00, 3.90, 0.00, 11.69, 0.00]),
+    ("arm", [1.30, 0.00, 5.19, 0.00, 3.90, 0.00, 11.69, 0.00]),
     (
         "articulated",
-        [22.00, 0.67, 0.67, 0.00, 0.67, 0.67, 0.00, 0.00],
+        [22.00, 0.67, 0.67, 0.00, 1.33, 0.67, 0.00, 0.00],
     ),
     (
         "cars10",
-        [12.79, 6.73, 11.11, 15.49, 43.77, 4.38, 7.07, 0.34],
+        [12.79, 6.73, 11.11, 15.49, 12.46, 4.38, 7.07, 0.34],
     ),
     (
         "cars10_g12",
         [0.00, 0.00, 0.00, 4.21, 0.00, 0.00, 0.00, 0.00],
     ),
-    ("cars2_06", [8.94, 4.88, 1.63, 2.44, 2.44, 0.81, 0.00, 0.00]),
-    ("head", [3.03, 8.08, 3.03, 6.06, 11.11, 3.03, 13.13, 3.03]),
+    (
+        "cars2_06",
+        [8.94, 4.88, 7.32, 2.44, 11.38, 0.81, 0.00, 0.00],
+    ),
+    ("head", [3.03, 8.08, 3.03, 6.06, 12.12, 3.03, 13.13, 3.03]),
     (
         "three-cars",
-        [9.25, 14.45, 32.95, 5.78, 40.46, 0.00, 0.00, 0.00],
+        [9.25, 14.45, 47.40, 5.78, 35.26, 0.00, 0.00, 0.00],
     ),
     (
         "two_cranes",
-        [11.70, 13.83, 7.45, 6.38, 20.21, 15.96, 4.26, 3.19],
+        [11.70, 13.83, 24.47, 6.38, 21.28, 15.96, 4.26, 3.19],
     ),
 ];
 
