@@ -180,7 +180,7 @@ mod tests {
         assert!(SevenPoint.estimate(&x1[..6], &x2[..6]).is_empty());
         assert!(SevenPoint.estimate(&x1[..8], &x2[..8]).is_empty());
         assert!(EightPoint.estimate(&x1[..7], &x2[..7]).is_empty());
-        let same = vec![x1[0]; 10];
+        let same = vec![Vector2::new(3.0, 4.0); 10];
         assert!(EightPoint.estimate(&same, &same).is_empty());
         assert!(GramEightPoint.estimate(&same, &same).is_empty());
     }
