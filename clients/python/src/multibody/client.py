@@ -1,4 +1,5 @@
-"""The HTTP client: numpy arrays in, result objects (or the SVG picture) out, errors as exceptions."""
+"""The HTTP client of a multibody service: numpy arrays in, result objects (or the SVG picture) out,
+errors as exceptions; the same requests, results and errors as the in-process ``multibody.two_view``."""
 
 from __future__ import annotations
 
@@ -7,51 +8,16 @@ import json
 import time
 import urllib.error
 import urllib.request
-from typing import Any, Dict, List, Mapping, Optional, Sequence, Tuple
+from typing import Any, Dict, Optional, Sequence, Tuple
 
-import numpy as np
 from numpy.typing import ArrayLike
 
+from ._request import multi_frame_request, two_view_request
 from .errors import MultibodyError, OverloadedError, error_from_response
 from .results import MultiFrameResult, TwoViewResult
 
 JSON = "application/json"
 SVG = "image/svg+xml"
-
-
-def _points(name: str, value: ArrayLike, ndim: int) -> List[Any]:
-    """A (N, 2) or (F, P, 2) array as nested lists for JSON; a point with a NaN coordinate becomes
-    ``null`` (a missing entry). Raises ``ValueError`` on another shape or an infinite coordinate."""
-    array = np.asarray(value, dtype=float)
-    if array.size == 0:
-        array = array.reshape((0,) * (ndim - 1) + (2,))
-    if array.ndim != ndim or array.shape[-1] != 2:
-        want = "(N, 2)" if ndim == 2 else "(F, P, 2)"
-        raise ValueError(f"{name} must have shape {want}, not {array.shape}")
-    if np.isinf(array).any():
-        raise ValueError(f"{name} has infinite coordinates")
-    nested: List[Any] = array.tolist()
-    for index in np.argwhere(np.isnan(array).any(axis=-1)):
-        *outer, last = index
-        row = nested
-        for i in outer:
-            row = row[i]
-        row[last] = None
-    return nested
-
-
-def _matrix(value: ArrayLike) -> List[List[float]]:
-    """A 3x3 matrix as nested lists."""
-    return np.asarray(value, dtype=float).reshape(3, 3).tolist()
-
-
-def _plain(value: Any) -> Any:
-    """``json.dumps`` fallback: numpy scalars and arrays as Python numbers and lists."""
-    if isinstance(value, np.generic):
-        return value.item()
-    if isinstance(value, np.ndarray):
-        return value.tolist()
-    raise TypeError(f"{type(value).__name__} is not JSON serialisable")
 
 
 class Client:
@@ -64,8 +30,9 @@ class Client:
         retries: how many times a 503 ``overloaded`` answer is retried, each after the server's
             ``Retry-After`` (1 s when it sends none); then ``OverloadedError`` is raised.
 
-    Errors of the service raise ``MultibodyError`` subclasses (see ``multibody.errors``); network
-    failures raise the standard library's ``urllib.error.URLError`` / ``TimeoutError``.
+    Errors of the service raise ``MultibodyError`` subclasses (see ``multibody.errors``), arrays of a
+    wrong shape ``InvalidInputError`` before sending; network failures raise the standard library's
+    ``urllib.error.URLError`` / ``TimeoutError``. To solve without a service, see ``multibody.two_view``.
     """
 
     def __init__(
@@ -100,8 +67,9 @@ class Client:
             **options: the request's ``options`` object, e.g. ``seed=1``, ``max_motions=3``,
                 ``outlier_threshold_px=1.0`` (see the service's README).
         """
-        body = self._two_view_body(x1, x2, motions, intrinsics, image_sizes, options)
-        return TwoViewResult.from_json(json.loads(self._post("/v1/two-view", body, JSON)))
+        request = two_view_request(x1, x2, motions, intrinsics, image_sizes, options)
+        answer = self._post("/v1/two-view", request.body(), JSON)
+        return TwoViewResult.from_json(json.loads(answer), request)
 
     def two_view_svg(
         self,
@@ -114,8 +82,8 @@ class Client:
         **options: Any,
     ) -> str:
         """The picture of the two-view segmentation (SVG text), for the same arguments as ``two_view``."""
-        body = self._two_view_body(x1, x2, motions, intrinsics, image_sizes, options)
-        return self._post("/v1/two-view", body, SVG).decode("utf-8")
+        request = two_view_request(x1, x2, motions, intrinsics, image_sizes, options)
+        return self._post("/v1/two-view", request.body(), SVG).decode("utf-8")
 
     def multi_frame(
         self,
@@ -130,15 +98,17 @@ class Client:
 
         Args:
             frames: (F, P, 2), ``frames[f, p]`` track p's pixel coordinates in frame f; NaN marks a
-                missing entry, sent as ``null`` (services without missing-data support answer 422).
+                missing entry, sent as ``null`` (methods that need complete tracks answer 422).
             motions: the number of motions; ``None`` lets the service estimate it.
-            method: ``"seginit-lsa"`` (the service's default), ``"seginit-gpca"``, ``"depthinit-lsa"``,
-                ``"depthinit-gpca"``, ``"siminit-lsa"``, ``"lsa"`` or ``"gpca"``.
+            method: ``"fused-lsa"`` (the service's default), ``"seginit-lsa"``, ``"siminit-lsa"``,
+                ``"seginit-gpca"``, ``"depthinit-lsa"``, ``"depthinit-gpca"``, ``"lsa"``, ``"gpca"``
+                or ``"pairwise"``.
             image_size: ``(w, h)``, only to frame the picture.
             **options: the request's ``options`` object, e.g. ``return_depths=True``, ``seed=1``.
         """
-        body = self._multi_frame_body(frames, motions, method, image_size, options)
-        return MultiFrameResult.from_json(json.loads(self._post("/v1/multi-frame", body, JSON)))
+        request = multi_frame_request(frames, motions, method, image_size, options)
+        answer = self._post("/v1/multi-frame", request.body(), JSON)
+        return MultiFrameResult.from_json(json.loads(answer), request)
 
     def multi_frame_svg(
         self,
@@ -150,54 +120,12 @@ class Client:
         **options: Any,
     ) -> str:
         """The picture of the multi-frame segmentation (SVG text), for the arguments of ``multi_frame``."""
-        body = self._multi_frame_body(frames, motions, method, image_size, options)
-        return self._post("/v1/multi-frame", body, SVG).decode("utf-8")
-
-    @staticmethod
-    def _two_view_body(
-        x1: ArrayLike,
-        x2: ArrayLike,
-        motions: Optional[int],
-        intrinsics: Optional[Tuple[ArrayLike, ArrayLike]],
-        image_sizes: Optional[Sequence[Sequence[float]]],
-        options: Mapping[str, Any],
-    ) -> Dict[str, Any]:
-        """The two-view request object; absent arguments are left out."""
-        body: Dict[str, Any] = {"x1": _points("x1", x1, 2), "x2": _points("x2", x2, 2)}
-        if motions is not None:
-            body["motions"] = motions
-        if options:
-            body["options"] = dict(options)
-        if intrinsics is not None:
-            k1, k2 = intrinsics
-            body["intrinsics"] = {"K1": _matrix(k1), "K2": _matrix(k2)}
-        if image_sizes is not None:
-            body["image_sizes"] = np.asarray(image_sizes, dtype=float).tolist()
-        return body
-
-    @staticmethod
-    def _multi_frame_body(
-        frames: ArrayLike,
-        motions: Optional[int],
-        method: Optional[str],
-        image_size: Optional[Sequence[float]],
-        options: Mapping[str, Any],
-    ) -> Dict[str, Any]:
-        """The multi-frame request object; absent arguments are left out."""
-        body: Dict[str, Any] = {"frames": _points("frames", frames, 3)}
-        if motions is not None:
-            body["motions"] = motions
-        if method is not None:
-            body["method"] = method
-        if options:
-            body["options"] = dict(options)
-        if image_size is not None:
-            body["image_size"] = np.asarray(image_size, dtype=float).tolist()
-        return body
+        request = multi_frame_request(frames, motions, method, image_size, options)
+        return self._post("/v1/multi-frame", request.body(), SVG).decode("utf-8")
 
     def _post(self, path: str, body: Dict[str, Any], accept: str) -> bytes:
         """POST ``body`` as JSON and return the answer's (decompressed) bytes; retries ``overloaded``."""
-        data = json.dumps(body, allow_nan=False, default=_plain).encode("utf-8")
+        data = json.dumps(body, allow_nan=False).encode("utf-8")
         headers = {"Content-Type": JSON, "Accept": accept, "Accept-Encoding": "gzip"}
         if self.token is not None:
             headers["Authorization"] = f"Bearer {self.token}"

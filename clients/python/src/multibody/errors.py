@@ -1,4 +1,5 @@
-"""Exceptions for the service's JSON errors (``{"error": {"code", "message", "path"?}}``)."""
+"""Exceptions for the contract's errors (``{"error": {"code", "message", "path"?}}``), raised alike by
+the in-process solver (``multibody.two_view``) and the HTTP client (``multibody.Client``)."""
 
 from __future__ import annotations
 
@@ -7,15 +8,16 @@ from typing import Optional
 
 
 class MultibodyError(Exception):
-    """An error answer of the service.
+    """An error of a solve: the service's error answer, or the same error raised in-process.
 
     Attributes:
-        status: the HTTP status (e.g. 422).
+        status: the HTTP status (e.g. 422); in-process, the status the service gives that code.
         code: the service's stable error code (e.g. ``"invalid_input"``), or ``None`` when the body was
             not the service's JSON error (e.g. a proxy's page).
         message: the service's message (or the start of the body).
         path: the offending request field (e.g. ``"x2[17][0]"``), when the service names one.
-        request_id: the response's ``x-request-id``, which the service's logs also show.
+        request_id: the response's ``x-request-id``, which the service's logs also show (``None``
+            in-process).
     """
 
     def __init__(
@@ -38,9 +40,11 @@ class MultibodyError(Exception):
         return f"{self.code or 'error'} [{self.status}]: {self.message}{where}"
 
 
-class InvalidInputError(MultibodyError):
+class InvalidInputError(MultibodyError, ValueError):
     """The request is wrong and resending it will not help: 400 ``malformed_json``, 413
-    ``payload_too_large``, 422 ``invalid_input``, ``too_few_points``, ``degenerate_input``."""
+    ``payload_too_large``, ``too_costly``, 422 ``invalid_input``, ``too_few_points``,
+    ``degenerate_input``. Also a ``ValueError``: arrays of a wrong shape or type raise it before any
+    solve, with ``path`` the argument's name."""
 
 
 class UnauthorizedError(MultibodyError):
@@ -68,13 +72,15 @@ class OverloadedError(MultibodyError):
 
 
 class DeadlineExceededError(MultibodyError):
-    """504 ``deadline_exceeded``: the solve outran the service's compute deadline (resending the same
-    request will not help; send fewer points or motions, or raise ``--deadline-ms``)."""
+    """504 ``deadline_exceeded``: the solve outran the compute deadline (the service's
+    ``--deadline-ms``, or in-process the call's ``deadline_ms``); resending the same request will not
+    help: send fewer points or motions, or allow more time."""
 
 
 _BY_CODE = {
     "malformed_json": InvalidInputError,
     "payload_too_large": InvalidInputError,
+    "too_costly": InvalidInputError,
     "invalid_input": InvalidInputError,
     "too_few_points": InvalidInputError,
     "degenerate_input": InvalidInputError,
@@ -91,6 +97,29 @@ _BY_STATUS = {
     503: OverloadedError,
     504: DeadlineExceededError,
 }
+
+
+# The HTTP status the service answers each code with (src/server/error.rs), for in-process errors.
+_STATUS = {
+    "malformed_json": 400,
+    "unauthorized": 401,
+    "payload_too_large": 413,
+    "too_costly": 413,
+    "invalid_input": 422,
+    "too_few_points": 422,
+    "degenerate_input": 422,
+    "overloaded": 503,
+    "deadline_exceeded": 504,
+    "internal": 500,
+}
+
+
+def error_from_code(code: str, message: str, path: Optional[str] = None) -> MultibodyError:
+    """The exception for a contract error raised in-process (no HTTP answer): its class by the code,
+    its ``status`` the one the service would answer."""
+    status = _STATUS.get(code, 500)
+    cls = _BY_CODE.get(code) or _BY_STATUS.get(status, MultibodyError)
+    return cls(status, code, message, path)
 
 
 def parse_retry_after(value: Optional[str]) -> Optional[float]:

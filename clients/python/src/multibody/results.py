@@ -1,7 +1,9 @@
-"""The solve endpoints' answers as small objects with numpy fields; the whole JSON stays in ``raw``.
+"""The answers of a solve as small objects with numpy fields; the whole JSON stays in ``raw``. The same
+classes come from the in-process solver (``multibody.two_view``) and from the HTTP client.
 
 Only the fields named here are read, so fields the service adds later do not break the client: they
-are in ``raw``.
+are in ``raw``. A result keeps its request, so it can draw itself (``svg()``, and in Jupyter
+``_repr_svg_``).
 """
 
 from __future__ import annotations
@@ -11,15 +13,24 @@ from typing import Any, Dict, Optional
 
 import numpy as np
 
+from ._request import Request
+
 
 def _array(value: Any, dtype: Any = float) -> np.ndarray:
     """A JSON array as a numpy array (``null`` becomes NaN in float arrays)."""
     return np.array(value, dtype=dtype)
 
 
+def _request_of(result: Any) -> Request:
+    """The request a result answers; ``ValueError`` when it was built without one."""
+    if result.request is None:
+        raise ValueError("this result was built from JSON alone: pass request= to from_json to draw it")
+    return result.request
+
+
 @dataclass(frozen=True, eq=False)
 class TwoViewResult:
-    """The answer of ``POST /v1/two-view`` (n motions, N correspondences).
+    """The answer of a two-view solve, ``POST /v1/two-view`` (n motions, N correspondences).
 
     Attributes:
         motions: n, the number of motions (given or estimated).
@@ -32,8 +43,9 @@ class TwoViewResult:
         multibody: the multibody fundamental matrix: ``{"matrix": (M, M), "T1": (3, 3), "T2": (3, 3)}``.
         model_selection: how n was chosen (JSON object as a dict).
         refinement: the refinement's iterations and costs (dict), ``None`` when it did not run.
-        timings_ms: the service's timings (dict).
+        timings_ms: the solver's timings (dict; ``total`` is the solve's milliseconds).
         raw: the whole JSON response.
+        request: the request it answers (``None`` when built from JSON alone, e.g. ``from_json(raw)``).
     """
 
     motions: int
@@ -47,15 +59,27 @@ class TwoViewResult:
     refinement: Optional[Dict[str, Any]]
     timings_ms: Dict[str, Any]
     raw: Dict[str, Any] = field(repr=False)
+    request: Optional[Request] = field(default=None, repr=False)
 
     @property
     def labels_(self) -> np.ndarray:
         """The labels under scikit-learn's naming (as ``DBSCAN.labels_``): 0..n-1, -1 for outliers."""
         return self.labels
 
+    def svg(self) -> str:
+        """The picture of this segmentation as SVG text, the one ``multibody plot`` draws: both views
+        side by side, each point coloured by its motion (outliers grey), epipolar lines and a legend."""
+        from ._solve import plot_two_view
+
+        return plot_two_view(_request_of(self), self.raw)
+
+    def _repr_svg_(self) -> str:
+        """Jupyter's rich display: the picture of ``svg()``."""
+        return self.svg()
+
     @classmethod
-    def from_json(cls, raw: Dict[str, Any]) -> "TwoViewResult":
-        """Read a two-view response (a parsed JSON object)."""
+    def from_json(cls, raw: Dict[str, Any], request: Optional[Request] = None) -> "TwoViewResult":
+        """Read a two-view response (a parsed JSON object) that answers ``request``."""
         essential = raw.get("essential_matrices")
         return cls(
             motions=int(raw["motions"]),
@@ -69,12 +93,13 @@ class TwoViewResult:
             refinement=raw.get("refinement"),
             timings_ms=raw.get("timings_ms", {}),
             raw=raw,
+            request=request,
         )
 
 
 @dataclass(frozen=True, eq=False)
 class MultiFrameResult:
-    """The answer of ``POST /v1/multi-frame`` (n motions, F frames, P trajectories).
+    """The answer of a multi-frame solve, ``POST /v1/multi-frame`` (n motions, F frames, P trajectories).
 
     Attributes:
         motions: n, the number of motions (given or estimated).
@@ -89,8 +114,9 @@ class MultiFrameResult:
         depths: (F, P) projective depths when the request asked (``return_depths=True``), else ``None``.
         model_selection: how n was chosen (dict).
         outliers: with ``reject_outliers=True``, ``{"count", "thresholds_px"}``, else ``None``.
-        timings_ms: the service's timings (dict).
+        timings_ms: the solver's timings (dict; ``total`` is the solve's milliseconds).
         raw: the whole JSON response.
+        request: the request it answers (``None`` when built from JSON alone, e.g. ``from_json(raw)``).
     """
 
     motions: int
@@ -107,15 +133,27 @@ class MultiFrameResult:
     outliers: Optional[Dict[str, Any]]
     timings_ms: Dict[str, Any]
     raw: Dict[str, Any] = field(repr=False)
+    request: Optional[Request] = field(default=None, repr=False)
 
     @property
     def labels_(self) -> np.ndarray:
         """The labels under scikit-learn's naming (as ``DBSCAN.labels_``): 0..n-1, -1 for outliers."""
         return self.labels
 
+    def svg(self) -> str:
+        """The picture of this segmentation as SVG text, the one ``multibody plot`` draws: every
+        trajectory over the first frame, coloured by its motion, with a legend."""
+        from ._solve import plot_multi_frame
+
+        return plot_multi_frame(_request_of(self), self.raw)
+
+    def _repr_svg_(self) -> str:
+        """Jupyter's rich display: the picture of ``svg()``."""
+        return self.svg()
+
     @classmethod
-    def from_json(cls, raw: Dict[str, Any]) -> "MultiFrameResult":
-        """Read a multi-frame response (a parsed JSON object)."""
+    def from_json(cls, raw: Dict[str, Any], request: Optional[Request] = None) -> "MultiFrameResult":
+        """Read a multi-frame response (a parsed JSON object) that answers ``request``."""
         detail = raw["motions_detail"]
         depths = raw.get("depths")
         return cls(
@@ -135,4 +173,5 @@ class MultiFrameResult:
             outliers=raw.get("outliers"),
             timings_ms=raw.get("timings_ms", {}),
             raw=raw,
+            request=request,
         )
