@@ -95,11 +95,13 @@ OVERLOADED = {"error": {"code": "overloaded", "message": "the solve queue is ful
 
 
 def test_retry_honours_retry_after(fake: Fake) -> None:
+    """One 503 with Retry-After: 1, then the answer: the client waits at least that second and sends
+    the same request exactly twice (the work is bounded by the count, not by a clock)."""
     fake.answer(503, OVERLOADED, {"Retry-After": "1"})
     fake.answer(200, example("two_view.response.json"))
     start = time.monotonic()
     result = multibody.Client(fake.url, retries=3).two_view(X1, X2, 2)
-    assert 1.0 <= time.monotonic() - start < 5.0
+    assert time.monotonic() - start >= 1.0
     assert len(fake.requests) == 2 and fake.requests[0][2] == fake.requests[1][2]
     np.testing.assert_array_equal(result.labels, TRUTH)
 

@@ -130,15 +130,19 @@ def test_missing_entries_are_sent_as_null(fake: Fake) -> None:
 
 
 def test_missing_entries_on_the_service(service: Service) -> None:
-    """The service answers missing entries with 422 at their path until it supports them."""
+    """The default method (fused-lsa) takes missing entries and still finds the truth; a method that
+    needs complete tracks answers 422 at the first missing entry."""
     frames = np.array(example("multi_frame.json")["frames"])
     frames[1, 3] = np.nan
-    try:
-        result = multibody.Client(service.url).multi_frame(frames, 2)
-    except multibody.InvalidInputError as error:
-        assert (error.status, error.code, error.path) == (422, "invalid_input", "frames[1][3]")
-    else:
-        assert result.labels.shape == (120,)
+    client = multibody.Client(service.url)
+    result = client.multi_frame(frames, 2)
+    assert result.method == "fused-lsa"
+    np.testing.assert_array_equal(result.labels, example("multi_frame.truth.json")["labels"])
+    with pytest.raises(multibody.InvalidInputError) as caught:
+        client.multi_frame(frames, 2, "seginit-lsa")
+    error = caught.value
+    assert (error.status, error.code, error.path) == (422, "invalid_input", "frames[1][3]")
+    assert "needs complete trajectories" in error.message
 
 
 def test_unknown_response_fields_are_kept_in_raw(fake: Fake) -> None:
