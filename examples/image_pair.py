@@ -6,7 +6,7 @@ with ``multibody.match_images`` (SIFT, ratio test, mutual check), segments the m
 ``multibody.two_view``, measures the segmentation against the rendered truth, and writes the picture.
 
     pip install "./clients/python[opencv]"
-    python examples/image_pair.py            # writes examples/image_pair.svg and prints the errors
+    python examples/image_pair.py            # prints the errors, writes target/image_pair.svg
 
 The scene is made of planar textured quads, each drawn into each view by the homography its plane
 induces (painter's order, far to near), so the truth of every pixel is exact: which quad it shows, and
@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import argparse
 import itertools
+import os
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Dict, List, Sequence, Tuple
@@ -242,12 +243,13 @@ def run() -> Tuple[Dict[str, np.ndarray], multibody.TwoViewResult, Evaluation]:
 
 def main() -> None:
     """Run the example and write its picture (and, with --images, the two rendered views)."""
-    here = Path(__file__).resolve().parent
+    target = Path(__file__).resolve().parents[1] / "target"
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--out", type=Path, default=here / "image_pair.svg", help="the SVG to write")
+    parser.add_argument("--out", type=Path, default=target / "image_pair.svg", help="the SVG to write")
     parser.add_argument("--images", type=Path, help="also write view1.png and view2.png in this folder")
     args = parser.parse_args()
     images, result, evaluation = run()
+    args.out.parent.mkdir(parents=True, exist_ok=True)
     args.out.write_text(result.svg())
     if args.images:
         args.images.mkdir(parents=True, exist_ok=True)
@@ -258,7 +260,7 @@ def main() -> None:
     print(f"misclassified: {100 * evaluation.misclassified:.2f} % of the correct matches; "
           f"wrong matches given a motion: {100 * evaluation.outliers_kept:.1f} %")
     print(f"median Sampson distance of the true positions: {evaluation.sampson_px:.3f} px")
-    print(f"wrote {args.out}")
+    print(f"wrote {os.path.relpath(args.out)}")
 
 
 if __name__ == "__main__":
