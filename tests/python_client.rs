@@ -1,16 +1,19 @@
-//! Runs the Python client's pytest suite (`clients/python/tests`) against the real `multibody` binary:
-//! makes a venv under the target directory (`target/python-venv`, kept between runs), installs
-//! `clients/python` and pytest into it with pip (from PyPI or pip's cache), and runs pytest with the
-//! binary's path in `MULTIBODY_BIN`. Skips only when python3 is absent; when python3 is there but the
-//! venv or the install fails, the test fails (.ci/run installs python3-venv).
+//! Runs the Python package's pytest suite (`clients/python/tests`: the in-process native module and the
+//! HTTP client against the real `multibody` binary): makes a venv under the target directory
+//! (`target/python-venv`, kept between runs), installs `clients/python[opencv]` and pytest into it with
+//! pip (PyPI or pip's cache), which builds the native module with maturin and cargo in this target
+//! directory (so the library's dependencies are built once for both), and runs pytest with the
+//! binary's path in `MULTIBODY_BIN`. Without python3, or when the venv, the build or the install fails,
+//! the test fails (.ci/run installs python3 and python3-venv).
 
 use std::fs::File;
 use std::path::Path;
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
-/// Safety net per command (a pip install from PyPI included); the suite itself takes seconds.
-const TIMEOUT: Duration = Duration::from_secs(300);
+/// Safety net per command: the first install builds the native module in release mode (minutes on
+/// two cores) and fetches numpy, OpenCV and maturin from PyPI; the suite itself takes under a minute.
+const TIMEOUT: Duration = Duration::from_secs(45 * 60);
 
 /// Whether `program args` runs and exits 0 (output discarded).
 fn succeeds(program: &Path, args: &[&str]) -> bool {
@@ -49,10 +52,10 @@ fn run(command: &mut Command, what: &str, log: &Path) {
 #[test]
 fn python_client_pytest_suite() {
     let python3 = Path::new("python3");
-    if !succeeds(python3, &["--version"]) {
-        println!("SKIPPED python_client: python3 is not on PATH (.ci/run installs it)");
-        return;
-    }
+    assert!(
+        succeeds(python3, &["--version"]),
+        "python3 is not on PATH: the Python suite needs it (.ci/run installs it)"
+    );
     let repo = Path::new(env!("CARGO_MANIFEST_DIR"));
     let binary = Path::new(env!("CARGO_BIN_EXE_multibody"));
     let target = binary
@@ -81,9 +84,10 @@ fn python_client_pytest_suite() {
                 "--quiet",
                 "--disable-pip-version-check",
             ])
-            .arg(repo.join("clients/python"))
-            .arg("pytest"),
-        "pip install clients/python pytest",
+            .arg(format!("{}[opencv]", repo.join("clients/python").display()))
+            .arg("pytest")
+            .env("CARGO_TARGET_DIR", target),
+        "pip install clients/python[opencv] pytest (builds the native module with cargo)",
         &log,
     );
     let installed = start.elapsed();

@@ -28,7 +28,7 @@ def points(name: str, value: ArrayLike, ndim: int) -> np.ndarray:
         array = np.asarray(value)
     except (TypeError, ValueError) as error:  # ragged nested lists
         raise invalid(name, f"{name} must be an array of shape {want}: {error}") from None
-    if array.dtype.kind not in "fiu" or array.dtype.itemsize > 8:
+    if array.dtype.kind not in "fiu":
         raise invalid(name, f"{name} must hold float or integer numbers, not {array.dtype}")
     if array.size == 0:
         array = array.reshape((0,) * (ndim - 1) + (2,))

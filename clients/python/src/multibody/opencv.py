@@ -5,7 +5,7 @@
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Any, Iterable, Sequence, Tuple, Union
+from typing import Any, Iterable, List, Optional, Sequence, Tuple, Union
 
 import numpy as np
 
@@ -36,7 +36,7 @@ def _gray(cv2: Any, image: Image, name: str) -> np.ndarray:
     from .errors import InvalidInputError
 
     if isinstance(image, (str, Path)):
-        read = cv2.imread(str(image), cv2.IMREAD_GRAYSCALE)
+        read: Optional[np.ndarray] = cv2.imread(str(image), cv2.IMREAD_GRAYSCALE)
         if read is None:
             raise InvalidInputError(422, "invalid_input", f"{name}: cannot read the image {image}", name)
         return read
@@ -87,7 +87,7 @@ def match_images(
         ) from error
     if not 0.0 < ratio <= 1.0:
         raise ValueError(f"ratio must be in (0, 1], got {ratio}")
-    sift = cv2.SIFT_create(nfeatures=max_features)
+    sift = cv2.SIFT_create(nfeatures=max_features)  # type: ignore[attr-defined]
     keypoints1, descriptors1 = sift.detectAndCompute(_gray(cv2, image1, "image1"), None)
     keypoints2, descriptors2 = sift.detectAndCompute(_gray(cv2, image2, "image2"), None)
     empty = np.zeros((0, 2))
@@ -110,6 +110,6 @@ def match_images(
     return from_opencv(keypoints1, keypoints2, unique)
 
 
-def _ratio_kept(knn: Iterable[Sequence[Any]], ratio: float) -> list:
+def _ratio_kept(knn: Iterable[Sequence[Any]], ratio: float) -> List[Any]:
     """The best match of each query whose distance is below ``ratio`` times its second best's."""
     return [pair[0] for pair in knn if len(pair) == 2 and pair[0].distance < ratio * pair[1].distance]

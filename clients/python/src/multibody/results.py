@@ -23,9 +23,10 @@ def _array(value: Any, dtype: Any = float) -> np.ndarray:
 
 def _request_of(result: Any) -> Request:
     """The request a result answers; ``ValueError`` when it was built without one."""
-    if result.request is None:
+    request: Optional[Request] = result.request
+    if request is None:
         raise ValueError("this result was built from JSON alone: pass request= to from_json to draw it")
-    return result.request
+    return request
 
 
 @dataclass(frozen=True, eq=False)
