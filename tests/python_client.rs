@@ -15,6 +15,9 @@ use std::time::{Duration, Instant};
 /// two cores) and fetches numpy, OpenCV and maturin from PyPI; the suite itself takes under a minute.
 const TIMEOUT: Duration = Duration::from_secs(45 * 60);
 
+/// The OpenCV package the suite installs: test_images.py's bounds sit just above what its SIFT gives.
+const OPENCV: &str = "opencv-python-headless==5.1.0.95";
+
 /// Whether `program args` runs and exits 0 (output discarded).
 fn succeeds(program: &Path, args: &[&str]) -> bool {
     Command::new(program)
@@ -85,6 +88,8 @@ fn python_client_pytest_suite() {
                 "--disable-pip-version-check",
             ])
             .arg(format!("{}[opencv]", repo.join("clients/python").display()))
+            // The OpenCV whose SIFT matches the image test's bounds were measured with.
+            .arg(OPENCV)
             .arg("pytest")
             .env("CARGO_TARGET_DIR", target),
         "pip install clients/python[opencv] pytest (builds the native module with cargo)",

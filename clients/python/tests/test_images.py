@@ -41,18 +41,19 @@ def rendered() -> tuple:
 
 
 def test_the_pair_is_segmented_as_rendered(rendered: tuple) -> None:
-    """Measured on the commit that wrote it (OpenCV 5.1): 2941 matches, 2935 of them within 2 px of
-    the truth, 3 motions, 1.33 % of the correct matches in the wrong motion, and the true positions
-    0.002 px (median Sampson distance) from the epipolar geometry found. The bounds sit just above."""
+    """Measured on the commit that wrote it (opencv-python-headless 5.1.0.95, which
+    tests/python_client.rs installs): 2941 matches, 2935 of them within 2 px of the truth, 3 motions,
+    1.33 % (39) of the correct matches in the wrong motion, and the true positions 0.0020 px (median
+    Sampson distance) from the epipolar geometry found. The bounds sit just above."""
     quads, image1, index1, image2, index2 = rendered
     x1, x2 = multibody.match_images(image1, image2)
     bodies, truth_x2 = PAIR.true_positions(quads, index1, index2, x1)
     result = multibody.two_view(x1, x2)
     evaluation = PAIR.evaluate(result, x1, x2, bodies, truth_x2)
     assert evaluation.motions == 3
-    assert evaluation.correct >= 2800 and evaluation.correct >= 0.99 * evaluation.matches
-    assert evaluation.misclassified <= 0.015
-    assert evaluation.sampson_px <= 0.005
+    assert evaluation.correct >= 2900
+    assert evaluation.misclassified <= 0.014
+    assert evaluation.sampson_px <= 0.0025
     # Each motion's fundamental matrix is its body's: the truth's correspondences of that body fit it.
     for body, motion in enumerate(PAIR.MOTIONS):
         true_F = PAIR.true_fundamental(motion)
@@ -67,7 +68,7 @@ def test_matches_are_the_truth(rendered: tuple) -> None:
     x1, x2 = multibody.match_images(image1, image2)
     bodies, truth_x2 = PAIR.true_positions(quads, index1, index2, x1)
     good = (bodies >= 0) & (np.linalg.norm(x2 - np.nan_to_num(truth_x2, nan=1e9), axis=1) < 2.0)
-    assert good.mean() >= 0.99 and set(bodies[good]) == {0, 1, 2}
+    assert good.mean() >= 0.997 and set(bodies[good]) == {0, 1, 2}  # measured: 2935 of 2941
     assert x1.dtype == np.float64 and x1.shape == x2.shape and x1.shape[1] == 2
 
 
