@@ -4,7 +4,7 @@
 //!
 //! 1. Fill every missing entry from the motion of the track's image neighbours
 //!    ([`super::neighbour_fill`]); observed entries are kept.
-//! 2. Run `seginit-lsa` on the filled trajectories (which also estimates n when it is not given): its
+//! 2. Run `seginit-lsa` on the filled trajectories, for each candidate n: its
 //!    per-motion Sturm–Triggs factorisations give every track depths under the motion it fits best.
 //! 3. The LSA affinity of that depth-scaled matrix, times (entry by entry) the [`super::pairwise`]
 //!    affinity and the [`super::preference`] affinity of the observed entries, clustered spectrally

@@ -3,7 +3,8 @@
 //! backward one) moves from g to f by the median displacement of its [`NEIGHBOURS`] nearest tracks (in
 //! frame g) that are observed in both frames. Forward then backward, so every track seen somewhere is
 //! filled everywhere; observed entries are unchanged. Nearby points mostly share a motion, so the fill
-//! is right away from motion boundaries, which the perspective refill of `filled.rs` then corrects.
+//! is right away from motion boundaries, where `fused.rs` does not rely on it alone: its pairwise and
+//! preference affinities read only the observed entries.
 //!
 //! Work: O(F P^2) for the neighbour searches; the deadline is checked between frames.
 

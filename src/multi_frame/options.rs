@@ -31,8 +31,9 @@ pub enum Method {
     SiminitLsa,
     /// For tracks with missing entries: the perspective LSA affinity of `seginit-lsa` on the tracks
     /// filled in from their image neighbours, times the `pairwise` affinity and the preference
-    /// affinity of F hypotheses over frame pairs, clustered spectrally (`fused.rs`); n is estimated as
-    /// `seginit-lsa` does when not given. The default, for complete trajectories too: the most
+    /// affinity of F hypotheses over frame pairs, clustered spectrally (`fused.rs`); when n is not given,
+    /// it is chosen by how the fused affinity splits and whether the motions explain each other's
+    /// tracks (`motions.rs`). The default, for complete trajectories too: the most
     /// accurate method on every data set measured (BENCHMARKS.md), at 3-5 times the cost of
     /// `seginit-lsa`.
     #[default]

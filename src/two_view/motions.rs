@@ -19,7 +19,8 @@
 //! criterion before, at 1/2, and is still reported: it both over- and undercounts on real pairs (a
 //! small motion close to a large one in epipolar geometry owns few points uniquely at the large
 //! one's noise level, yet is highly meaningful on the points the large one leaves). Measured
-//! (Hopkins155 first and last frames, n estimated): right on 121 of 155 pairs with this test, 76 with
+//! (Hopkins155 first and last frames, n estimated): right on 121 of 155 pairs with this test when it came (118 since the
+//! neighbourhood consensus, BENCHMARKS.md), 76 with
 //! the unique support (BENCHMARKS.md has the other data sets). (The count of meaningful motions of
 //! the sequential a-contrario search, reported in the scores, was measured as a criterion and
 //! undercounts: on near-affine real pairs one F explains several small motions within a few pixels,

@@ -14,7 +14,7 @@ pub struct CandidateScore {
     /// Candidate n.
     pub motions: usize,
     /// log10 of the number of false alarms of the n-th motion the robust search found (below 0: it
-    /// is meaningful; the largest n whose motions are all meaningful wins); None when the search did
+    /// is meaningful; reported, the criterion is [`CandidateScore::log10_nfa_alone`]); None when the search did
     /// not reach n (the (n-1)-th was the last meaningful one, or the search did not run).
     pub log10_nfa: Option<f64>,
     /// Its consensus: correspondences within its a-contrario scale (0 when not reached).

@@ -33,3 +33,12 @@ def test_the_multi_frame_example_prints_what_readme_shows() -> None:
     assert match, "the README's multi-frame example and its output"
     code, shown = match.groups()
     assert run(code) == shown + "\n"
+
+
+def test_the_top_level_readme_shows_the_same_in_process_example_and_output() -> None:
+    top = (REPO / "README.md").read_text()
+    match = re.search(r"## Python\n.*?```python\n(.*?)```\n\nprints\n\n```\n(.*?)```", top, re.S)
+    assert match, "README.md's Python example and its output"
+    guide = re.search(r"## In-process\n\n```python\n(.*?)```\n\nprints[^\n]*\n\n```\n(.*?)```", README, re.S)
+    assert guide
+    assert match.groups() == guide.groups()
