@@ -19,7 +19,9 @@ pub trait Estimator {
     fn estimate(&self, x1: &[Vector2<f64>], x2: &[Vector2<f64>]) -> Vec<Matrix3<f64>>;
 
     /// The residual (px) of each correspondence `idx[k]` of (x1, x2) under `model`, into `out[k]`
-    /// (as long as `idx`).
+    /// (as long as `idx`). By default the Sampson distance, for a fundamental-matrix model; a solver
+    /// of another kind of model (a homography, an essential matrix in normalised coordinates) gives
+    /// its own.
     fn residuals(
         &self,
         model: &Matrix3<f64>,
@@ -27,7 +29,9 @@ pub trait Estimator {
         x2: &[Vector2<f64>],
         idx: &[usize],
         out: &mut [f64],
-    );
+    ) {
+        sampson_distances(model, x1, x2, idx, out);
+    }
 }
 
 /// The Hartley-normalised 7-point solver: the one to three F through exactly 7 correspondences
@@ -58,17 +62,6 @@ impl Estimator for SevenPoint {
             _ => Vec::new(),
         }
     }
-
-    fn residuals(
-        &self,
-        model: &Matrix3<f64>,
-        x1: &[Vector2<f64>],
-        x2: &[Vector2<f64>],
-        idx: &[usize],
-        out: &mut [f64],
-    ) {
-        sampson_distances(model, x1, x2, idx, out);
-    }
 }
 
 impl Estimator for EightPoint {
@@ -77,17 +70,6 @@ impl Estimator for EightPoint {
     fn estimate(&self, x1: &[Vector2<f64>], x2: &[Vector2<f64>]) -> Vec<Matrix3<f64>> {
         eight_point(x1, x2).into_iter().collect()
     }
-
-    fn residuals(
-        &self,
-        model: &Matrix3<f64>,
-        x1: &[Vector2<f64>],
-        x2: &[Vector2<f64>],
-        idx: &[usize],
-        out: &mut [f64],
-    ) {
-        sampson_distances(model, x1, x2, idx, out);
-    }
 }
 
 impl Estimator for GramEightPoint {
@@ -95,17 +77,6 @@ impl Estimator for GramEightPoint {
 
     fn estimate(&self, x1: &[Vector2<f64>], x2: &[Vector2<f64>]) -> Vec<Matrix3<f64>> {
         eight_point_gram(x1, x2).into_iter().collect()
-    }
-
-    fn residuals(
-        &self,
-        model: &Matrix3<f64>,
-        x1: &[Vector2<f64>],
-        x2: &[Vector2<f64>],
-        idx: &[usize],
-        out: &mut [f64],
-    ) {
-        sampson_distances(model, x1, x2, idx, out);
     }
 }
 

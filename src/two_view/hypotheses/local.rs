@@ -161,19 +161,12 @@ pub fn optimise_by_samples<E: Estimator, R: Rng>(
             .iter()
             .map(|i| (problem.x1[consensus[i]], problem.x2[consensus[i]]))
             .unzip();
-        let Some(g) = refit.estimate(&x1, &x2).into_iter().next() else {
+        let Some((g, r_g)) = refit_scored(problem, bg, refit, (&x1, &x2), subset, &mut sorted)
+        else {
             continue;
         };
-        let r_g = residuals_of(refit, &g, &problem.x1, &problem.x2, subset);
-        sorted.clear();
-        sorted.extend_from_slice(&r_g);
-        let s = bg.significance(&mut sorted);
-        if s.log10_nfa < best.significance.log10_nfa {
-            best = Scored {
-                f: g,
-                significance: s,
-            };
-            r = r_g;
+        if g.significance.log10_nfa < best.significance.log10_nfa {
+            (best, r) = (g, r_g);
         }
     }
     (best, r)
@@ -198,21 +191,32 @@ pub fn optimise_locally<E: Estimator>(
             .filter(|(_, d)| **d <= limit)
             .map(|(&j, _)| (problem.x1[j], problem.x2[j]))
             .unzip();
-        let Some(g) = refit.estimate(&x1, &x2).into_iter().next() else {
+        let Some((g, r_g)) = refit_scored(problem, bg, refit, (&x1, &x2), subset, &mut sorted)
+        else {
             break;
         };
-        let r_g = residuals_of(refit, &g, &problem.x1, &problem.x2, subset);
-        sorted.clear();
-        sorted.extend_from_slice(&r_g);
-        let s = bg.significance(&mut sorted);
-        if !(s.log10_nfa < best.significance.log10_nfa) {
+        if !(g.significance.log10_nfa < best.significance.log10_nfa) {
             break;
         }
-        best = Scored {
-            f: g,
-            significance: s,
-        };
-        r = r_g;
+        (best, r) = (g, r_g);
     }
     best
+}
+
+/// The model `refit` fits to the correspondences `x` (view 1, view 2), scored on `subset`, with its
+/// residuals there (in `subset` order); None when the fit is degenerate. `sorted`: scratch space.
+fn refit_scored<E: Estimator>(
+    problem: &Problem,
+    bg: &Background,
+    refit: &E,
+    x: (&[Vector2<f64>], &[Vector2<f64>]),
+    subset: &[usize],
+    sorted: &mut Vec<f64>,
+) -> Option<(Scored, Vec<f64>)> {
+    let f = refit.estimate(x.0, x.1).into_iter().next()?;
+    let r = residuals_of(refit, &f, &problem.x1, &problem.x2, subset);
+    sorted.clear();
+    sorted.extend_from_slice(&r);
+    let significance = bg.significance(sorted);
+    Some((Scored { f, significance }, r))
 }
