@@ -1,3 +1,5 @@
+//! Stage 7 of the two-view pipeline, after the fit (calibrated mode only).
+//!
 //! Calibrated mode: with intrinsics K1, K2 each motion's essential matrix E_i = K2^T F_i K1 is refined
 //! on the essential manifold (E = U diag(1, 1, 0) V^T, i.e. [T]x R up to scale) against the pixel
 //! Sampson distance of its own points, and F_i = K2^-T E_i K1^-1 is kept consistent with it.

@@ -1,3 +1,5 @@
+//! Shared by the stages (read by the labelling thresholds).
+//!
 //! Neighbourhood consensus: whether a correspondence's neighbours agree with it. Motion is locally
 //! smooth, so most of the K nearest neighbours of a correct match in view 1 are again among its K
 //! nearest in view 2, while a wrong match joins two unrelated places and its neighbourhoods share

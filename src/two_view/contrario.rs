@@ -1,3 +1,5 @@
+//! Shared by the stages (scores hypotheses, sets scales, tests motions).
+//!
 //! A-contrario significance of one fundamental matrix (AC-RANSAC / ORSA: Moisan and Stival, IJCV
 //! 2004; Moisan, Moulon and Monasse, IPOL 2012). No inlier threshold is given: for a hypothesis F and
 //! the sorted Sampson distances r_(1) <= ... <= r_(N) of N correspondences to it, the number of false

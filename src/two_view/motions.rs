@@ -1,3 +1,5 @@
+//! Stage 7 of the two-view pipeline, n estimation.
+//!
 //! The number of motions (DESIGN.md §3 step 3, and its robust counterpart).
 //!
 //! Algebraic evidence: with exact data rank(L_i) is M_i^2 for i < n, M_n^2 - 1 at i = n and smaller

@@ -1,3 +1,5 @@
+//! Shared by the stages (hypotheses, consensus, spatial prior).
+//!
 //! The k nearest correspondences of a correspondence in the joint (x1, x2) image space, by (squared
 //! distance, index): points of one rigid body cluster in both images. Used by the spatial prior and by
 //! the local samples of the sampling start; the same tree over one view's points gives the

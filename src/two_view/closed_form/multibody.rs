@@ -1,3 +1,5 @@
+//! Stage 2 of the two-view pipeline, the closed form.
+//!
 //! The multibody fundamental matrix M (nu_n(x2)^T M nu_n(x1) = prod_i x2^T F_i x1), epipolar transfer
 //! by both routes, and the multibody epipole (DESIGN.md §3 steps 2, 4, 5). All in Hartley-normalised
 //! coordinates of the [`Problem`].

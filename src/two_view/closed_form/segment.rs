@@ -1,3 +1,5 @@
+//! Stage 2 of the two-view pipeline, the closed form's segmentation.
+//!
 //! From the multibody F to labels and per-motion F (DESIGN.md §3 steps 4-7): epipolar lines, the
 //! multibody epipole factored into the epipoles, assignment by epipole, per-group 8-point, and
 //! reassignment by Sampson distance to a fixed point.

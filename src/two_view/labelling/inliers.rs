@@ -1,3 +1,5 @@
+//! Stage 5 of the two-view pipeline, labelling: each motion's inlier-outlier mixture.
+//!
 //! Which correspondences a motion explains. Its own points' Sampson distances r are modelled as a
 //! mixture of inliers and wrong matches, f(r) = w g(r) + (1 - w) p, the wrong matches uniform with
 //! the density p of the a-contrario background (a random correspondence falls within r of the

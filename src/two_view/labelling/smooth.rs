@@ -1,3 +1,5 @@
+//! Stage 5 of the two-view pipeline, labelling: the spatial prior.
+//!
 //! Spatially coherent labels. Points of one rigid body cluster in the images, and on near-affine or
 //! near-planar real scenes the fundamental-matrix model alone is ambiguous: two F's can explain parts
 //! of both bodies better than the true split does (measured on Hopkins155: the solver's Sampson cost

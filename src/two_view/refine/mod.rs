@@ -1,3 +1,5 @@
+//! Stage 4 of the two-view pipeline, refinement.
+//!
 //! Optimal refinement (DESIGN.md §3 step 8): minimise the label-free multibody Sampson error
 //!   C = mean_j rho(e_j^2),  e_j = q_j / |grad_px q_j|,  q_j = prod_i x2j^T F_i x1j,
 //! the first-order pixel distance of correspondence j to the union of the n epipolar varieties, over
