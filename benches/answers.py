@@ -2,6 +2,7 @@
 """Hash every answer of a `multibody` binary on the data sets, to show that a change kept outputs identical.
 
     python3 benches/answers.py BIN [--data ../shared/data] [--out DIR] [--jobs 2]
+    python3 benches/answers.py --compare DIR_A DIR_B   # two binaries' kept answers, file by file
 
 Writes the requests once (into DIR/requests, reused by later runs): for Hopkins155, KT3DMoSeg and
 Hopkins12 the multi-frame request of each sequence with n given and without it; every fifth Hopkins155
@@ -93,14 +94,35 @@ def answer(bin_, kind, path):
     return json.dumps(body, sort_keys=True, separators=(",", ":")).encode()
 
 
+def compare(a, b):
+    """Compare two folders of kept answers file by file; an error answer counts by its exit status."""
+    def norm(text):
+        body = json.loads(text)
+        if isinstance(body, dict) and ("unparsed_stdout" in body or "stderr" in body):
+            return ("error", body.get("status"))
+        return text
+    total = differ = 0
+    for name in sorted(os.listdir(b)):
+        files = sorted(os.listdir(os.path.join(b, name)))
+        bad = [f for f in files if not os.path.exists(os.path.join(a, name, f))
+               or norm(open(os.path.join(a, name, f)).read()) != norm(open(os.path.join(b, name, f)).read())]
+        total, differ = total + len(files), differ + len(bad)
+        print(f"{name}: {len(files) - len(bad)} of {len(files)} equal" + (f" (differ: {bad[:5]})" if bad else ""))
+    print(f"{total - differ} of {total} answers equal")
+    return 1 if differ else 0
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("bin")
+    ap.add_argument("bin", nargs="?")
+    ap.add_argument("--compare", nargs=2, metavar=("DIR_A", "DIR_B"))
     ap.add_argument("--data", default="../shared/data")
     ap.add_argument("--out", default="/tmp/multibody-answers")
     ap.add_argument("--jobs", type=int, default=2)
     ap.add_argument("--only", default="", help="only sets whose name contains one of these (comma separated)")
     args = ap.parse_args()
+    if args.compare:
+        return compare(*args.compare)
     bin_ = os.path.abspath(args.bin)
     requests = os.path.join(args.out, "requests")
     os.makedirs(requests, exist_ok=True)
