@@ -554,16 +554,16 @@ components:
         tracks seen in frame 0 and frame f. fused-lsa, the default, for complete tracks and tracks with
         missing entries: every missing
         entry filled from the displacement of the track's image neighbours (observed entries kept),
-        seginit-lsa on the filled tracks (which estimates n when `motions` is omitted), then the LSA
+        seginit-lsa on the filled tracks (for each candidate n when `motions` is omitted), then the LSA
         affinity of the depth-scaled tracks times the pairwise affinity and times a preference affinity
         (in every frame pair, the cosine of two tracks' soft preferences among 256 F hypotheses fitted
         to image neighbourhoods, averaged over the pairs where both are seen), clustered spectrally;
         cameras,
         fundamental matrices, rank4_residual and depths are those of the filled tracks (a missing
         entry's depth is that of its filled point). fused-lsa is the most accurate method on every
-        set measured (Hopkins155 0.44 %, Hopkins12 2.05 %, KT3DMoSeg complete windows 2.52 %, KT3DMoSeg
-        with missing entries 6.57 %, n given), at 3-5 times the cost of seginit-lsa (about 0.9 s per
-        Hopkins155 sequence on one core); ask for seginit-lsa or lsa when speed matters more. Omitted:
+        set measured (Hopkins155 0.32 %, Hopkins12 1.19 %, KT3DMoSeg complete windows 2.52 %, KT3DMoSeg
+        with missing entries 7.65 %, n given; BENCHMARKS.md), at 3-5 times the cost of seginit-lsa (about
+        1 s per Hopkins155 sequence on one core); ask for seginit-lsa or lsa when speed matters more. Omitted:
         fused-lsa.
       type: string
       enum: [depthinit-lsa, depthinit-gpca, seginit-lsa, seginit-gpca, siminit-lsa, lsa, gpca, pairwise, fused-lsa]
