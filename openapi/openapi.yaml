@@ -517,8 +517,9 @@ components:
         frames:
           description: |
             frames[f][p] = [x, y]: at least 2 frames of the same points (at most max points per frame, max
-            frames x points in all). frames[f][p] is null where track p is not seen in frame f; every track
-            needs at least 2 observed frames (else 422 invalid_input at path `frames`, naming the track).
+            frames x points in all). frames[f][p] is null where track p is not seen in frame f; a track
+            seen in fewer than 2 frames is short: left out of the solve, labelled -1 and counted in
+            `short_tracks`.
             Only fused-lsa and pairwise take tracks with null entries (fused-lsa is used when `method` is
             omitted); every other method needs complete trajectories: with any null entry it answers 422
             invalid_input at the path of the first null entry (frames[f][p], frame by frame), naming the
@@ -618,9 +619,15 @@ components:
           minimum: 1
           maximum: 5
         labels:
-          description: Motion of each point, 0..n-1 by first appearance; -1 for an outlier (options.reject_outliers).
+          description: Motion of each point, 0..n-1 by first appearance; -1 for an outlier (options.reject_outliers)
+            or a short track.
           type: array
           items: {type: integer, minimum: -1, maximum: 4}
+        short_tracks:
+          description: Tracks seen in fewer than 2 frames, left out of the solve and labelled -1; only when
+            there are some.
+          type: integer
+          minimum: 1
         method:
           $ref: '#/components/schemas/MultiFrameMethod'
         outliers:
@@ -640,11 +647,12 @@ components:
           minItems: 1
           maxItems: 5
         depths:
-          description: Projective depths, frames x points (each motion in its own gauge); only when options.return_depths.
+          description: Projective depths, frames x points (each motion in its own gauge), null for a short
+            track; only when options.return_depths.
           type: array
           items:
             type: array
-            items: {type: number}
+            items: {type: [number, "null"]}
         model_selection:
           $ref: '#/components/schemas/MultiFrameModelSelection'
         timings_ms:

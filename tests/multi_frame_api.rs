@@ -204,28 +204,71 @@ fn with_nulls(body: &Value, entries: &[(usize, usize)]) -> Value {
     out
 }
 
+/// `body` without the tracks `dropped` (in every frame).
+fn without_tracks(body: &Value, dropped: &[usize]) -> Value {
+    let mut out = body.clone();
+    for frame in out["frames"].as_array_mut().unwrap() {
+        let kept: Vec<Value> = frame
+            .as_array()
+            .unwrap()
+            .iter()
+            .enumerate()
+            .filter(|(p, _)| !dropped.contains(p))
+            .map(|(_, x)| x.clone())
+            .collect();
+        *frame = Value::Array(kept);
+    }
+    out
+}
+
 #[test]
-fn a_trajectory_seen_in_fewer_than_two_frames_is_rejected_naming_it() {
-    let (body, _) = request(2, 9);
-    // Track 7 is seen in frame 3 only (6 frames); track 8 in two frames, which is enough.
+fn tracks_seen_in_fewer_than_two_frames_are_labelled_minus_one_and_counted() {
+    let (body, truth) = request(2, 9);
+    // Track 7 is seen in frame 3 only (6 frames), track 11 never; track 8 in two frames, enough.
     let once: Vec<(usize, usize)> = [0, 1, 2, 4, 5].iter().map(|&f| (f, 7)).collect();
+    let never: Vec<(usize, usize)> = (0..6).map(|f| (f, 11)).collect();
     let twice: Vec<(usize, usize)> = [0, 1, 2, 3].iter().map(|&f| (f, 8)).collect();
-    let e = call(&with_nulls(&body, &[once.clone(), twice.clone()].concat())).unwrap_err();
+    let short = with_nulls(&body, &[once, never, twice.clone()].concat());
+    let r = call(&short).expect("short tracks are left out, not refused");
+    assert_eq!(r.short_tracks, 2);
+    assert_eq!((r.labels[7], r.labels[11]), (-1, -1));
+    // The other tracks get what the request without the two short ones gets, in their places.
+    let alone = call(&without_tracks(&with_nulls(&body, &twice), &[7, 11])).expect("solves");
+    let others: Vec<i64> = (0..r.labels.len())
+        .filter(|&p| p != 7 && p != 11)
+        .map(|p| r.labels[p])
+        .collect();
+    assert_eq!(others, alone.labels);
+    assert_eq!(alone.short_tracks, 0);
+    // Which are the truth on this noise-free scene (up to the names of the motions).
+    let agree = |a: usize, b: usize| (truth[a] == truth[b]) == (r.labels[a] == r.labels[b]);
+    assert!((0..truth.len())
+        .filter(|&p| p != 7 && p != 11)
+        .all(|p| agree(0, p)));
+    // The response says so only when there are short tracks.
+    let json = serde_json::to_value(&alone).unwrap();
+    assert!(json.get("short_tracks").is_none());
+    assert_eq!(serde_json::to_value(&r).unwrap()["short_tracks"], 2);
+}
+
+#[test]
+fn with_short_tracks_a_missing_entry_is_named_in_the_request_numbering() {
+    let (body, _) = request(2, 9);
+    // Track 4 is short (seen once); track 20 misses frame 2, which seginit-lsa cannot take.
+    let entries: Vec<(usize, usize)> = (1..6).map(|f| (f, 4)).chain([(2, 20)]).collect();
+    let mut missing = with_nulls(&body, &entries);
+    missing["method"] = json!("seginit-lsa");
+    let e = call(&missing).unwrap_err();
     assert_eq!(
         (e.code, e.path.as_deref()),
-        (ErrorCode::InvalidInput, Some("frames"))
+        (ErrorCode::InvalidInput, Some("frames[2][20]"))
     );
-    assert!(e.message.contains("trajectory 7"), "{}", e.message);
-    assert!(e.message.contains("seen in 1 frame"), "{}", e.message);
-    assert!(e.message.contains("at least 2"), "{}", e.message);
-    // Never seen at all.
-    let never: Vec<(usize, usize)> = (0..6).map(|f| (f, 11)).collect();
-    let e = call(&with_nulls(&body, &never)).unwrap_err();
-    assert!(e.message.contains("trajectory 11"), "{}", e.message);
-    assert!(e.message.contains("seen in 0 frame"), "{}", e.message);
-    // The 2-frame track alone passes this check (and the default for incomplete tracks solves it).
-    let r = call(&with_nulls(&body, &twice)).expect("a track seen in 2 frames is enough");
-    assert_eq!(r.method, multibody::api::multi_frame::MethodDto::FusedLsa);
+    assert!(e.message.contains("1 of the 59"), "{}", e.message);
+    // Without the missing entry, the short track alone does not stop seginit-lsa.
+    let mut short = with_nulls(&body, &entries[..5]);
+    short["method"] = json!("seginit-lsa");
+    let r = call(&short).expect("the complete tracks are solved");
+    assert_eq!((r.short_tracks, r.labels[4]), (1, -1));
 }
 
 #[test]

@@ -29,11 +29,39 @@ pub fn check_two_view(r: &TwoViewResponse, points: usize) {
 
 /// A multi-frame answer for `points` trajectories.
 pub fn check_multi_frame(r: &MultiFrameResponse, points: usize) {
-    check_finite(
-        &serde_json::to_value(r).expect("serialises"),
-        "multi-frame response",
+    // Short tracks (seen in fewer than 2 frames) are the only -1 labels without outlier rejection,
+    // and the only null depths: whole columns.
+    let mut json = serde_json::to_value(r).expect("serialises");
+    if let Some(depths) = json.as_object_mut().and_then(|o| o.remove("depths")) {
+        let rows = depths.as_array().expect("depths are rows");
+        let null_columns: Vec<usize> = (0..points)
+            .filter(|&j| rows.iter().all(|row| row[j].is_null()))
+            .collect();
+        assert_eq!(
+            null_columns.len(),
+            r.short_tracks,
+            "a null depth column per short track"
+        );
+        assert!(null_columns.iter().all(|&j| r.labels[j] == -1));
+        for (f, row) in rows.iter().enumerate() {
+            for (j, v) in row.as_array().expect("a row").iter().enumerate() {
+                if !null_columns.contains(&j) {
+                    check_finite(v, &format!("depths[{f}][{j}]"));
+                }
+            }
+        }
+    }
+    check_finite(&json, "multi-frame response");
+    let minus_one = r.labels.iter().filter(|&&l| l == -1).count();
+    if r.outliers.is_none() {
+        assert_eq!(minus_one, r.short_tracks, "-1 labels are the short tracks");
+    }
+    check_labels(
+        &r.labels,
+        r.motions,
+        points,
+        r.short_tracks > 0 || r.outliers.is_some(),
     );
-    check_labels(&r.labels, r.motions, points, false);
     assert_eq!(r.motions_detail.len(), r.motions);
     // All zeros is the documented answer when a motion's cameras do not determine F.
     let determined = |f: &&[[f64; 3]; 3]| f.iter().flatten().any(|&v| v != 0.0);

@@ -85,7 +85,7 @@ impl From<Method> for MethodDto {
 #[serde(deny_unknown_fields)]
 pub struct MultiFrameRequest {
     /// `frames[f][p] = [x, y]`, pixels, or `null` where track p is not seen in frame f: F >= 2 frames
-    /// of the same P tracks, each seen in at least 2 frames.
+    /// of the same P tracks; a track seen in fewer than 2 frames is short (labelled -1).
     pub frames: Vec<Vec<Option<[f64; 2]>>>,
     /// Number of motions; omitted: estimated.
     #[serde(
@@ -239,8 +239,13 @@ pub type Rows3x4 = [[f64; 4]; 3];
 pub struct MultiFrameResponse {
     /// Number of motions n.
     pub motions: usize,
-    /// Motion of each point, 0..n-1 by first appearance; -1 for an outlier (`reject_outliers`).
+    /// Motion of each point, 0..n-1 by first appearance; -1 for an outlier (`reject_outliers`) or a
+    /// short track.
     pub labels: Vec<i64>,
+    /// Tracks seen in fewer than 2 frames (short): left out of the solve and labelled -1; only when
+    /// there are some.
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub short_tracks: usize,
     /// Method used.
     pub method: MethodDto,
     /// What outlier rejection did; only with `reject_outliers`.
@@ -255,7 +260,7 @@ pub struct MultiFrameResponse {
     pub motions_detail: Vec<MotionDetailDto>,
     /// Projective depths F x P (each motion in its own gauge), only when asked for.
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub depths: Option<Vec<Vec<f64>>>,
+    pub depths: Option<Vec<Vec<Option<f64>>>>,
     /// How n was chosen.
     pub model_selection: MultiFrameModelSelection,
     /// Wall time spent, milliseconds.
@@ -343,6 +348,7 @@ impl MultiFrameResponse {
         Self {
             motions: seg.motions,
             labels: seg.signed_labels(),
+            short_tracks: seg.short_tracks(),
             method: s.method.into(),
             outliers: seg.rejection.as_ref().map(|r| TrackOutliersDto {
                 count: r.outliers.iter().filter(|&&o| o).count(),
@@ -351,10 +357,11 @@ impl MultiFrameResponse {
             iterations: seg.iterations,
             converged: seg.converged,
             motions_detail: s.details.iter().map(MotionDetailDto::from_detail).collect(),
-            depths: s
-                .depths
-                .as_ref()
-                .map(|d| d.row_iter().map(|r| r.iter().copied().collect()).collect()),
+            depths: s.depths.as_ref().map(|d| {
+                d.row_iter()
+                    .map(|r| r.iter().map(|&v| v.is_finite().then_some(v)).collect())
+                    .collect()
+            }),
             model_selection: MultiFrameModelSelection {
                 estimated: seg.evidence.estimated,
                 scores: seg
@@ -373,6 +380,11 @@ impl MultiFrameResponse {
             timings_ms: Timings { total: total_ms },
         }
     }
+}
+
+/// Whether a count is 0 (serde's `skip_serializing_if`).
+fn is_zero(n: &usize) -> bool {
+    *n == 0
 }
 
 /// Parse, validate and solve a multi-frame request body under `limits` and `deadline`. Returns the

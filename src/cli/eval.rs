@@ -277,26 +277,11 @@ fn multi_frame_solver(
                 reject_outliers,
                 ..MultiFrameOptions::default()
             };
-            // Tracks seen in fewer than 2 frames cannot be solved: they are left out and count as
-            // mislabelled (-1).
-            let tracks = seq.tracks();
-            let kept: Vec<usize> = (0..seq.labels.len())
-                .filter(|&p| tracks.frames.iter().filter(|f| f[p].is_some()).count() >= 2)
-                .collect();
-            let input = multi_frame::TrackInput {
-                frames: tracks
-                    .frames
-                    .iter()
-                    .map(|f| kept.iter().map(|&p| f[p]).collect())
-                    .collect(),
-            };
+            // Short tracks (seen in fewer than 2 frames) are labelled -1 by the solver, so they
+            // count as mislabelled.
             let segmentation =
-                multi_frame::segment_tracks(&input, &options).map_err(|e| e.to_string())?;
-            let mut out = vec![-1i64; seq.labels.len()];
-            for (&p, l) in kept.iter().zip(segmentation.signed_labels()) {
-                out[p] = l;
-            }
-            Ok(out)
+                multi_frame::segment_tracks(&seq.tracks(), &options).map_err(|e| e.to_string())?;
+            Ok(segmentation.signed_labels())
         }),
     }
 }

@@ -116,6 +116,7 @@ fn alternate(
                 converged: true,
                 evidence,
                 rejection: None,
+                short: Vec::new(),
             },
             facts,
         ));
@@ -159,6 +160,7 @@ fn alternate(
             converged,
             evidence,
             rejection: None,
+            short: Vec::new(),
         },
         facts,
     ))

@@ -10,6 +10,10 @@ pub const MAX_POINTS: usize = 5000;
 /// Points every motion needs at least.
 pub const MIN_POINTS_PER_MOTION: usize = 5;
 
+/// Frames a track must be seen in to be solved: a track seen in fewer is short (no motion can be read
+/// off one observation), left out of the solve and labelled -1.
+pub const MIN_OBSERVED_FRAMES: usize = 2;
+
 /// Trajectories: `frames[f][p]` is point p in frame f, pixels.
 #[derive(Debug, Clone, PartialEq)]
 pub struct MultiFrameInput {
@@ -18,7 +22,8 @@ pub struct MultiFrameInput {
 }
 
 /// Trajectories that may have missing entries: `frames[f][p]` is point p in frame f (pixels), or `None`
-/// where track p is not seen in frame f. Every track needs at least 2 observed frames.
+/// where track p is not seen in frame f. A track seen in fewer than [`MIN_OBSERVED_FRAMES`] frames is
+/// short: it is left out of the solve and labelled -1.
 #[derive(Debug, Clone, PartialEq)]
 pub struct TrackInput {
     /// F frames of P entries each.
@@ -26,6 +31,40 @@ pub struct TrackInput {
 }
 
 impl TrackInput {
+    /// Which tracks are short: seen in fewer than [`MIN_OBSERVED_FRAMES`] frames (tracks: the length of
+    /// frame 0).
+    pub fn short_tracks(&self) -> Vec<bool> {
+        let points = self.frames.first().map_or(0, Vec::len);
+        (0..points)
+            .map(|p| {
+                let seen = self
+                    .frames
+                    .iter()
+                    .filter(|frame| frame.get(p).is_some_and(Option::is_some))
+                    .count();
+                seen < MIN_OBSERVED_FRAMES
+            })
+            .collect()
+    }
+
+    /// The tracks that are not `dropped`, in their order.
+    pub fn without(&self, dropped: &[bool]) -> Self {
+        Self {
+            frames: self
+                .frames
+                .iter()
+                .map(|frame| {
+                    frame
+                        .iter()
+                        .zip(dropped)
+                        .filter(|(_, &d)| !d)
+                        .map(|(x, _)| *x)
+                        .collect()
+                })
+                .collect(),
+        }
+    }
+
     /// The number of tracks with at least one missing entry (tracks: the length of frame 0).
     pub fn incomplete_tracks(&self) -> usize {
         let points = self.frames.first().map_or(0, Vec::len);
@@ -64,29 +103,32 @@ impl From<&MultiFrameInput> for TrackInput {
 /// The complete input of a method that needs it, after the shape checks of [`TrackInput::check`].
 pub(crate) fn complete_for(input: &TrackInput) -> Result<MultiFrameInput, SolveError> {
     input.check()?;
-    match input.complete() {
-        Some(complete) => Ok(complete),
-        None => {
-            let incomplete = input.incomplete_tracks();
-            let points = input.frames.first().map_or(0, Vec::len);
-            let first = input.frames.iter().enumerate().find_map(|(f, frame)| {
-                frame
-                    .iter()
-                    .position(Option::is_none)
-                    .map(|p| format!("frames[{f}][{p}]"))
-            });
-            Err(SolveError::IncompleteTracks {
-                incomplete,
-                points,
-                path: first.unwrap_or_else(|| "frames".into()),
-            })
-        }
+    input.complete().ok_or_else(|| incomplete_error(input, &[]))
+}
+
+/// [`SolveError::IncompleteTracks`] of `input` without the `dropped` tracks (none when empty), at the
+/// first missing entry of a kept track (`frames[f][p]`, frame by frame, p in `input`'s numbering).
+pub(crate) fn incomplete_error(input: &TrackInput, dropped: &[bool]) -> SolveError {
+    let kept = |p: usize| !dropped.get(p).copied().unwrap_or(false);
+    let points = input.frames.first().map_or(0, Vec::len);
+    let incomplete = (0..points)
+        .filter(|&p| kept(p) && input.frames.iter().any(|frame| frame[p].is_none()))
+        .count();
+    let first = input.frames.iter().enumerate().find_map(|(f, frame)| {
+        (0..frame.len())
+            .find(|&p| kept(p) && frame[p].is_none())
+            .map(|p| format!("frames[{f}][{p}]"))
+    });
+    SolveError::IncompleteTracks {
+        incomplete,
+        points: (0..points).filter(|&p| kept(p)).count(),
+        path: first.unwrap_or_else(|| "frames".into()),
     }
 }
 
 /// The shape and value rules of trajectories (the one place they are written): at least 2 frames of
-/// equally many entries (at most [`MAX_POINTS`]), finite where present, every track seen in at least
-/// 2 frames. `entry` reads an entry as a point (None: missing).
+/// equally many entries (at most [`MAX_POINTS`]), finite where present. `entry` reads an entry as a
+/// point (None: missing).
 fn check_frames<T>(
     frames: &[Vec<T>],
     entry: impl Fn(&T) -> Option<&Vector2<f64>>,
@@ -108,7 +150,6 @@ fn check_frames<T>(
             "frames[0]".into(),
         ));
     }
-    let mut seen = vec![0usize; p];
     for (f, frame) in frames.iter().enumerate() {
         if frame.len() != p {
             return Err(invalid(
@@ -121,21 +162,10 @@ fn check_frames<T>(
                 if let Some(k) = x.iter().position(|v| !v.is_finite()) {
                     return Err(SolveError::not_finite(format!("frames[{f}][{j}][{k}]")));
                 }
-                seen[j] += 1;
             }
         }
     }
-    match seen.iter().position(|&k| k < 2) {
-        Some(j) => Err(invalid(
-            format!(
-                "trajectory {j} is seen in {} frame(s) (frames[f][{j}] is null elsewhere): a \
-                 trajectory needs at least 2 observed frames",
-                seen[j]
-            ),
-            "frames".into(),
-        )),
-        None => Ok(()),
-    }
+    Ok(())
 }
 
 impl TrackInput {

@@ -92,8 +92,48 @@ pub fn segment(
 
 /// Solve trajectories that may have missing entries: complete ones as [`solve`] does; incomplete ones
 /// with a method that handles them, else [`SolveError::IncompleteTracks`] at the first missing entry
-/// (`frames[f][p]`, frame by frame) that counts the incomplete tracks.
+/// (`frames[f][p]`, frame by frame) that counts the incomplete tracks. Short tracks (seen in fewer
+/// than [`input::MIN_OBSERVED_FRAMES`] frames) are left out of the solve and labelled -1.
 pub fn solve_tracks(
+    input: &TrackInput,
+    options: &MultiFrameOptions,
+) -> Result<MultiFrameSolution, SolveError> {
+    input.check()?;
+    let short = input.short_tracks();
+    if !short.contains(&true) {
+        return solve_observed(input, options);
+    }
+    solve_observed(&input.without(&short), options)
+        .map(|s| s.with_short_tracks(&short))
+        .map_err(|e| numbered_as(e, input, &short))
+}
+
+/// Segment trajectories that may have missing entries (see [`solve_tracks`]; what the benchmark times).
+pub fn segment_tracks(
+    input: &TrackInput,
+    options: &MultiFrameOptions,
+) -> Result<Segmentation, SolveError> {
+    input.check()?;
+    let short = input.short_tracks();
+    if !short.contains(&true) {
+        return segment_observed(input, options);
+    }
+    segment_observed(&input.without(&short), options)
+        .map(|s| s.with_short_tracks(&short))
+        .map_err(|e| numbered_as(e, input, &short))
+}
+
+/// An error of the solve of `input` without its `short` tracks, with the paths of `input`: the missing
+/// entry of [`SolveError::IncompleteTracks`] is the only one that names a track.
+fn numbered_as(e: SolveError, input: &TrackInput, short: &[bool]) -> SolveError {
+    match e {
+        SolveError::IncompleteTracks { .. } => input::incomplete_error(input, short),
+        e => e,
+    }
+}
+
+/// [`solve_tracks`] of tracks that are all seen in enough frames.
+fn solve_observed(
     input: &TrackInput,
     options: &MultiFrameOptions,
 ) -> Result<MultiFrameSolution, SolveError> {
@@ -124,8 +164,8 @@ pub fn solve_tracks(
     solve(&complete_for(input)?, options)
 }
 
-/// Segment trajectories that may have missing entries (see [`solve_tracks`]; what the benchmark times).
-pub fn segment_tracks(
+/// [`segment_tracks`] of tracks that are all seen in enough frames.
+fn segment_observed(
     input: &TrackInput,
     options: &MultiFrameOptions,
 ) -> Result<Segmentation, SolveError> {
@@ -169,5 +209,6 @@ fn segment_pairwise(
         converged: true,
         evidence,
         rejection: None,
+        short: Vec::new(),
     })
 }

@@ -28,6 +28,10 @@ pub struct Segmentation {
     pub evidence: MotionEvidence,
     /// The outlier trajectories, when they were rejected (`reject_outliers`).
     pub rejection: Option<outliers::Rejection>,
+    /// The short tracks (seen in fewer than
+    /// [`MIN_OBSERVED_FRAMES`](crate::multi_frame::input::MIN_OBSERVED_FRAMES) frames), left out of the solve and
+    /// labelled -1; empty when there are none.
+    pub short: Vec<bool>,
 }
 
 impl Segmentation {
@@ -36,12 +40,32 @@ impl Segmentation {
         self.rejection.as_ref().is_some_and(|r| r.outliers[j])
     }
 
-    /// The contract's labels: the motion of each trajectory, -1 for an outlier.
+    /// The contract's labels: the motion of each trajectory, -1 for an outlier or a short track.
     pub fn signed_labels(&self) -> Vec<i64> {
-        match &self.rejection {
+        let mut signed: Vec<i64> = match &self.rejection {
             Some(r) => labels::signed(&self.labels, &r.outliers),
             None => self.labels.iter().map(|&l| l as i64).collect(),
+        };
+        for (l, _) in signed.iter_mut().zip(&self.short).filter(|(_, &s)| s) {
+            *l = -1;
         }
+        signed
+    }
+
+    /// The number of short tracks.
+    pub fn short_tracks(&self) -> usize {
+        self.short.iter().filter(|&&s| s).count()
+    }
+
+    /// The segmentation of the tracks that are not `short` spread back over all of them: each short
+    /// track labelled 0 and marked short (so -1 in [`Self::signed_labels`]), never an outlier.
+    pub(crate) fn with_short_tracks(mut self, short: &[bool]) -> Self {
+        self.labels = spread(&self.labels, short, 0);
+        if let Some(r) = self.rejection.as_mut() {
+            r.outliers = spread(&r.outliers, short, false);
+        }
+        self.short = short.to_vec();
+        self
     }
 
     /// The labels with every outlier moved past the motions (so [`labels::groups`] leaves it out).
@@ -64,6 +88,38 @@ pub struct MultiFrameSolution {
     pub details: Vec<MotionDetail>,
     /// Projective depths F x P (each motion in its own gauge), when asked for.
     pub depths: Option<DMatrix<f64>>,
+}
+
+impl MultiFrameSolution {
+    /// The solution of the tracks that are not `short` spread back over all of them (see
+    /// [`Segmentation::with_short_tracks`]); a short track's depths are NaN.
+    pub(crate) fn with_short_tracks(mut self, short: &[bool]) -> Self {
+        self.segmentation = self.segmentation.with_short_tracks(short);
+        self.depths = self.depths.map(|d| {
+            let kept: Vec<usize> = (0..short.len()).filter(|&p| !short[p]).collect();
+            let mut all = DMatrix::from_element(d.nrows(), short.len(), f64::NAN);
+            for (k, &p) in kept.iter().enumerate() {
+                all.set_column(p, &d.column(k));
+            }
+            all
+        });
+        self
+    }
+}
+
+/// `values` (one per kept track) spread over all tracks, `fill` where `short`.
+fn spread<T: Copy>(values: &[T], short: &[bool], fill: T) -> Vec<T> {
+    let mut kept = values.iter();
+    short
+        .iter()
+        .map(|&s| {
+            if s {
+                fill
+            } else {
+                *kept.next().unwrap_or(&fill)
+            }
+        })
+        .collect()
 }
 
 /// The solution of a segmentation and its motions' factorisations: cameras and fundamental matrices

@@ -107,6 +107,19 @@ def test_missing_entries_are_nan() -> None:
     assert (caught.value.status, caught.value.code, caught.value.path) == (422, "invalid_input", "frames[1][3]")
 
 
+def test_a_track_seen_in_fewer_than_two_frames_is_minus_one_and_counted() -> None:
+    """A track seen in one frame is left out of the solve, labelled -1 and counted; the others keep the
+    truth (and its depths are NaN when depths are asked for)."""
+    frames = FRAMES.copy()
+    frames[1:, 5] = np.nan
+    result = multibody.multi_frame(frames, 2, return_depths=True)
+    assert result.short_tracks == 1 and result.labels[5] == -1
+    truth = np.array(example("multi_frame.truth.json")["labels"])
+    keep = np.arange(len(truth)) != 5
+    np.testing.assert_array_equal(result.labels[keep], truth[keep])
+    assert np.isnan(result.depths[:, 5]).all() and np.isfinite(result.depths[:, keep]).all()
+
+
 def error_of(call: Callable[[], Any]) -> Tuple[Any, ...]:
     """(class, status, code, message, path) of the error ``call`` raises."""
     with pytest.raises(multibody.MultibodyError) as caught:

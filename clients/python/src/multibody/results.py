@@ -104,7 +104,8 @@ class MultiFrameResult:
 
     Attributes:
         motions: n, the number of motions (given or estimated).
-        labels: (P,) int, the motion of each trajectory, 0..n-1 by first appearance; -1 an outlier.
+        labels: (P,) int, the motion of each trajectory, 0..n-1 by first appearance; -1 an outlier or a
+            short track (seen in fewer than 2 frames).
         method: the method that ran (e.g. ``"seginit-lsa"``).
         iterations: iterations of the alternation.
         converged: whether the labels stopped changing.
@@ -115,6 +116,7 @@ class MultiFrameResult:
         depths: (F, P) projective depths when the request asked (``return_depths=True``), else ``None``.
         model_selection: how n was chosen (dict).
         outliers: with ``reject_outliers=True``, ``{"count", "thresholds_px"}``, else ``None``.
+        short_tracks: the number of tracks seen in fewer than 2 frames (left out, labelled -1).
         timings_ms: the solver's timings (dict; ``total`` is the solve's milliseconds).
         raw: the whole JSON response.
         request: the request it answers (``None`` when built from JSON alone, e.g. ``from_json(raw)``).
@@ -132,6 +134,7 @@ class MultiFrameResult:
     depths: Optional[np.ndarray]
     model_selection: Dict[str, Any]
     outliers: Optional[Dict[str, Any]]
+    short_tracks: int
     timings_ms: Dict[str, Any]
     raw: Dict[str, Any] = field(repr=False)
     request: Optional[Request] = field(default=None, repr=False)
@@ -172,6 +175,7 @@ class MultiFrameResult:
             depths=None if depths is None else _array(depths),
             model_selection=raw.get("model_selection", {}),
             outliers=raw.get("outliers"),
+            short_tracks=int(raw.get("short_tracks", 0)),
             timings_ms=raw.get("timings_ms", {}),
             raw=raw,
             request=request,
