@@ -4,7 +4,7 @@
 use multibody::api::multi_frame::MethodDto;
 use multibody::api::multi_frame::{MultiFrameRequest, MultiFrameResponse};
 use multibody::eval::load_sequence;
-use multibody::multi_frame::{self, Method, MultiFrameOptions, SolveError, TrackInput};
+use multibody::multi_frame::{self, Method, MultiFrameOptions, TrackInput};
 use multibody::synth::{MultiFrameScene, MultiFrameSpec};
 use nalgebra::Vector2;
 use serde_json::json;
@@ -109,12 +109,22 @@ fn the_library_checks_observations_and_complete_data_needs() {
     for f in 1..6 {
         once.frames[f][9] = None;
     }
-    let e = multi_frame::segment_tracks(&once, &options).unwrap_err();
-    let SolveError::InvalidInput { message, path } = e else {
-        panic!("{e:?}")
+    // Track 9 is seen in frame 0 only: short, left out and labelled -1; the others as before.
+    let short = multi_frame::segment_tracks(&once, &options).unwrap();
+    assert_eq!(short.short_tracks(), 1);
+    let signed = short.signed_labels();
+    assert_eq!(signed[9], -1);
+    let others = |l: &[i64]| -> Vec<i64> {
+        l.iter()
+            .enumerate()
+            .filter(|(p, _)| *p != 9)
+            .map(|(_, &l)| l)
+            .collect()
     };
-    assert_eq!(path.as_deref(), Some("frames"));
-    assert!(message.contains("trajectory 9"), "{message}");
+    assert_eq!(
+        others(&signed),
+        others(&via_tracks.segmentation.signed_labels())
+    );
 
     let mut gaps = tracks.clone();
     gaps.frames[0][1] = None;
