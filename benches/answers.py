@@ -26,9 +26,17 @@ METHODS = ["gpca", "lsa", "depthinit-gpca", "depthinit-lsa", "seginit-gpca", "se
            "pairwise", "siminit-lsa", "fused-lsa"]
 
 
-def write(path, obj):
-    with open(path, "w") as f:
-        json.dump(obj, f, separators=(",", ":"))
+def add(sets, out, name, sequence, request):
+    """Set `name` gets `sequence`'s request, written once to OUT/name/sequence.json (whole or not at
+    all: written aside, then renamed, so that two runs sharing OUT never read half a file)."""
+    path = os.path.join(out, name, sequence + ".json")
+    os.makedirs(os.path.dirname(path), exist_ok=True)
+    if not os.path.exists(path):
+        aside = f"{path}.{os.getpid()}"
+        with open(aside, "w") as f:
+            json.dump(request, f, separators=(",", ":"))
+        os.replace(aside, path)
+    sets.setdefault(name, []).append((sequence, path))
 
 
 def multi_frame_sets(data, out):
@@ -46,12 +54,7 @@ def multi_frame_sets(data, out):
                 cases += [(f"mf-{m}", dict(base, motions=seq["motions"], method=m))
                           for m in METHODS if m != "fused-lsa"]
             for case, request in cases:
-                name = f"{dataset}-{case}"
-                path = os.path.join(out, name, entry["name"] + ".json")
-                os.makedirs(os.path.dirname(path), exist_ok=True)
-                if not os.path.exists(path):
-                    write(path, request)
-                sets.setdefault(name, []).append((entry["name"], path))
+                add(sets, out, f"{dataset}-{case}", entry["name"], request)
     return sets
 
 
@@ -73,11 +76,7 @@ def two_view_sets(bin_, data, out):
                     cases.append(("tv-estimated", base))
                 for case, request in cases:
                     name = f"{dataset}-{case}" + (f"-repair{repair}" if repair else "")
-                    path = os.path.join(out, name, entry["name"] + ".json")
-                    os.makedirs(os.path.dirname(path), exist_ok=True)
-                    if not os.path.exists(path):
-                        write(path, request)
-                    sets.setdefault(name, []).append((entry["name"], path))
+                    add(sets, out, name, entry["name"], request)
     return sets
 
 

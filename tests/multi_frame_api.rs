@@ -249,6 +249,18 @@ fn tracks_seen_in_fewer_than_two_frames_are_labelled_minus_one_and_counted() {
     let json = serde_json::to_value(&alone).unwrap();
     assert!(json.get("short_tracks").is_none());
     assert_eq!(serde_json::to_value(&r).unwrap()["short_tracks"], 2);
+    // Every track short: nothing to segment, said at `frames`.
+    let all: Vec<(usize, usize)> = (0..60).flat_map(|p| (1..6).map(move |f| (f, p))).collect();
+    let e = call(&with_nulls(&body, &all)).unwrap_err();
+    assert_eq!(
+        (e.code, e.path.as_deref()),
+        (ErrorCode::InvalidInput, Some("frames"))
+    );
+    assert!(
+        e.message.contains("no trajectory is seen in 2 frames"),
+        "{}",
+        e.message
+    );
 }
 
 #[test]

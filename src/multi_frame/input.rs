@@ -100,9 +100,8 @@ impl From<&MultiFrameInput> for TrackInput {
     }
 }
 
-/// The complete input of a method that needs it, after the shape checks of [`TrackInput::check`].
+/// The complete input of a method that needs it, for tracks that passed [`TrackInput::check`].
 pub(crate) fn complete_for(input: &TrackInput) -> Result<MultiFrameInput, SolveError> {
-    input.check()?;
     input.complete().ok_or_else(|| incomplete_error(input, &[]))
 }
 

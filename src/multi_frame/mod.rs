@@ -98,14 +98,11 @@ pub fn solve_tracks(
     input: &TrackInput,
     options: &MultiFrameOptions,
 ) -> Result<MultiFrameSolution, SolveError> {
-    input.check()?;
-    let short = input.short_tracks();
-    if !short.contains(&true) {
-        return solve_observed(input, options);
-    }
-    solve_observed(&input.without(&short), options)
-        .map(|s| s.with_short_tracks(&short))
-        .map_err(|e| numbered_as(e, input, &short))
+    leaving_out_short_tracks(
+        input,
+        |kept| solve_observed(kept, options),
+        MultiFrameSolution::with_short_tracks,
+    )
 }
 
 /// Segment trajectories that may have missing entries (see [`solve_tracks`]; what the benchmark times).
@@ -113,13 +110,36 @@ pub fn segment_tracks(
     input: &TrackInput,
     options: &MultiFrameOptions,
 ) -> Result<Segmentation, SolveError> {
+    leaving_out_short_tracks(
+        input,
+        |kept| segment_observed(kept, options),
+        Segmentation::with_short_tracks,
+    )
+}
+
+/// The checks of `input`, then `solve` of its tracks that are not short, its answer `spread` back
+/// over all tracks (the short ones labelled -1); 422 at `frames` when every track is short.
+fn leaving_out_short_tracks<T>(
+    input: &TrackInput,
+    solve: impl FnOnce(&TrackInput) -> Result<T, SolveError>,
+    spread: impl FnOnce(T, &[bool]) -> T,
+) -> Result<T, SolveError> {
     input.check()?;
     let short = input.short_tracks();
     if !short.contains(&true) {
-        return segment_observed(input, options);
+        return solve(input);
     }
-    segment_observed(&input.without(&short), options)
-        .map(|s| s.with_short_tracks(&short))
+    if !short.contains(&false) {
+        return Err(SolveError::InvalidInput {
+            message: format!(
+                "no trajectory is seen in {} frames or more: there is nothing to segment",
+                input::MIN_OBSERVED_FRAMES
+            ),
+            path: Some("frames".into()),
+        });
+    }
+    solve(&input.without(&short))
+        .map(|s| spread(s, &short))
         .map_err(|e| numbered_as(e, input, &short))
 }
 
@@ -132,7 +152,7 @@ fn numbered_as(e: SolveError, input: &TrackInput, short: &[bool]) -> SolveError 
     }
 }
 
-/// [`solve_tracks`] of tracks that are all seen in enough frames.
+/// [`solve_tracks`] of checked tracks that are all seen in enough frames.
 fn solve_observed(
     input: &TrackInput,
     options: &MultiFrameOptions,
@@ -157,14 +177,13 @@ fn solve_observed(
         });
     }
     if options.method == Method::FusedLsa {
-        input.check()?;
         let (segmentation, factorizations, data) = fused::segment(input, options)?;
         return Ok(factorised(segmentation, &factorizations, &data, options));
     }
     solve(&complete_for(input)?, options)
 }
 
-/// [`segment_tracks`] of tracks that are all seen in enough frames.
+/// [`segment_tracks`] of checked tracks that are all seen in enough frames.
 fn segment_observed(
     input: &TrackInput,
     options: &MultiFrameOptions,
@@ -173,18 +192,16 @@ fn segment_observed(
         return segment_pairwise(input, options);
     }
     if options.method == Method::FusedLsa {
-        input.check()?;
         return Ok(fused::segment(input, options)?.0);
     }
     segment(&complete_for(input)?, options)
 }
 
-/// The `pairwise` segmentation (n given, else a 422 at `motions`).
+/// The `pairwise` segmentation of checked tracks (n given, else a 422 at `motions`).
 fn segment_pairwise(
     input: &TrackInput,
     options: &MultiFrameOptions,
 ) -> Result<Segmentation, SolveError> {
-    input.check()?;
     let Some(n) = options.motions else {
         return Err(SolveError::InvalidInput {
             message:
