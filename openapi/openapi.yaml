@@ -707,18 +707,27 @@ components:
     MultiFrameModelSelection:
       type: object
       additionalProperties: false
-      required: [estimated, scores]
+      required: [estimated, criterion, scores]
       properties:
         estimated:
           description: True when the number of motions was estimated rather than given.
           type: boolean
+        criterion:
+          description: >-
+            Which rule decided n - given; exact (a candidate fitted exactly, which ends the search);
+            separation (fused-lsa, the candidate of largest separation among those whose unique_support is
+            at least 0.5); more_motions (fused-lsa, past that candidate, the largest one whose unique_support
+            is at least 0.5 and whose residual is lower by 2x per extra motion: a missed motion merges two
+            bodies, which costs more than a spare one); no_distinct_motions (fused-lsa, no candidate of 2 or
+            more motions has unique_support 0.5, so 1); residual_drop (the other methods, the candidate after
+            the largest residual drop of at least 2x, else 1).
+          type: string
+          enum: [given, exact, separation, more_motions, no_distinct_motions, residual_drop]
         scores:
           description: >-
-            Per candidate n (when estimated): the RMS relative rank-4 residual of its segmentation, and for
-            fused-lsa (n >= 2) how its fused affinity splits. fused-lsa chooses the candidate of largest
-            separation among those whose unique_support is at least 0.5, else 1;
-            the other methods the candidate after the largest residual drop (at least 2x), else 1. A candidate
-            that fits exactly ends the search.
+            Per candidate n (when estimated): the RMS relative rank-4 residual of its segmentation (for
+            fused-lsa, the lower of its seginit-lsa step's and its answer's), and for fused-lsa (n >= 2) how its fused affinity
+            splits; criterion says which rule chose among them.
           type: array
           items:
             type: object

@@ -191,13 +191,36 @@ fn the_number_of_motions_is_estimated_on_noise_free_scenes() {
     {
         let s = scene(motions, 0.0, 40);
         let solution = solve(&s, method, None);
-        assert!(solution.segmentation.evidence.estimated);
+        assert!(solution.segmentation.evidence.estimated());
         assert_eq!(
             solution.segmentation.motions, motions,
             "evidence {:?}",
             solution.segmentation.evidence
         );
         assert_eq!(solution.segmentation.labels, s.labels);
+    }
+}
+
+#[test]
+fn the_number_of_motions_is_estimated_at_a_bounded_cost_on_noisy_scenes() {
+    // fused-lsa without `motions`, 1 px noise, 15 frames, seeds 60..65. Measured: n right on 5, 5, 4
+    // and 4 of 5 for n = 1..4, mean error 0, 0, 7.1 and 5.8 % (each miss one motion too few, 34 and
+    // 27 %). Before a candidate with more motions could win on its residual drop (the eigengap
+    // alone), n = 4 was right on 2 of 5 at 25.6 %.
+    for (motions, bound) in [(1, 0.01), (2, 0.01), (3, 0.08), (4, 0.07)] {
+        let (mut right, mut errors) = (0, Vec::new());
+        for seed in 60..65 {
+            let s = scene_with_frames(motions, 1.0, seed, 15);
+            let solution = solve(&s, Method::FusedLsa, None);
+            right += usize::from(solution.segmentation.motions == motions);
+            errors.push(misclassification(
+                &solution.segmentation.signed_labels(),
+                &s.labels,
+            ));
+        }
+        let mean = errors.iter().sum::<f64>() / errors.len() as f64;
+        assert!(right >= 4, "n={motions}: right on {right} of 5");
+        assert!(mean <= bound, "n={motions}: mean error {mean} ({errors:?})");
     }
 }
 

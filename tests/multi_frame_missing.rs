@@ -411,7 +411,7 @@ fn estimated(motions: usize, noise: f64, seed: u64) -> (usize, f64) {
     let segmentation = multi_frame::segment_tracks(&tracks, &MultiFrameOptions::default())
         .expect("fused-lsa estimates n");
     let evidence = &segmentation.evidence;
-    assert!(evidence.estimated && evidence.scores.len() >= segmentation.motions);
+    assert!(evidence.estimated() && evidence.scores.len() >= segmentation.motions);
     let labels: Vec<i64> = segmentation.labels.iter().map(|&l| l as i64).collect();
     let error = multibody::eval::misclassification(&labels, &s.labels);
     eprintln!(

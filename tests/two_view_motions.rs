@@ -62,6 +62,29 @@ fn n_is_estimated_with_forty_percent_wrong_matches() {
     }
 }
 
+#[test]
+fn n_is_estimated_at_a_bounded_cost_on_one_to_four_motions() {
+    // What a user gets without `motions`: 40 % wrong matches, 0.5 px, seeds 10..15. Measured: n
+    // right on 5, 5, 5 and 4 of 5 for n = 1..4, mean error 0.7, 1.0, 2.0 and 5.4 % (the miss: 4
+    // bodies answered as 3, 16 %).
+    for (motions, bound) in [(1, 0.02), (2, 0.02), (3, 0.03), (4, 0.06)] {
+        let (mut right, mut errors) = (0, Vec::new());
+        for seed in 10..15 {
+            let data = contaminated(motions, seed);
+            let sol = solve(&input(&data), &TwoViewOptions::default()).unwrap();
+            right += usize::from(sol.motions == motions);
+            let truth = multibody::eval::truth_classes(&data.truth());
+            errors.push(multibody::eval::misclassification(
+                &sol.signed_labels(),
+                &truth,
+            ));
+        }
+        let mean = errors.iter().sum::<f64>() / errors.len() as f64;
+        assert!(right >= 4, "n={motions}: right on {right} of 5");
+        assert!(mean <= bound, "n={motions}: mean error {mean} ({errors:?})");
+    }
+}
+
 /// A fit made of the given F's: points labelled by the nearest, none an outlier, every inlier
 /// threshold 3 px (6 sigma of the scene's noise).
 fn fit_of(problem: &Problem, fundamentals: Vec<Matrix3<f64>>) -> Fit {

@@ -300,11 +300,45 @@ pub struct MotionDetailDto {
 pub struct MultiFrameModelSelection {
     /// True when n was estimated.
     pub estimated: bool,
-    /// Per candidate n (when estimated): the RMS relative rank-4 residual of its segmentation, and for
-    /// `fused-lsa` how its fused affinity splits. `fused-lsa`: n is the candidate of largest
-    /// separation among those whose motions all have unique support of at least 0.5, else 1; the
-    /// other methods: the candidate after the largest residual drop (at least 2x), else 1.
+    /// Which rule decided n.
+    pub criterion: MotionCriterionDto,
+    /// Per candidate n (when estimated): the RMS relative rank-4 residual of its segmentation (for
+    /// `fused-lsa`, the lower of its `seginit-lsa` step's and its answer's), and for `fused-lsa` how its fused affinity
+    /// splits; `criterion` says which rule chose among them.
     pub scores: Vec<MotionScoreDto>,
+}
+
+/// `model_selection.criterion` of a multi-frame answer: which rule decided n.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum MotionCriterionDto {
+    /// n was given.
+    Given,
+    /// A candidate fitted exactly (residual at rounding level).
+    Exact,
+    /// `fused-lsa`: the largest separation among the candidates whose motions are all distinct.
+    Separation,
+    /// `fused-lsa`: past the largest separation, the largest candidate whose motions are distinct
+    /// and whose residual is lower by 2x per extra motion.
+    MoreMotions,
+    /// `fused-lsa`: no candidate of two or more motions had distinct motions.
+    NoDistinctMotions,
+    /// The other methods: the largest residual drop of at least 2x, else 1.
+    ResidualDrop,
+}
+
+impl From<crate::multi_frame::Criterion> for MotionCriterionDto {
+    fn from(criterion: crate::multi_frame::Criterion) -> Self {
+        use crate::multi_frame::Criterion as C;
+        match criterion {
+            C::Given => Self::Given,
+            C::Exact => Self::Exact,
+            C::Separation => Self::Separation,
+            C::MoreMotions => Self::MoreMotions,
+            C::NoDistinctMotions => Self::NoDistinctMotions,
+            C::ResidualDrop => Self::ResidualDrop,
+        }
+    }
 }
 
 /// One candidate number of motions.
@@ -363,7 +397,8 @@ impl MultiFrameResponse {
                     .collect()
             }),
             model_selection: MultiFrameModelSelection {
-                estimated: seg.evidence.estimated,
+                estimated: seg.evidence.estimated(),
+                criterion: seg.evidence.criterion.into(),
                 scores: seg
                     .evidence
                     .scores

@@ -35,7 +35,9 @@ pub struct Args {
     /// Two-view options (see `multibody eval synth --help`).
     #[command(flatten)]
     two_view_options: super::eval_two_view::DatasetArgs,
-    /// Do not give the solver the true number of motions; estimate it and report how often it is right.
+    /// Do not give the solver the true number of motions; estimate it and report how often it is right,
+    /// which way it is wrong, and what it costs: each sequence is solved again with n given, and the
+    /// mean errors are printed side by side (and in the JSON, `error_given`).
     #[arg(long)]
     estimate_motions: bool,
     /// With --two-view: re-pair this fraction (0..1) of the correspondences among themselves (seeded
@@ -66,13 +68,9 @@ pub struct Args {
 /// Evaluate and print the table.
 pub fn run(args: Args) -> ExitCode {
     let solver: Solver = if args.two_view {
-        super::eval_two_view::dataset_solver(&args.two_view_options, args.estimate_motions)
+        super::eval_two_view::dataset_solver(&args.two_view_options)
     } else {
-        multi_frame_solver(
-            args.method.map(Into::into),
-            args.estimate_motions,
-            args.reject_outliers,
-        )
+        multi_frame_solver(args.method.map(Into::into), args.reject_outliers)
     };
     let Some(dir) = &args.dir else {
         eprintln!("eval needs a data folder DIR (or `eval synth` / `eval synth-multi-frame`)");
@@ -149,8 +147,9 @@ pub fn run(args: Args) -> ExitCode {
     let bar = super::progress::bar(selected.len() as u64);
     for seq in &selected {
         bar.set_message(seq.name.clone());
+        let given = (!args.estimate_motions).then_some(seq.motions);
         let start = Instant::now();
-        let outcome = (solver.solve)(seq);
+        let outcome = (solver.solve)(seq, given);
         let seconds = start.elapsed().as_secs_f64();
         let truth: Vec<bool> = seq.labels.iter().map(|&l| l == eval::OUTLIER).collect();
         let (error, found_motions) = match outcome {
@@ -167,6 +166,11 @@ pub fn run(args: Args) -> ExitCode {
                 (1.0, None)
             }
         };
+        // With n estimated, the same sequence with n given: what the estimate costs.
+        let error_given = args.estimate_motions.then(|| {
+            (solver.solve)(seq, Some(seq.motions))
+                .map_or(1.0, |labels| eval::misclassification(&labels, &seq.labels))
+        });
         results.push(SequenceResult {
             name: seq.name.clone(),
             category: seq.category.clone(),
@@ -174,13 +178,24 @@ pub fn run(args: Args) -> ExitCode {
             error,
             seconds,
             found_motions,
+            error_given,
         });
         bar.inc(1);
     }
     bar.finish_and_clear();
-    println!("method {}\n\n{}", solver.name, eval::format_table(&results));
+    let motions = if args.estimate_motions {
+        "estimated"
+    } else {
+        "given"
+    };
+    println!(
+        "method {}, motions {motions}\n\n{}",
+        solver.name,
+        eval::format_table(&results)
+    );
     if args.estimate_motions {
         print!("{}", eval::format_motion_counts(&results));
+        print!("\n{}", eval::format_estimate_cost(&results));
     }
     if outliers.flagged + outliers.outliers > 0 {
         let percent = |r: Option<f64>| r.map_or("-".into(), |r| format!("{:.1} %", 100.0 * r));
@@ -259,18 +274,12 @@ fn write_outputs<'a>(
     status
 }
 
-/// The multi-frame solver with `method` (None: the default), given the true number of motions unless
-/// `estimate_motions`.
-fn multi_frame_solver(
-    method: Option<Method>,
-    estimate_motions: bool,
-    reject_outliers: bool,
-) -> Solver {
+/// The multi-frame solver with `method` (None: the default).
+fn multi_frame_solver(method: Option<Method>, reject_outliers: bool) -> Solver {
     let method = method.unwrap_or_default();
     Solver {
         name: MethodDto::from(method).name(),
-        solve: Box::new(move |seq| {
-            let motions = (!estimate_motions).then_some(seq.motions);
+        solve: Box::new(move |seq, motions| {
             let options = MultiFrameOptions {
                 motions,
                 method,

@@ -3,8 +3,9 @@
 
 use multibody::eval;
 
-/// Labels (-1: outlier) of every trajectory of a sequence, or why there are none.
-pub type SolveSequence = dyn Fn(&eval::Sequence) -> Result<Vec<i64>, String>;
+/// Labels (-1: outlier) of every trajectory of a sequence, with the number of motions given (Some)
+/// or estimated (None), or why there are none.
+pub type SolveSequence = dyn Fn(&eval::Sequence, Option<usize>) -> Result<Vec<i64>, String>;
 
 /// A named way to label one sequence.
 pub struct Solver {

@@ -97,24 +97,23 @@ pub struct DatasetArgs {
 }
 
 /// The two-view solver on each sequence's first and last frame, as `eval` runs it.
-pub fn dataset_solver(args: &DatasetArgs, estimate: bool) -> super::eval_solver::Solver {
+pub fn dataset_solver(args: &DatasetArgs) -> super::eval_solver::Solver {
     let init: Init = args.init.into();
     let (refine, max_hypotheses, smoothing) =
         (!args.no_refine, args.max_hypotheses, args.smoothing);
     let (reject_outliers, outlier_threshold_px) = (!args.no_reject, args.threshold);
     super::eval_solver::Solver {
         name: format!(
-            "two-view (first and last frame; init {}, refine {refine}, smoothing {smoothing}, {max_hypotheses} hypotheses, reject outliers {reject_outliers}, threshold {outlier_threshold_px:?}, motions {})",
+            "two-view (first and last frame; init {}, refine {refine}, smoothing {smoothing}, {max_hypotheses} hypotheses, reject outliers {reject_outliers}, threshold {outlier_threshold_px:?})",
             multibody::api::contract_name(&args.init),
-            if estimate { "estimated" } else { "given" }
         ),
-        solve: Box::new(move |seq| {
+        solve: Box::new(move |seq, motions| {
             let (first, last) = match (seq.frames.first(), seq.frames.last()) {
                 (Some(f), Some(l)) => (f.clone(), l.clone()),
                 _ => return Err("no frames".into()),
             };
             let options = TwoViewOptions {
-                motions: (!estimate).then_some(seq.motions),
+                motions,
                 init,
                 refine,
                 max_hypotheses,

@@ -145,6 +145,10 @@ pub struct SequenceResult {
     /// Number of motions the solver found (None when it failed).
     #[serde(default)]
     pub found_motions: Option<usize>,
+    /// Misclassification with the true number of motions given, when the row's solve estimated it
+    /// (`eval --estimate-motions`): what the estimate costs.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub error_given: Option<f64>,
 }
 
 /// How often the number of motions was found right, and the counts of (true, found) pairs.
@@ -168,6 +172,51 @@ pub fn format_motion_counts(results: &[SequenceResult]) -> String {
         let found = pairs[k].1.map_or("failed".to_string(), |f| f.to_string());
         out += &format!("  true {} found {found}: {same}\n", pairs[k].0);
         k += same;
+    }
+    out
+}
+
+/// What estimating n costs, per true n and in all: the sequences, how many estimates are right, too
+/// few and too many, the mean error (%) with n estimated and with n given, and the mean error of the
+/// wrong estimates (a failed solve counts as too few, error 1).
+pub fn format_estimate_cost(results: &[SequenceResult]) -> String {
+    let mut ns: Vec<usize> = results.iter().map(|r| r.motions).collect();
+    ns.sort_unstable();
+    ns.dedup();
+    let mut out = String::from(
+        "| true n | sequences | n right | too few | too many | mean % n estimated | mean % n given | mean % when wrong |\n|---|---|---|---|---|---|---|---|\n",
+    );
+    let percent = |v: Vec<f64>| {
+        if v.is_empty() {
+            "-".to_string()
+        } else {
+            format!("{:.2}", 100.0 * mean(&v))
+        }
+    };
+    for n in ns.iter().copied().map(Some).chain(std::iter::once(None)) {
+        let rows: Vec<&SequenceResult> = results
+            .iter()
+            .filter(|r| n.is_none_or(|n| r.motions == n))
+            .collect();
+        let found = |r: &SequenceResult| r.found_motions.unwrap_or(0);
+        let count =
+            |keep: &dyn Fn(&SequenceResult) -> bool| rows.iter().filter(|r| keep(r)).count();
+        let right = count(&|r| found(r) == r.motions);
+        let few = count(&|r| found(r) < r.motions);
+        let many = count(&|r| found(r) > r.motions);
+        let estimated = percent(rows.iter().map(|r| r.error).collect());
+        let given = percent(rows.iter().filter_map(|r| r.error_given).collect());
+        let wrong = percent(
+            rows.iter()
+                .filter(|r| found(r) != r.motions)
+                .map(|r| r.error)
+                .collect(),
+        );
+        out += &format!(
+            "| {} | {} | {right} | {few} | {many} | {estimated} | {given} | {wrong} |\n",
+            n.map_or("all".to_string(), |n| n.to_string()),
+            rows.len()
+        );
     }
     out
 }
@@ -242,6 +291,37 @@ mod tests {
     }
 
     #[test]
+    fn estimate_cost_counts_each_way_of_being_wrong() {
+        let r = |motions, found, error, given| SequenceResult {
+            name: "s".into(),
+            category: "c".into(),
+            motions,
+            error,
+            seconds: 0.1,
+            found_motions: found,
+            error_given: Some(given),
+        };
+        let t = format_estimate_cost(&[
+            r(2, Some(2), 0.0, 0.0),
+            r(2, Some(3), 0.1, 0.0),
+            r(3, Some(2), 0.3, 0.1),
+            r(3, None, 1.0, 0.1),
+        ]);
+        assert!(
+            t.contains("| 2 | 2 | 1 | 0 | 1 | 5.00 | 0.00 | 10.00 |"),
+            "{t}"
+        );
+        assert!(
+            t.contains("| 3 | 2 | 0 | 2 | 0 | 65.00 | 10.00 | 65.00 |"),
+            "{t}"
+        );
+        assert!(
+            t.contains("| all | 4 | 1 | 2 | 1 | 35.00 | 5.00 | 46.67 |"),
+            "{t}"
+        );
+    }
+
+    #[test]
     fn table_reports_means_and_medians() {
         let r = |name: &str, cat: &str, motions, error| SequenceResult {
             name: name.into(),
@@ -250,6 +330,7 @@ mod tests {
             error,
             seconds: 0.5,
             found_motions: Some(motions),
+            error_given: None,
         };
         let t = format_table(&[
             r("a", "x", 2, 0.1),

@@ -9,6 +9,6 @@ pub mod metrics;
 pub use corrupt::{first_last_pair, missing_fraction, repaired, switched, tracked};
 pub use dataset::{load_dir, load_sequence, LoadError, Sequence, OUTLIER};
 pub use metrics::{
-    best_f_error_px, distinct_motions, format_motion_counts, format_table, misclassification,
-    truth_classes, OutlierCounts, SequenceResult,
+    best_f_error_px, distinct_motions, format_estimate_cost, format_motion_counts, format_table,
+    misclassification, truth_classes, OutlierCounts, SequenceResult,
 };

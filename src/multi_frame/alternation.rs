@@ -25,7 +25,10 @@ pub(crate) fn run(
 }
 
 /// [`run`], where, when n is estimated, `relabel` may replace each candidate's labels and score how
-/// they split (`fused-lsa`); the chosen candidate is then factorised with its new labels.
+/// they split (`fused-lsa`); a relabelled candidate is factorised with its new labels, and its
+/// residual is the lower of the two segmentations': each is a rank-4 fit of n groups, and each
+/// misleads alone (the alternation can stall in a poor segmentation at a large n; the relabelled
+/// groups, factorised from scratch, can fit worse than the alternation's on real sequences).
 pub(crate) fn run_with(
     data: &Normalized,
     options: &MultiFrameOptions,
@@ -38,22 +41,21 @@ pub(crate) fn run_with(
     }
     let mut results = Vec::new();
     let evidence = motions::estimate(data.len(), options.max_motions, |n| {
-        let mut result = alternate(
-            data,
-            options,
-            MotionEvidence {
-                motions: n,
-                estimated: true,
-                scores: Vec::new(),
-            },
-            true,
-        )?;
-        let residual = (objective(&result.1) / data.len() as f64).sqrt();
+        let mut result = alternate(data, options, MotionEvidence::candidate(n), true)?;
+        let rms = |facts: &[Factorization]| (objective(facts) / data.len() as f64).sqrt();
+        let mut residual = rms(&result.1);
         let split = if n >= 2 && residual >= motions::EXACT {
-            relabel(n, &result.1)?.map(|(labels, split)| {
-                result.0.labels = labels;
-                split
-            })
+            match relabel(n, &result.1)? {
+                Some((labels, split)) => {
+                    // The answer's factorisations are those of its labels; the residual scored is
+                    // the lower of the two segmentations'.
+                    result.1 = data.factorize(&labels, n, &options.deadline)?;
+                    result.0.labels = labels;
+                    residual = residual.min(rms(&result.1));
+                    Some(split)
+                }
+                None => None,
+            }
         } else {
             None
         };
@@ -64,12 +66,7 @@ pub(crate) fn run_with(
             split,
         })
     })?;
-    let n = evidence.motions;
-    let relabelled = evidence.scores[n - 1].split.is_some();
-    let (mut segmentation, mut facts) = results.swap_remove(n - 1);
-    if relabelled {
-        facts = data.factorize(&segmentation.labels, n, &options.deadline)?;
-    }
+    let (mut segmentation, facts) = results.swap_remove(evidence.motions - 1);
     segmentation.evidence = evidence;
     Ok((segmentation, facts))
 }

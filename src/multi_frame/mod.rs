@@ -56,7 +56,7 @@ use solution::{factorised, rejected};
 pub use crate::solve_error::SolveError;
 pub use details::MotionDetail;
 pub use input::{MultiFrameInput, TrackInput, MAX_POINTS, MIN_POINTS_PER_MOTION};
-pub use motions::{MotionEvidence, MotionScore, Split};
+pub use motions::{Criterion, MotionEvidence, MotionScore, Split};
 pub use options::{Method, MultiFrameOptions, DEFAULT_MAX_ITERATIONS};
 pub use solution::{MultiFrameSolution, Segmentation};
 

@@ -10,6 +10,10 @@
 //!   other motion rejects as an outlier by the epipolar rule of [`super::outliers`]. n is the
 //!   candidate n >= 2 of largest separation among those whose every motion has unique support of at
 //!   least [`MIN_UNIQUE_SUPPORT`]; when none has, motions explain each other's tracks, and n = 1.
+//!   Then the largest candidate with more motions, if any, whose motions are distinct too and whose
+//!   residual is lower by [`MIN_DROP`] per extra motion: the
+//!   eigengap favours the coarser split when two of three bodies move alike, and a motion missed
+//!   merges two bodies (a third of the points), which costs more than a spare one.
 //! - the other methods (and `fused-lsa` when no frame pair has enough tracks for its affinity) use
 //!   the drop of the residual: n is the candidate with the largest drop e(n-1) / e(n), if that drop is
 //!   at least [`MIN_DROP`]; otherwise 1.
@@ -66,15 +70,50 @@ impl Split {
     }
 }
 
+/// Which rule decided n.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Criterion {
+    /// n was given.
+    Given,
+    /// A candidate fitted exactly (residual at rounding level).
+    Exact,
+    /// `fused-lsa`: the largest separation among the candidates whose motions are distinct.
+    Separation,
+    /// `fused-lsa`: more motions than the largest separation, distinct, each halving the residual
+    /// on average ([`more_motions`]).
+    MoreMotions,
+    /// `fused-lsa`: no candidate of 2 or more motions had distinct motions, so 1.
+    NoDistinctMotions,
+    /// The other methods: the largest residual drop of at least [`MIN_DROP`], else 1.
+    ResidualDrop,
+}
+
 /// How n was chosen.
 #[derive(Debug, Clone, PartialEq)]
 pub struct MotionEvidence {
     /// The chosen n.
     pub motions: usize,
-    /// True when n was estimated (not given).
-    pub estimated: bool,
+    /// The rule that chose it.
+    pub criterion: Criterion,
     /// One entry per candidate examined (empty when n was given).
     pub scores: Vec<MotionScore>,
+}
+
+impl MotionEvidence {
+    /// The evidence of candidate n while the candidates are compared, before any is chosen (no
+    /// scores yet; [`estimate`] returns the evidence of the choice).
+    pub fn candidate(n: usize) -> Self {
+        Self {
+            motions: n,
+            criterion: Criterion::Exact,
+            scores: Vec::new(),
+        }
+    }
+
+    /// True when n was estimated (not given).
+    pub fn estimated(&self) -> bool {
+        self.criterion != Criterion::Given
+    }
 }
 
 /// Check a given n against the number of points.
@@ -83,7 +122,7 @@ pub fn given(n: usize, points: usize) -> Result<MotionEvidence, SolveError> {
     check_points(n, points)?;
     Ok(MotionEvidence {
         motions: n,
-        estimated: false,
+        criterion: Criterion::Given,
         scores: Vec::new(),
     })
 }
@@ -105,22 +144,24 @@ pub fn estimate(
         if scores[n - 1].residual < EXACT {
             return Ok(MotionEvidence {
                 motions: n,
-                estimated: true,
+                criterion: Criterion::Exact,
                 scores,
             });
         }
     }
-    let motions = by_split(&scores).unwrap_or_else(|| by_residual_drop(&scores));
+    let (motions, criterion) =
+        by_split(&scores).unwrap_or_else(|| (by_residual_drop(&scores), Criterion::ResidualDrop));
     Ok(MotionEvidence {
         motions,
-        estimated: true,
+        criterion,
         scores,
     })
 }
 
 /// The candidate of largest separation among those whose every motion has unique support of at
-/// least [`MIN_UNIQUE_SUPPORT`]; 1 when none has. None when no candidate has a split.
-fn by_split(scores: &[MotionScore]) -> Option<usize> {
+/// least [`MIN_UNIQUE_SUPPORT`] (1 when none has), or the largest candidate past it that is worth
+/// its extra motions ([`more_motions`]). None when no candidate has a split.
+fn by_split(scores: &[MotionScore]) -> Option<(usize, Criterion)> {
     if scores.iter().all(|s| s.split.is_none()) {
         return None;
     }
@@ -129,7 +170,36 @@ fn by_split(scores: &[MotionScore]) -> Option<usize> {
         .filter_map(|s| s.split.map(|split| (s.motions, split)))
         .filter(|(_, split)| split.unique_support >= MIN_UNIQUE_SUPPORT)
         .max_by(|a, b| a.1.separation.total_cmp(&b.1.separation));
-    Some(best.map_or(1, |(n, _)| n))
+    let Some((chosen, _)) = best else {
+        return Some((1, Criterion::NoDistinctMotions));
+    };
+    let n = scores
+        .iter()
+        .filter(|more| more.motions > chosen && more_motions(&scores[chosen - 1], more))
+        .map(|more| more.motions)
+        .max()
+        .unwrap_or(chosen);
+    let criterion = if n > chosen {
+        Criterion::MoreMotions
+    } else {
+        Criterion::Separation
+    };
+    Some((n, criterion))
+}
+
+/// Whether `more` (more motions than `chosen`) is worth its motions although its affinity separates
+/// less cleanly: its motions are distinct (unique support of at least [`MIN_UNIQUE_SUPPORT`]) and
+/// each motion more lowers the residual by the drop the other methods ask of a motion
+/// ([`MIN_DROP`]) on average: e(chosen) / e(more) >= MIN_DROP^(more - chosen). The two mistakes cost
+/// differently: a missed motion merges two bodies, a third of the points on a 3-motion scene, and an
+/// affinity's eigengap often favours that coarser split (two of three bodies alike); bodies merged
+/// under one motion leave a residual that splitting them cuts by half or more, a body split in two
+/// does not.
+fn more_motions(chosen: &MotionScore, more: &MotionScore) -> bool {
+    let extra = (more.motions - chosen.motions) as i32;
+    more.split
+        .is_some_and(|split| split.unique_support >= MIN_UNIQUE_SUPPORT)
+        && chosen.residual.max(EXACT) / more.residual.max(EXACT) >= MIN_DROP.powi(extra)
 }
 
 /// The candidate after the largest residual drop of at least [`MIN_DROP`], else 1.
@@ -215,5 +285,57 @@ mod tests {
         assert_eq!(exact.unwrap().motions, 2);
         let split = Split::new(0.99, 0.8, 1.0);
         assert!((split.separation - 20.0).abs() < 1e-9);
+    }
+
+    #[test]
+    fn takes_more_distinct_motions_that_halve_the_residual() {
+        // (lambda_n, lambda_n+1, unique support, residual) for n = 2, 3, 4; n = 1 has residual 0.4.
+        // Separations 20, 2, 1.5: the eigengap alone says 2.
+        let pick = |cands: [(f64, f64, f64, f64); 3]| {
+            estimate(100, 4, |n| {
+                let (split, residual) = match n {
+                    1 => (None, 0.4),
+                    _ => {
+                        let (a, b, u, r) = cands[n - 2];
+                        (Some(Split::new(a, b, u)), r)
+                    }
+                };
+                Ok(MotionScore {
+                    motions: n,
+                    residual,
+                    split,
+                })
+            })
+            .unwrap()
+            .motions
+        };
+        // Two bodies merged at n = 2: n = 3's distinct motions cut the residual by 2.5.
+        let merged = [
+            (0.99, 0.8, 1.0, 0.1),
+            (0.95, 0.9, 0.9, 0.04),
+            (0.8, 0.7, 0.6, 0.035),
+        ];
+        assert_eq!(pick(merged), 3);
+        // The same drop, but n = 3's motions explain each other's tracks: 2.
+        let split_body = [
+            (0.99, 0.8, 1.0, 0.1),
+            (0.95, 0.9, 0.3, 0.04),
+            (0.8, 0.7, 0.6, 0.035),
+        ];
+        assert_eq!(pick(split_body), 2);
+        // Distinct motions but a drop of 1.5 only (a body's noise split in two): 2.
+        let small_drop = [
+            (0.99, 0.8, 1.0, 0.1),
+            (0.95, 0.9, 0.9, 0.066),
+            (0.8, 0.7, 0.6, 0.06),
+        ];
+        assert_eq!(pick(small_drop), 2);
+        // It goes on while each next candidate qualifies: 4.
+        let four = [
+            (0.99, 0.8, 1.0, 0.1),
+            (0.95, 0.9, 0.9, 0.04),
+            (0.8, 0.7, 0.6, 0.01),
+        ];
+        assert_eq!(pick(four), 4);
     }
 }
