@@ -13,6 +13,7 @@ pub mod eval;
 pub mod geometry;
 pub mod labels;
 pub mod multi_frame;
+pub mod parallel;
 pub mod plot;
 pub mod server;
 pub mod solve_error;

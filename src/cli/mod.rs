@@ -11,6 +11,7 @@ mod serve;
 mod synth;
 mod synth_multi_frame;
 
+use clap::builder::TypedValueParser as _;
 use clap::{Parser, Subcommand};
 use multibody::api::{self, ApiError, ErrorCode};
 use multibody::deadline::Deadline;
@@ -24,6 +25,12 @@ pub struct Cli {
     /// What to do; none: `serve` with its defaults (flags' env vars still apply).
     #[command(subcommand)]
     command: Option<Command>,
+    /// Threads one solve runs its independent pieces on (`two-view`, `multi-frame`, `eval`); the
+    /// answers are the same for any number. Default: one per CPU core. `serve` has
+    /// `--threads-per-solve` instead.
+    #[arg(long, global = true, env = "MULTIBODY_THREADS",
+          value_parser = clap::value_parser!(u16).range(1..).map(usize::from))]
+    threads: Option<usize>,
 }
 
 #[derive(Debug, Subcommand)]
@@ -64,6 +71,20 @@ enum EvalCommand {
 
 /// Run a parsed command line.
 pub fn run(cli: Cli) -> ExitCode {
+    // The global pool, which the library's parallel pieces run on outside `serve` (whose workers
+    // have pools of their own).
+    let serving = matches!(cli.command, None | Some(Command::Serve(_)));
+    if let Some(threads) = cli.threads.filter(|_| !serving) {
+        if let Err(e) = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build_global()
+        {
+            return fail(&ApiError::new(
+                ErrorCode::Internal,
+                format!("cannot start {threads} threads: {e}"),
+            ));
+        }
+    }
     match cli.command {
         Some(Command::Serve(config)) => serve::run(config),
         Some(Command::TwoView(args)) => run_request(&args.input, api::two_view::run),

@@ -9,7 +9,8 @@
 
 use super::{project, spectral};
 use crate::deadline::{Deadline, DeadlineExceeded};
-use nalgebra::{DMatrix, DVector};
+use nalgebra::DMatrix;
+use rayon::prelude::*;
 
 /// Nearest neighbours (by angle) that, with the point itself, span its local subspace: 8 points in all.
 /// (7 rather than 6: with 6 the Hopkins155 3-motion mean is 10.97% against the published 9.73%, with 7
@@ -59,17 +60,24 @@ pub fn weighted_affinity(
     let y = project::unit_columns(project::whitened(data, r));
     let projectors = local_projectors(&y, deadline)?;
     let dim = LOCAL_DIM.min(y.nrows()).min(NEIGHBOURS + 1) as f64;
-    // P^T P by column dots, one triangle mirrored: the dot is symmetric in its arguments.
+    // P^T P by column dots, one triangle mirrored: the dot is symmetric in its arguments. The
+    // columns of the upper triangle on the thread pool (each entry is computed alone), then the
+    // mirror.
     let p = projectors.ncols();
-    for j in 0..p {
-        deadline.check()?;
-        let pj = projectors.column(j);
-        for i in 0..=j {
-            let a = (-(dim - projectors.column(i).dot(&pj)).max(0.0)).exp();
-            weights[(i, j)] *= a;
-            weights[(j, i)] = weights[(i, j)];
-        }
-    }
+    weights
+        .as_mut_slice()
+        .par_chunks_mut(p.max(1))
+        .enumerate()
+        .try_for_each(|(j, column)| {
+            deadline.check()?;
+            let pj = projectors.column(j);
+            for (i, w) in column[..=j].iter_mut().enumerate() {
+                *w *= (-(dim - projectors.column(i).dot(&pj)).max(0.0)).exp();
+            }
+            Ok(())
+        })?;
+    deadline.check()?;
+    weights.fill_lower_triangle_with_upper_triangle();
     Ok(weights)
 }
 
@@ -82,36 +90,50 @@ fn local_projectors(
     let (r, p) = y.shape();
     let k = NEIGHBOURS.min(p.saturating_sub(1));
     let mut out = DMatrix::zeros(r * r, p);
-    let mut cosines = vec![0.0; p];
-    for i in 0..p {
-        deadline.check()?;
-        let yi = y.column(i);
-        for (j, c) in cosines.iter_mut().enumerate() {
-            *c = yi.dot(&y.column(j)).abs();
-        }
-        let mut others: Vec<usize> = (0..p).filter(|&j| j != i).collect();
-        // The k largest |cos| first, ties by index: the order a stable sort by |cos| gives.
-        let by_cosine = |a: &usize, b: &usize| cosines[*b].total_cmp(&cosines[*a]).then(a.cmp(b));
-        if k < others.len() {
-            others.select_nth_unstable_by(k, by_cosine);
-            others.truncate(k);
-        }
-        others.sort_by(by_cosine);
-        let mut local = DMatrix::zeros(r, k + 1);
-        local.set_column(0, &y.column(i));
-        for (c, &j) in others.iter().take(k).enumerate() {
-            local.set_column(c + 1, &y.column(j));
-        }
-        let d = LOCAL_DIM.min(r).min(k + 1);
-        let basis = local
-            .svd(true, false)
-            .u
-            .map(|u| u.columns(0, d).into_owned())
-            .unwrap_or_else(|| DMatrix::zeros(r, d));
-        let projector = &basis * basis.transpose();
-        out.set_column(i, &DVector::from_column_slice(projector.as_slice()));
-    }
+    // One point's projector per column, on the thread pool (each depends on `y` alone).
+    out.as_mut_slice()
+        .par_chunks_mut((r * r).max(1))
+        .enumerate()
+        .try_for_each_init(
+            || vec![0.0; p],
+            |cosines, (i, column)| {
+                deadline.check()?;
+                column.copy_from_slice(local_projector(y, i, k, cosines).as_slice());
+                Ok(())
+            },
+        )?;
     Ok(out)
+}
+
+/// vec(U U^T) for the local subspace U of point `i`: the top singular directions of the point and its
+/// `k` nearest neighbours (largest |cos| of the angle between unit columns of `y`, ties by index).
+/// `cosines`: scratch space of one entry per point.
+fn local_projector(y: &DMatrix<f64>, i: usize, k: usize, cosines: &mut [f64]) -> DMatrix<f64> {
+    let (r, p) = y.shape();
+    let yi = y.column(i);
+    for (j, c) in cosines.iter_mut().enumerate() {
+        *c = yi.dot(&y.column(j)).abs();
+    }
+    let mut others: Vec<usize> = (0..p).filter(|&j| j != i).collect();
+    // The k largest |cos| first, ties by index: the order a stable sort by |cos| gives.
+    let by_cosine = |a: &usize, b: &usize| cosines[*b].total_cmp(&cosines[*a]).then(a.cmp(b));
+    if k < others.len() {
+        others.select_nth_unstable_by(k, by_cosine);
+        others.truncate(k);
+    }
+    others.sort_by(by_cosine);
+    let mut local = DMatrix::zeros(r, k + 1);
+    local.set_column(0, &y.column(i));
+    for (c, &j) in others.iter().take(k).enumerate() {
+        local.set_column(c + 1, &y.column(j));
+    }
+    let d = LOCAL_DIM.min(r).min(k + 1);
+    let basis = local
+        .svd(true, false)
+        .u
+        .map(|u| u.columns(0, d).into_owned())
+        .unwrap_or_else(|| DMatrix::zeros(r, d));
+    &basis * basis.transpose()
 }
 
 #[cfg(test)]

@@ -8,6 +8,7 @@ use crate::labels;
 use crate::multi_frame::input::{MultiFrameInput, MIN_POINTS_PER_MOTION};
 use crate::multi_frame::sturm_triggs::{self, Factorization};
 use crate::multi_frame::{depths, project};
+use crate::parallel;
 use crate::solve_error::SolveError;
 use nalgebra::{DMatrix, Matrix3, Vector2, Vector3};
 
@@ -76,14 +77,20 @@ impl Normalized {
         deadline: &Deadline,
     ) -> Result<DMatrix<f64>, SolveError> {
         let mut out = DMatrix::from_element(self.frames(), self.len(), 1.0);
-        for j in 0..self.len() {
+        // Each track on its own, on the thread pool.
+        let tracks: Vec<usize> = (0..self.len()).collect();
+        let best = parallel::try_map(&tracks, |&j| {
             deadline.check()?;
             let track: Vec<Vector3<f64>> = self.points.iter().map(|frame| frame[j]).collect();
-            let best = factorizations
-                .iter()
-                .filter(|f| f.depths.ncols() > 0)
-                .map(|f| depths::fit_track(&track, &f.cameras))
-                .min_by(|a, b| a.1.total_cmp(&b.1));
+            Ok::<_, SolveError>(
+                factorizations
+                    .iter()
+                    .filter(|f| f.depths.ncols() > 0)
+                    .map(|f| depths::fit_track(&track, &f.cameras))
+                    .min_by(|a, b| a.1.total_cmp(&b.1)),
+            )
+        })?;
+        for (j, best) in best.into_iter().enumerate() {
             if let Some((d, _)) = best {
                 out.set_column(j, &d);
             }
@@ -125,22 +132,22 @@ impl Normalized {
         factorizations: &[Factorization],
         deadline: &Deadline,
     ) -> Result<Vec<usize>, SolveError> {
-        (0..self.len())
-            .map(|j| {
-                deadline.check()?;
-                let track: Vec<Vector3<f64>> = self.points.iter().map(|frame| frame[j]).collect();
-                let best = factorizations
-                    .iter()
-                    .enumerate()
-                    .map(|(i, f)| (i, depths::fit_track(&track, &f.cameras).1))
-                    .fold(
-                        (0, f64::INFINITY),
-                        |best, cur| if cur.1 < best.1 { cur } else { best },
-                    )
-                    .0;
-                Ok(best)
-            })
-            .collect()
+        // Each track on its own, on the thread pool.
+        let tracks: Vec<usize> = (0..self.len()).collect();
+        parallel::try_map(&tracks, |&j| {
+            deadline.check()?;
+            let track: Vec<Vector3<f64>> = self.points.iter().map(|frame| frame[j]).collect();
+            let best = factorizations
+                .iter()
+                .enumerate()
+                .map(|(i, f)| (i, depths::fit_track(&track, &f.cameras).1))
+                .fold(
+                    (0, f64::INFINITY),
+                    |best, cur| if cur.1 < best.1 { cur } else { best },
+                )
+                .0;
+            Ok(best)
+        })
     }
 
     /// Depths of all points (frames x P) from the per-motion factorisations.
@@ -168,10 +175,10 @@ impl Normalized {
         n: usize,
         deadline: &Deadline,
     ) -> Result<Vec<Factorization>, SolveError> {
-        labels::groups(labels, n)
-            .iter()
-            .map(|g| Ok(sturm_triggs::factorize(&self.subset(g), deadline)?))
-            .collect()
+        // Each motion on its own, on the thread pool.
+        parallel::try_map(&labels::groups(labels, n), |g| {
+            Ok(sturm_triggs::factorize(&self.subset(g), deadline)?)
+        })
     }
 }
 

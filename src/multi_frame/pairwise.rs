@@ -10,6 +10,7 @@
 use super::spectral;
 use crate::deadline::Deadline;
 use crate::geometry::fundamental;
+use crate::parallel;
 use crate::solve_error::SolveError;
 use crate::two_view::{self, TwoViewInput, TwoViewOptions};
 use nalgebra::{DMatrix, Matrix3, Vector2};
@@ -86,27 +87,14 @@ pub fn affinity(
     // Upper triangle (i < j): pairs where i and j get the same label; lower: pairs where both are
     // labelled. One P x P matrix, turned into the affinity in place.
     let mut votes = DMatrix::<f64>::zeros(points, points);
-    for (a, b) in frame_pairs(&visible, two_view::points_sampled(n)) {
+    // The pairs are solved on the thread pool, each as it would be alone (same seed, same input),
+    // and their votes are added in pair order: the counts are exact, whatever the thread count.
+    let labelled = parallel::try_map(
+        &frame_pairs(&visible, two_view::points_sampled(n)),
+        |&(a, b)| pair_labels(frames, a, b, n, seed, deadline),
+    )?;
+    for labelled in labelled.iter().flatten() {
         deadline.check()?;
-        let (seen, input) = common(frames, a, b);
-        let options = TwoViewOptions {
-            motions: Some(n),
-            seed,
-            deadline: *deadline,
-            reject_outliers: REJECT_OUTLIERS,
-            ..TwoViewOptions::default()
-        };
-        let solution = match two_view::solve(&input, &options) {
-            Ok(s) => s,
-            Err(SolveError::DeadlineExceeded(e)) => return Err(e.into()),
-            Err(_) => continue,
-        };
-        let labelled: Vec<(usize, usize)> = seen
-            .iter()
-            .zip(solution.labels.iter().zip(&solution.outliers))
-            .filter(|(_, (_, &outlier))| !outlier)
-            .map(|(&p, (&l, _))| (p, l))
-            .collect();
         for (k, &(i, li)) in labelled.iter().enumerate() {
             for &(j, lj) in &labelled[k + 1..] {
                 votes[(j, i)] += 1.0;
@@ -130,6 +118,40 @@ pub fn affinity(
         votes[(p, p)] = if any { 1.0 } else { 0.0 };
     }
     Ok(votes)
+}
+
+/// The (track, label) of every track the two-view solver (n given, outliers rejected) labels in frame
+/// pair (a, b), outliers left out; None when that pair is too small or degenerate for it. Only a
+/// passed deadline is an error.
+fn pair_labels(
+    frames: &[Vec<Option<Vector2<f64>>>],
+    a: usize,
+    b: usize,
+    n: usize,
+    seed: u64,
+    deadline: &Deadline,
+) -> Result<Option<Vec<(usize, usize)>>, SolveError> {
+    deadline.check()?;
+    let (seen, input) = common(frames, a, b);
+    let options = TwoViewOptions {
+        motions: Some(n),
+        seed,
+        deadline: *deadline,
+        reject_outliers: REJECT_OUTLIERS,
+        ..TwoViewOptions::default()
+    };
+    let solution = match two_view::solve(&input, &options) {
+        Ok(s) => s,
+        Err(SolveError::DeadlineExceeded(e)) => return Err(e.into()),
+        Err(_) => return Ok(None),
+    };
+    Ok(Some(
+        seen.iter()
+            .zip(solution.labels.iter().zip(&solution.outliers))
+            .filter(|(_, (_, &outlier))| !outlier)
+            .map(|(&p, (&l, _))| (p, l))
+            .collect(),
+    ))
 }
 
 /// Whether each track is seen in each frame: `visible[f][p]`.

@@ -18,7 +18,13 @@
 //! Memory: no P x P matrix of its own. [`weigh`] multiplies the affinity into a symmetric P x P
 //! matrix the caller holds, using that matrix's strict lower triangle to accumulate; per pair it
 //! holds the m x [`HYPOTHESES`] distances (turned into the preferences in place), which hypotheses
-//! each track was drawn for, and one [`BLOCK`] x m block of their products: about 3.3 KiB per track.
+//! each track was drawn for, and one [`BLOCK`] x m block of their products: about 3.3 KiB per track,
+//! times the number of threads (each works on a pair, or a block, of its own).
+//!
+//! Threads: the hypotheses of a few pairs (as many as threads) are drawn in pair order from the one
+//! random stream, their preferences computed on the thread pool, and their cosines added to the
+//! affinity in pair order, each pair's blocks of products computed on the pool too. Every sum is
+//! thus added in the order of one thread.
 
 use super::pairwise;
 use crate::deadline::Deadline;
@@ -31,6 +37,7 @@ use nalgebra::{DMatrix, Matrix3, Vector2};
 use rand::seq::index::sample;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
+use rayon::prelude::*;
 
 /// Hypotheses per frame pair.
 pub const HYPOTHESES: usize = 256;
@@ -72,19 +79,36 @@ pub fn weigh(
     }
     let words = pairs.len().div_ceil(64);
     let mut counted = vec![vec![0u64; words]; points];
-    for (k, &(a, b)) in pairs.iter().enumerate() {
+    // A few pairs at a time (see the module doc on threads).
+    let at_once = rayon::current_num_threads().max(1);
+    for (c, chunk) in pairs.chunks(at_once).enumerate() {
         deadline.check()?;
-        let (seen, input) = pairwise::common(frames, a, b);
-        let Ok(problem) = Problem::new(&input) else {
-            continue;
-        };
-        let Some(prefs) = preferences(&problem, &mut rng) else {
-            continue;
-        };
-        for &p in &seen {
-            counted[p][k / 64] |= 1 << (k % 64);
+        let drawn: Vec<Option<Drawn>> = chunk
+            .iter()
+            .map(|&(a, b)| {
+                let (seen, input) = pairwise::common(frames, a, b);
+                let problem = Problem::new(&input).ok()?;
+                let hypotheses = hypotheses(&problem, &mut rng);
+                Some((seen, problem, hypotheses))
+            })
+            .collect();
+        let prefs: Vec<Option<DMatrix<f64>>> = drawn
+            .par_iter()
+            .map(|d| {
+                d.as_ref()
+                    .and_then(|(_, problem, h)| preferences(problem, h))
+            })
+            .collect();
+        for (i, (drawn, prefs)) in drawn.iter().zip(&prefs).enumerate() {
+            let (Some((seen, _, _)), Some(prefs)) = (drawn, prefs) else {
+                continue;
+            };
+            let k = c * at_once + i;
+            for &p in seen {
+                counted[p][k / 64] |= 1 << (k % 64);
+            }
+            accumulate(prefs, seen, affinity, deadline)?;
         }
-        accumulate(&prefs, &seen, affinity, deadline)?;
     }
     deadline.check()?;
     for j in 0..points {
@@ -121,25 +145,39 @@ fn accumulate(
     deadline: &Deadline,
 ) -> Result<(), SolveError> {
     let m = seen.len();
-    for start in (0..m).step_by(BLOCK) {
+    let starts: Vec<usize> = (0..m).step_by(BLOCK).collect();
+    // As many blocks of products at a time as there are threads, each computed alone.
+    for group in starts.chunks(rayon::current_num_threads().max(1)) {
         deadline.check()?;
-        let end = (start + BLOCK).min(m);
-        let products = prefs.rows(start, end - start) * prefs.rows(0, end).transpose();
-        for x in start..end {
-            for y in 0..x {
-                let (i, j) = (seen[x].max(seen[y]), seen[x].min(seen[y]));
-                affinity[(i, j)] += products[(x - start, y)];
+        let products: Vec<DMatrix<f64>> = group
+            .par_iter()
+            .map(|&start| {
+                let end = (start + BLOCK).min(m);
+                prefs.rows(start, end - start) * prefs.rows(0, end).transpose()
+            })
+            .collect();
+        for (&start, products) in group.iter().zip(&products) {
+            for x in start..(start + BLOCK).min(m) {
+                for y in 0..x {
+                    let (i, j) = (seen[x].max(seen[y]), seen[x].min(seen[y]));
+                    affinity[(i, j)] += products[(x - start, y)];
+                }
             }
         }
     }
     Ok(())
 }
 
-/// Each correspondence's unit preference vector over the pair's hypotheses (m x [`HYPOTHESES`]), or
+/// A pixel F and the correspondences it was fitted to.
+type Hypothesis = (Matrix3<f64>, Vec<usize>);
+
+/// One frame pair's tracks seen in both frames, their problem and its hypotheses.
+type Drawn = (Vec<usize>, Problem, Vec<Hypothesis>);
+
+/// Each correspondence's unit preference vector over the pair's `hypotheses` (m x [`HYPOTHESES`]), or
 /// None when fewer hypotheses could be fitted or no track has [`SCALE_RANK`] hypotheses it was not
 /// drawn for.
-fn preferences<R: Rng>(problem: &Problem, rng: &mut R) -> Option<DMatrix<f64>> {
-    let hypotheses = hypotheses(problem, rng);
+fn preferences(problem: &Problem, hypotheses: &[Hypothesis]) -> Option<DMatrix<f64>> {
     if hypotheses.len() < HYPOTHESES {
         return None;
     }
@@ -185,7 +223,7 @@ fn preferences<R: Rng>(problem: &Problem, rng: &mut R) -> Option<DMatrix<f64>> {
 /// Up to [`HYPOTHESES`] pixel F's with the correspondences each was fitted to: [`SAMPLE`] of a
 /// random seed's [`MAX_K`] nearest neighbours in the joint image space (degenerate samples are
 /// skipped, [`DRAWS`] per wanted F).
-fn hypotheses<R: Rng>(problem: &Problem, rng: &mut R) -> Vec<(Matrix3<f64>, Vec<usize>)> {
+fn hypotheses<R: Rng>(problem: &Problem, rng: &mut R) -> Vec<Hypothesis> {
     let n = problem.len();
     if n < SAMPLE {
         return Vec::new();

@@ -58,6 +58,13 @@ pub struct Config {
     /// Solves run at once, each on its own worker thread (default: the number of CPU cores).
     #[arg(long, env = "MULTIBODY_WORKERS", value_parser = clap::value_parser!(u16).range(1..).map(usize::from))]
     pub workers: Option<usize>,
+    /// Threads each solve runs its independent pieces on (frame pairs, hypotheses, LSA columns); the
+    /// answers are the same for any number. The default, 1, keeps the throughput under load, where
+    /// `--workers` solves already fill the cores; more speeds up one request at low load (each
+    /// further thread may hold one more frame pair's working memory than the budget counts).
+    #[arg(long, env = "MULTIBODY_THREADS_PER_SOLVE", default_value_t = 1,
+          value_parser = clap::value_parser!(u16).range(1..).map(usize::from))]
+    pub threads_per_solve: usize,
     /// Solves allowed to wait for a worker; beyond it requests get 503 overloaded.
     #[arg(long, env = "MULTIBODY_QUEUE", default_value_t = 64)]
     pub queue: usize,
@@ -147,6 +154,7 @@ impl Default for Config {
             header_timeout_ms: 10_000,
             body_timeout_ms: 30_000,
             workers: None,
+            threads_per_solve: 1,
             queue: 64,
             max_held_body_mb: 64,
             log_format: LogFormat::Text,
@@ -198,7 +206,7 @@ mod tests {
                 "--{long}"
             );
         }
-        assert_eq!(flags, 15);
+        assert_eq!(flags, 16);
     }
 
     #[test]
@@ -212,6 +220,7 @@ mod tests {
             &["--header-timeout-ms", "0"],
             &["--body-timeout-ms", "0"],
             &["--workers", "0"],
+            &["--threads-per-solve", "0"],
             &["--api-token", ""],
             &["--cors-origins", "https://a.example,bad\u{7f}"],
             &["--log-format", "xml"],
@@ -224,9 +233,11 @@ mod tests {
             "https://a.example,https://b.example",
             "--workers",
             "3",
+            "--threads-per-solve",
+            "2",
         ])
         .expect("parses");
         assert_eq!(c.cors_origins, ["https://a.example", "https://b.example"]);
-        assert_eq!(c.worker_count(), 3);
+        assert_eq!((c.worker_count(), c.threads_per_solve), (3, 2));
     }
 }

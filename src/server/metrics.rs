@@ -113,7 +113,7 @@ mod tests {
         let m = Metrics::default();
         m.observe("POST", "/v1/two-view", 200, Duration::from_millis(3));
         m.observe("POST", "/v1/two-view", 200, Duration::from_millis(40));
-        let text = m.render(&SolvePool::new(1, 0));
+        let text = m.render(&SolvePool::new(1, 0, 1));
         assert!(text.contains("multibody_http_requests_total{method=\"POST\",route=\"/v1/two-view\",status=\"200\"} 2\n"));
         let bucket = |le: &str| {
             format!("_bucket{{method=\"POST\",route=\"/v1/two-view\",status=\"200\",le=\"{le}\"}} ")

@@ -2,7 +2,9 @@
 //! one, and any request beyond that is refused at once (503 `overloaded`). A worker that finishes a
 //! solve takes the next waiting one itself; handing each solve to tokio's blocking pool instead (a
 //! semaphore permit, then `spawn_blocking`) left the cores idle about a fifth of the time under load,
-//! while the next solve waited for an async task to be woken and polled.
+//! while the next solve waited for an async task to be woken and polled. Each worker has its own
+//! thread pool of `threads_per_solve` threads, on which its solve's independent pieces run
+//! (`--threads-per-solve`); the answers are the same whatever that number.
 
 use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::sync::atomic::{AtomicUsize, Ordering};
@@ -50,17 +52,23 @@ pub enum PoolError {
 }
 
 impl SolvePool {
-    /// A pool running `workers` (at least 1) jobs at once with `queue` more waiting. Panics only if
+    /// A pool running `workers` (at least 1) jobs at once with `queue` more waiting, each job on a
+    /// thread pool of its worker's own with `threads_per_solve` (at least 1) threads. Panics only if
     /// the operating system refuses to start a thread (at server start, not per request).
-    pub fn new(workers: usize, queue: usize) -> Self {
+    pub fn new(workers: usize, queue: usize, threads_per_solve: usize) -> Self {
         let workers = workers.max(1);
         let (jobs, waiting) = mpsc::channel::<Job>();
         let waiting = Arc::new(Mutex::new(waiting));
         for i in 0..workers {
             let waiting = Arc::clone(&waiting);
+            let threads = rayon::ThreadPoolBuilder::new()
+                .num_threads(threads_per_solve.max(1))
+                .thread_name(move |t| format!("solve-{i}-{t}"))
+                .build()
+                .expect("start the threads of a solve worker");
             std::thread::Builder::new()
                 .name(format!("solve-{i}"))
-                .spawn(move || work(&waiting))
+                .spawn(move || work(&waiting, &threads))
                 .expect("start a solve worker thread");
         }
         Self {
@@ -127,8 +135,8 @@ impl SolvePool {
     }
 }
 
-/// A worker: run queued jobs one after another until the pool is dropped.
-fn work(waiting: &Mutex<mpsc::Receiver<Job>>) {
+/// A worker: run queued jobs one after another, each on `threads`, until the pool is dropped.
+fn work(waiting: &Mutex<mpsc::Receiver<Job>>, threads: &rayon::ThreadPool) {
     loop {
         // The lock is held only while taking a job; a poisoned lock cannot happen (jobs never run
         // under it), but is handled as a closed queue.
@@ -137,7 +145,7 @@ fn work(waiting: &Mutex<mpsc::Receiver<Job>>) {
             Err(_) => return,
         };
         match job {
-            Ok(job) => job(),
+            Ok(job) => threads.install(job),
             Err(_) => return,
         }
     }
@@ -149,7 +157,7 @@ mod tests {
 
     #[tokio::test]
     async fn one_worker_runs_every_admitted_job_and_refuses_beyond_the_queue() {
-        let pool = SolvePool::new(1, 2);
+        let pool = SolvePool::new(1, 2, 1);
         let places: Vec<Admission> = (0..3).map(|_| pool.try_admit().expect("a place")).collect();
         assert!(
             pool.try_admit().is_none() && !pool.has_room(),

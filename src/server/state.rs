@@ -27,7 +27,11 @@ impl AppState {
         Self(Arc::new(Inner {
             limits: config.limits(),
             deadline: config.deadline(),
-            pool: SolvePool::new(config.worker_count(), config.queue),
+            pool: SolvePool::new(
+                config.worker_count(),
+                config.queue,
+                config.threads_per_solve,
+            ),
             bodies: BodyBytes::new(config.max_held_body_bytes()),
             metrics: Metrics::default(),
         }))

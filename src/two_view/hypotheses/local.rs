@@ -11,6 +11,7 @@ use crate::two_view::problem::Problem;
 use nalgebra::{Matrix3, Vector2};
 use rand::seq::index::sample;
 use rand::Rng;
+use rayon::prelude::*;
 
 /// Points in each local sample (the 8-point minimum plus slack against noise).
 pub const NEIGHBOURS: usize = 12;
@@ -56,7 +57,7 @@ pub struct Scored {
 
 /// Up to `count` pixel F hypotheses, each fitted to a seed point and its nearest neighbours in the
 /// joint (x1, x2) image space. Degenerate samples are skipped.
-pub fn hypotheses<E: Estimator, R: Rng>(
+pub fn hypotheses<E: Estimator + Sync, R: Rng>(
     problem: &Problem,
     fit: &E,
     count: usize,
@@ -73,8 +74,9 @@ pub fn hypotheses<E: Estimator, R: Rng>(
         sample(rng, n, count).into_vec()
     };
     let search = JointNeighbours::new(problem);
+    // Each seed's fit alone, on the thread pool, collected in seed order.
     seeds
-        .iter()
+        .par_iter()
         .filter_map(|&seed| {
             let near = problem.pixels_of(&search.nearest(seed, k, true));
             fit.estimate(&near.x1, &near.x2).into_iter().next()
@@ -108,7 +110,7 @@ pub fn polish<E: Estimator>(
 }
 
 /// The local hypotheses polished on `subset`, most meaningful first.
-pub fn polished<E: Estimator>(
+pub fn polished<E: Estimator + Sync>(
     problem: &Problem,
     bg: &Background,
     refit: &E,
@@ -116,13 +118,19 @@ pub fn polished<E: Estimator>(
     subset: &[usize],
     deadline: &Deadline,
 ) -> Result<Vec<Scored>, DeadlineExceeded> {
-    let mut scored = Vec::with_capacity(local.len());
-    for (k, &f) in local.iter().enumerate() {
-        if k % DEADLINE_SAMPLES == 0 {
+    // Each hypothesis polished alone, on the thread pool, collected in the order of `local` (the
+    // stable sort below then breaks ties as before).
+    let mut scored = local
+        .par_chunks(DEADLINE_SAMPLES)
+        .map(|chunk| {
             deadline.check()?;
-        }
-        scored.push(polish(problem, bg, refit, f, subset));
-    }
+            Ok(chunk
+                .iter()
+                .map(|&f| polish(problem, bg, refit, f, subset))
+                .collect::<Vec<_>>())
+        })
+        .collect::<Result<Vec<_>, DeadlineExceeded>>()?
+        .concat();
     scored.sort_by(|a, b| {
         a.significance
             .log10_nfa
