@@ -20,6 +20,7 @@
 use crate::two_view::neighbours::JointNeighbours;
 use crate::two_view::neighbours::View;
 use crate::two_view::problem::Problem;
+use rayon::prelude::*;
 
 /// Neighbours per view (K).
 pub const NEIGHBOURS: usize = 8;
@@ -49,7 +50,9 @@ impl Coherence {
             JointNeighbours::in_one_view(problem, View::First),
             JointNeighbours::in_one_view(problem, View::Second),
         );
+        // Each point alone, on the thread pool, in point order.
         let support: Vec<usize> = (0..n)
+            .into_par_iter()
             .map(|j| {
                 let near2 = two.nearest(j, NEIGHBOURS, false);
                 one.nearest(j, NEIGHBOURS, false)

@@ -13,6 +13,7 @@
 use crate::two_view::neighbours::JointNeighbours;
 use crate::two_view::noise::{half_normal_log_ratio, CAP};
 use crate::two_view::problem::Problem;
+use rayon::prelude::*;
 
 /// Neighbours per point in the Potts prior.
 pub const NEIGHBOURS: usize = 8;
@@ -50,7 +51,11 @@ impl Neighbourhood {
         let k = NEIGHBOURS.min(n - 1);
         let search = JointNeighbours::new(problem);
         Self {
-            lists: (0..n).map(|j| search.nearest(j, k, false)).collect(),
+            // Each point alone, on the thread pool, in point order.
+            lists: (0..n)
+                .into_par_iter()
+                .map(|j| search.nearest(j, k, false))
+                .collect(),
         }
     }
 
