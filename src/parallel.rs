@@ -16,12 +16,17 @@ where
     E: Send,
     F: Fn(&T) -> Result<R, E> + Sync + Send,
 {
-    items
-        .par_iter()
-        .map(f)
-        .collect::<Vec<Result<R, E>>>()
-        .into_iter()
-        .collect()
+    map(items, f).into_iter().collect()
+}
+
+/// `f` of every item, on the current thread pool, in item order.
+pub fn map<T, R, F>(items: &[T], f: F) -> Vec<R>
+where
+    T: Sync,
+    R: Send,
+    F: Fn(&T) -> R + Sync + Send,
+{
+    items.par_iter().map(f).collect()
 }
 
 #[cfg(test)]

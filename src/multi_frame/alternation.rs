@@ -24,8 +24,8 @@ pub(crate) fn run(
     run_with(data, options, factorize_affine, |_, _| Ok(None))
 }
 
-/// [`run`], where, when n is estimated, `relabel` may replace each candidate's labels and score how
-/// they split (`fused-lsa`); a relabelled candidate is factorised with its new labels, and its
+/// [`run`], where, when n is estimated (the candidates on the thread pool, [`motions::estimate`]),
+/// `relabel` may replace each candidate's labels and score how they split (`fused-lsa`); a relabelled candidate is factorised with its new labels, and its
 /// residual is the lower of the two segmentations': each is a rank-4 fit of n groups, and each
 /// misleads alone (the alternation can stall in a poor segmentation at a large n; the relabelled
 /// groups, factorised from scratch, can fit worse than the alternation's on real sequences).
@@ -33,40 +33,41 @@ pub(crate) fn run_with(
     data: &Normalized,
     options: &MultiFrameOptions,
     factorize_affine: bool,
-    mut relabel: impl FnMut(usize, &[Factorization]) -> Result<Option<(Vec<usize>, Split)>, SolveError>,
+    relabel: impl Fn(usize, &[Factorization]) -> Result<Option<(Vec<usize>, Split)>, SolveError>
+        + Sync
+        + Send,
 ) -> Result<(Segmentation, Vec<Factorization>), SolveError> {
     if let Some(n) = options.motions {
         let evidence = motions::given(n, data.len())?;
         return alternate(data, options, evidence, factorize_affine);
     }
-    let mut results = Vec::new();
-    let evidence = motions::estimate(data.len(), options.max_motions, |n| {
-        let mut result = alternate(data, options, MotionEvidence::candidate(n), true)?;
-        let rms = |facts: &[Factorization]| (objective(facts) / data.len() as f64).sqrt();
-        let mut residual = rms(&result.1);
-        let split = if n >= 2 && residual >= motions::EXACT {
-            match relabel(n, &result.1)? {
-                Some((labels, split)) => {
-                    // The answer's factorisations are those of its labels; the residual scored is
-                    // the lower of the two segmentations'.
-                    result.1 = data.factorize(&labels, n, &options.deadline)?;
-                    result.0.labels = labels;
-                    residual = residual.min(rms(&result.1));
-                    Some(split)
+    let (evidence, (mut segmentation, facts)) =
+        motions::estimate(data.len(), options.max_motions, |n| {
+            let mut result = alternate(data, options, MotionEvidence::candidate(n), true)?;
+            let rms = |facts: &[Factorization]| (objective(facts) / data.len() as f64).sqrt();
+            let mut residual = rms(&result.1);
+            let split = if n >= 2 && residual >= motions::EXACT {
+                match relabel(n, &result.1)? {
+                    Some((labels, split)) => {
+                        // The answer's factorisations are those of its labels; the residual scored is
+                        // the lower of the two segmentations'.
+                        result.1 = data.factorize(&labels, n, &options.deadline)?;
+                        result.0.labels = labels;
+                        residual = residual.min(rms(&result.1));
+                        Some(split)
+                    }
+                    None => None,
                 }
-                None => None,
-            }
-        } else {
-            None
-        };
-        results.push(result);
-        Ok(MotionScore {
-            motions: n,
-            residual,
-            split,
-        })
-    })?;
-    let (mut segmentation, facts) = results.swap_remove(evidence.motions - 1);
+            } else {
+                None
+            };
+            let score = MotionScore {
+                motions: n,
+                residual,
+                split,
+            };
+            Ok((score, result))
+        })?;
     segmentation.evidence = evidence;
     Ok((segmentation, facts))
 }

@@ -128,34 +128,45 @@ pub fn given(n: usize, points: usize) -> Result<MotionEvidence, SolveError> {
 }
 
 /// Estimate n in 1..=max_motions (capped by the points): `score(n)` segments with n motions and
-/// scores the result (see the module doc for the choice).
-pub fn estimate(
+/// scores the result, with what the caller keeps of it (see the module doc for the choice). The
+/// candidates run on the thread pool ([`crate::parallel`]) and are read in order, as a sequential
+/// search reads them: the first that fits exactly ends the search (what the later ones found or
+/// failed with is dropped), otherwise the first error fails it. Returns the evidence and what
+/// `score` kept of the chosen candidate.
+pub fn estimate<R: Send>(
     points: usize,
     max_motions: usize,
-    mut score: impl FnMut(usize) -> Result<MotionScore, SolveError>,
-) -> Result<MotionEvidence, SolveError> {
+    score: impl Fn(usize) -> Result<(MotionScore, R), SolveError> + Sync + Send,
+) -> Result<(MotionEvidence, R), SolveError> {
     check_points(1, points)?;
     let max = max_motions
         .clamp(1, MAX_MOTIONS)
         .min(points / MIN_POINTS_PER_MOTION);
-    let mut scores = Vec::with_capacity(max);
-    for n in 1..=max {
-        scores.push(score(n)?);
-        if scores[n - 1].residual < EXACT {
-            return Ok(MotionEvidence {
-                motions: n,
-                criterion: Criterion::Exact,
-                scores,
-            });
+    let candidates: Vec<usize> = (1..=max).collect();
+    let outcomes = crate::parallel::map(&candidates, |&n| score(n));
+    let (mut scores, mut kept) = (Vec::with_capacity(max), Vec::with_capacity(max));
+    for outcome in outcomes {
+        let (score, keep) = outcome?;
+        let exact = score.residual < EXACT;
+        scores.push(score);
+        kept.push(keep);
+        if exact {
+            break;
         }
     }
-    let (motions, criterion) =
-        by_split(&scores).unwrap_or_else(|| (by_residual_drop(&scores), Criterion::ResidualDrop));
-    Ok(MotionEvidence {
+    let exact = scores.last().is_some_and(|s| s.residual < EXACT);
+    let (motions, criterion) = if exact {
+        (scores.len(), Criterion::Exact)
+    } else {
+        by_split(&scores).unwrap_or_else(|| (by_residual_drop(&scores), Criterion::ResidualDrop))
+    };
+    let chosen = kept.swap_remove(motions - 1);
+    let evidence = MotionEvidence {
         motions,
         criterion,
         scores,
-    })
+    };
+    Ok((evidence, chosen))
 }
 
 /// The candidate of largest separation among those whose every motion has unique support of at
@@ -240,15 +251,15 @@ mod tests {
     #[test]
     fn picks_the_largest_drop() {
         let pick = |e: Vec<f64>| {
-            estimate(100, e.len(), |n| Ok(residual(n, e[n - 1])))
+            estimate(100, e.len(), |n| Ok((residual(n, e[n - 1]), n)))
                 .unwrap()
-                .motions
+                .1
         };
         assert_eq!(pick(vec![0.3, 0.2, 0.19, 0.18]), 1);
         assert_eq!(pick(vec![0.3, 0.01, 0.009, 0.008]), 2);
         assert_eq!(pick(vec![0.3, 0.1, 1e-15]), 3);
         assert!(matches!(
-            estimate(3, 4, |_| Ok(residual(1, 1.0))),
+            estimate(3, 4, |_| Ok((residual(1, 1.0), ()))),
             Err(SolveError::TooFewPoints { .. })
         ));
         assert!(given(6, 100).is_err() && given(0, 100).is_err() && given(3, 14).is_err());
@@ -263,14 +274,15 @@ mod tests {
                     let (a, b, u) = splits[n - 2];
                     Split::new(a, b, u)
                 });
-                Ok(MotionScore {
+                let score = MotionScore {
                     motions: n,
                     residual: 0.1,
                     split,
-                })
+                };
+                Ok((score, n))
             })
             .unwrap()
-            .motions
+            .1
         };
         let clean_three = [(0.95, 0.9, 0.9), (0.99, 0.8, 0.8), (0.8, 0.7, 0.6)];
         assert_eq!(pick(clean_three), 3);
@@ -280,9 +292,24 @@ mod tests {
         // No candidate's motions are distinct: one motion, whatever the separations.
         let one = [(0.95, 0.9, 0.2), (0.99, 0.8, 0.4), (0.8, 0.7, 0.1)];
         assert_eq!(pick(one), 1);
-        // An exact fit ends the search.
-        let exact = estimate(100, 4, |n| Ok(residual(n, if n == 2 { 0.0 } else { 0.1 })));
-        assert_eq!(exact.unwrap().motions, 2);
+        // An exact fit ends the search: the later candidates' scores and failures are dropped.
+        let exact = estimate(100, 4, |n| match n {
+            2 => Ok((residual(n, 0.0), n)),
+            4 => Err(SolveError::Degenerate("after the exact fit".into())),
+            _ => Ok((residual(n, 0.1), n)),
+        })
+        .unwrap();
+        assert_eq!(
+            (exact.0.motions, exact.0.criterion, exact.1),
+            (2, Criterion::Exact, 2)
+        );
+        assert_eq!(exact.0.scores.len(), 2);
+        // Otherwise the first failure in candidate order fails the search.
+        let failed = estimate(100, 4, |n| match n {
+            3 => Err(SolveError::Degenerate("three".into())),
+            _ => Ok((residual(n, 0.1), n)),
+        });
+        assert!(matches!(failed, Err(SolveError::Degenerate(m)) if m == "three"));
         let split = Split::new(0.99, 0.8, 1.0);
         assert!((split.separation - 20.0).abs() < 1e-9);
     }
@@ -300,14 +327,15 @@ mod tests {
                         (Some(Split::new(a, b, u)), r)
                     }
                 };
-                Ok(MotionScore {
+                let score = MotionScore {
                     motions: n,
                     residual,
                     split,
-                })
+                };
+                Ok((score, n))
             })
             .unwrap()
-            .motions
+            .1
         };
         // Two bodies merged at n = 2: n = 3's distinct motions cut the residual by 2.5.
         let merged = [
