@@ -2,6 +2,7 @@
 //! sampling starts) refined, relabelled and refitted per motion, labelled as it would be answered, and
 //! the one with the lowest labelling energy kept.
 
+use crate::parallel;
 use crate::solve_error::SolveError;
 use crate::two_view::closed_form::multibody::Multibody;
 use crate::two_view::closed_form::segment;
@@ -67,30 +68,50 @@ pub fn fit_motions(
             starts.push((Start::Sampling, fs));
         }
     }
+    // Each start is refined on its own (on the thread pool), then read in start order.
+    let refined = parallel::map(&starts, |(start, (_, fs))| {
+        options.deadline.check()?;
+        fs.clone()
+            .and_then(|fs| refine_start(problem, graph, fs, *start, search, options))
+    });
     let (mut fits, mut handicaps) = (Vec::new(), Vec::new());
     let mut first_error = None;
-    for (start, (handicap, fs)) in starts {
-        options.deadline.check()?;
-        match fs.and_then(|fs| refine_start(problem, graph, fs, start, search, options)) {
+    for ((_, (handicap, _)), outcome) in starts.iter().zip(refined) {
+        match outcome {
             Ok(f) => {
                 fits.push(f);
-                handicaps.push(handicap);
+                handicaps.push(*handicap);
             }
             Err(SolveError::DeadlineExceeded(d)) => return Err(d.into()),
             Err(e) => first_error = first_error.or(Some(e)),
         }
     }
     // Each start is answered with its final labels (`final_labels`) and judged by them, computed
-    // once per distinct set of motions (several starts often refine to the same F's).
+    // once per distinct set of motions (several starts often refine to the same F's), the distinct
+    // ones on the thread pool.
+    let first_same: Vec<usize> = (0..fits.len())
+        .map(|i| {
+            (0..i)
+                .find(|&k| fits[k].fundamentals == fits[i].fundamentals)
+                .unwrap_or(i)
+        })
+        .collect();
+    let indices: Vec<usize> = (0..fits.len()).collect();
+    let labelled = parallel::map(&indices, |&i| {
+        (first_same[i] == i).then(|| {
+            let mut answer = fits[i].clone();
+            final_labels(problem, graph, &mut answer, search, options);
+            let e = energy(problem, graph, &answer, search, options.smoothing);
+            (answer, e)
+        })
+    });
     let mut answers: Vec<Fit> = Vec::with_capacity(fits.len());
     let mut energies: Vec<f64> = Vec::with_capacity(fits.len());
-    for fit in fits {
-        let same = answers
-            .iter()
-            .position(|a| a.fundamentals == fit.fundamentals);
-        let (answer, e) = match same {
-            Some(k) => (
-                // The same labels; its own start and refinement record.
+    for ((fit, own), k) in fits.into_iter().zip(labelled).zip(first_same) {
+        let (answer, e) = match own {
+            Some(labelled) => labelled,
+            // The same labels as the earlier fit k; its own start and refinement record.
+            None => (
                 Fit {
                     start: fit.start,
                     refinement: fit.refinement,
@@ -98,12 +119,6 @@ pub fn fit_motions(
                 },
                 energies[k],
             ),
-            None => {
-                let mut answer = fit;
-                final_labels(problem, graph, &mut answer, search, options);
-                let e = energy(problem, graph, &answer, search, options.smoothing);
-                (answer, e)
-            }
         };
         answers.push(answer);
         energies.push(e);

@@ -1,6 +1,7 @@
 //! The two-view pipeline from end to end (DESIGN.md §3): the stages in order, from the checked input to
 //! the solution.
 
+use crate::parallel;
 use crate::solve_error::SolveError;
 use crate::two_view::closed_form::multibody::Multibody;
 use crate::two_view::hypotheses::search::Search;
@@ -77,13 +78,28 @@ pub fn solve(
     } else {
         // Candidates are compared on their fits from every start (COMPARE), and the chosen one is
         // returned as fitted.
+        // Each candidate is fitted on its own (on the thread pool) and read in candidate order.
+        let closed_forms: Vec<(usize, Option<Multibody>)> = evidence
+            .iter_mut()
+            .map(|e| {
+                let mb = e
+                    .multibody
+                    .take()
+                    .filter(|_| options.init != Init::Sampling);
+                (e.score.motions, mb)
+            })
+            .collect();
+        let fitted = parallel::map(&closed_forms, |(n, mb)| {
+            let fit = fit_n(mb.as_ref(), *n, COMPARE)?;
+            let support = motions::unique_support(&problem, &fit);
+            let alone = motions::alone_log10_nfa(&problem, &fit, &search.background);
+            Ok::<_, SolveError>((fit, support, alone))
+        });
         let mut fits = Vec::with_capacity(evidence.len());
-        for e in evidence.iter_mut() {
-            let (mb, fit) = fit_candidate(e, COMPARE);
-            let fit = fit?;
-            e.score.support = Some(motions::unique_support(&problem, &fit));
-            e.score.log10_nfa_alone =
-                Some(motions::alone_log10_nfa(&problem, &fit, &search.background));
+        for ((e, (_, mb)), outcome) in evidence.iter_mut().zip(closed_forms).zip(fitted) {
+            let (fit, support, alone) = outcome?;
+            e.score.support = Some(support);
+            e.score.log10_nfa_alone = Some(alone);
             fits.push((mb, fit));
         }
         // One motion always qualifies (the fallback); more only when each is meaningful alone.
