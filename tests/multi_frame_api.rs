@@ -57,6 +57,20 @@ fn solves_a_valid_request_with_details_and_depths() {
     assert!(!r.model_selection.estimated);
     let text = serde_json::to_value(&r).unwrap();
     assert!(text.get("motions_detail").is_some() && text.get("timings_ms").is_some());
+    assert_eq!(text["model_selection"]["criterion"], "given");
+}
+
+#[test]
+fn model_selection_names_the_rule_that_chose_n() {
+    // Noise-free: a candidate fits exactly and ends the search.
+    let (mut body, _) = request(2, 3);
+    body.as_object_mut().unwrap().remove("motions");
+    let r = call(&body).expect("valid request");
+    let text = serde_json::to_value(&r).unwrap();
+    assert_eq!(r.motions, 2);
+    assert_eq!(text["model_selection"]["estimated"], true);
+    assert_eq!(text["model_selection"]["criterion"], "exact");
+    assert_eq!(r.model_selection.scores.len(), 2);
 }
 
 #[test]
