@@ -5,6 +5,7 @@
 # "solve s" is the response's timings_ms.total; "wall s" and the peak RSS are the whole command's.
 # Usage: bash benches/scaling.sh [path/to/multibody]   (default: target/release/multibody)
 set -euo pipefail
+export MULTIBODY_THREADS=1   # one core per solve (the CLI's default is every core)
 bin=${1:-target/release/multibody}
 dir=$(mktemp -d)
 trap 'rm -rf "$dir"' EXIT

@@ -15,8 +15,12 @@ import argparse
 import json
 import math
 import statistics
+import os
 import subprocess
 import time
+
+# One thread per solve (the CLI's default is every core): the peer is single-threaded.
+os.environ["MULTIBODY_THREADS"] = "1"
 
 import cv2
 import numpy as np
