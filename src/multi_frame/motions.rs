@@ -11,9 +11,9 @@
 //!   candidate n >= 2 of largest separation among those whose every motion has unique support of at
 //!   least [`MIN_UNIQUE_SUPPORT`]; when none has, motions explain each other's tracks, and n = 1.
 //!   Then the largest candidate with more motions, if any, whose motions are distinct too and whose
-//!   residual is lower by [`MIN_DROP`] per extra motion: the
-//!   eigengap favours the coarser split when two of three bodies move alike, and a motion missed
-//!   merges two bodies (a third of the points), which costs more than a spare one.
+//!   residual is lower by [`MIN_DROP`] per extra motion: the eigengap favours the coarser split when
+//!   two of three bodies move alike, and a motion missed merges two bodies (a third of the points),
+//!   which costs more than a spare one.
 //! - the other methods (and `fused-lsa` when no frame pair has enough tracks for its affinity) use
 //!   the drop of the residual: n is the candidate with the largest drop e(n-1) / e(n), if that drop is
 //!   at least [`MIN_DROP`]; otherwise 1.
