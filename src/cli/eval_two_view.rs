@@ -158,8 +158,8 @@ pub fn run(args: SynthArgs) -> ExitCode {
         args.threshold,
         args.reject
     );
-    println!("| focal px | n | noise px | mean miscl. % | median miscl. % | median F error px | n right % | n found | outlier precision | outlier recall | median ms/solve |");
-    println!("|---|---|---|---|---|---|---|---|---|---|---|");
+    println!("| focal px | n | noise px | mean miscl. % | median miscl. % | median F error px | n right % | n found | mean miscl. % n estimated | outlier precision | outlier recall | median ms/solve |");
+    println!("|---|---|---|---|---|---|---|---|---|---|---|---|");
     let bar = super::progress::bar((focals.len() * motions.len() * noises.len()) as u64);
     for &focal in &focals {
         for &n in &motions {
@@ -177,6 +177,8 @@ pub fn run(args: SynthArgs) -> ExitCode {
 
 fn cell(focal: f64, n: usize, noise: f64, args: &Settings) -> String {
     let (mut miscl, mut f_err, mut times) = (Vec::new(), Vec::new(), Vec::new());
+    // The error a user gets without `motions`.
+    let mut miscl_estimated = Vec::new();
     let (mut n_right, mut outliers) = (0, eval::OutlierCounts::default());
     // How often each n was estimated (index n; 0: the solve failed).
     let mut found = [0usize; multibody::labels::MAX_MOTIONS + 1];
@@ -224,7 +226,16 @@ fn cell(focal: f64, n: usize, noise: f64, args: &Settings) -> String {
                 outliers.add_missed(&data.outlier);
             }
         }
-        let estimated = solve(&input, &base).map_or(0, |s| s.motions);
+        let estimated = match solve(&input, &base) {
+            Ok(sol) => {
+                miscl_estimated.push(100.0 * eval::misclassification(&sol.signed_labels(), &truth));
+                sol.motions
+            }
+            Err(_) => {
+                miscl_estimated.push(100.0);
+                0
+            }
+        };
         n_right += usize::from(estimated == n);
         found[estimated.min(multibody::labels::MAX_MOTIONS)] += 1;
     }
@@ -241,11 +252,12 @@ fn cell(focal: f64, n: usize, noise: f64, args: &Settings) -> String {
         .collect::<Vec<_>>()
         .join(", ");
     format!(
-        "| {focal} | {n} | {noise} | {:.2} | {:.2} | {:.2e} | {:.0} | {found} | {} | {} | {:.3} |",
+        "| {focal} | {n} | {noise} | {:.2} | {:.2} | {:.2e} | {:.0} | {found} | {:.2} | {} | {} | {:.3} |",
         stats::mean(&miscl),
         stats::median(&miscl),
         stats::median(&f_err),
         100.0 * n_right as f64 / args.seeds as f64,
+        stats::mean(&miscl_estimated),
         ratio(outliers.precision()),
         ratio(outliers.recall()),
         stats::median(&times)
