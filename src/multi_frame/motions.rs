@@ -248,6 +248,28 @@ mod tests {
         }
     }
 
+    /// The n chosen among candidates 1..=4: n = 1 with residual `one` and no split, n = 2, 3, 4 with
+    /// (lambda_n, lambda_n+1, unique support, residual) from `cands`.
+    fn chosen(one: f64, cands: [(f64, f64, f64, f64); 3]) -> usize {
+        estimate(100, 4, |n| {
+            let (split, residual) = match n {
+                1 => (None, one),
+                _ => {
+                    let (a, b, u, r) = cands[n - 2];
+                    (Some(Split::new(a, b, u)), r)
+                }
+            };
+            let score = MotionScore {
+                motions: n,
+                residual,
+                split,
+            };
+            Ok((score, n))
+        })
+        .unwrap()
+        .1
+    }
+
     #[test]
     fn picks_the_largest_drop() {
         let pick = |e: Vec<f64>| {
@@ -267,23 +289,10 @@ mod tests {
 
     #[test]
     fn picks_the_largest_separation_among_distinct_motions() {
-        // (lambda_n, lambda_n+1, unique support) for n = 2, 3, 4; separations 2, 20, 1.5.
-        let pick = |splits: [(f64, f64, f64); 3]| {
-            estimate(100, 4, |n| {
-                let split = (n >= 2).then(|| {
-                    let (a, b, u) = splits[n - 2];
-                    Split::new(a, b, u)
-                });
-                let score = MotionScore {
-                    motions: n,
-                    residual: 0.1,
-                    split,
-                };
-                Ok((score, n))
-            })
-            .unwrap()
-            .1
-        };
+        // (lambda_n, lambda_n+1, unique support) for n = 2, 3, 4; separations 2, 20, 1.5; every
+        // residual 0.1 (no drop).
+        let pick =
+            |splits: [(f64, f64, f64); 3]| chosen(0.1, splits.map(|(a, b, u)| (a, b, u, 0.1)));
         let clean_three = [(0.95, 0.9, 0.9), (0.99, 0.8, 0.8), (0.8, 0.7, 0.6)];
         assert_eq!(pick(clean_three), 3);
         // Candidate 3's motions explain each other's tracks: the best of the others.
@@ -318,25 +327,7 @@ mod tests {
     fn takes_more_distinct_motions_that_halve_the_residual() {
         // (lambda_n, lambda_n+1, unique support, residual) for n = 2, 3, 4; n = 1 has residual 0.4.
         // Separations 20, 2, 1.5: the eigengap alone says 2.
-        let pick = |cands: [(f64, f64, f64, f64); 3]| {
-            estimate(100, 4, |n| {
-                let (split, residual) = match n {
-                    1 => (None, 0.4),
-                    _ => {
-                        let (a, b, u, r) = cands[n - 2];
-                        (Some(Split::new(a, b, u)), r)
-                    }
-                };
-                let score = MotionScore {
-                    motions: n,
-                    residual,
-                    split,
-                };
-                Ok((score, n))
-            })
-            .unwrap()
-            .1
-        };
+        let pick = |cands| chosen(0.4, cands);
         // Two bodies merged at n = 2: n = 3's distinct motions cut the residual by 2.5.
         let merged = [
             (0.99, 0.8, 1.0, 0.1),
@@ -358,12 +349,26 @@ mod tests {
             (0.8, 0.7, 0.6, 0.06),
         ];
         assert_eq!(pick(small_drop), 2);
-        // It goes on while each next candidate qualifies: 4.
+        // The largest that qualifies: 4 (10x for two motions more).
         let four = [
             (0.99, 0.8, 1.0, 0.1),
             (0.95, 0.9, 0.9, 0.04),
             (0.8, 0.7, 0.6, 0.01),
         ];
         assert_eq!(pick(four), 4);
+        // 3 does not (1.5x), 4 does (5x for two more): 4.
+        let past_three = [
+            (0.99, 0.8, 1.0, 0.1),
+            (0.95, 0.9, 0.9, 0.066),
+            (0.8, 0.7, 0.6, 0.02),
+        ];
+        assert_eq!(pick(past_three), 4);
+        // 4 halves 3's residual but not 2's twice over (3x): 2.
+        let not_enough = [
+            (0.99, 0.8, 1.0, 0.09),
+            (0.95, 0.9, 0.9, 0.066),
+            (0.8, 0.7, 0.6, 0.03),
+        ];
+        assert_eq!(pick(not_enough), 2);
     }
 }
