@@ -106,18 +106,7 @@ fn alternate(
         } else {
             Vec::new()
         };
-        return Ok((
-            Segmentation {
-                motions: n,
-                labels,
-                iterations: 0,
-                converged: true,
-                evidence,
-                rejection: None,
-                short: Vec::new(),
-            },
-            facts,
-        ));
+        return Ok((Segmentation::new(labels, n, 0, true, evidence), facts));
     }
     let (mut iterations, mut converged) = (0, false);
     let mut facts = data.factorize(&labels, n, &options.deadline)?;
@@ -151,15 +140,7 @@ fn alternate(
         (labels, facts) = data.polish(labels, facts, n, &options.deadline)?;
     }
     Ok((
-        Segmentation {
-            motions: n,
-            labels,
-            iterations,
-            converged,
-            evidence,
-            rejection: None,
-            short: Vec::new(),
-        },
+        Segmentation::new(labels, n, iterations, converged, evidence),
         facts,
     ))
 }

@@ -219,13 +219,5 @@ fn segment_pairwise(
     let points = input.frames.first().map_or(0, Vec::len);
     let evidence = motions::given(n, points)?;
     let labels = pairwise::segment(&input.frames, n, options.seed, &options.deadline)?;
-    Ok(Segmentation {
-        motions: n,
-        labels,
-        iterations: 0,
-        converged: true,
-        evidence,
-        rejection: None,
-        short: Vec::new(),
-    })
+    Ok(Segmentation::new(labels, n, 0, true, evidence))
 }

@@ -35,6 +35,26 @@ pub struct Segmentation {
 }
 
 impl Segmentation {
+    /// The segmentation a method returns: no outliers rejected and no short tracks yet (those come
+    /// after, from [`rejected`] and the short-track wrapper of [`super::segment_tracks`]).
+    pub(crate) fn new(
+        labels: Vec<usize>,
+        motions: usize,
+        iterations: usize,
+        converged: bool,
+        evidence: MotionEvidence,
+    ) -> Self {
+        Self {
+            motions,
+            labels,
+            iterations,
+            converged,
+            evidence,
+            rejection: None,
+            short: Vec::new(),
+        }
+    }
+
     /// Whether trajectory j is an outlier.
     pub fn is_outlier(&self, j: usize) -> bool {
         self.rejection.as_ref().is_some_and(|r| r.outliers[j])

@@ -30,7 +30,7 @@ pub struct CandidateScore {
     pub support: Option<f64>,
     /// The largest, over the motions of the robust fit of n motions, log10 NFA of a motion on the
     /// correspondences no other motion explains (a candidate qualifies below 0, see
-    /// [`motions::alone_log10_nfa`]; None when the candidate was not fitted).
+    /// [`motions::alone_log10_nfa`](crate::two_view::motions::alone_log10_nfa); None when the candidate was not fitted).
     pub log10_nfa_alone: Option<f64>,
 }
 
