@@ -25,10 +25,11 @@ pub(crate) fn run(
 }
 
 /// [`run`], where, when n is estimated (the candidates on the thread pool, [`motions::estimate`]),
-/// `relabel` may replace each candidate's labels and score how they split (`fused-lsa`); a relabelled candidate is factorised with its new labels, and its
-/// residual is the lower of the two segmentations': each is a rank-4 fit of n groups, and each
-/// misleads alone (the alternation can stall in a poor segmentation at a large n; the relabelled
-/// groups, factorised from scratch, can fit worse than the alternation's on real sequences).
+/// `relabel` may replace each candidate's labels and score how they split (`fused-lsa`); a
+/// relabelled candidate is factorised with its new labels, and its residual is the lower of the two
+/// segmentations': each is a rank-4 fit of n groups, and each misleads alone (the alternation can
+/// stall in a poor segmentation at a large n; the relabelled groups, factorised from scratch, can
+/// fit worse than the alternation's on real sequences).
 pub(crate) fn run_with(
     data: &Normalized,
     options: &MultiFrameOptions,

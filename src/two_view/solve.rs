@@ -60,11 +60,14 @@ pub fn solve(
     let fit_n = |mb: Option<&Multibody>, n: usize, choices: Choices| {
         choice::fit_motions(&problem, &graph, mb, &search, n, choices, options)
     };
-    let fit_candidate = |e: &mut motions::Evidence, choices: Choices| {
-        let mb = e
-            .multibody
+    // A candidate's closed form, a start unless `init` is `sampling`.
+    let closed_form = |e: &mut motions::Evidence| {
+        e.multibody
             .take()
-            .filter(|_| options.init != Init::Sampling);
+            .filter(|_| options.init != Init::Sampling)
+    };
+    let fit_candidate = |e: &mut motions::Evidence, choices: Choices| {
+        let mb = closed_form(e);
         let fit = fit_n(mb.as_ref(), e.score.motions, choices);
         (mb, fit)
     };
@@ -77,17 +80,11 @@ pub fn solve(
         (Criterion::Rank, mb, fit?)
     } else {
         // Candidates are compared on their fits from every start (COMPARE), and the chosen one is
-        // returned as fitted.
-        // Each candidate is fitted on its own (on the thread pool) and read in candidate order.
+        // returned as fitted. Each candidate is fitted on its own (on the thread pool) and read in
+        // candidate order.
         let closed_forms: Vec<(usize, Option<Multibody>)> = evidence
             .iter_mut()
-            .map(|e| {
-                let mb = e
-                    .multibody
-                    .take()
-                    .filter(|_| options.init != Init::Sampling);
-                (e.score.motions, mb)
-            })
+            .map(|e| (e.score.motions, closed_form(e)))
             .collect();
         let fitted = parallel::map(&closed_forms, |(n, mb)| {
             let fit = fit_n(mb.as_ref(), *n, COMPARE)?;
