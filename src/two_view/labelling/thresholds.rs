@@ -9,6 +9,13 @@ use crate::two_view::input::TwoViewOptions;
 use crate::two_view::labelling::inliers;
 use crate::two_view::noise::noise_sigma;
 
+/// Most distances of one motion its inlier-outlier mixture is fitted on: beyond, every k-th in
+/// sorted order ([`quantile_sample`]), which keeps the shape of their distribution (the mixture's
+/// EM is the cost of a labelling, and at 30 000 matches a third of a solve's). Of the real pairs
+/// measured only adelaide_static's largest (2 084 matches, one motion) has more, and its error did
+/// not move (BENCHMARKS.md, "Two-view speed").
+const MIXTURE_POINTS: usize = 2000;
+
 /// Which inlier models the thresholds may use ([`inliers::fit`]).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub(crate) enum Tails {
@@ -109,6 +116,7 @@ pub(crate) fn thresholds(
             let sigma0 = noise_sigma(&r[..s.inliers]);
             let w0 = s.inliers as f64 / r.len() as f64;
             let spread = (tails == Tails::Heavy).then(|| cap.unwrap_or(f64::INFINITY));
+            let (r, odds) = (quantile_sample(&r), quantile_sample(&odds));
             let m = inliers::fit(&r, Some(&odds), density, sigma0, w0, spread);
             let by_level = search
                 .coherence
@@ -139,6 +147,17 @@ pub(crate) fn thresholds(
             .map(|o| o.map_or_else(|| fallback_by_level.clone(), |o| o.1))
             .collect(),
     })
+}
+
+/// At most [`MIXTURE_POINTS`] of `values` (sorted by the caller), evenly spaced in their order:
+/// all of them when there are no more, otherwise the middle one of each of MIXTURE_POINTS equal
+/// runs (a deterministic sample of their quantiles).
+fn quantile_sample(values: &[f64]) -> Vec<f64> {
+    let (n, m) = (values.len(), MIXTURE_POINTS);
+    if n <= m {
+        return values.to_vec();
+    }
+    (0..m).map(|i| values[(2 * i + 1) * n / (2 * m)]).collect()
 }
 
 /// The density (per px) of wrong matches near the motions' varieties for the final thresholds: the
@@ -184,5 +203,24 @@ mod tests {
         // Every far point just beyond the scale: the estimate exceeds the uniform one, which is kept.
         let crowded = vec![1.5 * scale; 50];
         assert_eq!(wrong_match_density(&crowded, &bg), uniform);
+    }
+
+    #[test]
+    fn a_quantile_sample_keeps_few_values_whole_and_spreads_over_many() {
+        let few: Vec<f64> = (0..MIXTURE_POINTS).map(|v| v as f64).collect();
+        assert_eq!(quantile_sample(&few), few);
+        // Ten times as many: the middle of each run of ten, so every value is within 5 places of
+        // its quantile and the median is kept.
+        let many: Vec<f64> = (0..10 * MIXTURE_POINTS).map(|v| v as f64).collect();
+        let sample = quantile_sample(&many);
+        assert_eq!(sample.len(), MIXTURE_POINTS);
+        for (i, v) in sample.iter().enumerate() {
+            assert_eq!(*v, (10 * i + 5) as f64);
+        }
+        // One more than fits: each value taken once, in order.
+        let odd: Vec<f64> = (0..=MIXTURE_POINTS).map(|v| v as f64).collect();
+        let sample = quantile_sample(&odd);
+        assert_eq!(sample.len(), MIXTURE_POINTS);
+        assert!(sample.windows(2).all(|w| w[0] < w[1]));
     }
 }

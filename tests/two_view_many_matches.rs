@@ -1,0 +1,97 @@
+//! The two-view solver on more correspondences than the search scores hypotheses on
+//! (`SCORE_POINTS`, 1000, a seeded subset) and than a motion's inlier mixture is fitted on (2000
+//! distances, a sample of their quantiles): every point is still labelled. Exact on noise-free
+//! scenes; on 40 % wrong matches, bounds just above today's values (2026-12-24, each test prints
+//! what it measures) against the ground truth of the generator.
+
+use multibody::eval::{misclassification, OUTLIER};
+use multibody::geometry::projective_distance;
+use multibody::synth::{Contaminated, OutlierKind, Scene, SceneSpec};
+use multibody::two_view::hypotheses::local::SCORE_POINTS;
+use multibody::two_view::{solve, TwoViewInput, TwoViewOptions};
+
+fn given(motions: usize) -> TwoViewOptions {
+    TwoViewOptions {
+        motions: Some(motions),
+        ..TwoViewOptions::default()
+    }
+}
+
+#[test]
+fn noise_free_scenes_beyond_the_scoring_subset_are_solved_exactly() {
+    for (motions, per_motion) in [(2, 800), (3, 500)] {
+        let s = Scene::generate(&SceneSpec {
+            motions,
+            points_per_motion: per_motion,
+            noise_px: 0.0,
+            seed: 3,
+            ..SceneSpec::default()
+        });
+        assert!(s.x1.len() > SCORE_POINTS);
+        let input = TwoViewInput {
+            x1: s.x1.clone(),
+            x2: s.x2.clone(),
+        };
+        let sol = solve(&input, &given(motions)).unwrap();
+        assert!(sol.outliers.iter().all(|o| !o), "n={motions}");
+        assert_eq!(sol.labels, s.labels, "n={motions}");
+        for (f, t) in sol.fundamentals.iter().zip(&s.fundamentals) {
+            assert!(projective_distance(f, t) < 1e-8, "n={motions}");
+        }
+    }
+}
+
+/// 5 000 correspondences (3 000 scene points of 2 motions at 0.5 px, 40 % re-paired: about 2 500
+/// nearest to each motion), 3 seeds.
+/// Measured 2026-12-24: 1.42 % mean misclassified (0.88, 0.60, 2.78; wrong matches a class of their
+/// own), at least 97.75 % of the wrong matches flagged on every seed (1955 of 2000); the bounds are
+/// 0.3 points over the mean and 97.5 %.
+#[test]
+fn many_matches_with_wrong_ones_are_segmented_on_every_point() {
+    let mut total = 0.0;
+    for seed in 0..3 {
+        let spec = SceneSpec {
+            motions: 2,
+            points_per_motion: 1500,
+            noise_px: 0.5,
+            seed,
+            ..SceneSpec::default()
+        };
+        let data = Contaminated::generate(&spec, 0.4, OutlierKind::Repaired);
+        assert!(data.x1.len() > 4 * SCORE_POINTS);
+        let input = TwoViewInput {
+            x1: data.x1.clone(),
+            x2: data.x2.clone(),
+        };
+        let sol = solve(&input, &given(2)).unwrap();
+        assert_eq!(sol.labels.len(), data.x1.len());
+        let predicted: Vec<i64> = sol
+            .labels
+            .iter()
+            .zip(&sol.outliers)
+            .map(|(&l, &o)| if o { -1 } else { l as i64 })
+            .collect();
+        let truth: Vec<usize> = data
+            .truth()
+            .iter()
+            .map(|&l| if l < 0 { OUTLIER } else { l as usize })
+            .collect();
+        let error = 100.0 * misclassification(&predicted, &truth);
+        let flagged = sol
+            .outliers
+            .iter()
+            .zip(&data.outlier)
+            .filter(|(o, t)| **o && **t)
+            .count();
+        let wrong = data.outlier.iter().filter(|o| **o).count();
+        println!("seed {seed}: {error:.2} % misclassified, {flagged} of {wrong} wrong flagged");
+        assert!(
+            flagged * 1000 >= wrong * 975,
+            "seed {seed}: {flagged} of {wrong}"
+        );
+        total += error;
+    }
+    let mean = total / 3.0;
+    println!("{mean:.2} % mean");
+    assert!(mean <= 1.42 + 0.3, "{mean:.2} %");
+}
