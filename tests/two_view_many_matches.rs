@@ -4,7 +4,7 @@
 //! scenes; on 40 % wrong matches, bounds just above today's values (2026-12-24, each test prints
 //! what it measures) against the ground truth of the generator.
 
-use multibody::eval::{misclassification, OUTLIER};
+use multibody::eval::{misclassification, truth_classes};
 use multibody::geometry::projective_distance;
 use multibody::synth::{Contaminated, OutlierKind, Scene, SceneSpec};
 use multibody::two_view::hypotheses::local::SCORE_POINTS;
@@ -65,18 +65,7 @@ fn many_matches_with_wrong_ones_are_segmented_on_every_point() {
         };
         let sol = solve(&input, &given(2)).unwrap();
         assert_eq!(sol.labels.len(), data.x1.len());
-        let predicted: Vec<i64> = sol
-            .labels
-            .iter()
-            .zip(&sol.outliers)
-            .map(|(&l, &o)| if o { -1 } else { l as i64 })
-            .collect();
-        let truth: Vec<usize> = data
-            .truth()
-            .iter()
-            .map(|&l| if l < 0 { OUTLIER } else { l as usize })
-            .collect();
-        let error = 100.0 * misclassification(&predicted, &truth);
+        let error = 100.0 * misclassification(&sol.signed_labels(), &truth_classes(&data.truth()));
         let flagged = sol
             .outliers
             .iter()

@@ -5,7 +5,7 @@
 //! scene's error, about one point of a scene, for floating-point differences between machines, not
 //! for regressions. Misclassification counts wrong matches as a class (a wrong match must get -1).
 
-use multibody::eval::{misclassification, OUTLIER};
+use multibody::eval::{misclassification, truth_classes};
 use multibody::geometry::projective_distance;
 use multibody::synth::{Contaminated, Layout, OutlierKind, Scene, SceneSpec};
 use multibody::two_view::Start;
@@ -22,21 +22,8 @@ fn input(x1: &[nalgebra::Vector2<f64>], x2: &[nalgebra::Vector2<f64>]) -> TwoVie
     }
 }
 
-fn labels(sol: &TwoViewSolution) -> Vec<i64> {
-    sol.labels
-        .iter()
-        .zip(&sol.outliers)
-        .map(|(&l, &o)| if o { -1 } else { l as i64 })
-        .collect()
-}
-
 fn error(sol: &TwoViewSolution, data: &Contaminated) -> f64 {
-    let truth: Vec<usize> = data
-        .truth()
-        .iter()
-        .map(|&l| if l < 0 { OUTLIER } else { l as usize })
-        .collect();
-    100.0 * misclassification(&labels(sol), &truth)
+    100.0 * misclassification(&sol.signed_labels(), &truth_classes(&data.truth()))
 }
 
 fn interleaved(motions: usize, noise_px: f64, seed: u64) -> SceneSpec {
