@@ -12,6 +12,7 @@ fn scene(motions: usize, points_per_motion: usize, seed: u64, focal_px: f64) -> 
         focal_px,
         seed,
         layout: Default::default(),
+        ..Default::default()
     })
 }
 
@@ -121,6 +122,7 @@ fn noisy_scenes_keep_most_labels_at_a_tenth_of_a_pixel() {
             focal_px: 500.0,
             seed,
             layout: Default::default(),
+            ..Default::default()
         });
         let sol = solve(
             &input(&s),

@@ -100,6 +100,7 @@ fn refinement_beats_the_closed_form_at_one_pixel() {
                 focal_px: 500.0,
                 seed: 100 + seed,
                 layout: Default::default(),
+                ..Default::default()
             });
             // The least-squares refinement (no outliers here; rejection would make it robust).
             let base = TwoViewOptions {
@@ -166,6 +167,7 @@ fn outliers_are_labelled_and_motions_still_found() {
                 focal_px: 500.0,
                 seed,
                 layout: Default::default(),
+                ..Default::default()
             },
             0.3,
             multibody::synth::OutlierKind::Uniform,
@@ -218,6 +220,7 @@ fn sampling_init_rescues_what_the_closed_form_misses() {
             focal_px: 500.0,
             seed: 200 + seed,
             layout: Default::default(),
+            ..Default::default()
         });
         let run = |init| {
             solve(
@@ -252,6 +255,7 @@ fn the_number_of_motions_is_estimated_at_a_quarter_pixel() {
                 focal_px: 500.0,
                 seed: 300 + seed,
                 layout: Default::default(),
+                ..Default::default()
             });
             let sol = solve(&input(&s.x1, &s.x2), &TwoViewOptions::default()).unwrap();
             assert_eq!(

@@ -412,6 +412,10 @@ pub struct ModelSelectionDto {
     pub criterion: CriterionDto,
     /// Per candidate n.
     pub scores: Vec<ScoreDto>,
+    /// Motions (labels) with fewer than 8 inliers of their own: bodies the solver did not find
+    /// (their F's describe almost nothing); empty when every motion is found.
+    #[serde(default)]
+    pub weak_motions: Vec<usize>,
 }
 
 /// One candidate n.
@@ -517,6 +521,7 @@ impl TwoViewResponse {
                         log10_nfa_alone: c.log10_nfa_alone.filter(|v| v.is_finite()),
                     })
                     .collect(),
+                weak_motions: s.weak_motions(),
             },
             refinement: s.refinement.as_ref().map(|r| RefinementDto {
                 iterations: r.iterations,

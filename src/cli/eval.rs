@@ -152,18 +152,22 @@ pub fn run(args: Args) -> ExitCode {
         let outcome = (solver.solve)(seq, given);
         let seconds = start.elapsed().as_secs_f64();
         let truth: Vec<bool> = seq.labels.iter().map(|&l| l == eval::OUTLIER).collect();
-        let (error, found_motions) = match outcome {
+        let (error, found_motions, weak_motions) = match outcome {
             Ok(labels) => {
                 outliers.add(&labels.iter().map(|&l| l < 0).collect::<Vec<_>>(), &truth);
                 (
                     eval::misclassification(&labels, &seq.labels),
                     Some(eval::distinct_motions(&labels)),
+                    given.map(|n| {
+                        let own = labels.iter().map(|&l| usize::try_from(l).ok());
+                        eval::weak_motions(own, n)
+                    }),
                 )
             }
             Err(e) => {
                 outliers.add_missed(&truth);
                 bar.suspend(|| eprintln!("{}: {e}", seq.name));
-                (1.0, None)
+                (1.0, None, None)
             }
         };
         // With n estimated, the same sequence with n given: what the estimate costs.
@@ -178,6 +182,14 @@ pub fn run(args: Args) -> ExitCode {
             error,
             seconds,
             found_motions,
+            weak_motions,
+            weak_truth: weak_motions.and(given).map(|n| {
+                let truth = seq
+                    .labels
+                    .iter()
+                    .map(|&l| (l != eval::OUTLIER).then_some(l));
+                eval::weak_motions(truth, n)
+            }),
             error_given,
         });
         bar.inc(1);
@@ -193,6 +205,9 @@ pub fn run(args: Args) -> ExitCode {
         solver.name,
         eval::format_table(&results)
     );
+    if let Some(weak) = eval::format_weak_motions(&results) {
+        print!("\n{weak}");
+    }
     if args.estimate_motions {
         print!("{}", eval::format_motion_counts(&results));
         print!("\n{}", eval::format_estimate_cost(&results));

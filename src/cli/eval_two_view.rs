@@ -190,6 +190,7 @@ fn cell(focal: f64, n: usize, noise: f64, args: &Settings) -> String {
             focal_px: focal,
             seed,
             layout: args.layout,
+            ..SceneSpec::default()
         };
         let data = Contaminated::generate(&spec, args.outliers, args.kind);
         let input = TwoViewInput {

@@ -20,7 +20,7 @@ pub struct TwoViewArgs {
     /// Motions, noise, seed, focal length.
     #[command(flatten)]
     scene: SceneArgs,
-    /// Total number of points (split evenly over the motions).
+    /// Total number of points (split evenly over the motions; `--sizes` sets each body's instead).
     #[arg(long, default_value_t = 300)]
     points: usize,
     /// Include the camera intrinsics in the request (calibrated mode).
@@ -38,6 +38,14 @@ pub struct TwoViewArgs {
     /// points / (1 - outliers) points, a random fraction of them re-paired among themselves).
     #[arg(long, default_value_t = 0.0)]
     outliers: f64,
+    /// Points on each body, comma separated (e.g. `150,150,20`: bodies of different sizes); overrides
+    /// `--points` and must have one entry per motion.
+    #[arg(long, value_delimiter = ',')]
+    sizes: Vec<usize>,
+    /// Bodies 0 and 1 move alike: body 1 moves as body 0 does, then turns by this many degrees about
+    /// its centre and shifts by as many hundredths of a scene unit (0: independent motions).
+    #[arg(long, default_value_t = 0.0)]
+    alike: f64,
 }
 
 /// `--layout` of the synthetic scenes.
@@ -79,9 +87,20 @@ fn two_view(a: TwoViewArgs) -> ExitCode {
         focal_px: c.focal,
         seed: c.seed,
         layout: a.layout.into(),
+        body_points: a.sizes.clone(),
+        alike_deg: a.alike,
     };
     if !(0.0..=0.95).contains(&a.outliers) {
         eprintln!("need 0 <= outliers <= 0.95");
+        return ExitCode::from(2);
+    }
+    if !a.sizes.is_empty() && a.sizes.len() != c.motions {
+        eprintln!("need one --sizes entry per motion ({} motions)", c.motions);
+        return ExitCode::from(2);
+    }
+    if !(a.alike.is_finite() && (0.0..=90.0).contains(&a.alike)) || (a.alike > 0.0 && c.motions < 2)
+    {
+        eprintln!("need 0 <= alike <= 90 degrees, and at least 2 motions when it is positive");
         return ExitCode::from(2);
     }
     let data = Contaminated::generate(&spec, a.outliers, OutlierKind::Repaired);

@@ -3,6 +3,7 @@
 
 use crate::eval::dataset::OUTLIER;
 use crate::stats::{mean, median};
+use crate::two_view::solution::MIN_MOTION_POINTS;
 use serde::{Deserialize, Serialize};
 
 /// Fraction of points mislabelled under the best one-to-one matching of predicted labels to true
@@ -62,6 +63,19 @@ pub fn distinct_motions(labels: &[i64]) -> usize {
     l.sort_unstable();
     l.dedup();
     l.len()
+}
+
+/// How many of motions 0..`motions` have fewer than [`MIN_MOTION_POINTS`] points labelled with them
+/// (`labels`: each point's motion, None for a wrong match): with n given, motions the solver did not
+/// find ([`TwoViewSolution::weak_motions`](crate::two_view::TwoViewSolution::weak_motions)).
+pub fn weak_motions(labels: impl IntoIterator<Item = Option<usize>>, motions: usize) -> usize {
+    let mut count = vec![0usize; motions];
+    for l in labels.into_iter().flatten() {
+        if let Some(c) = count.get_mut(l) {
+            *c += 1;
+        }
+    }
+    count.iter().filter(|&&c| c < MIN_MOTION_POINTS).count()
 }
 
 /// Ground truth as [`misclassification`] reads it: the contract's signed labels with -1 as
@@ -145,10 +159,39 @@ pub struct SequenceResult {
     /// Number of motions the solver found (None when it failed).
     #[serde(default)]
     pub found_motions: Option<usize>,
+    /// With n given: how many of the n motions have fewer than [`MIN_MOTION_POINTS`] points labelled with them
+    /// ([`weak_motions`]; None when n was estimated or the solve failed).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub weak_motions: Option<usize>,
+    /// The same count for the true labels: bodies with fewer than 8 correct points, which no answer
+    /// can find (None when `weak_motions` is).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub weak_truth: Option<usize>,
     /// Misclassification with the true number of motions given, when the row's solve estimated it
     /// (`eval --estimate-motions`): what the estimate costs.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub error_given: Option<f64>,
+}
+
+/// With n given: how many answers have a weak motion ([`SequenceResult::weak_motions`]); None when
+/// no row says.
+pub fn format_weak_motions(results: &[SequenceResult]) -> Option<String> {
+    let rated: Vec<&SequenceResult> = results
+        .iter()
+        .filter(|r| r.weak_motions.is_some())
+        .collect();
+    if rated.is_empty() {
+        return None;
+    }
+    let with = |f: fn(&SequenceResult) -> Option<usize>| {
+        rated.iter().filter(|r| f(r).unwrap_or(0) > 0).count()
+    };
+    Some(format!(
+        "answers with a motion of fewer than {MIN_MOTION_POINTS} points: {} of {} (true labels with such a motion: {})\n",
+        with(|r| r.weak_motions),
+        rated.len(),
+        with(|r| r.weak_truth),
+    ))
 }
 
 /// How often the number of motions was found right, and the counts of (true, found) pairs.
@@ -299,6 +342,8 @@ mod tests {
             error,
             seconds: 0.1,
             found_motions: found,
+            weak_motions: None,
+            weak_truth: None,
             error_given: Some(given),
         };
         let t = format_estimate_cost(&[
@@ -322,6 +367,35 @@ mod tests {
     }
 
     #[test]
+    fn weak_motions_are_those_with_fewer_points_than_asked() {
+        // Motion 0 has 8 points, motion 1 seven, motion 2 none; 7 is not a motion of the 3.
+        let labels = [[Some(0); 8], [Some(1); 8]].concat();
+        let mut labels = [labels, vec![None, Some(7)]].concat();
+        labels[15] = None;
+        assert_eq!(weak_motions(labels.clone(), 3), 2);
+        assert_eq!(weak_motions(labels.clone(), 1), 0);
+        labels[0] = Some(1);
+        assert_eq!(weak_motions(labels, 2), 1);
+        let r = |weak, truth| SequenceResult {
+            name: "s".into(),
+            category: "c".into(),
+            motions: 2,
+            error: 0.0,
+            seconds: 0.1,
+            found_motions: Some(2),
+            weak_motions: weak,
+            weak_truth: truth,
+            error_given: None,
+        };
+        assert_eq!(format_weak_motions(&[r(None, None)]), None);
+        let t = format_weak_motions(&[r(Some(1), Some(0)), r(Some(0), Some(1)), r(None, None)]);
+        assert_eq!(
+            t.as_deref(),
+            Some("answers with a motion of fewer than 8 points: 1 of 2 (true labels with such a motion: 1)\n")
+        );
+    }
+
+    #[test]
     fn table_reports_means_and_medians() {
         let r = |name: &str, cat: &str, motions, error| SequenceResult {
             name: name.into(),
@@ -330,6 +404,8 @@ mod tests {
             error,
             seconds: 0.5,
             found_motions: Some(motions),
+            weak_motions: None,
+            weak_truth: None,
             error_given: None,
         };
         let t = format_table(&[

@@ -13,8 +13,16 @@ use rand_distr::{Distribution, Normal};
 pub struct SceneSpec {
     /// Number of independently moving bodies.
     pub motions: usize,
-    /// Points on each body (total = motions x points_per_motion).
+    /// Points on each body (total = motions x points_per_motion), unless `body_points` is given.
     pub points_per_motion: usize,
+    /// Points on body i, when the bodies differ in size (as many entries as `motions`; a missing
+    /// entry is `points_per_motion`). Empty: every body has `points_per_motion`.
+    pub body_points: Vec<usize>,
+    /// Bodies 0 and 1 move alike when positive: body 1 moves as body 0 does, then by a further
+    /// rotation of this many degrees about its own centre and a shift of the same number of
+    /// hundredths of a scene unit (about 1 = two cars a few metres apart at nearly the same
+    /// velocity). 0: every motion independent.
+    pub alike_deg: f64,
     /// Standard deviation of the Gaussian pixel noise added to both views.
     pub noise_px: f64,
     /// Focal length in pixels (500: wide camera, strong perspective; 900: narrow).
@@ -56,7 +64,19 @@ impl Default for SceneSpec {
             focal_px: 500.0,
             seed: 0,
             layout: Layout::Regions,
+            body_points: Vec::new(),
+            alike_deg: 0.0,
         }
+    }
+}
+
+impl SceneSpec {
+    /// Points on body `i`.
+    pub fn points_of(&self, i: usize) -> usize {
+        self.body_points
+            .get(i)
+            .copied()
+            .unwrap_or(self.points_per_motion)
     }
 }
 
@@ -131,6 +151,7 @@ impl Scene {
         let noise = Normal::new(0.0, sd).ok();
         let mut points = Vec::new();
         let mut fundamentals = Vec::new();
+        let mut motions: Vec<(Matrix3<f64>, Vector3<f64>)> = Vec::new();
         for motion in 0..spec.motions {
             let cell = match spec.layout {
                 Layout::Regions => image_cell(motion, spec.motions),
@@ -139,9 +160,13 @@ impl Scene {
             let depth = rng.gen_range(4.0..8.0);
             let center =
                 k_inv * Vector3::new(0.5 * (cell.0 + cell.1), 0.5 * (cell.2 + cell.3), 1.0) * depth;
-            let (rotation, translation) = random_motion(&mut rng, &center);
+            let (mut rotation, mut translation) = random_motion(&mut rng, &center);
+            if motion == 1 && spec.alike_deg > 0.0 {
+                (rotation, translation) = alike(&mut rng, &motions[0], &center, spec.alike_deg);
+            }
+            motions.push((rotation, translation));
             fundamentals.push(k_inv.transpose() * cross_matrix(&translation) * rotation * k_inv);
-            for _ in 0..spec.points_per_motion {
+            for _ in 0..spec.points_of(motion) {
                 let pixel = Vector3::new(
                     rng.gen_range(cell.0..cell.1),
                     rng.gen_range(cell.2..cell.3),
@@ -214,6 +239,23 @@ fn random_motion(rng: &mut ChaCha8Rng, center: &Vector3<f64>) -> (Matrix3<f64>, 
     (rotation, center + shift - rotation * center)
 }
 
+/// The motion of a body centred at `center` that moves as `first` does, then rotates by `deg` degrees
+/// about a random axis through its centre and shifts by `deg` / 100 scene units in a random direction.
+fn alike(
+    rng: &mut ChaCha8Rng,
+    first: &(Matrix3<f64>, Vector3<f64>),
+    center: &Vector3<f64>,
+    deg: f64,
+) -> (Matrix3<f64>, Vector3<f64>) {
+    let axis = Unit::new_normalize(random_direction(rng));
+    let turn = Rotation3::from_axis_angle(&axis, deg.to_radians()).into_inner();
+    let shift = random_direction(rng) * (deg / 100.0);
+    // X -> turn (R X + t - c') + c' + shift, with c' where the centre lands under the first motion.
+    let (r, t) = first;
+    let moved = r * center + t;
+    (turn * r, turn * (t - moved) + moved + shift)
+}
+
 fn random_direction(rng: &mut ChaCha8Rng) -> Vector3<f64> {
     loop {
         let v = Vector3::new(
@@ -261,7 +303,7 @@ impl Contaminated {
     }
 
     /// Wrong matches of the given kind, `fraction` (0..0.95) of all points, with about
-    /// `points_per_motion` correct ones per motion. Uniform: appended after the scene's points.
+    /// [`SceneSpec::points_of`] correct ones on each body. Uniform: appended after the scene's points.
     /// Re-paired: the scene is generated with 1 / (1 - fraction) times the points, and a random
     /// `fraction` of them have their view-2 points re-paired among themselves (a cyclic shift over a
     /// random order, so none keeps its own and no image point is used twice); `scene` is then the
@@ -299,9 +341,10 @@ impl Contaminated {
     }
 
     fn repaired(spec: &SceneSpec, fraction: f64) -> Contaminated {
-        let per_motion = (spec.points_per_motion as f64 / (1.0 - fraction)).round() as usize;
+        let scaled = |p: usize| (p as f64 / (1.0 - fraction)).round() as usize;
         let scene = Scene::generate(&SceneSpec {
-            points_per_motion: per_motion,
+            points_per_motion: scaled(spec.points_per_motion),
+            body_points: spec.body_points.iter().map(|&p| scaled(p)).collect(),
             ..spec.clone()
         });
         let mut rng = ChaCha8Rng::seed_from_u64(spec.seed ^ 0x0u64.wrapping_sub(1));
@@ -323,5 +366,115 @@ impl Contaminated {
             x2,
             outlier,
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::geometry::fundamental::{homogeneous, sampson_distance};
+
+    fn spec(seed: u64) -> SceneSpec {
+        SceneSpec {
+            motions: 3,
+            seed,
+            ..SceneSpec::default()
+        }
+    }
+
+    /// Median Sampson distance (px) of body `body`'s noise-free points under motion `motion`'s F.
+    fn median_distance(s: &Scene, body: usize, motion: usize) -> f64 {
+        let mut d: Vec<f64> = (0..s.labels.len())
+            .filter(|&j| s.labels[j] == body)
+            .map(|j| {
+                sampson_distance(
+                    &s.fundamentals[motion],
+                    &homogeneous(&s.clean1[j]),
+                    &homogeneous(&s.clean2[j]),
+                )
+            })
+            .collect();
+        crate::stats::upper_median(&mut d).unwrap()
+    }
+
+    /// The body (canonical label) of generated body `i`: bodies are numbered by first appearance.
+    fn label_of(s: &Scene, spec: &SceneSpec, i: usize) -> usize {
+        let sizes: Vec<usize> = (0..spec.motions)
+            .map(|k| s.labels.iter().filter(|&&l| l == k).count())
+            .collect();
+        (0..spec.motions)
+            .find(|&k| sizes[k] == spec.points_of(i))
+            .unwrap()
+    }
+
+    #[test]
+    fn equal_body_sizes_given_one_by_one_make_the_same_scene() {
+        for seed in 0..3 {
+            let a = Scene::generate(&spec(seed));
+            let b = Scene::generate(&SceneSpec {
+                body_points: vec![100; 3],
+                ..spec(seed)
+            });
+            assert_eq!(a.x1, b.x1);
+            assert_eq!(a.x2, b.x2);
+            assert_eq!(a.fundamentals, b.fundamentals);
+        }
+    }
+
+    #[test]
+    fn bodies_have_the_sizes_asked_and_their_own_exact_motions() {
+        let spec = SceneSpec {
+            body_points: vec![150, 90, 30],
+            ..spec(4)
+        };
+        let s = Scene::generate(&spec);
+        let mut sizes: Vec<usize> = (0..3)
+            .map(|k| s.labels.iter().filter(|&&l| l == k).count())
+            .collect();
+        sizes.sort_unstable();
+        assert_eq!(sizes, [30, 90, 150]);
+        for k in 0..3 {
+            assert!(median_distance(&s, k, k) < 1e-9, "body {k}");
+        }
+        // Re-paired wrong matches on top keep each body's share: about 150 : 90 : 30 correct ones.
+        let c = Contaminated::generate(&spec, 0.5, OutlierKind::Repaired);
+        let truth = c.truth();
+        let small = (0..3)
+            .map(|k| truth.iter().filter(|&&l| l == k as i64).count())
+            .min()
+            .unwrap();
+        assert!((20..=40).contains(&small), "smallest body {small}");
+    }
+
+    /// Bodies that move alike: body 1's points lie off body 0's F by a distance that grows with the
+    /// extra turn, from a fraction of a pixel at 1 degree to pixels at 6; independent motions lie
+    /// tens of pixels off.
+    #[test]
+    fn bodies_that_move_alike_are_close_but_distinct() {
+        let mut last = 0.0;
+        for deg in [1.0, 3.0, 6.0] {
+            let spec = SceneSpec {
+                alike_deg: deg,
+                body_points: vec![100, 90, 80],
+                ..spec(2)
+            };
+            let s = Scene::generate(&spec);
+            let (b0, b1) = (label_of(&s, &spec, 0), label_of(&s, &spec, 1));
+            let apart = median_distance(&s, b1, b0);
+            assert!(median_distance(&s, b1, b1) < 1e-9);
+            eprintln!("{deg} deg: {apart:.3} px");
+            assert!(
+                apart > 1.5 * last && apart > 0.1 && apart < 10.0,
+                "{deg} deg: {apart} px"
+            );
+            last = apart;
+        }
+        let spec = SceneSpec {
+            body_points: vec![100, 90, 80],
+            ..spec(2)
+        };
+        let s = Scene::generate(&spec);
+        let (b0, b1) = (label_of(&s, &spec, 0), label_of(&s, &spec, 1));
+        assert!(median_distance(&s, b1, b0) > 10.0);
     }
 }

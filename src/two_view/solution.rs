@@ -8,6 +8,11 @@ use crate::two_view::problem::Problem;
 use crate::two_view::refine::{cost::MultibodyCost, Refinement};
 use nalgebra::{DMatrix, Matrix3, Vector3};
 
+/// A motion with fewer inliers of its own than this is weak: any F through a 7-point sample explains
+/// 7 correspondences (and the 8-point needs 8), so its F describes almost nothing
+/// ([`TwoViewSolution::weak_motions`]).
+pub const MIN_MOTION_POINTS: usize = 8;
+
 /// Evidence for one candidate number of motions.
 #[derive(Debug, Clone, PartialEq)]
 pub struct CandidateScore {
@@ -100,6 +105,22 @@ impl TwoViewSolution {
     /// The contract's labels: each point's motion, -1 for an outlier.
     pub fn signed_labels(&self) -> Vec<i64> {
         crate::labels::signed(&self.labels, &self.outliers)
+    }
+
+    /// The motions (labels, ascending) with fewer than [`MIN_MOTION_POINTS`] inliers of their own:
+    /// with n given, bodies the solver did not find (their F's describe almost nothing), often
+    /// beside two bodies one F explains together, or a small body among many wrong matches. Empty
+    /// when every motion is found.
+    pub fn weak_motions(&self) -> Vec<usize> {
+        let mut own = vec![0usize; self.motions];
+        for (&l, &o) in self.labels.iter().zip(&self.outliers) {
+            if !o {
+                own[l] += 1;
+            }
+        }
+        (0..self.motions)
+            .filter(|&i| own[i] < MIN_MOTION_POINTS)
+            .collect()
     }
 }
 

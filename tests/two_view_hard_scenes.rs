@@ -1,0 +1,100 @@
+//! The hard real two-view scenes of issue 32, made synthetic: two bodies that move alike beside a
+//! third (one F explains the pair within a few pixels), and a small body among many wrong matches,
+//! at 1 px with half the matches wrong, n given. Today's solver still merges the pair, or loses the
+//! small body, on some seeds, and then answers a motion of (nearly) no points: the bounds below sit
+//! just above what it measures (2026-12-24, release build; each test prints it), so that a change
+//! that finds more of these bodies shows here, and every such answer must say which motion is weak
+//! (`model_selection.weak_motions`). Misclassification counts wrong matches as a class.
+
+use multibody::api::two_view::TwoViewResponse;
+use multibody::eval::{misclassification, truth_classes};
+use multibody::synth::{Contaminated, OutlierKind, SceneSpec};
+use multibody::two_view::solution::MIN_MOTION_POINTS;
+use multibody::two_view::{solve, TwoViewInput, TwoViewOptions, TwoViewSolution};
+
+/// The margin over a measured mean misclassification, percentage points (a point or two of the
+/// 10 x 480-600 points of a 10-seed mean), for floating-point differences between machines.
+const NOISE: f64 = 0.3;
+
+/// Seeds per scene.
+const SEEDS: u64 = 10;
+
+/// A scene of bodies of `sizes` matches (before half of all matches are made wrong), bodies 0 and 1
+/// turning apart by `alike` degrees (0: independent), 1 px noise.
+fn scene(sizes: &[usize], alike: f64, seed: u64) -> Contaminated {
+    let spec = SceneSpec {
+        motions: sizes.len(),
+        body_points: sizes.to_vec(),
+        alike_deg: alike,
+        noise_px: 1.0,
+        seed,
+        ..SceneSpec::default()
+    };
+    Contaminated::generate(&spec, 0.5, OutlierKind::Repaired)
+}
+
+/// Each motion's own inliers in a solution.
+fn own_counts(sol: &TwoViewSolution) -> Vec<usize> {
+    let labels = sol.signed_labels();
+    (0..sol.motions as i64)
+        .map(|k| labels.iter().filter(|&&l| l == k).count())
+        .collect()
+}
+
+/// Solve every seed with n given; check that the response names exactly the motions of fewer than
+/// 8 points; return the mean misclassification (%) and how many answers have such a motion.
+fn measure(sizes: &[usize], alike: f64) -> (f64, usize) {
+    let (mut total, mut weak) = (0.0, 0);
+    for seed in 0..SEEDS {
+        let data = scene(sizes, alike, seed);
+        let sol = solve(
+            &TwoViewInput {
+                x1: data.x1.clone(),
+                x2: data.x2.clone(),
+            },
+            &TwoViewOptions {
+                motions: Some(sizes.len()),
+                ..TwoViewOptions::default()
+            },
+        )
+        .unwrap();
+        let e = 100.0 * misclassification(&sol.signed_labels(), &truth_classes(&data.truth()));
+        let counts = own_counts(&sol);
+        let expected: Vec<usize> = (0..sol.motions)
+            .filter(|&k| counts[k] < MIN_MOTION_POINTS)
+            .collect();
+        let reported = TwoViewResponse::from_solution(&sol, 0.0)
+            .model_selection
+            .weak_motions;
+        assert_eq!(reported, expected, "seed {seed}: motion sizes {counts:?}");
+        eprintln!("sizes {sizes:?} alike {alike}: seed {seed} {e:.2} %, motions {counts:?}");
+        total += e;
+        weak += usize::from(!expected.is_empty());
+    }
+    (total / SEEDS as f64, weak)
+}
+
+/// Bodies of 60 and 60 matches that move alike (the second turns 3, 4 or 6 degrees more; the
+/// first's F explains its points within a median 2.3 px at 3 degrees) beside one of 120.
+#[test]
+fn bodies_that_move_alike_beside_a_third() {
+    for (alike, measured, weak_measured) in [(3.0, 9.85, 3), (4.0, 13.42, 3), (6.0, 7.69, 1)] {
+        let (mean, weak) = measure(&[60, 60, 120], alike);
+        eprintln!("alike {alike}: mean {mean:.2} %, {weak} answers with a weak motion");
+        assert!(mean <= measured + NOISE, "alike {alike}: {mean:.2} %");
+        assert!(weak <= weak_measured, "alike {alike}: {weak} weak answers");
+    }
+}
+
+/// A body of 30 matches (5 % of all) beside two of 150, and beside one of 285.
+#[test]
+fn a_small_body_among_wrong_matches() {
+    for (sizes, measured, weak_measured) in
+        [(&[150, 150, 30][..], 8.95, 3), (&[285, 30][..], 3.60, 2)]
+    {
+        let (mean, weak) = measure(sizes, 0.0);
+        eprintln!("sizes {sizes:?}: mean {mean:.2} %, {weak} answers with a weak motion");
+        assert!(mean <= measured + NOISE, "{sizes:?}: {mean:.2} %");
+        assert!(weak <= weak_measured, "{sizes:?}: {weak} weak answers");
+    }
+}
