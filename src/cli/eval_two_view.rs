@@ -5,6 +5,7 @@
 
 use multibody::api::two_view::InitDto;
 use multibody::synth::{Contaminated, OutlierKind, SceneSpec};
+use multibody::two_view::closed_form::translation::translations;
 use multibody::two_view::{solve, Init, TwoViewInput, TwoViewOptions};
 use multibody::{eval, stats};
 use std::process::ExitCode;
@@ -94,6 +95,10 @@ pub struct DatasetArgs {
     /// Two-view: a fixed outlier threshold (px) instead of the a-contrario scale.
     #[arg(long)]
     threshold: Option<f64>,
+    /// Two-view: the closed form for bodies that only translate, alone (F_i = [e_i]x; no search, no
+    /// refinement, no outliers; n must be given), to see where the translational model fits.
+    #[arg(long)]
+    translation: bool,
 }
 
 /// The two-view solver on each sequence's first and last frame, as `eval` runs it.
@@ -102,6 +107,9 @@ pub fn dataset_solver(args: &DatasetArgs) -> super::eval_solver::Solver {
     let (refine, max_hypotheses, smoothing) =
         (!args.no_refine, args.max_hypotheses, args.smoothing);
     let (reject_outliers, outlier_threshold_px) = (!args.no_reject, args.threshold);
+    if args.translation {
+        return translation_solver();
+    }
     super::eval_solver::Solver {
         name: format!(
             "two-view (first and last frame; init {}, refine {refine}, smoothing {smoothing}, {max_hypotheses} hypotheses, reject outliers {reject_outliers}, threshold {outlier_threshold_px:?})",
@@ -124,6 +132,22 @@ pub fn dataset_solver(args: &DatasetArgs) -> super::eval_solver::Solver {
             };
             let sol = solve(&TwoViewInput { x1: first, x2: last }, &options).map_err(|e| e.to_string())?;
             Ok(sol.signed_labels())
+        }),
+    }
+}
+
+/// The closed form of translating bodies on each sequence's first and last frame (n given).
+fn translation_solver() -> super::eval_solver::Solver {
+    super::eval_solver::Solver {
+        name: "two-view (first and last frame; closed form of translating bodies alone)".into(),
+        solve: Box::new(|seq, motions| {
+            let (Some(first), Some(last), Some(n)) =
+                (seq.frames.first(), seq.frames.last(), motions)
+            else {
+                return Err("the translational closed form needs two frames and n given".into());
+            };
+            let fit = translations(first, last, n, 0).map_err(|e| e.to_string())?;
+            Ok(fit.labels.iter().map(|&l| l as i64).collect())
         }),
     }
 }

@@ -46,6 +46,9 @@ pub struct TwoViewArgs {
     /// its centre and shifts by as many hundredths of a scene unit (0: independent motions).
     #[arg(long, default_value_t = 0.0)]
     alike: f64,
+    /// Every body only translates (no rotation; F_i = [e_i]x).
+    #[arg(long)]
+    translating: bool,
 }
 
 /// `--layout` of the synthetic scenes.
@@ -89,6 +92,7 @@ fn two_view(a: TwoViewArgs) -> ExitCode {
         layout: a.layout.into(),
         body_points: a.sizes.clone(),
         alike_deg: a.alike,
+        translating: a.translating,
     };
     if !(0.0..=0.95).contains(&a.outliers) {
         eprintln!("need 0 <= outliers <= 0.95");

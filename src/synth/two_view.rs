@@ -31,6 +31,9 @@ pub struct SceneSpec {
     pub seed: u64,
     /// Where each body's points lie in the image.
     pub layout: Layout,
+    /// Every body only translates (no rotation): F_i = [e_i]x, with one epipole per motion, the same
+    /// in both views (the closed form of [`crate::two_view::closed_form::translation`]).
+    pub translating: bool,
 }
 
 /// Where the bodies' points lie in the image.
@@ -66,6 +69,7 @@ impl Default for SceneSpec {
             layout: Layout::Regions,
             body_points: Vec::new(),
             alike_deg: 0.0,
+            translating: false,
         }
     }
 }
@@ -160,7 +164,14 @@ impl Scene {
             let depth = rng.gen_range(4.0..8.0);
             let center =
                 k_inv * Vector3::new(0.5 * (cell.0 + cell.1), 0.5 * (cell.2 + cell.3), 1.0) * depth;
-            let (mut rotation, mut translation) = random_motion(&mut rng, &center);
+            let (mut rotation, mut translation) = if spec.translating {
+                (
+                    Matrix3::identity(),
+                    random_direction(&mut rng) * rng.gen_range(0.3..1.0),
+                )
+            } else {
+                random_motion(&mut rng, &center)
+            };
             if motion == 1 && spec.alike_deg > 0.0 {
                 (rotation, translation) = alike(&mut rng, &motions[0], &center, spec.alike_deg);
             }
