@@ -338,6 +338,11 @@ components:
           description: Label -1 the points no motion explains, at each motion's threshold chosen from the data (an inlier/outlier mixture of its distances started from the a-contrario scale) unless outlier_threshold_px is given. false - every point gets a motion and the fit is plain least squares (cannot be combined with outlier_threshold_px).
           type: boolean
           default: true
+        motion_model:
+          description: Which rigid motions the bodies may make - general (any; the default) or translation (bodies that only translate, F_i = [e_i]x - cars and camera driving straight; a closed form from as few as M_n - 1 correspondences (5, 9, 14 for n = 2, 3, 4) made robust by least-median-of-squares sampling, which tolerates up to half the matches wrong; points farther than 3 robust sigmas, or outlier_threshold_px, from every motion get -1). translation needs motions and takes no intrinsics; init, refine, transfer, smoothing and max_hypotheses do not apply to it.
+          type: string
+          enum: [general, translation]
+          default: general
     TwoViewResponse:
       type: object
       additionalProperties: false

@@ -273,3 +273,59 @@ fn solver_options_are_range_checked() {
     assert_eq!(response.motions, 2);
     assert!(response.refinement.is_some());
 }
+
+#[test]
+fn the_translation_model_needs_motions_and_no_intrinsics() {
+    let s = Scene::generate(&SceneSpec {
+        motions: 2,
+        points_per_motion: 40,
+        seed: 2,
+        translating: true,
+        ..SceneSpec::default()
+    });
+    let body = json!({
+        "x1": s.x1.iter().map(|p| [p.x, p.y]).collect::<Vec<_>>(),
+        "x2": s.x2.iter().map(|p| [p.x, p.y]).collect::<Vec<_>>(),
+        "options": {"motion_model": "translation"},
+    });
+    let e = err(&body.to_string());
+    assert_eq!(
+        (e.code, e.path.as_deref()),
+        (ErrorCode::InvalidInput, Some("motions"))
+    );
+    let mut with_k = body.clone();
+    with_k["motions"] = json!(2);
+    with_k["intrinsics"] = json!({"K1": [[500.0, 0.0, 320.0], [0.0, 500.0, 240.0], [0.0, 0.0, 1.0]],
+                                  "K2": [[500.0, 0.0, 320.0], [0.0, 500.0, 240.0], [0.0, 0.0, 1.0]]});
+    let e = err(&with_k.to_string());
+    assert_eq!(
+        (e.code, e.path.as_deref()),
+        (ErrorCode::InvalidInput, Some("intrinsics"))
+    );
+    let mut bad = body.clone();
+    bad["options"] = json!({"motion_model": "rotation"});
+    let e = err(&bad.to_string());
+    assert_eq!(
+        (e.code, e.path.as_deref()),
+        (ErrorCode::InvalidInput, Some("options.motion_model"))
+    );
+    // With n given: one skew F per motion, every label right (exact data).
+    let mut given = body.clone();
+    given["motions"] = json!(2);
+    let response = run(&given.to_string()).unwrap();
+    assert_eq!(response.motions, 2);
+    assert!(response.labels.iter().all(|&l| l >= 0));
+    for f in &response.fundamental_matrices {
+        for (r, row) in f.iter().enumerate() {
+            for (c, v) in row.iter().enumerate() {
+                assert!((v + f[c][r]).abs() < 1e-12, "{f:?}");
+            }
+        }
+    }
+    let found: Vec<i64> = response.labels.clone();
+    let truth: Vec<i64> = s.labels.iter().map(|&l| l as i64).collect();
+    assert_eq!(
+        multibody::eval::misclassification(&found, &multibody::eval::truth_classes(&truth)),
+        0.0
+    );
+}

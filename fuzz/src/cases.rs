@@ -333,6 +333,7 @@ impl TwoViewCase {
                 outlier_threshold_px: self.outlier_threshold_px.map(Coord::value),
                 // Not drawn (a new field would reinterpret the saved inputs): the default.
                 reject_outliers: None,
+                motion_model: None,
             },
             intrinsics: self.focal.map(|[f1, f2]| Intrinsics {
                 k1: k(f1.value()),

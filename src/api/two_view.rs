@@ -47,6 +47,25 @@ impl From<InitDto> for two_view::Init {
     }
 }
 
+/// `options.motion_model`: which rigid motions the bodies may make.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum MotionModelDto {
+    /// Any rigid motion (the default).
+    General,
+    /// Translations only: F_i = [e_i]x (`motions` must be given).
+    Translation,
+}
+
+impl From<MotionModelDto> for two_view::MotionModel {
+    fn from(m: MotionModelDto) -> Self {
+        match m {
+            MotionModelDto::General => Self::General,
+            MotionModelDto::Translation => Self::Translation,
+        }
+    }
+}
+
 /// `model_selection.criterion`: which evidence decided n.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
@@ -186,6 +205,15 @@ pub struct TwoViewRequestOptions {
         skip_serializing_if = "Option::is_none"
     )]
     pub reject_outliers: Option<bool>,
+    /// `general` (default: any rigid motion) or `translation` (bodies that only translate, F_i =
+    /// [e_i]x: a robust closed form from M_n - 1 correspondences per sample; `motions` must be given,
+    /// no intrinsics; `init`, `refine`, `transfer`, `smoothing` and `max_hypotheses` do not apply).
+    #[serde(
+        default,
+        deserialize_with = "present",
+        skip_serializing_if = "Option::is_none"
+    )]
+    pub motion_model: Option<MotionModelDto>,
 }
 
 impl TwoViewRequest {
@@ -250,6 +278,24 @@ impl TwoViewRequest {
             )),
             None => None,
         };
+        let motion_model = self
+            .options
+            .motion_model
+            .map_or(two_view::MotionModel::General, Into::into);
+        if motion_model == two_view::MotionModel::Translation {
+            if self.motions.is_none() {
+                return Err(ApiError::invalid_at(
+                    "motions",
+                    "options.motion_model translation needs motions (the number of motions is not estimated for it)",
+                ));
+            }
+            if self.intrinsics.is_some() {
+                return Err(ApiError::invalid_at(
+                    "intrinsics",
+                    "options.motion_model translation does not take intrinsics",
+                ));
+            }
+        }
         let defaults = TwoViewOptions::default();
         let options = TwoViewOptions {
             motions: self.motions,
@@ -269,6 +315,7 @@ impl TwoViewRequest {
                 .reject_outliers
                 .unwrap_or(defaults.reject_outliers),
             intrinsics,
+            motion_model,
             ..defaults
         };
         Ok((input, options))

@@ -67,6 +67,17 @@ pub enum Init {
     Auto,
 }
 
+/// Which rigid motions the bodies may make.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum MotionModel {
+    /// Any rigid motion: one general fundamental matrix per body (the multibody 8-point pipeline).
+    #[default]
+    General,
+    /// Translations only: F_i = [e_i]x, fitted by the robust closed form of
+    /// [`crate::two_view::translating`] (n must be given).
+    Translation,
+}
+
 /// Default weight of the spatial prior: one neighbour's disagreement costs as much as a squared
 /// distance of one sigma.
 pub const DEFAULT_SMOOTHING: f64 = 1.0;
@@ -102,6 +113,8 @@ pub struct TwoViewOptions {
     pub reject_outliers: bool,
     /// Intrinsics (K1, K2) of calibrated cameras: essential matrices are refined and returned.
     pub intrinsics: Option<(Matrix3<f64>, Matrix3<f64>)>,
+    /// The motions the bodies may make.
+    pub motion_model: MotionModel,
     /// Cooperative compute deadline.
     pub deadline: Deadline,
 }
@@ -120,6 +133,7 @@ impl Default for TwoViewOptions {
             outlier_threshold_px: None,
             reject_outliers: true,
             intrinsics: None,
+            motion_model: MotionModel::General,
             deadline: Deadline::none(),
         }
     }

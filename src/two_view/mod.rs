@@ -36,12 +36,18 @@ pub mod fit;
 pub mod calibrated;
 pub mod motions;
 pub mod solution;
+
+// Bodies that only translate (`motion_model: translation`): the robust closed form, instead of
+// stages 2-7.
+pub mod translating;
+
+// The stages in order, and the translating solve when asked.
 mod solve;
 
 pub use crate::solve_error::SolveError;
 pub use fit::Start;
 pub use input::{
-    points_needed, points_sampled, Init, Transfer, TwoViewInput, TwoViewOptions,
+    points_needed, points_sampled, Init, MotionModel, Transfer, TwoViewInput, TwoViewOptions,
     DEFAULT_MAX_HYPOTHESES, DEFAULT_SMOOTHING,
 };
 pub use solution::{CandidateScore, Criterion, ModelSelection, TwoViewSolution};

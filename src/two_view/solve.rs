@@ -5,12 +5,12 @@ use crate::parallel;
 use crate::solve_error::SolveError;
 use crate::two_view::closed_form::multibody::Multibody;
 use crate::two_view::hypotheses::search::Search;
-use crate::two_view::input::{points_needed, Init, TwoViewInput, TwoViewOptions};
+use crate::two_view::input::{points_needed, Init, MotionModel, TwoViewInput, TwoViewOptions};
 use crate::two_view::labelling::smooth::Neighbourhood;
 use crate::two_view::problem::Problem;
 use crate::two_view::selection::starts::Choices;
 use crate::two_view::solution::{Criterion, ModelSelection, TwoViewSolution};
-use crate::two_view::{calibrated, choice, motions, solution};
+use crate::two_view::{calibrated, choice, motions, solution, translating};
 
 /// The fits on which the candidate numbers of motions are compared when n is estimated: from every
 /// start, as the chosen n is returned. Measured against the single-choice fits with the a-contrario
@@ -26,6 +26,15 @@ pub fn solve(
     options: &TwoViewOptions,
 ) -> Result<TwoViewSolution, SolveError> {
     let problem = Problem::new(input)?;
+    if options.motion_model == MotionModel::Translation {
+        let fit = translating::fit(input, options)?;
+        let given = ModelSelection {
+            estimated: false,
+            criterion: Criterion::Given,
+            scores: Vec::new(),
+        };
+        return Ok(solution::finish(&problem, None, fit, None, given));
+    }
     let candidates = motions::candidates(&problem, options)?;
     let most = candidates.iter().copied().max().unwrap_or(1);
     let search = if options.motions.is_some() && options.init == Init::Algebraic {

@@ -1,0 +1,303 @@
+//! The two-view solve for bodies that only translate (`motion_model: translation`, n given): the
+//! closed form of [`crate::two_view::closed_form::translation`] made robust by least-median-of-squares
+//! sampling.
+//!
+//! Each sample is M_n - 1 correspondences (5, 9, 14 for n = 2, 3, 4), as few as fix the n epipoles;
+//! its closed form is scored by the median over the correspondences (at most [`SCORED`] of them) of
+//! the squared Sampson distance to the nearest of its n motions (no threshold to choose; it tolerates
+//! up to half the matches wrong).
+//! The best sample's inliers (within [`INLIER_SIGMAS`] robust sigmas of their nearest motion) are
+//! fitted again in closed form, and every correspondence is labelled with its nearest motion, or -1
+//! beyond the threshold (the given one, or the same number of sigmas) when rejecting outliers.
+
+use crate::geometry::fundamental::{homogeneous, sampson_distance};
+use crate::geometry::veronese;
+use crate::solve_error::SolveError;
+use crate::two_view::closed_form::translation::{translations, Translations};
+use crate::two_view::fit::{Fit, Start};
+use crate::two_view::input::{TwoViewInput, TwoViewOptions};
+use crate::two_view::labelling::thresholds::Thresholds;
+use crate::two_view::noise::noise_sigma;
+use nalgebra::{Matrix3, Vector2};
+use rand::seq::index::sample;
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+
+/// Samples drawn per correspondence of a sample (1 000 for two motions, 1 800 for three): enough
+/// that one sample of 40 % wrong matches is all inliers with about 99 % probability for two motions.
+const SAMPLES_PER_POINT: usize = 200;
+
+/// Most correspondences a sample is scored on (a seeded subset of larger requests), as the general
+/// solver's scoring subset.
+const SCORED: usize = 1000;
+
+/// A correspondence farther than this many robust sigmas from its nearest motion is an outlier.
+pub const INLIER_SIGMAS: f64 = 3.0;
+
+/// Seed offset of the sampling stream.
+const STREAM: u64 = 0x5452_4E53;
+
+/// n translating motions fitted to `input` (n = `options.motions`, which must be given).
+pub fn fit(input: &TwoViewInput, options: &TwoViewOptions) -> Result<Fit, SolveError> {
+    let n = options.motions.ok_or_else(|| {
+        SolveError::Degenerate("motion_model translation needs the number of motions".into())
+    })?;
+    let (x1, x2) = (&input.x1, &input.x2);
+    let m = veronese::dimension(n) - 1;
+    if x1.len() < m.max(2) {
+        return Err(SolveError::TooFewPoints {
+            motions: n,
+            needed: m.max(2),
+            got: x1.len(),
+            path: "x1",
+        });
+    }
+    let best = if options.reject_outliers {
+        least_median(x1, x2, n, m, options)?
+    } else {
+        None
+    };
+    let final_fit = match &best {
+        // The best sample's inliers, fitted again.
+        Some((fit, median_d2)) => {
+            let limit = options
+                .outlier_threshold_px
+                .unwrap_or(INLIER_SIGMAS * robust_sigma(*median_d2));
+            let d = nearest_distances(x1, x2, &fit.fundamentals);
+            let inliers: Vec<usize> = (0..x1.len()).filter(|&j| d[j] <= limit).collect();
+            let pick = |x: &[Vector2<f64>]| inliers.iter().map(|&j| x[j]).collect::<Vec<_>>();
+            translations(&pick(x1), &pick(x2), n, options.seed).unwrap_or_else(|_| fit.clone())
+        }
+        None => translations(x1, x2, n, options.seed).map_err(|e| {
+            let crate::geometry::GeometryError::Degenerate(why) = e;
+            SolveError::Degenerate(why)
+        })?,
+    };
+    Ok(labelled(x1, x2, final_fit, options))
+}
+
+/// The sample whose closed form has the least median squared distance, and that median; None when
+/// no sample gives one.
+fn least_median(
+    x1: &[Vector2<f64>],
+    x2: &[Vector2<f64>],
+    n: usize,
+    m: usize,
+    options: &TwoViewOptions,
+) -> Result<Option<(Translations, f64)>, SolveError> {
+    let mut rng = ChaCha8Rng::seed_from_u64(options.seed ^ STREAM);
+    // Samples are scored on at most SCORED correspondences (all of them up to that many).
+    let scored: Vec<usize> = if x1.len() > SCORED {
+        let mut s = sample(&mut rng, x1.len(), SCORED).into_vec();
+        s.sort_unstable();
+        s
+    } else {
+        (0..x1.len()).collect()
+    };
+    let (y1, y2): (Vec<Vector2<f64>>, Vec<Vector2<f64>>) =
+        scored.iter().map(|&j| (x1[j], x2[j])).unzip();
+    let mut best: Option<(Translations, f64)> = None;
+    for k in 0..SAMPLES_PER_POINT * m {
+        if k % 64 == 0 {
+            options.deadline.check()?;
+        }
+        let idx = sample(&mut rng, x1.len(), m);
+        let s1: Vec<Vector2<f64>> = idx.iter().map(|j| x1[j]).collect();
+        let s2: Vec<Vector2<f64>> = idx.iter().map(|j| x2[j]).collect();
+        let Ok(fit) = translations(&s1, &s2, n, options.seed) else {
+            continue;
+        };
+        let mut d2: Vec<f64> = nearest_distances(&y1, &y2, &fit.fundamentals)
+            .iter()
+            .map(|d| d * d)
+            .collect();
+        let Some(median) = crate::stats::upper_median(&mut d2) else {
+            continue;
+        };
+        if median.is_finite() && best.as_ref().is_none_or(|(_, b)| median < *b) {
+            best = Some((fit, median));
+        }
+    }
+    Ok(best)
+}
+
+/// The noise level (px) of a median squared Sampson distance of inliers and outliers together,
+/// floored at 1e-9 px: sqrt(median / 0.455), the half-normal's.
+fn robust_sigma(median_d2: f64) -> f64 {
+    noise_sigma(&[median_d2.sqrt()])
+}
+
+/// Each correspondence's Sampson distance (px) to the nearest of `fundamentals`.
+fn nearest_distances(
+    x1: &[Vector2<f64>],
+    x2: &[Vector2<f64>],
+    fundamentals: &[Matrix3<f64>],
+) -> Vec<f64> {
+    x1.iter()
+        .zip(x2)
+        .map(|(a, b)| {
+            let (a, b) = (homogeneous(a), homogeneous(b));
+            fundamentals
+                .iter()
+                .map(|f| sampson_distance(f, &a, &b))
+                .fold(f64::INFINITY, f64::min)
+        })
+        .collect()
+}
+
+/// The fit of `t`'s motions: every correspondence with its nearest motion, an outlier beyond the
+/// threshold when rejecting (the given one, or [`INLIER_SIGMAS`] times the inliers' noise level).
+fn labelled(
+    x1: &[Vector2<f64>],
+    x2: &[Vector2<f64>],
+    t: Translations,
+    options: &TwoViewOptions,
+) -> Fit {
+    let n = t.fundamentals.len();
+    // Every correspondence with its nearest motion (`t` may be the fit of the inliers alone).
+    let (labels, residuals_px): (Vec<usize>, Vec<f64>) = x1
+        .iter()
+        .zip(x2)
+        .map(|(a, b)| {
+            let (a, b) = (homogeneous(a), homogeneous(b));
+            let d: Vec<f64> = t
+                .fundamentals
+                .iter()
+                .map(|f| sampson_distance(f, &a, &b))
+                .collect();
+            let i = crate::stats::argmin(d.iter().copied());
+            (i, d[i])
+        })
+        .unzip();
+    let (outliers, thresholds, sigma_px) = if options.reject_outliers {
+        // The noise level of the inliers of the final fit: the distances within the threshold of the
+        // sample's scale, iterated once from all of them.
+        let all = noise_sigma(&residuals_px);
+        let limit = options.outlier_threshold_px.unwrap_or(INLIER_SIGMAS * all);
+        let inliers: Vec<f64> = residuals_px
+            .iter()
+            .copied()
+            .filter(|d| *d <= limit)
+            .collect();
+        let sigma = noise_sigma(&inliers);
+        let limit = options
+            .outlier_threshold_px
+            .unwrap_or(INLIER_SIGMAS * sigma);
+        let outliers: Vec<bool> = residuals_px.iter().map(|d| !(*d <= limit)).collect();
+        (outliers, Some(Thresholds::uniform(limit, n)), sigma)
+    } else {
+        (vec![false; x1.len()], None, noise_sigma(&residuals_px))
+    };
+    Fit {
+        fundamentals: t.fundamentals,
+        labels,
+        outliers,
+        refinement: None,
+        residuals_px,
+        sigma_px,
+        thresholds,
+        start: Start::Algebraic,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::eval::{misclassification, truth_classes};
+    use crate::synth::{Contaminated, OutlierKind, Scene, SceneSpec};
+    use crate::two_view::{solve, MotionModel};
+
+    fn spec(motions: usize, noise_px: f64, seed: u64) -> SceneSpec {
+        SceneSpec {
+            motions,
+            points_per_motion: 100,
+            noise_px,
+            seed,
+            translating: true,
+            ..SceneSpec::default()
+        }
+    }
+
+    fn options(motions: usize) -> TwoViewOptions {
+        TwoViewOptions {
+            motions: Some(motions),
+            motion_model: MotionModel::Translation,
+            ..TwoViewOptions::default()
+        }
+    }
+
+    #[test]
+    fn noise_free_translations_are_solved_exactly() {
+        for n in [1, 2, 3] {
+            for seed in 0..3 {
+                let s = Scene::generate(&spec(n, 0.0, seed));
+                let input = TwoViewInput {
+                    x1: s.x1.clone(),
+                    x2: s.x2.clone(),
+                };
+                let sol = solve(&input, &options(n)).unwrap();
+                let truth: Vec<i64> = s.labels.iter().map(|&l| l as i64).collect();
+                let e = misclassification(&sol.signed_labels(), &truth_classes(&truth));
+                assert_eq!(e, 0.0, "n={n} seed={seed}");
+                for (i, f) in sol.fundamentals.iter().enumerate() {
+                    assert!(
+                        (f + f.transpose()).norm() < 1e-12,
+                        "n={n} seed={seed} motion {i}"
+                    );
+                }
+            }
+        }
+    }
+
+    /// Three translating bodies among 40 % wrong matches at 0.5 px, 5 seeds: the translational model
+    /// against the general one on the same scenes. Measured 2026-12-24: 1.60 % mean against 14.33
+    /// (per seed 1.00-2.00 against 0.60-29.54); the bound is 0.3 points above.
+    #[test]
+    fn three_translating_bodies_among_wrong_matches() {
+        let (mut ours, mut general) = (0.0, 0.0);
+        for seed in 0..5 {
+            let data = Contaminated::generate(&spec(3, 0.5, seed), 0.4, OutlierKind::Repaired);
+            let input = TwoViewInput {
+                x1: data.x1.clone(),
+                x2: data.x2.clone(),
+            };
+            let truth = truth_classes(&data.truth());
+            let t = solve(&input, &options(3)).unwrap();
+            let g = solve(
+                &input,
+                &TwoViewOptions {
+                    motion_model: MotionModel::General,
+                    ..options(3)
+                },
+            )
+            .unwrap();
+            let (et, eg) = (
+                100.0 * misclassification(&t.signed_labels(), &truth),
+                100.0 * misclassification(&g.signed_labels(), &truth),
+            );
+            eprintln!("seed {seed}: translation {et:.2} %, general {eg:.2} %");
+            ours += et / 5.0;
+            general += eg / 5.0;
+        }
+        eprintln!("mean: translation {ours:.2} %, general {general:.2} %");
+        assert!(ours <= 1.60 + 0.3, "{ours:.2} %");
+        assert!(ours < general);
+    }
+
+    #[test]
+    fn the_number_of_motions_must_be_given() {
+        let s = Scene::generate(&spec(2, 0.0, 1));
+        let input = TwoViewInput {
+            x1: s.x1.clone(),
+            x2: s.x2.clone(),
+        };
+        let asked = TwoViewOptions {
+            motions: None,
+            ..options(2)
+        };
+        assert!(matches!(
+            solve(&input, &asked),
+            Err(SolveError::Degenerate(_))
+        ));
+    }
+}
