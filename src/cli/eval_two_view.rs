@@ -5,8 +5,7 @@
 
 use multibody::api::two_view::InitDto;
 use multibody::synth::{Contaminated, OutlierKind, SceneSpec};
-use multibody::two_view::closed_form::translation::translations;
-use multibody::two_view::{solve, Init, TwoViewInput, TwoViewOptions};
+use multibody::two_view::{solve, Init, MotionModel, TwoViewInput, TwoViewOptions};
 use multibody::{eval, stats};
 use std::process::ExitCode;
 use std::time::Instant;
@@ -95,8 +94,8 @@ pub struct DatasetArgs {
     /// Two-view: a fixed outlier threshold (px) instead of the a-contrario scale.
     #[arg(long)]
     threshold: Option<f64>,
-    /// Two-view: the closed form for bodies that only translate, alone (F_i = [e_i]x; no search, no
-    /// refinement, no outliers; n must be given), to see where the translational model fits.
+    /// Two-view: the model of bodies that only translate (`motion_model: translation`, F_i = [e_i]x;
+    /// n must be given), to see where it fits.
     #[arg(long)]
     translation: bool,
 }
@@ -108,7 +107,7 @@ pub fn dataset_solver(args: &DatasetArgs) -> super::eval_solver::Solver {
         (!args.no_refine, args.max_hypotheses, args.smoothing);
     let (reject_outliers, outlier_threshold_px) = (!args.no_reject, args.threshold);
     if args.translation {
-        return translation_solver();
+        return translation_solver(reject_outliers, outlier_threshold_px);
     }
     super::eval_solver::Solver {
         name: format!(
@@ -136,18 +135,31 @@ pub fn dataset_solver(args: &DatasetArgs) -> super::eval_solver::Solver {
     }
 }
 
-/// The closed form of translating bodies on each sequence's first and last frame (n given).
-fn translation_solver() -> super::eval_solver::Solver {
+/// The translational model (`motion_model: translation`) on each sequence's first and last frame
+/// (n given); without rejection, its closed form on every point.
+fn translation_solver(
+    reject_outliers: bool,
+    outlier_threshold_px: Option<f64>,
+) -> super::eval_solver::Solver {
     super::eval_solver::Solver {
-        name: "two-view (first and last frame; closed form of translating bodies alone)".into(),
-        solve: Box::new(|seq, motions| {
-            let (Some(first), Some(last), Some(n)) =
-                (seq.frames.first(), seq.frames.last(), motions)
-            else {
-                return Err("the translational closed form needs two frames and n given".into());
+        name: format!("two-view (first and last frame; motion model translation, reject outliers {reject_outliers}, threshold {outlier_threshold_px:?})"),
+        solve: Box::new(move |seq, motions| {
+            let (Some(first), Some(last)) = (seq.frames.first(), seq.frames.last()) else {
+                return Err("no frames".into());
             };
-            let fit = translations(first, last, n, 0).map_err(|e| e.to_string())?;
-            Ok(fit.labels.iter().map(|&l| l as i64).collect())
+            let options = TwoViewOptions {
+                motions,
+                motion_model: MotionModel::Translation,
+                reject_outliers,
+                outlier_threshold_px,
+                ..TwoViewOptions::default()
+            };
+            let input = TwoViewInput {
+                x1: first.clone(),
+                x2: last.clone(),
+            };
+            let sol = solve(&input, &options).map_err(|e| e.to_string())?;
+            Ok(sol.signed_labels())
         }),
     }
 }
