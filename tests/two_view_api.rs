@@ -309,6 +309,11 @@ fn the_translation_model_needs_motions_and_no_intrinsics() {
         (e.code, e.path.as_deref()),
         (ErrorCode::InvalidInput, Some("options.motion_model"))
     );
+    // Correspondences that do not move tell nothing of the epipoles.
+    let mut still = body.clone();
+    still["motions"] = json!(2);
+    still["x2"] = still["x1"].clone();
+    assert_eq!(err(&still.to_string()).code, ErrorCode::DegenerateInput);
     // With n given: one skew F per motion, every label right (exact data).
     let mut given = body.clone();
     given["motions"] = json!(2);

@@ -19,6 +19,9 @@ use nalgebra::{Matrix3, Vector2, Vector3};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
+/// A line x1 x x2 (normalised coordinates) shorter than this is a correspondence that does not move.
+const STILL: f64 = 1e-12;
+
 /// Most rounds of reassignment and refits after the factorisation.
 const ROUNDS: usize = 10;
 
@@ -60,6 +63,14 @@ pub fn translations(
         .zip(x2)
         .map(|(a, b)| normalize::apply(&t, a).cross(&normalize::apply(&t, b)))
         .collect();
+    // A correspondence that does not move lies on every epipolar line: it tells nothing of e.
+    let moving = lines.iter().filter(|l| l.norm() > STILL).count();
+    if moving < needed.max(2) {
+        return Err(GeometryError::Degenerate(format!(
+            "{n} translating motions need at least {} correspondences that move between the views, got {moving}",
+            needed.max(2)
+        )));
+    }
     let c = multibody_epipole(&lines, n);
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let (normalised, factor_residual) = factor_linear_forms(&c, n, &mut rng)?;
@@ -83,6 +94,11 @@ pub fn translations(
         labels = next;
     }
     let epipoles: Vec<Vector3<f64>> = epipoles.iter().map(canonical).collect();
+    if !epipoles.iter().flatten().all(|v| v.is_finite()) {
+        return Err(GeometryError::Degenerate(
+            "the correspondences do not determine the epipoles".into(),
+        ));
+    }
     Ok(Translations {
         fundamentals: epipoles
             .iter()
@@ -97,6 +113,10 @@ pub fn translations(
 /// The point (normalised coordinates) nearest, in the least-squares sense, to lying on every line
 /// of `lines` (at least 2): the right singular vector of their smallest singular value.
 fn through(lines: &[Vector3<f64>]) -> Option<Vector3<f64>> {
+    if lines.len() < 2 {
+        return None;
+    }
+    let lines: Vec<&Vector3<f64>> = lines.iter().filter(|l| l.norm() > STILL).collect();
     if lines.len() < 2 {
         return None;
     }
@@ -199,6 +219,18 @@ mod tests {
                 assert!(fit.factor_residual < 1e-9, "n={n} seed={seed}");
             }
         }
+    }
+
+    #[test]
+    fn correspondences_that_do_not_move_are_degenerate() {
+        let s = scene(2, 20, 0.0, 5);
+        assert!(translations(&s.x1, &s.x1, 2, 0).is_err());
+        // Still points beside moving ones tell nothing, and do not spoil the fit.
+        let mut x2 = s.x2.clone();
+        x2[0] = s.x1[0];
+        x2[1] = s.x1[1];
+        let fit = translations(&s.x1, &x2, 2, 0).unwrap();
+        assert!(fit.epipoles.iter().flatten().all(|v| v.is_finite()));
     }
 
     /// M_n - 1 correspondences determine the multibody epipole: 5 for two motions, 9 for three.
