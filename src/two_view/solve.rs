@@ -27,7 +27,7 @@ pub fn solve(
 ) -> Result<TwoViewSolution, SolveError> {
     let problem = Problem::new(input)?;
     if options.motion_model == MotionModel::Translation {
-        let fit = translating::fit(input, options)?;
+        let fit = translating::fit(&problem, options)?;
         let given = ModelSelection {
             estimated: false,
             criterion: Criterion::Given,

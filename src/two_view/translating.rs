@@ -5,20 +5,20 @@
 //! Each sample is M_n - 1 correspondences (5, 9, 14 for n = 2, 3, 4), as few as fix the n epipoles;
 //! its closed form is scored by the median over the correspondences (at most [`SCORED`] of them) of
 //! the squared Sampson distance to the nearest of its n motions (no threshold to choose; it tolerates
-//! up to half the matches wrong).
-//! The best sample's inliers (within [`INLIER_SIGMAS`] robust sigmas of their nearest motion) are
-//! fitted again in closed form, and every correspondence is labelled with its nearest motion, or -1
-//! beyond the threshold (the given one, or the same number of sigmas) when rejecting outliers.
+//! up to half the matches wrong). The best sample's inliers (within [`INLIER_SIGMAS`] robust sigmas
+//! of their nearest motion) are fitted again in closed form, and every correspondence is labelled
+//! with its nearest motion, or -1 beyond the threshold (the given one, or the same number of sigmas)
+//! when rejecting outliers.
 
-use crate::geometry::fundamental::{homogeneous, sampson_distance};
 use crate::geometry::veronese;
 use crate::solve_error::SolveError;
+use crate::two_view::assign::{nearest, nearest_of, Nearest};
 use crate::two_view::closed_form::translation::{translations, Translations};
 use crate::two_view::fit::{Fit, Start};
-use crate::two_view::input::{TwoViewInput, TwoViewOptions};
+use crate::two_view::input::TwoViewOptions;
 use crate::two_view::labelling::thresholds::Thresholds;
 use crate::two_view::noise::noise_sigma;
-use nalgebra::{Matrix3, Vector2};
+use crate::two_view::problem::Problem;
 use rand::seq::index::sample;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
@@ -37,23 +37,22 @@ pub const INLIER_SIGMAS: f64 = 3.0;
 /// Seed offset of the sampling stream.
 const STREAM: u64 = 0x5452_4E53;
 
-/// n translating motions fitted to `input` (n = `options.motions`, which must be given).
-pub fn fit(input: &TwoViewInput, options: &TwoViewOptions) -> Result<Fit, SolveError> {
+/// n translating motions fitted to `problem` (n = `options.motions`, which must be given).
+pub fn fit(problem: &Problem, options: &TwoViewOptions) -> Result<Fit, SolveError> {
     let n = options.motions.ok_or_else(|| {
         SolveError::Degenerate("motion_model translation needs the number of motions".into())
     })?;
-    let (x1, x2) = (&input.x1, &input.x2);
     let m = veronese::dimension(n) - 1;
-    if x1.len() < m.max(2) {
+    if problem.len() < m.max(2) {
         return Err(SolveError::TooFewPoints {
             motions: n,
             needed: m.max(2),
-            got: x1.len(),
+            got: problem.len(),
             path: "x1",
         });
     }
     let best = if options.reject_outliers {
-        least_median(x1, x2, n, m, options)?
+        least_median(problem, n, m, options)?
     } else {
         None
     };
@@ -63,55 +62,46 @@ pub fn fit(input: &TwoViewInput, options: &TwoViewOptions) -> Result<Fit, SolveE
             let limit = options
                 .outlier_threshold_px
                 .unwrap_or(INLIER_SIGMAS * robust_sigma(*median_d2));
-            let d = nearest_distances(x1, x2, &fit.fundamentals);
-            let inliers: Vec<usize> = (0..x1.len()).filter(|&j| d[j] <= limit).collect();
-            let pick = |x: &[Vector2<f64>]| inliers.iter().map(|&j| x[j]).collect::<Vec<_>>();
-            translations(&pick(x1), &pick(x2), n, options.seed).unwrap_or_else(|_| fit.clone())
+            let d = nearest(problem, &fit.fundamentals).distances_px;
+            let inliers: Vec<usize> = (0..problem.len()).filter(|&j| d[j] <= limit).collect();
+            let group = problem.pixels_of(&inliers);
+            translations(&group.x1, &group.x2, n, options.seed).unwrap_or_else(|_| fit.clone())
         }
-        None => translations(x1, x2, n, options.seed).map_err(|e| {
-            let crate::geometry::GeometryError::Degenerate(why) = e;
-            SolveError::Degenerate(why)
-        })?,
+        None => translations(&problem.x1, &problem.x2, n, options.seed)
+            .map_err(|e| SolveError::Degenerate(e.to_string()))?,
     };
-    Ok(labelled(x1, x2, final_fit, options))
+    Ok(labelled(problem, final_fit, options))
 }
 
 /// The sample whose closed form has the least median squared distance, and that median; None when
 /// no sample gives one.
 fn least_median(
-    x1: &[Vector2<f64>],
-    x2: &[Vector2<f64>],
+    problem: &Problem,
     n: usize,
     m: usize,
     options: &TwoViewOptions,
 ) -> Result<Option<(Translations, f64)>, SolveError> {
     let mut rng = ChaCha8Rng::seed_from_u64(options.seed ^ STREAM);
     // Samples are scored on at most SCORED correspondences (all of them up to that many).
-    let scored: Vec<usize> = if x1.len() > SCORED {
-        let mut s = sample(&mut rng, x1.len(), SCORED).into_vec();
+    let scored: Vec<usize> = if problem.len() > SCORED {
+        let mut s = sample(&mut rng, problem.len(), SCORED).into_vec();
         s.sort_unstable();
         s
     } else {
-        (0..x1.len()).collect()
+        (0..problem.len()).collect()
     };
-    let (y1, y2): (Vec<Vector2<f64>>, Vec<Vector2<f64>>) =
-        scored.iter().map(|&j| (x1[j], x2[j])).unzip();
     let mut best: Option<(Translations, f64)> = None;
     for k in 0..SAMPLES_PER_POINT * m {
         if k % 64 == 0 {
             options.deadline.check()?;
         }
-        let idx = sample(&mut rng, x1.len(), m);
-        let s1: Vec<Vector2<f64>> = idx.iter().map(|j| x1[j]).collect();
-        let s2: Vec<Vector2<f64>> = idx.iter().map(|j| x2[j]).collect();
-        let Ok(fit) = translations(&s1, &s2, n, options.seed) else {
+        let drawn = problem.pixels_of(&sample(&mut rng, problem.len(), m).into_vec());
+        let Ok(fit) = translations(&drawn.x1, &drawn.x2, n, options.seed) else {
             continue;
         };
-        let mut d2: Vec<f64> = nearest_distances(&y1, &y2, &fit.fundamentals)
-            .iter()
-            .map(|d| d * d)
-            .collect();
-        let Some(median) = crate::stats::upper_median(&mut d2) else {
+        let d2 = problem.squared_sampson(&fit.fundamentals, scored.iter().copied());
+        let mut nearest_d2: Vec<f64> = nearest_of(&d2).distances_px.iter().map(|d| d * d).collect();
+        let Some(median) = crate::stats::upper_median(&mut nearest_d2) else {
             continue;
         };
         if median.is_finite() && best.as_ref().is_none_or(|(_, b)| median < *b) {
@@ -127,51 +117,16 @@ fn robust_sigma(median_d2: f64) -> f64 {
     noise_sigma(&[median_d2.sqrt()])
 }
 
-/// Each correspondence's Sampson distance (px) to the nearest of `fundamentals`.
-fn nearest_distances(
-    x1: &[Vector2<f64>],
-    x2: &[Vector2<f64>],
-    fundamentals: &[Matrix3<f64>],
-) -> Vec<f64> {
-    x1.iter()
-        .zip(x2)
-        .map(|(a, b)| {
-            let (a, b) = (homogeneous(a), homogeneous(b));
-            fundamentals
-                .iter()
-                .map(|f| sampson_distance(f, &a, &b))
-                .fold(f64::INFINITY, f64::min)
-        })
-        .collect()
-}
-
-/// The fit of `t`'s motions: every correspondence with its nearest motion, an outlier beyond the
-/// threshold when rejecting (the given one, or [`INLIER_SIGMAS`] times the inliers' noise level).
-fn labelled(
-    x1: &[Vector2<f64>],
-    x2: &[Vector2<f64>],
-    t: Translations,
-    options: &TwoViewOptions,
-) -> Fit {
+/// The fit of `t`'s motions: every correspondence with its nearest motion (`t` may be the fit of
+/// the inliers alone), an outlier beyond the threshold when rejecting (the given one, or
+/// [`INLIER_SIGMAS`] times the noise level of the points within that many sigmas of all of them).
+fn labelled(problem: &Problem, t: Translations, options: &TwoViewOptions) -> Fit {
     let n = t.fundamentals.len();
-    // Every correspondence with its nearest motion (`t` may be the fit of the inliers alone).
-    let (labels, residuals_px): (Vec<usize>, Vec<f64>) = x1
-        .iter()
-        .zip(x2)
-        .map(|(a, b)| {
-            let (a, b) = (homogeneous(a), homogeneous(b));
-            let d: Vec<f64> = t
-                .fundamentals
-                .iter()
-                .map(|f| sampson_distance(f, &a, &b))
-                .collect();
-            let i = crate::stats::argmin(d.iter().copied());
-            (i, d[i])
-        })
-        .unzip();
+    let Nearest {
+        labels,
+        distances_px: residuals_px,
+    } = nearest(problem, &t.fundamentals);
     let (outliers, thresholds, sigma_px) = if options.reject_outliers {
-        // The noise level of the inliers of the final fit: the distances within the threshold of the
-        // sample's scale, iterated once from all of them.
         let all = noise_sigma(&residuals_px);
         let limit = options.outlier_threshold_px.unwrap_or(INLIER_SIGMAS * all);
         let inliers: Vec<f64> = residuals_px
@@ -186,7 +141,7 @@ fn labelled(
         let outliers: Vec<bool> = residuals_px.iter().map(|d| !(*d <= limit)).collect();
         (outliers, Some(Thresholds::uniform(limit, n)), sigma)
     } else {
-        (vec![false; x1.len()], None, noise_sigma(&residuals_px))
+        (vec![false; problem.len()], None, noise_sigma(&residuals_px))
     };
     Fit {
         fundamentals: t.fundamentals,
@@ -205,7 +160,7 @@ mod tests {
     use super::*;
     use crate::eval::{misclassification, truth_classes};
     use crate::synth::{Contaminated, OutlierKind, Scene, SceneSpec};
-    use crate::two_view::{solve, MotionModel};
+    use crate::two_view::{solve, MotionModel, TwoViewInput};
 
     fn spec(motions: usize, noise_px: f64, seed: u64) -> SceneSpec {
         SceneSpec {

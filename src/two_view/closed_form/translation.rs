@@ -11,9 +11,10 @@
 //! F stays skew: with x' = T x in both views, l' = det(T) T^-T l and e' = T e, and e'^T l' = det(T)
 //! e^T l.
 
-use crate::geometry::fundamental::{cross_matrix, homogeneous, sampson_distance};
+use crate::geometry::fundamental::{cross_matrix, sampson_distances};
 use crate::geometry::polynomial::factor_linear_forms;
-use crate::geometry::{canonical_matrix, normalize, GeometryError};
+use crate::geometry::{canonical_matrix, canonical_vector, normalize, GeometryError};
+use crate::two_view::assign::nearest_of;
 use crate::two_view::closed_form::multibody::multibody_epipole;
 use nalgebra::{Matrix3, Vector2, Vector3};
 use rand::SeedableRng;
@@ -93,7 +94,9 @@ pub fn translations(
         }
         labels = next;
     }
-    let epipoles: Vec<Vector3<f64>> = epipoles.iter().map(canonical).collect();
+    for e in &mut epipoles {
+        canonical_vector(e);
+    }
     if !epipoles.iter().flatten().all(|v| v.is_finite()) {
         return Err(GeometryError::Degenerate(
             "the correspondences do not determine the epipoles".into(),
@@ -129,33 +132,25 @@ fn through(lines: &[Vector3<f64>]) -> Option<Vector3<f64>> {
     Some(eigen.eigenvectors.column(k).into_owned())
 }
 
-/// Each correspondence's motion: the epipole whose F = [e]x is nearest by Sampson distance.
+/// Each correspondence's motion: the epipole whose F = [e]x is nearest by Sampson distance
+/// ([`nearest_of`]).
 fn nearest(x1: &[Vector2<f64>], x2: &[Vector2<f64>], epipoles: &[Vector3<f64>]) -> Vec<usize> {
-    let fs: Vec<Matrix3<f64>> = epipoles.iter().map(cross_matrix).collect();
-    x1.iter()
-        .zip(x2)
-        .map(|(a, b)| {
-            let (a, b) = (homogeneous(a), homogeneous(b));
-            crate::stats::argmin(fs.iter().map(|f| sampson_distance(f, &a, &b)))
+    let all: Vec<usize> = (0..x1.len()).collect();
+    let d2: Vec<Vec<f64>> = epipoles
+        .iter()
+        .map(|e| {
+            let mut d = vec![0.0; all.len()];
+            sampson_distances(&cross_matrix(e), x1, x2, &all, &mut d);
+            d.iter().map(|v| v * v).collect()
         })
-        .collect()
-}
-
-/// Unit norm, largest-magnitude entry positive.
-fn canonical(e: &Vector3<f64>) -> Vector3<f64> {
-    let e = e.normalize();
-    let k = e.iamax();
-    if e[k] < 0.0 {
-        -e
-    } else {
-        e
-    }
+        .collect();
+    nearest_of(&d2).labels
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::geometry::fundamental::epipoles;
+    use crate::geometry::fundamental::{epipoles, homogeneous, sampson_distance};
     use crate::synth::{Scene, SceneSpec};
 
     fn scene(motions: usize, points: usize, noise_px: f64, seed: u64) -> Scene {
