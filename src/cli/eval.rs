@@ -6,6 +6,7 @@ use multibody::api::multi_frame::MethodDto;
 use multibody::eval::{self, SequenceResult};
 use multibody::multi_frame::{self, Method, MultiFrameInput, MultiFrameOptions};
 use multibody::plot::histogram::{self, Series};
+use multibody::two_view::solution::weak_motions_of;
 use std::path::PathBuf;
 use std::process::ExitCode;
 use std::time::Instant;
@@ -160,7 +161,7 @@ pub fn run(args: Args) -> ExitCode {
                     Some(eval::distinct_motions(&labels)),
                     given.map(|n| {
                         let own = labels.iter().map(|&l| usize::try_from(l).ok());
-                        eval::weak_motions(own, n)
+                        weak_motions_of(own, n).len()
                     }),
                 )
             }
@@ -188,7 +189,7 @@ pub fn run(args: Args) -> ExitCode {
                     .labels
                     .iter()
                     .map(|&l| (l != eval::OUTLIER).then_some(l));
-                eval::weak_motions(truth, n)
+                weak_motions_of(truth, n).len()
             }),
             error_given,
         });

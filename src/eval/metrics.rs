@@ -65,19 +65,6 @@ pub fn distinct_motions(labels: &[i64]) -> usize {
     l.len()
 }
 
-/// How many of motions 0..`motions` have fewer than [`MIN_MOTION_POINTS`] points labelled with them
-/// (`labels`: each point's motion, None for a wrong match): with n given, motions the solver did not
-/// find ([`TwoViewSolution::weak_motions`](crate::two_view::TwoViewSolution::weak_motions)).
-pub fn weak_motions(labels: impl IntoIterator<Item = Option<usize>>, motions: usize) -> usize {
-    let mut count = vec![0usize; motions];
-    for l in labels.into_iter().flatten() {
-        if let Some(c) = count.get_mut(l) {
-            *c += 1;
-        }
-    }
-    count.iter().filter(|&&c| c < MIN_MOTION_POINTS).count()
-}
-
 /// Ground truth as [`misclassification`] reads it: the contract's signed labels with -1 as
 /// [`OUTLIER`].
 pub fn truth_classes(truth: &[i64]) -> Vec<usize> {
@@ -159,8 +146,9 @@ pub struct SequenceResult {
     /// Number of motions the solver found (None when it failed).
     #[serde(default)]
     pub found_motions: Option<usize>,
-    /// With n given: how many of the n motions have fewer than [`MIN_MOTION_POINTS`] points labelled with them
-    /// ([`weak_motions`]; None when n was estimated or the solve failed).
+    /// With n given: how many of the n motions have fewer than [`MIN_MOTION_POINTS`] points labelled
+    /// with them ([`weak_motions_of`](crate::two_view::solution::weak_motions_of); None when n was
+    /// estimated or the solve failed).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub weak_motions: Option<usize>,
     /// The same count for the true labels: bodies with fewer than 8 correct points, which no answer
@@ -367,15 +355,7 @@ mod tests {
     }
 
     #[test]
-    fn weak_motions_are_those_with_fewer_points_than_asked() {
-        // Motion 0 has 8 points, motion 1 seven, motion 2 none; 7 is not a motion of the 3.
-        let labels = [[Some(0); 8], [Some(1); 8]].concat();
-        let mut labels = [labels, vec![None, Some(7)]].concat();
-        labels[15] = None;
-        assert_eq!(weak_motions(labels.clone(), 3), 2);
-        assert_eq!(weak_motions(labels.clone(), 1), 0);
-        labels[0] = Some(1);
-        assert_eq!(weak_motions(labels, 2), 1);
+    fn answers_with_weak_motions_are_counted_beside_the_truth() {
         let r = |weak, truth| SequenceResult {
             name: "s".into(),
             category: "c".into(),

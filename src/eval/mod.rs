@@ -10,6 +10,5 @@ pub use corrupt::{first_last_pair, missing_fraction, repaired, switched, tracked
 pub use dataset::{load_dir, load_sequence, LoadError, Sequence, OUTLIER};
 pub use metrics::{
     best_f_error_px, distinct_motions, format_estimate_cost, format_motion_counts, format_table,
-    format_weak_motions, misclassification, truth_classes, weak_motions, OutlierCounts,
-    SequenceResult,
+    format_weak_motions, misclassification, truth_classes, OutlierCounts, SequenceResult,
 };

@@ -13,6 +13,24 @@ use nalgebra::{DMatrix, Matrix3, Vector3};
 /// ([`TwoViewSolution::weak_motions`]).
 pub const MIN_MOTION_POINTS: usize = 8;
 
+/// The motions 0..`motions` (ascending) with fewer than [`MIN_MOTION_POINTS`] of `labels` (each
+/// point's motion, None for a wrong match; labels of no motion of these are ignored): the rule of
+/// [`TwoViewSolution::weak_motions`], for any labelling (eval counts the true labels' too).
+pub fn weak_motions_of(
+    labels: impl IntoIterator<Item = Option<usize>>,
+    motions: usize,
+) -> Vec<usize> {
+    let mut count = vec![0usize; motions];
+    for l in labels.into_iter().flatten() {
+        if let Some(c) = count.get_mut(l) {
+            *c += 1;
+        }
+    }
+    (0..motions)
+        .filter(|&i| count[i] < MIN_MOTION_POINTS)
+        .collect()
+}
+
 /// Evidence for one candidate number of motions.
 #[derive(Debug, Clone, PartialEq)]
 pub struct CandidateScore {
@@ -112,15 +130,12 @@ impl TwoViewSolution {
     /// beside two bodies one F explains together, or a small body among many wrong matches. Empty
     /// when every motion is found.
     pub fn weak_motions(&self) -> Vec<usize> {
-        let mut own = vec![0usize; self.motions];
-        for (&l, &o) in self.labels.iter().zip(&self.outliers) {
-            if !o {
-                own[l] += 1;
-            }
-        }
-        (0..self.motions)
-            .filter(|&i| own[i] < MIN_MOTION_POINTS)
-            .collect()
+        let own = self
+            .labels
+            .iter()
+            .zip(&self.outliers)
+            .map(|(&l, &o)| (!o).then_some(l));
+        weak_motions_of(own, self.motions)
     }
 }
 
@@ -173,5 +188,22 @@ pub fn finish(
             .map(|t| order.iter().map(|&i| t.reference[i]).collect()),
         noise_px: fit.sigma_px,
         start: fit.start,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn weak_motions_are_those_with_fewer_points_than_asked() {
+        // Motion 0 has 8 points, motion 1 seven, motion 2 none; 7 is not a motion of the 3.
+        let labels = [[Some(0); 8], [Some(1); 8]].concat();
+        let mut labels = [labels, vec![None, Some(7)]].concat();
+        labels[15] = None;
+        assert_eq!(weak_motions_of(labels.clone(), 3), [1, 2]);
+        assert_eq!(weak_motions_of(labels.clone(), 1), Vec::<usize>::new());
+        labels[0] = Some(1);
+        assert_eq!(weak_motions_of(labels, 2), [0]);
     }
 }
