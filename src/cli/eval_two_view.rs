@@ -106,12 +106,14 @@ pub fn dataset_solver(args: &DatasetArgs) -> super::eval_solver::Solver {
     let (refine, max_hypotheses, smoothing) =
         (!args.no_refine, args.max_hypotheses, args.smoothing);
     let (reject_outliers, outlier_threshold_px) = (!args.no_reject, args.threshold);
-    if args.translation {
-        return translation_solver(reject_outliers, outlier_threshold_px);
-    }
+    let motion_model = if args.translation {
+        MotionModel::Translation
+    } else {
+        MotionModel::General
+    };
     super::eval_solver::Solver {
         name: format!(
-            "two-view (first and last frame; init {}, refine {refine}, smoothing {smoothing}, {max_hypotheses} hypotheses, reject outliers {reject_outliers}, threshold {outlier_threshold_px:?})",
+            "two-view (first and last frame; motion model {motion_model:?}, init {}, refine {refine}, smoothing {smoothing}, {max_hypotheses} hypotheses, reject outliers {reject_outliers}, threshold {outlier_threshold_px:?})",
             multibody::api::contract_name(&args.init),
         ),
         solve: Box::new(move |seq, motions| {
@@ -127,38 +129,10 @@ pub fn dataset_solver(args: &DatasetArgs) -> super::eval_solver::Solver {
                 smoothing,
                 reject_outliers,
                 outlier_threshold_px,
+                motion_model,
                 ..TwoViewOptions::default()
             };
             let sol = solve(&TwoViewInput { x1: first, x2: last }, &options).map_err(|e| e.to_string())?;
-            Ok(sol.signed_labels())
-        }),
-    }
-}
-
-/// The translational model (`motion_model: translation`) on each sequence's first and last frame
-/// (n given); without rejection, its closed form on every point.
-fn translation_solver(
-    reject_outliers: bool,
-    outlier_threshold_px: Option<f64>,
-) -> super::eval_solver::Solver {
-    super::eval_solver::Solver {
-        name: format!("two-view (first and last frame; motion model translation, reject outliers {reject_outliers}, threshold {outlier_threshold_px:?})"),
-        solve: Box::new(move |seq, motions| {
-            let (Some(first), Some(last)) = (seq.frames.first(), seq.frames.last()) else {
-                return Err("no frames".into());
-            };
-            let options = TwoViewOptions {
-                motions,
-                motion_model: MotionModel::Translation,
-                reject_outliers,
-                outlier_threshold_px,
-                ..TwoViewOptions::default()
-            };
-            let input = TwoViewInput {
-                x1: first.clone(),
-                x2: last.clone(),
-            };
-            let sol = solve(&input, &options).map_err(|e| e.to_string())?;
             Ok(sol.signed_labels())
         }),
     }
