@@ -288,27 +288,31 @@ fn the_translation_model_needs_motions_and_no_intrinsics() {
         "x2": s.x2.iter().map(|p| [p.x, p.y]).collect::<Vec<_>>(),
         "options": {"motion_model": "translation"},
     });
-    let e = err(&body.to_string());
-    assert_eq!(
-        (e.code, e.path.as_deref()),
-        (ErrorCode::InvalidInput, Some("motions"))
-    );
-    let mut with_k = body.clone();
-    with_k["motions"] = json!(2);
-    with_k["intrinsics"] = json!({"K1": [[500.0, 0.0, 320.0], [0.0, 500.0, 240.0], [0.0, 0.0, 1.0]],
-                                  "K2": [[500.0, 0.0, 320.0], [0.0, 500.0, 240.0], [0.0, 0.0, 1.0]]});
-    let e = err(&with_k.to_string());
-    assert_eq!(
-        (e.code, e.path.as_deref()),
-        (ErrorCode::InvalidInput, Some("intrinsics"))
-    );
-    let mut bad = body.clone();
-    bad["options"] = json!({"motion_model": "rotation"});
-    let e = err(&bad.to_string());
-    assert_eq!(
-        (e.code, e.path.as_deref()),
-        (ErrorCode::InvalidInput, Some("options.motion_model"))
-    );
+    // Each change to `body` and the field its 422 names.
+    let k = json!([[500.0, 0.0, 320.0], [0.0, 500.0, 240.0], [0.0, 0.0, 1.0]]);
+    let cases = [
+        (json!({}), "motions"),
+        (
+            json!({"motions": 2, "intrinsics": {"K1": k, "K2": k}}),
+            "intrinsics",
+        ),
+        (
+            json!({"motions": 2, "options": {"motion_model": "rotation"}}),
+            "options.motion_model",
+        ),
+    ];
+    for (change, path) in cases {
+        let mut case = body.clone();
+        for (key, value) in change.as_object().unwrap() {
+            case[key] = value.clone();
+        }
+        let e = err(&case.to_string());
+        assert_eq!(
+            (e.code, e.path.as_deref()),
+            (ErrorCode::InvalidInput, Some(path)),
+            "{change}"
+        );
+    }
     // Correspondences that do not move tell nothing of the epipoles.
     let mut still = body.clone();
     still["motions"] = json!(2);
