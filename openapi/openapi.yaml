@@ -66,7 +66,7 @@ paths:
                 one_motion:
                   summary: The response to the `one_motion` request (timings vary).
                   # one_motion response (examples/regenerate.sh rewrites the next line)
-                  value: {"motions":1,"labels":[0,0,0,0,0,0,0,0,0,0,0,0],"fundamental_matrices":[[[-4.802402415566781e-6,0.0001025751538562193,-0.02784839989290081],[-0.00011161112647970591,5.7034130973674665e-6,-0.05335079143309912],[0.032488846484349146,0.05654240885901603,0.996055002244909]]],"epipoles":[{"view1":[0.8811061301241447,-0.4729147923084725,-0.0018938514957389484],"view2":[0.8744323425465669,-0.4851450450363826,-0.0015373955801273316]}],"multibody":{"matrix":[[-0.0011212111636092052,0.02394809881811042,-0.12126721188382247],[-0.02605771656831883,0.0013315690527541996,-0.6922602429272435],[0.10200164161579546,0.7031384600158008,-0.00253856616151657]],"T1":[[0.03149324721823656,0.0,-11.718653709280142],[0.0,0.03149324721823656,-4.0350822686044125],[0.0,0.0,1.0]],"T2":[[0.030814262985698462,0.0,-12.12313194947284],[0.0,0.030814262985698462,-4.533629287375886],[0.0,0.0,1.0]]},"residuals_px":[3.320608976555345e-13,4.331462356138415e-13,1.5594463121259886e-12,3.7761194502484e-13,9.563540828526218e-13,8.016666840470485e-13,1.2254713566879247e-12,1.3000472484427924e-12,3.5564544299382485e-13,9.173102089658203e-13,6.681143758038168e-13,1.5283801680917663e-12],"model_selection":{"estimated":true,"criterion":"support","scores":[{"motions":1,"log10_nfa":-56.61282748667736,"inliers":12,"rank_gap":0.0,"rank":8,"support":1.0,"log10_nfa_alone":-62.280609473158805}],"weak_motions":[]},"refinement":{"iterations":0,"initial_cost_px2":1.0316886818547176e-21,"final_cost_px2":1.0316886818547176e-21,"labelled_cost_px2":9.459202916588409e-25},"outliers":{"count":0,"thresholds_px":[1.405386199392567e-8],"noise_px":1e-9},"start":"algebraic","timings_ms":{"total":0.44353}}
+                  value: {"motions":1,"labels":[0,0,0,0,0,0,0,0,0,0,0,0],"fundamental_matrices":[[[-4.802402415566781e-6,0.0001025751538562193,-0.02784839989290081],[-0.00011161112647970591,5.7034130973674665e-6,-0.05335079143309912],[0.032488846484349146,0.05654240885901603,0.996055002244909]]],"epipoles":[{"view1":[0.8811061301241447,-0.4729147923084725,-0.0018938514957389484],"view2":[0.8744323425465669,-0.4851450450363826,-0.0015373955801273316]}],"multibody":{"matrix":[[-0.0011212111636092052,0.02394809881811042,-0.12126721188382247],[-0.02605771656831883,0.0013315690527541996,-0.6922602429272435],[0.10200164161579546,0.7031384600158008,-0.00253856616151657]],"T1":[[0.03149324721823656,0.0,-11.718653709280142],[0.0,0.03149324721823656,-4.0350822686044125],[0.0,0.0,1.0]],"T2":[[0.030814262985698462,0.0,-12.12313194947284],[0.0,0.030814262985698462,-4.533629287375886],[0.0,0.0,1.0]]},"residuals_px":[3.320608976555345e-13,4.331462356138415e-13,1.5594463121259886e-12,3.7761194502484e-13,9.563540828526218e-13,8.016666840470485e-13,1.2254713566879247e-12,1.3000472484427924e-12,3.5564544299382485e-13,9.173102089658203e-13,6.681143758038168e-13,1.5283801680917663e-12],"model_selection":{"estimated":true,"criterion":"score","scores":[{"motions":1,"log10_nfa":-56.61282748667736,"inliers":12,"rank_gap":0.0,"rank":8,"support":1.0,"log10_nfa_alone":-62.280609473158805,"consensus_alone":12,"score":-459.7543434238645}],"weak_motions":[]},"refinement":{"iterations":0,"initial_cost_px2":1.0316886818547176e-21,"final_cost_px2":1.0316886818547176e-21,"labelled_cost_px2":9.459202916588409e-25},"outliers":{"count":0,"thresholds_px":[1.405386199392567e-8],"noise_px":1e-9},"start":"algebraic","timings_ms":{"total":0.5393600000000001}}
                 two_motions:
                   summary: The response to the `two_motions` request (timings vary).
                   externalValue: ../examples/two_view.response.json
@@ -448,12 +448,16 @@ components:
           description: True when the number of motions was estimated rather than given.
           type: boolean
         criterion:
-          description: What decided - given; rank (a clean rank deficiency of L_n, exact data); support (the largest candidate whose robust fit has every motion meaningful a contrario - NFA below 1, at least 16 inliers - on the correspondences no other motion explains; the name is kept from the unique-support rule it replaced).
+          description: What decided - given; rank (a clean rank deficiency of L_n, exact data); score (the lowest score among the candidates whose robust fit has every motion meaningful a contrario - NFA below 1, at least 16 inliers - on the correspondences no other motion explains; one motion competes only when no candidate of more has a consensus there of at least 16 points for every motion).
           type: string
-          enum: [given, rank, support]
+          enum: [given, rank, score]
         scores:
           type: array
           items: {$ref: '#/components/schemas/MotionScore'}
+        margin:
+          description: With criterion score - how much lower the chosen candidate's score is than the next eligible candidate's (twice a log-likelihood ratio - the larger, the surer the choice); absent when no other candidate was eligible or n was not chosen by score.
+          type: number
+          minimum: 0
         weak_motions:
           description: Motions (labels, ascending) with fewer than 8 inliers of their own - bodies the solver did not find, often beside two bodies that one fundamental matrix explains together, or a small body among many wrong matches; their fundamental matrices describe almost nothing. Empty when every motion is found.
           type: array
@@ -486,7 +490,14 @@ components:
           minimum: 0
           maximum: 1
         log10_nfa_alone:
-          description: For criterion support - the largest, over the motions of the robust fit of n motions, log10 NFA of a motion on the correspondences no other motion explains (a candidate qualifies below 0); absent when n was not fitted or a motion has too few inliers there (infinite).
+          description: The largest, over the motions of the robust fit of n motions, log10 NFA of a motion on the correspondences no other motion explains (a candidate may be chosen below 0); absent when n was not fitted or a motion has fewer than 16 inliers (infinite).
+          type: number
+        consensus_alone:
+          description: The smallest, over the motions of the robust fit of n motions, a-contrario consensus on the correspondences no other motion explains; absent when n was not fitted.
+          type: integer
+          minimum: 0
+        score:
+          description: The labelling energy of the candidate's answer (twice the negative log-likelihood of its labels, each motion at its own noise level, plus the spatial prior) plus one fundamental matrix's GRIC model cost (7 ln 4N) per motion; with criterion score the lowest eligible candidate is chosen. Absent when n was not fitted.
           type: number
     Refinement:
       description: What the optimal refinement did; absent when options.refine is false.

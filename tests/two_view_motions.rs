@@ -1,16 +1,16 @@
-//! The number of motions of the two-view solver when it is not given: every motion of the chosen
-//! candidate must be meaningful a contrario on the correspondences the other motions leave. Checked on
-//! generated scenes with wrong matches (fixed seeds; measured: n right on 20 of 20 seeds for n = 1, 2
-//! and 3 at 40 % re-paired matches, 0.5 px), and on the test itself: true motions pass it, a
-//! near-duplicate motion fails it.
+//! The number of motions of the two-view solver when it is not given: the lowest score among the
+//! candidates whose every motion is meaningful a contrario on the correspondences the other motions
+//! leave. Checked on generated scenes with wrong matches (fixed seeds; measured: n right on 5 of 5
+//! seeds for n = 1, 2 and 3 at 40 % re-paired matches, 0.5 px), and on the test itself: true motions
+//! pass it, a near-duplicate motion fails it.
 
 use multibody::synth::{Contaminated, OutlierKind, SceneSpec};
 use multibody::two_view::contrario::Background;
 use multibody::two_view::fit::{Fit, Start};
 use multibody::two_view::labelling::thresholds::Thresholds;
-use multibody::two_view::motions::{alone_log10_nfa, MAX_LOG10_NFA_ALONE};
+use multibody::two_view::motions::alone;
 use multibody::two_view::problem::Problem;
-use multibody::two_view::{solve, Criterion, TwoViewInput, TwoViewOptions};
+use multibody::two_view::{solve, CandidateScore, Criterion, TwoViewInput, TwoViewOptions};
 use nalgebra::Matrix3;
 
 fn contaminated(motions: usize, seed: u64) -> Contaminated {
@@ -41,21 +41,39 @@ fn n_is_estimated_with_forty_percent_wrong_matches() {
             let selection = &sol.model_selection;
             assert!(selection.estimated);
             right += usize::from(sol.motions == motions);
-            // The rule as reported: the chosen n qualifies (or is the fallback 1), and no larger
-            // candidate does.
-            if selection.criterion == Criterion::Support {
-                for score in &selection.scores {
-                    let qualifies = score.motions == 1
-                        || score
-                            .log10_nfa_alone
-                            .is_some_and(|v| v < MAX_LOG10_NFA_ALONE);
-                    if score.motions == sol.motions {
-                        assert!(qualifies, "n={motions} seed={seed}: {score:?}");
-                    }
-                    if score.motions > sol.motions {
-                        assert!(!qualifies, "n={motions} seed={seed}: {score:?}");
-                    }
+            // The rule as reported: the chosen n is eligible and scores lowest among the eligible
+            // candidates, by the reported margin.
+            if selection.criterion == Criterion::Score {
+                let meaningful = |s: &CandidateScore| s.log10_nfa_alone.is_some_and(|v| v < 0.0);
+                let firm = |s: &CandidateScore| meaningful(s) && s.consensus_alone >= Some(16);
+                let any_firm = selection.scores.iter().any(|s| s.motions > 1 && firm(s));
+                let eligible: Vec<&CandidateScore> = selection
+                    .scores
+                    .iter()
+                    .filter(|s| {
+                        if s.motions == 1 {
+                            !any_firm
+                        } else {
+                            meaningful(s)
+                        }
+                    })
+                    .collect();
+                let score = |s: &CandidateScore| s.score.unwrap();
+                let chosen = eligible.iter().find(|s| s.motions == sol.motions);
+                let chosen =
+                    chosen.unwrap_or_else(|| panic!("n={motions} seed={seed}: {selection:?}"));
+                for other in eligible.iter().filter(|s| s.motions != sol.motions) {
+                    assert!(
+                        score(chosen) <= score(other),
+                        "n={motions} seed={seed}: {selection:?}"
+                    );
                 }
+                let next = eligible
+                    .iter()
+                    .filter(|s| s.motions != sol.motions)
+                    .map(|s| score(s) - score(chosen))
+                    .min_by(f64::total_cmp);
+                assert_eq!(selection.margin, next, "n={motions} seed={seed}");
             }
         }
         assert!(right >= 4, "n={motions}: right on {right} of 5 seeds");
@@ -118,7 +136,8 @@ fn true_motions_are_meaningful_alone_and_a_near_duplicate_is_not() {
     let background = Background::new(&problem, problem.len());
     let f = &data.scene.fundamentals;
     let truth = fit_of(&problem, vec![f[0], f[1]]);
-    assert!(alone_log10_nfa(&problem, &truth, &background) < MAX_LOG10_NFA_ALONE);
+    let alone_truth = alone(&problem, &truth, &background);
+    assert!(alone_truth.is_firm(), "{alone_truth:?}");
     // The first motion and a copy of it perturbed by 1e-6 (relative): the copy explains no point
     // that the first leaves.
     let scale = f[0].norm();
@@ -130,7 +149,8 @@ fn true_motions_are_meaningful_alone_and_a_near_duplicate_is_not() {
         *label = if alternate { 2 } else { 0 };
         alternate = !alternate;
     }
-    assert!(alone_log10_nfa(&problem, &duplicate, &background) >= MAX_LOG10_NFA_ALONE);
+    let alone_duplicate = alone(&problem, &duplicate, &background);
+    assert!(!alone_duplicate.is_meaningful(), "{alone_duplicate:?}");
 }
 
 #[test]

@@ -74,10 +74,11 @@ pub enum CriterionDto {
     Given,
     /// A clean rank deficiency of L_n (exact data).
     Rank,
-    /// The largest candidate whose robust fit has every motion meaningful a contrario (NFA < 1, at
-    /// least 16 inliers) on the correspondences no other motion explains (the name is kept from the
-    /// unique-support rule it replaced).
-    Support,
+    /// The lowest `score` (labelling energy plus one F's model cost per motion) among the candidates
+    /// whose every motion is meaningful a contrario (NFA < 1, at least 16 inliers) on the
+    /// correspondences no other motion explains; one motion competes only when no candidate of more
+    /// has a consensus of at least 16 points there for every motion.
+    Score,
 }
 
 impl From<two_view::Criterion> for CriterionDto {
@@ -85,7 +86,7 @@ impl From<two_view::Criterion> for CriterionDto {
         match criterion {
             two_view::Criterion::Given => Self::Given,
             two_view::Criterion::Rank => Self::Rank,
-            two_view::Criterion::Support => Self::Support,
+            two_view::Criterion::Score => Self::Score,
         }
     }
 }
@@ -454,11 +455,17 @@ pub struct MultibodyMatrix {
 pub struct ModelSelectionDto {
     /// True when n was estimated.
     pub estimated: bool,
-    /// What decided: `given`, `rank` (clean rank deficiency of L_n) or `support` (every motion of
-    /// the robust fit meaningful on the correspondences the others leave).
+    /// What decided: `given`, `rank` (clean rank deficiency of L_n) or `score` (the lowest score
+    /// among the candidates whose every motion is meaningful on the correspondences the others
+    /// leave).
     pub criterion: CriterionDto,
     /// Per candidate n.
     pub scores: Vec<ScoreDto>,
+    /// With `score`: how much lower the chosen candidate's score is than the next eligible
+    /// candidate's (twice a log-likelihood ratio: the larger, the surer); absent when no other
+    /// candidate was eligible or n was not chosen by score.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub margin: Option<f64>,
     /// Motions (labels) with fewer than 8 inliers of their own: bodies the solver did not find
     /// (their F's describe almost nothing); empty when every motion is found.
     #[serde(default)]
@@ -487,11 +494,20 @@ pub struct ScoreDto {
     /// motions (reported; no longer the criterion); absent when n was not fitted.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub support: Option<f64>,
-    /// For `support`: the largest, over the motions of the robust fit of n motions, log10 NFA of a
-    /// motion on the correspondences no other motion explains (a candidate qualifies below 0);
-    /// absent when n was not fitted or a motion has too few inliers there (infinite).
+    /// The largest, over the motions of the robust fit of n motions, log10 NFA of a motion on the
+    /// correspondences no other motion explains (a candidate may be chosen below 0); absent when n
+    /// was not fitted or a motion has fewer than 16 inliers (infinite).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub log10_nfa_alone: Option<f64>,
+    /// The smallest, over the motions, a-contrario consensus on the correspondences no other motion
+    /// explains; absent when n was not fitted.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub consensus_alone: Option<usize>,
+    /// Labelling energy (twice the negative log-likelihood of the answer's labels, plus the spatial
+    /// prior) plus one F's model cost per motion: with `score`, the lowest eligible candidate is
+    /// chosen; absent when n was not fitted.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub score: Option<f64>,
 }
 
 /// The refinement's report.
@@ -526,6 +542,7 @@ impl TwoViewResponse {
             estimated,
             criterion,
             scores,
+            margin,
         } = &s.model_selection;
         Self {
             motions: s.motions,
@@ -566,8 +583,11 @@ impl TwoViewResponse {
                         rank: c.rank,
                         support: c.support,
                         log10_nfa_alone: c.log10_nfa_alone.filter(|v| v.is_finite()),
+                        consensus_alone: c.consensus_alone,
+                        score: c.score,
                     })
                     .collect(),
+                margin: *margin,
                 weak_motions: s.weak_motions(),
             },
             refinement: s.refinement.as_ref().map(|r| RefinementDto {

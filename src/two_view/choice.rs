@@ -139,7 +139,13 @@ pub fn fit_motions(
 /// robust noise level of motion i's inliers, corrected for the 7 degrees of freedom their F took
 /// from them (the factor sqrt(m / (m - 7)) for m inliers); the points of a motion with at most 7
 /// inliers, which any F through a sample explains, cost as wrong matches.
-fn energy(problem: &Problem, graph: &Neighbourhood, f: &Fit, search: &Search, beta: f64) -> f64 {
+pub(crate) fn energy(
+    problem: &Problem,
+    graph: &Neighbourhood,
+    f: &Fit,
+    search: &Search,
+    beta: f64,
+) -> f64 {
     let n = f.fundamentals.len();
     let wrong = wrong_match_cost(&search.background);
     let mut energy = f.outliers.iter().filter(|&&o| o).count() as f64 * wrong;

@@ -8,25 +8,28 @@
 //! absolute or energy thresholds mislead); a candidate whose rank is M_i^2 - 1 is a clean fit.
 //!
 //! With noise or wrong matches no such gap exists, so each candidate n is fitted (robustly, with its
-//! outliers), and n is the largest candidate in which every motion is meaningful on its own: a
-//! contrario (see [`contrario`](super::contrario)), on the correspondences that no other motion
-//! explains (farther from each other motion than its inlier threshold), with NFA < 1 and a
-//! consensus there of at least MIN_OWNED points, and it has at least MIN_OWNED inliers. A
-//! near-duplicate of a motion, or one that only shares another body's noise, explains almost nothing
-//! the others leave; a motion fitted through stray points and the noise tails of the others explains
-//! them no better than chance; a true motion stays meaningful once the others have taken their
-//! points. Residual-based scores (GRIC, BIC) fail here: n + 1 motions always fit better, because
-//! near-duplicate motions split a body's noise between them. The unique support (the smallest
-//! fraction of a motion's inliers within 3 sigma of it and beyond 3 sigma of every other) was the
-//! criterion before, at 1/2, and is still reported: it both over- and undercounts on real pairs (a
-//! small motion close to a large one in epipolar geometry owns few points uniquely at the large
-//! one's noise level, yet is highly meaningful on the points the large one leaves). Measured
-//! (Hopkins155 first and last frames, n estimated): right on 121 of 155 pairs with this test when it came (118 since the
-//! neighbourhood consensus, BENCHMARKS.md), 76 with
-//! the unique support (BENCHMARKS.md has the other data sets). (The count of meaningful motions of
-//! the sequential a-contrario search, reported in the scores, was measured as a criterion and
-//! undercounts: on near-affine real pairs one F explains several small motions within a few pixels,
-//! so the first motion found is their union.)
+//! outliers) and n is the candidate of lowest score ([`score`]: its answer's labelling energy plus one
+//! F's model cost per motion) among those in which every motion is meaningful on its own ([`alone`]):
+//! a contrario (see [`contrario`](super::contrario)), on the correspondences that no other motion
+//! explains (farther from each other motion than its inlier threshold), with NFA < 1, and it has at
+//! least MIN_OWNED inliers. One motion competes only when no larger candidate also has a consensus
+//! there of at least MIN_OWNED points for every motion ([`choose`]). A near-duplicate of a motion, or
+//! one that only shares another body's noise, explains almost nothing the others leave; a motion
+//! fitted through stray points and the noise tails of the others explains them no better than chance;
+//! a true motion stays meaningful once the others have taken their points. The score alone fails:
+//! n + 1 motions mostly fit better, because near-duplicate motions split a body's noise between them
+//! (measured offline on the candidates' fits: without the model cost it chose n right on 88 of the
+//! 155 Hopkins155 pairs and split 12 of the 14 one-motion AdelaideRMF pairs; with it, it still split
+//! 9 of the 14), so it only ranks the candidates the a-contrario test admits. The unique support (the smallest fraction of a motion's inliers within 3 sigma of it and
+//! beyond 3 sigma of every other) was the criterion before the a-contrario test, at 1/2, and is still
+//! reported: it both over- and undercounts on real pairs (a small motion close to a large one in
+//! epipolar geometry owns few points uniquely at the large one's noise level, yet is highly meaningful
+//! on the points the large one leaves). Measured (Hopkins155 first and last frames, n estimated,
+//! BENCHMARKS.md): right on 130 of 155 pairs at 7.92 % mean error; 118 and 9.63 % for the largest
+//! candidate that passes the a-contrario test with its consensus floor (the rule before); 76 with the
+//! unique support. (The count of meaningful motions of the sequential a-contrario search, reported in
+//! the scores, was measured as a criterion and undercounts: on near-affine real pairs one F explains
+//! several small motions within a few pixels, so the first motion found is their union.)
 
 use crate::deadline::{Deadline, DeadlineExceeded};
 use crate::geometry::nullspace::RowSpectrum;
@@ -34,6 +37,7 @@ use crate::geometry::veronese::Veronese;
 use crate::labels::DEFAULT_MAX_MOTIONS;
 use crate::labels::MAX_MOTIONS;
 use crate::solve_error::SolveError;
+use crate::two_view::choice;
 use crate::two_view::closed_form::multibody::Multibody;
 use crate::two_view::contrario::Background;
 use crate::two_view::fit::Fit;
@@ -42,8 +46,10 @@ use crate::two_view::input::points_needed;
 use crate::two_view::input::points_sampled;
 use crate::two_view::input::Init;
 use crate::two_view::input::TwoViewOptions;
+use crate::two_view::labelling::smooth::Neighbourhood;
 use crate::two_view::problem::try_for_each_embedded_row;
 use crate::two_view::problem::Problem;
+use crate::two_view::selection::starts::model_cost;
 use crate::two_view::solution::CandidateScore;
 use nalgebra::DVector;
 
@@ -144,6 +150,8 @@ impl Evidence {
                 rank: algebraic.map(|a| a.rank),
                 support: None,
                 log10_nfa_alone: None,
+                consensus_alone: None,
+                score: None,
             },
             multibody,
             algebraic,
@@ -196,19 +204,43 @@ pub fn unique_support(problem: &Problem, fit: &Fit) -> f64 {
         .fold(1.0, f64::min)
 }
 
-/// The largest, over motions, log10 NFA of a motion on the correspondences that no other motion
+/// How meaningful a candidate's motions are each on their own: on the correspondences that no other
+/// motion explains (see [`alone`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Alone {
+    /// The largest, over the motions, log10 NFA of a motion there; infinite when a motion has fewer
+    /// than MIN_OWNED inliers (n > 1), or when no point is left to it.
+    pub log10_nfa: f64,
+    /// The smallest, over the motions, a-contrario consensus there (points within the motion's
+    /// a-contrario scale).
+    pub consensus: usize,
+}
+
+impl Alone {
+    /// Every motion meaningful on what the others leave (NFA < 1), each with at least MIN_OWNED
+    /// inliers: a candidate that may be chosen.
+    pub fn is_meaningful(&self) -> bool {
+        self.log10_nfa < MAX_LOG10_NFA_ALONE
+    }
+
+    /// Meaningful, and every motion's consensus there at least MIN_OWNED points: the evidence that
+    /// there is more than one motion at all (see [`choose`]).
+    pub fn is_firm(&self) -> bool {
+        self.is_meaningful() && self.consensus >= MIN_OWNED
+    }
+}
+
+/// Each motion tested on the correspondences that no other motion
 /// explains: those farther from every other motion than its inlier threshold at odds 1
 /// ([`Thresholds::reference`](super::fit::Thresholds); 3 sigma of the fit when rejection is off).
 /// Not each point's own threshold, as the labels have it: with those, n right on 90 and 57 of the
 /// 30 % and 50 % re-paired Hopkins155 pairs against 94 and 64 (the same on the clean pairs and
 /// adelaide_static, BENCHMARKS.md). Each motion is tested on those points alone, as AC-RANSAC tests a
 /// hypothesis, so a motion that only takes the noise of another body or a few stray points is not
-/// meaningful. A motion with fewer than MIN_OWNED inliers, or whose a-contrario consensus on those
-/// points is smaller than MIN_OWNED, scores infinity (as for the inliers: a motion fitted through a
-/// handful of stray points and noise tails fits them well, and a few of them can be meaningful;
-/// measured on Hopkins155 before the rank floor of [`rank`]: n right on 120 of 155 pairs with that
-/// rule, 112 without); a single motion scores its significance on every point.
-pub fn alone_log10_nfa(problem: &Problem, fit: &Fit, background: &Background) -> f64 {
+/// meaningful. A motion with fewer than MIN_OWNED inliers scores infinity (a motion fitted through a
+/// handful of stray points and noise tails fits them well, and a few of them can be meaningful); a
+/// single motion scores its significance on every point.
+pub fn alone(problem: &Problem, fit: &Fit, background: &Background) -> Alone {
     let n = fit.fundamentals.len();
     let d2 = problem.squared_sampson(&fit.fundamentals, 0..problem.len());
     let limits: Vec<f64> = match &fit.thresholds {
@@ -219,22 +251,76 @@ pub fn alone_log10_nfa(problem: &Problem, fit: &Fit, background: &Background) ->
     for j in (0..problem.len()).filter(|&j| !fit.outliers[j]) {
         owned[fit.labels[j]] += 1;
     }
-    let mut worst = f64::NEG_INFINITY;
+    let mut alone = Alone {
+        log10_nfa: f64::NEG_INFINITY,
+        consensus: usize::MAX,
+    };
     for i in 0..n {
-        if n > 1 && owned[i] < MIN_OWNED {
-            return f64::INFINITY;
-        }
         let mut left: Vec<f64> = (0..problem.len())
             .filter(|&j| (0..n).all(|k| k == i || d2[k][j] > limits[k]))
             .map(|j| d2[i][j].sqrt())
             .collect();
         let s = background.significance(&mut left);
-        if n > 1 && s.inliers < MIN_OWNED {
-            return f64::INFINITY;
-        }
-        worst = worst.max(s.log10_nfa);
+        let log10_nfa = if n > 1 && owned[i] < MIN_OWNED {
+            f64::INFINITY
+        } else {
+            s.log10_nfa
+        };
+        // NaN (no point left) counts as not meaningful.
+        alone.log10_nfa = if log10_nfa.is_nan() {
+            f64::INFINITY
+        } else {
+            alone.log10_nfa.max(log10_nfa)
+        };
+        alone.consensus = alone.consensus.min(s.inliers);
     }
-    worst
+    alone
+}
+
+/// A candidate's score for the choice of n: its answer's labelling energy (twice the negative
+/// log-likelihood of its final labels and the spatial prior, as the choice between starts judges
+/// them, [`choice::energy`]) plus one F's GRIC model cost per motion
+/// ([`model_cost`](super::selection::starts::model_cost)).
+pub fn score(
+    problem: &Problem,
+    graph: &Neighbourhood,
+    fit: &Fit,
+    search: &Search,
+    beta: f64,
+) -> f64 {
+    let n = fit.fundamentals.len();
+    choice::energy(problem, graph, fit, search, beta) + n as f64 * model_cost(problem.len())
+}
+
+/// The chosen candidate (an index of `scores`) when n is estimated from fits: the lowest score
+/// ([`score`]) among the candidates whose every motion is meaningful alone ([`Alone::is_meaningful`]);
+/// one motion competes only when no candidate of more is firm ([`Alone::is_firm`]): a single
+/// motion has no boundary for the spatial prior to charge, so it would win against a small true
+/// second body, and a missed motion costs a whole body where a spare one costs the few points it
+/// takes. Each candidate is (n, alone, score); one motion always qualifies when nothing else does.
+/// Returns the chosen index and the margin of the choice: how much lower its score is than the next
+/// eligible candidate's (None when no other is eligible).
+/// Measured on Hopkins155's first and last frames (BENCHMARKS.md): mean error with n estimated 7.92
+/// % against 9.63 for the largest meaningful candidate with a firm consensus, the rule before.
+pub fn choose(candidates: &[(usize, Alone, f64)]) -> (usize, Option<f64>) {
+    let firm = candidates.iter().any(|(n, a, _)| *n > 1 && a.is_firm());
+    let eligible = |&(n, a, _): &(usize, Alone, f64)| {
+        if n == 1 {
+            !firm
+        } else {
+            a.is_meaningful()
+        }
+    };
+    let mut ranked: Vec<usize> = (0..candidates.len())
+        .filter(|&i| eligible(&candidates[i]))
+        .collect();
+    // A stable sort: of equal scores the smaller n wins.
+    ranked.sort_by(|&a, &b| candidates[a].2.total_cmp(&candidates[b].2));
+    match ranked[..] {
+        [] => (0, None),
+        [best] => (best, None),
+        [best, next, ..] => (best, Some(candidates[next].2 - candidates[best].2)),
+    }
 }
 
 fn require_points(n: usize, needed: usize, got: usize) -> Result<(), SolveError> {
@@ -297,5 +383,63 @@ pub fn rank(ascending: &DVector<f64>) -> usize {
     match sharpest {
         Some((ratio, k)) if ratio < RANK_GAP => m - (k + 1),
         _ => m,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Meaningful with the given smallest consensus alone.
+    fn meaningful(consensus: usize) -> Alone {
+        Alone {
+            log10_nfa: -10.0,
+            consensus,
+        }
+    }
+
+    const NOT: Alone = Alone {
+        log10_nfa: f64::INFINITY,
+        consensus: 0,
+    };
+
+    #[test]
+    fn the_lowest_score_among_meaningful_candidates_is_chosen() {
+        // n = 3 scores lowest, but one of its motions is not meaningful: n = 2 wins, by 50 over 4.
+        let c = [
+            (1, meaningful(300), 900.0),
+            (2, meaningful(40), 100.0),
+            (3, NOT, 50.0),
+            (4, meaningful(20), 150.0),
+        ];
+        assert_eq!(choose(&c), (1, Some(50.0)));
+        // A meaningful candidate with a small consensus alone may win on score ...
+        let c = [
+            (1, meaningful(300), 900.0),
+            (2, meaningful(40), 100.0),
+            (3, meaningful(9), 60.0),
+        ];
+        assert_eq!(choose(&c), (2, Some(40.0)));
+    }
+
+    #[test]
+    fn one_motion_competes_only_when_no_larger_candidate_is_firm() {
+        // n = 2 is firm (consensus 40 >= 16): one motion is out, though it scores lower.
+        let c = [(1, meaningful(300), 90.0), (2, meaningful(40), 100.0)];
+        assert_eq!(choose(&c), (1, None));
+        // n = 2 is meaningful but not firm (consensus 9): one motion competes and wins.
+        let c = [(1, meaningful(300), 90.0), (2, meaningful(9), 100.0)];
+        assert_eq!(choose(&c), (0, Some(10.0)));
+        // Nothing but one motion qualifies: the fallback, with no margin.
+        let c = [(1, NOT, 90.0), (2, NOT, 10.0)];
+        assert_eq!(choose(&c), (0, None));
+    }
+
+    #[test]
+    fn firm_needs_meaning_and_the_consensus_floor() {
+        assert!(meaningful(MIN_OWNED).is_firm());
+        assert!(!meaningful(MIN_OWNED - 1).is_firm());
+        assert!(meaningful(MIN_OWNED - 1).is_meaningful());
+        assert!(!NOT.is_meaningful() && !NOT.is_firm());
     }
 }

@@ -37,7 +37,7 @@ pub struct CandidateScore {
     /// Candidate n.
     pub motions: usize,
     /// log10 of the number of false alarms of the n-th motion the robust search found (below 0: it
-    /// is meaningful; reported, the criterion is [`CandidateScore::log10_nfa_alone`]); None when the search did
+    /// is meaningful; reported, the criterion is [`CandidateScore::score`]); None when the search did
     /// not reach n (the (n-1)-th was the last meaningful one, or the search did not run).
     pub log10_nfa: Option<f64>,
     /// Its consensus: correspondences within its a-contrario scale (0 when not reached).
@@ -52,9 +52,17 @@ pub struct CandidateScore {
     /// criterion; None when the candidate was not fitted).
     pub support: Option<f64>,
     /// The largest, over the motions of the robust fit of n motions, log10 NFA of a motion on the
-    /// correspondences no other motion explains (a candidate qualifies below 0, see
-    /// [`motions::alone_log10_nfa`](crate::two_view::motions::alone_log10_nfa); None when the candidate was not fitted).
+    /// correspondences no other motion explains (a candidate may be chosen below 0, see
+    /// [`motions::alone`](crate::two_view::motions::alone); infinite when a motion has fewer than 16
+    /// inliers; None when the candidate was not fitted).
     pub log10_nfa_alone: Option<f64>,
+    /// The smallest, over the motions of the robust fit of n motions, a-contrario consensus on the
+    /// correspondences no other motion explains (None when the candidate was not fitted).
+    pub consensus_alone: Option<usize>,
+    /// The candidate's score: its labelling energy plus one F's model cost per motion (the lowest
+    /// eligible one is chosen, see [`motions::choose`](crate::two_view::motions::choose); None when
+    /// the candidate was not fitted).
+    pub score: Option<f64>,
 }
 
 /// Which evidence decided n.
@@ -64,9 +72,10 @@ pub enum Criterion {
     Given,
     /// A clean rank deficiency of L_n (exact data).
     Rank,
-    /// Every motion meaningful on its own (a contrario, on the correspondences the others leave) in
-    /// the robust fits of the candidates.
-    Support,
+    /// The lowest score (labelling energy plus the motions' model cost) among the candidates whose
+    /// every motion is meaningful on its own, a contrario, on the correspondences the others leave
+    /// ([`motions::choose`](crate::two_view::motions::choose)).
+    Score,
 }
 
 /// How n was chosen.
@@ -78,6 +87,10 @@ pub struct ModelSelection {
     pub criterion: Criterion,
     /// One entry per candidate examined.
     pub scores: Vec<CandidateScore>,
+    /// With [`Criterion::Score`]: how much lower the chosen candidate's score is than the next
+    /// eligible one's (in the energy's units, twice a log-likelihood); None when no other candidate
+    /// was eligible, or n was not chosen by score.
+    pub margin: Option<f64>,
 }
 
 /// The result of a two-view solve. Motions are numbered by first appearance (point 0 has label 0).

@@ -14,7 +14,7 @@ use crate::two_view::{calibrated, choice, motions, solution, translating};
 
 /// The fits on which the candidate numbers of motions are compared when n is estimated: from every
 /// start, as the chosen n is returned. Measured against the single-choice fits with the a-contrario
-/// test of [`motions::alone_log10_nfa`]: n right on 120 against 116 of the 155 Hopkins155 pairs, 11
+/// test of [`motions::alone`] (the rule of that time, the largest candidate that passes it): n right on 120 against 116 of the 155 Hopkins155 pairs, 11
 /// against 10 of 22 KT3DMoSeg pairs, 12 against 10 of 14 adelaide_static pairs, 60 against 59 of 60
 /// synthetic scenes with 40 % wrong matches (with the unique-support fraction, the criterion before,
 /// the single-choice fits were the better ones).
@@ -32,6 +32,7 @@ pub fn solve(
             estimated: false,
             criterion: Criterion::Given,
             scores: Vec::new(),
+            margin: None,
         };
         return Ok(solution::finish(&problem, None, fit, None, given));
     }
@@ -81,12 +82,12 @@ pub fn solve(
         (mb, fit)
     };
     let last = evidence.len() - 1;
-    let (criterion, mb, mut fitted) = if options.motions.is_some() {
+    let (criterion, margin, mb, mut fitted) = if options.motions.is_some() {
         let (mb, fit) = fit_candidate(&mut evidence[0], Choices::Diverse);
-        (Criterion::Given, mb, fit?)
+        (Criterion::Given, None, mb, fit?)
     } else if evidence[last].is_clean(problem.len()) {
         let (mb, fit) = fit_candidate(&mut evidence[last], Choices::Diverse);
-        (Criterion::Rank, mb, fit?)
+        (Criterion::Rank, None, mb, fit?)
     } else {
         // Candidates are compared on their fits from every start (COMPARE), and the chosen one is
         // returned as fitted. Each candidate is fitted on its own (on the thread pool) and read in
@@ -98,27 +99,22 @@ pub fn solve(
         let fitted = parallel::map(&closed_forms, |(n, mb)| {
             let fit = fit_n(mb.as_ref(), *n, COMPARE)?;
             let support = motions::unique_support(&problem, &fit);
-            let alone = motions::alone_log10_nfa(&problem, &fit, &search.background);
-            Ok::<_, SolveError>((fit, support, alone))
+            let alone = motions::alone(&problem, &fit, &search.background);
+            let score = motions::score(&problem, &graph, &fit, &search, options.smoothing);
+            Ok::<_, SolveError>((fit, support, alone, score))
         });
         let mut fits = Vec::with_capacity(evidence.len());
+        let mut judged = Vec::with_capacity(evidence.len());
         for ((e, (_, mb)), outcome) in evidence.iter_mut().zip(closed_forms).zip(fitted) {
-            let (fit, support, alone) = outcome?;
+            let (fit, support, alone, score) = outcome?;
             e.score.support = Some(support);
-            e.score.log10_nfa_alone = Some(alone);
+            e.score.log10_nfa_alone = Some(alone.log10_nfa);
+            e.score.consensus_alone = Some(alone.consensus);
+            e.score.score = Some(score);
+            judged.push((e.score.motions, alone, score));
             fits.push((mb, fit));
         }
-        // One motion always qualifies (the fallback); more only when each is meaningful alone.
-        let best = (0..fits.len())
-            .rev()
-            .find(|&i| {
-                evidence[i].score.motions == 1
-                    || evidence[i]
-                        .score
-                        .log10_nfa_alone
-                        .is_some_and(|v| v < motions::MAX_LOG10_NFA_ALONE)
-            })
-            .unwrap_or(0);
+        let (best, margin) = motions::choose(&judged);
         let (mb, compared) = fits.swap_remove(best);
         let n = evidence[best].score.motions;
         // One motion has one choice: its single-choice fit is already the full one.
@@ -127,7 +123,7 @@ pub fn solve(
         } else {
             compared
         };
-        (Criterion::Support, mb, fit)
+        (Criterion::Score, margin, mb, fit)
     };
     let essentials = match &options.intrinsics {
         Some((k1, k2)) => Some(calibrated::refine_essentials(
@@ -143,6 +139,7 @@ pub fn solve(
         estimated: options.motions.is_none(),
         criterion,
         scores: evidence.into_iter().map(|e| e.score).collect(),
+        margin,
     };
     Ok(solution::finish(
         &problem,
