@@ -740,10 +740,11 @@ components:
             at least 0.5); more_motions (fused-lsa, past that candidate, the largest one whose unique_support
             is at least 0.5 and whose residual is lower by 2x per extra motion: a missed motion merges two
             bodies, which costs more than a spare one); no_distinct_motions (fused-lsa, no candidate of 2 or
-            more motions has unique_support 0.5, so 1); residual_drop (the other methods, the candidate after
-            the largest residual drop of at least 2x, else 1).
+            more motions has unique_support 0.5, so 1); epipolar (fused-lsa, more motions than those rules
+            chose, the lowest epipolar_score among that choice and the larger candidates); residual_drop
+            (the other methods, the candidate after the largest residual drop of at least 2x, else 1).
           type: string
-          enum: [given, exact, separation, more_motions, no_distinct_motions, residual_drop]
+          enum: [given, exact, separation, more_motions, no_distinct_motions, epipolar, residual_drop]
         scores:
           description: >-
             Per candidate n (when estimated): the RMS relative rank-4 residual of its segmentation (for
@@ -772,6 +773,9 @@ components:
                 type: number
                 minimum: 0
                 maximum: 1
+              epipolar_score:
+                description: fused-lsa - the epipolar energy of the candidate's labels over 4 wide frame pairs (per pair and motion a robust F of its tracks seen in both frames, each track costing min(d^2 / sigma^2, 9) + 2 ln sigma at the motion's robust noise level) plus 16 fundamental matrices' model cost per motion (4 per pair against the pairs' mean, 7 ln 4N each); absent when a motion has fewer than 8 tracks seen in both frames of a pair.
+                type: number
     Status:
       type: object
       additionalProperties: false

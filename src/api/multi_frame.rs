@@ -323,6 +323,9 @@ pub enum MotionCriterionDto {
     MoreMotions,
     /// `fused-lsa`: no candidate of two or more motions had distinct motions.
     NoDistinctMotions,
+    /// `fused-lsa`: more motions than the rules above chose, whose labels have the lowest
+    /// `epipolar_score` among that choice and the larger candidates.
+    Epipolar,
     /// The other methods: the largest residual drop of at least 2x, else 1.
     ResidualDrop,
 }
@@ -336,6 +339,7 @@ impl From<crate::multi_frame::Criterion> for MotionCriterionDto {
             C::Separation => Self::Separation,
             C::MoreMotions => Self::MoreMotions,
             C::NoDistinctMotions => Self::NoDistinctMotions,
+            C::Epipolar => Self::Epipolar,
             C::ResidualDrop => Self::ResidualDrop,
         }
     }
@@ -358,6 +362,11 @@ pub struct MotionScoreDto {
     /// other motion rejects.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub unique_support: Option<f64>,
+    /// `fused-lsa`: the epipolar energy of the candidate's labels over a few wide frame pairs (one
+    /// robust F per motion and pair) plus its motions' model cost; absent when some motion has fewer
+    /// than 8 tracks seen in both frames of a pair.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub epipolar_score: Option<f64>,
 }
 
 fn rows3x4(m: &Matrix3x4<f64>) -> Rows3x4 {
@@ -409,6 +418,7 @@ impl MultiFrameResponse {
                         eigenvalues: c.split.map(|s| s.eigenvalues),
                         separation: c.split.map(|s| s.separation),
                         unique_support: c.split.map(|s| s.unique_support),
+                        epipolar_score: c.epipolar.filter(|v| v.is_finite()),
                     })
                     .collect(),
             },

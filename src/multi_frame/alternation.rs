@@ -21,7 +21,13 @@ pub(crate) fn run(
     options: &MultiFrameOptions,
     factorize_affine: bool,
 ) -> Result<(Segmentation, Vec<Factorization>), SolveError> {
-    run_with(data, options, factorize_affine, |_, _| Ok(None))
+    run_with(
+        data,
+        options,
+        factorize_affine,
+        |_, _| Ok(None),
+        |_, _| None,
+    )
 }
 
 /// [`run`], where, when n is estimated (the candidates on the thread pool, [`motions::estimate`]),
@@ -29,7 +35,8 @@ pub(crate) fn run(
 /// relabelled candidate is factorised with its new labels, and its residual is the lower of the two
 /// segmentations': each is a rank-4 fit of n groups, and each misleads alone (the alternation can
 /// stall in a poor segmentation at a large n; the relabelled groups, factorised from scratch, can
-/// fit worse than the alternation's on real sequences).
+/// fit worse than the alternation's on real sequences). `epipolar` may score each candidate's final
+/// labels ([`super::epipolar::score`], `fused-lsa`).
 pub(crate) fn run_with(
     data: &Normalized,
     options: &MultiFrameOptions,
@@ -37,6 +44,7 @@ pub(crate) fn run_with(
     relabel: impl Fn(usize, &[Factorization]) -> Result<Option<(Vec<usize>, Split)>, SolveError>
         + Sync
         + Send,
+    epipolar: impl Fn(&[usize], usize) -> Option<f64> + Sync + Send,
 ) -> Result<(Segmentation, Vec<Factorization>), SolveError> {
     if let Some(n) = options.motions {
         let evidence = motions::given(n, data.len())?;
@@ -66,6 +74,7 @@ pub(crate) fn run_with(
                 motions: n,
                 residual,
                 split,
+                epipolar: epipolar(&result.0.labels, n),
             };
             Ok((score, result))
         })?;

@@ -28,7 +28,7 @@ use super::options::MultiFrameOptions;
 use super::solution::rejected;
 use super::solution::Segmentation;
 use super::sturm_triggs::Factorization;
-use super::{lsa, neighbour_fill, outliers, pairwise, preference, spectral};
+use super::{epipolar, lsa, neighbour_fill, outliers, pairwise, preference, spectral};
 use crate::solve_error::SolveError;
 use nalgebra::DMatrix;
 
@@ -59,7 +59,7 @@ fn fused(
     let data = Normalized::new(&filled)?;
     let (seed, deadline) = (options.seed, &options.deadline);
     if options.motions.is_none() {
-        let (segmentation, facts) = run_with(&data, options, true, |n, facts| {
+        let relabel = |n, facts: &[Factorization]| {
             let Some(affinity) = affinity(input, &data, facts, n, options)? else {
                 return Ok(None);
             };
@@ -70,7 +70,9 @@ fn fused(
             let support = outliers::unique_support(&data, observed, &labels, n, deadline)?;
             let least = support.iter().copied().fold(f64::INFINITY, f64::min);
             Ok(Some((labels, Split::new(values[n - 1], values[n], least))))
-        })?;
+        };
+        let judge = |labels: &[usize], n| Some(epipolar::score(&input.frames, labels, n));
+        let (segmentation, facts) = run_with(&data, options, true, relabel, judge)?;
         return Ok((segmentation, facts, data));
     }
     let (mut segmentation, facts) = run(&data, options, true)?;

@@ -43,7 +43,9 @@ mod neighbour_fill;
 pub mod pairwise;
 mod preference;
 
-// After a segmentation: n, and the outlier trajectories.
+// After a segmentation: n (with the epipolar energy that judges the candidates), and the outlier
+// trajectories.
+pub mod epipolar;
 mod motions;
 pub mod outliers;
 

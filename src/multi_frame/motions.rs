@@ -13,7 +13,10 @@
 //!   Then the largest candidate with more motions, if any, whose motions are distinct too and whose
 //!   residual is lower by [`MIN_DROP`] per extra motion: the eigengap favours the coarser split when
 //!   two of three bodies move alike, and a motion missed merges two bodies (a third of the points),
-//!   which costs more than a spare one.
+//!   which costs more than a spare one. Last, a larger candidate still wins when its labels' epipolar
+//!   score ([`super::epipolar::score`]: one robust F per motion over a few wide frame pairs, plus a
+//!   model cost per motion) is the lowest among the chosen candidate and the larger ones
+//!   ([`fewer_than_fit`]).
 //! - the other methods (and `fused-lsa` when no frame pair has enough tracks for its affinity) use
 //!   the drop of the residual: n is the candidate with the largest drop e(n-1) / e(n), if that drop is
 //!   at least [`MIN_DROP`]; otherwise 1.
@@ -46,6 +49,9 @@ pub struct MotionScore {
     pub residual: f64,
     /// How the fused affinity splits into n motions (`fused-lsa`, n >= 2, when it was built).
     pub split: Option<Split>,
+    /// The epipolar score of the n-motion labels ([`super::epipolar::score`]; `fused-lsa`):
+    /// infinite when some motion has too few tracks in a frame pair.
+    pub epipolar: Option<f64>,
 }
 
 /// How an affinity splits into n groups, and how distinct the n motions are.
@@ -84,6 +90,9 @@ pub enum Criterion {
     MoreMotions,
     /// `fused-lsa`: no candidate of 2 or more motions had distinct motions, so 1.
     NoDistinctMotions,
+    /// `fused-lsa`: more motions than the split rules chose, whose labels' epipolar energy plus its
+    /// motions' model cost is the lowest ([`fewer_than_fit`]).
+    Epipolar,
     /// The other methods: the largest residual drop of at least [`MIN_DROP`], else 1.
     ResidualDrop,
 }
@@ -182,7 +191,10 @@ fn by_split(scores: &[MotionScore]) -> Option<(usize, Criterion)> {
         .filter(|(_, split)| split.unique_support >= MIN_UNIQUE_SUPPORT)
         .max_by(|a, b| a.1.separation.total_cmp(&b.1.separation));
     let Some((chosen, _)) = best else {
-        return Some((1, Criterion::NoDistinctMotions));
+        let n = fewer_than_fit(scores, 1);
+        return Some(n.map_or((1, Criterion::NoDistinctMotions), |m| {
+            (m, Criterion::Epipolar)
+        }));
     };
     let n = scores
         .iter()
@@ -195,7 +207,25 @@ fn by_split(scores: &[MotionScore]) -> Option<(usize, Criterion)> {
     } else {
         Criterion::Separation
     };
-    Some((n, criterion))
+    Some(fewer_than_fit(scores, n).map_or((n, criterion), |m| (m, Criterion::Epipolar)))
+}
+
+/// A candidate with more motions than `chosen` whose labels the tracks' epipolar geometry favours:
+/// the lowest epipolar score (energy plus model cost, [`super::epipolar::score`]) among `chosen` and
+/// the larger candidates, when that is not `chosen` (None
+/// otherwise, or when the energies were not computed). The split rules see the affinity; a missed
+/// motion leaves two bodies under one label whose tracks no single F per frame pair explains (a
+/// third of the points of a 3-motion scene mislabelled), while a body split in two gains only its
+/// noise. Measured on Hopkins155 (BENCHMARKS.md, "Number of motions estimated").
+fn fewer_than_fit(scores: &[MotionScore], chosen: usize) -> Option<usize> {
+    let base = scores[chosen - 1].epipolar?;
+    scores
+        .iter()
+        .filter(|s| s.motions > chosen)
+        .filter_map(|s| s.epipolar.map(|v| (s.motions, v)))
+        .filter(|&(_, v)| v < base)
+        .min_by(|a, b| a.1.total_cmp(&b.1))
+        .map(|(n, _)| n)
 }
 
 /// Whether `more` (more motions than `chosen`) is worth its motions although its affinity separates
@@ -245,13 +275,23 @@ mod tests {
             motions,
             residual,
             split: None,
+            epipolar: None,
         }
     }
 
     /// The n chosen among candidates 1..=4: n = 1 with residual `one` and no split, n = 2, 3, 4 with
     /// (lambda_n, lambda_n+1, unique support, residual) from `cands`.
     fn chosen(one: f64, cands: [(f64, f64, f64, f64); 3]) -> usize {
-        estimate(100, 4, |n| {
+        chosen_with(one, cands, [None; 4]).0
+    }
+
+    /// [`chosen`] with each candidate's epipolar score, and the criterion.
+    fn chosen_with(
+        one: f64,
+        cands: [(f64, f64, f64, f64); 3],
+        epipolar: [Option<f64>; 4],
+    ) -> (usize, Criterion) {
+        let (evidence, n) = estimate(100, 4, |n| {
             let (split, residual) = match n {
                 1 => (None, one),
                 _ => {
@@ -263,11 +303,40 @@ mod tests {
                 motions: n,
                 residual,
                 split,
+                epipolar: epipolar[n - 1],
             };
             Ok((score, n))
         })
-        .unwrap()
-        .1
+        .unwrap();
+        assert_eq!(evidence.motions, n);
+        (n, evidence.criterion)
+    }
+
+    #[test]
+    fn more_motions_when_their_epipolar_score_is_lower() {
+        // The split rules choose 2 (largest separation, distinct motions; n = 3's residual drop is
+        // too small for more_motions).
+        let cands = [
+            (0.9, 0.1, 0.9, 1e-3),
+            (0.95, 0.9, 0.9, 0.8e-3),
+            (0.95, 0.9, 0.9, 0.7e-3),
+        ];
+        assert_eq!(chosen(1.0, cands), 2);
+        // 3 scores lowest among 2, 3, 4: it wins.
+        let e = [Some(0.0), Some(-100.0), Some(-300.0), Some(-200.0)];
+        assert_eq!(chosen_with(1.0, cands, e), (3, Criterion::Epipolar));
+        // Nothing past 2 scores lower than 2: the split rules' answer stands; and fewer motions are
+        // never taken, however they score.
+        let e = [Some(-900.0), Some(-100.0), Some(-50.0), Some(f64::INFINITY)];
+        assert_eq!(chosen_with(1.0, cands, e), (2, Criterion::Separation));
+        // No distinct motions at all (unique support 0.1): 1, unless a larger candidate scores lower.
+        let alike = cands.map(|(a, b, _, r)| (a, b, 0.1, r));
+        let e = [Some(0.0), Some(10.0), Some(-5.0), None];
+        assert_eq!(chosen_with(1.0, alike, e), (3, Criterion::Epipolar));
+        assert_eq!(
+            chosen_with(1.0, alike, [None; 4]),
+            (1, Criterion::NoDistinctMotions)
+        );
     }
 
     #[test]
