@@ -745,6 +745,10 @@ components:
             (the other methods, the candidate after the largest residual drop of at least 2x, else 1).
           type: string
           enum: [given, exact, separation, more_motions, no_distinct_motions, epipolar, residual_drop]
+        margin:
+          description: fused-lsa - how much lower the chosen candidate's epipolar_score is than the next lowest among those it was compared with (the split rules' choice and the larger candidates) - the larger, the surer; absent when fewer than two finite scores were compared.
+          type: number
+          minimum: 0
         scores:
           description: >-
             Per candidate n (when estimated): the RMS relative rank-4 residual of its segmentation (for

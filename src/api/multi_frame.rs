@@ -306,6 +306,11 @@ pub struct MultiFrameModelSelection {
     /// `fused-lsa`, the lower of its `seginit-lsa` step's and its answer's), and for `fused-lsa` how its fused affinity
     /// splits; `criterion` says which rule chose among them.
     pub scores: Vec<MotionScoreDto>,
+    /// `fused-lsa`: how much lower the chosen candidate's `epipolar_score` is than the next lowest
+    /// among those it was compared with (the split rules' choice and the larger candidates): the
+    /// larger, the surer; absent when fewer than two finite scores were compared.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub margin: Option<f64>,
 }
 
 /// `model_selection.criterion` of a multi-frame answer: which rule decided n.
@@ -421,6 +426,7 @@ impl MultiFrameResponse {
                         epipolar_score: c.epipolar.filter(|v| v.is_finite()),
                     })
                     .collect(),
+                margin: seg.evidence.margin,
             },
             timings_ms: Timings { total: total_ms },
         }

@@ -106,6 +106,10 @@ pub struct MotionEvidence {
     pub criterion: Criterion,
     /// One entry per candidate examined (empty when n was given).
     pub scores: Vec<MotionScore>,
+    /// How much lower the chosen candidate's epipolar score is than the next lowest among those the
+    /// epipolar score compared (the split rules' choice and the larger candidates, [`fewer_than_fit`]):
+    /// the larger, the surer; None when it compared fewer than two finite scores.
+    pub margin: Option<f64>,
 }
 
 impl MotionEvidence {
@@ -116,6 +120,7 @@ impl MotionEvidence {
             motions: n,
             criterion: Criterion::Exact,
             scores: Vec::new(),
+            margin: None,
         }
     }
 
@@ -133,6 +138,7 @@ pub fn given(n: usize, points: usize) -> Result<MotionEvidence, SolveError> {
         motions: n,
         criterion: Criterion::Given,
         scores: Vec::new(),
+        margin: None,
     })
 }
 
@@ -164,24 +170,27 @@ pub fn estimate<R: Send>(
         }
     }
     let exact = scores.last().is_some_and(|s| s.residual < EXACT);
-    let (motions, criterion) = if exact {
-        (scores.len(), Criterion::Exact)
+    let (motions, criterion, margin) = if exact {
+        (scores.len(), Criterion::Exact, None)
     } else {
-        by_split(&scores).unwrap_or_else(|| (by_residual_drop(&scores), Criterion::ResidualDrop))
+        by_split(&scores)
+            .unwrap_or_else(|| (by_residual_drop(&scores), Criterion::ResidualDrop, None))
     };
     let chosen = kept.swap_remove(motions - 1);
     let evidence = MotionEvidence {
         motions,
         criterion,
         scores,
+        margin,
     };
     Ok((evidence, chosen))
 }
 
 /// The candidate of largest separation among those whose every motion has unique support of at
 /// least [`MIN_UNIQUE_SUPPORT`] (1 when none has), or the largest candidate past it that is worth
-/// its extra motions ([`more_motions`]). None when no candidate has a split.
-fn by_split(scores: &[MotionScore]) -> Option<(usize, Criterion)> {
+/// its extra motions ([`more_motions`]), or a larger one still by the epipolar score
+/// ([`fewer_than_fit`], whose margin is returned). None when no candidate has a split.
+fn by_split(scores: &[MotionScore]) -> Option<(usize, Criterion, Option<f64>)> {
     if scores.iter().all(|s| s.split.is_none()) {
         return None;
     }
@@ -191,10 +200,7 @@ fn by_split(scores: &[MotionScore]) -> Option<(usize, Criterion)> {
         .filter(|(_, split)| split.unique_support >= MIN_UNIQUE_SUPPORT)
         .max_by(|a, b| a.1.separation.total_cmp(&b.1.separation));
     let Some((chosen, _)) = best else {
-        let n = fewer_than_fit(scores, 1);
-        return Some(n.map_or((1, Criterion::NoDistinctMotions), |m| {
-            (m, Criterion::Epipolar)
-        }));
+        return Some(judged(scores, 1, Criterion::NoDistinctMotions));
     };
     let n = scores
         .iter()
@@ -207,25 +213,50 @@ fn by_split(scores: &[MotionScore]) -> Option<(usize, Criterion)> {
     } else {
         Criterion::Separation
     };
-    Some(fewer_than_fit(scores, n).map_or((n, criterion), |m| (m, Criterion::Epipolar)))
+    Some(judged(scores, n, criterion))
+}
+
+/// `chosen` by `criterion`, or the larger candidate the epipolar score prefers, with the margin.
+fn judged(
+    scores: &[MotionScore],
+    chosen: usize,
+    criterion: Criterion,
+) -> (usize, Criterion, Option<f64>) {
+    let (n, margin) = fewer_than_fit(scores, chosen);
+    let criterion = if n > chosen {
+        Criterion::Epipolar
+    } else {
+        criterion
+    };
+    (n, criterion, margin)
 }
 
 /// A candidate with more motions than `chosen` whose labels the tracks' epipolar geometry favours:
 /// the lowest epipolar score (energy plus model cost, [`super::epipolar::score`]) among `chosen` and
-/// the larger candidates, when that is not `chosen` (None
-/// otherwise, or when the energies were not computed). The split rules see the affinity; a missed
+/// the larger candidates (`chosen` when the energies were not computed), and the margin of that
+/// choice ([`MotionEvidence::margin`]). The split rules see the affinity; a missed
 /// motion leaves two bodies under one label whose tracks no single F per frame pair explains (a
 /// third of the points of a 3-motion scene mislabelled), while a body split in two gains only its
 /// noise. Measured on Hopkins155 (BENCHMARKS.md, "Number of motions estimated").
-fn fewer_than_fit(scores: &[MotionScore], chosen: usize) -> Option<usize> {
-    let base = scores[chosen - 1].epipolar?;
-    scores
-        .iter()
-        .filter(|s| s.motions > chosen)
-        .filter_map(|s| s.epipolar.map(|v| (s.motions, v)))
-        .filter(|&(_, v)| v < base)
-        .min_by(|a, b| a.1.total_cmp(&b.1))
-        .map(|(n, _)| n)
+fn fewer_than_fit(scores: &[MotionScore], chosen: usize) -> (usize, Option<f64>) {
+    let Some(base) = scores[chosen - 1].epipolar else {
+        return (chosen, None);
+    };
+    let mut compared: Vec<(usize, f64)> = std::iter::once((chosen, base))
+        .chain(
+            scores
+                .iter()
+                .filter(|s| s.motions > chosen)
+                .filter_map(|s| s.epipolar.map(|v| (s.motions, v))),
+        )
+        .collect();
+    // A stable sort: of equal scores `chosen` (first) wins.
+    compared.sort_by(|a, b| a.1.total_cmp(&b.1));
+    let margin = compared
+        .get(1)
+        .map(|next| next.1 - compared[0].1)
+        .filter(|m| m.is_finite());
+    (compared[0].0, margin)
 }
 
 /// Whether `more` (more motions than `chosen`) is worth its motions although its affinity separates
@@ -290,7 +321,7 @@ mod tests {
         one: f64,
         cands: [(f64, f64, f64, f64); 3],
         epipolar: [Option<f64>; 4],
-    ) -> (usize, Criterion) {
+    ) -> (usize, Criterion, Option<f64>) {
         let (evidence, n) = estimate(100, 4, |n| {
             let (split, residual) = match n {
                 1 => (None, one),
@@ -309,7 +340,7 @@ mod tests {
         })
         .unwrap();
         assert_eq!(evidence.motions, n);
-        (n, evidence.criterion)
+        (n, evidence.criterion, evidence.margin)
     }
 
     #[test]
@@ -324,18 +355,27 @@ mod tests {
         assert_eq!(chosen(1.0, cands), 2);
         // 3 scores lowest among 2, 3, 4: it wins.
         let e = [Some(0.0), Some(-100.0), Some(-300.0), Some(-200.0)];
-        assert_eq!(chosen_with(1.0, cands, e), (3, Criterion::Epipolar));
+        assert_eq!(
+            chosen_with(1.0, cands, e),
+            (3, Criterion::Epipolar, Some(100.0))
+        );
         // Nothing past 2 scores lower than 2: the split rules' answer stands; and fewer motions are
         // never taken, however they score.
         let e = [Some(-900.0), Some(-100.0), Some(-50.0), Some(f64::INFINITY)];
-        assert_eq!(chosen_with(1.0, cands, e), (2, Criterion::Separation));
+        assert_eq!(
+            chosen_with(1.0, cands, e),
+            (2, Criterion::Separation, Some(50.0))
+        );
         // No distinct motions at all (unique support 0.1): 1, unless a larger candidate scores lower.
         let alike = cands.map(|(a, b, _, r)| (a, b, 0.1, r));
         let e = [Some(0.0), Some(10.0), Some(-5.0), None];
-        assert_eq!(chosen_with(1.0, alike, e), (3, Criterion::Epipolar));
+        assert_eq!(
+            chosen_with(1.0, alike, e),
+            (3, Criterion::Epipolar, Some(5.0))
+        );
         assert_eq!(
             chosen_with(1.0, alike, [None; 4]),
-            (1, Criterion::NoDistinctMotions)
+            (1, Criterion::NoDistinctMotions, None)
         );
     }
 
