@@ -239,7 +239,7 @@ fn judged(
 /// third of the points of a 3-motion scene mislabelled), while a body split in two gains only its
 /// noise. Measured on Hopkins155 (BENCHMARKS.md, "Number of motions estimated").
 fn fewer_than_fit(scores: &[MotionScore], chosen: usize) -> (usize, Option<f64>) {
-    let Some(base) = scores[chosen - 1].epipolar else {
+    let Some(base) = scores[chosen - 1].epipolar.filter(|v| !v.is_nan()) else {
         return (chosen, None);
     };
     let mut compared: Vec<(usize, f64)> = std::iter::once((chosen, base))
@@ -247,7 +247,8 @@ fn fewer_than_fit(scores: &[MotionScore], chosen: usize) -> (usize, Option<f64>)
             scores
                 .iter()
                 .filter(|s| s.motions > chosen)
-                .filter_map(|s| s.epipolar.map(|v| (s.motions, v))),
+                .filter_map(|s| s.epipolar.map(|v| (s.motions, v)))
+                .filter(|(_, v)| !v.is_nan()),
         )
         .collect();
     // A stable sort: of equal scores `chosen` (first) wins.
