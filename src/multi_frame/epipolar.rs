@@ -102,20 +102,18 @@ fn robust_fundamental(x1: &[Vector2<f64>], x2: &[Vector2<f64>]) -> Option<Matrix
     let t1 = normalize::hartley(x1).ok()?;
     let t2 = normalize::hartley(x2).ok()?;
     let (y1, y2) = (normalize::apply_all(&t1, x1), normalize::apply_all(&t2, x2));
-    let fit = |weights: Option<&[f64]>| {
-        let scaled: Vec<Vector3<f64>> = match weights {
-            Some(w) => y1.iter().zip(w).map(|(y, w)| y * w.sqrt()).collect(),
-            None => y1.clone(),
-        };
+    // Each row of the linear system scaled by sqrt(weight), through the view-1 point.
+    let fit = |weights: &[f64]| {
+        let scaled: Vec<Vector3<f64>> = y1.iter().zip(weights).map(|(y, w)| y * w.sqrt()).collect();
         let f = project_rank2(&linear_fundamental(&scaled, &y2));
         normalize::denormalize_fundamental(&f, &t1, &t2)
     };
-    let mut f = fit(None);
+    let mut f = fit(&vec![1.0; x1.len()]);
     for _ in 0..ROUNDS {
         let d = distances(&f, x1, x2);
         let s2 = noise_sigma(&d).powi(2);
         let weights: Vec<f64> = d.iter().map(|d| 1.0 / (1.0 + d * d / s2)).collect();
-        f = fit(Some(&weights));
+        f = fit(&weights);
     }
     f.iter().all(|v| v.is_finite()).then_some(f)
 }

@@ -16,7 +16,7 @@
 //!   which costs more than a spare one. Last, a larger candidate still wins when its labels' epipolar
 //!   score ([`super::epipolar::score`]: one robust F per motion over a few wide frame pairs, plus a
 //!   model cost per motion) is the lowest among the chosen candidate and the larger ones
-//!   ([`fewer_than_fit`]).
+//!   ([`by_epipolar_score`]).
 //! - the other methods (and `fused-lsa` when no frame pair has enough tracks for its affinity) use
 //!   the drop of the residual: n is the candidate with the largest drop e(n-1) / e(n), if that drop is
 //!   at least [`MIN_DROP`]; otherwise 1.
@@ -91,7 +91,7 @@ pub enum Criterion {
     /// `fused-lsa`: no candidate of 2 or more motions had distinct motions, so 1.
     NoDistinctMotions,
     /// `fused-lsa`: more motions than the split rules chose, whose labels' epipolar energy plus its
-    /// motions' model cost is the lowest ([`fewer_than_fit`]).
+    /// motions' model cost is the lowest ([`by_epipolar_score`]).
     Epipolar,
     /// The other methods: the largest residual drop of at least [`MIN_DROP`], else 1.
     ResidualDrop,
@@ -107,7 +107,7 @@ pub struct MotionEvidence {
     /// One entry per candidate examined (empty when n was given).
     pub scores: Vec<MotionScore>,
     /// How much lower the chosen candidate's epipolar score is than the next lowest among those the
-    /// epipolar score compared (the split rules' choice and the larger candidates, [`fewer_than_fit`]):
+    /// epipolar score compared (the split rules' choice and the larger candidates, [`by_epipolar_score`]):
     /// the larger, the surer; None when it compared fewer than two finite scores.
     pub margin: Option<f64>,
 }
@@ -189,7 +189,7 @@ pub fn estimate<R: Send>(
 /// The candidate of largest separation among those whose every motion has unique support of at
 /// least [`MIN_UNIQUE_SUPPORT`] (1 when none has), or the largest candidate past it that is worth
 /// its extra motions ([`more_motions`]), or a larger one still by the epipolar score
-/// ([`fewer_than_fit`], whose margin is returned). None when no candidate has a split.
+/// ([`by_epipolar_score`], whose margin is returned). None when no candidate has a split.
 fn by_split(scores: &[MotionScore]) -> Option<(usize, Criterion, Option<f64>)> {
     if scores.iter().all(|s| s.split.is_none()) {
         return None;
@@ -222,7 +222,7 @@ fn judged(
     chosen: usize,
     criterion: Criterion,
 ) -> (usize, Criterion, Option<f64>) {
-    let (n, margin) = fewer_than_fit(scores, chosen);
+    let (n, margin) = by_epipolar_score(scores, chosen);
     let criterion = if n > chosen {
         Criterion::Epipolar
     } else {
@@ -238,7 +238,7 @@ fn judged(
 /// motion leaves two bodies under one label whose tracks no single F per frame pair explains (a
 /// third of the points of a 3-motion scene mislabelled), while a body split in two gains only its
 /// noise. Measured on Hopkins155 (BENCHMARKS.md, "Number of motions estimated").
-fn fewer_than_fit(scores: &[MotionScore], chosen: usize) -> (usize, Option<f64>) {
+fn by_epipolar_score(scores: &[MotionScore], chosen: usize) -> (usize, Option<f64>) {
     let Some(base) = scores[chosen - 1].epipolar.filter(|v| !v.is_nan()) else {
         return (chosen, None);
     };
