@@ -440,6 +440,7 @@ components:
         T1: {$ref: '#/components/schemas/Matrix3'}
         T2: {$ref: '#/components/schemas/Matrix3'}
     ModelSelection:
+      description: How n was chosen. Above 4000 correspondences n, the starts and their refinement are found on a seeded sample of 1000 of them, and every correspondence is labelled after; the scores (consensus, inliers, energies) are then the sample's, weak_motions counts every correspondence.
       type: object
       additionalProperties: false
       required: [estimated, criterion, scores, weak_motions]
@@ -500,7 +501,7 @@ components:
           description: The labelling energy of the candidate's answer (twice the negative log-likelihood of its labels, each motion at its own noise level, plus the spatial prior) plus one fundamental matrix's GRIC model cost (7 ln 4N) per motion; with criterion score the lowest eligible candidate is chosen. Absent when n was not fitted.
           type: number
     Refinement:
-      description: What the optimal refinement did; absent when options.refine is false.
+      description: What the optimal refinement did; absent when options.refine is false. Above 4000 correspondences the refinement ran on the sample n was chosen on (see ModelSelection), its costs are the sample's, and labelled_cost_px2 is over every correspondence after the per-motion refits.
       type: object
       additionalProperties: false
       required: [iterations, initial_cost_px2, final_cost_px2, labelled_cost_px2]

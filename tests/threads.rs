@@ -22,13 +22,14 @@ fn example(name: &str, estimate: bool) -> Vec<u8> {
     serde_json::to_vec(&request).unwrap()
 }
 
-/// 3000 matches of 2 motions at 0.5 px, 40 % of them re-paired (as `multibody synth two-view
-/// --motions 2 --points 1800 --noise 0.5 --outliers 0.4 --give-motions` makes them): more than the
-/// 1000 the hypotheses are scored on.
-fn contaminated_pair() -> Vec<u8> {
+/// `matches` matches of 2 motions at 0.5 px, 40 % of them re-paired (as `multibody synth two-view
+/// --motions 2 --points 0.6N --noise 0.5 --outliers 0.4 --give-motions` makes them): 3000 is more than
+/// the 1000 the hypotheses are scored on, 6000 more than the 4000 above which the motions are found on
+/// a sample.
+fn contaminated_pair(matches: usize) -> Vec<u8> {
     let spec = SceneSpec {
         motions: 2,
-        points_per_motion: 900,
+        points_per_motion: matches * 3 / 10,
         noise_px: 0.5,
         seed: 0,
         ..SceneSpec::default()
@@ -36,7 +37,7 @@ fn contaminated_pair() -> Vec<u8> {
     let data = Contaminated::generate(&spec, 0.4, OutlierKind::Repaired);
     let xy = |v: &[nalgebra::Vector2<f64>]| v.iter().map(|p| [p.x, p.y]).collect::<Vec<_>>();
     let request = serde_json::json!({"x1": xy(&data.x1), "x2": xy(&data.x2), "motions": 2});
-    assert_eq!(data.x1.len(), 3000);
+    assert_eq!(data.x1.len(), matches);
     serde_json::to_vec(&request).unwrap()
 }
 
@@ -102,7 +103,8 @@ fn a_two_view_request_has_the_same_answer_on_1_and_4_threads() {
             example("hopkins155_cars1_two_view.json", true),
         ),
         ("two_view.json", example("two_view.json", false)),
-        ("3000 matches", contaminated_pair()),
+        ("3000 matches", contaminated_pair(3000)),
+        ("6000 matches, solved on a sample", contaminated_pair(6000)),
     ] {
         let one = solved(&body, 1, api::two_view::run);
         let four = solved(&body, 4, api::two_view::run);

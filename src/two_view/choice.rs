@@ -16,7 +16,7 @@ use crate::two_view::labelling::thresholds::Tails;
 use crate::two_view::noise::{motion_sigma, CAP};
 use crate::two_view::problem::Problem;
 use crate::two_view::refine::cost::MultibodyCost;
-use crate::two_view::refine::{refine, RefineOptions};
+use crate::two_view::refine::{refine, RefineOptions, Refinement};
 use crate::two_view::selection::starts::{self, Choices, Handicapped};
 use nalgebra::Matrix3;
 
@@ -182,7 +182,7 @@ fn threshold(options: &TwoViewOptions, scale_px: Option<f64>) -> Option<f64> {
 }
 
 /// Refine a start (when asked): the multibody refinement (truncated Cauchy loss at the threshold),
-/// then relabelling (with the outlier label when rejecting) and per-motion refits.
+/// then relabelling (with the outlier label when rejecting) and per-motion refits ([`settle`]).
 fn refine_start(
     problem: &Problem,
     graph: &Neighbourhood,
@@ -197,27 +197,90 @@ fn refine_start(
             .scale_px(start.len())
             .or_else(|| start_scale(search, problem, &start)),
     );
-    let model = MultibodyCost::new(problem, tau);
     let settings = RefineOptions {
         outlier_threshold_px: tau,
         ..RefineOptions::default()
     };
-    let (fundamentals, labelled, refinement) = if options.refine {
-        let r = refine(problem, &start, &settings, &options.deadline)?;
-        let (fs, labelled) =
-            relabel_and_refit(problem, graph, r.fundamentals.clone(), search, options)?;
-        (fs, labelled, Some(r))
+    let refinement = if options.refine {
+        Some(refine(problem, &start, &settings, &options.deadline)?)
+    } else {
+        None
+    };
+    let fundamentals = match &refinement {
+        Some(r) => r.fundamentals.clone(),
+        None => start,
+    };
+    let found = Found {
+        fundamentals,
+        refinement,
+        kind,
+    };
+    settle(problem, graph, found, tau, search, options)
+}
+
+/// Motions to label: their F's, the record of their refinement and the start they came from.
+pub(crate) struct Found {
+    /// Pixel F_i.
+    pub fundamentals: Vec<Matrix3<f64>>,
+    /// What their refinement did (None when refinement is off).
+    pub refinement: Option<Refinement>,
+    /// The start they came from.
+    pub kind: Start,
+}
+
+/// The motions `found` relabelled and refitted per motion ([`relabel_and_refit`]; labelled only,
+/// without refinement), and their record's labelled cost at the robust scale `tau`.
+fn settle(
+    problem: &Problem,
+    graph: &Neighbourhood,
+    found: Found,
+    tau: Option<f64>,
+    search: &Search,
+    options: &TwoViewOptions,
+) -> Result<Fit, SolveError> {
+    let Found {
+        fundamentals,
+        refinement,
+        kind,
+    } = found;
+    let (fundamentals, labelled) = if options.refine {
+        relabel_and_refit(problem, graph, fundamentals, search, options)?
     } else {
         let beta = smoothing(options);
-        let labelled = label(problem, graph, &start, search, beta, Tails::Light, options);
-        (start, labelled, None)
+        let labelled = label(
+            problem,
+            graph,
+            &fundamentals,
+            search,
+            beta,
+            Tails::Light,
+            options,
+        );
+        (fundamentals, labelled)
     };
     let mut fit = labelled_fit(problem, fundamentals, labelled, refinement, kind);
     if let Some(r) = fit.refinement.as_mut() {
+        let model = MultibodyCost::new(problem, tau);
         let own = &fit.residuals_px;
         r.labelled_cost_px2 =
             own.iter().map(|d| model.loss(d * d)).sum::<f64>() / own.len().max(1) as f64;
     }
+    Ok(fit)
+}
+
+/// The answer of motions found elsewhere (on a sample of `problem`'s matches,
+/// [`crate::two_view::sampled`]): relabelled and refitted per motion on every match as a refined
+/// start is, then given their final labels.
+pub(crate) fn answer_found(
+    problem: &Problem,
+    graph: &Neighbourhood,
+    found: Found,
+    search: &Search,
+    options: &TwoViewOptions,
+) -> Result<Fit, SolveError> {
+    let tau = threshold(options, start_scale(search, problem, &found.fundamentals));
+    let mut fit = settle(problem, graph, found, tau, search, options)?;
+    final_labels(problem, graph, &mut fit, search, options);
     Ok(fit)
 }
 

@@ -37,6 +37,9 @@ pub mod calibrated;
 pub mod motions;
 pub mod solution;
 
+// 8. Large problems: the motions found on a sample, every match labelled at the end.
+pub mod sampled;
+
 // Bodies that only translate (`motion_model: translation`): the robust closed form, instead of
 // stages 2-7.
 pub mod translating;

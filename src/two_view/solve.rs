@@ -10,7 +10,7 @@ use crate::two_view::labelling::smooth::Neighbourhood;
 use crate::two_view::problem::Problem;
 use crate::two_view::selection::starts::Choices;
 use crate::two_view::solution::{Criterion, ModelSelection, TwoViewSolution};
-use crate::two_view::{calibrated, choice, motions, solution, translating};
+use crate::two_view::{calibrated, choice, motions, sampled, solution, translating};
 
 /// The fits on which the candidate numbers of motions are compared when n is estimated: from every
 /// start, as the chosen n is returned. Measured against the single-choice fits with the a-contrario
@@ -20,7 +20,8 @@ use crate::two_view::{calibrated, choice, motions, solution, translating};
 /// the single-choice fits were the better ones).
 const COMPARE: Choices = Choices::Diverse;
 
-/// Solve the two-view problem: estimate (or take) n, fit and refine the motions, label the points.
+/// Solve the two-view problem: estimate (or take) n, fit and refine the motions, label the points
+/// (above [`sampled::SAMPLED_ABOVE`] matches, on a sample of them first, [`sampled`]).
 pub fn solve(
     input: &TwoViewInput,
     options: &TwoViewOptions,
@@ -35,6 +36,15 @@ pub fn solve(
             margin: None,
         };
         return Ok(solution::finish(&problem, None, fit, None, given));
+    }
+    if let Some(sample) = sampled::sample_of(&problem, options) {
+        match solve(&problem.pixels_of(&sample), &sampled::on_sample(options)) {
+            Ok(found) => return sampled::label_all(&problem, found, options),
+            Err(SolveError::DeadlineExceeded(d)) => return Err(d.into()),
+            // A sample the solver cannot take (its points coincide where others do not, say): the
+            // whole problem is solved.
+            Err(_) => {}
+        }
     }
     let candidates = motions::candidates(&problem, options)?;
     let most = candidates.iter().copied().max().unwrap_or(1);
