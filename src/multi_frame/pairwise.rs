@@ -93,26 +93,35 @@ pub fn affinity(
         &frame_pairs(&visible, two_view::points_sampled(n)),
         |&(a, b)| pair_labels(frames, a, b, n, seed, deadline),
     )?;
+    // Counts are whole numbers, exact in any order: each is added down a column (the matrix is
+    // column-major), the pairs labelled together below the diagonal and those labelled alike above.
     for labelled in labelled.iter().flatten() {
         deadline.check()?;
-        for (k, &(i, li)) in labelled.iter().enumerate() {
-            for &(j, lj) in &labelled[k + 1..] {
+        for (k, &(i, _)) in labelled.iter().enumerate() {
+            for &(j, _) in &labelled[k + 1..] {
                 votes[(j, i)] += 1.0;
-                if li == lj {
+            }
+        }
+        for motion in 0..n {
+            let alike: Vec<usize> = labelled
+                .iter()
+                .filter(|&&(_, l)| l == motion)
+                .map(|&(p, _)| p)
+                .collect();
+            for (k, &j) in alike.iter().enumerate() {
+                for &i in &alike[..k] {
                     votes[(i, j)] += 1.0;
                 }
             }
         }
     }
     deadline.check()?;
-    for j in 0..points {
-        for i in 0..j {
-            let (same, both) = (votes[(i, j)], votes[(j, i)]);
-            let a = if both > 0.0 { same / both } else { 0.0 };
-            votes[(i, j)] = a;
-            votes[(j, i)] = a;
-        }
-    }
+    each_pair(points, |i, j| {
+        let (same, both) = (votes[(i, j)], votes[(j, i)]);
+        let a = if both > 0.0 { same / both } else { 0.0 };
+        votes[(i, j)] = a;
+        votes[(j, i)] = a;
+    });
     for p in 0..points {
         let any = (0..points).any(|q| q != p && votes[(q, p)] > 0.0);
         votes[(p, p)] = if any { 1.0 } else { 0.0 };
@@ -152,6 +161,24 @@ fn pair_labels(
             .map(|(&p, (&l, _))| (p, l))
             .collect(),
     ))
+}
+
+/// Tile side of [`each_pair`]: two 64 x 64 tiles of f64 are 64 KiB.
+const TILE: usize = 64;
+
+/// Call `visit(i, j)` for every i < j < `points`, in tiles of [`TILE`] x [`TILE`], so that entries
+/// (i, j) and (j, i) of a column-major P x P matrix both stay in cache (row by row, every (j, i) is
+/// a cache miss on a large matrix).
+pub(super) fn each_pair(points: usize, mut visit: impl FnMut(usize, usize)) {
+    for jb in (0..points).step_by(TILE) {
+        for ib in (0..=jb).step_by(TILE) {
+            for j in jb..(jb + TILE).min(points) {
+                for i in ib..(ib + TILE).min(j) {
+                    visit(i, j);
+                }
+            }
+        }
+    }
 }
 
 /// Whether each track is seen in each frame: `visible[f][p]`.
@@ -206,6 +233,22 @@ pub fn fundamentals(frames: &[Vec<Option<Vector2<f64>>>], group: &[usize]) -> Ve
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn each_pair_visits_every_pair_below_the_diagonal_once() {
+        for points in [0, 1, 2, TILE - 1, TILE, TILE + 1, 2 * TILE + 3] {
+            let mut seen = vec![vec![0u8; points]; points];
+            each_pair(points, |i, j| {
+                assert!(i < j && j < points);
+                seen[i][j] += 1;
+            });
+            for j in 0..points {
+                for i in 0..points {
+                    assert_eq!(seen[i][j], u8::from(i < j), "{points} points, ({i}, {j})");
+                }
+            }
+        }
+    }
 
     #[test]
     fn pairs_cover_short_tracks_with_smaller_gaps() {

@@ -111,23 +111,21 @@ pub fn weigh(
         }
     }
     deadline.check()?;
-    for j in 0..points {
-        for i in 0..j {
-            let both: u32 = counted[i]
-                .iter()
-                .zip(&counted[j])
-                .map(|(x, y)| (x & y).count_ones())
-                .sum();
-            let preference = if both > 0 {
-                affinity[(j, i)] / f64::from(both)
-            } else {
-                0.0
-            };
-            let a = affinity[(i, j)] * preference;
-            affinity[(i, j)] = a;
-            affinity[(j, i)] = a;
-        }
-    }
+    pairwise::each_pair(points, |i, j| {
+        let both: u32 = counted[i]
+            .iter()
+            .zip(&counted[j])
+            .map(|(x, y)| (x & y).count_ones())
+            .sum();
+        let preference = if both > 0 {
+            affinity[(j, i)] / f64::from(both)
+        } else {
+            0.0
+        };
+        let a = affinity[(i, j)] * preference;
+        affinity[(i, j)] = a;
+        affinity[(j, i)] = a;
+    });
     for (p, seen) in counted.iter().enumerate() {
         if seen.iter().all(|&w| w == 0) {
             affinity[(p, p)] = 0.0;
@@ -156,9 +154,12 @@ fn accumulate(
                 prefs.rows(start, end - start) * prefs.rows(0, end).transpose()
             })
             .collect();
+        // Each entry gets one product per pair, so the order within a pair is free: down the
+        // columns of both column-major matrices.
         for (&start, products) in group.iter().zip(&products) {
-            for x in start..(start + BLOCK).min(m) {
-                for y in 0..x {
+            let end = (start + BLOCK).min(m);
+            for y in 0..end - 1 {
+                for x in start.max(y + 1)..end {
                     let (i, j) = (seen[x].max(seen[y]), seen[x].min(seen[y]));
                     affinity[(i, j)] += products[(x - start, y)];
                 }
