@@ -25,10 +25,12 @@ fn solve_calibrated(s: &Scene, n: usize) -> multibody::two_view::TwoViewSolution
 
 #[test]
 fn noise_free_essentials_are_exact_and_consistent() {
-    for n in 1..=3 {
+    // 100 points per motion, and 2 x 2 200 (above 4 000: the motions found on a sample, the
+    // essentials refined on every point).
+    for (n, per_motion) in [(1, 100), (2, 100), (3, 100), (2, 2200)] {
         let s = Scene::generate(&SceneSpec {
             motions: n,
-            points_per_motion: 100,
+            points_per_motion: per_motion,
             seed: 40 + n as u64,
             ..SceneSpec::default()
         });

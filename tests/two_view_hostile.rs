@@ -6,6 +6,9 @@
 use multibody::api::{self, ErrorCode, Limits};
 use multibody::deadline::Deadline;
 use multibody::synth::{Scene, SceneSpec};
+use multibody::two_view::problem::Problem;
+use multibody::two_view::{sampled, TwoViewInput, TwoViewOptions};
+use nalgebra::Vector2;
 use serde_json::json;
 
 fn run(
@@ -129,6 +132,39 @@ fn scaled_shifted_duplicated_and_degenerate_inputs_never_panic() {
     assert_eq!(
         run(&constant, &x2, json!({})).unwrap_err().code,
         ErrorCode::DegenerateInput
+    );
+    // Above 4 000 points the motions are found on a sample of 1 000. Here all but two of 5 000
+    // view-1 points coincide, and the two are outside the sample: the sample is all one point,
+    // which the solver refuses ("all points are identical"). The whole problem, which has a
+    // spread, is then solved and answered for itself: its three places cannot give an F.
+    let sample = {
+        let spread: Vec<Vector2<f64>> = (0..5000)
+            .map(|j| Vector2::new(j as f64, (j * j % 7) as f64))
+            .collect();
+        let problem = Problem::new(&TwoViewInput {
+            x1: spread.clone(),
+            x2: spread,
+        })
+        .unwrap();
+        sampled::sample_of(&problem, &TwoViewOptions::default()).unwrap()
+    };
+    let outside: Vec<usize> = (0..5000).filter(|j| !sample.contains(j)).take(2).collect();
+    let (many1, many2): (Vec<[f64; 2]>, Vec<[f64; 2]>) = (0..5000)
+        .map(|j| {
+            let p = if outside.contains(&j) {
+                [300.0 + j as f64 * 0.01, 200.0]
+            } else {
+                [10.0, 10.0]
+            };
+            (p, x2[j % x2.len()])
+        })
+        .unzip();
+    let refused = run(&many1, &many2, json!({})).unwrap_err();
+    assert_eq!(refused.code, ErrorCode::DegenerateInput);
+    assert!(
+        refused.message.contains("cannot fit"),
+        "{}",
+        refused.message
     );
 }
 
