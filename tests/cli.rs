@@ -226,3 +226,48 @@ fn eval_writes_its_histogram() {
     );
     std::fs::remove_dir_all(&dir).ok();
 }
+
+#[test]
+fn eval_draws_another_corruption_with_another_seed() {
+    let dir = std::env::temp_dir().join(format!("multibody-cli-corrupt-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let fixtures = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/fixtures/hopkins155");
+    let errors = |seed: &str, name: &str| -> Vec<f64> {
+        let json = dir.join(name);
+        let args = [
+            "eval",
+            fixtures,
+            "--method",
+            "lsa",
+            "--only",
+            "cars",
+            "--switched",
+            "0.2",
+            "--corruption-seed",
+            seed,
+            "--json",
+            json.to_str().unwrap(),
+        ];
+        let out = multibody(&args, b"");
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let results: Vec<serde_json::Value> =
+            serde_json::from_slice(&std::fs::read(&json).unwrap()).unwrap();
+        results
+            .iter()
+            .map(|r| r["error"].as_f64().unwrap())
+            .collect()
+    };
+    let first = errors("0", "a.json");
+    assert!(!first.is_empty());
+    assert_eq!(
+        errors("0", "b.json"),
+        first,
+        "the same seed, the same tracks made wrong"
+    );
+    assert_ne!(errors("1", "c.json"), first, "another seed, other tracks");
+    std::fs::remove_dir_all(&dir).ok();
+}

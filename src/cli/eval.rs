@@ -64,6 +64,11 @@ pub struct Args {
     /// Multi-frame: reject outlier trajectories (`options.reject_outliers`).
     #[arg(long)]
     reject_outliers: bool,
+    /// Multi-frame, with --missing or --switched: draw another simulation (sequence i is seeded
+    /// i + 1000 S; 0, the default, is the simulation of the tables), to measure how much an answer
+    /// moves with which entries are removed or which tracks are wrong.
+    #[arg(long, default_value_t = 0)]
+    corruption_seed: u64,
 }
 
 /// Evaluate and print the table.
@@ -99,12 +104,13 @@ pub fn run(args: Args) -> ExitCode {
             .iter()
             .enumerate()
             .map(|(i, &s)| {
+                let seed = i as u64 + 1000 * args.corruption_seed;
                 let seen = if args.missing > 0.0 {
-                    eval::tracked(s, args.missing, i as u64)
+                    eval::tracked(s, args.missing, seed)
                 } else {
                     s.clone()
                 };
-                eval::switched(&seen, args.switched, i as u64)
+                eval::switched(&seen, args.switched, seed)
             })
             .collect();
         if args.missing > 0.0 {
