@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # The speed table of issue 33 in one run, one core per solve, each peer in the same run:
-#   1. two views, 2 motions, 40 % wrong matches, 0.5 px, 300 / 3 000 / 30 000 matches: ours against
-#      OpenCV's sequential USAC_MAGSAC (benches/two_view_speed.py, medians over 5 seeds), and the growth
-#      exponent of our time;
+#   1. two views, 2 motions, 40 % wrong matches, 0.5 px, 300 / 3 000 / 30 000 / 100 000 matches: ours
+#      against OpenCV's sequential USAC_MAGSAC (benches/two_view_speed.py, medians over 5 seeds), and the
+#      growth exponent of our time from 300 to 100 000 (issue 33's range);
 #   2. Hopkins155 multi-frame, the default method, whole run: ours (`multibody eval DIR`) against
 #      scikit-learn LSA (benches/lsa_peer.py);
 #   3. multi-frame, 20 frames x 300 / 1 000 / 2 000 / 5 000 tracks (2 motions, 0.5 px): time and the
@@ -21,7 +21,7 @@ trap 'rm -rf "$dir"' EXIT
 echo "# $(date -u '+%Y-%m-%d %H:%M UTC'), $(nproc) cores, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | xargs), one thread per solve"
 echo
 echo "## 1. Two views"
-(cd "$here" && python3 two_view_speed.py --bin "$bin" --points 300,3000,30000 --seeds 5)
+(cd "$here" && python3 two_view_speed.py --bin "$bin" --points 300,3000,30000,100000 --seeds 5)
 echo
 echo "## 2. Hopkins155 multi-frame, default method"
 ours=$("$bin" eval "$hopkins" | grep -E '^\| all \| all|^time')
