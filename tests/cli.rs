@@ -4,6 +4,7 @@
 mod svg;
 
 use std::io::Write;
+use std::path::Path;
 use std::process::{Command, Output, Stdio};
 
 fn multibody(args: &[&str], stdin: &[u8]) -> Output {
@@ -21,6 +22,28 @@ fn multibody(args: &[&str], stdin: &[u8]) -> Output {
         .write_all(stdin)
         .expect("write stdin");
     child.wait_with_output().expect("wait")
+}
+
+/// `multibody eval` on the Hopkins155 fixtures' `cars` sequences with `extra` arguments, its
+/// per-sequence results written to `json` and read back; the run must succeed without printing
+/// to stderr (no progress bar when stderr is not a terminal).
+fn eval_cars(extra: &[&str], json: &Path) -> Vec<serde_json::Value> {
+    let fixtures = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/fixtures/hopkins155");
+    let mut args = vec!["eval", fixtures, "--method", "lsa", "--only", "cars"];
+    args.extend_from_slice(extra);
+    args.extend_from_slice(&["--json", json.to_str().unwrap()]);
+    let out = multibody(&args, b"");
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(
+        out.stderr.is_empty(),
+        "no progress bar when stderr is not a terminal: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    serde_json::from_slice(&std::fs::read(json).unwrap()).unwrap()
 }
 
 #[test]
@@ -176,33 +199,7 @@ fn eval_writes_its_histogram() {
     let dir = std::env::temp_dir().join(format!("multibody-cli-eval-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let plot = dir.join("eval.svg");
-    let fixtures = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/fixtures/hopkins155");
-    let json = dir.join("eval.json");
-    let args = [
-        "eval",
-        fixtures,
-        "--method",
-        "lsa",
-        "--only",
-        "cars",
-        "--plot",
-        plot.to_str().unwrap(),
-        "--json",
-        json.to_str().unwrap(),
-    ];
-    let out = multibody(&args, b"");
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    assert!(
-        out.stderr.is_empty(),
-        "no progress bar when stderr is not a terminal: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let results: Vec<serde_json::Value> =
-        serde_json::from_slice(&std::fs::read(&json).unwrap()).unwrap();
+    let results = eval_cars(&["--plot", plot.to_str().unwrap()], &dir.join("eval.json"));
     let mean = 100.0
         * results
             .iter()
@@ -231,32 +228,9 @@ fn eval_writes_its_histogram() {
 fn eval_draws_another_corruption_with_another_seed() {
     let dir = std::env::temp_dir().join(format!("multibody-cli-corrupt-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
-    let fixtures = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/fixtures/hopkins155");
     let errors = |seed: &str, name: &str| -> Vec<f64> {
-        let json = dir.join(name);
-        let args = [
-            "eval",
-            fixtures,
-            "--method",
-            "lsa",
-            "--only",
-            "cars",
-            "--switched",
-            "0.2",
-            "--corruption-seed",
-            seed,
-            "--json",
-            json.to_str().unwrap(),
-        ];
-        let out = multibody(&args, b"");
-        assert!(
-            out.status.success(),
-            "{}",
-            String::from_utf8_lossy(&out.stderr)
-        );
-        let results: Vec<serde_json::Value> =
-            serde_json::from_slice(&std::fs::read(&json).unwrap()).unwrap();
-        results
+        let extra = ["--switched", "0.2", "--corruption-seed", seed];
+        eval_cars(&extra, &dir.join(name))
             .iter()
             .map(|r| r["error"].as_f64().unwrap())
             .collect()

@@ -14,6 +14,18 @@ use crate::two_view::refine::refine;
 use crate::two_view::refine::RefineOptions;
 use nalgebra::Matrix3;
 
+/// With intrinsics in `options`: [`refine_essentials`] of `fit`; None without.
+pub fn essentials(
+    problem: &Problem,
+    fit: &mut Fit,
+    options: &TwoViewOptions,
+) -> Result<Option<Vec<Matrix3<f64>>>, SolveError> {
+    match &options.intrinsics {
+        Some((k1, k2)) => refine_essentials(problem, fit, k1, k2, options).map(Some),
+        None => Ok(None),
+    }
+}
+
 /// Refine every motion of `fit` as an essential matrix; update its F_i and residuals in place and
 /// return the E_i (canonical form, in the fit's motion order).
 pub fn refine_essentials(

@@ -181,6 +181,21 @@ fn threshold(options: &TwoViewOptions, scale_px: Option<f64>) -> Option<f64> {
         .or(scale_px.filter(|_| options.reject_outliers))
 }
 
+/// The threshold (px) of a start's robust steps ([`threshold`]): at the search's scale for its
+/// motions, or, where the search found none (or did not run), at the start's own scale
+/// ([`start_scale`]).
+fn start_threshold(
+    problem: &Problem,
+    search: &Search,
+    start: &[Matrix3<f64>],
+    options: &TwoViewOptions,
+) -> Option<f64> {
+    let scale = search
+        .scale_px(start.len())
+        .or_else(|| start_scale(search, problem, start));
+    threshold(options, scale)
+}
+
 /// Refine a start (when asked): the multibody refinement (truncated Cauchy loss at the threshold),
 /// then relabelling (with the outlier label when rejecting) and per-motion refits ([`settle`]).
 fn refine_start(
@@ -191,12 +206,7 @@ fn refine_start(
     search: &Search,
     options: &TwoViewOptions,
 ) -> Result<Fit, SolveError> {
-    let tau = threshold(
-        options,
-        search
-            .scale_px(start.len())
-            .or_else(|| start_scale(search, problem, &start)),
-    );
+    let tau = start_threshold(problem, search, &start, options);
     let settings = RefineOptions {
         outlier_threshold_px: tau,
         ..RefineOptions::default()
@@ -278,7 +288,7 @@ pub(crate) fn answer_found(
     search: &Search,
     options: &TwoViewOptions,
 ) -> Result<Fit, SolveError> {
-    let tau = threshold(options, start_scale(search, problem, &found.fundamentals));
+    let tau = start_threshold(problem, search, &found.fundamentals, options);
     let mut fit = settle(problem, graph, found, tau, search, options)?;
     final_labels(problem, graph, &mut fit, search, options);
     Ok(fit)

@@ -68,11 +68,7 @@ pub fn label_all(
     options: &TwoViewOptions,
 ) -> Result<TwoViewSolution, SolveError> {
     options.deadline.check()?;
-    let graph = if options.refine && options.smoothing > 0.0 {
-        Neighbourhood::new(problem)
-    } else {
-        Neighbourhood::none(problem.len())
-    };
+    let graph = Neighbourhood::of_solve(problem, options);
     let search = Search::none(problem, options);
     let motions = Found {
         fundamentals: found.fundamentals,
@@ -80,12 +76,7 @@ pub fn label_all(
         kind: found.start,
     };
     let mut fit = choice::answer_found(problem, &graph, motions, &search, options)?;
-    let essentials = match &options.intrinsics {
-        Some((k1, k2)) => Some(calibrated::refine_essentials(
-            problem, &mut fit, k1, k2, options,
-        )?),
-        None => None,
-    };
+    let essentials = calibrated::essentials(problem, &mut fit, options)?;
     Ok(finish(
         problem,
         None,

@@ -72,11 +72,7 @@ pub fn solve(
             break;
         }
     }
-    let graph = if options.refine && options.smoothing > 0.0 {
-        Neighbourhood::new(&problem)
-    } else {
-        Neighbourhood::none(problem.len())
-    };
+    let graph = Neighbourhood::of_solve(&problem, options);
     let fit_n = |mb: Option<&Multibody>, n: usize, choices: Choices| {
         choice::fit_motions(&problem, &graph, mb, &search, n, choices, options)
     };
@@ -135,16 +131,7 @@ pub fn solve(
         };
         (Criterion::Score, margin, mb, fit)
     };
-    let essentials = match &options.intrinsics {
-        Some((k1, k2)) => Some(calibrated::refine_essentials(
-            &problem,
-            &mut fitted,
-            k1,
-            k2,
-            options,
-        )?),
-        None => None,
-    };
+    let essentials = calibrated::essentials(&problem, &mut fitted, options)?;
     let model_selection = ModelSelection {
         estimated: options.motions.is_none(),
         criterion,

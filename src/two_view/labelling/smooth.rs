@@ -10,6 +10,7 @@
 //! every motion's inlier threshold may take an extra outlier label at a fixed cost; points within the
 //! noise of one motion and far from the others are never moved by the prior.
 
+use crate::two_view::input::TwoViewOptions;
 use crate::two_view::neighbours::JointNeighbours;
 use crate::two_view::noise::{half_normal_log_ratio, CAP};
 use crate::two_view::problem::Problem;
@@ -35,6 +36,16 @@ pub struct Neighbourhood {
 }
 
 impl Neighbourhood {
+    /// The graph a solve with `options` labels `problem` on: every point's neighbours when it
+    /// refines with a prior (`smoothing` above 0), none otherwise.
+    pub fn of_solve(problem: &Problem, options: &TwoViewOptions) -> Self {
+        if options.refine && options.smoothing > 0.0 {
+            Self::new(problem)
+        } else {
+            Self::none(problem.len())
+        }
+    }
+
     /// No neighbours (the prior is off).
     pub fn none(points: usize) -> Self {
         Self {
