@@ -1,4 +1,5 @@
-//! Hopkins155 regression test on the fixture subset (tests/fixtures/hopkins155): every method's
+//! Hopkins155 regression test on the fixture subset (tests/fixtures/hopkins155), and one Hopkins12
+//! sequence for the default method (tests/fixtures/hopkins12): every method's
 //! misclassification on every sequence must not exceed the error measured today (release build,
 //! `multibody eval tests/fixtures/hopkins155 --method M`; the test prints what it measures) by more
 //! than MARGIN_POINTS points of that sequence. The margin (one point, 0.18-1.30 % of these
@@ -7,13 +8,14 @@
 //! number re-measures it here and says why in its commit.
 
 use multibody::api::multi_frame::MethodDto;
-use multibody::eval::{load_dir, misclassification};
+use multibody::eval::{load_dir, misclassification, Sequence};
 use multibody::multi_frame::{segment, Method, MultiFrameInput, MultiFrameOptions};
 use std::path::Path;
 
 const MARGIN_POINTS: usize = 1;
 
-/// Measured errors in percent, columns in METHODS order; last checked 2026-12-23.
+/// Measured errors in percent, columns in METHODS order; last checked 2026-12-24 (fused-lsa,
+/// the last column: two_cranes 3.19 -> 2.13 when step 3 also weighs the two-view evidence's depths).
 ///
 /// depthinit-gpca and seginit-gpca (columns 3 and 5): 78b9c78 (2026-12-14, "return the last round at
 /// max_iterations (as designed)") made the alternation return its last round when it does not settle,
@@ -59,7 +61,7 @@ const MEASURED: [(&str, [f64; 8]); 10] = [
     ),
     (
         "two_cranes",
-        [11.70, 13.83, 24.47, 6.38, 21.28, 15.96, 4.26, 3.19],
+        [11.70, 13.83, 24.47, 6.38, 21.28, 15.96, 4.26, 2.13],
     ),
 ];
 
@@ -77,24 +79,9 @@ fn fixture_errors_stay_within_the_measured_bounds() {
             .iter()
             .find(|(name, _)| *name == seq.name)
             .expect("sequence has a bound");
-        let input = MultiFrameInput {
-            frames: seq.frames.clone(),
-        };
         for (method, bound) in METHODS.iter().zip(bounds) {
-            let options = MultiFrameOptions {
-                motions: Some(seq.motions),
-                method: *method,
-                ..MultiFrameOptions::default()
-            };
-            let labels: Vec<i64> = segment(&input, &options)
-                .expect("solve")
-                .labels
-                .iter()
-                .map(|&l| l as i64)
-                .collect();
+            let (error, count) = error_of(seq, *method);
             let points = seq.labels.len();
-            let error = 100.0 * misclassification(&labels, &seq.labels);
-            let count = (error * points as f64 / 100.0).round() as usize;
             let measured = (bound * points as f64 / 100.0).round() as usize;
             let name = MethodDto::from(*method).name();
             println!("{} {name}: {error:.2} % ({count} of {points})", seq.name);
@@ -108,6 +95,49 @@ fn fixture_errors_stay_within_the_measured_bounds() {
         }
     }
     assert!(failures.is_empty(), "{failures:#?}");
+}
+
+/// Misclassification (%) of `method` on `seq` with n given, and the number of points it is.
+fn error_of(seq: &Sequence, method: Method) -> (f64, usize) {
+    let input = MultiFrameInput {
+        frames: seq.frames.clone(),
+    };
+    let options = MultiFrameOptions {
+        motions: Some(seq.motions),
+        method,
+        ..MultiFrameOptions::default()
+    };
+    let labels: Vec<i64> = segment(&input, &options)
+        .expect("solve")
+        .labels
+        .iter()
+        .map(|&l| l as i64)
+        .collect();
+    let error = 100.0 * misclassification(&labels, &seq.labels);
+    (
+        error,
+        (error * labels.len() as f64 / 100.0).round() as usize,
+    )
+}
+
+/// Hopkins12's `oc2R3RCRT_g13` (tests/fixtures/hopkins12): the sequence on which the perspective
+/// alternation of `fused-lsa`'s step 2 settles in a wrong segmentation (48 of 391 tracks wrong),
+/// whose depths then steer the LSA factor of the fused affinity its way. With step 3's second set of
+/// depths (those of the two-view evidence's own segmentation, docs/multi_frame.md) the default
+/// method labels it within [`MARGIN_POINTS`] of the 3 tracks measured (`multibody eval
+/// tests/fixtures/hopkins12`).
+#[test]
+fn the_default_method_is_not_led_by_a_wrong_alternation() {
+    let seq = load_dir(&Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/hopkins12"))
+        .expect("fixture")
+        .remove(0);
+    let (error, count) = error_of(&seq, Method::FusedLsa);
+    println!(
+        "{} fused-lsa: {error:.2} % ({count} of {})",
+        seq.name,
+        seq.labels.len()
+    );
+    assert!(count <= 3 + MARGIN_POINTS, "{count} tracks wrong");
 }
 
 #[test]

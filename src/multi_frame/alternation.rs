@@ -30,9 +30,12 @@ pub(crate) fn run(
     )
 }
 
+/// A candidate's new labels, their factorisations, and how its affinity splits.
+pub(crate) type Relabelled = (Vec<usize>, Vec<Factorization>, Split);
+
 /// [`run`], where, when n is estimated (the candidates on the thread pool, [`motions::estimate`]),
 /// `relabel` may replace each candidate's labels and score how they split (`fused-lsa`); a
-/// relabelled candidate is factorised with its new labels, and its residual is the lower of the two
+/// relabelled candidate's factorisations are those of its new labels, and its residual is the lower of the two
 /// segmentations': each is a rank-4 fit of n groups, and each misleads alone (the alternation can
 /// stall in a poor segmentation at a large n; the relabelled groups, factorised from scratch, can
 /// fit worse than the alternation's on real sequences). `epipolar` may score each candidate's final
@@ -41,9 +44,7 @@ pub(crate) fn run_with(
     data: &Normalized,
     options: &MultiFrameOptions,
     factorize_affine: bool,
-    relabel: impl Fn(usize, &[Factorization]) -> Result<Option<(Vec<usize>, Split)>, SolveError>
-        + Sync
-        + Send,
+    relabel: impl Fn(usize, &[Factorization]) -> Result<Option<Relabelled>, SolveError> + Sync + Send,
     epipolar: impl Fn(&[usize], usize) -> Option<f64> + Sync + Send,
 ) -> Result<(Segmentation, Vec<Factorization>), SolveError> {
     if let Some(n) = options.motions {
@@ -57,10 +58,10 @@ pub(crate) fn run_with(
             let mut residual = rms(&result.1);
             let split = if n >= 2 && residual >= motions::EXACT {
                 match relabel(n, &result.1)? {
-                    Some((labels, split)) => {
+                    Some((labels, facts, split)) => {
                         // The answer's factorisations are those of its labels; the residual scored is
                         // the lower of the two segmentations'.
-                        result.1 = data.factorize(&labels, n, &options.deadline)?;
+                        result.1 = facts;
                         result.0.labels = labels;
                         residual = residual.min(rms(&result.1));
                         Some(split)

@@ -6,11 +6,13 @@
 //!    ([`super::neighbour_fill`]); observed entries are kept.
 //! 2. Run `seginit-lsa` on the filled trajectories, for each candidate n: its
 //!    per-motion Sturm–Triggs factorisations give every track depths under the motion it fits best.
-//! 3. The LSA affinity of that depth-scaled matrix, times (entry by entry) the [`super::pairwise`]
-//!    affinity and the [`super::preference`] affinity of the observed entries, clustered spectrally
-//!    into n motions; each motion is then factorised on the filled trajectories. One P x P matrix at
-//!    a time, as for the other methods: the preference and LSA affinities are multiplied into the
-//!    pairwise one in place.
+//! 3. The two-view evidence, the [`super::pairwise`] affinity times (entry by entry) the
+//!    [`super::preference`] affinity of the observed entries, is multiplied by the LSA affinity of
+//!    step 2's depth-scaled matrix and clustered spectrally into n motions; then by the geometric mean
+//!    of that LSA affinity and the one under the depths of the motions the two-view evidence segments
+//!    alone, and clustered again. The segmentation of lower total rank-4 residual is kept, its motions
+//!    factorised on the filled trajectories. One P x P matrix at a time, as for the other methods: the
+//!    preference and LSA affinities are multiplied into the pairwise one in place.
 //!
 //! When n is not given, steps 2 and 3 run for every candidate n, and n is chosen by how the fused
 //! affinity splits and whether the motions explain each other's tracks ([`super::motions`]).
@@ -23,7 +25,7 @@
 use super::alternation::{run, run_with};
 use super::input::{MultiFrameInput, TrackInput};
 use super::motions::Split;
-use super::normalized::Normalized;
+use super::normalized::{objective, Normalized};
 use super::options::MultiFrameOptions;
 use super::solution::rejected;
 use super::solution::Segmentation;
@@ -57,19 +59,20 @@ fn fused(
         frames: neighbour_fill::fill(&input.frames, &options.deadline)?,
     };
     let data = Normalized::new(&filled)?;
-    let (seed, deadline) = (options.seed, &options.deadline);
+    let deadline = &options.deadline;
     if options.motions.is_none() {
         let relabel = |n, facts: &[Factorization]| {
-            let Some(affinity) = affinity(input, &data, facts, n, options)? else {
+            let Some(step_3) = step_3(input, &data, facts, n, true, options)? else {
                 return Ok(None);
             };
-            let (labels, values) = spectral::cluster_with_spectrum(affinity, n, seed, deadline)?;
+            let values = &step_3.values;
             if values.len() <= n {
                 return Ok(None);
             }
-            let support = outliers::unique_support(&data, observed, &labels, n, deadline)?;
+            let split = |least| Split::new(values[n - 1], values[n], least);
+            let support = outliers::unique_support(&data, observed, &step_3.labels, n, deadline)?;
             let least = support.iter().copied().fold(f64::INFINITY, f64::min);
-            Ok(Some((labels, Split::new(values[n - 1], values[n], least))))
+            Ok(Some((step_3.labels, step_3.facts, split(least))))
         };
         let judge = |labels: &[usize], n| Some(epipolar::score(&input.frames, labels, n));
         let (segmentation, facts) = run_with(&data, options, true, relabel, judge)?;
@@ -80,36 +83,88 @@ fn fused(
     if n <= 1 {
         return Ok((segmentation, facts, data));
     }
-    let Some(fused) = affinity(input, &data, &facts, n, options)? else {
+    let Some(step_3) = step_3(input, &data, &facts, n, false, options)? else {
         return Ok((segmentation, facts, data));
     };
-    segmentation.labels = spectral::cluster(fused, n, seed, deadline)?;
-    let facts = data.factorize(&segmentation.labels, n, deadline)?;
-    Ok((segmentation, facts, data))
+    segmentation.labels = step_3.labels;
+    Ok((segmentation, step_3.facts, data))
 }
 
-/// Step 3's affinity for n motions, from step 2's factorisations `facts`; None when no frame pair had
-/// enough tracks for the two-view fits (step 2's segmentation is then the answer).
-fn affinity(
+/// Step 3's segmentation into n motions, its factorisations, and (`spectrum`) the n + 1 largest
+/// eigenvalues of its normalised affinity.
+struct Step3 {
+    labels: Vec<usize>,
+    facts: Vec<Factorization>,
+    values: Vec<f64>,
+}
+
+/// Step 3 for n motions, from step 2's factorisations `facts`; None when no frame pair had enough
+/// tracks for the two-view fits (step 2's segmentation is then the answer).
+///
+/// The LSA factor is tried under two sets of depths, and the segmentation of lower total rank-4
+/// residual is kept (the alternation's own measure, ties to the first):
+/// 1. the depths of step 2's motions;
+/// 2. the geometric mean of that LSA affinity and the LSA affinity under the depths of the motions
+///    that the two-view evidence (the pairwise and preference affinities) segments alone.
+///
+/// Each misleads where the other does not: the alternation can settle in a wrong segmentation whose
+/// depths then bend the subspaces its way, and the two-view evidence alone can merge two bodies and
+/// split a third. One P x P matrix throughout: the second affinity is the first reweighted in place.
+fn step_3(
     input: &TrackInput,
     data: &Normalized,
     facts: &[Factorization],
     n: usize,
+    spectrum: bool,
     options: &MultiFrameOptions,
-) -> Result<Option<DMatrix<f64>>, SolveError> {
-    let deadline = &options.deadline;
-    let scaled = data.scaled(&data.best_depths(facts, deadline)?);
-    let mut votes = pairwise::affinity(&input.frames, n, options.seed, deadline)?;
-    if votes.iter().all(|&v| v == 0.0) {
+) -> Result<Option<Step3>, SolveError> {
+    let (seed, deadline) = (options.seed, &options.deadline);
+    let mut affinity = pairwise::affinity(&input.frames, n, seed, deadline)?;
+    if affinity.iter().all(|&v| v == 0.0) {
         return Ok(None);
     }
     preference::weigh(
         &input.frames,
         crate::two_view::points_sampled(n),
-        options.seed,
+        seed,
         deadline,
-        &mut votes,
+        &mut affinity,
     )?;
-    let fused = lsa::weighted_affinity(&scaled, lsa::DIMS_PER_MOTION * n, votes, deadline)?;
-    Ok(Some(fused))
+    let r = lsa::DIMS_PER_MOTION * n;
+    let subspaces = |facts: &[Factorization]| -> Result<lsa::LocalSubspaces, SolveError> {
+        let scaled = data.scaled(&data.best_depths(facts, deadline)?);
+        Ok(lsa::LocalSubspaces::new(&scaled, r, deadline)?)
+    };
+    let two_view = spectral::cluster_kept(&affinity, n, seed, deadline)?;
+    let two_view = subspaces(&data.factorize(&two_view, n, deadline)?)?;
+    let step_2 = subspaces(facts)?;
+    let segment = |affinity: &DMatrix<f64>| -> Result<Step3, SolveError> {
+        let (labels, values) = if spectrum {
+            spectral::cluster_kept_with_spectrum(affinity, n, seed, deadline)?
+        } else {
+            (
+                spectral::cluster_kept(affinity, n, seed, deadline)?,
+                Vec::new(),
+            )
+        };
+        let facts = data.factorize(&labels, n, deadline)?;
+        Ok(Step3 {
+            labels,
+            facts,
+            values,
+        })
+    };
+    lsa::multiply_exp(&mut affinity, |i, j| step_2.angles(i, j), deadline)?;
+    let first = segment(&affinity)?;
+    // exp(-a) exp(-(b - a) / 2) = exp(-(a + b) / 2).
+    let half_step = |i, j| 0.5 * (two_view.angles(i, j) - step_2.angles(i, j));
+    lsa::multiply_exp(&mut affinity, half_step, deadline)?;
+    let second = segment(&affinity)?;
+    Ok(Some(
+        if objective(&second.facts) < objective(&first.facts) {
+            second
+        } else {
+            first
+        },
+    ))
 }

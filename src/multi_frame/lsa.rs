@@ -57,28 +57,67 @@ pub fn weighted_affinity(
     mut weights: DMatrix<f64>,
     deadline: &Deadline,
 ) -> Result<DMatrix<f64>, DeadlineExceeded> {
-    let y = project::unit_columns(project::whitened(data, r));
-    let projectors = local_projectors(&y, deadline)?;
-    let dim = LOCAL_DIM.min(y.nrows()).min(NEIGHBOURS + 1) as f64;
-    // P^T P by column dots, one triangle mirrored: the dot is symmetric in its arguments. The
-    // columns of the upper triangle on the thread pool (each entry is computed alone), then the
-    // mirror.
-    let p = projectors.ncols();
+    let subspaces = LocalSubspaces::new(data, r, deadline)?;
+    multiply_exp(&mut weights, |i, j| subspaces.angles(i, j), deadline)?;
+    Ok(weights)
+}
+
+/// LSA's local subspaces of the columns of a matrix: each column projected to `r` whitened
+/// dimensions and scaled to the unit sphere, then the span of it and its [`NEIGHBOURS`] nearest
+/// by angle.
+pub struct LocalSubspaces {
+    /// Column p is vec(U_p U_p^T).
+    projectors: DMatrix<f64>,
+    /// The subspaces' dimension.
+    dim: f64,
+}
+
+impl LocalSubspaces {
+    /// The local subspaces of the columns of `data` (D x P) projected to `r` dimensions.
+    pub fn new(
+        data: &DMatrix<f64>,
+        r: usize,
+        deadline: &Deadline,
+    ) -> Result<Self, DeadlineExceeded> {
+        let y = project::unit_columns(project::whitened(data, r));
+        let dim = LOCAL_DIM.min(y.nrows()).min(NEIGHBOURS + 1) as f64;
+        Ok(Self {
+            projectors: local_projectors(&y, deadline)?,
+            dim,
+        })
+    }
+
+    /// sum_m sin^2 theta_m over the principal angles between the local subspaces of columns i and j
+    /// (dim - <U_i U_i^T, U_j U_j^T>): LSA's affinity is its exp(-.).
+    pub fn angles(&self, i: usize, j: usize) -> f64 {
+        let dot = self.projectors.column(i).dot(&self.projectors.column(j));
+        (self.dim - dot).max(0.0)
+    }
+}
+
+/// Multiply the symmetric `weights` (P x P) entry by entry by exp(-exponent(i, j)) (`exponent`
+/// symmetric), in place: the columns of the upper triangle on the thread pool (each entry is
+/// computed alone), then the mirror.
+pub fn multiply_exp(
+    weights: &mut DMatrix<f64>,
+    exponent: impl Fn(usize, usize) -> f64 + Sync,
+    deadline: &Deadline,
+) -> Result<(), DeadlineExceeded> {
+    let p = weights.ncols();
     weights
         .as_mut_slice()
         .par_chunks_mut(p.max(1))
         .enumerate()
         .try_for_each(|(j, column)| {
             deadline.check()?;
-            let pj = projectors.column(j);
             for (i, w) in column[..=j].iter_mut().enumerate() {
-                *w *= (-(dim - projectors.column(i).dot(&pj)).max(0.0)).exp();
+                *w *= (-exponent(i, j)).exp();
             }
             Ok(())
         })?;
     deadline.check()?;
     weights.fill_lower_triangle_with_upper_triangle();
-    Ok(weights)
+    Ok(())
 }
 
 /// Column p is vec(U_p U_p^T) for the local subspace U_p of point p: the top singular directions of the
@@ -159,5 +198,31 @@ mod tests {
         let a = affinity(&data, 8, &Deadline::none()).unwrap();
         assert!((0..a.nrows()).all(|i| (a[(i, i)] - 1.0).abs() < 1e-9));
         assert!((&a - a.transpose()).amax() < 1e-12);
+    }
+
+    #[test]
+    fn the_exponents_of_two_sets_of_subspaces_average_to_the_geometric_mean() {
+        let none = Deadline::none();
+        let (a, _) = union_of_subspaces(2, 12, 30, 5);
+        let (b, _) = union_of_subspaces(2, 12, 30, 6);
+        let p = a.ncols();
+        let (sa, sb) = (
+            LocalSubspaces::new(&a, 8, &none).unwrap(),
+            LocalSubspaces::new(&b, 8, &none).unwrap(),
+        );
+        let mut both = DMatrix::from_element(p, p, 0.5);
+        multiply_exp(
+            &mut both,
+            |i, j| 0.5 * (sa.angles(i, j) + sb.angles(i, j)),
+            &none,
+        )
+        .unwrap();
+        let (fa, fb) = (
+            affinity(&a, 8, &none).unwrap(),
+            affinity(&b, 8, &none).unwrap(),
+        );
+        let mean = fa.zip_map(&fb, |x, y| 0.5 * (x * y).sqrt());
+        assert!((&both - mean).amax() < 1e-12);
+        assert!((0..p).all(|i| sa.angles(i, i) < 1e-9));
     }
 }

@@ -50,6 +50,75 @@ pub fn cluster_with_spectrum(
     embed_and_cluster(affinity, n, n + 1, seed, deadline)
 }
 
+/// [`cluster`] of an affinity the caller keeps: the normalisation is applied within each product
+/// instead of in place ([`NormalizedView`]), so no second P x P matrix is made. The labels can differ
+/// from [`cluster`]'s of a copy only by rounding in the eigenvectors.
+pub fn cluster_kept(
+    affinity: &DMatrix<f64>,
+    n: usize,
+    seed: u64,
+    deadline: &Deadline,
+) -> Result<Vec<usize>, DeadlineExceeded> {
+    Ok(embed_and_cluster_with(&NormalizedView::new(affinity), n, n, seed, deadline)?.0)
+}
+
+/// [`cluster_with_spectrum`] of an affinity the caller keeps, as [`cluster_kept`].
+pub fn cluster_kept_with_spectrum(
+    affinity: &DMatrix<f64>,
+    n: usize,
+    seed: u64,
+    deadline: &Deadline,
+) -> Result<(Vec<usize>, Vec<f64>), DeadlineExceeded> {
+    embed_and_cluster_with(&NormalizedView::new(affinity), n, n + 1, seed, deadline)
+}
+
+/// D^-1/2 A D^-1/2 of a borrowed symmetric affinity A (D = diag of its row sums; rows of zero degree
+/// map to zero), applied as D^-1/2 (A (D^-1/2 X)).
+struct NormalizedView<'a> {
+    affinity: &'a DMatrix<f64>,
+    inv_sqrt: DVector<f64>,
+}
+
+impl<'a> NormalizedView<'a> {
+    fn new(affinity: &'a DMatrix<f64>) -> Self {
+        let inv_sqrt = DVector::from_iterator(
+            affinity.ncols(),
+            affinity.column_iter().map(|c| {
+                let d = c.sum();
+                if d > 0.0 {
+                    1.0 / d.sqrt()
+                } else {
+                    0.0
+                }
+            }),
+        );
+        Self { affinity, inv_sqrt }
+    }
+
+    /// D^-1/2 X, row by row.
+    fn scaled(&self, mut x: DMatrix<f64>) -> DMatrix<f64> {
+        for (i, mut row) in x.row_iter_mut().enumerate() {
+            row *= self.inv_sqrt[i];
+        }
+        x
+    }
+}
+
+impl SymmetricOperator for NormalizedView<'_> {
+    fn dim(&self) -> usize {
+        self.affinity.nrows()
+    }
+
+    fn apply(&self, v: &DVector<f64>) -> DVector<f64> {
+        let scaled = v.component_mul(&self.inv_sqrt);
+        (self.affinity * scaled).component_mul(&self.inv_sqrt)
+    }
+
+    fn apply_block(&self, x: &DMatrix<f64>) -> DMatrix<f64> {
+        self.scaled(self.affinity * self.scaled(x.clone()))
+    }
+}
+
 /// The top `k` >= n eigenpairs of the normalised affinity, k-means of the row-normalised first n.
 fn embed_and_cluster(
     affinity: DMatrix<f64>,
@@ -58,7 +127,19 @@ fn embed_and_cluster(
     seed: u64,
     deadline: &Deadline,
 ) -> Result<(Vec<usize>, Vec<f64>), DeadlineExceeded> {
-    let p = affinity.nrows();
+    embed_and_cluster_with(&normalized_affinity(affinity), n, k, seed, deadline)
+}
+
+/// The top `k` >= n eigenpairs of the normalised affinity `normalized`, k-means of the
+/// row-normalised first n.
+fn embed_and_cluster_with(
+    normalized: &impl SymmetricOperator,
+    n: usize,
+    k: usize,
+    seed: u64,
+    deadline: &Deadline,
+) -> Result<(Vec<usize>, Vec<f64>), DeadlineExceeded> {
+    let p = normalized.dim();
     if n <= 1 || p <= n {
         let labels = (0..p)
             .map(|i| if n <= 1 { 0 } else { i })
@@ -66,13 +147,7 @@ fn embed_and_cluster(
         return Ok((canonical(&labels), Vec::new()));
     }
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
-    let pairs = top_eigenpairs(
-        &normalized_affinity(affinity),
-        k,
-        RESIDUAL_TOLERANCE,
-        &mut rng,
-        deadline,
-    )?;
+    let pairs = top_eigenpairs(normalized, k, RESIDUAL_TOLERANCE, &mut rng, deadline)?;
     let mut embedding = pairs.vectors.columns(0, n).into_owned();
     for mut row in embedding.row_iter_mut() {
         let norm = row.norm();
@@ -442,6 +517,23 @@ mod tests {
                 "sizes {sizes:?}"
             );
         }
+    }
+
+    #[test]
+    fn a_kept_affinity_clusters_as_a_consumed_one_and_is_left_as_it_was() {
+        for (sizes, seed) in [(vec![40, 60], 1), (vec![30, 50, 70], 2)] {
+            let (a, truth) = noisy_blocks(&sizes, seed);
+            let kept = a.clone();
+            let labels = cluster_kept(&kept, sizes.len(), 7, &Deadline::none()).unwrap();
+            assert_eq!(labels, truth, "sizes {sizes:?}");
+            assert_eq!(kept, a);
+        }
+        // The view applies D^-1/2 A D^-1/2 as the normalised matrix does.
+        let (a, _) = noisy_blocks(&[20, 30], 5);
+        let x = DMatrix::from_fn(50, 3, |i, j| (i * 3 + j) as f64 / 7.0 - 10.0);
+        let view = NormalizedView::new(&a).apply_block(&x);
+        let whole = normalized_affinity(a.clone()) * &x;
+        assert!((view - whole).amax() < 1e-12);
     }
 
     #[test]
