@@ -28,6 +28,9 @@ pub const MULTI_FRAME_BYTES_PER_POINT_PAIR: u64 = 8;
 /// Multi-frame: bytes per point of `fused-lsa`'s preference affinity in one frame pair (256 f64
 /// preferences, 256 drawn flags and a 128-row block of f64 products: 3.3 KiB, rounded up).
 pub const MULTI_FRAME_BYTES_PER_POINT: u64 = 4096;
+/// Multi-frame: bytes per point and squared motion of `fused-lsa`'s step 3, which holds LSA's local
+/// subspaces under two sets of depths at once: two (4n)^2 f64 projectors per point.
+pub const MULTI_FRAME_BYTES_PER_POINT_MOTION_SQUARED: u64 = 256;
 /// Multi-frame SVG: bytes per frame x point of the picture (every trajectory is drawn).
 pub const MULTI_FRAME_SVG_BYTES_PER_FRAME_POINT: u64 = 32;
 /// Two views: bytes per correspondence (the parsed request, the solver's copies, neighbour lists,
@@ -78,6 +81,10 @@ pub fn multi_frame_bytes(
             MULTI_FRAME_BYTES_PER_FRAME_MOTION.saturating_mul(f.saturating_mul(camera_sets)),
         )
         .saturating_add(MULTI_FRAME_BYTES_PER_POINT.saturating_mul(p))
+        .saturating_add(
+            MULTI_FRAME_BYTES_PER_POINT_MOTION_SQUARED
+                .saturating_mul(p.saturating_mul((motions as u64).saturating_pow(2))),
+        )
         .saturating_add(MULTI_FRAME_BYTES_PER_POINT_PAIR.saturating_mul(p.saturating_mul(p)))
 }
 
