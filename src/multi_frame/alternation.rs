@@ -25,7 +25,7 @@ pub(crate) fn run(
         data,
         options,
         factorize_affine,
-        |_, _| Ok(None),
+        |_, _, _| Ok(None),
         |_, _| None,
     )
 }
@@ -34,7 +34,7 @@ pub(crate) fn run(
 pub(crate) type Relabelled = (Vec<usize>, Vec<Factorization>, Split);
 
 /// [`run`], where, when n is estimated (the candidates on the thread pool, [`motions::estimate`]),
-/// `relabel` may replace each candidate's labels and score how they split (`fused-lsa`); a
+/// `relabel` (n, the candidate's labels and factorisations) may replace each candidate's labels and score how they split (`fused-lsa`); a
 /// relabelled candidate's factorisations are those of its new labels, and its residual is the lower of the two
 /// segmentations': each is a rank-4 fit of n groups, and each misleads alone (the alternation can
 /// stall in a poor segmentation at a large n; the relabelled groups, factorised from scratch, can
@@ -44,7 +44,9 @@ pub(crate) fn run_with(
     data: &Normalized,
     options: &MultiFrameOptions,
     factorize_affine: bool,
-    relabel: impl Fn(usize, &[Factorization]) -> Result<Option<Relabelled>, SolveError> + Sync + Send,
+    relabel: impl Fn(usize, &[usize], &[Factorization]) -> Result<Option<Relabelled>, SolveError>
+        + Sync
+        + Send,
     epipolar: impl Fn(&[usize], usize) -> Option<f64> + Sync + Send,
 ) -> Result<(Segmentation, Vec<Factorization>), SolveError> {
     if let Some(n) = options.motions {
@@ -57,7 +59,7 @@ pub(crate) fn run_with(
             let rms = |facts: &[Factorization]| (objective(facts) / data.len() as f64).sqrt();
             let mut residual = rms(&result.1);
             let split = if n >= 2 && residual >= motions::EXACT {
-                match relabel(n, &result.1)? {
+                match relabel(n, &result.0.labels, &result.1)? {
                     Some((labels, facts, split)) => {
                         // The answer's factorisations are those of its labels; the residual scored is
                         // the lower of the two segmentations'.

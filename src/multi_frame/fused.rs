@@ -31,6 +31,7 @@ use super::solution::rejected;
 use super::solution::Segmentation;
 use super::sturm_triggs::Factorization;
 use super::{epipolar, lsa, neighbour_fill, outliers, pairwise, preference, spectral};
+use crate::labels;
 use crate::solve_error::SolveError;
 use nalgebra::DMatrix;
 
@@ -61,8 +62,8 @@ fn fused(
     let data = Normalized::new(&filled)?;
     let deadline = &options.deadline;
     if options.motions.is_none() {
-        let relabel = |n, facts: &[Factorization]| {
-            let Some(step_3) = step_3(input, &data, facts, n, true, options)? else {
+        let relabel = |n, labels: &[usize], facts: &[Factorization]| {
+            let Some(step_3) = step_3(input, &data, (labels, facts), n, true, options)? else {
                 return Ok(None);
             };
             let values = &step_3.values;
@@ -83,7 +84,8 @@ fn fused(
     if n <= 1 {
         return Ok((segmentation, facts, data));
     }
-    let Some(step_3) = step_3(input, &data, &facts, n, false, options)? else {
+    let step_2 = (segmentation.labels.as_slice(), facts.as_slice());
+    let Some(step_3) = step_3(input, &data, step_2, n, false, options)? else {
         return Ok((segmentation, facts, data));
     };
     segmentation.labels = step_3.labels;
@@ -98,8 +100,8 @@ struct Step3 {
     values: Vec<f64>,
 }
 
-/// Step 3 for n motions, from step 2's factorisations `facts`; None when no frame pair had enough
-/// tracks for the two-view fits (step 2's segmentation is then the answer).
+/// Step 3 for n motions, from step 2's labels and factorisations; None when no frame pair had
+/// enough tracks for the two-view fits (step 2's segmentation is then the answer).
 ///
 /// The LSA factor is tried under two sets of depths, and the segmentation of lower total rank-4
 /// residual is kept (the alternation's own measure, ties to the first):
@@ -113,7 +115,7 @@ struct Step3 {
 fn step_3(
     input: &TrackInput,
     data: &Normalized,
-    facts: &[Factorization],
+    (labels, facts): (&[usize], &[Factorization]),
     n: usize,
     spectrum: bool,
     options: &MultiFrameOptions,
@@ -135,31 +137,43 @@ fn step_3(
         let scaled = data.scaled(&data.best_depths(facts, deadline)?);
         Ok(lsa::LocalSubspaces::new(&scaled, r, deadline)?)
     };
-    let two_view = spectral::cluster_kept(&affinity, n, seed, deadline)?;
-    let two_view = subspaces(&data.factorize(&two_view, n, deadline)?)?;
-    let step_2 = subspaces(facts)?;
-    let segment = |affinity: &DMatrix<f64>| -> Result<Step3, SolveError> {
-        let (labels, values) = if spectrum {
+    let two_view = labels::canonical(&spectral::cluster_kept(&affinity, n, seed, deadline)?);
+    let segment = |affinity: &DMatrix<f64>| -> Result<(Vec<usize>, Vec<f64>), SolveError> {
+        Ok(if spectrum {
             spectral::cluster_kept_with_spectrum(affinity, n, seed, deadline)?
         } else {
             (
                 spectral::cluster_kept(affinity, n, seed, deadline)?,
                 Vec::new(),
             )
-        };
-        let facts = data.factorize(&labels, n, deadline)?;
-        Ok(Step3 {
-            labels,
-            facts,
-            values,
         })
     };
+    let step_2 = subspaces(facts)?;
     lsa::multiply_exp(&mut affinity, |i, j| step_2.angles(i, j), deadline)?;
-    let first = segment(&affinity)?;
+    let (first, values) = segment(&affinity)?;
+    let first = Step3 {
+        facts: data.factorize(&first, n, deadline)?,
+        labels: first,
+        values,
+    };
+    // Where the two-view evidence segments as step 2 did, its depths are step 2's and the second
+    // affinity is the first.
+    if two_view == labels::canonical(labels) {
+        return Ok(Some(first));
+    }
+    let two_view = subspaces(&data.factorize(&two_view, n, deadline)?)?;
     // exp(-a) exp(-(b - a) / 2) = exp(-(a + b) / 2).
     let half_step = |i, j| 0.5 * (two_view.angles(i, j) - step_2.angles(i, j));
     lsa::multiply_exp(&mut affinity, half_step, deadline)?;
-    let second = segment(&affinity)?;
+    let (second, values) = segment(&affinity)?;
+    if second == first.labels {
+        return Ok(Some(first));
+    }
+    let second = Step3 {
+        facts: data.factorize(&second, n, deadline)?,
+        labels: second,
+        values,
+    };
     Ok(Some(
         if objective(&second.facts) < objective(&first.facts) {
             second
