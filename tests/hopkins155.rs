@@ -14,6 +14,9 @@ use std::path::Path;
 
 const MARGIN_POINTS: usize = 1;
 
+/// Tracks of Hopkins12's `oc2R3RCRT_g13` the default method mislabelled when measured (3 of 391).
+const HOPKINS12_MEASURED: usize = 3;
+
 /// Measured errors in percent, columns in METHODS order; last checked 2026-12-24 (fused-lsa,
 /// the last column: two_cranes 3.19 -> 2.13 when step 3 also weighs the two-view evidence's depths).
 ///
@@ -124,8 +127,8 @@ fn error_of(seq: &Sequence, method: Method) -> (f64, usize) {
 /// alternation of `fused-lsa`'s step 2 settles in a wrong segmentation (48 of 391 tracks wrong),
 /// whose depths then steer the LSA factor of the fused affinity its way. With step 3's second set of
 /// depths (those of the two-view evidence's own segmentation, docs/multi_frame.md) the default
-/// method labels it within [`MARGIN_POINTS`] of the 3 tracks measured (`multibody eval
-/// tests/fixtures/hopkins12`).
+/// method labels it within [`MARGIN_POINTS`] of the [`HOPKINS12_MEASURED`] tracks measured
+/// (`multibody eval tests/fixtures/hopkins12`).
 #[test]
 fn the_default_method_is_not_led_by_a_wrong_alternation() {
     let seq = load_dir(&Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/hopkins12"))
@@ -137,7 +140,10 @@ fn the_default_method_is_not_led_by_a_wrong_alternation() {
         seq.name,
         seq.labels.len()
     );
-    assert!(count <= 3 + MARGIN_POINTS, "{count} tracks wrong");
+    assert!(
+        count <= HOPKINS12_MEASURED + MARGIN_POINTS,
+        "{count} tracks wrong"
+    );
 }
 
 #[test]

@@ -34,9 +34,9 @@ pub(crate) fn run(
 pub(crate) type Relabelled = (Vec<usize>, Vec<Factorization>, Split);
 
 /// [`run`], where, when n is estimated (the candidates on the thread pool, [`motions::estimate`]),
-/// `relabel` (n, the candidate's labels and factorisations) may replace each candidate's labels and score how they split (`fused-lsa`); a
-/// relabelled candidate's factorisations are those of its new labels, and its residual is the lower of the two
-/// segmentations': each is a rank-4 fit of n groups, and each misleads alone (the alternation can
+/// `relabel` (given n and the candidate's labels and factorisations) may replace each candidate's
+/// labels and score how they split (`fused-lsa`); a relabelled candidate's factorisations are those
+/// of its new labels, and its residual is the lower of the two segmentations': each is a rank-4 fit of n groups, and each misleads alone (the alternation can
 /// stall in a poor segmentation at a large n; the relabelled groups, factorised from scratch, can
 /// fit worse than the alternation's on real sequences). `epipolar` may score each candidate's final
 /// labels ([`super::epipolar::score`], `fused-lsa`).

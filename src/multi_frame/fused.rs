@@ -70,10 +70,10 @@ fn fused(
             if values.len() <= n {
                 return Ok(None);
             }
-            let split = |least| Split::new(values[n - 1], values[n], least);
             let support = outliers::unique_support(&data, observed, &step_3.labels, n, deadline)?;
             let least = support.iter().copied().fold(f64::INFINITY, f64::min);
-            Ok(Some((step_3.labels, step_3.facts, split(least))))
+            let split = Split::new(values[n - 1], values[n], least);
+            Ok(Some((step_3.labels, step_3.facts, split)))
         };
         let judge = |labels: &[usize], n| Some(epipolar::score(&input.frames, labels, n));
         let (segmentation, facts) = run_with(&data, options, true, relabel, judge)?;
@@ -115,7 +115,7 @@ struct Step3 {
 fn step_3(
     input: &TrackInput,
     data: &Normalized,
-    (labels, facts): (&[usize], &[Factorization]),
+    (step_2_labels, facts): (&[usize], &[Factorization]),
     n: usize,
     spectrum: bool,
     options: &MultiFrameOptions,
@@ -158,7 +158,7 @@ fn step_3(
     };
     // Where the two-view evidence segments as step 2 did, its depths are step 2's and the second
     // affinity is the first.
-    if two_view == labels::canonical(labels) {
+    if two_view == labels::canonical(step_2_labels) {
         return Ok(Some(first));
     }
     let two_view = subspaces(&data.factorize(&two_view, n, deadline)?)?;

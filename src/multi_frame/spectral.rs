@@ -81,17 +81,7 @@ struct NormalizedView<'a> {
 
 impl<'a> NormalizedView<'a> {
     fn new(affinity: &'a DMatrix<f64>) -> Self {
-        let inv_sqrt = DVector::from_iterator(
-            affinity.ncols(),
-            affinity.column_iter().map(|c| {
-                let d = c.sum();
-                if d > 0.0 {
-                    1.0 / d.sqrt()
-                } else {
-                    0.0
-                }
-            }),
-        );
+        let inv_sqrt = DVector::from_vec(inverse_sqrt_degrees(affinity));
         Self { affinity, inv_sqrt }
     }
 
@@ -163,23 +153,29 @@ fn embed_and_cluster_with(
 /// is symmetric, so the row sums are taken as column sums (the same numbers in the same order, read
 /// contiguously: reading rows of a 5000 x 5000 column-major matrix took 0.4 s).
 pub fn normalized_affinity(mut affinity: DMatrix<f64>) -> DMatrix<f64> {
-    let inv_sqrt: Vec<f64> = affinity
-        .column_iter()
-        .map(|r| {
-            let d = r.sum();
-            if d > 0.0 {
-                1.0 / d.sqrt()
-            } else {
-                0.0
-            }
-        })
-        .collect();
+    let inv_sqrt = inverse_sqrt_degrees(&affinity);
     for (j, mut column) in affinity.column_iter_mut().enumerate() {
         for (i, v) in column.iter_mut().enumerate() {
             *v = *v * inv_sqrt[i] * inv_sqrt[j];
         }
     }
     affinity
+}
+
+/// 1 / sqrt(d) for each degree d of a symmetric affinity (0 where d is 0), the degrees taken as
+/// column sums (see [`normalized_affinity`]).
+fn inverse_sqrt_degrees(affinity: &DMatrix<f64>) -> Vec<f64> {
+    affinity
+        .column_iter()
+        .map(|c| {
+            let d = c.sum();
+            if d > 0.0 {
+                1.0 / d.sqrt()
+            } else {
+                0.0
+            }
+        })
+        .collect()
 }
 
 /// A symmetric linear map on R^p, applied to vectors and to blocks of them.
