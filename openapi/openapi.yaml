@@ -779,7 +779,7 @@ components:
                 minimum: 0
                 maximum: 1
               epipolar_score:
-                description: fused-lsa - the epipolar energy of the candidate's labels over 4 wide frame pairs (per pair and motion a robust F of its tracks seen in both frames, each track costing min(d^2 / sigma^2, 9) + 2 ln sigma at the motion's robust noise level) plus 16 fundamental matrices' model cost per motion (4 per pair against the pairs' mean, 7 ln 4N each); absent when a motion has fewer than 8 tracks seen in both frames of a pair.
+                description: fused-lsa - the epipolar energy of the candidate's labels over 4 wide frame pairs (per pair and motion a robust F of its tracks seen in both frames, each track costing min(d^2 / sigma^2, 9) + 2 ln sigma at the motion's robust noise level) plus 16 fundamental matrices' model cost per motion (4 per pair against the pairs' mean, 7 ln 4N each); a motion with fewer than 8 tracks seen in both frames of a pair has no F there, and those tracks cost 9 + 2 ln sigma each at the noise level of the pair's largest fitted motion; absent when no motion of some pair has an F.
                 type: number
     Status:
       type: object

@@ -442,3 +442,32 @@ fn fused_lsa_estimates_the_number_of_motions_of_incomplete_tracks() {
     assert_eq!(right, 9, "noise-free scenes: n and labels exact");
     assert!(noisy >= 7, "0.5 px: n right and at most 5% mislabelled");
 }
+
+/// Tracks of KT3DMoSeg's `Seq059_Clip01` that `fused-lsa` with n estimated mislabelled when measured
+/// (22 of 535, 4.11 %, the track seen in no frame among them; 2026-12-24, `multibody eval
+/// tests/fixtures/kt3dmoseg --estimate-motions`).
+const SEQ059_MEASURED: usize = 22;
+
+/// KT3DMoSeg `Seq059_Clip01` (tests/fixtures/kt3dmoseg): 3 motions, the third a car that enters late
+/// (too few of its tracks in the first frames for an F in the first of the epipolar score's frame
+/// pairs). Its tracks there count as unexplained in the score (docs/multi_frame.md, "The number of
+/// motions"), so the 3-motion candidate is judged and wins; when such a candidate could not be
+/// judged, n came out 2 (80 of 535 tracks wrong).
+#[test]
+fn n_is_estimated_on_a_kitti_clip_whose_third_body_enters_late() {
+    let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/kt3dmoseg");
+    let seq = load_sequence(&dir.join("Seq059_Clip01.json"), "Seq059_Clip01", "traffic")
+        .expect("fixture");
+    let segmentation = multi_frame::segment_tracks(&seq.tracks(), &MultiFrameOptions::default())
+        .expect("fused-lsa estimates n");
+    let error = multibody::eval::misclassification(&segmentation.signed_labels(), &seq.labels);
+    let count = (error * seq.labels.len() as f64).round() as usize;
+    println!(
+        "Seq059_Clip01, n estimated: {} motions, {count} of {} mislabelled ({:?})",
+        segmentation.motions,
+        seq.labels.len(),
+        segmentation.evidence.criterion
+    );
+    assert_eq!(segmentation.motions, 3);
+    assert!(count <= SEQ059_MEASURED + 1, "{count} mislabelled");
+}

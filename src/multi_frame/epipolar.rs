@@ -7,7 +7,11 @@
 //! F (the normalised 8-point algorithm, reweighted [`ROUNDS`] times by the Cauchy weight of each
 //! track's Sampson distance at the motion's robust noise level) and cost min(d^2 / sigma^2, CAP) +
 //! 2 ln sigma each, as an inlier costs in the two-view labelling energy
-//! ([`crate::two_view::noise`]); the energy is the sum over pairs and motions.
+//! ([`crate::two_view::noise`]); the energy is the sum over pairs and motions. A motion seen in a
+//! pair through too few tracks for an F there leaves those tracks unexplained: each costs the cap at
+//! the noise level of the pair's largest fitted motion, as a track that motion does not fit would.
+//! So a body seen in few frames (a car passing) is judged on the pairs where it is seen, and the
+//! tracks a labelling cannot explain are never free.
 
 use crate::geometry::fundamental::{linear_fundamental, project_rank2, sampson_distance};
 use crate::geometry::normalize;
@@ -20,8 +24,8 @@ pub const PAIRS: usize = 4;
 /// Reweighting rounds of each motion's F.
 const ROUNDS: usize = 5;
 
-/// Fewest tracks seen in both frames of a pair for a motion's F there; with fewer, the labelling
-/// cannot be judged (its energy is infinite).
+/// Fewest tracks seen in both frames of a pair for a motion's F there; with fewer, its tracks there
+/// are unexplained.
 const MIN_TRACKS: usize = 8;
 
 /// Noise level floor (px), so that a motion fitted exactly does not score minus infinity.
@@ -62,37 +66,78 @@ pub fn score(frames: &[Vec<Option<Vector2<f64>>>], labels: &[usize], n: usize) -
 }
 
 /// The energy of `labels` (0..n-1 per track) over [`frame_pairs`], from the observed entries
-/// `frames[f][p]` (None: not seen); infinite when a motion has fewer than [`MIN_TRACKS`] tracks seen in
-/// both frames of a pair or its F cannot be fitted there. Returns (energy, pairs).
+/// `frames[f][p]` (None: not seen): the sum of [`pair_energy`]. Returns (energy, pairs).
 pub fn energy(frames: &[Vec<Option<Vector2<f64>>>], labels: &[usize], n: usize) -> (f64, usize) {
     let pairs = frame_pairs(frames.len());
-    let mut total = 0.0;
-    for &(a, b) in &pairs {
-        for motion in 0..n {
-            let (x1, x2): (Vec<Vector2<f64>>, Vec<Vector2<f64>>) = labels
-                .iter()
-                .enumerate()
-                .filter(|&(_, &l)| l == motion)
-                .filter_map(|(p, _)| frames[a][p].zip(frames[b][p]))
-                .unzip();
-            total += motion_energy(&x1, &x2);
-        }
-    }
+    let total = pairs
+        .iter()
+        .map(|&(a, b)| pair_energy(frames, labels, n, (a, b)))
+        .sum();
     (total, pairs.len())
 }
 
-/// One motion's energy in one frame pair: its robust F's truncated costs at its robust noise level.
-fn motion_energy(x1: &[Vector2<f64>], x2: &[Vector2<f64>]) -> f64 {
-    if x1.len() < MIN_TRACKS {
-        return f64::INFINITY;
+/// The energy of `labels` in the frame pair (a, b): each motion's [`MotionFit::energy`] over its
+/// tracks seen in both frames, and for the tracks of motions with no fit there (fewer than
+/// [`MIN_TRACKS`] of them, or degenerate) CAP + 2 ln sigma each, sigma the noise level of the fitted
+/// motion with the most tracks. Infinite when no motion has a fit in the pair but some track is seen
+/// in both frames.
+pub fn pair_energy(
+    frames: &[Vec<Option<Vector2<f64>>>],
+    labels: &[usize],
+    n: usize,
+    (a, b): (usize, usize),
+) -> f64 {
+    let mut total = 0.0;
+    let mut unexplained = 0;
+    let mut largest: Option<(usize, f64)> = None;
+    for motion in 0..n {
+        let (x1, x2): (Vec<Vector2<f64>>, Vec<Vector2<f64>>) = labels
+            .iter()
+            .enumerate()
+            .filter(|&(_, &l)| l == motion)
+            .filter_map(|(p, _)| frames[a][p].zip(frames[b][p]))
+            .unzip();
+        match MotionFit::of(&x1, &x2) {
+            Some(fit) => {
+                total += fit.energy;
+                if largest.is_none_or(|(tracks, _)| x1.len() > tracks) {
+                    largest = Some((x1.len(), fit.sigma));
+                }
+            }
+            None => unexplained += x1.len(),
+        }
     }
-    let Some(f) = robust_fundamental(x1, x2) else {
-        return f64::INFINITY;
-    };
-    let d = distances(&f, x1, x2);
-    let sigma = noise_sigma(&d).max(MIN_SIGMA_PX);
-    let (s2, log) = (sigma * sigma, 2.0 * sigma.ln());
-    d.iter().map(|d| (d * d / s2).min(CAP) + log).sum()
+    match largest {
+        _ if unexplained == 0 => total,
+        Some((_, sigma)) => total + unexplained as f64 * (CAP + 2.0 * sigma.ln()),
+        None => f64::INFINITY,
+    }
+}
+
+/// One motion's fit in one frame pair.
+#[derive(Debug, Clone, Copy)]
+pub struct MotionFit {
+    /// Its robust F's truncated costs at its robust noise level: sum of min(d^2 / sigma^2, CAP) +
+    /// 2 ln sigma.
+    pub energy: f64,
+    /// That noise level (px, at least [`MIN_SIGMA_PX`]).
+    pub sigma: f64,
+}
+
+impl MotionFit {
+    /// The fit of the correspondences (x1, x2); None with fewer than [`MIN_TRACKS`] or when their F
+    /// cannot be fitted.
+    pub fn of(x1: &[Vector2<f64>], x2: &[Vector2<f64>]) -> Option<Self> {
+        if x1.len() < MIN_TRACKS {
+            return None;
+        }
+        let f = robust_fundamental(x1, x2)?;
+        let d = distances(&f, x1, x2);
+        let sigma = noise_sigma(&d).max(MIN_SIGMA_PX);
+        let (s2, log) = (sigma * sigma, 2.0 * sigma.ln());
+        let energy = d.iter().map(|d| (d * d / s2).min(CAP) + log).sum();
+        Some(Self { energy, sigma })
+    }
 }
 
 /// The normalised 8-point F, reweighted ROUNDS times by Cauchy weights 1 / (1 + d^2 / sigma^2) of
@@ -200,9 +245,9 @@ mod tests {
     }
 
     #[test]
-    fn too_few_tracks_in_a_pair_cannot_be_judged() {
+    fn tracks_of_a_motion_too_rarely_seen_for_an_f_cost_the_cap() {
         let (mut frames, truth) = scene(2, 0.5);
-        // Body 1 seen in frame 0 only through 5 tracks: pair (0, 4) cannot fit its F.
+        // Body 1 seen in frame 0 through 5 tracks only: pair (0, 4) cannot fit its F.
         let mut kept = 0;
         for (p, &l) in truth.iter().enumerate() {
             if l == 1 {
@@ -212,6 +257,30 @@ mod tests {
                 }
             }
         }
-        assert_eq!(energy(&frames, &truth, 2).0, f64::INFINITY);
+        let seen = |motion: usize| -> (Vec<Vector2<f64>>, Vec<Vector2<f64>>) {
+            (0..truth.len())
+                .filter(|&p| truth[p] == motion)
+                .filter_map(|p| frames[0][p].zip(frames[4][p]))
+                .unzip()
+        };
+        let (x1, x2) = seen(1);
+        assert_eq!(x1.len(), 5);
+        assert!(MotionFit::of(&x1, &x2).is_none());
+        // Body 0's fit there, and body 1's 5 tracks at the cap of its noise level.
+        let (y1, y2) = seen(0);
+        let fit = MotionFit::of(&y1, &y2).unwrap();
+        let expected = fit.energy + 5.0 * (CAP + 2.0 * fit.sigma.ln());
+        let got = pair_energy(&frames, &truth, 2, (0, 4));
+        assert!(
+            (got - expected).abs() < 1e-9 * expected.abs(),
+            "{got} against {expected}"
+        );
+        // The labelling is judged, and the body is still worth its own motion: the other pairs see it.
+        assert!(energy(&frames, &truth, 2).0.is_finite());
+        let merged = vec![0; truth.len()];
+        assert!(score(&frames, &truth, 2) < score(&frames, &merged, 1));
+        // A pair where no motion has an F but tracks are seen cannot be judged.
+        let lone: Vec<usize> = (0..truth.len()).map(|p| p % 16).collect();
+        assert_eq!(pair_energy(&frames, &lone, 16, (0, 4)), f64::INFINITY);
     }
 }
