@@ -471,3 +471,30 @@ fn n_is_estimated_on_a_kitti_clip_whose_third_body_enters_late() {
     assert_eq!(segmentation.motions, 3);
     assert!(count <= SEQ059_MEASURED + 1, "{count} mislabelled");
 }
+
+/// Tracks of KT3DMoSeg's `Seq071_Clip01` that `fused-lsa` with n given mislabelled when measured (8 of
+/// 596, 1.34 %; 2026-12-24, options.seed 0). Before its step 4 (merge-and-split moves,
+/// docs/multi_frame.md) 137 (22.99 %).
+const SEQ071_MEASURED: usize = 8;
+
+/// KT3DMoSeg `Seq071_Clip01` (tests/fixtures/kt3dmoseg), n = 4 given: step 3's spectral clustering
+/// cuts a 237-track body in two and leaves two cars (32 and 45 tracks) under one label; step 4 splits
+/// the merged pair and joins the halves, as the epipolar score and the motions' distinctness say.
+#[test]
+fn a_body_cut_in_two_beside_two_merged_is_put_right_on_a_kitti_clip() {
+    let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/kt3dmoseg");
+    let seq = load_sequence(&dir.join("Seq071_Clip01.json"), "Seq071_Clip01", "traffic")
+        .expect("fixture");
+    let options = MultiFrameOptions {
+        motions: Some(4),
+        ..MultiFrameOptions::default()
+    };
+    let segmentation = multi_frame::segment_tracks(&seq.tracks(), &options).expect("fused-lsa");
+    let error = multibody::eval::misclassification(&segmentation.signed_labels(), &seq.labels);
+    let count = (error * seq.labels.len() as f64).round() as usize;
+    println!(
+        "Seq071_Clip01, n given: {count} of {} mislabelled",
+        seq.labels.len()
+    );
+    assert!(count <= SEQ071_MEASURED + 1, "{count} mislabelled");
+}

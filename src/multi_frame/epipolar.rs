@@ -26,7 +26,7 @@ const ROUNDS: usize = 5;
 
 /// Fewest tracks seen in both frames of a pair for a motion's F there; with fewer, its tracks there
 /// are unexplained.
-const MIN_TRACKS: usize = 8;
+pub(super) const MIN_TRACKS: usize = 8;
 
 /// Noise level floor (px), so that a motion fitted exactly does not score minus infinity.
 const MIN_SIGMA_PX: f64 = 1e-3;

@@ -13,6 +13,10 @@
 //!    alone, and clustered again. The segmentation of lower total rank-4 residual is kept, its motions
 //!    factorised on the filled trajectories. One P x P matrix at a time, as for the other methods: the
 //!    preference and LSA affinities are multiplied into the pairwise one in place.
+//! 4. With three motions or more, merge-and-split moves ([`super::merge_split`]): a motion split in
+//!    two by the fused affinity restricted to its tracks, two others merged, where that lowers the
+//!    epipolar score and leaves the motions no less distinct (spectral clustering's cut of a large
+//!    body beside two smaller ones under one label).
 //!
 //! When n is not given, steps 2 and 3 run for every candidate n, and n is chosen by how the fused
 //! affinity splits and whether the motions explain each other's tracks ([`super::motions`]).
@@ -30,7 +34,7 @@ use super::options::MultiFrameOptions;
 use super::solution::rejected;
 use super::solution::Segmentation;
 use super::sturm_triggs::Factorization;
-use super::{epipolar, lsa, neighbour_fill, outliers, pairwise, preference, spectral};
+use super::{epipolar, lsa, merge_split, neighbour_fill, outliers, pairwise, preference, spectral};
 use crate::labels;
 use crate::solve_error::SolveError;
 use nalgebra::DMatrix;
@@ -159,7 +163,7 @@ fn step_3(
     // Where the two-view evidence segments as step 2 did, its depths are step 2's and the second
     // affinity is the first.
     if two_view == labels::canonical(step_2_labels) {
-        return Ok(Some(first));
+        return Ok(Some(step_4(input, data, &affinity, first, n, options)?));
     }
     let two_view = subspaces(&data.factorize(&two_view, n, deadline)?)?;
     // exp(-a) exp(-(b - a) / 2) = exp(-(a + b) / 2).
@@ -167,18 +171,47 @@ fn step_3(
     lsa::multiply_exp(&mut affinity, half_step, deadline)?;
     let (second, values) = segment(&affinity)?;
     if second == first.labels {
-        return Ok(Some(first));
+        return Ok(Some(step_4(input, data, &affinity, first, n, options)?));
     }
     let second = Step3 {
         facts: data.factorize(&second, n, deadline)?,
         labels: second,
         values,
     };
-    Ok(Some(
-        if objective(&second.facts) < objective(&first.facts) {
-            second
-        } else {
-            first
-        },
-    ))
+    let kept = if objective(&second.facts) < objective(&first.facts) {
+        second
+    } else {
+        first
+    };
+    Ok(Some(step_4(input, data, &affinity, kept, n, options)?))
+}
+
+/// Step 4: `step_3`'s segmentation after the merge-and-split moves of [`merge_split::improve`] on
+/// `affinity` (the fused affinity it was clustered from), refactorised where they moved it.
+fn step_4(
+    input: &TrackInput,
+    data: &Normalized,
+    affinity: &DMatrix<f64>,
+    step_3: Step3,
+    n: usize,
+    options: &MultiFrameOptions,
+) -> Result<Step3, SolveError> {
+    let (seed, deadline) = (options.seed, &options.deadline);
+    let labels = merge_split::improve(
+        &input.frames,
+        data,
+        affinity,
+        step_3.labels.clone(),
+        n,
+        seed,
+        deadline,
+    )?;
+    if labels == step_3.labels {
+        return Ok(step_3);
+    }
+    Ok(Step3 {
+        facts: data.factorize(&labels, n, deadline)?,
+        labels,
+        values: step_3.values,
+    })
 }

@@ -39,6 +39,7 @@ pub mod lsa;
 // baselines), `pairwise` and `fused-lsa` (the default, with the pieces it fuses).
 mod alternation;
 mod fused;
+mod merge_split;
 mod neighbour_fill;
 pub mod pairwise;
 mod preference;

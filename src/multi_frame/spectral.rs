@@ -178,6 +178,80 @@ fn inverse_sqrt_degrees(affinity: &DMatrix<f64>) -> Vec<f64> {
         .collect()
 }
 
+/// [`cluster_kept`] of the principal submatrix of `affinity` on the rows and columns `members`
+/// (labels per member), without copying it ([`RestrictedView`]).
+pub fn cluster_restricted(
+    affinity: &DMatrix<f64>,
+    members: &[usize],
+    n: usize,
+    seed: u64,
+    deadline: &Deadline,
+) -> Result<Vec<usize>, DeadlineExceeded> {
+    let view = RestrictedView::new(affinity, members);
+    Ok(embed_and_cluster_with(&view, n, n, seed, deadline)?.0)
+}
+
+/// D^-1/2 A_S D^-1/2 of the principal submatrix A_S of a borrowed symmetric affinity on `members`
+/// (D = diag of A_S's column sums, zero degrees mapping to zero), applied without copying A_S.
+struct RestrictedView<'a> {
+    affinity: &'a DMatrix<f64>,
+    members: &'a [usize],
+    inv_sqrt: Vec<f64>,
+}
+
+impl<'a> RestrictedView<'a> {
+    fn new(affinity: &'a DMatrix<f64>, members: &'a [usize]) -> Self {
+        let inv_sqrt = members
+            .iter()
+            .map(|&b| {
+                let column = affinity.column(b);
+                let d: f64 = members.iter().map(|&a| column[a]).sum();
+                if d > 0.0 {
+                    1.0 / d.sqrt()
+                } else {
+                    0.0
+                }
+            })
+            .collect();
+        Self {
+            affinity,
+            members,
+            inv_sqrt,
+        }
+    }
+}
+
+impl SymmetricOperator for RestrictedView<'_> {
+    fn dim(&self) -> usize {
+        self.members.len()
+    }
+
+    fn apply(&self, v: &DVector<f64>) -> DVector<f64> {
+        let block = self.apply_block(&DMatrix::from_column_slice(v.len(), 1, v.as_slice()));
+        DVector::from_column_slice(block.as_slice())
+    }
+
+    fn apply_block(&self, x: &DMatrix<f64>) -> DMatrix<f64> {
+        let (m, k) = (self.members.len(), x.ncols());
+        let mut y = DMatrix::zeros(m, k);
+        for (b, &mb) in self.members.iter().enumerate() {
+            let column = self.affinity.column(mb);
+            for c in 0..k {
+                let xb = x[(b, c)] * self.inv_sqrt[b];
+                for (a, &ma) in self.members.iter().enumerate() {
+                    y[(a, c)] += column[ma] * xb;
+                }
+            }
+        }
+        for c in 0..k {
+            for a in 0..m {
+                y[(a, c)] *= self.inv_sqrt[a];
+            }
+        }
+        y
+    }
+}
+
 /// A symmetric linear map on R^p, applied to vectors and to blocks of them.
 pub trait SymmetricOperator {
     /// The dimension p.
@@ -530,6 +604,29 @@ mod tests {
         let view = NormalizedView::new(&a).apply_block(&x);
         let whole = normalized_affinity(a.clone()) * &x;
         assert!((view - whole).amax() < 1e-12);
+    }
+
+    #[test]
+    fn a_restricted_view_clusters_the_submatrix_it_reads() {
+        // Blocks of 30, 40 and 50; the members are the tracks of the last two, in index order.
+        let (a, truth) = noisy_blocks(&[30, 40, 50], 6);
+        let members: Vec<usize> = (0..a.nrows()).filter(|&i| truth[i] != truth[0]).collect();
+        let labels = cluster_restricted(&a, &members, 2, 7, &Deadline::none()).unwrap();
+        let expected: Vec<usize> = members.iter().map(|&i| truth[i]).collect();
+        assert_eq!(canonical(&labels), canonical(&expected));
+        // The view applies the normalised submatrix.
+        let m = members.len();
+        let sub = DMatrix::from_fn(m, m, |i, j| a[(members[i], members[j])]);
+        let x = DMatrix::from_fn(m, 3, |i, j| (i * 3 + j) as f64 / 7.0 - 10.0);
+        let view = RestrictedView::new(&a, &members);
+        let whole = normalized_affinity(sub) * &x;
+        assert!((view.apply_block(&x) - &whole).amax() < 1e-12);
+        let v = DVector::from_fn(m, |i, _| i as f64 - 3.0);
+        let column = DMatrix::from_column_slice(m, 1, v.as_slice());
+        assert_eq!(
+            view.apply(&v).as_slice(),
+            view.apply_block(&column).as_slice()
+        );
     }
 
     #[test]
