@@ -22,7 +22,8 @@ use crate::deadline::Deadline;
 use crate::solve_error::SolveError;
 use nalgebra::{DMatrix, Vector2};
 
-/// Fewest tracks a motion needs to be split: two halves of [`MIN_TRACKS`], each enough for an F.
+/// Fewest tracks a motion needs to be split: enough for two halves of [`MIN_TRACKS`], each enough for
+/// an F (the split itself may be more uneven).
 const MIN_SPLIT: usize = 2 * MIN_TRACKS;
 
 /// `labels` (0..n-1 per track of `frames`) after the merge-and-split moves that lower their epipolar
@@ -55,6 +56,10 @@ pub(super) fn improve(
             continue;
         }
         let halves = spectral::cluster_restricted(affinity, &members, 2, seed, deadline)?;
+        // A split with an empty half would leave a motion empty.
+        if !halves.contains(&0) || !halves.contains(&1) {
+            continue;
+        }
         let best = merges(n, k)
             .map(|(i, j)| moved(&labels, &members, &halves, i, j))
             .map(|moved| (epipolar::score(frames, &moved, n), moved))
