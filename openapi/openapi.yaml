@@ -580,12 +580,14 @@ components:
         seginit-lsa on the filled tracks (for each candidate n when `motions` is omitted), then the LSA
         affinity of the depth-scaled tracks times the pairwise affinity and times a preference affinity
         (in every frame pair, the cosine of two tracks' soft preferences among 256 F hypotheses fitted
-        to image neighbourhoods, averaged over the pairs where both are seen), clustered spectrally;
-        cameras,
+        to image neighbourhoods, averaged over the pairs where both are seen), clustered spectrally
+        (the LSA factor under two sets of depths, the segmentation of lower rank-4 residual kept; with
+        3 motions or more, then merge-and-split moves kept where the epipolar score falls and the
+        motions stay as distinct); cameras,
         fundamental matrices, rank4_residual and depths are those of the filled tracks (a missing
         entry's depth is that of its filled point). fused-lsa is the most accurate method on every
-        set measured (Hopkins155 0.32 %, Hopkins12 1.19 %, KT3DMoSeg complete windows 2.52 %, KT3DMoSeg
-        with missing entries 7.65 %, n given; BENCHMARKS.md), at 3-5 times the cost of seginit-lsa (about
+        set measured (Hopkins155 0.34 %, Hopkins12 0.23 %, KT3DMoSeg complete windows 2.65 %, KT3DMoSeg
+        with missing entries 6.11 %, n given, solver seed 0; BENCHMARKS.md), at 3-5 times the cost of seginit-lsa (about
         1 s per Hopkins155 sequence on one core); ask for seginit-lsa or lsa when speed matters more. Omitted:
         fused-lsa.
       type: string
