@@ -4,7 +4,7 @@
 use multibody::api::multi_frame::MethodDto;
 use multibody::api::multi_frame::{MultiFrameRequest, MultiFrameResponse};
 use multibody::eval::load_sequence;
-use multibody::multi_frame::{self, Method, MultiFrameOptions, TrackInput};
+use multibody::multi_frame::{self, Method, MultiFrameOptions, Segmentation, TrackInput};
 use multibody::synth::{MultiFrameScene, MultiFrameSpec};
 use nalgebra::Vector2;
 use serde_json::json;
@@ -443,6 +443,17 @@ fn fused_lsa_estimates_the_number_of_motions_of_incomplete_tracks() {
     assert!(noisy >= 7, "0.5 px: n right and at most 5% mislabelled");
 }
 
+/// `fused-lsa`'s segmentation of the KT3DMoSeg clip `name` of tests/fixtures/kt3dmoseg under
+/// `options`, and how many of its tracks it mislabels.
+fn kitti_fixture(name: &str, options: &MultiFrameOptions) -> (Segmentation, usize) {
+    let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/kt3dmoseg");
+    let seq = load_sequence(&dir.join(format!("{name}.json")), name, "traffic").expect("fixture");
+    let segmentation = multi_frame::segment_tracks(&seq.tracks(), options).expect("fused-lsa");
+    let error = multibody::eval::misclassification(&segmentation.signed_labels(), &seq.labels);
+    let count = (error * seq.labels.len() as f64).round() as usize;
+    (segmentation, count)
+}
+
 /// Tracks of KT3DMoSeg's `Seq059_Clip01` that `fused-lsa` with n estimated mislabelled when measured
 /// (22 of 535, 4.11 %, the track seen in no frame among them; 2026-12-24, `multibody eval
 /// tests/fixtures/kt3dmoseg --estimate-motions`).
@@ -455,17 +466,11 @@ const SEQ059_MEASURED: usize = 22;
 /// judged, n came out 2 (80 of 535 tracks wrong).
 #[test]
 fn n_is_estimated_on_a_kitti_clip_whose_third_body_enters_late() {
-    let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/kt3dmoseg");
-    let seq = load_sequence(&dir.join("Seq059_Clip01.json"), "Seq059_Clip01", "traffic")
-        .expect("fixture");
-    let segmentation = multi_frame::segment_tracks(&seq.tracks(), &MultiFrameOptions::default())
-        .expect("fused-lsa estimates n");
-    let error = multibody::eval::misclassification(&segmentation.signed_labels(), &seq.labels);
-    let count = (error * seq.labels.len() as f64).round() as usize;
+    let (segmentation, count) = kitti_fixture("Seq059_Clip01", &MultiFrameOptions::default());
     println!(
         "Seq059_Clip01, n estimated: {} motions, {count} of {} mislabelled ({:?})",
         segmentation.motions,
-        seq.labels.len(),
+        segmentation.labels.len(),
         segmentation.evidence.criterion
     );
     assert_eq!(segmentation.motions, 3);
@@ -482,19 +487,14 @@ const SEQ071_MEASURED: usize = 8;
 /// the merged pair and joins the halves, as the epipolar score and the motions' distinctness say.
 #[test]
 fn a_body_cut_in_two_beside_two_merged_is_put_right_on_a_kitti_clip() {
-    let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/kt3dmoseg");
-    let seq = load_sequence(&dir.join("Seq071_Clip01.json"), "Seq071_Clip01", "traffic")
-        .expect("fixture");
     let options = MultiFrameOptions {
         motions: Some(4),
         ..MultiFrameOptions::default()
     };
-    let segmentation = multi_frame::segment_tracks(&seq.tracks(), &options).expect("fused-lsa");
-    let error = multibody::eval::misclassification(&segmentation.signed_labels(), &seq.labels);
-    let count = (error * seq.labels.len() as f64).round() as usize;
+    let (segmentation, count) = kitti_fixture("Seq071_Clip01", &options);
     println!(
         "Seq071_Clip01, n given: {count} of {} mislabelled",
-        seq.labels.len()
+        segmentation.labels.len()
     );
     assert!(count <= SEQ071_MEASURED + 1, "{count} mislabelled");
 }

@@ -67,15 +67,16 @@ fn fused(
     let deadline = &options.deadline;
     if options.motions.is_none() {
         let relabel = |n, labels: &[usize], facts: &[Factorization]| {
-            let Some(step_3) = step_3(input, &data, (labels, facts), n, true, options)? else {
+            let step_2 = (labels, facts);
+            let Some(step_3) = step_3(input, &data, observed, step_2, n, true, options)? else {
                 return Ok(None);
             };
             let values = &step_3.values;
             if values.len() <= n {
                 return Ok(None);
             }
-            let support = outliers::unique_support(&data, observed, &step_3.labels, n, deadline)?;
-            let least = support.iter().copied().fold(f64::INFINITY, f64::min);
+            let least =
+                outliers::least_unique_support(&data, observed, &step_3.labels, n, deadline)?;
             let split = Split::new(values[n - 1], values[n], least);
             Ok(Some((step_3.labels, step_3.facts, split)))
         };
@@ -89,7 +90,7 @@ fn fused(
         return Ok((segmentation, facts, data));
     }
     let step_2 = (segmentation.labels.as_slice(), facts.as_slice());
-    let Some(step_3) = step_3(input, &data, step_2, n, false, options)? else {
+    let Some(step_3) = step_3(input, &data, observed, step_2, n, false, options)? else {
         return Ok((segmentation, facts, data));
     };
     segmentation.labels = step_3.labels;
@@ -119,6 +120,7 @@ struct Step3 {
 fn step_3(
     input: &TrackInput,
     data: &Normalized,
+    observed: &[Vec<bool>],
     (step_2_labels, facts): (&[usize], &[Factorization]),
     n: usize,
     spectrum: bool,
@@ -160,30 +162,33 @@ fn step_3(
         labels: first,
         values,
     };
-    // Where the two-view evidence segments as step 2 did, its depths are step 2's and the second
-    // affinity is the first.
-    if two_view == labels::canonical(step_2_labels) {
-        return Ok(Some(step_4(input, data, &affinity, first, n, options)?));
-    }
-    let two_view = subspaces(&data.factorize(&two_view, n, deadline)?)?;
-    // exp(-a) exp(-(b - a) / 2) = exp(-(a + b) / 2).
-    let half_step = |i, j| 0.5 * (two_view.angles(i, j) - step_2.angles(i, j));
-    lsa::multiply_exp(&mut affinity, half_step, deadline)?;
-    let (second, values) = segment(&affinity)?;
-    if second == first.labels {
-        return Ok(Some(step_4(input, data, &affinity, first, n, options)?));
-    }
-    let second = Step3 {
-        facts: data.factorize(&second, n, deadline)?,
-        labels: second,
-        values,
+    let kept = 'kept: {
+        // Where the two-view evidence segments as step 2 did, its depths are step 2's and the second
+        // affinity is the first.
+        if two_view == labels::canonical(step_2_labels) {
+            break 'kept first;
+        }
+        let two_view = subspaces(&data.factorize(&two_view, n, deadline)?)?;
+        // exp(-a) exp(-(b - a) / 2) = exp(-(a + b) / 2).
+        let half_step = |i, j| 0.5 * (two_view.angles(i, j) - step_2.angles(i, j));
+        lsa::multiply_exp(&mut affinity, half_step, deadline)?;
+        let (second, values) = segment(&affinity)?;
+        if second == first.labels {
+            break 'kept first;
+        }
+        let second = Step3 {
+            facts: data.factorize(&second, n, deadline)?,
+            labels: second,
+            values,
+        };
+        if objective(&second.facts) < objective(&first.facts) {
+            second
+        } else {
+            first
+        }
     };
-    let kept = if objective(&second.facts) < objective(&first.facts) {
-        second
-    } else {
-        first
-    };
-    Ok(Some(step_4(input, data, &affinity, kept, n, options)?))
+    let moved = step_4(input, data, observed, &affinity, kept, n, options)?;
+    Ok(Some(moved))
 }
 
 /// Step 4: `step_3`'s segmentation after the merge-and-split moves of [`merge_split::improve`] on
@@ -191,26 +196,18 @@ fn step_3(
 fn step_4(
     input: &TrackInput,
     data: &Normalized,
+    observed: &[Vec<bool>],
     affinity: &DMatrix<f64>,
     step_3: Step3,
     n: usize,
     options: &MultiFrameOptions,
 ) -> Result<Step3, SolveError> {
-    let (seed, deadline) = (options.seed, &options.deadline);
-    let labels = merge_split::improve(
-        &input.frames,
-        data,
-        affinity,
-        step_3.labels.clone(),
-        n,
-        seed,
-        deadline,
-    )?;
+    let labels = merge_split::improve(input, observed, data, affinity, &step_3.labels, n, options)?;
     if labels == step_3.labels {
         return Ok(step_3);
     }
     Ok(Step3 {
-        facts: data.factorize(&labels, n, deadline)?,
+        facts: data.factorize(&labels, n, &options.deadline)?,
         labels,
         values: step_3.values,
     })

@@ -9,44 +9,44 @@
 //! F per motion over a few wide frame pairs) is taken when
 //! - it lowers the score of the labels (n is fixed, so this is the epipolar energy), and
 //! - its motions are no less distinct than before: the least unique support
-//!   ([`super::outliers::unique_support`], the fraction of a motion's tracks every other motion
+//!   ([`super::outliers::least_unique_support`], the fraction of a motion's tracks every other motion
 //!   rejects) does not fall. Two halves of one body explain each other's tracks, so a move that
 //!   splits a body in two is refused even where its halves' F's fit a little better.
 //!
 //! Each move starts from the labels the previous one left.
 
 use super::epipolar::{self, MIN_TRACKS};
+use super::input::TrackInput;
 use super::normalized::Normalized;
-use super::{outliers, pairwise, spectral};
-use crate::deadline::Deadline;
+use super::options::MultiFrameOptions;
+use super::{outliers, spectral};
 use crate::solve_error::SolveError;
-use nalgebra::{DMatrix, Vector2};
+use nalgebra::DMatrix;
 
 /// Fewest tracks a motion needs to be split: enough for two halves of [`MIN_TRACKS`], each enough for
 /// an F (the split itself may be more uneven).
 const MIN_SPLIT: usize = 2 * MIN_TRACKS;
 
-/// `labels` (0..n-1 per track of `frames`) after the merge-and-split moves that lower their epipolar
-/// score without making the motions less distinct (see the module doc); `affinity` is the fused
-/// affinity they were clustered from. Unchanged for fewer than 3 motions.
+/// `labels` (0..n-1 per track of `input`, whose seen entries are `observed[f][p]`) after the
+/// merge-and-split moves that lower their epipolar score without making the motions less distinct
+/// (see the module doc); `affinity` is the fused affinity they were clustered from. Unchanged for
+/// fewer than 3 motions.
 pub(super) fn improve(
-    frames: &[Vec<Option<Vector2<f64>>>],
+    input: &TrackInput,
+    observed: &[Vec<bool>],
     data: &Normalized,
     affinity: &DMatrix<f64>,
-    labels: Vec<usize>,
+    labels: &[usize],
     n: usize,
-    seed: u64,
-    deadline: &Deadline,
+    options: &MultiFrameOptions,
 ) -> Result<Vec<usize>, SolveError> {
+    let mut labels = labels.to_vec();
     if n < 3 {
         return Ok(labels);
     }
-    let observed = pairwise::visibility(frames);
-    let least_support = |labels: &[usize]| -> Result<f64, SolveError> {
-        let support = outliers::unique_support(data, &observed, labels, n, deadline)?;
-        Ok(support.into_iter().fold(f64::INFINITY, f64::min))
-    };
-    let mut labels = labels;
+    let (frames, seed, deadline) = (&input.frames, options.seed, &options.deadline);
+    let least_support =
+        |labels: &[usize]| outliers::least_unique_support(data, observed, labels, n, deadline);
     let mut score = epipolar::score(frames, &labels, n);
     let mut floor = least_support(&labels)?;
     for k in 0..n {
@@ -99,9 +99,11 @@ mod tests {
     use crate::multi_frame::MultiFrameInput;
     use crate::synth::{MultiFrameScene, MultiFrameSpec};
 
-    /// A 3-body scene (50 tracks each, 1 px): its tracks, normalised data and true labels.
+    /// A 3-body scene (50 tracks each, 1 px): its tracks (every entry seen), normalised data and
+    /// true labels.
     struct Scene {
-        frames: Vec<Vec<Option<Vector2<f64>>>>,
+        input: TrackInput,
+        observed: Vec<Vec<bool>>,
         data: Normalized,
         truth: Vec<usize>,
     }
@@ -116,14 +118,18 @@ mod tests {
                 seed: 3,
                 ..MultiFrameSpec::default()
             });
-            let frames = s
-                .frames
-                .iter()
-                .map(|f| f.iter().map(|p| Some(*p)).collect())
-                .collect();
+            let input = TrackInput {
+                frames: s
+                    .frames
+                    .iter()
+                    .map(|f| f.iter().map(|p| Some(*p)).collect())
+                    .collect(),
+            };
+            let observed = s.frames.iter().map(|f| vec![true; f.len()]).collect();
             let data = Normalized::new(&MultiFrameInput { frames: s.frames }).unwrap();
             Self {
-                frames,
+                input,
+                observed,
                 data,
                 truth: s.labels,
             }
@@ -142,15 +148,16 @@ mod tests {
 
         /// [`improve`] of `labels` (n motions) under [`Self::affinity`].
         fn improve(&self, labels: Vec<usize>, n: usize) -> Vec<usize> {
-            let affinity = self.affinity();
+            let (input, observed) = (&self.input, &self.observed);
+            let options = MultiFrameOptions::default();
             improve(
-                &self.frames,
+                input,
+                observed,
                 &self.data,
-                &affinity,
-                labels,
+                &self.affinity(),
+                &labels,
                 n,
-                0,
-                &Deadline::none(),
+                &options,
             )
             .unwrap()
         }

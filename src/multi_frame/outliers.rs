@@ -314,8 +314,8 @@ fn reprojection_px(
     (sum / motion.len().max(1) as f64).sqrt()
 }
 
-/// Per motion of `labels` (0..n-1), its unique support: the fraction of its tracks that every other
-/// motion rejects by the epipolar rule above (error over the frame pairs of [`pairwise::frame_pairs`]
+/// The least, over the motions of `labels` (0..n-1), unique support: the fraction of a motion's
+/// tracks that every other motion rejects by the epipolar rule above (error over the frame pairs of [`pairwise::frame_pairs`]
 /// where the track is seen, against [`THRESHOLD`] times that motion's scale and [`MAD_Z`] robust
 /// deviations), among its judged tracks: those its own motion and at least one other can judge, each
 /// judged by the other motions that can (a motion has an F only in the pairs where 8 of its tracks
@@ -325,18 +325,20 @@ fn reprojection_px(
 /// too: unlike the reprojection error under rank-4 cameras, two motions whose trajectories share a
 /// subspace still have different epipolar geometries. Used to tell one body split in two from two
 /// bodies ([`super::motions`]).
-pub(super) fn unique_support(
+pub(super) fn least_unique_support(
     data: &Normalized,
     observed: &[Vec<bool>],
     labels: &[usize],
     n: usize,
     deadline: &Deadline,
-) -> Result<Vec<f64>, SolveError> {
+) -> Result<f64, SolveError> {
     let errors = epipolar_errors(data, observed, labels, n, deadline)?;
-    Ok(supports(&errors, labels, n))
+    Ok(supports(&errors, labels, n)
+        .into_iter()
+        .fold(f64::INFINITY, f64::min))
 }
 
-/// [`unique_support`] from the errors ([track][motion], NaN where a motion cannot judge a track).
+/// Each motion's unique support ([`least_unique_support`]) from the errors ([track][motion], NaN where a motion cannot judge a track).
 fn supports(errors: &Errors, labels: &[usize], n: usize) -> Vec<f64> {
     let thresholds = thresholds(errors, labels, n, THRESHOLD);
     labels::groups(labels, n)

@@ -167,15 +167,17 @@ pub fn normalized_affinity(mut affinity: DMatrix<f64>) -> DMatrix<f64> {
 fn inverse_sqrt_degrees(affinity: &DMatrix<f64>) -> Vec<f64> {
     affinity
         .column_iter()
-        .map(|c| {
-            let d = c.sum();
-            if d > 0.0 {
-                1.0 / d.sqrt()
-            } else {
-                0.0
-            }
-        })
+        .map(|c| inverse_sqrt(c.sum()))
         .collect()
+}
+
+/// 1 / sqrt(d) of a degree d, 0 where d is 0 (a track with no affinity).
+fn inverse_sqrt(d: f64) -> f64 {
+    if d > 0.0 {
+        1.0 / d.sqrt()
+    } else {
+        0.0
+    }
 }
 
 /// [`cluster_kept`] of the principal submatrix of `affinity` on the rows and columns `members`
@@ -205,12 +207,7 @@ impl<'a> RestrictedView<'a> {
             .iter()
             .map(|&b| {
                 let column = affinity.column(b);
-                let d: f64 = members.iter().map(|&a| column[a]).sum();
-                if d > 0.0 {
-                    1.0 / d.sqrt()
-                } else {
-                    0.0
-                }
+                inverse_sqrt(members.iter().map(|&a| column[a]).sum())
             })
             .collect();
         Self {
