@@ -455,9 +455,11 @@ fn kitti_fixture(name: &str, options: &MultiFrameOptions) -> (Segmentation, usiz
 }
 
 /// Tracks of KT3DMoSeg's `Seq059_Clip01` that `fused-lsa` with n estimated mislabelled when measured
-/// (22 of 535, 4.11 %, the track seen in no frame among them; 2026-12-24, `multibody eval
-/// tests/fixtures/kt3dmoseg --estimate-motions`).
-const SEQ059_MEASURED: usize = 22;
+/// (54 of 535, 10.1 %, the track seen in no frame among them; 2026-12-24, `multibody eval
+/// tests/fixtures/kt3dmoseg --estimate-motions`). It was 22 before the two-view search took the parts
+/// of a union (`peel::PART_SAMPLES`): its frame pairs' fits moved, n is still 3, and over the 22
+/// KT3DMoSeg clips n estimated stays right on 15 (mean 5.53 -> 5.82 %, this clip the difference).
+const SEQ059_MEASURED: usize = 54;
 
 /// KT3DMoSeg `Seq059_Clip01` (tests/fixtures/kt3dmoseg): 3 motions, the third a car that enters late
 /// (too few of its tracks in the first frames for an F in the first of the epipolar score's frame

@@ -4,7 +4,11 @@
 //! small body, on some seeds, and then answers a motion of (nearly) no points: the bounds below sit
 //! just above what it measures (2026-12-24, release build; each test prints it), so that a change
 //! that finds more of these bodies shows here, and every such answer must say which motion is weak
-//! (`model_selection.weak_motions`). Misclassification counts wrong matches as a class.
+//! (`model_selection.weak_motions`). Misclassification counts wrong matches as a class. Re-measured
+//! with the parts of a union (`peel::PART_SAMPLES`, 2026-12-24): two bounds fell (3 -> 2 weak answers
+//! at 3 degrees; 8.95 -> 8.76 % and 3 -> 2 weak with the small body beside two), one rose (4 degrees:
+//! 13.42 -> 12.94 % but 3 -> 4 weak answers); over 20 seeds and solver seeds 0-2 the scenes' means
+//! fell (BENCHMARKS.md, "Two-view hard scenes").
 
 use multibody::api::two_view::TwoViewResponse;
 use multibody::eval::{misclassification, truth_classes};
@@ -78,7 +82,7 @@ fn measure(sizes: &[usize], alike: f64) -> (f64, usize) {
 /// first's F explains its points within a median 2.3 px at 3 degrees) beside one of 120.
 #[test]
 fn bodies_that_move_alike_beside_a_third() {
-    for (alike, measured, weak_measured) in [(3.0, 9.85, 3), (4.0, 13.42, 3), (6.0, 7.69, 1)] {
+    for (alike, measured, weak_measured) in [(3.0, 9.85, 2), (4.0, 12.94, 4), (6.0, 7.69, 1)] {
         let (mean, weak) = measure(&[60, 60, 120], alike);
         eprintln!("alike {alike}: mean {mean:.2} %, {weak} answers with a weak motion");
         assert!(mean <= measured + NOISE, "alike {alike}: {mean:.2} %");
@@ -90,7 +94,7 @@ fn bodies_that_move_alike_beside_a_third() {
 #[test]
 fn a_small_body_among_wrong_matches() {
     for (sizes, measured, weak_measured) in
-        [(&[150, 150, 30][..], 8.95, 3), (&[285, 30][..], 3.60, 2)]
+        [(&[150, 150, 30][..], 8.76, 2), (&[285, 30][..], 3.60, 2)]
     {
         let (mean, weak) = measure(sizes, 0.0);
         eprintln!("sizes {sizes:?}: mean {mean:.2} %, {weak} answers with a weak motion");

@@ -117,7 +117,9 @@ fn a_union_of_two_motions_found_alone_is_split_at_a_finer_scale() {
     // searched at the union's own scale (which finds the union again). Measured 2026-12-23
     // (c691dc9): 7 of 185 and 9 of 422.
     assert_repaired("1R2RCT_B_g12", 7);
-    assert_repaired("2RT3RCT_B_g23", 9);
+    // 9 before the parts of a union (`peel::PART_SAMPLES`); Hopkins155 half re-paired over solver
+    // seeds 0-2 went 10.38 -> 10.26 % with them.
+    assert_repaired("2RT3RCT_B_g23", 16);
 }
 
 #[test]

@@ -37,6 +37,29 @@ fn interleaved(motions: usize, noise_px: f64, seed: u64) -> SceneSpec {
     }
 }
 
+/// The misclassification (%) of `seeds` interleaved scenes of `motions` bodies at 0.5 px with a
+/// fraction `wrong` of wrong matches, n given.
+fn interleaved_errors(motions: usize, wrong: f64, seeds: u64) -> Vec<f64> {
+    (0..seeds)
+        .map(|seed| {
+            let data = Contaminated::generate(
+                &interleaved(motions, 0.5, seed),
+                wrong,
+                OutlierKind::Repaired,
+            );
+            let sol = solve(
+                &input(&data.x1, &data.x2),
+                &TwoViewOptions {
+                    motions: Some(motions),
+                    ..TwoViewOptions::default()
+                },
+            )
+            .unwrap();
+            error(&sol, &data)
+        })
+        .collect()
+}
+
 #[test]
 fn interleaved_noise_free_scenes_are_solved_exactly() {
     for motions in [2, 3] {
@@ -69,23 +92,7 @@ fn interleaved_noise_free_scenes_are_solved_exactly() {
 fn interleaved_noisy_scenes_are_segmented() {
     for (motions, measured) in [(2, 0.20), (3, 1.87)] {
         let bound = measured + NOISE;
-        let mut total = 0.0;
-        for seed in 0..5 {
-            let data = Contaminated::generate(
-                &interleaved(motions, 0.5, seed),
-                0.0,
-                OutlierKind::Repaired,
-            );
-            let sol = solve(
-                &input(&data.x1, &data.x2),
-                &TwoViewOptions {
-                    motions: Some(motions),
-                    ..TwoViewOptions::default()
-                },
-            )
-            .unwrap();
-            total += error(&sol, &data);
-        }
+        let total: f64 = interleaved_errors(motions, 0.0, 5).iter().sum();
         let mean = total / 5.0;
         println!("n={motions}: {mean:.2} % mean misclassified");
         assert!(mean <= bound, "n={motions}: {mean:.2} % > {bound:.2} %");
@@ -95,28 +102,38 @@ fn interleaved_noisy_scenes_are_segmented() {
 /// Three interleaved bodies at 0.5 px, n given, over 20 seeds: the issue's bound is 6 %. When the
 /// search finds fewer motions than asked, its widest motion is searched for two finer ones, one more
 /// start (`sampling::split_widest`). Measured 2026-12-17: 4.00 % mean (7.18 % without that start, a
-/// union of two bodies found first on 4 of the 20 seeds); 2026-12-23 (c691dc9): 3.88 %, held to that
-/// + NOISE (the bound was the issue's 6 %).
+/// union of two bodies found first on 4 of the 20 seeds); 2026-12-23 (c691dc9): 3.88 % (the bound
+/// was the issue's 6 %); 2026-12-24, with the parts of a union (`peel::PART_SAMPLES`): 2.53 %, held
+/// to that + NOISE.
 #[test]
 fn three_interleaved_bodies_at_half_a_pixel_are_segmented() {
-    let mut errors = Vec::new();
-    for seed in 0..20 {
-        let data = Contaminated::generate(&interleaved(3, 0.5, seed), 0.0, OutlierKind::Repaired);
-        let sol = solve(
-            &input(&data.x1, &data.x2),
-            &TwoViewOptions {
-                motions: Some(3),
-                ..TwoViewOptions::default()
-            },
-        )
-        .unwrap();
-        errors.push(error(&sol, &data));
-    }
+    let errors = interleaved_errors(3, 0.0, 20);
     let mean = errors.iter().sum::<f64>() / errors.len() as f64;
     println!("{mean:.2} % mean misclassified: {errors:.2?}");
-    let bound = 3.88 + NOISE;
+    let bound = 2.53 + NOISE;
     assert!(mean <= bound, "{mean:.2} % > {bound:.2} %: {errors:.1?}");
 }
+
+/// Interleaved bodies among 40 % wrong matches at 0.5 px, n given, 10 seeds (issue 32's targets: 3 %
+/// for n = 2, 8 % for n = 3). The first best hypothesis there is often one F for two bodies at a
+/// coarse scale; the search then samples its consensus for one body's F (`peel::PART_SAMPLES`).
+/// Measured 2026-12-24: [`INTERLEAVED_AMONG_WRONG_MEASURED`] (7.78 and 25.09 % before the parts).
+#[test]
+fn interleaved_bodies_among_wrong_matches_are_segmented() {
+    for (motions, measured) in INTERLEAVED_AMONG_WRONG_MEASURED {
+        let errors = interleaved_errors(motions, 0.4, 10);
+        let mean = errors.iter().sum::<f64>() / errors.len() as f64;
+        println!("n={motions}: {mean:.2} % mean misclassified: {errors:.2?}");
+        let bound = measured + NOISE;
+        assert!(
+            mean <= bound,
+            "n={motions}: {mean:.2} % > {bound:.2} %: {errors:.1?}"
+        );
+    }
+}
+
+/// What [`interleaved_bodies_among_wrong_matches_are_segmented`] measured: (n, mean %).
+const INTERLEAVED_AMONG_WRONG_MEASURED: [(usize, f64); 2] = [(2, 1.92), (3, 8.08)];
 
 /// 40 % wrong matches by default options, 5 seeds: measured 2026-12-23 (c691dc9) 1.08 / 1.62 / 2.12 %
 /// mean (n = 1, 2, 3; the bounds were 3 and 5 %, n = 3 untested; 2026-12-16 over 20 seeds 1.20 /

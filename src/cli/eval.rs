@@ -69,14 +69,18 @@ pub struct Args {
     /// moves with which entries are removed or which tracks are wrong.
     #[arg(long, default_value_t = 0)]
     corruption_seed: u64,
+    /// The solver's seed (`options.seed` of every solve; 0, the default, is the seed of the
+    /// tables), to measure how much the answers move with the solver's random draws.
+    #[arg(long, default_value_t = 0)]
+    seed: u64,
 }
 
 /// Evaluate and print the table.
 pub fn run(args: Args) -> ExitCode {
     let solver: Solver = if args.two_view {
-        super::eval_two_view::dataset_solver(&args.two_view_options)
+        super::eval_two_view::dataset_solver(&args.two_view_options, args.seed)
     } else {
-        multi_frame_solver(args.method.map(Into::into), args.reject_outliers)
+        multi_frame_solver(args.method.map(Into::into), args.reject_outliers, args.seed)
     };
     let Some(dir) = &args.dir else {
         eprintln!("eval needs a data folder DIR (or `eval synth` / `eval synth-multi-frame`)");
@@ -297,7 +301,7 @@ fn write_outputs<'a>(
 }
 
 /// The multi-frame solver with `method` (None: the default).
-fn multi_frame_solver(method: Option<Method>, reject_outliers: bool) -> Solver {
+fn multi_frame_solver(method: Option<Method>, reject_outliers: bool, seed: u64) -> Solver {
     let method = method.unwrap_or_default();
     Solver {
         name: MethodDto::from(method).name(),
@@ -306,6 +310,7 @@ fn multi_frame_solver(method: Option<Method>, reject_outliers: bool) -> Solver {
                 motions,
                 method,
                 reject_outliers,
+                seed,
                 ..MultiFrameOptions::default()
             };
             // Short tracks (seen in fewer than 2 frames) are labelled -1 by the solver, so they

@@ -100,8 +100,9 @@ pub struct DatasetArgs {
     translation: bool,
 }
 
-/// The two-view solver on each sequence's first and last frame, as `eval` runs it.
-pub fn dataset_solver(args: &DatasetArgs) -> super::eval_solver::Solver {
+/// The two-view solver on each sequence's first and last frame, as `eval` runs it, with solver seed
+/// `seed`.
+pub fn dataset_solver(args: &DatasetArgs, seed: u64) -> super::eval_solver::Solver {
     let init: Init = args.init.into();
     let (refine, max_hypotheses, smoothing) =
         (!args.no_refine, args.max_hypotheses, args.smoothing);
@@ -130,6 +131,7 @@ pub fn dataset_solver(args: &DatasetArgs) -> super::eval_solver::Solver {
                 reject_outliers,
                 outlier_threshold_px,
                 motion_model,
+                seed,
                 ..TwoViewOptions::default()
             };
             let sol = solve(&TwoViewInput { x1: first, x2: last }, &options).map_err(|e| e.to_string())?;

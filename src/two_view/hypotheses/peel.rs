@@ -12,7 +12,8 @@ use crate::two_view::neighbours::JointNeighbours;
 use crate::two_view::problem::Problem;
 use nalgebra::Matrix3;
 use rand::seq::index::sample;
-use rand::Rng;
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
 
 /// Confidence of the adaptive budget: a motion's search stops once a sample of 7 of its best
 /// hypothesis' inliers would have been drawn with this probability.
@@ -32,6 +33,25 @@ pub const MAX_SAMPLES: usize = 500;
 /// 21) -> 6.71 % (15), 7.35 % at 1000 and 5.81 % at 4000 samples; nothing else measured changes (75 %
 /// wrong matches, adelaide_static, 40-70 %).
 pub const ONE_MOTION_MAX_SAMPLES: usize = 2000;
+
+/// Minimal samples a search for two motions or more draws from its best hypothesis' consensus (its
+/// correspondences within its scale), on a stream of their own, for a part of it ([`union_part`]).
+/// Measured over solver seeds 0-2 (`eval --seed`, BENCHMARKS.md "Two-view hard scenes"):
+/// interleaved bodies among 40 % wrong matches at 0.5 px 5.15 -> 2.30 % (n = 2) and 22.60 -> 8.73 %
+/// (n = 3); Hopkins155 two-view 6.55 -> 6.56, half re-paired 10.38 -> 10.29, KT3DMoSeg 11.27 ->
+/// 11.19; the multi-frame benchmarks within their seed spread.
+pub const PART_SAMPLES: usize = 200;
+
+/// A part replaces the best when it is more meaningful at this fraction of its scale or finer: the
+/// best was then one F for two bodies (a body's own F at its own noise level is several times
+/// tighter than the union's; a same body's F refitted is about as wide).
+pub const PART_SCALE: f64 = 0.5;
+
+/// A part is a body of a union only when the best explains fewer than this fraction of the part's
+/// inliers at the part's scale. Without this test a plane of a body (its points fitted tighter by
+/// the F's a plane leaves free) replaced the body's F: Hopkins155 two-view 6.55 -> 6.82 % over
+/// seeds 0-2 (`cars2B_g12` 2.2 -> 44.6 % on seed 1), and 6.56 with it.
+pub const PART_EXPLAINED: f64 = 0.5;
 
 /// Points scored at a time in [`peel`] before its early-exit test.
 const CHUNK: usize = 16;
@@ -134,6 +154,7 @@ pub fn peel<M: Estimator, E: Estimator, R: Rng>(
         neighbours: search,
         background: bg,
         solvers: Solvers { minimal, refit },
+        ..
     } = sampler;
     let mut remaining: Vec<usize> = subset.to_vec();
     let mut found = Vec::new();
@@ -223,7 +244,18 @@ pub fn peel<M: Estimator, E: Estimator, R: Rng>(
                 consider(f, &mut best, &mut r, rng);
             }
         }
-        let Some(b) = best else { break };
+        let Some(mut b) = best else { break };
+        if !one_motion {
+            let search = (found.len() + unmet.len()) as u64;
+            let mut part_rng = ChaCha8Rng::seed_from_u64(sampler.part_seed ^ search);
+            let finest = found
+                .iter()
+                .map(|s: &Scored| s.significance.scale_px)
+                .reduce(f64::min);
+            if let Some(part) = union_part(sampler, &b, finest, &remaining, &mut part_rng) {
+                b = part;
+            }
+        }
         set_aside(problem, &b.f, b.significance.scale_px, &mut remaining);
         if b.significance.is_meaningful() && unmet.is_empty() {
             found.push(b);
@@ -232,6 +264,85 @@ pub fn peel<M: Estimator, E: Estimator, R: Rng>(
         }
     }
     Ok(Peeled { found, unmet })
+}
+
+/// The most meaningful part of `best` (a motion of a search for two or more): the hypotheses of
+/// [`PART_SAMPLES`] minimal samples of its consensus among `remaining`, the most meaningful polished
+/// ([`optimise_locally`]), when it is more meaningful than `best` at [`PART_SCALE`] of its scale or
+/// finer. Where bodies interleave and move alike, the best of a search is often one F for two bodies
+/// at a coarse scale: a global sample is all from one body in about 0.05 % of draws there (two bodies
+/// of 30 % each) and a guided one in 0.3-2.6 % (a match's joint-space neighbours are half the other
+/// body's), a sample of the union's consensus in about 1 %. None when the consensus is too small to
+/// draw from or no part qualifies.
+fn union_part<M: Estimator, E: Estimator, R: Rng>(
+    sampler: &Sampler<M, E>,
+    best: &Scored,
+    finest: Option<f64>,
+    remaining: &[usize],
+    rng: &mut R,
+) -> Option<Scored> {
+    let &Sampler {
+        problem,
+        background: bg,
+        solvers: Solvers { minimal, refit },
+        ..
+    } = sampler;
+    let scale = best.significance.scale_px;
+    let pool: Vec<usize> = remaining
+        .iter()
+        .copied()
+        .filter(|&j| problem.sampson(&best.f, j) <= scale)
+        .collect();
+    if pool.len() <= M::SAMPLE_SIZE + 1 {
+        return None;
+    }
+    let finer = (PART_SCALE * scale).min(finest.unwrap_or(f64::INFINITY));
+    let (mut x1, mut x2) = (Vec::new(), Vec::new());
+    let mut r = Vec::with_capacity(remaining.len());
+    let mut part: Option<Scored> = None;
+    for _ in 0..PART_SAMPLES {
+        let pick = sample(rng, pool.len(), M::SAMPLE_SIZE);
+        x1.clear();
+        x2.clear();
+        x1.extend(pick.iter().map(|k| problem.x1[pool[k]]));
+        x2.extend(pick.iter().map(|k| problem.x2[pool[k]]));
+        for f in minimal.estimate(&x1, &x2) {
+            r.clear();
+            r.extend(residuals_of(
+                minimal,
+                &f,
+                &problem.x1,
+                &problem.x2,
+                remaining,
+            ));
+            let s = bg.significance(&mut r);
+            if part
+                .as_ref()
+                .is_none_or(|p| s.log10_nfa < p.significance.log10_nfa)
+            {
+                part = Some(Scored { f, significance: s });
+            }
+        }
+    }
+    let part = part?;
+    let r = residuals_of(minimal, &part.f, &problem.x1, &problem.x2, remaining);
+    let part = optimise_locally(problem, bg, refit, part, r, remaining);
+    if !(part.significance.log10_nfa < best.significance.log10_nfa
+        && part.significance.scale_px <= finer)
+    {
+        return None;
+    }
+    // A part the best already explains at the part's own scale is the same motion fitted tighter
+    // (a plane of it, say), not a body of a union.
+    let tight = part.significance.scale_px;
+    let (mut inliers, mut explained) = (0, 0);
+    for &j in remaining {
+        if problem.sampson(&part.f, j) <= tight {
+            inliers += 1;
+            explained += usize::from(problem.sampson(&best.f, j) <= tight);
+        }
+    }
+    ((explained as f64) < PART_EXPLAINED * inliers as f64).then_some(part)
 }
 
 /// The solvers a search draws and refits with: `minimal` for the global samples and the scoring of
@@ -255,6 +366,8 @@ pub struct Sampler<'a, M, E> {
     pub background: &'a Background,
     /// The minimal and refit solvers.
     pub solvers: &'a Solvers<M, E>,
+    /// The seed of the streams [`union_part`] draws from (one per motion searched).
+    pub part_seed: u64,
 }
 
 impl<M, E> Clone for Sampler<'_, M, E> {
@@ -354,4 +467,134 @@ pub(crate) fn set_aside(
 ) {
     let limit = SET_ASIDE * scale_px;
     remaining.retain(|&j| !(problem.sampson(f, j) <= limit));
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::geometry::estimator::{GramEightPoint, SevenPoint};
+    use crate::synth::{Layout, Scene, SceneSpec};
+    use crate::two_view::TwoViewInput;
+    use rand::SeedableRng;
+
+    const SOLVERS: Solvers<SevenPoint, GramEightPoint> = Solvers {
+        minimal: SevenPoint,
+        refit: GramEightPoint,
+    };
+
+    /// Two bodies of 100 points spanning the whole image, 0.5 px noise.
+    fn interleaved(seed: u64) -> (Scene, Problem) {
+        let scene = Scene::generate(&SceneSpec {
+            motions: 2,
+            points_per_motion: 100,
+            noise_px: 0.5,
+            seed,
+            layout: Layout::Interleaved,
+            ..SceneSpec::default()
+        });
+        let problem = Problem::new(&TwoViewInput {
+            x1: scene.x1.clone(),
+            x2: scene.x2.clone(),
+        })
+        .unwrap();
+        (scene, problem)
+    }
+
+    /// `f` scored a contrario on every correspondence.
+    fn scored(problem: &Problem, bg: &Background, f: Matrix3<f64>) -> Scored {
+        let all: Vec<usize> = (0..problem.len()).collect();
+        let mut r = residuals_of(&SevenPoint, &f, &problem.x1, &problem.x2, &all);
+        Scored {
+            f,
+            significance: bg.significance(&mut r),
+        }
+    }
+
+    /// The part of a union found from `best`, with the labels of its inliers (within its scale).
+    fn part_of(scene: &Scene, problem: &Problem, best: &Scored) -> Option<(Scored, Vec<usize>)> {
+        let bg = Background::new(problem, problem.len());
+        let neighbours = JointNeighbours::new(problem);
+        let sampler = Sampler {
+            problem,
+            neighbours: &neighbours,
+            background: &bg,
+            solvers: &SOLVERS,
+            part_seed: 0,
+        };
+        let all: Vec<usize> = (0..problem.len()).collect();
+        let mut rng = ChaCha8Rng::seed_from_u64(1);
+        let part = union_part(&sampler, best, None, &all, &mut rng)?;
+        let mut counts = vec![0; 2];
+        for j in all {
+            if problem.sampson(&part.f, j) <= part.significance.scale_px {
+                counts[scene.labels[j]] += 1;
+            }
+        }
+        Some((part, counts))
+    }
+
+    /// The median Sampson distance (px) of body `body`'s correspondences to `f`.
+    fn median_of(scene: &Scene, problem: &Problem, f: &Matrix3<f64>, body: usize) -> f64 {
+        let mut d: Vec<f64> = (0..problem.len())
+            .filter(|&j| scene.labels[j] == body)
+            .map(|j| problem.sampson(f, j))
+            .collect();
+        d.sort_by(f64::total_cmp);
+        d[d.len() / 2]
+    }
+
+    /// One F fitted to two interleaved bodies together explains both at a coarse scale; the part
+    /// found in its consensus is one body's F: that body within a median of 1 px (0.34 px for the
+    /// true F at 0.5 px noise; the stages after the search refine it), the other far from it. A
+    /// sample of the union's consensus (about 53 points of each body) is all from one body in 1.6 %
+    /// of draws: measured, a part on 5 of 6 seeds with [`PART_SAMPLES`] (on 6 with 400).
+    #[test]
+    fn a_union_of_two_interleaved_bodies_gives_up_one_body() {
+        let mut parts = 0;
+        for seed in 0..6 {
+            let (scene, problem) = interleaved(seed);
+            let bg = Background::new(&problem, problem.len());
+            let union = GramEightPoint
+                .estimate(&problem.x1, &problem.x2)
+                .pop()
+                .unwrap();
+            let best = scored(&problem, &bg, union);
+            let Some((part, counts)) = part_of(&scene, &problem, &best) else {
+                eprintln!("seed {seed}: no part of {:?}", best.significance);
+                continue;
+            };
+            assert!(part.significance.scale_px <= PART_SCALE * best.significance.scale_px);
+            let body = usize::from(counts[1] > counts[0]);
+            let (own, other) = (
+                median_of(&scene, &problem, &part.f, body),
+                median_of(&scene, &problem, &part.f, 1 - body),
+            );
+            eprintln!(
+                "seed {seed}: union at {:.2} px, part at {:.2} px, inliers per body {counts:?}, median {own:.2} / {other:.2} px",
+                best.significance.scale_px, part.significance.scale_px
+            );
+            assert!(
+                own <= 1.0 && other >= 5.0,
+                "seed {seed}: {own:.2} / {other:.2} px"
+            );
+            parts += 1;
+        }
+        assert!(parts >= 5, "a part on {parts} of 6 seeds");
+    }
+
+    /// A body's own F is not a union: no part of it replaces it.
+    #[test]
+    fn a_body_s_own_motion_has_no_part() {
+        for seed in 0..3 {
+            let (scene, problem) = interleaved(seed);
+            let bg = Background::new(&problem, problem.len());
+            for body in 0..2 {
+                let best = scored(&problem, &bg, scene.fundamentals[body]);
+                assert!(
+                    part_of(&scene, &problem, &best).is_none(),
+                    "seed {seed}, body {body}"
+                );
+            }
+        }
+    }
 }

@@ -18,6 +18,9 @@ use rand_chacha::ChaCha8Rng;
 /// Seed offset so the sampling stream differs from the factorisation stream.
 const SAMPLING_STREAM: u64 = 0x5A4D_504C;
 
+/// Seed offset of the streams that search a found motion for a part of it ([`peel::PART_SAMPLES`]).
+const PART_STREAM: u64 = 0x5041_5254;
+
 /// The solvers of the search: 7-point minimal samples, refitted by the Gram 8-point (the local
 /// samples' neighbourhoods are fitted by the 8-point, [`EightPoint`]).
 const SOLVERS: Solvers<SevenPoint, GramEightPoint> = Solvers {
@@ -76,6 +79,7 @@ impl Search {
             neighbours: &neighbours,
             background: &background,
             solvers: &SOLVERS,
+            part_seed: options.seed ^ PART_STREAM,
         };
         let Peeled { found, unmet } = peel::peel(
             &sampler,
