@@ -37,14 +37,18 @@ pub const ONE_MOTION_MAX_SAMPLES: usize = 2000;
 /// Minimal samples a search for two motions or more draws from its best hypothesis' consensus (its
 /// correspondences within its scale), on a stream of their own, for a part of it ([`union_part`]).
 /// Measured over solver seeds 0-2 (`eval --seed`, BENCHMARKS.md "Two-view hard scenes"):
-/// interleaved bodies among 40 % wrong matches at 0.5 px 5.15 -> 2.30 % (n = 2) and 22.60 -> 8.73 %
-/// (n = 3); Hopkins155 two-view 6.55 -> 6.56, half re-paired 10.38 -> 10.29, KT3DMoSeg 11.27 ->
-/// 11.19; the multi-frame benchmarks within their seed spread.
+/// interleaved bodies among 40 % wrong matches at 0.5 px 5.15 -> 2.42 % (n = 2) and 22.60 ->
+/// 10.12 % (n = 3); Hopkins155 two-view 6.55 -> 6.56, half re-paired 10.38 -> 10.26, KT3DMoSeg 11.27
+/// -> 11.19; the multi-frame benchmarks within their seed spread.
 pub const PART_SAMPLES: usize = 200;
 
-/// A part replaces the best when it is more meaningful at this fraction of its scale or finer: the
-/// best was then one F for two bodies (a body's own F at its own noise level is several times
-/// tighter than the union's; a same body's F refitted is about as wide).
+/// A part replaces the best when it is more meaningful at this fraction of its scale or finer (and
+/// no coarser than the finest motion already found, the rule of [`split_widest`]): the best was then
+/// one F for two bodies (a body's own F at its own noise level is several times tighter than the
+/// union's; a same body's F refitted is about as wide). Without the finest motion's bound, on a
+/// rendered pair of nearly noise-free planar boxes an F of 41 points of one box and 116 of the other
+/// at 0.44 px replaced the boxes' union at 5.2 px (1.46 -> 6.29 % misclassified; the background was
+/// found at a finer scale).
 pub const PART_SCALE: f64 = 0.5;
 
 /// A part is a body of a union only when the best explains fewer than this fraction of the part's
@@ -269,7 +273,7 @@ pub fn peel<M: Estimator, E: Estimator, R: Rng>(
 /// The most meaningful part of `best` (a motion of a search for two or more): the hypotheses of
 /// [`PART_SAMPLES`] minimal samples of its consensus among `remaining`, the most meaningful polished
 /// ([`optimise_locally`]), when it is more meaningful than `best` at [`PART_SCALE`] of its scale or
-/// finer. Where bodies interleave and move alike, the best of a search is often one F for two bodies
+/// finer, and no coarser than `finest` (the finest motion found). Where bodies interleave and move alike, the best of a search is often one F for two bodies
 /// at a coarse scale: a global sample is all from one body in about 0.05 % of draws there (two bodies
 /// of 30 % each) and a guided one in 0.3-2.6 % (a match's joint-space neighbours are half the other
 /// body's), a sample of the union's consensus in about 1 %. None when the consensus is too small to
