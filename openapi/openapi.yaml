@@ -587,7 +587,7 @@ components:
         fundamental matrices, rank4_residual and depths are those of the filled tracks (a missing
         entry's depth is that of its filled point). fused-lsa is the most accurate method on every
         set measured (Hopkins155 0.34 %, Hopkins12 0.23 %, KT3DMoSeg complete windows 2.65 %, KT3DMoSeg
-        with missing entries 6.11 %, n given, solver seed 0; BENCHMARKS.md), at 3-5 times the cost of seginit-lsa (about
+        with missing entries 5.74 %, n given, solver seed 0; BENCHMARKS.md), at 3-5 times the cost of seginit-lsa (about
         1 s per Hopkins155 sequence on one core); ask for seginit-lsa or lsa when speed matters more. Omitted:
         fused-lsa.
       type: string
