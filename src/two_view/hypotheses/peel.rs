@@ -273,11 +273,12 @@ pub fn peel<M: Estimator, E: Estimator, R: Rng>(
 /// The most meaningful part of `best` (a motion of a search for two or more): the hypotheses of
 /// [`PART_SAMPLES`] minimal samples of its consensus among `remaining`, the most meaningful polished
 /// ([`optimise_locally`]), when it is more meaningful than `best` at [`PART_SCALE`] of its scale or
-/// finer, and no coarser than `finest` (the finest motion found). Where bodies interleave and move alike, the best of a search is often one F for two bodies
-/// at a coarse scale: a global sample is all from one body in about 0.05 % of draws there (two bodies
-/// of 30 % each) and a guided one in 0.3-2.6 % (a match's joint-space neighbours are half the other
-/// body's), a sample of the union's consensus in about 1 %. None when the consensus is too small to
-/// draw from or no part qualifies.
+/// finer, no coarser than `finest` (the finest motion found), and not explained by `best`
+/// ([`PART_EXPLAINED`]). Where bodies interleave and move alike, the best of a search is often one F
+/// for two bodies at a coarse scale: a global sample is all from one body in about 0.05 % of draws
+/// there (two bodies of 30 % each) and a guided one in 0.3-2.6 % (a match's joint-space neighbours are
+/// half the other body's), a sample of the union's consensus in about 1 %. None when the consensus is
+/// too small to draw from or no part qualifies.
 fn union_part<M: Estimator, E: Estimator, R: Rng>(
     sampler: &Sampler<M, E>,
     best: &Scored,
@@ -302,7 +303,7 @@ fn union_part<M: Estimator, E: Estimator, R: Rng>(
     }
     let finer = (PART_SCALE * scale).min(finest.unwrap_or(f64::INFINITY));
     let (mut x1, mut x2) = (Vec::new(), Vec::new());
-    let mut r = Vec::with_capacity(remaining.len());
+    let mut r = vec![0.0; remaining.len()];
     let mut part: Option<Scored> = None;
     for _ in 0..PART_SAMPLES {
         let pick = sample(rng, pool.len(), M::SAMPLE_SIZE);
@@ -311,14 +312,7 @@ fn union_part<M: Estimator, E: Estimator, R: Rng>(
         x1.extend(pick.iter().map(|k| problem.x1[pool[k]]));
         x2.extend(pick.iter().map(|k| problem.x2[pool[k]]));
         for f in minimal.estimate(&x1, &x2) {
-            r.clear();
-            r.extend(residuals_of(
-                minimal,
-                &f,
-                &problem.x1,
-                &problem.x2,
-                remaining,
-            ));
+            minimal.residuals(&f, &problem.x1, &problem.x2, remaining, &mut r);
             let s = bg.significance(&mut r);
             if part
                 .as_ref()
