@@ -293,10 +293,16 @@ fn union_part<M: Estimator, E: Estimator, R: Rng>(
         ..
     } = sampler;
     let scale = best.significance.scale_px;
+    // The best's distances on `remaining`, for its consensus and for the test of the part.
+    let from_best: Vec<f64> = remaining
+        .iter()
+        .map(|&j| problem.sampson(&best.f, j))
+        .collect();
     let pool: Vec<usize> = remaining
         .iter()
-        .copied()
-        .filter(|&j| problem.sampson(&best.f, j) <= scale)
+        .zip(&from_best)
+        .filter(|(_, d)| **d <= scale)
+        .map(|(&j, _)| j)
         .collect();
     if pool.len() <= M::SAMPLE_SIZE + 1 {
         return None;
@@ -334,10 +340,10 @@ fn union_part<M: Estimator, E: Estimator, R: Rng>(
     // (a plane of it, say), not a body of a union.
     let tight = part.significance.scale_px;
     let (mut inliers, mut explained) = (0, 0);
-    for &j in remaining {
+    for (&j, &d) in remaining.iter().zip(&from_best) {
         if problem.sampson(&part.f, j) <= tight {
             inliers += 1;
-            explained += usize::from(problem.sampson(&best.f, j) <= tight);
+            explained += usize::from(d <= tight);
         }
     }
     ((explained as f64) < PART_EXPLAINED * inliers as f64).then_some(part)
