@@ -3,7 +3,8 @@
 # two bodies that move alike beside a third, a small body among wrong matches. Each scene is written
 # with its truth by benches/synth_pairs.sh and solved with n given by `multibody eval DIR --two-view`,
 # which prints the mean misclassification and how many answers hold a motion of fewer than 8 points
-# (the translating scenes also with `--translation`, the model of bodies that only translate).
+# with the default model (`auto`); the translating scenes also with `--general` (the general model
+# only) and `--translation` (the model of bodies that only translate).
 #   [BIN=target/release/multibody] bash benches/hard_scenes.sh [OUT]
 set -euo pipefail
 out=${1:-target/hard_scenes}
@@ -17,6 +18,8 @@ scene() {
   echo "## $name: $motions motions, $outliers wrong, 1 px, $*"
   "$bin" --threads 1 eval "$out/$name" --two-view | grep -E '^\| all \| all|fewer than 8'
   if [ -n "${TRANSLATION:-}" ]; then
+    echo "## $name, the general model only (motion_model: general)"
+    "$bin" --threads 1 eval "$out/$name" --two-view --general | grep -E '^\| all \| all|fewer than 8'
     echo "## $name, the translational model (motion_model: translation)"
     "$bin" --threads 1 eval "$out/$name" --two-view --translation | grep -E '^\| all \| all|fewer than 8'
   fi
@@ -30,7 +33,7 @@ done
 scene small3 3 0.5 --sizes 150,150,30
 scene small2 2 0.5 --sizes 285,30
 # Bodies that only translate, each spanning the whole image (cars and camera driving straight, seen
-# interleaved), 100 matches each among 40 % wrong: solved by the general model and by the
-# translational one.
+# interleaved), 100 matches each among 40 % wrong: solved by the default, the general and the
+# translational model.
 TRANSLATION=1 scene translating2 2 0.4 --layout interleaved --translating
 TRANSLATION=1 scene translating3 3 0.4 --layout interleaved --translating

@@ -339,10 +339,10 @@ components:
           type: boolean
           default: true
         motion_model:
-          description: Which rigid motions the bodies may make - general (any; the default) or translation (bodies that only translate, F_i = [e_i]x - cars and camera driving straight; a closed form from as few as M_n - 1 correspondences (5, 9, 14 for n = 2, 3, 4) made robust by least-median-of-squares sampling, which tolerates up to half the matches wrong; points farther than 3 robust sigmas, or outlier_threshold_px, from every motion get -1). translation needs motions and takes no intrinsics; init, refine, transfer, smoothing and max_hypotheses do not apply to it.
+          description: Which rigid motions the bodies may make - auto (the default; any rigid motion, and with motions given and no intrinsics, an answer that has a motion of fewer than 8 points of its own is replaced by the translational fit when that fit explains the points better - a lower GRIC, twice the negative log-likelihood plus ln(4N) per parameter, 7 per general F and 2 per translation - with no motion noisier than the general answer's noisiest; start is then translation), general (any rigid motion, never the translational fit) or translation (bodies that only translate, F_i = [e_i]x - cars and camera driving straight; a closed form from as few as M_n - 1 correspondences (5, 9, 14 for n = 2, 3, 4) made robust by least-median-of-squares sampling, which tolerates up to half the matches wrong; points farther than 3 robust sigmas, or outlier_threshold_px, from every motion get -1). translation needs motions and takes no intrinsics; init, refine, transfer, smoothing and max_hypotheses do not apply to it.
           type: string
-          enum: [general, translation]
-          default: general
+          enum: [auto, general, translation]
+          default: auto
     TwoViewResponse:
       type: object
       additionalProperties: false
@@ -386,9 +386,9 @@ components:
         outliers:
           $ref: '#/components/schemas/Outliers'
         start:
-          description: The start the kept fit came from - algebraic (closed form) or sampling.
+          description: The start the kept fit came from - algebraic (closed form), sampling, or translation (the robust closed form of bodies that only translate - motion_model translation, or auto where the data favour it).
           type: string
-          enum: [algebraic, sampling]
+          enum: [algebraic, sampling, translation]
         timings_ms:
           $ref: '#/components/schemas/Timings'
     Outliers:

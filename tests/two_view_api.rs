@@ -2,7 +2,7 @@
 
 use multibody::api::{self, two_view::TwoViewRequest, ApiError, ErrorCode, Limits};
 use multibody::deadline::Deadline;
-use multibody::synth::{Scene, SceneSpec};
+use multibody::synth::{Contaminated, Layout, OutlierKind, Scene, SceneSpec};
 use serde_json::{json, Value};
 
 fn run(body: &str) -> Result<api::two_view::TwoViewResponse, ApiError> {
@@ -272,6 +272,66 @@ fn solver_options_are_range_checked() {
     let response = run(&body.to_string()).unwrap();
     assert_eq!(response.motions, 2);
     assert!(response.refinement.is_some());
+}
+
+/// Two bodies that only translate, interleaved, among 40 % wrong matches at 0.5 px (seed 0): the
+/// general model answers one F for both beside a motion of 2 points; the default, `auto`, answers
+/// the translational fit (one skew F per body, `start: translation`) with no weak motion.
+#[test]
+fn auto_gives_a_weak_general_answer_to_the_translational_fit_the_data_favour() {
+    let spec = SceneSpec {
+        motions: 2,
+        points_per_motion: 100,
+        layout: Layout::Interleaved,
+        translating: true,
+        noise_px: 0.5,
+        seed: 0,
+        ..SceneSpec::default()
+    };
+    let data = Contaminated::generate(&spec, 0.4, OutlierKind::Repaired);
+    let body = |model: &str| {
+        let mut b = json!({
+            "x1": data.x1.iter().map(|p| [p.x, p.y]).collect::<Vec<_>>(),
+            "x2": data.x2.iter().map(|p| [p.x, p.y]).collect::<Vec<_>>(),
+            "motions": 2,
+        });
+        if !model.is_empty() {
+            b["options"] = json!({ "motion_model": model });
+        }
+        b.to_string()
+    };
+    let general = serde_json::to_value(run(&body("general")).unwrap()).unwrap();
+    assert_eq!(general["start"], "sampling");
+    assert_eq!(general["model_selection"]["weak_motions"], json!([1]));
+    for answer in [run(&body("")).unwrap(), run(&body("auto")).unwrap()] {
+        let answer = serde_json::to_value(answer).unwrap();
+        assert_eq!(answer["start"], "translation");
+        assert_eq!(answer["model_selection"]["weak_motions"], json!([]));
+        for f in answer["fundamental_matrices"].as_array().unwrap() {
+            for r in 0..3 {
+                for c in 0..3 {
+                    let (a, b) = (f[r][c].as_f64().unwrap(), f[c][r].as_f64().unwrap());
+                    assert!((a + b).abs() < 1e-12, "{f}");
+                }
+            }
+        }
+        // Each body's matches under one motion: at most a few of them elsewhere.
+        let labels: Vec<i64> = serde_json::from_value(answer["labels"].clone()).unwrap();
+        let truth = data.truth();
+        for body in 0..2 {
+            let mut counts = [0usize; 3];
+            for (l, t) in labels.iter().zip(&truth) {
+                if *t == body {
+                    counts[(*l + 1) as usize] += 1;
+                }
+            }
+            let most = counts[1].max(counts[2]);
+            assert!(
+                most >= 90,
+                "body {body}: {counts:?} (wrong, motion 0, motion 1)"
+            );
+        }
+    }
 }
 
 #[test]

@@ -51,7 +51,10 @@ impl From<InitDto> for two_view::Init {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum MotionModelDto {
-    /// Any rigid motion (the default).
+    /// Any rigid motion, or with `motions` given bodies that only translate where the data favour
+    /// it (the default).
+    Auto,
+    /// Any rigid motion.
     General,
     /// Translations only: F_i = [e_i]x (`motions` must be given).
     Translation,
@@ -60,6 +63,7 @@ pub enum MotionModelDto {
 impl From<MotionModelDto> for two_view::MotionModel {
     fn from(m: MotionModelDto) -> Self {
         match m {
+            MotionModelDto::Auto => Self::Auto,
             MotionModelDto::General => Self::General,
             MotionModelDto::Translation => Self::Translation,
         }
@@ -206,9 +210,12 @@ pub struct TwoViewRequestOptions {
         skip_serializing_if = "Option::is_none"
     )]
     pub reject_outliers: Option<bool>,
-    /// `general` (default: any rigid motion) or `translation` (bodies that only translate, F_i =
-    /// [e_i]x: a robust closed form from M_n - 1 correspondences per sample; `motions` must be given,
-    /// no intrinsics; `init`, `refine`, `transfer`, `smoothing` and `max_hypotheses` do not apply).
+    /// `auto` (default: any rigid motion, and with `motions` given and no intrinsics the
+    /// translational fit instead of an answer with a motion of fewer than 8 points when it explains
+    /// the points better), `general` (any rigid motion, never the translational fit) or
+    /// `translation` (bodies that only translate, F_i = [e_i]x: a robust closed form from M_n - 1
+    /// correspondences per sample; `motions` must be given, no intrinsics; `init`, `refine`,
+    /// `transfer`, `smoothing` and `max_hypotheses` do not apply).
     #[serde(
         default,
         deserialize_with = "present",
@@ -282,7 +289,7 @@ impl TwoViewRequest {
         let motion_model = self
             .options
             .motion_model
-            .map_or(two_view::MotionModel::General, Into::into);
+            .map_or(two_view::MotionModel::Auto, Into::into);
         if motion_model == two_view::MotionModel::Translation {
             if self.motions.is_none() {
                 return Err(ApiError::invalid_at(
@@ -417,6 +424,8 @@ pub enum StartDto {
     Algebraic,
     /// The robust sampling start.
     Sampling,
+    /// The robust closed form of bodies that only translate (asked for, or favoured by the data).
+    Translation,
 }
 
 impl From<two_view::Start> for StartDto {
@@ -424,6 +433,7 @@ impl From<two_view::Start> for StartDto {
         match start {
             two_view::Start::Algebraic => Self::Algebraic,
             two_view::Start::Sampling => Self::Sampling,
+            two_view::Start::Translation => Self::Translation,
         }
     }
 }

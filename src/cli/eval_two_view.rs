@@ -96,8 +96,12 @@ pub struct DatasetArgs {
     threshold: Option<f64>,
     /// Two-view: the model of bodies that only translate (`motion_model: translation`, F_i = [e_i]x;
     /// n must be given), to see where it fits.
-    #[arg(long)]
+    #[arg(long, conflicts_with = "general")]
     translation: bool,
+    /// Two-view: the general model only (`motion_model: general`: never the translational fit that
+    /// the default, `auto`, answers where the data favour it).
+    #[arg(long)]
+    general: bool,
 }
 
 /// The two-view solver on each sequence's first and last frame, as `eval` runs it, with solver seed
@@ -107,10 +111,10 @@ pub fn dataset_solver(args: &DatasetArgs, seed: u64) -> super::eval_solver::Solv
     let (refine, max_hypotheses, smoothing) =
         (!args.no_refine, args.max_hypotheses, args.smoothing);
     let (reject_outliers, outlier_threshold_px) = (!args.no_reject, args.threshold);
-    let motion_model = if args.translation {
-        MotionModel::Translation
-    } else {
-        MotionModel::General
+    let motion_model = match (args.translation, args.general) {
+        (true, _) => MotionModel::Translation,
+        (false, true) => MotionModel::General,
+        (false, false) => MotionModel::Auto,
     };
     super::eval_solver::Solver {
         name: format!(

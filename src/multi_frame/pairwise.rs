@@ -12,7 +12,7 @@ use crate::deadline::Deadline;
 use crate::geometry::fundamental;
 use crate::parallel;
 use crate::solve_error::SolveError;
-use crate::two_view::{self, TwoViewInput, TwoViewOptions};
+use crate::two_view::{self, MotionModel, TwoViewInput, TwoViewOptions};
 use nalgebra::{DMatrix, Matrix3, Vector2};
 
 /// Pairs in which a track should be seen (when it can be) before smaller gaps stop adding pairs.
@@ -147,6 +147,11 @@ fn pair_labels(
         seed,
         deadline: *deadline,
         reject_outliers: REJECT_OUTLIERS,
+        // The general model only: a pair's answer with a weak motion is common here (a car seen
+        // through a few tracks), and the translational fit it would add (at the full budget of the
+        // translational model) cost KT3DMoSeg 1.22x in time for one clip's answer moved by 0.1
+        // point (docs/experiments.md, entry 1).
+        motion_model: MotionModel::General,
         ..TwoViewOptions::default()
     };
     let solution = match two_view::solve(&input, &options) {

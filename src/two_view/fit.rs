@@ -16,6 +16,10 @@ pub enum Start {
     Algebraic,
     /// The robust sampling start (local and global samples, joint selection).
     Sampling,
+    /// The robust closed form of bodies that only translate ([`crate::two_view::translating`]):
+    /// asked for (`motion_model: translation`) or favoured by the data
+    /// ([`crate::two_view::translation_choice`]).
+    Translation,
 }
 
 /// The fit of one candidate n.

@@ -70,8 +70,12 @@ pub enum Init {
 /// Which rigid motions the bodies may make.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum MotionModel {
-    /// Any rigid motion: one general fundamental matrix per body (the multibody 8-point pipeline).
+    /// The general model, or with n given the translational one where the data favour it
+    /// ([`crate::two_view::translation_choice`]: the general answer has a weak motion and the
+    /// translational fit explains the points better).
     #[default]
+    Auto,
+    /// Any rigid motion: one general fundamental matrix per body (the multibody 8-point pipeline).
     General,
     /// Translations only: F_i = [e_i]x, fitted by the robust closed form of
     /// [`crate::two_view::translating`] (n must be given).
@@ -133,7 +137,7 @@ impl Default for TwoViewOptions {
             outlier_threshold_px: None,
             reject_outliers: true,
             intrinsics: None,
-            motion_model: MotionModel::General,
+            motion_model: MotionModel::Auto,
             deadline: Deadline::none(),
         }
     }

@@ -44,6 +44,10 @@ pub mod sampled;
 // stages 2-7.
 pub mod translating;
 
+// With n given, the translational fit instead of a general answer with a weak motion, when the data
+// favour it.
+pub mod translation_choice;
+
 // The stages in order, and the translating solve when asked.
 mod solve;
 

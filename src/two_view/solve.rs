@@ -10,7 +10,9 @@ use crate::two_view::labelling::smooth::Neighbourhood;
 use crate::two_view::problem::Problem;
 use crate::two_view::selection::starts::Choices;
 use crate::two_view::solution::{Criterion, ModelSelection, TwoViewSolution};
-use crate::two_view::{calibrated, choice, motions, sampled, solution, translating};
+use crate::two_view::{
+    calibrated, choice, motions, sampled, solution, translating, translation_choice,
+};
 
 /// The fits on which the candidate numbers of motions are compared when n is estimated: from every
 /// start, as the chosen n is returned. Measured against the single-choice fits with the a-contrario
@@ -90,7 +92,12 @@ pub fn solve(
     let last = evidence.len() - 1;
     let (criterion, margin, mb, mut fitted) = if options.motions.is_some() {
         let (mb, fit) = fit_candidate(&mut evidence[0], Choices::Diverse);
-        (Criterion::Given, None, mb, fit?)
+        let fit = if options.motion_model == MotionModel::Auto {
+            translation_choice::favoured(&problem, &search, fit?, options)?
+        } else {
+            fit?
+        };
+        (Criterion::Given, None, mb, fit)
     } else if evidence[last].is_clean(problem.len()) {
         let (mb, fit) = fit_candidate(&mut evidence[last], Choices::Diverse);
         (Criterion::Rank, None, mb, fit?)

@@ -27,6 +27,13 @@ use rand_chacha::ChaCha8Rng;
 /// that one sample of 40 % wrong matches is all inliers with about 99 % probability for two motions.
 const SAMPLES_PER_POINT: usize = 200;
 
+/// Samples per correspondence of a sample when the translational fit is only tried against a
+/// general answer ([`trial`]): an eighth of [`SAMPLES_PER_POINT`]. On the translating scenes of
+/// `benches/hard_scenes.sh` (and at 0.5 px) the answers the default model gives are then the same
+/// within 0.7 points, at 0.3-0.5x the time; asked for alone (`motion_model: translation`) three
+/// translating bodies at 0.5 px would go 2.31 -> 4.98 %.
+const TRIAL_SAMPLES_PER_POINT: usize = 25;
+
 /// Most correspondences a sample is scored on (a seeded subset of larger requests), as the general
 /// solver's scoring subset.
 const SCORED: usize = 1000;
@@ -39,6 +46,21 @@ const STREAM: u64 = 0x5452_4E53;
 
 /// n translating motions fitted to `problem` (n = `options.motions`, which must be given).
 pub fn fit(problem: &Problem, options: &TwoViewOptions) -> Result<Fit, SolveError> {
+    fit_sampled(problem, options, SAMPLES_PER_POINT)
+}
+
+/// [`fit`] with the smaller budget of a fit tried against a general answer
+/// ([`TRIAL_SAMPLES_PER_POINT`]; [`crate::two_view::translation_choice`]).
+pub fn trial(problem: &Problem, options: &TwoViewOptions) -> Result<Fit, SolveError> {
+    fit_sampled(problem, options, TRIAL_SAMPLES_PER_POINT)
+}
+
+/// [`fit`] with `samples_per_point` samples per correspondence of a sample.
+fn fit_sampled(
+    problem: &Problem,
+    options: &TwoViewOptions,
+    samples_per_point: usize,
+) -> Result<Fit, SolveError> {
     let n = options.motions.ok_or_else(|| {
         SolveError::Degenerate("motion_model translation needs the number of motions".into())
     })?;
@@ -52,7 +74,7 @@ pub fn fit(problem: &Problem, options: &TwoViewOptions) -> Result<Fit, SolveErro
         });
     }
     let best = if options.reject_outliers {
-        least_median(problem, n, m, options)?
+        least_median(problem, n, m, samples_per_point, options)?
     } else {
         None
     };
@@ -79,6 +101,7 @@ fn least_median(
     problem: &Problem,
     n: usize,
     m: usize,
+    samples_per_point: usize,
     options: &TwoViewOptions,
 ) -> Result<Option<(Translations, f64)>, SolveError> {
     let mut rng = ChaCha8Rng::seed_from_u64(options.seed ^ STREAM);
@@ -91,7 +114,7 @@ fn least_median(
         (0..problem.len()).collect()
     };
     let mut best: Option<(Translations, f64)> = None;
-    for k in 0..SAMPLES_PER_POINT * m {
+    for k in 0..samples_per_point * m {
         if k % 64 == 0 {
             options.deadline.check()?;
         }
@@ -151,7 +174,7 @@ fn labelled(problem: &Problem, t: Translations, options: &TwoViewOptions) -> Fit
         residuals_px,
         sigma_px,
         thresholds,
-        start: Start::Algebraic,
+        start: Start::Translation,
     }
 }
 
