@@ -107,3 +107,48 @@ fn gric(problem: &Problem, search: &Search, fit: &Fit, parameters: f64) -> f64 {
     let per_parameter = (4.0 * problem.len() as f64).ln();
     data + fit.fundamentals.len() as f64 * parameters * per_parameter
 }
+
+#[cfg(test)]
+mod tests {
+    use crate::synth::{Contaminated, OutlierKind, SceneSpec};
+    use crate::two_view::{solve, MotionModel, Start, TwoViewInput, TwoViewOptions};
+
+    fn solved(
+        data: &Contaminated,
+        motions: usize,
+        model: MotionModel,
+    ) -> crate::two_view::TwoViewSolution {
+        let input = TwoViewInput {
+            x1: data.x1.clone(),
+            x2: data.x2.clone(),
+        };
+        let options = TwoViewOptions {
+            motions: Some(motions),
+            motion_model: model,
+            ..TwoViewOptions::default()
+        };
+        solve(&input, &options).unwrap()
+    }
+
+    /// A small body beside two that rotate, among half the matches wrong (1 px, seed 1): the general
+    /// answer loses the small body, and the translational fit, tried for that weak answer, must not
+    /// replace it (with the full budget of the translational model and no noise bound it did, at
+    /// noise levels of 4.0-7.7 px against the general answer's 1.9-3.6: 8.8 -> 19.9 % on this scene).
+    #[test]
+    fn rotating_bodies_keep_their_general_answer_when_one_is_lost() {
+        let spec = SceneSpec {
+            motions: 3,
+            body_points: vec![150, 150, 30],
+            noise_px: 1.0,
+            seed: 1,
+            ..SceneSpec::default()
+        };
+        let data = Contaminated::generate(&spec, 0.5, OutlierKind::Repaired);
+        let general = solved(&data, 3, MotionModel::General);
+        assert!(!general.weak_motions().is_empty());
+        let auto = solved(&data, 3, MotionModel::Auto);
+        assert_eq!(auto.start, Start::Sampling);
+        assert_eq!(auto.labels, general.labels);
+        assert_eq!(auto.fundamentals, general.fundamentals);
+    }
+}
