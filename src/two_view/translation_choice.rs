@@ -1,20 +1,22 @@
-//! After the choice between starts, with n given (stage 7's last step): the model of
-//! bodies that only translate ([`crate::two_view::translating`]) when the data favour it.
+//! After the choice between starts, with n given (stage 7's last step): the model of bodies that
+//! only translate ([`crate::two_view::translating`]) when the data favour it.
 //!
 //! Where translating bodies interleave across the image, the general model's answer is often one F
 //! for two of them beside a motion of a few points (BENCHMARKS.md, "Two-view hard scenes": 27-28 %
 //! mislabelled at 1 px, 3.0-7.5 with the translational model). So when the general answer has a
-//! weak motion ([`crate::two_view::solution::MIN_MOTION_POINTS`]), the translational fit is made too,
-//! and it is answered when its data explain the points better, counted as GRIC does (Torr 1998):
+//! weak motion ([`crate::two_view::solution::MIN_MOTION_POINTS`]), the translational fit is made
+//! too, and it is answered when it explains the points better, counted as GRIC does (Torr 1998):
 //! twice the negative log-likelihood of each answer's own labels at each motion's noise level, plus
-//! ln(4 N) per parameter, 7 per general F and 2 per translation; and no translational motion may be
-//! noisier than the general answer's noisiest (where bodies rotate, a translation that takes in
-//! wrong matches at a wide noise level would otherwise pay less for them than the wrong-match cost:
-//! a small body beside two among half the matches wrong, 8.8 -> 19.9 % on one scene). The spatial prior is left out of
-//! this comparison: it charges the boundary between interleaved bodies, which the merged answer does
-//! not have (docs/experiments.md, entry 1). Only for weak answers, and with an eighth of the samples
-//! of the translational model asked for ([`translating::trial`]): the full fit costs 3-6x a general
-//! solve, and an answer that finds every body has no gap for it to fill.
+//! ln(4 N) per parameter, 7 per general F and 2 per translation. No translational motion may be
+//! noisier than the general answer's noisiest: where bodies rotate, a translation that takes in
+//! wrong matches at a wide noise level can pay less for them than their wrong-match cost (a small
+//! body beside two among half the matches wrong: 8.8 -> 19.9 % on one scene, with the full budget
+//! of samples). The spatial prior is left out of the comparison: it charges the boundary between
+//! interleaved bodies, which the merged answer does not have (docs/experiments.md, entry 1).
+//!
+//! Only for weak answers, and with an eighth of the samples of the translational model asked for
+//! ([`translating::trial`]): the full fit costs 3-6x a general solve, and an answer that finds
+//! every body has no gap for it to fill.
 
 use crate::solve_error::SolveError;
 use crate::two_view::choice::energy;
