@@ -4,7 +4,7 @@
 
 use multibody::api::{self, ApiError, Limits};
 use multibody::deadline::Deadline;
-use multibody::synth::{Contaminated, OutlierKind, SceneSpec};
+use multibody::synth::{Contaminated, Layout, OutlierKind, SceneSpec};
 use serde::Serialize;
 use serde_json::Value;
 use std::path::Path;
@@ -38,6 +38,27 @@ fn contaminated_pair(matches: usize) -> Vec<u8> {
     let xy = |v: &[nalgebra::Vector2<f64>]| v.iter().map(|p| [p.x, p.y]).collect::<Vec<_>>();
     let request = serde_json::json!({"x1": xy(&data.x1), "x2": xy(&data.x2), "motions": 2});
     assert_eq!(data.x1.len(), matches);
+    serde_json::to_vec(&request).unwrap()
+}
+
+/// `motions` bodies of 100 matches that only translate, interleaved, among 40 % wrong matches at
+/// 0.5 px, with `options.motion_model` set to `model` (`translation`: the robust closed form's
+/// samples on the pool; `auto` with two bodies at seed 0: a general answer with a weak motion, and
+/// the translational trial that replaces it).
+fn translating_pair(motions: usize, seed: u64, model: &str) -> Vec<u8> {
+    let spec = SceneSpec {
+        motions,
+        points_per_motion: 100,
+        layout: Layout::Interleaved,
+        translating: true,
+        noise_px: 0.5,
+        seed,
+        ..SceneSpec::default()
+    };
+    let data = Contaminated::generate(&spec, 0.4, OutlierKind::Repaired);
+    let xy = |v: &[nalgebra::Vector2<f64>]| v.iter().map(|p| [p.x, p.y]).collect::<Vec<_>>();
+    let request = serde_json::json!({"x1": xy(&data.x1), "x2": xy(&data.x2), "motions": motions,
+                                     "options": {"motion_model": model}});
     serde_json::to_vec(&request).unwrap()
 }
 
@@ -105,6 +126,14 @@ fn a_two_view_request_has_the_same_answer_on_1_and_4_threads() {
         ("two_view.json", example("two_view.json", false)),
         ("3000 matches", contaminated_pair(3000)),
         ("6000 matches, solved on a sample", contaminated_pair(6000)),
+        (
+            "3 translating bodies",
+            translating_pair(3, 0, "translation"),
+        ),
+        (
+            "2 translating bodies, a weak general answer",
+            translating_pair(2, 0, "auto"),
+        ),
     ] {
         let one = solved(&body, 1, api::two_view::run);
         let four = solved(&body, 4, api::two_view::run);

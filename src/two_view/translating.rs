@@ -11,6 +11,7 @@
 //! when rejecting outliers.
 
 use crate::geometry::veronese;
+use crate::parallel;
 use crate::solve_error::SolveError;
 use crate::two_view::assign::{nearest, nearest_of, Nearest};
 use crate::two_view::closed_form::translation::{translations, Translations};
@@ -40,6 +41,9 @@ const SCORED: usize = 1000;
 
 /// A correspondence farther than this many robust sigmas from its nearest motion is an outlier.
 pub const INLIER_SIGMAS: f64 = 3.0;
+
+/// Samples drawn, fitted and compared at a time between checks of the deadline.
+const DEADLINE_BLOCK: usize = 64;
 
 /// Seed offset of the sampling stream.
 const STREAM: u64 = 0x5452_4E53;
@@ -114,24 +118,42 @@ fn least_median(
         (0..problem.len()).collect()
     };
     let mut best: Option<(Translations, f64)> = None;
-    for k in 0..samples_per_point * m {
-        if k % 64 == 0 {
-            options.deadline.check()?;
-        }
-        let drawn = problem.pixels_of(&sample(&mut rng, problem.len(), m).into_vec());
-        let Ok(fit) = translations(&drawn.x1, &drawn.x2, n, options.seed) else {
-            continue;
-        };
-        let d2 = problem.squared_sampson(&fit.fundamentals, scored.iter().copied());
-        let mut nearest_d2: Vec<f64> = nearest_of(&d2).distances_px.iter().map(|d| d * d).collect();
-        let Some(median) = crate::stats::upper_median(&mut nearest_d2) else {
-            continue;
-        };
-        if median.is_finite() && best.as_ref().is_none_or(|(_, b)| median < *b) {
-            best = Some((fit, median));
+    let total = samples_per_point * m;
+    // In blocks of DEADLINE_BLOCK samples: drawn in order from the one stream, fitted and scored on
+    // the thread pool, and compared in draw order (the same best whatever the number of threads).
+    for start in (0..total).step_by(DEADLINE_BLOCK) {
+        options.deadline.check()?;
+        let block: Vec<Vec<usize>> = (start..total.min(start + DEADLINE_BLOCK))
+            .map(|_| sample(&mut rng, problem.len(), m).into_vec())
+            .collect();
+        let scored_samples = parallel::map(&block, |idx| {
+            scored_sample(problem, idx, n, &scored, options.seed)
+        });
+        for (fit, median) in scored_samples.into_iter().flatten() {
+            if best.as_ref().is_none_or(|(_, b)| median < *b) {
+                best = Some((fit, median));
+            }
         }
     }
     Ok(best)
+}
+
+/// The closed form of the correspondences `idx` and the upper median over `scored` of the squared
+/// Sampson distance to its nearest motion; None when the closed form fails or the median is not
+/// finite.
+fn scored_sample(
+    problem: &Problem,
+    idx: &[usize],
+    n: usize,
+    scored: &[usize],
+    seed: u64,
+) -> Option<(Translations, f64)> {
+    let drawn = problem.pixels_of(idx);
+    let fit = translations(&drawn.x1, &drawn.x2, n, seed).ok()?;
+    let d2 = problem.squared_sampson(&fit.fundamentals, scored.iter().copied());
+    let mut nearest_d2: Vec<f64> = nearest_of(&d2).distances_px.iter().map(|d| d * d).collect();
+    let median = crate::stats::upper_median(&mut nearest_d2)?;
+    median.is_finite().then_some((fit, median))
 }
 
 /// The noise level (px) of a median squared Sampson distance of inliers and outliers together,
