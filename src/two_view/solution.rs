@@ -31,6 +31,16 @@ pub fn weak_motions_of(
         .collect()
 }
 
+/// [`weak_motions_of`] the inliers of a labelling: each point's motion `labels[j]`, unless
+/// `outliers[j]` (a solution's or a fit's).
+pub fn weak_motions_among(labels: &[usize], outliers: &[bool], motions: usize) -> Vec<usize> {
+    let own = labels
+        .iter()
+        .zip(outliers)
+        .map(|(&l, &o)| (!o).then_some(l));
+    weak_motions_of(own, motions)
+}
+
 /// Evidence for one candidate number of motions.
 #[derive(Debug, Clone, PartialEq)]
 pub struct CandidateScore {
@@ -143,12 +153,7 @@ impl TwoViewSolution {
     /// beside two bodies one F explains together, or a small body among many wrong matches. Empty
     /// when every motion is found.
     pub fn weak_motions(&self) -> Vec<usize> {
-        let own = self
-            .labels
-            .iter()
-            .zip(&self.outliers)
-            .map(|(&l, &o)| (!o).then_some(l));
-        weak_motions_of(own, self.motions)
+        weak_motions_among(&self.labels, &self.outliers, self.motions)
     }
 }
 

@@ -26,7 +26,7 @@ use crate::two_view::input::{MotionModel, TwoViewOptions};
 use crate::two_view::labelling::smooth::Neighbourhood;
 use crate::two_view::noise::motion_sigma;
 use crate::two_view::problem::Problem;
-use crate::two_view::solution::weak_motions_of;
+use crate::two_view::solution::weak_motions_among;
 use crate::two_view::translating;
 
 /// Parameters of a general fundamental matrix.
@@ -88,12 +88,7 @@ fn noise_levels(problem: &Problem, fit: &Fit) -> Vec<f64> {
 /// Whether some motion of `fit` has fewer than [`crate::two_view::solution::MIN_MOTION_POINTS`]
 /// inliers of its own.
 fn has_weak_motion(fit: &Fit) -> bool {
-    let own = fit
-        .labels
-        .iter()
-        .zip(&fit.outliers)
-        .map(|(&l, &o)| (!o).then_some(l));
-    !weak_motions_of(own, fit.fundamentals.len()).is_empty()
+    !weak_motions_among(&fit.labels, &fit.outliers, fit.fundamentals.len()).is_empty()
 }
 
 /// The data term of `fit`'s labelling energy without the spatial prior ([`energy`] with no
