@@ -153,12 +153,7 @@ pub fn optimise_by_samples<E: Estimator, R: Rng>(
     rng: &mut R,
 ) -> (Scored, Vec<f64>) {
     let limit = LO_WIDEN * best.significance.scale_px;
-    let consensus: Vec<usize> = subset
-        .iter()
-        .zip(&r)
-        .filter(|(_, d)| **d <= limit)
-        .map(|(&j, _)| j)
-        .collect();
+    let consensus = within(subset, &r, limit);
     if consensus.len() <= LO_SAMPLE_SIZE {
         return (best, r);
     }
@@ -178,6 +173,17 @@ pub fn optimise_by_samples<E: Estimator, R: Rng>(
         }
     }
     (best, r)
+}
+
+/// The correspondences of `points` whose residual (`r`, in `points` order) is at most `limit`: a
+/// hypothesis' consensus at a scale.
+pub(crate) fn within(points: &[usize], r: &[f64], limit: f64) -> Vec<usize> {
+    points
+        .iter()
+        .zip(r)
+        .filter(|(_, d)| **d <= limit)
+        .map(|(&j, _)| j)
+        .collect()
 }
 
 /// [`polish`] from a hypothesis already scored on `subset`, whose residuals there (in `subset`

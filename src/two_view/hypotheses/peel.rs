@@ -6,7 +6,7 @@ use crate::deadline::{Deadline, DeadlineExceeded};
 use crate::geometry::estimator::{residuals_of, Estimator};
 use crate::two_view::contrario::Background;
 use crate::two_view::hypotheses::local::{
-    optimise_by_samples, optimise_locally, Scored, DEADLINE_SAMPLES,
+    optimise_by_samples, optimise_locally, within, Scored, DEADLINE_SAMPLES,
 };
 use crate::two_view::neighbours::JointNeighbours;
 use crate::two_view::problem::Problem;
@@ -298,12 +298,7 @@ fn union_part<M: Estimator, E: Estimator, R: Rng>(
         .iter()
         .map(|&j| problem.sampson(&best.f, j))
         .collect();
-    let pool: Vec<usize> = remaining
-        .iter()
-        .zip(&from_best)
-        .filter(|(_, d)| **d <= scale)
-        .map(|(&j, _)| j)
-        .collect();
+    let pool = within(remaining, &from_best, scale);
     if pool.len() <= M::SAMPLE_SIZE + 1 {
         return None;
     }
@@ -420,18 +415,14 @@ pub fn split_widest<M: Estimator, E: Estimator, R: Rng>(
     };
     let finest = found.iter().map(scale).fold(f64::INFINITY, f64::min);
     let limit = scale(&found[widest]);
-    let inliers: Vec<usize> = subset
-        .iter()
-        .zip(residuals_of(
-            &sampler.solvers.minimal,
-            &found[widest].f,
-            &problem.x1,
-            &problem.x2,
-            subset,
-        ))
-        .filter(|(_, d)| *d <= limit)
-        .map(|(&j, _)| j)
-        .collect();
+    let r = residuals_of(
+        &sampler.solvers.minimal,
+        &found[widest].f,
+        &problem.x1,
+        &problem.x2,
+        subset,
+    );
+    let inliers = within(subset, &r, limit);
     let finer = sampler
         .background
         .finer_than(if finest < limit { finest } else { 0.5 * limit });
