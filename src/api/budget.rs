@@ -4,14 +4,17 @@
 //! names the dimension to reduce and the most of it that the budget allows. Work is bounded by the
 //! compute deadline (504), not here: every loop that can run long checks it.
 //!
-//! The estimates are sums of terms linear in the request's dimensions, plus the one P x P affinity of
-//! the multi-frame segmenters (P is at most [`crate::multi_frame::MAX_POINTS`]). The coefficients are
+//! The estimates are sums of terms linear in the request's dimensions, plus the P x P affinities of
+//! the multi-frame segmenters (P is at most [`crate::multi_frame::MAX_POINTS`]): one on one thread,
+//! and on more (`--threads-per-solve`) one per piece that can run at once ([`affinities_at_once`]).
+//! The coefficients are
 //! the peak resident memory of `multibody two-view|multi-frame` measured on requests at the limits
 //! (BENCHMARKS.md, "Resource bounds"), rounded up by a fifth or more.
 
 use super::multi_frame::MultiFrameRequest;
 use super::two_view::TwoViewRequest;
 use super::{ApiError, ErrorCode, Limits};
+use crate::multi_frame::Method;
 use crate::two_view::{self, Init, TwoViewOptions};
 
 /// Multi-frame: bytes per frame x point of one candidate number of motions (the parsed request, the
@@ -23,7 +26,7 @@ pub const MULTI_FRAME_BYTES_PER_FRAME_POINT_CANDIDATE: u64 = 80;
 /// Multi-frame: bytes per frame and motion (cameras, fundamental matrices and their JSON; measured
 /// about 780).
 pub const MULTI_FRAME_BYTES_PER_FRAME_MOTION: u64 = 960;
-/// Multi-frame: bytes per point pair (the one dense f64 P x P affinity of LSA or GPCA).
+/// Multi-frame: bytes per point pair and affinity held (a dense f64 P x P affinity of LSA or GPCA).
 pub const MULTI_FRAME_BYTES_PER_POINT_PAIR: u64 = 8;
 /// Multi-frame: bytes per point of `fused-lsa`'s preference affinity in one frame pair (256 f64
 /// preferences, 256 drawn flags and a 128-row block of f64 products: 3.3 KiB, rounded up).
@@ -50,13 +53,15 @@ pub const FIXED_BYTES: u64 = 8 << 20;
 const MIB: u64 = 1 << 20;
 
 /// The estimated peak memory (bytes) of a multi-frame solve of `frames` x `points` with `motions`
-/// motions in the answer and `candidates` numbers of motions tried (1 when `motions` is given), whose
-/// body has `body_bytes` bytes, answered as SVG when `svg`.
+/// motions in the answer, `candidates` numbers of motions tried (1 when `motions` is given) and
+/// `affinities` P x P affinities held at once, whose body has `body_bytes` bytes, answered as SVG
+/// when `svg`.
 pub fn multi_frame_bytes(
     frames: usize,
     points: usize,
     motions: usize,
     candidates: usize,
+    affinities: usize,
     body_bytes: usize,
     svg: bool,
 ) -> u64 {
@@ -85,7 +90,24 @@ pub fn multi_frame_bytes(
             MULTI_FRAME_BYTES_PER_POINT_MOTION_SQUARED
                 .saturating_mul(p.saturating_mul((motions as u64).saturating_pow(2))),
         )
-        .saturating_add(MULTI_FRAME_BYTES_PER_POINT_PAIR.saturating_mul(p.saturating_mul(p)))
+        .saturating_add(
+            MULTI_FRAME_BYTES_PER_POINT_PAIR
+                .saturating_mul(p.saturating_mul(p))
+                .saturating_mul(affinities as u64),
+        )
+}
+
+/// The P x P affinities a multi-frame solve can hold at once on `threads` threads: one on one
+/// thread (its pieces run in turn, each affinity dropped before the next is made); on more, one per
+/// piece that can run at the same time, whatever the number of threads (a thread waiting inside
+/// one piece can take up another): each of the `candidates` numbers of motions when n is estimated,
+/// and `fused-lsa`'s step 2 and two-view evidence when n >= 2 is given.
+pub fn affinities_at_once(threads: usize, candidates: usize, fused_given: bool) -> usize {
+    match (threads, candidates) {
+        (0 | 1, _) => 1,
+        (_, 1) if fused_given => 2,
+        (_, c) => c.max(1),
+    }
 }
 
 /// The estimated peak memory (bytes) of a two-view solve of `points` correspondences with at most
@@ -123,7 +145,12 @@ pub fn admit_multi_frame(
             (max, max)
         }
     };
-    let cost = |f: usize, p: usize| multi_frame_bytes(f, p, motions, candidates, body_bytes, svg);
+    let method = request.method.map_or_else(Method::default, Into::into);
+    let fused_given = method == Method::FusedLsa && request.motions.is_some_and(|n| n >= 2);
+    let affinities = affinities_at_once(limits.threads_per_solve, candidates, fused_given);
+    let cost = |f: usize, p: usize| {
+        multi_frame_bytes(f, p, motions, candidates, affinities, body_bytes, svg)
+    };
     let budget = limits.max_request_bytes;
     let estimate = cost(frames, points);
     if estimate <= budget {
@@ -241,8 +268,8 @@ mod tests {
 
     #[test]
     fn the_estimates_grow_linearly_but_for_the_affinity() {
-        let base = multi_frame_bytes(20, 100, 2, 1, 0, false);
-        let double_frames = multi_frame_bytes(40, 100, 2, 1, 0, false);
+        let base = multi_frame_bytes(20, 100, 2, 1, 1, 0, false);
+        let double_frames = multi_frame_bytes(40, 100, 2, 1, 1, 0, false);
         assert_eq!(
             double_frames - base,
             20 * 100 * MULTI_FRAME_BYTES_PER_FRAME_POINT
@@ -257,7 +284,7 @@ mod tests {
             two_view_bytes(3000, 10_000, 0, false),
             two_view_bytes(3000, 3000, 0, false)
         );
-        assert!(multi_frame_bytes(usize::MAX, usize::MAX, 5, 5, usize::MAX, true) == u64::MAX);
+        assert!(multi_frame_bytes(usize::MAX, usize::MAX, 5, 5, 5, usize::MAX, true) == u64::MAX);
     }
 
     #[test]
@@ -281,8 +308,8 @@ mod tests {
             .unwrap()
             .parse()
             .unwrap();
-        assert!(multi_frame_bytes(fit, 100, 2, 1, 0, false) <= 256 * MIB);
-        assert!(multi_frame_bytes(fit + 1, 100, 2, 1, 0, false) > 256 * MIB);
+        assert!(multi_frame_bytes(fit, 100, 2, 1, 1, 0, false) <= 256 * MIB);
+        assert!(multi_frame_bytes(fit + 1, 100, 2, 1, 1, 0, false) > 256 * MIB);
         assert!(admit_multi_frame(&long, 0, false, &limits(1024)).is_ok());
         // 5000 points over 20 frames: the affinity alone is 9 * 25e6 bytes, within 256 MiB...
         assert!(admit_multi_frame(&multi_frame(20, 5000, Some(2)), 0, false, &limits(256)).is_ok());
@@ -298,6 +325,33 @@ mod tests {
         let e =
             admit_multi_frame(&multi_frame(20_000, 100, None), 0, false, &limits(256)).unwrap_err();
         assert!(e.message.contains("give `motions`"), "{}", e.message);
+    }
+
+    #[test]
+    fn more_threads_per_solve_count_the_affinities_held_at_once() {
+        assert_eq!(affinities_at_once(1, 5, false), 1);
+        assert_eq!(affinities_at_once(1, 1, true), 1);
+        assert_eq!(affinities_at_once(2, 1, true), 2);
+        assert_eq!(affinities_at_once(4, 1, false), 1);
+        assert_eq!(affinities_at_once(2, 5, false), 5);
+        // 20 x 5000 with 2 motions given (`fused-lsa`, the default): one 200 MB affinity fits in
+        // 256 MiB on one thread, two do not on two threads.
+        let request = multi_frame(20, 5000, Some(2));
+        let threads = |t: usize| Limits {
+            threads_per_solve: t,
+            ..limits(256)
+        };
+        assert!(admit_multi_frame(&request, 0, false, &threads(1)).is_ok());
+        let e = admit_multi_frame(&request, 0, false, &threads(2)).unwrap_err();
+        assert!(
+            e.message.contains("reduce the points: at most "),
+            "{}",
+            e.message
+        );
+        // Another method holds one affinity at a time with n given.
+        let mut lsa = request;
+        lsa.method = Some(serde_json::from_value(serde_json::json!("seginit-lsa")).unwrap());
+        assert!(admit_multi_frame(&lsa, 0, false, &threads(2)).is_ok());
     }
 
     #[test]

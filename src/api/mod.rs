@@ -68,6 +68,10 @@ pub struct Limits {
     /// Per-request memory budget, bytes: the server refuses a request whose estimated peak memory
     /// ([`budget`]) is larger with 413 `too_costly`.
     pub max_request_bytes: u64,
+    /// Threads each solve runs on (the service's `--threads-per-solve`): with more than one, a
+    /// multi-frame solve's independent pieces can each hold a P x P affinity at once, and
+    /// [`budget`] counts them.
+    pub threads_per_solve: usize,
 }
 
 /// Default per-request memory budget, MiB: two workers' budgets (the Kubernetes manifests run two)
@@ -81,6 +85,7 @@ impl Default for Limits {
             max_frame_points: 2_000_000,
             max_motions: 5,
             max_request_bytes: DEFAULT_MAX_REQUEST_MEMORY_MB << 20,
+            threads_per_solve: 1,
         }
     }
 }

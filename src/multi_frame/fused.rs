@@ -11,8 +11,9 @@
 //!    step 2's depth-scaled matrix and clustered spectrally into n motions; then by the geometric mean
 //!    of that LSA affinity and the one under the depths of the motions the two-view evidence segments
 //!    alone, and clustered again. The segmentation of lower total rank-4 residual is kept, its motions
-//!    factorised on the filled trajectories. One P x P matrix at a time, as for the other methods: the
-//!    preference and LSA affinities are multiplied into the pairwise one in place.
+//!    factorised on the filled trajectories. The preference and LSA affinities are multiplied into
+//!    the pairwise one in place: one P x P matrix at a time on one thread, as for the other methods;
+//!    on more, with n given, the two-view evidence is built beside step 2 (two P x P at once).
 //! 4. With three motions or more, merge-and-split moves ([`super::merge_split`]): a motion split in
 //!    two by the fused affinity restricted to its tracks, two others merged, where that lowers the
 //!    epipolar score and leaves the motions no less distinct (spectral clustering's cut of a large
@@ -65,12 +66,18 @@ fn fused(
     };
     let data = Normalized::new(&filled)?;
     let deadline = &options.deadline;
+    let tracks = Tracks {
+        input,
+        data: &data,
+        observed,
+    };
     if options.motions.is_none() {
         let relabel = |n, labels: &[usize], facts: &[Factorization]| {
-            let step_2 = (labels, facts);
-            let Some(step_3) = step_3(input, &data, observed, step_2, n, true, options)? else {
+            let Some(evidence) = evidence(input, n, options)? else {
                 return Ok(None);
             };
+            let step_2 = (labels, facts);
+            let step_3 = step_3(tracks, evidence, step_2, n, true, options)?;
             let values = &step_3.values;
             if values.len() <= n {
                 return Ok(None);
@@ -84,15 +91,23 @@ fn fused(
         let (segmentation, facts) = run_with(&data, options, true, relabel, judge)?;
         return Ok((segmentation, facts, data));
     }
-    let (mut segmentation, facts) = run(&data, options, true)?;
-    let n = segmentation.motions;
-    if n <= 1 {
-        return Ok((segmentation, facts, data));
-    }
-    let step_2 = (segmentation.labels.as_slice(), facts.as_slice());
-    let Some(step_3) = step_3(input, &data, observed, step_2, n, false, options)? else {
+    // n given (checked first): step 2 and the two-view evidence, which does not depend on it, side
+    // by side.
+    let n = options.motions.unwrap_or(1);
+    super::motions::given(n, data.len())?;
+    let (step_2, evidence) = rayon::join(
+        || run(&data, options, true),
+        || match n {
+            0 | 1 => Ok(None),
+            _ => evidence(input, n, options),
+        },
+    );
+    let (mut segmentation, facts) = step_2?;
+    let Some(evidence) = evidence? else {
         return Ok((segmentation, facts, data));
     };
+    let step_2 = (segmentation.labels.as_slice(), facts.as_slice());
+    let step_3 = step_3(tracks, evidence, step_2, n, false, options)?;
     segmentation.labels = step_3.labels;
     Ok((segmentation, step_3.facts, data))
 }
@@ -105,8 +120,34 @@ struct Step3 {
     values: Vec<f64>,
 }
 
-/// Step 3 for n motions, from step 2's labels and factorisations; None when no frame pair had
-/// enough tracks for the two-view fits (step 2's segmentation is then the answer).
+/// Step 3's two-view evidence for n motions: the [`pairwise`] affinity of `input`'s observed entries
+/// times (entry by entry, in place) their [`preference`] affinity. None when no frame pair had enough
+/// tracks for the two-view fits (step 2's segmentation is then the answer).
+fn evidence(
+    input: &TrackInput,
+    n: usize,
+    options: &MultiFrameOptions,
+) -> Result<Option<DMatrix<f64>>, SolveError> {
+    let (seed, deadline) = (options.seed, &options.deadline);
+    let mut affinity = pairwise::affinity(&input.frames, n, seed, deadline)?;
+    if affinity.iter().all(|&v| v == 0.0) {
+        return Ok(None);
+    }
+    let sampled = crate::two_view::points_sampled(n);
+    preference::weigh(&input.frames, sampled, seed, deadline, &mut affinity)?;
+    Ok(Some(affinity))
+}
+
+/// The tracks of a solve: as given, filled and normalised (step 1), and which entries were seen.
+#[derive(Clone, Copy)]
+struct Tracks<'a> {
+    input: &'a TrackInput,
+    data: &'a Normalized,
+    observed: &'a [Vec<bool>],
+}
+
+/// Step 3 for n motions, from the two-view evidence ([`evidence`], consumed: it becomes the fused
+/// affinity) and step 2's labels and factorisations.
 ///
 /// The LSA factor is tried under two sets of depths, and the segmentation of lower total rank-4
 /// residual is kept (the alternation's own measure, ties to the first):
@@ -118,26 +159,15 @@ struct Step3 {
 /// depths then bend the subspaces its way, and the two-view evidence alone can merge two bodies and
 /// split a third. One P x P matrix throughout: the second affinity is the first reweighted in place.
 fn step_3(
-    input: &TrackInput,
-    data: &Normalized,
-    observed: &[Vec<bool>],
+    tracks: Tracks,
+    mut affinity: DMatrix<f64>,
     (step_2_labels, facts): (&[usize], &[Factorization]),
     n: usize,
     spectrum: bool,
     options: &MultiFrameOptions,
-) -> Result<Option<Step3>, SolveError> {
+) -> Result<Step3, SolveError> {
     let (seed, deadline) = (options.seed, &options.deadline);
-    let mut affinity = pairwise::affinity(&input.frames, n, seed, deadline)?;
-    if affinity.iter().all(|&v| v == 0.0) {
-        return Ok(None);
-    }
-    preference::weigh(
-        &input.frames,
-        crate::two_view::points_sampled(n),
-        seed,
-        deadline,
-        &mut affinity,
-    )?;
+    let data = tracks.data;
     let r = lsa::DIMS_PER_MOTION * n;
     let subspaces = |facts: &[Factorization]| -> Result<lsa::LocalSubspaces, SolveError> {
         let scaled = data.scaled(&data.best_depths(facts, deadline)?);
@@ -187,16 +217,17 @@ fn step_3(
             first
         }
     };
-    let moved = step_4(input, data, observed, &affinity, kept, n, options)?;
-    Ok(Some(moved))
+    step_4(tracks, &affinity, kept, n, options)
 }
 
 /// Step 4: `step_3`'s segmentation after the merge-and-split moves of [`merge_split::improve`] on
 /// `affinity` (the fused affinity it was clustered from), refactorised where they moved it.
 fn step_4(
-    input: &TrackInput,
-    data: &Normalized,
-    observed: &[Vec<bool>],
+    Tracks {
+        input,
+        data,
+        observed,
+    }: Tracks,
     affinity: &DMatrix<f64>,
     step_3: Step3,
     n: usize,

@@ -8,12 +8,13 @@
 //! gives the n motions. Only observed entries are used: no completion, no depths.
 
 use super::spectral;
-use crate::deadline::Deadline;
+use crate::deadline::{Deadline, DeadlineExceeded};
 use crate::geometry::fundamental;
 use crate::parallel;
 use crate::solve_error::SolveError;
 use crate::two_view::{self, MotionModel, TwoViewInput, TwoViewOptions};
 use nalgebra::{DMatrix, Matrix3, Vector2};
+use rayon::prelude::*;
 
 /// Pairs in which a track should be seen (when it can be) before smaller gaps stop adding pairs.
 const TARGET_COVERAGE: usize = 2;
@@ -84,49 +85,81 @@ pub fn affinity(
 ) -> Result<DMatrix<f64>, SolveError> {
     let points = frames.first().map_or(0, Vec::len);
     let visible = visibility(frames);
-    // Upper triangle (i < j): pairs where i and j get the same label; lower: pairs where both are
-    // labelled. One P x P matrix, turned into the affinity in place.
-    let mut votes = DMatrix::<f64>::zeros(points, points);
-    // The pairs are solved on the thread pool, each as it would be alone (same seed, same input),
-    // and their votes are added in pair order: the counts are exact, whatever the thread count.
-    let labelled = parallel::try_map(
+    // The pairs are solved on the thread pool, each as it would be alone (same seed, same input).
+    let labelled: Vec<Labelled> = parallel::try_map(
         &frame_pairs(&visible, two_view::points_sampled(n)),
         |&(a, b)| pair_labels(frames, a, b, n, seed, deadline),
-    )?;
-    // Counts are whole numbers, exact in any order: each is added down a column (the matrix is
-    // column-major), the pairs labelled together below the diagonal and those labelled alike above.
-    for labelled in labelled.iter().flatten() {
-        deadline.check()?;
-        for (k, &(i, _)) in labelled.iter().enumerate() {
-            for &(j, _) in &labelled[k + 1..] {
-                votes[(j, i)] += 1.0;
+    )?
+    .into_iter()
+    .flatten()
+    .collect();
+    deadline.check()?;
+    let mut votes = DMatrix::<f64>::zeros(points, points);
+    count(&mut votes, &labelled, deadline)?;
+    // Each column's counts become its affinities above the diagonal, then those are mirrored below.
+    let mut voted = vec![false; points];
+    for labelled in &labelled {
+        for motion in 0..n {
+            let alike = labelled.iter().filter(|&&(_, l)| l == motion);
+            if alike.clone().nth(1).is_some() {
+                alike.for_each(|&(p, _)| voted[p] = true);
             }
         }
-        for motion in 0..n {
-            let alike: Vec<usize> = labelled
-                .iter()
-                .filter(|&&(_, l)| l == motion)
-                .map(|&(p, _)| p)
-                .collect();
-            for (k, &j) in alike.iter().enumerate() {
-                for &i in &alike[..k] {
-                    votes[(i, j)] += 1.0;
+    }
+    votes
+        .as_mut_slice()
+        .par_chunks_mut(points.max(1))
+        .enumerate()
+        .for_each(|(c, column)| {
+            for v in &mut column[..c] {
+                let both = (*v / BOTH).floor();
+                *v = if both > 0.0 {
+                    (*v - both * BOTH) / both
+                } else {
+                    0.0
+                };
+            }
+            column[c] = if voted[c] { 1.0 } else { 0.0 };
+        });
+    each_pair(points, |i, j| votes[(j, i)] = votes[(i, j)]);
+    Ok(votes)
+}
+
+/// A frame pair's (track, label) of the tracks it labels, in increasing track order.
+type Labelled = Vec<(usize, usize)>;
+
+/// The weight of a pair labelled together in [`count`]'s packed counts (a power of two above any
+/// count: a request has far fewer frame pairs).
+const BOTH: f64 = (1u64 << 32) as f64;
+
+/// Count into the upper triangle of `votes` (i < j, entry (i, j)), for the tracks i and j, the frame
+/// pairs in which both are labelled ([`BOTH`] each) and those in which they get the same label (1
+/// each): both counts in one f64, exact (whole numbers below 2^53, in any order). Column by column
+/// on the thread pool: column j reads, in each pair that labels j, the tracks before j.
+fn count(
+    votes: &mut DMatrix<f64>,
+    labelled: &[Labelled],
+    deadline: &Deadline,
+) -> Result<(), SolveError> {
+    let points = votes.nrows().max(1);
+    votes
+        .as_mut_slice()
+        .par_chunks_mut(points)
+        .enumerate()
+        .try_for_each(|(j, column)| {
+            deadline.check()?;
+            for labelled in labelled {
+                let Ok(at) = labelled.binary_search_by_key(&j, |&(p, _)| p) else {
+                    continue;
+                };
+                let label = labelled[at].1;
+                for &(i, l) in &labelled[..at] {
+                    column[i] += if l == label { BOTH + 1.0 } else { BOTH };
                 }
             }
-        }
-    }
-    deadline.check()?;
-    each_pair(points, |i, j| {
-        let (same, both) = (votes[(i, j)], votes[(j, i)]);
-        let a = if both > 0.0 { same / both } else { 0.0 };
-        votes[(i, j)] = a;
-        votes[(j, i)] = a;
-    });
-    for p in 0..points {
-        let any = (0..points).any(|q| q != p && votes[(q, p)] > 0.0);
-        votes[(p, p)] = if any { 1.0 } else { 0.0 };
-    }
-    Ok(votes)
+            Ok::<(), DeadlineExceeded>(())
+        })?;
+    Ok(())
 }
 
 /// The (track, label) of every track the two-view solver (n given, outliers rejected) labels in frame

@@ -21,8 +21,9 @@
 //! each track was drawn for, and one [`BLOCK`] x m block of their products: about 3.3 KiB per track,
 //! times the number of threads (each works on a pair, or a block, of its own).
 //!
-//! Threads: the hypotheses of a few pairs (as many as threads) are drawn in pair order from the one
-//! random stream, their preferences computed on the thread pool, and their cosines added to the
+//! Threads: a few pairs (as many as threads) at a time, each pair's tracks and neighbours found on
+//! the thread pool; their hypotheses drawn in pair order from the one random stream, each pair's
+//! fitted on the pool; their preferences computed on the pool, and their cosines added to the
 //! affinity in pair order, each pair's blocks of products computed on the pool too. Every sum is
 //! thus added in the order of one thread.
 
@@ -83,12 +84,21 @@ pub fn weigh(
     let at_once = rayon::current_num_threads().max(1);
     for (c, chunk) in pairs.chunks(at_once).enumerate() {
         deadline.check()?;
-        let drawn: Vec<Option<Drawn>> = chunk
-            .iter()
+        // Each pair's tracks and neighbours on the pool; its hypotheses drawn in pair order.
+        let prepared: Vec<Option<(Vec<usize>, Problem, JointNeighbours)>> = chunk
+            .par_iter()
             .map(|&(a, b)| {
                 let (seen, input) = pairwise::common(frames, a, b);
                 let problem = Problem::new(&input).ok()?;
-                let hypotheses = hypotheses(&problem, &mut rng);
+                let neighbours = JointNeighbours::new(&problem);
+                Some((seen, problem, neighbours))
+            })
+            .collect();
+        let drawn: Vec<Option<Drawn>> = prepared
+            .into_iter()
+            .map(|prepared| {
+                let (seen, problem, neighbours) = prepared?;
+                let hypotheses = hypotheses(&problem, &neighbours, &mut rng);
                 Some((seen, problem, hypotheses))
             })
             .collect();
@@ -224,30 +234,45 @@ fn preferences(problem: &Problem, hypotheses: &[Hypothesis]) -> Option<DMatrix<f
 /// Up to [`HYPOTHESES`] pixel F's with the correspondences each was fitted to: [`SAMPLE`] of a
 /// random seed's [`MAX_K`] nearest neighbours in the joint image space (degenerate samples are
 /// skipped, [`DRAWS`] per wanted F).
-fn hypotheses<R: Rng>(problem: &Problem, rng: &mut R) -> Vec<Hypothesis> {
+///
+/// The draws are made in rounds of as many as are still wanted, their F's fitted on the thread pool
+/// and kept in draw order: a draw's random numbers (a seed, then [`SAMPLE`] of its k nearest, k =
+/// min([`MAX_K`], m) whatever the seed) do not depend on the fits, so the stream is read as a
+/// one-draw-at-a-time loop that stops at the last wanted F would read it.
+fn hypotheses<R: Rng>(
+    problem: &Problem,
+    neighbours: &JointNeighbours,
+    rng: &mut R,
+) -> Vec<Hypothesis> {
     let n = problem.len();
     if n < SAMPLE {
         return Vec::new();
     }
-    let neighbours = JointNeighbours::new(problem);
     let k = MAX_K.min(n);
     let mut out = Vec::with_capacity(HYPOTHESES);
-    for _ in 0..DRAWS * HYPOTHESES {
-        if out.len() == HYPOTHESES {
-            break;
-        }
-        let near = neighbours.nearest(rng.gen_range(0..n), k, true);
-        if near.len() < SAMPLE {
-            continue;
-        }
-        let pick: Vec<usize> = sample(rng, near.len(), SAMPLE)
-            .iter()
-            .map(|i| near[i])
+    let mut draws = DRAWS * HYPOTHESES;
+    while out.len() < HYPOTHESES && draws > 0 {
+        let round = (HYPOTHESES - out.len()).min(draws);
+        draws -= round;
+        let picks: Vec<(usize, Vec<usize>)> = (0..round)
+            .map(|_| {
+                let seed = rng.gen_range(0..n);
+                (seed, sample(rng, k, SAMPLE).into_vec())
+            })
             .collect();
-        let x = problem.pixels_of(&pick);
-        if let Ok(f) = eight_point(&x.x1, &x.x2) {
-            out.push((f, pick));
-        }
+        let fitted: Vec<Option<Hypothesis>> = picks
+            .into_par_iter()
+            .map(|(seed, at)| {
+                let near = neighbours.nearest(seed, k, true);
+                let pick = at
+                    .iter()
+                    .map(|&i| near.get(i).copied())
+                    .collect::<Option<Vec<usize>>>()?;
+                let x = problem.pixels_of(&pick);
+                Some((eight_point(&x.x1, &x.x2).ok()?, pick))
+            })
+            .collect();
+        out.extend(fitted.into_iter().flatten());
     }
     out
 }

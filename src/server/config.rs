@@ -60,8 +60,9 @@ pub struct Config {
     pub workers: Option<usize>,
     /// Threads each solve runs its independent pieces on (frame pairs, hypotheses, LSA columns); the
     /// answers are the same for any number. The default, 1, keeps the throughput under load, where
-    /// `--workers` solves already fill the cores; more speeds up one request at low load (each
-    /// further thread may hold one more frame pair's working memory than the budget counts).
+    /// `--workers` solves already fill the cores; more speeds up one request at low load, and the
+    /// memory budget then counts a multi-frame solve's P x P affinities that can be held at once
+    /// (each further thread may also hold one more frame pair's working memory).
     #[arg(long, env = "MULTIBODY_THREADS_PER_SOLVE", default_value_t = 1,
           value_parser = clap::value_parser!(u16).range(1..).map(usize::from))]
     pub threads_per_solve: usize,
@@ -109,6 +110,7 @@ impl Config {
             max_frame_points: self.max_frame_points,
             max_motions: self.max_motions,
             max_request_bytes: self.max_request_memory_mb << 20,
+            threads_per_solve: self.threads_per_solve,
         }
     }
 
