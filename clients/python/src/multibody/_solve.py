@@ -5,20 +5,14 @@ solve, and return the same result objects and raise the same errors as ``multibo
 from __future__ import annotations
 
 import json
-from typing import Any, Dict, Optional, Sequence, Tuple
+from typing import Any, Optional, Sequence, Tuple
 
 from numpy.typing import ArrayLike
 
 from . import _native
-from ._request import Request, json_value, multi_frame_request, two_view_request
-from .errors import MultibodyError, error_from_code
+from ._request import json_value, multi_frame_request, two_view_request
+from .errors import error_from_code, error_from_native
 from .results import MultiFrameResult, TwoViewResult
-
-
-def _raised(error: Exception) -> MultibodyError:
-    """The ``MultibodyError`` for a ``_native.NativeError`` (args: code, message, path)."""
-    code, message, path = error.args
-    return error_from_code(code, message, path)
 
 
 def _deadline(deadline_ms: Optional[float]) -> Optional[float]:
@@ -68,7 +62,7 @@ def two_view(
             request.small_json(), request.arrays["x1"], request.arrays["x2"], deadline
         )
     except _native.NativeError as error:
-        raise _raised(error) from None
+        raise error_from_native(error) from None
     return TwoViewResult.from_json(json.loads(text), request)
 
 
@@ -110,25 +104,5 @@ def multi_frame(
     try:
         text = _native.solve_multi_frame(request.small_json(), request.arrays["frames"], deadline)
     except _native.NativeError as error:
-        raise _raised(error) from None
+        raise error_from_native(error) from None
     return MultiFrameResult.from_json(json.loads(text), request)
-
-
-def plot_two_view(request: Request, raw: Dict[str, Any]) -> str:
-    """The ``multibody plot`` picture (SVG text) of a two-view request and its response."""
-    try:
-        return _native.plot_two_view(
-            request.small_json(), request.arrays["x1"], request.arrays["x2"], json.dumps(raw).encode()
-        )
-    except _native.NativeError as error:
-        raise _raised(error) from None
-
-
-def plot_multi_frame(request: Request, raw: Dict[str, Any]) -> str:
-    """The ``multibody plot`` picture (SVG text) of a multi-frame request and its response."""
-    try:
-        return _native.plot_multi_frame(
-            request.small_json(), request.arrays["frames"], json.dumps(raw).encode()
-        )
-    except _native.NativeError as error:
-        raise _raised(error) from None

@@ -122,6 +122,12 @@ def error_from_code(code: str, message: str, path: Optional[str] = None) -> Mult
     return cls(status, code, message, path)
 
 
+def error_from_native(error: Exception) -> MultibodyError:
+    """The ``MultibodyError`` for a native module's ``NativeError`` (args: code, message, path)."""
+    code, message, path = error.args
+    return error_from_code(code, message, path)
+
+
 def parse_retry_after(value: Optional[str]) -> Optional[float]:
     """The seconds of a ``Retry-After`` header given in seconds; ``None`` when absent or an HTTP date."""
     try:

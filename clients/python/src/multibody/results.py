@@ -70,7 +70,7 @@ class TwoViewResult:
     def svg(self) -> str:
         """The picture of this segmentation as SVG text, the one ``multibody plot`` draws: both views
         side by side, each point coloured by its motion (outliers grey), epipolar lines and a legend."""
-        from ._solve import plot_two_view
+        from ._plot import plot_two_view
 
         return plot_two_view(_request_of(self), self.raw)
 
@@ -147,7 +147,7 @@ class MultiFrameResult:
     def svg(self) -> str:
         """The picture of this segmentation as SVG text, the one ``multibody plot`` draws: every
         trajectory over the first frame, coloured by its motion, with a legend."""
-        from ._solve import plot_multi_frame
+        from ._plot import plot_multi_frame
 
         return plot_multi_frame(_request_of(self), self.raw)
 
