@@ -4,7 +4,7 @@
 //! right, so each value is recomputed as the Rayleigh quotient of its vector.
 
 use nalgebra::allocator::Allocator;
-use nalgebra::{DefaultAllocator, DimDiff, DimSub, OMatrix, SymmetricEigen, U1};
+use nalgebra::{DMatrix, DefaultAllocator, DimDiff, DimSub, OMatrix, SymmetricEigen, U1};
 
 /// Eigenvalues and orthonormal eigenvectors (columns) of the symmetric matrix `m`, unsorted, with
 /// eigenvalues[i] = v_i^T m v_i for the i-th column v_i.
@@ -19,6 +19,17 @@ where
         eig.eigenvalues[i] = eig.eigenvectors.column(i).dot(&mv.column(i));
     }
     eig
+}
+
+/// The eigenvectors (columns) of the `k` largest eigenvalues of the symmetric `m` ([`symmetric_eigen`]),
+/// largest first (ties by index); `k` at most the dimension.
+pub fn top_eigenvectors(m: DMatrix<f64>, k: usize) -> DMatrix<f64> {
+    let eig = symmetric_eigen(m);
+    let mut order: Vec<usize> = (0..eig.eigenvalues.len()).collect();
+    order.sort_by(|&a, &b| eig.eigenvalues[b].total_cmp(&eig.eigenvalues[a]));
+    DMatrix::from_fn(eig.eigenvectors.nrows(), k, |r, c| {
+        eig.eigenvectors[(r, order[c])]
+    })
 }
 
 #[cfg(test)]

@@ -71,7 +71,7 @@ fn fused(
         data: &data,
         observed,
     };
-    if options.motions.is_none() {
+    let Some(n) = options.motions else {
         let relabel = |n, labels: &[usize], facts: &[Factorization]| {
             let Some(evidence) = evidence(input, n, options)? else {
                 return Ok(None);
@@ -90,10 +90,9 @@ fn fused(
         let judge = |labels: &[usize], n| Some(epipolar::score(&input.frames, labels, n));
         let (segmentation, facts) = run_with(&data, options, true, relabel, judge)?;
         return Ok((segmentation, facts, data));
-    }
+    };
     // n given (checked first): step 2 and the two-view evidence, which does not depend on it, side
     // by side.
-    let n = options.motions.unwrap_or(1);
     super::motions::given(n, data.len())?;
     let (step_2, evidence) = rayon::join(
         || run(&data, options, true),

@@ -4,7 +4,7 @@
 //! of the Hopkins155 benchmark do; with pixel trajectories this reproduces the published GPCA and LSA
 //! errors (BENCHMARKS.md).
 
-use crate::geometry::eigen::symmetric_eigen;
+use crate::geometry::eigen::top_eigenvectors;
 use nalgebra::DMatrix;
 
 /// The top `r` right singular vectors of `data` as rows (r x P), each up to its sign: the whitened
@@ -38,17 +38,6 @@ pub fn whitened(data: &DMatrix<f64>, r: usize) -> DMatrix<f64> {
 /// Rounds of `whitened`'s refinement (each one product with `data` and one with its transpose): on
 /// a matrix with s_1 / s_r = 1e6, 1 and 2 rounds leave rows 1e-9 off the SVD's, 3 and 4 below 1e-10.
 pub const REFINEMENTS: usize = 4;
-
-/// The eigenvectors (columns) of the `r` largest eigenvalues of the symmetric `gram`, largest first
-/// (ties by index).
-fn top_eigenvectors(gram: DMatrix<f64>, r: usize) -> DMatrix<f64> {
-    let eig = symmetric_eigen(gram);
-    let mut order: Vec<usize> = (0..eig.eigenvalues.len()).collect();
-    order.sort_by(|&a, &b| eig.eigenvalues[b].total_cmp(&eig.eigenvalues[a]));
-    DMatrix::from_fn(eig.eigenvectors.nrows(), r, |i, k| {
-        eig.eigenvectors[(i, order[k])]
-    })
-}
 
 /// An orthonormal basis of the columns of `m` (n x r, r <= n), in order: the Q of m = Q R.
 fn orthonormal(m: &DMatrix<f64>) -> DMatrix<f64> {

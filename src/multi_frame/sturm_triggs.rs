@@ -11,7 +11,7 @@
 
 use super::spectral::{top_eigenpairs, SymmetricOperator};
 use crate::deadline::{Deadline, DeadlineExceeded};
-use crate::geometry::eigen::symmetric_eigen;
+use crate::geometry::eigen::top_eigenvectors;
 use crate::geometry::fundamental::{epipoles, linear_fundamental, project_rank2};
 use nalgebra::{DMatrix, DVector, Matrix3x4, Vector3};
 use rand::SeedableRng;
@@ -162,19 +162,11 @@ fn top_left_vectors(
     deadline: &Deadline,
 ) -> Result<DMatrix<f64>, DeadlineExceeded> {
     let k = RANK.min(w.nrows()).min(w.ncols());
-    let top = |m: DMatrix<f64>| {
-        let eig = symmetric_eigen(m);
-        let mut order: Vec<usize> = (0..eig.eigenvalues.len()).collect();
-        order.sort_by(|&a, &b| eig.eigenvalues[b].total_cmp(&eig.eigenvalues[a]));
-        DMatrix::from_fn(eig.eigenvectors.nrows(), k, |r, c| {
-            eig.eigenvectors[(r, order[c])]
-        })
-    };
     if w.nrows() <= DENSE_SIDE {
-        return Ok(top(w * w.transpose()));
+        return Ok(top_eigenvectors(w * w.transpose(), k));
     }
     if w.ncols() <= DENSE_SIDE {
-        return Ok((w * top(w.tr_mul(w))).qr().q());
+        return Ok((w * top_eigenvectors(w.tr_mul(w), k)).qr().q());
     }
     let mut rng = ChaCha8Rng::seed_from_u64(0);
     let tolerance = KRYLOV_TOLERANCE * w.norm_squared();
