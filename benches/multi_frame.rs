@@ -1,9 +1,12 @@
-//! Criterion benchmarks of the multi-frame solver: spectral clustering, and each method on a synthetic
-//! 3-motion perspective scene (180 points, 15 frames, 0.5 px noise).
+//! Criterion benchmarks of the multi-frame solver: spectral clustering, each method on a synthetic
+//! 3-motion perspective scene (180 points, 15 frames, 0.5 px noise), and the whitened projection
+//! against the full SVD it replaced (`cargo bench --bench multi_frame -- project`).
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use multibody::deadline::Deadline;
-use multibody::multi_frame::{segment, spectral, Method, MultiFrameInput, MultiFrameOptions};
+use multibody::multi_frame::{
+    project, segment, spectral, Method, MultiFrameInput, MultiFrameOptions,
+};
 use multibody::synth::{MultiFrameScene, MultiFrameSpec};
 use nalgebra::DMatrix;
 
@@ -47,5 +50,26 @@ fn clustering(c: &mut Criterion) {
     });
 }
 
-criterion_group!(benches, methods, clustering);
+/// The top 8 whitened rows of D x P matrices shaped like depth-scaled trajectories (D = 3F), by
+/// `project::whitened` and by nalgebra's SVD.
+fn projection(c: &mut Criterion) {
+    for (d, p) in [(300, 750), (300, 300), (60, 300), (60, 5000)] {
+        let data = DMatrix::from_fn(d, p, |i, j| {
+            ((i * 7 + j * 13) as f64).sin() + 0.01 * ((i * j) as f64).cos()
+        });
+        c.bench_function(&format!("project/whitened_{d}x{p}"), |b| {
+            b.iter(|| project::whitened(&data, 8))
+        });
+        c.bench_function(&format!("project/svd_{d}x{p}"), |b| {
+            b.iter(|| {
+                data.clone()
+                    .svd(false, true)
+                    .v_t
+                    .map(|v| v.rows(0, 8).into_owned())
+            })
+        });
+    }
+}
+
+criterion_group!(benches, methods, clustering, projection);
 criterion_main!(benches);

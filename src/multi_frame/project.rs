@@ -10,8 +10,9 @@ use nalgebra::DMatrix;
 /// The top `r` right singular vectors of `data` as rows (r x P), each up to its sign: the whitened
 /// principal coordinates (each direction weighted equally), r clipped to min(D, P).
 ///
-/// From the Gram matrix of the shorter side rather than an SVD of `data` (5-12x faster at 60-300
-/// rows and 300-5000 columns, 2x on a square 300 x 300): its top r eigenvectors (U_r of data data^T
+/// From the Gram matrix of the shorter side rather than an SVD of `data` (3.5-7x faster where one
+/// side is 2.5x the other or more, `cargo bench --bench multi_frame -- project`; on a square matrix
+/// it can be slower): its top r eigenvectors (U_r of data data^T
 /// when D <= P, else V_r of data^T data, turned into U = orth(data V_r)), then [`REFINEMENTS`]
 /// rounds of V = orth(data^T U), U = orth(data V), each orth the Q of a QR, which keeps the order
 /// and gives +-v_k. The Gram's eigenvectors alone carry the square of the SVD's condition (s_1 /
