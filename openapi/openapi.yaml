@@ -583,7 +583,10 @@ components:
         to image neighbourhoods, averaged over the pairs where both are seen), clustered spectrally
         (the LSA factor under two sets of depths, the segmentation of lower rank-4 residual kept; with
         3 motions or more, then merge-and-split moves kept where the epipolar score falls and the
-        motions stay as distinct); cameras,
+        motions stay as distinct); above 2000 tracks all this runs on a seeded sample of 1000 of them
+        (options.seed) and every other track goes to the motion whose F's, fitted to its sampled tracks
+        in the frame pairs where the track is seen, explain it best (model_selection is the sample's);
+        cameras,
         fundamental matrices, rank4_residual and depths are those of the filled tracks (a missing
         entry's depth is that of its filled point). fused-lsa is the most accurate method on every
         set measured (Hopkins155 0.34 %, Hopkins12 0.23 %, KT3DMoSeg complete windows 2.65 %, KT3DMoSeg

@@ -62,6 +62,36 @@ fn translating_pair(motions: usize, seed: u64, model: &str) -> Vec<u8> {
     serde_json::to_vec(&request).unwrap()
 }
 
+/// 2 x 1 100 tracks over 8 frames at 0.5 px, about 30 % of the entries lost by the simulated tracker
+/// (as `multibody synth multi-frame --motions 2 --points 1100 --noise 0.5 --missing 0.3
+/// --give-motions` makes them): more than the 2 000 above which `fused-lsa` finds the motions on a
+/// sample and labels the other tracks after.
+fn many_tracks() -> Vec<u8> {
+    use multibody::synth::{MultiFrameScene, MultiFrameSpec};
+    let s = MultiFrameScene::generate(&MultiFrameSpec {
+        motions: 2,
+        points_per_motion: 1100,
+        noise_px: 0.5,
+        ..MultiFrameSpec::default()
+    });
+    let seq = multibody::eval::Sequence {
+        name: "many".into(),
+        category: "synthetic".into(),
+        motions: 2,
+        frames: s.frames,
+        visible: None,
+        labels: s.labels,
+    };
+    let tracks = multibody::eval::tracked(&seq, 0.3, 0).tracks();
+    let frames: Vec<Vec<Option<[f64; 2]>>> = tracks
+        .frames
+        .iter()
+        .map(|f| f.iter().map(|x| x.map(|x| [x.x, x.y])).collect())
+        .collect();
+    assert!(frames[0].len() > multibody::multi_frame::SAMPLED_ABOVE);
+    serde_json::to_vec(&serde_json::json!({"frames": frames, "motions": 2})).unwrap()
+}
+
 /// `run` of `body` on a pool of `threads` threads, serialised without `timings_ms`.
 fn solved<R: Serialize + Send>(
     body: &[u8],
@@ -114,6 +144,15 @@ fn a_multi_frame_request_has_the_same_answer_on_1_and_4_threads() {
         assert!(one.contains("\"labels\"") && one.contains("\"fundamental_matrices\""));
         assert_same(name, &one, &four);
     }
+}
+
+#[test]
+fn a_multi_frame_request_solved_on_a_sample_of_its_tracks_has_the_same_answer_on_1_and_4_threads() {
+    let body = many_tracks();
+    let one = solved(&body, 1, api::multi_frame::run);
+    let four = solved(&body, 4, api::multi_frame::run);
+    assert!(one.contains("\"labels\"") && one.contains("\"fundamental_matrices\""));
+    assert_same("2 200 tracks", &one, &four);
 }
 
 #[test]

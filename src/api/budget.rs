@@ -52,20 +52,42 @@ pub const FIXED_BYTES: u64 = 8 << 20;
 /// Bytes in a mebibyte.
 const MIB: u64 = 1 << 20;
 
+/// The affinities of a multi-frame solve: how many are held at once ([`affinities_at_once`]) and of
+/// how many tracks (all of them, or `fused-lsa`'s sample above its size:
+/// [`crate::multi_frame::tracks_clustered`]).
+#[derive(Debug, Clone, Copy)]
+pub struct Affinities {
+    /// P x P affinities held at once.
+    pub held: usize,
+    /// The tracks whose affinities are built, as a function of all the tracks.
+    pub tracks: fn(usize) -> usize,
+}
+
+impl Affinities {
+    /// `held` affinities of all the tracks.
+    pub fn of_all(held: usize) -> Self {
+        Self {
+            held,
+            tracks: std::convert::identity,
+        }
+    }
+}
+
 /// The estimated peak memory (bytes) of a multi-frame solve of `frames` x `points` with `motions`
 /// motions in the answer, `candidates` numbers of motions tried (1 when `motions` is given) and
-/// `affinities` P x P affinities held at once, whose body has `body_bytes` bytes, answered as SVG
-/// when `svg`.
+/// `affinities` held at once, whose body has `body_bytes` bytes, answered as SVG when `svg`.
 pub fn multi_frame_bytes(
     frames: usize,
     points: usize,
     motions: usize,
     candidates: usize,
-    affinities: usize,
+    affinities: Affinities,
     body_bytes: usize,
     svg: bool,
 ) -> u64 {
     let (f, p) = (frames as u64, points as u64);
+    // What the fused affinity's tracks hold: their preferences, step 3's projectors, the P x P.
+    let clustered = (affinities.tracks)(points) as u64;
     let per_frame_point = MULTI_FRAME_BYTES_PER_FRAME_POINT
         + MULTI_FRAME_BYTES_PER_FRAME_POINT_CANDIDATE * (candidates as u64).saturating_sub(1)
         + if svg {
@@ -85,15 +107,15 @@ pub fn multi_frame_bytes(
         .saturating_add(
             MULTI_FRAME_BYTES_PER_FRAME_MOTION.saturating_mul(f.saturating_mul(camera_sets)),
         )
-        .saturating_add(MULTI_FRAME_BYTES_PER_POINT.saturating_mul(p))
+        .saturating_add(MULTI_FRAME_BYTES_PER_POINT.saturating_mul(clustered))
         .saturating_add(
             MULTI_FRAME_BYTES_PER_POINT_MOTION_SQUARED
-                .saturating_mul(p.saturating_mul((motions as u64).saturating_pow(2))),
+                .saturating_mul(clustered.saturating_mul((motions as u64).saturating_pow(2))),
         )
         .saturating_add(
             MULTI_FRAME_BYTES_PER_POINT_PAIR
-                .saturating_mul(p.saturating_mul(p))
-                .saturating_mul(affinities as u64),
+                .saturating_mul(clustered.saturating_mul(clustered))
+                .saturating_mul(affinities.held as u64),
         )
 }
 
@@ -147,7 +169,15 @@ pub fn admit_multi_frame(
     };
     let method = request.method.map_or_else(Method::default, Into::into);
     let fused_given = method == Method::FusedLsa && request.motions.is_some_and(|n| n >= 2);
-    let affinities = affinities_at_once(limits.threads_per_solve, candidates, fused_given);
+    let held = affinities_at_once(limits.threads_per_solve, candidates, fused_given);
+    let affinities = Affinities {
+        held,
+        tracks: if method == Method::FusedLsa {
+            crate::multi_frame::tracks_clustered
+        } else {
+            std::convert::identity
+        },
+    };
     let cost = |f: usize, p: usize| {
         multi_frame_bytes(f, p, motions, candidates, affinities, body_bytes, svg)
     };
@@ -268,8 +298,8 @@ mod tests {
 
     #[test]
     fn the_estimates_grow_linearly_but_for_the_affinity() {
-        let base = multi_frame_bytes(20, 100, 2, 1, 1, 0, false);
-        let double_frames = multi_frame_bytes(40, 100, 2, 1, 1, 0, false);
+        let base = multi_frame_bytes(20, 100, 2, 1, Affinities::of_all(1), 0, false);
+        let double_frames = multi_frame_bytes(40, 100, 2, 1, Affinities::of_all(1), 0, false);
         assert_eq!(
             double_frames - base,
             20 * 100 * MULTI_FRAME_BYTES_PER_FRAME_POINT
@@ -284,7 +314,17 @@ mod tests {
             two_view_bytes(3000, 10_000, 0, false),
             two_view_bytes(3000, 3000, 0, false)
         );
-        assert!(multi_frame_bytes(usize::MAX, usize::MAX, 5, 5, 5, usize::MAX, true) == u64::MAX);
+        assert!(
+            multi_frame_bytes(
+                usize::MAX,
+                usize::MAX,
+                5,
+                5,
+                Affinities::of_all(5),
+                usize::MAX,
+                true
+            ) == u64::MAX
+        );
     }
 
     #[test]
@@ -308,19 +348,25 @@ mod tests {
             .unwrap()
             .parse()
             .unwrap();
-        assert!(multi_frame_bytes(fit, 100, 2, 1, 1, 0, false) <= 256 * MIB);
-        assert!(multi_frame_bytes(fit + 1, 100, 2, 1, 1, 0, false) > 256 * MIB);
+        assert!(multi_frame_bytes(fit, 100, 2, 1, Affinities::of_all(1), 0, false) <= 256 * MIB);
+        assert!(multi_frame_bytes(fit + 1, 100, 2, 1, Affinities::of_all(1), 0, false) > 256 * MIB);
         assert!(admit_multi_frame(&long, 0, false, &limits(1024)).is_ok());
-        // 5000 points over 20 frames: the affinity alone is 9 * 25e6 bytes, within 256 MiB...
-        assert!(admit_multi_frame(&multi_frame(20, 5000, Some(2)), 0, false, &limits(256)).is_ok());
+        // 5000 points over 20 frames with a method that clusters all of them: the affinity alone is
+        // 8 * 25e6 bytes, within 256 MiB...
+        let mut lsa = multi_frame(20, 5000, Some(2));
+        lsa.method = Some(serde_json::from_value(serde_json::json!("seginit-lsa")).unwrap());
+        assert!(admit_multi_frame(&lsa, 0, false, &limits(256)).is_ok());
         // ...but not within 128 MiB, whatever the frames: reduce the points.
-        let e =
-            admit_multi_frame(&multi_frame(20, 5000, Some(2)), 0, false, &limits(128)).unwrap_err();
+        let e = admit_multi_frame(&lsa, 0, false, &limits(128)).unwrap_err();
         assert!(
             e.message.contains("reduce the points: at most "),
             "{}",
             e.message
         );
+        // `fused-lsa` (the default) clusters a sample of 1000 of them: within 64 MiB.
+        let fused = multi_frame(20, 5000, Some(2));
+        assert!(admit_multi_frame(&fused, 0, false, &limits(64)).is_ok());
+        assert_eq!(crate::multi_frame::tracks_clustered(5000), 1000);
         // Estimating n says so.
         let e =
             admit_multi_frame(&multi_frame(20_000, 100, None), 0, false, &limits(256)).unwrap_err();
@@ -334,12 +380,12 @@ mod tests {
         assert_eq!(affinities_at_once(2, 1, true), 2);
         assert_eq!(affinities_at_once(4, 1, false), 1);
         assert_eq!(affinities_at_once(2, 5, false), 5);
-        // 20 x 5000 with 2 motions given (`fused-lsa`, the default): one 200 MB affinity fits in
-        // 256 MiB on one thread, two do not on two threads.
-        let request = multi_frame(20, 5000, Some(2));
+        // 20 x 2000 with 2 motions given (`fused-lsa`, the default; all of them clustered): one
+        // 32 MB affinity fits in 64 MiB on one thread, two do not on two threads.
+        let request = multi_frame(20, 2000, Some(2));
         let threads = |t: usize| Limits {
             threads_per_solve: t,
-            ..limits(256)
+            ..limits(64)
         };
         assert!(admit_multi_frame(&request, 0, false, &threads(1)).is_ok());
         let e = admit_multi_frame(&request, 0, false, &threads(2)).unwrap_err();

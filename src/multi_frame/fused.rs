@@ -34,21 +34,42 @@ use super::normalized::{objective, Normalized};
 use super::options::MultiFrameOptions;
 use super::solution::rejected;
 use super::solution::Segmentation;
+use super::spectral;
 use super::sturm_triggs::Factorization;
-use super::{epipolar, lsa, merge_split, neighbour_fill, outliers, pairwise, preference, spectral};
+use super::{epipolar, lsa, merge_split, neighbour_fill, outliers, pairwise, preference, sampled};
 use crate::labels;
 use crate::solve_error::SolveError;
 use nalgebra::DMatrix;
 
 /// The segmentation, the per-motion factorisations of the filled trajectories, and those
 /// trajectories (normalised). The alternation's rounds and the evidence for n are those of step 2.
-/// With `reject_outliers`, outliers are judged on the observed entries only.
+/// Above [`sampled::SAMPLED_ABOVE`] tracks, steps 1-4 run on a sample of them and every track is then
+/// labelled ([`sampled`]); the rounds and the evidence are the sample's. With `reject_outliers`,
+/// outliers are judged on the observed entries only (of all the tracks).
 pub(super) fn segment(
     input: &TrackInput,
     options: &MultiFrameOptions,
 ) -> Result<(Segmentation, Vec<Factorization>, Normalized), SolveError> {
     let observed = pairwise::visibility(&input.frames);
-    let (segmentation, facts, data) = fused(input, &observed, options)?;
+    let tracks = input.frames.first().map_or(0, Vec::len);
+    let (segmentation, facts, data) = match sampled::sample_of(tracks, options.seed) {
+        None => fused(input, &observed, options)?,
+        Some(sample) => {
+            let on_sample = sampled::tracks_of(input, &sample);
+            let seen = pairwise::visibility(&on_sample.frames);
+            let (mut segmentation, _, _) = fused(&on_sample, &seen, options)?;
+            let (labels, facts, data) = sampled::label_all(
+                input,
+                &observed,
+                &sample,
+                &segmentation.labels,
+                segmentation.motions,
+                &options.deadline,
+            )?;
+            segmentation.labels = labels;
+            (segmentation, facts, data)
+        }
+    };
     let complete = observed.iter().flatten().all(|&v| v);
     let observed = (!complete).then_some(observed.as_slice());
     let (segmentation, facts) = rejected(segmentation, facts, &data, observed, options)?;

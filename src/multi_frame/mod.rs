@@ -43,6 +43,7 @@ mod merge_split;
 mod neighbour_fill;
 pub mod pairwise;
 mod preference;
+mod sampled;
 
 // After a segmentation: n (with the epipolar energy that judges the candidates), and the outlier
 // trajectories.
@@ -61,6 +62,7 @@ pub use details::MotionDetail;
 pub use input::{MultiFrameInput, TrackInput, MAX_POINTS, MIN_POINTS_PER_MOTION};
 pub use motions::{Criterion, MotionEvidence, MotionScore, Split};
 pub use options::{Method, MultiFrameOptions, DEFAULT_MAX_ITERATIONS};
+pub use sampled::{tracks_clustered, SAMPLED_ABOVE, SAMPLE_TRACKS};
 pub use solution::{MultiFrameSolution, Segmentation};
 
 /// Solve: segment, then factorise every motion and derive its cameras and fundamental matrices

@@ -228,7 +228,7 @@ fn pair_fundamental(
 /// Epipolar errors (tracks with missing entries): per motion (its tracks `members`, labels >= n
 /// left out) and frame pair, the 8-point F of its tracks seen in both frames; each track's RMS
 /// Sampson distance (px) over the pairs where it is seen and the motion has an F (NaN: none).
-fn epipolar_errors(
+pub(super) fn epipolar_errors(
     data: &Normalized,
     observed: &[Vec<bool>],
     members: &[usize],
