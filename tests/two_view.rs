@@ -2,7 +2,9 @@
 
 use multibody::geometry::projective_distance;
 use multibody::synth::{Scene, SceneSpec};
-use multibody::two_view::{solve, Transfer, TwoViewInput, TwoViewOptions, TwoViewSolution};
+use multibody::two_view::{
+    points_needed, solve, Transfer, TwoViewInput, TwoViewOptions, TwoViewSolution,
+};
 
 fn scene(motions: usize, points_per_motion: usize, seed: u64, focal_px: f64) -> Scene {
     Scene::generate(&SceneSpec {
@@ -76,6 +78,38 @@ fn exact_recovery_with_n_given_and_estimated_by_both_transfer_routes() {
             }
         }
     }
+}
+
+#[test]
+fn with_n_given_exact_correspondences_skip_the_robust_search_and_noisy_ones_do_not() {
+    // Exact: the closed form fits cleanly, the robust search does not run (no motion of its own is
+    // reported), and the answer is exact. At 0.5 px it runs and finds the n-th motion.
+    for (n, seed) in [(1, 0), (2, 1), (3, 2)] {
+        let s = scene(n, 100, seed, 500.0);
+        let options = TwoViewOptions {
+            motions: Some(n),
+            ..TwoViewOptions::default()
+        };
+        let sol = solve(&input(&s), &options).unwrap();
+        assert_exact(&s, &sol, &format!("n={n} seed={seed}"));
+        let given = &sol.model_selection.scores[0];
+        assert_eq!(given.rank.map(|r| r + 1), Some(points_needed(n) + 1));
+        assert_eq!((given.log10_nfa, given.inliers), (None, 0), "n={n}");
+    }
+    let noisy = Scene::generate(&SceneSpec {
+        motions: 2,
+        points_per_motion: 100,
+        noise_px: 0.5,
+        seed: 1,
+        ..Default::default()
+    });
+    let options = TwoViewOptions {
+        motions: Some(2),
+        ..TwoViewOptions::default()
+    };
+    let sol = solve(&input(&noisy), &options).unwrap();
+    let given = &sol.model_selection.scores[0];
+    assert!(given.log10_nfa.is_some_and(|l| l < 0.0) && given.inliers > 0);
 }
 
 #[test]

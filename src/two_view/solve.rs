@@ -50,7 +50,23 @@ pub fn solve(
     }
     let candidates = motions::candidates(&problem, options)?;
     let most = candidates.iter().copied().max().unwrap_or(1);
-    let search = if options.motions.is_some() && options.init == Init::Algebraic {
+    // The closed form is a start unless `init` is `sampling`, and (n estimated) the rank evidence.
+    let has_closed_form = |n: usize| {
+        problem.len() >= points_needed(n)
+            && (options.init != Init::Sampling || options.motions.is_none())
+    };
+    // With n given, the closed form comes first: where it fits cleanly (the correspondences are
+    // exact up to rounding), no robust search can add to it, and none is run, as for `algebraic`.
+    let mut given_closed_form = match options.motions {
+        Some(n) if options.init == Init::Auto && has_closed_form(n) => {
+            Some(motions::algebraic(&problem, n, &options.deadline)?)
+        }
+        _ => None,
+    };
+    let clean_given = given_closed_form
+        .as_ref()
+        .is_some_and(|(gap, _)| motions::is_clean(most, gap, problem.len()));
+    let search = if options.motions.is_some() && (options.init == Init::Algebraic || clean_given) {
         Search::none(&problem, options)
     } else {
         Search::run(&problem, most, options)?
@@ -58,13 +74,10 @@ pub fn solve(
     let mut evidence = Vec::with_capacity(candidates.len());
     for &n in &candidates {
         options.deadline.check()?;
-        // The closed form is a start, and (n estimated) the rank evidence.
-        let closed_form = problem.len() >= points_needed(n)
-            && (options.init != Init::Sampling || options.motions.is_none());
-        let algebraic = if closed_form {
-            Some(motions::algebraic(&problem, n, &options.deadline)?)
-        } else {
-            None
+        let algebraic = match given_closed_form.take() {
+            Some(given) => Some(given),
+            None if has_closed_form(n) => Some(motions::algebraic(&problem, n, &options.deadline)?),
+            None => None,
         };
         let clean = algebraic
             .as_ref()
