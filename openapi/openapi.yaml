@@ -471,7 +471,7 @@ components:
       properties:
         motions: {type: integer, minimum: 1, maximum: 5}
         log10_nfa:
-          description: log10 of the number of false alarms of the n-th motion the sequential a-contrario search found (below 0 - meaningful); absent when the search found fewer than n meaningful motions, or ran not at all (`init` algebraic with `motions` given, or `motions` given and the closed form fitting the correspondences exactly, to rounding).
+          description: log10 of the number of false alarms of the n-th motion the sequential a-contrario search found (below 0 - meaningful); absent when the search found fewer than n meaningful motions, or ran not at all (`init` algebraic with `motions` given, or the closed form fitting the correspondences exactly, to rounding).
           type: number
         inliers:
           description: That motion's inliers at its a-contrario scale (0 when not found).

@@ -81,20 +81,31 @@ fn exact_recovery_with_n_given_and_estimated_by_both_transfer_routes() {
 }
 
 #[test]
-fn with_n_given_exact_correspondences_skip_the_robust_search_and_noisy_ones_do_not() {
+fn exact_correspondences_skip_the_robust_search_and_noisy_ones_do_not() {
     // Exact: the closed form fits cleanly, the robust search does not run (no motion of its own is
-    // reported), and the answer is exact. At 0.5 px it runs and finds the n-th motion.
+    // reported), and the answer is exact, n given or estimated (from the rank). At 0.5 px it runs and
+    // finds the n-th motion.
     for (n, seed) in [(1, 0), (2, 1), (3, 2)] {
         let s = scene(n, 100, seed, 500.0);
-        let options = TwoViewOptions {
-            motions: Some(n),
-            ..TwoViewOptions::default()
-        };
-        let sol = solve(&input(&s), &options).unwrap();
-        assert_exact(&s, &sol, &format!("n={n} seed={seed}"));
-        let given = &sol.model_selection.scores[0];
-        assert_eq!(given.rank.map(|r| r + 1), Some(points_needed(n) + 1));
-        assert_eq!((given.log10_nfa, given.inliers), (None, 0), "n={n}");
+        for motions in [Some(n), None] {
+            let options = TwoViewOptions {
+                motions,
+                ..TwoViewOptions::default()
+            };
+            let what = format!("n={n} seed={seed} given={motions:?}");
+            let sol = solve(&input(&s), &options).unwrap();
+            assert_exact(&s, &sol, &what);
+            let chosen = sol.model_selection.scores.last().unwrap();
+            assert_eq!(chosen.motions, n, "{what}");
+            assert_eq!(chosen.rank.map(|r| r + 1), Some(points_needed(n) + 1));
+            assert!(
+                sol.model_selection
+                    .scores
+                    .iter()
+                    .all(|c| (c.log10_nfa, c.inliers) == (None, 0)),
+                "{what}"
+            );
+        }
     }
     let noisy = Scene::generate(&SceneSpec {
         motions: 2,

@@ -50,43 +50,47 @@ pub fn solve(
     }
     let candidates = motions::candidates(&problem, options)?;
     let most = candidates.iter().copied().max().unwrap_or(1);
-    // The closed form is a start unless `init` is `sampling`, and (n estimated) the rank evidence.
+    // The closed forms come first (they do not depend on the search): a start unless `init` is
+    // `sampling`, and (n estimated) the rank evidence, each candidate's in turn up to the first that
+    // fits cleanly.
     let has_closed_form = |n: usize| {
         problem.len() >= points_needed(n)
             && (options.init != Init::Sampling || options.motions.is_none())
     };
-    // With n given, the closed form comes first: where it fits cleanly (the correspondences are
-    // exact up to rounding), no robust search can add to it, and none is run, as for `algebraic`.
-    let mut given_closed_form = match options.motions {
-        Some(n) if options.init == Init::Auto && has_closed_form(n) => {
-            Some(motions::algebraic(&problem, n, &options.deadline)?)
-        }
-        _ => None,
+    let is_clean = |n: usize, algebraic: &Option<(motions::Algebraic, Multibody)>| {
+        algebraic
+            .as_ref()
+            .is_some_and(|(gap, _)| motions::is_clean(n, gap, problem.len()))
     };
-    let clean_given = given_closed_form
-        .as_ref()
-        .is_some_and(|(gap, _)| motions::is_clean(most, gap, problem.len()));
-    let search = if options.motions.is_some() && (options.init == Init::Algebraic || clean_given) {
-        Search::none(&problem, options)
-    } else {
-        Search::run(&problem, most, options)?
-    };
-    let mut evidence = Vec::with_capacity(candidates.len());
+    let mut closed_forms = Vec::with_capacity(candidates.len());
     for &n in &candidates {
         options.deadline.check()?;
-        let algebraic = match given_closed_form.take() {
-            Some(given) => Some(given),
-            None if has_closed_form(n) => Some(motions::algebraic(&problem, n, &options.deadline)?),
-            None => None,
+        let algebraic = if has_closed_form(n) {
+            Some(motions::algebraic(&problem, n, &options.deadline)?)
+        } else {
+            None
         };
-        let clean = algebraic
-            .as_ref()
-            .is_some_and(|(gap, _)| motions::is_clean(n, gap, problem.len()));
-        evidence.push(motions::Evidence::new(n, algebraic, &search));
+        let clean = is_clean(n, &algebraic);
+        closed_forms.push((n, algebraic));
         if clean && options.motions.is_none() {
             break;
         }
     }
+    // Where the last fits cleanly (the correspondences are exact up to rounding), no sample can add
+    // to it: no robust search is run, as for `init: "algebraic"` with n given.
+    let exact = options.init == Init::Auto
+        && closed_forms
+            .last()
+            .is_some_and(|(n, algebraic)| is_clean(*n, algebraic));
+    let search = if exact || (options.motions.is_some() && options.init == Init::Algebraic) {
+        Search::none(&problem, options)
+    } else {
+        Search::run(&problem, most, options)?
+    };
+    let mut evidence: Vec<motions::Evidence> = closed_forms
+        .into_iter()
+        .map(|(n, algebraic)| motions::Evidence::new(n, algebraic, &search))
+        .collect();
     let graph = Neighbourhood::of_solve(&problem, options);
     let fit_n = |mb: Option<&Multibody>, n: usize, choices: Choices| {
         choice::fit_motions(&problem, &graph, mb, &search, n, choices, options)
