@@ -14,7 +14,8 @@
 //! stops before the alternation can drift away from it. `fused-lsa` (`fused.rs`), the default, runs
 //! `seginit-lsa` on the tracks (filled where entries are missing) and clusters its LSA affinity times
 //! two affinities of frame pairs: the two-view co-membership of `pairwise.rs` and the F-hypothesis
-//! preference of `preference.rs`. With `reject_outliers`, tracks that no motion's reconstruction
+//! preference of `preference.rs`; above 2 000 tracks it does so on a seeded sample of 1 000 and labels
+//! the other tracks after (`sampled.rs`). With `reject_outliers`, tracks that no motion's reconstruction
 //! explains are then marked (`outliers.rs`) and every motion is refactorised without them.
 
 // The contract: input and its checks, options and methods, the result.
