@@ -55,7 +55,9 @@ pub(super) fn segment(
     let (segmentation, facts, data) = match sampled::sample_of(tracks, options.seed) {
         None => fused(input, &observed, options)?,
         Some(sample) => {
-            let on_sample = sampled::tracks_of(input, &sample);
+            let mut left_out = vec![true; tracks];
+            sample.iter().for_each(|&j| left_out[j] = false);
+            let on_sample = input.without(&left_out);
             let seen = pairwise::visibility(&on_sample.frames);
             let (mut segmentation, _, _) = fused(&on_sample, &seen, options)?;
             let (labels, facts, data) = sampled::label_all(

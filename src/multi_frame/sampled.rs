@@ -24,6 +24,7 @@ use crate::multi_frame::normalized::Normalized;
 use crate::multi_frame::sturm_triggs::Factorization;
 use crate::multi_frame::{neighbour_fill, outliers};
 use crate::solve_error::SolveError;
+use crate::stats;
 use rand::seq::index::sample;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
@@ -60,17 +61,6 @@ pub fn sample_of(tracks: usize, seed: u64) -> Option<Vec<usize>> {
     Some(idx)
 }
 
-/// The tracks of `input` in `sample` (index order), with their visibility.
-pub(super) fn tracks_of(input: &TrackInput, sample: &[usize]) -> TrackInput {
-    TrackInput {
-        frames: input
-            .frames
-            .iter()
-            .map(|frame| sample.iter().map(|&j| frame[j]).collect())
-            .collect(),
-    }
-}
-
 /// Every track of `input` labelled from the labels of its `sample` (`on_sample`, n motions) as the
 /// module says; the labels (0..n-1 by first appearance), each motion's factorisation on all its
 /// tracks, and all the tracks filled and normalised. `observed`: which entries of `input` are seen.
@@ -104,15 +94,11 @@ pub(super) fn label_all(
             if member < n {
                 return member;
             }
-            errors
-                .iter()
-                .enumerate()
-                .filter(|(_, e)| !e.is_nan())
-                .fold(None, |best: Option<(usize, f64)>, (i, &e)| match best {
-                    Some((_, b)) if b <= e => best,
-                    _ => Some((i, e)),
-                })
-                .map_or(largest, |(i, _)| i)
+            if errors.iter().all(|e| e.is_nan()) {
+                largest
+            } else {
+                stats::argmin(errors.iter().copied())
+            }
         })
         .collect();
     let labels = labels::canonical(&labels);
