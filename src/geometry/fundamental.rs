@@ -252,9 +252,40 @@ pub fn sampson_distance(f: &Matrix3<f64>, x1: &Vector3<f64>, x2: &Vector3<f64>) 
 
 /// [`sampson_distance`] of the pixel correspondences x1[j] <-> x2[j] for each j of `idx`, written to
 /// `out` (as long as `idx`): the same values bit for bit (the same operations in the same order), in
-/// a loop without branches that the compiler vectorises.
+/// a loop without branches that the compiler vectorises, on four lanes where the CPU has AVX2
+/// ([`super::simd`]).
 #[inline]
 pub fn sampson_distances(
+    f: &Matrix3<f64>,
+    x1: &[Vector2<f64>],
+    x2: &[Vector2<f64>],
+    idx: &[usize],
+    out: &mut [f64],
+) {
+    #[cfg(target_arch = "x86_64")]
+    if super::simd::avx2() {
+        // SAFETY: the CPU has AVX2, the only feature the function enables.
+        return unsafe { sampson_distances_avx2(f, x1, x2, idx, out) };
+    }
+    sampson_distances_of(f, x1, x2, idx, out)
+}
+
+/// [`sampson_distances`] compiled for AVX2.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+fn sampson_distances_avx2(
+    f: &Matrix3<f64>,
+    x1: &[Vector2<f64>],
+    x2: &[Vector2<f64>],
+    idx: &[usize],
+    out: &mut [f64],
+) {
+    sampson_distances_of(f, x1, x2, idx, out)
+}
+
+/// The body of [`sampson_distances`], inlined into each of its compilations.
+#[inline(always)]
+fn sampson_distances_of(
     f: &Matrix3<f64>,
     x1: &[Vector2<f64>],
     x2: &[Vector2<f64>],
@@ -456,9 +487,16 @@ mod tests {
             let idx: Vec<usize> = (0..16).rev().collect();
             let mut out = [0.0; 16];
             sampson_distances(&f, &x1, &x2, &idx, &mut out);
+            // The plain x86-64 compilation too (the call above takes the AVX2 one where the CPU
+            // has it), on a last chunk shorter than the lanes.
+            let mut plain = [0.0; 13];
+            sampson_distances_of(&f, &x1, &x2, &idx[..13], &mut plain);
             for (k, &j) in idx.iter().enumerate() {
                 let d = sampson_distance(&f, &homogeneous(&x1[j]), &homogeneous(&x2[j]));
                 assert_eq!(out[k].to_bits(), d.to_bits(), "{f} {j}");
+                if k < 13 {
+                    assert_eq!(plain[k].to_bits(), d.to_bits(), "{f} {j}");
+                }
             }
         }
         // Zero gradient: 0 on the variety, infinite off it.

@@ -8,6 +8,7 @@ pub mod manifold;
 pub mod normalize;
 pub mod nullspace;
 pub mod polynomial;
+pub mod simd;
 pub mod veronese;
 
 /// Why a geometric estimate could not be made from the given points.

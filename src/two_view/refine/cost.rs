@@ -4,6 +4,7 @@
 
 use crate::geometry::manifold::{RankTwo, DIM};
 use crate::geometry::normalize;
+use crate::geometry::simd;
 use crate::labels::MAX_MOTIONS;
 use crate::two_view::problem::Problem;
 use nalgebra::{DMatrix, DVector, Matrix2, Matrix3, SMatrix, SVector, Vector2, Vector3};
@@ -75,6 +76,7 @@ impl<'a> MultibodyCost<'a> {
     }
 
     /// The robust loss of a squared distance.
+    #[inline]
     pub fn loss(&self, e2: f64) -> f64 {
         match self.tau {
             // Beyond the truncation the loss is its value there (flat_loss), without the logarithm.
@@ -85,6 +87,7 @@ impl<'a> MultibodyCost<'a> {
     }
 
     /// IRLS weight rho'(e^2): 0 beyond the truncation.
+    #[inline]
     fn weight(&self, e2: f64) -> f64 {
         match self.tau {
             Some(_) if e2 > self.truncated_e2 => 0.0,
@@ -134,7 +137,27 @@ impl<'a> MultibodyCost<'a> {
     /// in the tangent coordinates of each point and W = rho'(e^2). Coordinates listed in `frozen`
     /// (index within a point's 7) get zero Jacobian columns. Built one row at a time in fixed-size
     /// 7 x 7 blocks (one per pair of motions), so J is never stored.
+    /// Compiled twice, for plain x86-64 and for AVX2 (chosen at run time: [`simd`]), with the same
+    /// answers bit for bit.
     pub fn evaluate(&self, points: &[RankTwo], frozen: Option<usize>) -> Evaluation {
+        #[cfg(target_arch = "x86_64")]
+        if simd::avx2() {
+            // SAFETY: the CPU has AVX2, the only feature the function enables.
+            return unsafe { self.evaluate_avx2(points, frozen) };
+        }
+        self.evaluate_any(points, frozen)
+    }
+
+    /// [`Self::evaluate`] compiled for AVX2.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    fn evaluate_avx2(&self, points: &[RankTwo], frozen: Option<usize>) -> Evaluation {
+        self.evaluate_any(points, frozen)
+    }
+
+    /// The body of [`Self::evaluate`], inlined into each of its compilations.
+    #[inline(always)]
+    fn evaluate_any(&self, points: &[RankTwo], frozen: Option<usize>) -> Evaluation {
         // The same arithmetic for every n; a known n unrolls the loops over the motions.
         match points.len() {
             1 => self.evaluate_of::<1>(points, frozen),
@@ -145,6 +168,7 @@ impl<'a> MultibodyCost<'a> {
     }
 
     /// [`Self::evaluate`] for N motions (N = [`DYNAMIC`]: as many as `points`, at most MAX_MOTIONS).
+    #[inline(always)]
     fn evaluate_of<const N: usize>(&self, points: &[RankTwo], frozen: Option<usize>) -> Evaluation {
         let n = motions::<N>(points.len());
         let fs: Vec<Matrix3<f64>> = points[..n].iter().map(RankTwo::matrix).collect();
@@ -335,6 +359,7 @@ struct Frame {
 }
 
 impl Frame {
+    #[inline]
     fn new(point: &RankTwo) -> Self {
         let (sin, cos) = point.t.sin_cos();
         Self {
@@ -342,6 +367,56 @@ impl Frame {
             vt: point.v.transpose(),
             s: Vector3::new(cos, sin, 0.0),
             ds: Vector3::new(-sin, cos, 0.0),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::synth::{Scene, SceneSpec};
+
+    /// The AVX2 and the plain x86-64 compilations of the evaluation give the same cost, system and
+    /// gradient bit for bit: 1-4 motions (each unrolled count and the dynamic one), with and
+    /// without the robust loss, with a frozen coordinate, away from the truth (so that some
+    /// correspondences are beyond the truncation). Where the CPU has no AVX2 only one path exists.
+    #[test]
+    fn both_compilations_agree_bit_for_bit() {
+        if !simd::avx2() {
+            eprintln!("no AVX2 on this CPU: one compilation only");
+            return;
+        }
+        for n in 1..=4 {
+            let scene = Scene::generate(&SceneSpec {
+                motions: n,
+                points_per_motion: 37,
+                noise_px: 1.0,
+                seed: 50 + n as u64,
+                ..SceneSpec::default()
+            });
+            let problem = Problem::of_scene(&scene);
+            for tau in [None, Some(1.5)] {
+                let model = MultibodyCost::new(&problem, tau);
+                let points: Vec<RankTwo> = scene
+                    .fundamentals
+                    .iter()
+                    .map(|f| {
+                        RankTwo::from_matrix(&model.to_normalised(f))
+                            .unwrap()
+                            .retract(&[0.02, -0.01, 0.01, 0.03, -0.02, 0.01, 0.02])
+                    })
+                    .collect();
+                for frozen in [None, Some(DIM - 1)] {
+                    let plain = model.evaluate_any(&points, frozen);
+                    // SAFETY: the CPU has AVX2 (checked above).
+                    let wide = unsafe { model.evaluate_avx2(&points, frozen) };
+                    let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+                    let case = format!("n={n} tau={tau:?} frozen={frozen:?}");
+                    assert_eq!(plain.cost.to_bits(), wide.cost.to_bits(), "{case}");
+                    assert_eq!(bits(plain.a.as_slice()), bits(wide.a.as_slice()), "{case}");
+                    assert_eq!(bits(plain.g.as_slice()), bits(wide.g.as_slice()), "{case}");
+                }
+            }
         }
     }
 }
