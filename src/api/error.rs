@@ -115,14 +115,20 @@ impl ApiError {
 /// Parse a JSON request body into `T`: syntax errors are `malformed_json`; well-formed JSON of the wrong
 /// shape is `invalid_input` with the path of the offending field (e.g. `x2[17][0]`).
 pub fn parse_json<T: serde::de::DeserializeOwned>(body: &[u8]) -> Result<T, ApiError> {
-    // Syntax first (cheap, allocation-free), so a syntax error is reported as such even when the JSON
-    // before it already has the wrong shape. JSON is UTF-8, which skipping a string does not check.
+    // JSON is UTF-8, which skipping a string does not check.
     std::str::from_utf8(body).map_err(|e| {
         ApiError::new(
             ErrorCode::MalformedJson,
             format!("malformed JSON: the body is not UTF-8 ({e})"),
         )
     })?;
+    // A valid body is parsed once, without tracking the path (a third of the parse of a large
+    // body); only a body that fails is parsed again to say what is wrong and where.
+    if let Ok(parsed) = serde_json::from_slice::<T>(body) {
+        return Ok(parsed);
+    }
+    // Syntax first (cheap, allocation-free), so a syntax error is reported as such even when the JSON
+    // before it already has the wrong shape.
     serde_json::from_slice::<serde::de::IgnoredAny>(body)
         .map_err(|e| ApiError::new(ErrorCode::MalformedJson, format!("malformed JSON: {e}")))?;
     let mut de = serde_json::Deserializer::from_slice(body);
