@@ -119,6 +119,46 @@ impl Background {
     /// largest scale first, sorted (a sorted `r` stays sorted). `r.len()` must not exceed the `points`
     /// the background was made for.
     pub fn significance(&self, r: &mut [f64]) -> Significance {
+        self.best_k(r, |_, _| true)
+    }
+
+    /// The bounds that decide, without its logarithms, whether a hypothesis on `n` residuals is more
+    /// meaningful than `log10_nfa` ([`Self::significance_below`]).
+    pub fn below(&self, n: usize, log10_nfa: f64) -> Below {
+        let n = n.min(self.log_factorial.len() - 1);
+        let target = log10_nfa * std::f64::consts::LN_10;
+        let base = (MODELS_PER_SAMPLE * n.saturating_sub(SAMPLE) as f64).ln();
+        let eps = (0..=n)
+            .map(|k| {
+                if k <= SAMPLE || !target.is_finite() {
+                    return f64::INFINITY;
+                }
+                // NFA(k) < target needs log alpha(r_(k)) below `need`; log alpha is at most 0, so a
+                // need above 0 (less a margin) holds for any residual.
+                let fixed = base + self.log_choose(n, k) + self.log_choose(k, SAMPLE);
+                let need = (target - fixed) / (k - SAMPLE) as f64;
+                if need >= -BELOW_MARGIN {
+                    f64::INFINITY
+                } else {
+                    (need + BELOW_MARGIN - self.log_density).exp()
+                }
+            })
+            .collect();
+        Below { log10_nfa, eps }
+    }
+
+    /// [`Self::significance`] of `r` when its log10 NFA is below `below`'s (the same value bit for
+    /// bit), None otherwise. A k whose residual r_(k) is at least `below`'s bound for k cannot give
+    /// an NFA below it (by a margin far above rounding), so its logarithm is not taken: the NFA is
+    /// computed only at the k that could win. `below` must be made for `r.len()` residuals.
+    pub fn significance_below(&self, r: &mut [f64], below: &Below) -> Option<Significance> {
+        let s = self.best_k(r, |k, eps| eps < below.eps[k]);
+        (s.log10_nfa < below.log10_nfa).then_some(s)
+    }
+
+    /// The best k among those `consider(k, r_(k))` accepts (see [`Self::significance`]).
+    #[inline(always)]
+    fn best_k(&self, r: &mut [f64], consider: impl Fn(usize, f64) -> bool) -> Significance {
         let n = r.len().min(self.log_factorial.len() - 1);
         if n <= SAMPLE {
             return Significance::NONE;
@@ -139,6 +179,9 @@ impl Background {
             let eps = r[k - 1];
             if !(eps <= self.max_scale_px) {
                 break;
+            }
+            if !consider(k, eps) {
+                continue;
             }
             let ln_nfa = base
                 + self.log_choose(n, k)
@@ -161,6 +204,21 @@ impl Background {
         let mut r = problem.sampson_of(f, subset);
         self.significance(&mut r)
     }
+}
+
+/// The margin (in log alpha, per inlier beyond the sample) by which [`Below`]'s bounds keep clear of
+/// the NFA they test: a k skipped has NFA at least the bound's times e^(margin (k - 7)), far beyond
+/// the rounding of the logarithms summed.
+const BELOW_MARGIN: f64 = 1e-9;
+
+/// For one number of residuals and one log10 NFA to beat, the residual r_(k) at or above which k
+/// cannot beat it (infinite where any residual might; see [`Background::below`]).
+#[derive(Debug, Clone)]
+pub struct Below {
+    /// The log10 NFA to beat.
+    log10_nfa: f64,
+    /// The bound of each k = 0..=n.
+    eps: Vec<f64>,
 }
 
 /// Diagonal and area (at least 1 px a side) of the rectangle with the points' second moments: W x H
@@ -225,6 +283,65 @@ mod tests {
         // 150 inliers at 0.5 px: the chosen scale is a few sigma, and it keeps nearly every inlier.
         assert!(s.scale_px > 0.5 && s.scale_px < 4.0, "{s:?}");
         assert!(s.inliers >= 140 && s.inliers <= 175, "{s:?}");
+    }
+
+    /// The bounded significance is the significance whenever it is below the bound, and None
+    /// otherwise: on residuals from hypotheses near and far from the truth (many tied at the
+    /// bound's own scale), against bounds just above, at and just below each one's own NFA, and
+    /// against the NFA of others.
+    #[test]
+    fn the_bounded_significance_is_the_significance_below_the_bound() {
+        use rand::{Rng, SeedableRng};
+        let spec = SceneSpec {
+            motions: 1,
+            points_per_motion: 150,
+            noise_px: 0.5,
+            seed: 4,
+            ..SceneSpec::default()
+        };
+        let data = Contaminated::generate(&spec, 0.4, OutlierKind::Repaired);
+        let p = problem(&data.x1, &data.x2);
+        let all: Vec<usize> = (0..p.len()).collect();
+        let bg = Background::new(&p, p.len());
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(11);
+        let truth = data.scene.fundamentals[0];
+        let residuals: Vec<Vec<f64>> = (0..60)
+            .map(|i| {
+                let shake = 1e-4 * (i % 12) as f64 * truth.amax();
+                let f = truth + Matrix3::from_fn(|_, _| rng.gen_range(-shake..=shake));
+                let mut r = p.sampson_of(&f, &all);
+                if i % 5 == 0 {
+                    // Ties: a tenth of the residuals equal.
+                    r.iter_mut().step_by(10).for_each(|v| *v = 0.75);
+                }
+                r
+            })
+            .collect();
+        let own: Vec<f64> = residuals
+            .iter()
+            .map(|r| bg.significance(&mut r.clone()).log10_nfa)
+            .collect();
+        let (mut below, mut above) = (0, 0);
+        for r in &residuals {
+            let whole = bg.significance(&mut r.clone());
+            let at = whole.log10_nfa;
+            let bounds = [at + 1e-6, at, at - 1e-6, at + 1.0, at - 1.0];
+            for bound in bounds.into_iter().chain(own.iter().copied()) {
+                let bar = bg.below(r.len(), bound);
+                match bg.significance_below(&mut r.clone(), &bar) {
+                    Some(s) => {
+                        assert_eq!(s, whole, "bound {bound}");
+                        assert!(s.log10_nfa < bound);
+                        below += 1;
+                    }
+                    None => {
+                        assert!(!(whole.log10_nfa < bound), "{whole:?} against {bound}");
+                        above += 1;
+                    }
+                }
+            }
+        }
+        assert!(below > 100 && above > 100, "{below} below, {above} above");
     }
 
     #[test]
