@@ -56,9 +56,10 @@ pub struct Scored {
 }
 
 /// Up to `count` pixel F hypotheses, each fitted to a seed point and its nearest neighbours in the
-/// joint (x1, x2) image space. Degenerate samples are skipped.
+/// joint (x1, x2) image space (`search`, the problem's tree). Degenerate samples are skipped.
 pub fn hypotheses<E: Estimator + Sync, R: Rng>(
     problem: &Problem,
+    search: &JointNeighbours,
     fit: &E,
     count: usize,
     rng: &mut R,
@@ -73,7 +74,6 @@ pub fn hypotheses<E: Estimator + Sync, R: Rng>(
     } else {
         sample(rng, n, count).into_vec()
     };
-    let search = JointNeighbours::new(problem);
     // Each seed's fit alone, on the thread pool, collected in seed order.
     seeds
         .par_iter()

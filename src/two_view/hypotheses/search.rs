@@ -57,8 +57,11 @@ impl Search {
         options: &TwoViewOptions,
     ) -> Result<Self, SolveError> {
         let mut rng = ChaCha8Rng::seed_from_u64(options.seed ^ SAMPLING_STREAM);
+        // The joint-space tree, for the local hypotheses and the guided samples.
+        let neighbours = JointNeighbours::new(problem);
         let raw = local::hypotheses(
             problem,
+            &neighbours,
             &EightPoint,
             options.max_hypotheses.max(motions),
             &mut rng,
@@ -73,7 +76,6 @@ impl Search {
             &subset,
             &options.deadline,
         )?;
-        let neighbours = JointNeighbours::new(problem);
         let sampler = Sampler {
             problem,
             neighbours: &neighbours,

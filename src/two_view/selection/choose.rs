@@ -241,6 +241,7 @@ mod tests {
     use crate::geometry::estimator::EightPoint;
     use crate::synth::{Scene, SceneSpec};
     use crate::two_view::hypotheses::local::hypotheses;
+    use crate::two_view::neighbours::JointNeighbours;
     use crate::two_view::{solve, Init, TwoViewInput, TwoViewOptions};
     use rand::SeedableRng;
     use rand_chacha::ChaCha8Rng;
@@ -254,7 +255,13 @@ mod tests {
             ..SceneSpec::default()
         });
         let p = Problem::of_scene(&s);
-        let hyps = hypotheses(&p, &EightPoint, 64, &mut ChaCha8Rng::seed_from_u64(1));
+        let hyps = hypotheses(
+            &p,
+            &JointNeighbours::new(&p),
+            &EightPoint,
+            64,
+            &mut ChaCha8Rng::seed_from_u64(1),
+        );
         assert_eq!(hyps.len(), 64);
         let dist = p.squared_sampson(&hyps, 0..p.len());
         let chosen = select(&dist, 3, truncation_px(&dist));
