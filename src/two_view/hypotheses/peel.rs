@@ -306,9 +306,9 @@ fn union_part<M: Estimator, E: Estimator, R: Rng>(
     let (mut x1, mut x2) = (Vec::new(), Vec::new());
     let mut r = vec![0.0; remaining.len()];
     let mut part: Option<Scored> = None;
-    // The NFA to beat, as bounds on the residuals: a hypothesis that cannot beat the part so far
-    // is told so without its logarithms.
-    let mut bar = bg.below(remaining.len(), f64::INFINITY);
+    // The NFA to beat once there is a part, as bounds on the residuals: a hypothesis that cannot
+    // beat the part so far is told so without its logarithms.
+    let mut bar = None;
     for _ in 0..PART_SAMPLES {
         let pick = sample(rng, pool.len(), M::SAMPLE_SIZE);
         x1.clear();
@@ -317,13 +317,12 @@ fn union_part<M: Estimator, E: Estimator, R: Rng>(
         x2.extend(pick.iter().map(|k| problem.x2[pool[k]]));
         for f in minimal.estimate(&x1, &x2) {
             minimal.residuals(&f, &problem.x1, &problem.x2, remaining, &mut r);
-            let s = if part.is_none() {
-                Some(bg.significance(&mut r))
-            } else {
-                bg.significance_below(&mut r, &bar)
+            let s = match &bar {
+                None => Some(bg.significance(&mut r)),
+                Some(bar) => bg.significance_below(&mut r, bar),
             };
             if let Some(s) = s {
-                bar = bg.below(remaining.len(), s.log10_nfa);
+                bar = Some(bg.below(remaining.len(), s.log10_nfa));
                 part = Some(Scored { f, significance: s });
             }
         }
