@@ -128,6 +128,10 @@ fn alternate(
     // 7.83 against 6.77; for LSA the last round is better, 2.39 against 2.61 % depthinit-lsa).
     let gpca = options.method.segmenter() == Segmenter::Gpca;
     let mut best = gpca.then(|| (objective(&facts), labels.clone(), facts.clone()));
+    // Every round's labels so far, the start's first. A round's labels are a function of the
+    // labels before it alone (their factorisations, the depths and the segmenter's fixed seed follow
+    // from them), so labels seen before begin a cycle that repeats to the last round.
+    let mut seen = vec![labels.clone()];
     while iterations < options.max_iterations {
         options.deadline.check()?;
         iterations += 1;
@@ -136,11 +140,26 @@ fn alternate(
             converged = true;
             break;
         }
-        let next_facts = data.factorize(&next, n, &options.deadline)?;
+        if let Some(first) = cycle_start(&seen, &next, options.method.descends()) {
+            // The rounds left repeat seen[first..]: the last round's labels are read off the
+            // cycle and factorised as that round would have; the GPCA variants' best round is
+            // among those already seen.
+            let last = cycle_round(first, iterations, options.max_iterations);
+            if !gpca {
+                let cycled = seen.swap_remove(last);
+                facts = data.refactorize(&cycled, n, (&labels, &facts), deadline)?;
+                labels = cycled;
+            }
+            iterations = options.max_iterations;
+            break;
+        }
+        // A motion whose tracks did not change keeps its factorisation.
+        let next_facts = data.refactorize(&next, n, (&labels, &facts), deadline)?;
         if options.method.descends() && objective(&next_facts) >= objective(&facts) {
             converged = true;
             break;
         }
+        seen.push(next.clone());
         (labels, facts) = (next, next_facts);
         if let Some(best) = best.as_mut().filter(|b| objective(&facts) < b.0) {
             *best = (objective(&facts), labels.clone(), facts.clone());
@@ -156,4 +175,56 @@ fn alternate(
         Segmentation::new(labels, n, iterations, converged, evidence),
         facts,
     ))
+}
+
+/// The round at which labels `next` were first seen in `seen` (round 0 the start's): the
+/// alternation has entered a cycle there. None where they are new, and for a method whose rounds
+/// must lower the residual (they cannot return to a labelling).
+fn cycle_start(seen: &[Vec<usize>], next: &[usize], descends: bool) -> Option<usize> {
+    if descends {
+        return None;
+    }
+    seen.iter().position(|labels| labels.as_slice() == next)
+}
+
+/// Where round `last` falls in a cycle that began at round `first` and returned there at round
+/// `returned`: rounds first..returned repeat, so round t >= first is round first + (t - first) mod
+/// (returned - first).
+fn cycle_round(first: usize, returned: usize, last: usize) -> usize {
+    first + (last - first) % (returned - first)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A deterministic map with a tail and a cycle, iterated as the alternation iterates its
+    /// labels: the round read off the first return equals the round iterated to the end.
+    #[test]
+    fn a_cycle_gives_the_last_round_it_would_reach() {
+        // 0 -> 1 -> 2 -> 3 -> 4 -> 5 -> 2 (tail of 2, cycle of 4), and 6 -> 7 -> 6.
+        let step = |x: usize| [1, 2, 3, 4, 5, 2, 7, 6][x];
+        for (start, tail) in [(0, 2), (6, 0)] {
+            for last in 1..30 {
+                let mut x = start;
+                let mut seen = vec![vec![x]];
+                let mut read = None;
+                for round in 1..=last {
+                    x = step(x);
+                    if read.is_none() {
+                        if let Some(first) = cycle_start(&seen, &[x], false) {
+                            assert_eq!(first, tail);
+                            read = Some(seen[cycle_round(first, round, last)][0]);
+                        }
+                        seen.push(vec![x]);
+                    }
+                }
+                if let Some(read) = read {
+                    assert_eq!(read, x, "start {start}, last round {last}");
+                }
+            }
+        }
+        assert_eq!(cycle_start(&[vec![3], vec![4]], &[3], true), None);
+        assert_eq!(cycle_start(&[vec![3], vec![4]], &[5], false), None);
+    }
 }

@@ -209,8 +209,9 @@ fn step_3(
     let step_2 = subspaces(facts)?;
     lsa::multiply_exp(&mut affinity, |i, j| step_2.angles(i, j), deadline)?;
     let (first, values) = segment(&affinity)?;
+    // A motion of step 2's tracks keeps its factorisation ([`Normalized::refactorize`]).
     let first = Step3 {
-        facts: data.factorize(&first, n, deadline)?,
+        facts: data.refactorize(&first, n, (step_2_labels, facts), deadline)?,
         labels: first,
         values,
     };
@@ -220,7 +221,8 @@ fn step_3(
         if two_view == labels::canonical(step_2_labels) {
             break 'kept first;
         }
-        let two_view = subspaces(&data.factorize(&two_view, n, deadline)?)?;
+        let two_view =
+            subspaces(&data.refactorize(&two_view, n, (step_2_labels, facts), deadline)?)?;
         // exp(-a) exp(-(b - a) / 2) = exp(-(a + b) / 2).
         let half_step = |i, j| 0.5 * (two_view.angles(i, j) - step_2.angles(i, j));
         lsa::multiply_exp(&mut affinity, half_step, deadline)?;
@@ -229,7 +231,7 @@ fn step_3(
             break 'kept first;
         }
         let second = Step3 {
-            facts: data.factorize(&second, n, deadline)?,
+            facts: data.refactorize(&second, n, (&first.labels, &first.facts), deadline)?,
             labels: second,
             values,
         };
@@ -260,7 +262,12 @@ fn step_4(
         return Ok(step_3);
     }
     Ok(Step3 {
-        facts: data.factorize(&labels, n, &options.deadline)?,
+        facts: data.refactorize(
+            &labels,
+            n,
+            (&step_3.labels, &step_3.facts),
+            &options.deadline,
+        )?,
         labels,
         values: step_3.values,
     })

@@ -180,6 +180,26 @@ impl Normalized {
             Ok(sturm_triggs::factorize(&self.subset(g), deadline)?)
         })
     }
+
+    /// [`Self::factorize`], where a motion whose tracks are those of a motion of `known` (labels
+    /// and their factorisations) takes that motion's factorisation: a factorisation is a function of
+    /// its tracks alone, so the result is the same.
+    pub(crate) fn refactorize(
+        &self,
+        labels: &[usize],
+        n: usize,
+        known: (&[usize], &[Factorization]),
+        deadline: &Deadline,
+    ) -> Result<Vec<Factorization>, SolveError> {
+        let (known_labels, known_facts) = known;
+        let before = labels::groups(known_labels, known_facts.len());
+        parallel::try_map(&labels::groups(labels, n), |g| {
+            match before.iter().position(|b| b == g) {
+                Some(i) => Ok(known_facts[i].clone()),
+                None => Ok(sturm_triggs::factorize(&self.subset(g), deadline)?),
+            }
+        })
+    }
 }
 
 /// Reassignment rounds at most after the alternation.
@@ -192,4 +212,44 @@ pub(crate) fn objective(facts: &[Factorization]) -> f64 {
         .iter()
         .map(|f| f.residual * f.residual * f.depths.ncols() as f64)
         .sum()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::synth::{MultiFrameScene, MultiFrameSpec};
+
+    /// Motions whose tracks are unchanged take the known factorisations, the others are factorised:
+    /// the same as factorising every motion, whichever motions changed and however they are numbered.
+    #[test]
+    fn refactorize_equals_factorize() {
+        let scene = MultiFrameScene::generate(&MultiFrameSpec {
+            motions: 3,
+            points_per_motion: 30,
+            frames: 6,
+            noise_px: 0.5,
+            seed: 3,
+            ..MultiFrameSpec::default()
+        });
+        let data = Normalized::new(&MultiFrameInput {
+            frames: scene.frames,
+        })
+        .unwrap();
+        let deadline = Deadline::none();
+        let truth = scene.labels;
+        let known = data.factorize(&truth, 3, &deadline).unwrap();
+        // Two tracks of motion 0 moved to motion 1 (motion 2 unchanged); the motions renumbered;
+        // nothing moved.
+        let mut moved = truth.clone();
+        let of_0: Vec<usize> = (0..moved.len()).filter(|&p| moved[p] == 0).collect();
+        moved[of_0[0]] = 1;
+        moved[of_0[1]] = 1;
+        let renumbered: Vec<usize> = truth.iter().map(|&l| (l + 1) % 3).collect();
+        for labels in [moved, renumbered, truth.clone()] {
+            let reused = data
+                .refactorize(&labels, 3, (&truth, &known), &deadline)
+                .unwrap();
+            assert_eq!(reused, data.factorize(&labels, 3, &deadline).unwrap());
+        }
+    }
 }
