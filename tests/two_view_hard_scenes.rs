@@ -8,7 +8,10 @@
 //! with the parts of a union (`peel::PART_SAMPLES`, 2026-12-24): two bounds fell (3 -> 2 weak answers
 //! at 3 degrees; 8.95 -> 8.76 % and 3 -> 2 weak with the small body beside two), one rose (4 degrees:
 //! 13.42 -> 12.94 % but 3 -> 4 weak answers); over 20 seeds and solver seeds 0-2 the scenes' means
-//! fell (BENCHMARKS.md, "Two-view hard scenes").
+//! fell (BENCHMARKS.md, "Two-view hard scenes"). Re-measured with the regrouping of the returned
+//! fit's noisiest motion (`two_view::regroup`, 2026-12-25): alike 9.85 / 12.94 / 7.69 -> 8.96 / 9.75 /
+//! 7.06 % (4 -> 3 weak answers at 4 degrees), the small bodies unchanged, the translating bodies
+//! 5.87 -> 5.69 and 23.41 -> 22.75 %.
 
 use multibody::api::two_view::TwoViewResponse;
 use multibody::eval::{misclassification, truth_classes};
@@ -116,7 +119,7 @@ fn measure(motions: usize, data: impl Fn(u64) -> Contaminated, model: MotionMode
 /// first's F explains its points within a median 2.3 px at 3 degrees) beside one of 120.
 #[test]
 fn bodies_that_move_alike_beside_a_third() {
-    for (alike, measured, weak_measured) in [(3.0, 9.85, 2), (4.0, 12.94, 4), (6.0, 7.69, 1)] {
+    for (alike, measured, weak_measured) in [(3.0, 8.96, 2), (4.0, 9.75, 3), (6.0, 7.06, 1)] {
         let m = measure(
             3,
             |seed| scene(&[60, 60, 120], alike, seed),
@@ -157,7 +160,7 @@ fn a_small_body_among_wrong_matches() {
 /// answers there merge two bodies without a weak motion, which the default keeps.
 #[test]
 fn bodies_that_only_translate_interleaved() {
-    for (motions, measured, weak_measured) in [(2, 5.87, 0), (3, 23.41, 0)] {
+    for (motions, measured, weak_measured) in [(2, 5.69, 0), (3, 22.75, 0)] {
         let general = measure(
             motions,
             |seed| translating(motions, seed),

@@ -103,21 +103,23 @@ fn interleaved_noisy_scenes_are_segmented() {
 /// search finds fewer motions than asked, its widest motion is searched for two finer ones, one more
 /// start (`sampling::split_widest`). Measured 2026-12-17: 4.00 % mean (7.18 % without that start, a
 /// union of two bodies found first on 4 of the 20 seeds); 2026-12-23 (c691dc9): 3.88 % (the bound
-/// was the issue's 6 %); 2026-12-24, with the parts of a union (`peel::PART_SAMPLES`): 2.53 %, held
-/// to that + NOISE.
+/// was the issue's 6 %); 2026-12-24, with the parts of a union (`peel::PART_SAMPLES`): 2.53 %;
+/// 2026-12-25, with the regrouping (`two_view::regroup`): 1.58 %, held to that + NOISE.
 #[test]
 fn three_interleaved_bodies_at_half_a_pixel_are_segmented() {
     let errors = interleaved_errors(3, 0.0, 20);
     let mean = errors.iter().sum::<f64>() / errors.len() as f64;
     println!("{mean:.2} % mean misclassified: {errors:.2?}");
-    let bound = 2.53 + NOISE;
+    let bound = 1.58 + NOISE;
     assert!(mean <= bound, "{mean:.2} % > {bound:.2} %: {errors:.1?}");
 }
 
 /// Interleaved bodies among 40 % wrong matches at 0.5 px, n given, 10 seeds (issue 32's targets: 3 %
 /// for n = 2, 8 % for n = 3). The first best hypothesis there is often one F for two bodies at a
 /// coarse scale; the search then samples its consensus for one body's F (`peel::PART_SAMPLES`).
-/// Measured 2026-12-24: [`INTERLEAVED_AMONG_WRONG_MEASURED`] (7.78 and 25.09 % before the parts).
+/// Measured 2026-12-24: 1.92 and 8.08 % (7.78 and 25.09 % before the parts); 2026-12-25, with the
+/// regrouping of the returned fit's noisiest motion (`two_view::regroup`):
+/// [`INTERLEAVED_AMONG_WRONG_MEASURED`].
 #[test]
 fn interleaved_bodies_among_wrong_matches_are_segmented() {
     for (motions, measured) in INTERLEAVED_AMONG_WRONG_MEASURED {
@@ -133,7 +135,7 @@ fn interleaved_bodies_among_wrong_matches_are_segmented() {
 }
 
 /// What [`interleaved_bodies_among_wrong_matches_are_segmented`] measured: (n, mean %).
-const INTERLEAVED_AMONG_WRONG_MEASURED: [(usize, f64); 2] = [(2, 1.92), (3, 8.08)];
+const INTERLEAVED_AMONG_WRONG_MEASURED: [(usize, f64); 2] = [(2, 1.59), (3, 5.79)];
 
 /// 40 % wrong matches by default options, 5 seeds: measured 2026-12-23 (c691dc9) 1.08 / 1.62 / 2.12 %
 /// mean (n = 1, 2, 3; the bounds were 3 and 5 %, n = 3 untested; 2026-12-16 over 20 seeds 1.20 /

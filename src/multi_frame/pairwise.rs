@@ -185,6 +185,9 @@ fn pair_labels(
         // translational model) cost KT3DMoSeg 1.22x in time for one clip's answer moved by 0.1
         // point (docs/experiments.md, entry 4).
         motion_model: MotionModel::General,
+        // Without the regrouping starts (1.1x the two-view time, not measured on frame pairs): the
+        // multi-frame answers are those before it.
+        regroup: false,
         ..TwoViewOptions::default()
     };
     let solution = match two_view::solve(&input, &options) {

@@ -17,6 +17,7 @@ use crate::two_view::noise::{motion_sigma, CAP};
 use crate::two_view::problem::Problem;
 use crate::two_view::refine::cost::MultibodyCost;
 use crate::two_view::refine::{refine, RefineOptions, Refinement};
+use crate::two_view::regroup;
 use crate::two_view::selection::starts::{self, Choices, Handicapped};
 use nalgebra::Matrix3;
 
@@ -130,6 +131,38 @@ pub fn fit_motions(
         None => Err(first_error
             .unwrap_or_else(|| SolveError::Degenerate("no start could be fitted".into()))),
     }
+}
+
+/// The fit `chosen`, or the regrouping start ([`regroup::starts`]) of lowest energy among those
+/// whose fit is `acceptable`, refined and labelled as every start is, where its energy is lower
+/// (ties keep the fit).
+pub(crate) fn regrouped(
+    problem: &Problem,
+    graph: &Neighbourhood,
+    search: &Search,
+    chosen: Fit,
+    acceptable: impl Fn(&Fit) -> bool,
+    options: &TwoViewOptions,
+) -> Result<Fit, SolveError> {
+    let energy = energy(problem, graph, &chosen, search, options.smoothing);
+    let starts = regroup::starts(problem, search, &chosen, options.seed);
+    // Each on its own (on the thread pool), then read in start order.
+    let tried = parallel::map(&starts, |fs| {
+        options.deadline.check()?;
+        let mut fit = refine_start(problem, graph, fs.clone(), Start::Sampling, search, options)?;
+        final_labels(problem, graph, &mut fit, search, options);
+        let e = self::energy(problem, graph, &fit, search, options.smoothing);
+        Ok::<_, SolveError>((fit, e))
+    });
+    let mut best = (chosen, energy);
+    for outcome in tried {
+        match outcome {
+            Ok((fit, e)) if e < best.1 && acceptable(&fit) => best = (fit, e),
+            Err(SolveError::DeadlineExceeded(d)) => return Err(d.into()),
+            _ => {}
+        }
+    }
+    Ok(best.0)
 }
 
 /// Twice the negative log-likelihood of a fit, each motion at its own noise level, plus the spatial

@@ -119,6 +119,9 @@ pub struct TwoViewOptions {
     pub intrinsics: Option<(Matrix3<f64>, Matrix3<f64>)>,
     /// The motions the bodies may make.
     pub motion_model: MotionModel,
+    /// Also try starts that regroup the returned fit's noisiest motion ([`super::regroup`]), when
+    /// the sampling start is used; on by default, off for the multi-frame solvers' frame pairs.
+    pub regroup: bool,
     /// Cooperative compute deadline.
     pub deadline: Deadline,
 }
@@ -138,6 +141,7 @@ impl Default for TwoViewOptions {
             reject_outliers: true,
             intrinsics: None,
             motion_model: MotionModel::Auto,
+            regroup: true,
             deadline: Deadline::none(),
         }
     }

@@ -28,9 +28,11 @@ pub mod refine;
 // 5. Labelling: thresholds, outliers, the spatial prior.
 pub mod labelling;
 
-// 6. The choice between starts, on the fit of one candidate n.
+// 6. The choice between starts, on the fit of one candidate n, and the starts that regroup the
+//    chosen fit.
 pub mod choice;
 pub mod fit;
+pub mod regroup;
 
 // 7. The number of motions, then the calibrated refinement and the solution.
 pub mod calibrated;

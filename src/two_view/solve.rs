@@ -4,6 +4,7 @@
 use crate::parallel;
 use crate::solve_error::SolveError;
 use crate::two_view::closed_form::multibody::Multibody;
+use crate::two_view::fit::{Fit, Start};
 use crate::two_view::hypotheses::search::Search;
 use crate::two_view::input::{points_needed, Init, MotionModel, TwoViewInput, TwoViewOptions};
 use crate::two_view::labelling::smooth::Neighbourhood;
@@ -106,6 +107,24 @@ pub fn solve(
         let fit = fit_n(mb.as_ref(), e.score.motions, choices);
         (mb, fit)
     };
+    // The returned general fit's noisiest motion regrouped (`two_view::regroup`), where it was
+    // searched for: not for exact data, a closed-form-only request, a translational answer or the
+    // multi-frame solvers' frame pairs; never into an answer with a weak motion.
+    let regroup = |fit: Fit| -> Result<Fit, SolveError> {
+        if options.regroup
+            && !exact
+            && options.init != Init::Algebraic
+            && fit.start != Start::Translation
+        {
+            let strong = |f: &Fit| {
+                solution::weak_motions_among(&f.labels, &f.outliers, f.fundamentals.len())
+                    .is_empty()
+            };
+            choice::regrouped(&problem, &graph, &search, fit, strong, options)
+        } else {
+            Ok(fit)
+        }
+    };
     let last = evidence.len() - 1;
     let (criterion, margin, mb, mut fitted) = if options.motions.is_some() {
         let (mb, fit) = fit_candidate(&mut evidence[0], Choices::Diverse);
@@ -114,7 +133,7 @@ pub fn solve(
         } else {
             fit?
         };
-        (Criterion::Given, None, mb, fit)
+        (Criterion::Given, None, mb, regroup(fit)?)
     } else if evidence[last].is_clean(problem.len()) {
         let (mb, fit) = fit_candidate(&mut evidence[last], Choices::Diverse);
         (Criterion::Rank, None, mb, fit?)
@@ -153,7 +172,7 @@ pub fn solve(
         } else {
             compared
         };
-        (Criterion::Score, margin, mb, fit)
+        (Criterion::Score, margin, mb, regroup(fit)?)
     };
     let essentials = calibrated::essentials(&problem, &mut fitted, options)?;
     let model_selection = ModelSelection {
