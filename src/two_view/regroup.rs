@@ -9,15 +9,15 @@
 //! rest of its points join each other motion in turn, that group's most meaningful F the other
 //! motion: n - 1 starts, refined and judged as every start is ([`super::choice::fit_motions`]).
 
-use crate::geometry::fundamental::seven_point;
-use crate::two_view::contrario::{Background, Significance};
+use crate::geometry::estimator::SevenPoint;
+use crate::two_view::contrario::Background;
 use crate::two_view::fit::Fit;
-use crate::two_view::hypotheses::peel::{PART_SAMPLES, PART_SCALE};
+use crate::two_view::hypotheses::local::Scored;
+use crate::two_view::hypotheses::peel::{most_meaningful_of_samples, PART_SCALE};
 use crate::two_view::hypotheses::search::Search;
 use crate::two_view::noise::motion_sigma;
 use crate::two_view::problem::Problem;
-use nalgebra::{Matrix3, Vector2};
-use rand::seq::index::sample;
+use nalgebra::Matrix3;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
@@ -38,68 +38,62 @@ pub fn starts(problem: &Problem, search: &Search, fit: &Fit, seed: u64) -> Vec<V
         return Vec::new();
     }
     let bg = &search.background;
-    let inliers = |m: usize| -> Vec<usize> {
-        search
-            .subset
-            .iter()
-            .copied()
-            .filter(|&j| fit.labels[j] == m && !fit.outliers[j])
-            .collect()
-    };
-    let wrong: Vec<usize> = search
-        .subset
-        .iter()
-        .copied()
-        .filter(|&j| fit.outliers[j])
+    // Each motion's inliers and the wrong matches, among the scoring subset.
+    let subset = search.subset.iter().copied();
+    let inliers: Vec<Vec<usize>> = (0..n)
+        .map(|m| {
+            subset
+                .clone()
+                .filter(|&j| fit.labels[j] == m && !fit.outliers[j])
+                .collect()
+        })
         .collect();
-    let Some(noisiest) = noisiest(fit, n, &inliers) else {
+    let wrong: Vec<usize> = subset.filter(|&j| fit.outliers[j]).collect();
+    let Some(noisiest) = noisiest(fit, &inliers) else {
         return Vec::new();
     };
-    let own = inliers(noisiest);
+    let own = &inliers[noisiest];
     let mut rng = ChaCha8Rng::seed_from_u64(seed ^ STREAM);
     // The part: drawn from the motion's inliers, scored on them and the wrong matches, at half the
     // motion's own scale there or finer.
-    let scored = union(&own, &wrong);
+    let scored = union(own, &wrong);
     let mut r = problem.sampson_of(&fit.fundamentals[noisiest], &scored);
     let finer = PART_SCALE * bg.significance(&mut r).scale_px;
-    let Some((part, significance)) = most_meaningful(problem, bg, &own, &scored, finer, &mut rng)
-    else {
+    let Some(part) = most_meaningful(problem, bg, own, &scored, finer, &mut rng) else {
         return Vec::new();
     };
     let rest: Vec<usize> = own
         .iter()
         .copied()
-        .filter(|&j| problem.sampson(&part, j) > significance.scale_px)
+        .filter(|&j| problem.sampson(&part.f, j) > part.significance.scale_px)
         .collect();
-    let parted = own.len() - rest.len();
-    if parted < MIN_PART || rest.len() < MIN_PART {
+    if own.len() - rest.len() < MIN_PART || rest.len() < MIN_PART {
         return Vec::new();
     }
-
     (0..n)
         .filter(|&other| other != noisiest)
         .filter_map(|other| {
-            let pool = union(&rest, &inliers(other));
+            let pool = union(&rest, &inliers[other]);
             let scored = union(&pool, &wrong);
-            let (joined, _) =
-                most_meaningful(problem, bg, &pool, &scored, f64::INFINITY, &mut rng)?;
-
+            let joined = most_meaningful(problem, bg, &pool, &scored, f64::INFINITY, &mut rng)?;
             let mut fs: Vec<Matrix3<f64>> = (0..n)
                 .filter(|&k| k != noisiest && k != other)
                 .map(|k| fit.fundamentals[k])
                 .collect();
-            fs.extend([part, joined]);
+            fs.extend([part.f, joined.f]);
             Some(fs)
         })
         .collect()
 }
 
-/// The motion of largest noise level ([`motion_sigma`] of its inliers' distances), None when no motion
-/// has one.
-fn noisiest(fit: &Fit, n: usize, inliers: &impl Fn(usize) -> Vec<usize>) -> Option<usize> {
-    (0..n)
-        .filter_map(|m| {
-            let d: Vec<f64> = inliers(m).iter().map(|&j| fit.residuals_px[j]).collect();
+/// The motion of largest noise level ([`motion_sigma`] of its `inliers`' distances; the first of
+/// equals), None when no motion has one.
+fn noisiest(fit: &Fit, inliers: &[Vec<usize>]) -> Option<usize> {
+    inliers
+        .iter()
+        .enumerate()
+        .filter_map(|(m, own)| {
+            let d: Vec<f64> = own.iter().map(|&j| fit.residuals_px[j]).collect();
             motion_sigma(&d).map(|s| (m, s))
         })
         .fold(None, |best: Option<(usize, f64)>, (m, s)| match best {
@@ -109,16 +103,8 @@ fn noisiest(fit: &Fit, n: usize, inliers: &impl Fn(usize) -> Vec<usize>) -> Opti
         .map(|(m, _)| m)
 }
 
-/// The sorted union of two sets of correspondences.
-fn union(a: &[usize], b: &[usize]) -> Vec<usize> {
-    let mut out: Vec<usize> = a.iter().chain(b).copied().collect();
-    out.sort_unstable();
-    out.dedup();
-    out
-}
-
-/// The most meaningful F of [`PART_SAMPLES`] minimal samples of `pool`, scored on `scored` at
-/// `finer` px or finer (None when none is meaningful or `pool` is too small to draw from).
+/// The most meaningful F of the 7-point samples of `pool` scored on `scored` at `finer` px or finer
+/// ([`most_meaningful_of_samples`], the search's parts of a union), when it is meaningful.
 fn most_meaningful(
     problem: &Problem,
     bg: &Background,
@@ -126,29 +112,17 @@ fn most_meaningful(
     scored: &[usize],
     finer: f64,
     rng: &mut ChaCha8Rng,
-) -> Option<(Matrix3<f64>, Significance)> {
-    if pool.len() <= 8 {
-        return None;
-    }
-    let mut best: Option<(Matrix3<f64>, Significance)> = None;
-    for _ in 0..PART_SAMPLES {
-        let pick = sample(rng, pool.len(), 7);
-        let x1: [Vector2<f64>; 7] = std::array::from_fn(|k| problem.x1[pool[pick.index(k)]]);
-        let x2: [Vector2<f64>; 7] = std::array::from_fn(|k| problem.x2[pool[pick.index(k)]]);
-        for f in seven_point(&x1, &x2) {
-            let mut r = problem.sampson_of(&f, scored);
-            // Beyond `finer` a residual is never an inlier's (the significance reads only those
-            // within its largest scale).
-            r.iter_mut()
-                .filter(|d| !(**d <= finer))
-                .for_each(|d| *d = f64::INFINITY);
-            let s = bg.significance(&mut r);
-            if best.as_ref().is_none_or(|b| s.log10_nfa < b.1.log10_nfa) {
-                best = Some((f, s));
-            }
-        }
-    }
-    best.filter(|b| b.1.is_meaningful())
+) -> Option<Scored> {
+    most_meaningful_of_samples(problem, bg, &SevenPoint, pool, scored, finer, rng)
+        .filter(|s| s.significance.is_meaningful())
+}
+
+/// The sorted union of two sets of correspondences.
+fn union(a: &[usize], b: &[usize]) -> Vec<usize> {
+    let mut out: Vec<usize> = a.iter().chain(b).copied().collect();
+    out.sort_unstable();
+    out.dedup();
+    out
 }
 
 #[cfg(test)]

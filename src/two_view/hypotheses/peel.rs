@@ -270,6 +270,55 @@ pub fn peel<M: Estimator, E: Estimator, R: Rng>(
     Ok(Peeled { found, unmet })
 }
 
+/// The most meaningful of the hypotheses (`minimal`'s models) of [`PART_SAMPLES`] minimal samples of
+/// `pool`, scored on `scored`, a residual above `finer` px counting as no inlier's (infinite: every
+/// residual counts). None when `pool` is too small to draw from. Once there is a best, a hypothesis
+/// that cannot beat it is told so without its logarithms ([`Background::significance_below`]); the
+/// result is that of scoring each one in full.
+pub fn most_meaningful_of_samples<M: Estimator, R: Rng>(
+    problem: &Problem,
+    bg: &Background,
+    minimal: &M,
+    pool: &[usize],
+    scored: &[usize],
+    finer: f64,
+    rng: &mut R,
+) -> Option<Scored> {
+    if pool.len() <= M::SAMPLE_SIZE + 1 {
+        return None;
+    }
+    let (mut x1, mut x2) = (Vec::new(), Vec::new());
+    let mut r = vec![0.0; scored.len()];
+    let mut best: Option<Scored> = None;
+    // The NFA to beat once there is a best, as bounds on the residuals.
+    let mut bar = None;
+    for _ in 0..PART_SAMPLES {
+        let pick = sample(rng, pool.len(), M::SAMPLE_SIZE);
+        x1.clear();
+        x2.clear();
+        x1.extend(pick.iter().map(|k| problem.x1[pool[k]]));
+        x2.extend(pick.iter().map(|k| problem.x2[pool[k]]));
+        for f in minimal.estimate(&x1, &x2) {
+            minimal.residuals(&f, &problem.x1, &problem.x2, scored, &mut r);
+            if finer.is_finite() {
+                // The significance reads only the residuals within its largest scale.
+                r.iter_mut()
+                    .filter(|d| !(**d <= finer))
+                    .for_each(|d| *d = f64::INFINITY);
+            }
+            let s = match &bar {
+                None => Some(bg.significance(&mut r)),
+                Some(bar) => bg.significance_below(&mut r, bar),
+            };
+            if let Some(s) = s {
+                bar = Some(bg.below(scored.len(), s.log10_nfa));
+                best = Some(Scored { f, significance: s });
+            }
+        }
+    }
+    best
+}
+
 /// The most meaningful part of `best` (a motion of a search for two or more): the hypotheses of
 /// [`PART_SAMPLES`] minimal samples of its consensus among `remaining`, the most meaningful polished
 /// ([`optimise_locally`]), when it is more meaningful than `best` at [`PART_SCALE`] of its scale or
@@ -299,35 +348,9 @@ fn union_part<M: Estimator, E: Estimator, R: Rng>(
         .map(|&j| problem.sampson(&best.f, j))
         .collect();
     let pool = within(remaining, &from_best, scale);
-    if pool.len() <= M::SAMPLE_SIZE + 1 {
-        return None;
-    }
     let finer = (PART_SCALE * scale).min(finest.unwrap_or(f64::INFINITY));
-    let (mut x1, mut x2) = (Vec::new(), Vec::new());
-    let mut r = vec![0.0; remaining.len()];
-    let mut part: Option<Scored> = None;
-    // The NFA to beat once there is a part, as bounds on the residuals: a hypothesis that cannot
-    // beat the part so far is told so without its logarithms.
-    let mut bar = None;
-    for _ in 0..PART_SAMPLES {
-        let pick = sample(rng, pool.len(), M::SAMPLE_SIZE);
-        x1.clear();
-        x2.clear();
-        x1.extend(pick.iter().map(|k| problem.x1[pool[k]]));
-        x2.extend(pick.iter().map(|k| problem.x2[pool[k]]));
-        for f in minimal.estimate(&x1, &x2) {
-            minimal.residuals(&f, &problem.x1, &problem.x2, remaining, &mut r);
-            let s = match &bar {
-                None => Some(bg.significance(&mut r)),
-                Some(bar) => bg.significance_below(&mut r, bar),
-            };
-            if let Some(s) = s {
-                bar = Some(bg.below(remaining.len(), s.log10_nfa));
-                part = Some(Scored { f, significance: s });
-            }
-        }
-    }
-    let part = part?;
+    let part =
+        most_meaningful_of_samples(problem, bg, minimal, &pool, remaining, f64::INFINITY, rng)?;
     let r = residuals_of(minimal, &part.f, &problem.x1, &problem.x2, remaining);
     let part = optimise_locally(problem, bg, refit, part, r, remaining);
     if !(part.significance.log10_nfa < best.significance.log10_nfa
