@@ -220,23 +220,49 @@ impl<'a> MultibodyCost<'a> {
         }
     }
 
-    /// Cost of a set of manifold points.
+    /// The cost alone at `points` (mean loss, px^2): the sum [`Self::evaluate`] makes, bit for bit,
+    /// without the system (at two motions about half of an evaluation's work). Compiled twice, as
+    /// [`Self::evaluate`] is.
     pub fn cost(&self, points: &[RankTwo]) -> f64 {
-        let fs: Vec<Matrix3<f64>> = points.iter().map(RankTwo::matrix).collect();
-        let p = self.problem;
-        let mut t = Terms::<DYNAMIC>::default();
-        let total: f64 =
-            p.y1.iter()
-                .zip(&p.y2)
-                .map(|(y1, y2)| {
-                    if self.terms(&mut t, &fs, y1, y2) {
-                        self.loss(t.e * t.e)
-                    } else {
-                        0.0
-                    }
-                })
-                .sum();
-        total / p.len().max(1) as f64
+        #[cfg(target_arch = "x86_64")]
+        if simd::avx2() {
+            // SAFETY: the CPU has AVX2, the only feature the function enables.
+            return unsafe { self.cost_avx2(points) };
+        }
+        self.cost_any(points)
+    }
+
+    /// [`Self::cost`] compiled for AVX2.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    fn cost_avx2(&self, points: &[RankTwo]) -> f64 {
+        self.cost_any(points)
+    }
+
+    /// The body of [`Self::cost`], inlined into each of its compilations.
+    #[inline(always)]
+    fn cost_any(&self, points: &[RankTwo]) -> f64 {
+        match points.len() {
+            1 => self.cost_of::<1>(points),
+            2 => self.cost_of::<2>(points),
+            3 => self.cost_of::<3>(points),
+            _ => self.cost_of::<DYNAMIC>(points),
+        }
+    }
+
+    /// [`Self::cost`] for N motions: the loop of [`Self::evaluate_of`] without the system.
+    #[inline(always)]
+    fn cost_of<const N: usize>(&self, points: &[RankTwo]) -> f64 {
+        let n = motions::<N>(points.len());
+        let fs: Vec<Matrix3<f64>> = points[..n].iter().map(RankTwo::matrix).collect();
+        let mut t = Terms::<N>::default();
+        let mut total = 0.0;
+        for (y1, y2) in self.problem.y1.iter().zip(&self.problem.y2) {
+            if self.terms(&mut t, &fs, y1, y2) {
+                total += self.loss(t.e * t.e);
+            }
+        }
+        total / self.problem.len().max(1) as f64
     }
 }
 
@@ -415,6 +441,15 @@ mod tests {
                     assert_eq!(plain.cost.to_bits(), wide.cost.to_bits(), "{case}");
                     assert_eq!(bits(plain.a.as_slice()), bits(wide.a.as_slice()), "{case}");
                     assert_eq!(bits(plain.g.as_slice()), bits(wide.g.as_slice()), "{case}");
+                    // The cost alone is the evaluation's cost, on both compilations.
+                    assert_eq!(
+                        model.cost_any(&points).to_bits(),
+                        plain.cost.to_bits(),
+                        "{case}"
+                    );
+                    // SAFETY: as above.
+                    let wide_cost = unsafe { model.cost_avx2(&points) };
+                    assert_eq!(wide_cost.to_bits(), plain.cost.to_bits(), "{case}");
                 }
             }
         }

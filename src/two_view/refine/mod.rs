@@ -102,6 +102,7 @@ pub fn refine(
     let mut here = cost_model.evaluate(&points, frozen);
     let mut history = vec![here.cost];
     let mut lambda = 1e-3;
+    let mut probe = Probe::Whole;
     while history.len() <= options.max_iterations && here.cost > COST_FLOOR_PX2 {
         deadline.check()?;
         let Some((next, there)) = damped_step(
@@ -111,6 +112,7 @@ pub fn refine(
             frozen,
             options.relative_tolerance,
             &mut lambda,
+            &mut probe,
         ) else {
             break;
         };
@@ -142,10 +144,27 @@ pub fn refine(
     })
 }
 
+/// How a step's first trial is evaluated. A trial that fails needs only its cost, and the cost alone is
+/// about a quarter of an evaluation's work (on Hopkins155's frame pairs): so every trial is costed
+/// first and evaluated whole (cost and system) only if kept, except a first trial while first trials
+/// are kept. Where the damping just lowered is too little, a step's first trial fails and the next, at
+/// ten times the damping, is kept: on Hopkins155's frame pairs of two and three motions 39-47 % of the
+/// trials fail. Where the damping is at its floor (two views of many matches) no trial fails and
+/// none is costed twice. Every trial is judged by the same cost, bit for bit ([`MultibodyCost::cost`]),
+/// so the steps are the same either way.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Probe {
+    /// The last step's first trial was kept: this step's first trial is evaluated whole.
+    Whole,
+    /// It failed: this step's first trial is costed first.
+    CostFirst,
+}
+
 /// One LM step: solve (A + lambda diag A) delta = -g with the system at the current points, raising
-/// lambda until the step lowers the cost. Each trial is evaluated whole (cost and system), so an
-/// accepted step already carries the system the next step needs. None when converged (the step's
-/// predicted decrease is below `tolerance` of the cost) or when no damping up to lambda = 1e10 helps.
+/// lambda until the step lowers the cost. A kept trial is evaluated whole, so it carries the system
+/// the next step needs; a trial is costed alone first but where [`Probe`] says. None when converged
+/// (the step's predicted decrease is below `tolerance` of the cost) or when no damping up to lambda =
+/// 1e10 helps.
 fn damped_step(
     model: &MultibodyCost,
     points: &[RankTwo],
@@ -153,10 +172,12 @@ fn damped_step(
     frozen: Option<usize>,
     tolerance: f64,
     lambda: &mut f64,
+    probe: &mut Probe,
 ) -> Option<(Vec<RankTwo>, Evaluation)> {
     let (a, g, cost) = (&here.a, &here.g, here.cost);
     let floor = 1e-12 * a.diagonal().amax().max(f64::MIN_POSITIVE);
     let n = model.problem.len().max(1) as f64;
+    let mut first = true;
     while *lambda <= 1e10 {
         let mut damped = a.clone();
         for i in 0..a.nrows() {
@@ -173,8 +194,20 @@ fn damped_step(
                 .enumerate()
                 .map(|(m, p)| p.retract(&delta.as_slice()[DIM * m..DIM * (m + 1)]))
                 .collect();
-            let there = model.evaluate(&trial, frozen);
-            if there.cost < cost {
+            let kept = if !first || *probe == Probe::CostFirst {
+                (model.cost(&trial) < cost).then(|| model.evaluate(&trial, frozen))
+            } else {
+                Some(model.evaluate(&trial, frozen)).filter(|there| there.cost < cost)
+            };
+            if first {
+                *probe = if kept.is_some() {
+                    Probe::Whole
+                } else {
+                    Probe::CostFirst
+                };
+                first = false;
+            }
+            if let Some(there) = kept {
                 *lambda = (*lambda * 0.1).max(1e-12);
                 return Some((trial, there));
             }
