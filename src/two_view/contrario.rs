@@ -13,6 +13,7 @@
 //! NFA < 1 is meaningful, and the smaller the better. Scales are bounded by 1 % of the diagonal.
 
 use crate::geometry::estimator::{Estimator, SevenPoint};
+use crate::stats;
 use crate::two_view::problem::Problem;
 use nalgebra::{Matrix3, Vector2};
 
@@ -171,7 +172,7 @@ impl Background {
                 within += 1;
             }
         }
-        r[..within].sort_unstable_by(f64::total_cmp);
+        stats::sort_total(&mut r[..within]);
         let base = (MODELS_PER_SAMPLE * (n - SAMPLE) as f64).ln();
         let mut best = Significance::NONE;
         let mut best_ln = f64::INFINITY;
