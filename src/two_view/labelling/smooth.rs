@@ -70,6 +70,17 @@ impl Neighbourhood {
         }
     }
 
+    /// counts[l] = the number of j's neighbours labelled l, for each l < counts.len() (others are
+    /// not counted); `disagreeing(labels, j, l)` is then j's neighbour count less counts[l].
+    fn count_labels(&self, labels: &[usize], j: usize, counts: &mut [usize]) {
+        counts.fill(0);
+        for &k in &self.lists[j] {
+            if let Some(c) = counts.get_mut(labels[k]) {
+                *c += 1;
+            }
+        }
+    }
+
     /// The neighbours of point j whose label is not `label`.
     fn disagreeing(&self, labels: &[usize], j: usize, label: usize) -> usize {
         self.lists[j]
@@ -144,7 +155,12 @@ impl Labelling<'_> {
     }
 
     fn local(&self, labels: &[usize], j: usize, i: usize) -> f64 {
-        self.unary(i, j) + self.beta * self.graph.disagreeing(labels, j, i) as f64
+        self.local_of(i, j, self.graph.disagreeing(labels, j, i))
+    }
+
+    /// Point j's term of E with label i and `disagreeing` neighbours labelled otherwise.
+    fn local_of(&self, i: usize, j: usize, disagreeing: usize) -> f64 {
+        self.unary(i, j) + self.beta * disagreeing as f64
     }
 
     /// Whether point j's label is settled by the data alone: within LOCK sigmas of its nearest motion
@@ -179,13 +195,16 @@ impl Labelling<'_> {
             .filter(|&j| !self.locked(j, nearest[j]))
             .collect();
         let choices = n + usize::from(self.eligible.is_some());
+        let mut counts = vec![0; choices];
         for _ in 0..MAX_SWEEPS {
             let mut changed = false;
             for &j in &free {
-                let best = crate::stats::argmin((0..choices).map(|i| self.local(&labels, j, i)));
-                if best != labels[j]
-                    && self.local(&labels, j, best) < self.local(&labels, j, labels[j])
-                {
+                // [`Self::local`] of each label, the neighbours' labels counted once.
+                self.graph.count_labels(&labels, j, &mut counts);
+                let degree = self.graph.lists[j].len();
+                let local = |i: usize| self.local_of(i, j, degree - counts[i]);
+                let best = crate::stats::argmin((0..choices).map(local));
+                if best != labels[j] && local(best) < local(labels[j]) {
                     labels[j] = best;
                     changed = true;
                 }
