@@ -59,10 +59,12 @@ async fn a_request_over_the_memory_budget_is_413_too_costly_naming_what_to_reduc
 async fn bodies_beyond_the_held_body_memory_are_503_overloaded() {
     let (router, state) = common::build(&Config {
         max_held_body_mb: 1,
-        deadline_ms: 1000,
+        deadline_ms: 250,
         ..common::config()
     });
-    // A 3.7 MB request that runs for its whole deadline holds its body...
+    // A 3.7 MB request that runs for its whole deadline holds its body (its solve, the speed table's
+    // 20 frames x 5 000 tracks, takes about 1 s on the 2-core VM: four times the 0.25 s allowed; with
+    // 1 s allowed it sometimes finished in time)...
     let slow = multi_frame(2, 2_500, 20, true);
     let first = {
         let router = router.clone();
