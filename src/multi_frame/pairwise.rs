@@ -183,7 +183,7 @@ fn pair_labels(
         // The general model only: a pair's answer with a weak motion is common here (a car seen
         // through a few tracks), and the translational fit it would add (at the full budget of the
         // translational model) cost KT3DMoSeg 1.22x in time for one clip's answer moved by 0.1
-        // point (docs/experiments.md, entry 4).
+        // point (docs/experiments.md, entry 5).
         motion_model: MotionModel::General,
         // Without the regrouping starts (1.1x the two-view time, not measured on frame pairs): the
         // multi-frame answers are those before it.
