@@ -256,9 +256,10 @@ def cpus() -> int:
 
 def test_two_threads_solve_at_once() -> None:
     """The GIL is released during a solve: two threads are inside the solver at the same time, counted
-    by the native module itself, so that neither load nor timing can fake or hide it. And two threads
-    finish two solves faster than one thread solves them one after the other: best of three rounds
-    each, asked for only 10 % less time (an idle 2-core machine gives about 50 %, a held GIL none).
+    by the native module itself, so that timing cannot fake it (in one of up to 10 rounds: load can hide
+    it in one). And two threads finish two solves faster than one thread solves them one after the
+    other: best of three rounds each, asked for only 10 % less time (an idle 2-core machine gives
+    about 50 %, a held GIL none).
     The timing needs two cores for this process; where other sessions' work leaves it less (Linux
     shares the CPUs between sessions, so a busy machine gives any number of threads about one core),
     the CPU time this process got during the rounds shows it, and only the concurrency is asserted."""
@@ -269,13 +270,8 @@ def test_two_threads_solve_at_once() -> None:
     def solve(out: List[np.ndarray]) -> None:
         out.append(multibody.two_view(x1, x2, n).labels)
 
-    serial: List[float] = []
-    parallel: List[Tuple[float, float]] = []  # (wall s, CPU s of the process)
-    for _ in range(3):
-        start = time.perf_counter()
-        for _ in range(2):
-            solve([])
-        serial.append(time.perf_counter() - start)
+    def at_once() -> Tuple[float, float, int]:
+        """Two threads solve at once: (wall s, CPU s of the process, most solves inside at a time)."""
         _native.take_peak_solves()
         answers: List[np.ndarray] = []
         threads = [threading.Thread(target=solve, args=(answers,)) for _ in range(2)]
@@ -284,9 +280,27 @@ def test_two_threads_solve_at_once() -> None:
             thread.start()
         for thread in threads:
             thread.join()
-        parallel.append((time.perf_counter() - start, time.process_time() - cpu))
-        assert _native.take_peak_solves() == 2, "the two solves never ran at the same time"
+        wall, cpu = time.perf_counter() - start, time.process_time() - cpu
         assert len(answers) == 2 and all(np.array_equal(a, expected) for a in answers)
+        return wall, cpu, _native.take_peak_solves()
+
+    serial: List[float] = []
+    parallel: List[Tuple[float, float]] = []  # (wall s, CPU s of the process)
+    peaks: List[int] = []
+    for _ in range(3):
+        start = time.perf_counter()
+        for _ in range(2):
+            solve([])
+        serial.append(time.perf_counter() - start)
+        wall, cpu, peak = at_once()
+        parallel.append((wall, cpu))
+        peaks.append(peak)
+    # A held GIL never lets two in. A loaded machine can run one thread's whole solve before it
+    # schedules the other (seen once, with four other solver processes on the 2 cores): so the
+    # concurrency must be seen in one of up to 10 rounds, not in each.
+    while 2 not in peaks and len(peaks) < 10:
+        peaks.append(at_once()[2])
+    assert 2 in peaks, f"the two solves never ran at the same time in {len(peaks)} rounds"
     wall, cpu = min(parallel)
     if cpus() >= 2 and cpu > 1.5 * wall:  # the process had two cores in its best round
         assert wall < 0.9 * min(serial), f"2 threads {parallel} (wall, CPU) s, one after the other {serial} s"
