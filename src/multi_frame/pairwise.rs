@@ -85,14 +85,7 @@ pub fn affinity(
 ) -> Result<DMatrix<f64>, SolveError> {
     let points = frames.first().map_or(0, Vec::len);
     let visible = visibility(frames);
-    // The pairs are solved on the thread pool, each as it would be alone (same seed, same input).
-    let labelled: Vec<Labelled> = parallel::try_map(
-        &frame_pairs(&visible, two_view::points_sampled(n)),
-        |&(a, b)| pair_labels(frames, a, b, n, seed, deadline),
-    )?
-    .into_iter()
-    .flatten()
-    .collect();
+    let labelled = solve_pairs(frames, &visible, n, seed, deadline)?;
     deadline.check()?;
     let mut votes = DMatrix::<f64>::zeros(points, points);
     count(&mut votes, &labelled, deadline)?;
@@ -162,15 +155,83 @@ fn count(
     Ok(())
 }
 
+/// Every [`WARM_EVERY`]-th pair of the widest gap g, (a, a + g) with a a multiple of it, is solved
+/// from scratch, as is every pair of the smaller gaps; each other pair of the widest gap is
+/// warm-started from the labels of the nearest ones solved from scratch before and after it:
+/// adjacent pairs see the same bodies.
+const WARM_EVERY: usize = 2;
+
+/// The labels of the frame pairs of [`frame_pairs`] that the two-view solver could label, in pair
+/// order: first the pairs solved from scratch, then those warm-started from them
+/// ([`two_view::warm::solve_from_labels`], or from scratch where that gives no answer), each phase
+/// on the thread pool, each pair as it would be alone (same seed, same input, same source): the same
+/// labels whatever the number of threads.
+fn solve_pairs(
+    frames: &[Vec<Option<Vector2<f64>>>],
+    visible: &[Vec<bool>],
+    n: usize,
+    seed: u64,
+    deadline: &Deadline,
+) -> Result<Vec<Labelled>, SolveError> {
+    let pairs = frame_pairs(visible, two_view::points_sampled(n));
+    let points = visible.first().map_or(0, Vec::len);
+    let widest = pairs.first().map_or(0, |&(a, b)| b - a);
+    // Each pair's sources: the indices of the pairs it is warm-started from, the nearest solved from
+    // scratch on each side that see every track it sees.
+    let seen = |(a, b): (usize, usize), p: usize| visible[a][p] && visible[b][p];
+    let sources: Vec<Vec<usize>> = pairs
+        .iter()
+        .map(|&(a, b)| {
+            let before = a - a % WARM_EVERY;
+            if b - a != widest || before == a {
+                return Vec::new();
+            }
+            [before, before + WARM_EVERY]
+                .iter()
+                .filter_map(|&from| pairs.iter().position(|&p| p == (from, from + widest)))
+                .filter(|&k| (0..points).all(|p| !seen((a, b), p) || seen(pairs[k], p)))
+                .collect()
+        })
+        .collect();
+    let scratch: Vec<usize> = (0..pairs.len())
+        .filter(|&k| sources[k].is_empty())
+        .collect();
+    let solved = parallel::try_map(&scratch, |&k| {
+        let (a, b) = pairs[k];
+        pair_labels(frames, a, b, n, seed, &[], deadline)
+    })?;
+    let mut labelled: Vec<Option<Labelled>> = vec![None; pairs.len()];
+    for (&k, l) in scratch.iter().zip(solved) {
+        labelled[k] = l;
+    }
+    let warm: Vec<usize> = (0..pairs.len())
+        .filter(|&k| !sources[k].is_empty())
+        .collect();
+    let rest = parallel::try_map(&warm, |&k| {
+        let (a, b) = pairs[k];
+        let from: Vec<&[(usize, usize)]> = sources[k]
+            .iter()
+            .filter_map(|&s| labelled[s].as_deref())
+            .collect();
+        pair_labels(frames, a, b, n, seed, &from, deadline)
+    })?;
+    for (&k, l) in warm.iter().zip(rest) {
+        labelled[k] = l;
+    }
+    Ok(labelled.into_iter().flatten().collect())
+}
+
 /// The (track, label) of every track the two-view solver (n given, outliers rejected) labels in frame
-/// pair (a, b), outliers left out; None when that pair is too small or degenerate for it. Only a
-/// passed deadline is an error.
+/// pair (a, b), outliers left out; None when that pair is too small or degenerate for it. With
+/// `from`, another pair's labels, the solve is warm-started from them where it can be
+/// ([`two_view::warm::solve_from_labels`]). Only a passed deadline is an error.
 fn pair_labels(
     frames: &[Vec<Option<Vector2<f64>>>],
     a: usize,
     b: usize,
     n: usize,
     seed: u64,
+    from: &[&[(usize, usize)]],
     deadline: &Deadline,
 ) -> Result<Option<Vec<(usize, usize)>>, SolveError> {
     deadline.check()?;
@@ -183,14 +244,35 @@ fn pair_labels(
         // The general model only: a pair's answer with a weak motion is common here (a car seen
         // through a few tracks), and the translational fit it would add (at the full budget of the
         // translational model) cost KT3DMoSeg 1.22x in time for one clip's answer moved by 0.1
-        // point (docs/experiments.md, entry 5).
+        // point (docs/experiments.md, entry 6).
         motion_model: MotionModel::General,
         // Without the regrouping starts (1.1x the two-view time, not measured on frame pairs): the
         // multi-frame answers are those before it.
         regroup: false,
         ..TwoViewOptions::default()
     };
-    let solution = match two_view::solve(&input, &options) {
+    let starts: Vec<Vec<Option<usize>>> = from
+        .iter()
+        .map(|from| {
+            seen.iter()
+                .map(|p| {
+                    from.binary_search_by_key(p, |&(q, _)| q)
+                        .ok()
+                        .map(|at| from[at].1)
+                })
+                .collect()
+        })
+        .collect();
+    let warm = if starts.is_empty() {
+        None
+    } else {
+        match two_view::warm::solve_from_labels(&input, &starts, n, &options) {
+            Ok(s) => s,
+            Err(SolveError::DeadlineExceeded(e)) => return Err(e.into()),
+            Err(_) => None,
+        }
+    };
+    let solution = match warm.map_or_else(|| two_view::solve(&input, &options), Ok) {
         Ok(s) => s,
         Err(SolveError::DeadlineExceeded(e)) => return Err(e.into()),
         Err(_) => return Ok(None),

@@ -42,6 +42,10 @@ pub mod solution;
 // 8. Large problems: the motions found on a sample, every match labelled at the end.
 pub mod sampled;
 
+// A solve warm-started from the labels of the same points elsewhere (the multi-frame solvers'
+// neighbouring frame pairs).
+pub mod warm;
+
 // Bodies that only translate (`motion_model: translation`): the robust closed form, instead of
 // stages 2-7.
 pub mod translating;
