@@ -151,7 +151,12 @@ fn evidence(
     options: &MultiFrameOptions,
 ) -> Result<Option<DMatrix<f64>>, SolveError> {
     let (seed, deadline) = (options.seed, &options.deadline);
-    let mut affinity = pairwise::affinity(&input.frames, n, seed, deadline)?;
+    let starts = if options.motions.is_some() {
+        pairwise::PairStarts::Neighbours
+    } else {
+        pairwise::PairStarts::Scratch
+    };
+    let mut affinity = pairwise::affinity(&input.frames, n, seed, starts, deadline)?;
     if affinity.iter().all(|&v| v == 0.0) {
         return Ok(None);
     }

@@ -69,7 +69,7 @@ pub fn segment(
     seed: u64,
     deadline: &Deadline,
 ) -> Result<Vec<usize>, SolveError> {
-    let votes = affinity(frames, n, seed, deadline)?;
+    let votes = affinity(frames, n, seed, PairStarts::Neighbours, deadline)?;
     Ok(spectral::cluster(votes, n, seed, deadline)?)
 }
 
@@ -81,11 +81,12 @@ pub fn affinity(
     frames: &[Vec<Option<Vector2<f64>>>],
     n: usize,
     seed: u64,
+    starts: PairStarts,
     deadline: &Deadline,
 ) -> Result<DMatrix<f64>, SolveError> {
     let points = frames.first().map_or(0, Vec::len);
     let visible = visibility(frames);
-    let labelled = solve_pairs(frames, &visible, n, seed, deadline)?;
+    let labelled = solve_pairs(frames, &visible, n, seed, starts, deadline)?;
     deadline.check()?;
     let mut votes = DMatrix::<f64>::zeros(points, points);
     count(&mut votes, &labelled, deadline)?;
@@ -155,6 +156,18 @@ fn count(
     Ok(())
 }
 
+/// How the frame pairs are started.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum PairStarts {
+    /// Every pair from scratch. For the candidates of an estimated n: with warm starts their
+    /// evidence favoured a spurious extra motion (Hopkins12 n right on 10 -> 9.3 of 12 over seeds
+    /// 0-2, Hopkins155 143.3 -> 142.3 of 155; docs/experiments.md, entry 1).
+    Scratch,
+    /// Pairs of the widest gap warm-started from their neighbours' labels where they can be
+    /// ([`WARM_EVERY`]). With n given.
+    Neighbours,
+}
+
 /// Every [`WARM_EVERY`]-th pair of the widest gap g, (a, a + g) with a a multiple of it, is solved
 /// from scratch, as is every pair of the smaller gaps; each other pair of the widest gap is
 /// warm-started from the labels of the nearest ones solved from scratch before and after it:
@@ -171,6 +184,7 @@ fn solve_pairs(
     visible: &[Vec<bool>],
     n: usize,
     seed: u64,
+    starts: PairStarts,
     deadline: &Deadline,
 ) -> Result<Vec<Labelled>, SolveError> {
     let pairs = frame_pairs(visible, two_view::points_sampled(n));
@@ -183,7 +197,7 @@ fn solve_pairs(
         .iter()
         .map(|&(a, b)| {
             let before = a - a % WARM_EVERY;
-            if b - a != widest || before == a {
+            if starts == PairStarts::Scratch || b - a != widest || before == a {
                 return Vec::new();
             }
             [before, before + WARM_EVERY]
