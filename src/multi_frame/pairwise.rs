@@ -207,9 +207,8 @@ fn solve_pairs(
                 .collect()
         })
         .collect();
-    let scratch: Vec<usize> = (0..pairs.len())
-        .filter(|&k| sources[k].is_empty())
-        .collect();
+    let (warm, scratch): (Vec<usize>, Vec<usize>) =
+        (0..pairs.len()).partition(|&k| !sources[k].is_empty());
     let solved = parallel::try_map(&scratch, |&k| {
         let (a, b) = pairs[k];
         pair_labels(frames, a, b, n, seed, &[], deadline)
@@ -218,9 +217,6 @@ fn solve_pairs(
     for (&k, l) in scratch.iter().zip(solved) {
         labelled[k] = l;
     }
-    let warm: Vec<usize> = (0..pairs.len())
-        .filter(|&k| !sources[k].is_empty())
-        .collect();
     let rest = parallel::try_map(&warm, |&k| {
         let (a, b) = pairs[k];
         let from: Vec<&[(usize, usize)]> = sources[k]

@@ -103,6 +103,18 @@ pub struct ModelSelection {
     pub margin: Option<f64>,
 }
 
+impl ModelSelection {
+    /// n given: no candidates compared.
+    pub fn given() -> Self {
+        Self {
+            estimated: false,
+            criterion: Criterion::Given,
+            scores: Vec::new(),
+            margin: None,
+        }
+    }
+}
+
 /// The result of a two-view solve. Motions are numbered by first appearance (point 0 has label 0).
 #[derive(Debug, Clone, PartialEq)]
 pub struct TwoViewSolution {

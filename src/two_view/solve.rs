@@ -32,13 +32,13 @@ pub fn solve(
     let problem = Problem::new(input)?;
     if options.motion_model == MotionModel::Translation {
         let fit = translating::fit(&problem, options)?;
-        let given = ModelSelection {
-            estimated: false,
-            criterion: Criterion::Given,
-            scores: Vec::new(),
-            margin: None,
-        };
-        return Ok(solution::finish(&problem, None, fit, None, given));
+        return Ok(solution::finish(
+            &problem,
+            None,
+            fit,
+            None,
+            ModelSelection::given(),
+        ));
     }
     if let Some(sample) = sampled::sample_of(&problem, options) {
         match solve(&problem.pixels_of(&sample), &sampled::on_sample(options)) {

@@ -11,7 +11,7 @@ use crate::two_view::hypotheses::search::Search;
 use crate::two_view::input::{TwoViewInput, TwoViewOptions};
 use crate::two_view::labelling::smooth::Neighbourhood;
 use crate::two_view::problem::Problem;
-use crate::two_view::solution::{self, Criterion, ModelSelection, TwoViewSolution};
+use crate::two_view::solution::{self, ModelSelection, TwoViewSolution};
 use nalgebra::Matrix3;
 
 /// Fewest labelled points a motion needs for its first F (the 8-point algorithm's sample).
@@ -54,13 +54,7 @@ pub fn solve_from_labels(
             best = Some((fit, e));
         }
     }
-    let given = ModelSelection {
-        estimated: false,
-        criterion: Criterion::Given,
-        scores: Vec::new(),
-        margin: None,
-    };
-    Ok(best.map(|(fit, _)| solution::finish(&problem, None, fit, None, given)))
+    Ok(best.map(|(fit, _)| solution::finish(&problem, None, fit, None, ModelSelection::given())))
 }
 
 /// Each motion's 8-point F of the points `labels` gives it; None when a motion has fewer than
