@@ -55,8 +55,9 @@ pub fn factorize(
     points: &[Vec<Vector3<f64>>],
     deadline: &Deadline,
 ) -> Result<Factorization, DeadlineExceeded> {
+    let norms = squared_norms(points);
     let mut depths = initial_depths(points, deadline)?;
-    balance(points, &mut depths);
+    balance(&norms, &mut depths);
     let w = measurement(points, &depths);
     let mut basis = top_left_vectors(&w, deadline)?;
     let mut best = fit(points, &depths, &w, &basis);
@@ -64,8 +65,8 @@ pub fn factorize(
     while iterations < MAX_ITERATIONS && best.residual > EXACT_RESIDUAL {
         deadline.check()?;
         iterations += 1;
-        let mut next = read_depths(points, &best);
-        balance(points, &mut next);
+        let mut next = read_depths(points, &norms, &best);
+        balance(&norms, &mut next);
         let w = measurement(points, &next);
         basis = subspace_steps(&w, basis);
         let candidate = fit(points, &next, &w, &basis);
@@ -120,25 +121,57 @@ fn initial_depths(
     Ok(depths)
 }
 
+/// |x_fp|^2 of every entry (frames x points), the weights of [`balance`] and [`read_depths`].
+fn squared_norms(points: &[Vec<Vector3<f64>>]) -> DMatrix<f64> {
+    let (frames, p) = (points.len(), points.first().map_or(0, Vec::len));
+    DMatrix::from_fn(frames, p, |f, j| points[f][j].norm_squared())
+}
+
 /// Rescale depths so the columns of W have unit norm and the 3-row blocks norm sqrt(P / F)
-/// (two alternations, ending with the columns).
-fn balance(points: &[Vec<Vector3<f64>>], depths: &mut DMatrix<f64>) {
+/// (two alternations, ending with the columns), with `norms` the entries' |x_fp|^2. Each sum is
+/// taken in increasing order of its index, every row's in one pass down the columns.
+fn balance(norms: &DMatrix<f64>, depths: &mut DMatrix<f64>) {
     let (frames, p) = depths.shape();
-    let norm2 = |f: usize, j: usize, d: &DMatrix<f64>| {
-        (d[(f, j)] * d[(f, j)]) * points[f][j].norm_squared()
-    };
+    if frames == 0 || p == 0 {
+        return;
+    }
+    let target = (p as f64 / frames as f64).sqrt();
+    let x2 = norms.as_slice();
+    let d = depths.as_mut_slice();
+    let mut rows = vec![0.0; frames];
     for _ in 0..2 {
-        for f in 0..frames {
-            let s: f64 = (0..p).map(|j| norm2(f, j, depths)).sum::<f64>().sqrt();
-            if s > 0.0 && s.is_finite() {
-                let scale = (p as f64 / frames as f64).sqrt() / s;
-                depths.row_mut(f).scale_mut(scale);
+        rows.fill(0.0);
+        for (d, x2) in d.chunks_exact(frames).zip(x2.chunks_exact(frames)) {
+            for ((s, &d), &x2) in rows.iter_mut().zip(d).zip(x2) {
+                *s += (d * d) * x2;
             }
         }
-        for j in 0..p {
-            let s: f64 = (0..frames).map(|f| norm2(f, j, depths)).sum::<f64>().sqrt();
+        for s in &mut rows {
+            let norm = s.sqrt();
+            // A row that cannot be scaled keeps its depths (NaN marks it: never such a quotient).
+            *s = if norm > 0.0 && norm.is_finite() {
+                target / norm
+            } else {
+                f64::NAN
+            };
+        }
+        for d in d.chunks_exact_mut(frames) {
+            for (d, &scale) in d.iter_mut().zip(&rows) {
+                if !scale.is_nan() {
+                    *d *= scale;
+                }
+            }
+        }
+        for (d, x2) in d.chunks_exact_mut(frames).zip(x2.chunks_exact(frames)) {
+            let s: f64 = d
+                .iter()
+                .zip(x2)
+                .map(|(&d, &x2)| (d * d) * x2)
+                .sum::<f64>()
+                .sqrt();
             if s > 0.0 && s.is_finite() {
-                depths.column_mut(j).scale_mut(1.0 / s);
+                let inverse = 1.0 / s;
+                d.iter_mut().for_each(|d| *d *= inverse);
             }
         }
     }
@@ -147,9 +180,14 @@ fn balance(points: &[Vec<Vector3<f64>>], depths: &mut DMatrix<f64>) {
 /// W (3F x P): block (f, p) is lambda_fp x_fp.
 pub fn measurement(points: &[Vec<Vector3<f64>>], depths: &DMatrix<f64>) -> DMatrix<f64> {
     let (frames, p) = depths.shape();
-    DMatrix::from_fn(3 * frames, p, |r, j| {
-        depths[(r / 3, j)] * points[r / 3][j][r % 3]
-    })
+    let mut w = DMatrix::zeros(3 * frames, p);
+    for (j, mut column) in w.column_iter_mut().enumerate() {
+        for (f, block) in column.as_mut_slice().chunks_exact_mut(3).enumerate() {
+            let (d, x) = (depths[(f, j)], &points[f][j]);
+            block.iter_mut().zip(x.iter()).for_each(|(w, x)| *w = d * x);
+        }
+    }
+    w
 }
 
 /// An orthonormal basis (3F x k, k = min(4, 3F, P)) of the span of the top-4 left singular vectors of
@@ -230,13 +268,16 @@ fn fit(
     }
 }
 
-/// New depths from the rank-4 fit: lambda_fp = x_fp . (P_f X_p) / |x_fp|^2.
-fn read_depths(points: &[Vec<Vector3<f64>>], fit: &Factorization) -> DMatrix<f64> {
+/// New depths from the rank-4 fit: lambda_fp = x_fp . (P_f X_p) / |x_fp|^2 (`norms`).
+fn read_depths(
+    points: &[Vec<Vector3<f64>>],
+    norms: &DMatrix<f64>,
+    fit: &Factorization,
+) -> DMatrix<f64> {
     let (frames, p) = fit.depths.shape();
     DMatrix::from_fn(frames, p, |f, j| {
         let projected = fit.cameras[f] * fit.structure.fixed_view::<4, 1>(0, j);
-        let x = &points[f][j];
-        x.dot(&projected) / x.norm_squared()
+        points[f][j].dot(&projected) / norms[(f, j)]
     })
 }
 
@@ -310,6 +351,38 @@ mod tests {
                 fact.residual
             );
         }
+    }
+
+    #[test]
+    fn balanced_depths_give_unit_columns_and_even_frames() {
+        // Any positive depths of 7 frames x 40 points: after balancing, W's columns have unit norm
+        // and its 3-row blocks norms near sqrt(P / F) (two alternations, ending with the columns);
+        // a frame whose points are all zero is left out of the rows' scaling and stays zero in W.
+        let (frames, p) = (7, 40);
+        let mut points: Vec<Vec<Vector3<f64>>> = (0..frames)
+            .map(|f| {
+                (0..p)
+                    .map(|j| Vector3::new((f * j) as f64 * 0.01 - 0.3, (j as f64).sin(), 1.0))
+                    .collect()
+            })
+            .collect();
+        points[6].iter_mut().for_each(|x| *x = Vector3::zeros());
+        let mut depths = DMatrix::from_fn(frames, p, |f, j| 0.5 + ((f + 3 * j) % 5) as f64);
+        balance(&squared_norms(&points), &mut depths);
+        let w = measurement(&points, &depths);
+        for j in 0..p {
+            assert!((w.column(j).norm() - 1.0).abs() < 1e-12, "column {j}");
+        }
+        let even = (p as f64 / frames as f64).sqrt();
+        for f in 0..6 {
+            let block = w.rows(3 * f, 3).norm();
+            assert!(
+                (block / even - 1.0).abs() < 0.25,
+                "frame {f}: {block} against {even}"
+            );
+        }
+        assert!(depths.iter().all(|d| d.is_finite() && *d > 0.0));
+        assert_eq!(w.rows(18, 3).norm(), 0.0);
     }
 
     #[test]
