@@ -161,7 +161,7 @@ fn count(
 pub enum PairStarts {
     /// Every pair from scratch. For the candidates of an estimated n: with warm starts their
     /// evidence favoured a spurious extra motion (Hopkins12 n right on 10 -> 9.3 of 12 over seeds
-    /// 0-2, Hopkins155 143.3 -> 142.3 of 155; docs/experiments.md, entry 1).
+    /// 0-2, Hopkins155 143.3 -> 142.3 of 155; docs/experiments.md, entry 2).
     Scratch,
     /// Pairs of the widest gap warm-started from their neighbours' labels where they can be
     /// ([`WARM_EVERY`]). With n given.
@@ -254,7 +254,7 @@ fn pair_labels(
         // The general model only: a pair's answer with a weak motion is common here (a car seen
         // through a few tracks), and the translational fit it would add (at the full budget of the
         // translational model) cost KT3DMoSeg 1.22x in time for one clip's answer moved by 0.1
-        // point (docs/experiments.md, entry 6).
+        // point (docs/experiments.md, entry 7).
         motion_model: MotionModel::General,
         // Without the regrouping starts (1.1x the two-view time, not measured on frame pairs): the
         // multi-frame answers are those before it.

@@ -4,7 +4,7 @@
 //! Where bodies interleave, the chosen fit can hold one F for a body and part of another, at a noise
 //! level several times a body's, beside a motion of that other body's remaining points and wrong
 //! matches: the search never drew the second body's F, and no start had it (on such scenes a start of
-//! the true F's has the lower energy by hundreds: docs/experiments.md, entry 3). So the noisiest
+//! the true F's has the lower energy by hundreds: docs/experiments.md, entry 4). So the noisiest
 //! motion's most meaningful part at [`PART_SCALE`] of its scale or finer becomes a motion, and the
 //! rest of its points join each other motion in turn, that group's most meaningful F the other
 //! motion: n - 1 starts, refined and judged as every start is ([`super::choice::fit_motions`]).

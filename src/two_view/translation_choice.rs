@@ -12,7 +12,7 @@
 //! wrong matches at a wide noise level can pay less for them than their wrong-match cost (a small
 //! body beside two among half the matches wrong: 8.8 -> 19.9 % on one scene, with the full budget
 //! of samples). The spatial prior is left out of the comparison: it charges the boundary between
-//! interleaved bodies, which the merged answer does not have (docs/experiments.md, entry 6).
+//! interleaved bodies, which the merged answer does not have (docs/experiments.md, entry 7).
 //!
 //! Only for weak answers, and with an eighth of the samples of the translational model asked for
 //! ([`translating::trial`]): the full fit costs 3-6x a general solve, and an answer that finds
