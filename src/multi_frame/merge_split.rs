@@ -11,7 +11,10 @@
 //! - its motions are no less distinct than before: the least unique support
 //!   ([`super::outliers::least_unique_support`], the fraction of a motion's tracks every other motion
 //!   rejects) does not fall. Two halves of one body explain each other's tracks, so a move that
-//!   splits a body in two is refused even where its halves' F's fit a little better.
+//!   splits a body in two is refused even where its halves' F's fit a little better; and every
+//!   motion keeps some unique support. A motion of a few tracks (too few for an F) judges none and
+//!   has support 0, as has a body's half the other half explains: from labels with such a motion
+//!   "no less" would let any move through, a body cut in two included.
 //!
 //! Each move starts from the labels the previous one left.
 
@@ -68,7 +71,7 @@ pub(super) fn improve(
             continue;
         };
         let least = least_support(&moved)?;
-        if least >= floor {
+        if least > 0.0 && least >= floor {
             (labels, score, floor) = (moved, moved_score, least);
         }
     }
@@ -176,6 +179,27 @@ mod tests {
         let fixed: Vec<i64> = scene.improve(wrong, 3).iter().map(|&l| l as i64).collect();
         let error = crate::eval::misclassification(&fixed, &scene.truth);
         assert_eq!(error, 0.0, "{fixed:?}");
+    }
+
+    #[test]
+    fn a_motion_of_a_few_tracks_does_not_let_a_body_be_cut() {
+        let scene = Scene::new();
+        // The three bodies, with 3 tracks of body 2 as a fourth motion (too few for an F: it
+        // judges no track, so its unique support, and the floor of the moves, is 0).
+        let body_2: Vec<usize> = (0..scene.truth.len())
+            .filter(|&p| scene.truth[p] == 2)
+            .collect();
+        let mut labels = scene.truth.clone();
+        body_2[..3].iter().for_each(|&p| labels[p] = 3);
+        let improved = scene.improve(labels.clone(), 4);
+        for body in 0..3 {
+            let mut motions: Vec<usize> = (0..labels.len())
+                .filter(|&p| scene.truth[p] == body && labels[p] != 3)
+                .map(|p| improved[p])
+                .collect();
+            motions.dedup();
+            assert_eq!(motions.len(), 1, "body {body} cut: {improved:?}");
+        }
     }
 
     #[test]
