@@ -148,19 +148,15 @@ fn balance(norms: &DMatrix<f64>, depths: &mut DMatrix<f64>) {
         }
         for s in &mut rows {
             let norm = s.sqrt();
-            // A row that cannot be scaled keeps its depths (NaN marks it: never such a quotient).
+            // A row that cannot be scaled keeps its depths (a scale of 1 changes no bit).
             *s = if norm > 0.0 && norm.is_finite() {
                 target / norm
             } else {
-                f64::NAN
+                1.0
             };
         }
         for d in d.chunks_exact_mut(frames) {
-            for (d, &scale) in d.iter_mut().zip(&rows) {
-                if !scale.is_nan() {
-                    *d *= scale;
-                }
-            }
+            d.iter_mut().zip(&rows).for_each(|(d, scale)| *d *= scale);
         }
         for (d, x2) in d.chunks_exact_mut(frames).zip(x2.chunks_exact(frames)) {
             let s: f64 = d
